@@ -1,0 +1,92 @@
+"""Flags and helpers shared by the subcommands (no physics here)."""
+
+import argparse
+import json
+import math
+import sys
+
+from ..params import ParameterError, TemplateParams, paper_preset
+
+
+class CliError(Exception):
+    """A bad flag or input: printed as ``drake-tail CMD: error: ...`` with exit code 2."""
+
+
+def add_param_flags(parser: argparse.ArgumentParser) -> None:
+    """``--appendage --m0 --I0 --m1 --I1 --r --l --rho``; omitted values take the paper's design
+    (tail: r = 0.4, l = 0.5, m1 = 0.5, I1 = 0; wheel: r = 0.4, rho = 0.25, m1 = 2, I1 = m1 rho^2)."""
+    group = parser.add_argument_group("design (paper values when omitted)")
+    group.add_argument("--appendage", choices=("tail", "wheel"), default=None,
+                       help="appendage type (default tail)")
+    group.add_argument("--m0", type=float, help="body mass [kg] (40)")
+    group.add_argument("--I0", type=float, help="body pitch inertia about its CoM [kg m^2] (2)")
+    group.add_argument("--m1", type=float, help="appendage mass [kg] (tail 0.5, wheel 2)")
+    group.add_argument("--I1", type=float,
+                       help="appendage inertia about its CoM [kg m^2] (tail 0, wheel m1 rho^2)")
+    group.add_argument("--r", type=float, help="hinge offset behind the body CoM [m] (0.4)")
+    group.add_argument("--l", type=float, help="tail CoM distance beyond the hinge [m] (0.5)")
+    group.add_argument("--rho", type=float, help="wheel radius [m] (0.25)")
+
+
+def params_from_args(args, base: "TemplateParams | None" = None) -> TemplateParams:
+    """Build validated parameters from the flags, starting from ``base`` (e.g. a YAML scenario's
+    design) or the paper's preset for ``--appendage``. Bad values raise :class:`CliError`."""
+    appendage = args.appendage or (base.appendage if base is not None else "tail")
+    if base is None or base.appendage != appendage:
+        base = paper_preset(appendage)
+    values = base.as_dict()
+    for key in ("m0", "I0", "m1", "I1", "r", "l", "rho"):
+        value = getattr(args, key, None)
+        if value is not None:
+            values[key] = value
+    if appendage == "tail" and getattr(args, "rho", None) is not None:
+        raise CliError("--rho: only for --appendage wheel (a tail uses --l and --I1)")
+    if appendage == "wheel":
+        if getattr(args, "l", None) not in (None, 0.0):
+            raise CliError("--l: a wheel has its CoM on the hinge; accepted value 0 "
+                           "(use --appendage tail)")
+        values["l"] = 0.0
+        if getattr(args, "I1", None) is None and (args.m1 is not None or args.rho is not None):
+            values["I1"] = values["m1"] * values["rho"] ** 2
+    try:
+        return TemplateParams(**values)
+    except ParameterError as err:
+        raise CliError(f"--{err}") from None
+
+
+def finite(name: str, value, *, positive=False, nonnegative=False):
+    """Check a numeric flag; raise CliError naming ``name`` and the accepted range."""
+    if value is None:
+        return None
+    if not math.isfinite(value):
+        raise CliError(f"{name} = {value}: must be a finite number")
+    if positive and value <= 0:
+        raise CliError(f"{name} = {value:g}: accepted range > 0")
+    if nonnegative and value < 0:
+        raise CliError(f"{name} = {value:g}: accepted range >= 0")
+    return value
+
+
+def print_json(data) -> None:
+    json.dump(data, sys.stdout, indent=2, sort_keys=False, default=_json_default)
+    sys.stdout.write("\n")
+
+
+def _json_default(value):
+    import numpy as np
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")
+
+
+def print_table(rows, *, title: "str | None" = None) -> None:
+    """Print ``[(name, value, unit), ...]`` as an aligned table."""
+    if title:
+        print(title)
+    width = max(len(str(name)) for name, _, _ in rows)
+    for name, value, unit in rows:
+        if isinstance(value, float):
+            value = f"{value:.6g}"
+        print(f"  {str(name):<{width}}  {value} {unit}".rstrip())

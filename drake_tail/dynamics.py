@@ -1,0 +1,121 @@
+"""The reduced model in the CoM frame (paper III.A-B, V; ERRATA items 1-4).
+
+Coordinates: body pitch theta and hinge angle q (the CoM translation is eliminated). With
+M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q), M12(q) = I1 + mu (l^2 + r l cos q),
+M22 = I1 + mu l^2, the corrected eq. (2) reads
+
+    M11 thetaddot + M12 qddot - mu r l sin q (qdot^2 + 2 qdot thetadot) = 0
+    M12 thetaddot + M22 qddot + mu r l sin q thetadot^2                  = tau
+
+and eq. (3) is h = M11 thetadot + M12 qdot. Every function accepts numpy arrays (broadcast) so
+the design sweeps can evaluate many designs at once; ``params`` is a
+:class:`~drake_tail.params.TemplateParams` (or any object with ``mu, I0, I1, r, l``).
+"""
+
+import numpy as np
+
+
+def _coefficients(params):
+    mu = params.mu
+    return mu, params.I0, params.I1, params.r, params.l
+
+
+def mass_matrix(params, q):
+    """The 2x2 mass matrix in (theta, q) of eq. (1)-(2) [kg m^2]; shape (..., 2, 2)."""
+    mu, I0, I1, r, l = _coefficients(params)
+    c = np.cos(q)
+    m11 = I0 + I1 + mu * (l ** 2 + r ** 2 + 2 * r * l * c)
+    m12 = I1 + mu * (l ** 2 + r * l * c)
+    m22 = I1 + mu * l ** 2 + 0.0 * c
+    return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+
+
+def bias(params, q, thetadot, qdot):
+    """Velocity-product terms of eq. (2) (ERRATA item 2), shape (..., 2):
+    ``[-mu r l sin q (qdot^2 + 2 qdot thetadot), mu r l sin q thetadot^2]``; then
+    ``M @ [thetaddot, qddot] + bias = [0, tau]``."""
+    mu, _, _, r, l = _coefficients(params)
+    k = mu * r * l * np.sin(q)
+    return np.stack([-k * (qdot ** 2 + 2 * qdot * thetadot), k * thetadot ** 2], -1)
+
+
+def angular_momentum(params, q, thetadot, qdot):
+    """h = M11(q) thetadot + M12(q) qdot about the system CoM [kg m^2/s] (eq. 3)."""
+    return params.M11(q) * thetadot + params.M12(q) * qdot
+
+
+def body_rate_from_momentum(params, q, qdot, h0=0.0):
+    """thetadot = (h0 - M12(q) qdot) / M11(q) [rad/s], the momentum constraint (eq. 3) solved."""
+    return (h0 - params.M12(q) * qdot) / params.M11(q)
+
+
+def accelerations(params, q, thetadot, qdot, tau):
+    """``(thetaddot, qddot)`` [rad/s^2] for hinge torque ``tau`` [N m] (eq. 2 solved)."""
+    M = mass_matrix(params, q)
+    b = bias(params, q, thetadot, qdot)
+    rhs = np.stack([-b[..., 0], tau - b[..., 1]], -1)
+    det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] ** 2
+    thetaddot = (M[..., 1, 1] * rhs[..., 0] - M[..., 0, 1] * rhs[..., 1]) / det
+    qddot = (M[..., 0, 0] * rhs[..., 1] - M[..., 0, 1] * rhs[..., 0]) / det
+    return thetaddot, qddot
+
+
+def kinetic_energy(params, q, thetadot, qdot):
+    """The Lagrangian of eq. (1) (kinetic energy in the CoM frame) [J]."""
+    M = mass_matrix(params, q)
+    return 0.5 * (M[..., 0, 0] * thetadot ** 2 + 2 * M[..., 0, 1] * thetadot * qdot
+                  + M[..., 1, 1] * qdot ** 2)
+
+
+# ----------------------------------------------------------------------- eq. (16): Routhian
+def routh_D(params, q):
+    """D(q) = M22 - M12^2 / M11 > 0 [kg m^2] of eq. (16) (ERRATA item 3)."""
+    return params.M22 - params.M12(q) ** 2 / params.M11(q)
+
+
+def routh_D_prime(params, q):
+    """dD/dq [kg m^2/rad] (analytic)."""
+    mu, _, _, r, l = _coefficients(params)
+    s = np.sin(q)
+    m11, m12 = params.M11(q), params.M12(q)
+    dm11 = -2 * mu * r * l * s
+    dm12 = -mu * r * l * s
+    return -(2 * m12 * dm12 * m11 - m12 ** 2 * dm11) / m11 ** 2
+
+
+def routh_C(params, q, qdot):
+    """C(q, qdot) = D'(q) qdot / 2 [kg m^2/s] of eq. (16), multiplying qdot."""
+    return 0.5 * routh_D_prime(params, q) * qdot
+
+
+def routh_G(params, q, h0):
+    """G(q, h0^2) = h0^2 mu r l sin q / M11(q)^2 [N m] of eq. (16)."""
+    mu, _, _, r, l = _coefficients(params)
+    return h0 ** 2 * mu * r * l * np.sin(q) / params.M11(q) ** 2
+
+
+# ----------------------------------------------------------------------- eq. (18): body angle
+def body_D_star(params, q):
+    """D*(q) = M12 - M11 M22 / M12 = -det M / M12 [kg m^2] of eq. (18) (ERRATA item 4).
+
+    Infinite where M12(q) = 0 (the body-angle controller's singularity)."""
+    m11, m12 = params.M11(q), params.M12(q)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return m12 - m11 * params.M22 / m12
+
+
+def body_C_star(params, q, thetadot, qdot):
+    """C*(q, qdot, thetadot) = b2 - M22 b1 / M12 [N m] of eq. (18), with b the bias of eq. (2)."""
+    b = bias(params, q, thetadot, qdot)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return b[..., 1] - params.M22 * b[..., 0] / params.M12(q)
+
+
+def body_angle_inverse_dynamics(params, q, thetadot, qdot, thetaddot):
+    """The hinge torque [N m] that gives body acceleration ``thetaddot`` (eq. 18)."""
+    return body_D_star(params, q) * thetaddot + body_C_star(params, q, thetadot, qdot)
+
+
+def hinge_angle_inverse_dynamics(params, q, qdot, qddot, h0):
+    """The hinge torque [N m] that gives hinge acceleration ``qddot`` at momentum h0 (eq. 16)."""
+    return routh_D(params, q) * qddot + routh_C(params, q, qdot) * qdot + routh_G(params, q, h0)

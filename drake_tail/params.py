@@ -1,0 +1,194 @@
+"""The two-body template's parameters, presets, validation and YAML loading (paper III.A).
+
+The template (paper Fig. 2) is a body (mass ``m0``, pitch inertia ``I0`` about its CoM) carrying an
+appendage (mass ``m1``, inertia ``I1`` about its own CoM) on a hinge a distance ``r`` behind the
+body's CoM; the appendage's CoM lies ``l`` beyond the hinge. A reaction wheel of radius ``rho`` has
+its CoM on the hinge (``l = 0``) and ``I1 = m1 rho^2`` (paper IV.A).
+
+Field names follow the paper's symbols because the command line and YAML scenarios use them; the
+properties ``body_mass``, ``hinge_offset`` ... give the descriptive names.
+"""
+
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+APPENDAGES = ("tail", "wheel")
+
+
+class ParameterError(ValueError):
+    """A template parameter is outside its accepted range (the message names the field)."""
+
+
+@dataclass
+class TemplateParams:
+    """Parameters of the planar two-body template, SI units.
+
+    Attributes:
+        appendage: ``"tail"`` or ``"wheel"`` (only changes validation and the drawn geometry).
+        m0: body mass [kg], > 0.
+        I0: body pitch inertia about the body CoM [kg m^2], > 0.
+        m1: appendage mass [kg], > 0.
+        I1: appendage inertia about its own CoM [kg m^2], >= 0.
+        r: hinge offset behind the body CoM [m], >= 0.
+        l: distance from the hinge to the appendage CoM [m], >= 0 (0 for a wheel).
+        rho: wheel radius [m], >= 0 (geometry only; the wheel constructor sets I1 = m1 rho^2).
+    """
+
+    appendage: str = "tail"
+    m0: float = 40.0
+    I0: float = 2.0
+    m1: float = 0.5
+    I1: float = 0.0
+    r: float = 0.4
+    l: float = 0.5
+    rho: float = 0.0
+
+    def __post_init__(self):
+        self.validate()
+
+    # ----------------------------------------------------------------- validation
+    def validate(self) -> "TemplateParams":
+        """Raise :class:`ParameterError` naming the first bad field and its accepted range."""
+        if self.appendage not in APPENDAGES:
+            raise ParameterError(
+                f"appendage: unknown appendage {self.appendage!r}; accepted: 'tail' or 'wheel'")
+        rules = (("m0", "kg", False), ("I0", "kg m^2", False), ("m1", "kg", False),
+                 ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True), ("rho", "m", True))
+        for name, unit, zero_ok in rules:
+            value = getattr(self, name)
+            try:
+                value = float(value)
+            except (TypeError, ValueError):
+                raise ParameterError(f"{name}: {value!r} is not a number") from None
+            accepted = f">= 0 {unit}" if zero_ok else f"> 0 {unit}"
+            if not math.isfinite(value):
+                raise ParameterError(f"{name} = {value}: must be finite; accepted range {accepted}")
+            if value < 0 or (value == 0 and not zero_ok):
+                raise ParameterError(f"{name} = {value:g}: accepted range {accepted}")
+            setattr(self, name, value)
+        if self.appendage == "wheel" and self.l != 0.0:
+            raise ParameterError(
+                f"l = {self.l:g}: a wheel has its CoM on the hinge; accepted value l = 0 m "
+                "(use appendage='tail' for an off-axis mass)")
+        if self.I1 + self.mu * self.l ** 2 <= 0.0:
+            raise ParameterError(
+                "I1 + mu l^2 = 0: the appendage has no inertia about its hinge; accepted: I1 > 0 "
+                "or l > 0")
+        return self
+
+    # ----------------------------------------------------------------- constructors
+    @classmethod
+    def tail(cls, *, m1: float = 0.5, l: float = 0.5, I1: float = 0.0, r: float = 0.4,
+             m0: float = 40.0, I0: float = 2.0) -> "TemplateParams":
+        """A tail of mass ``m1`` [kg] with CoM ``l`` [m] beyond the hinge (paper defaults)."""
+        return cls(appendage="tail", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=l, rho=0.0)
+
+    @classmethod
+    def wheel(cls, *, m1: float = 2.0, rho: float = 0.25, r: float = 0.4, m0: float = 40.0,
+              I0: float = 2.0, I1: "float | None" = None) -> "TemplateParams":
+        """A reaction wheel of mass ``m1`` [kg] and radius ``rho`` [m]; I1 = m1 rho^2 unless given."""
+        if I1 is None:
+            I1 = float(m1) * float(rho) ** 2
+        return cls(appendage="wheel", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=0.0, rho=rho)
+
+    def replace(self, **changes) -> "TemplateParams":
+        """A validated copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    # ----------------------------------------------------------------- descriptive names
+    @property
+    def body_mass(self) -> float:
+        return self.m0
+
+    @property
+    def body_inertia(self) -> float:
+        return self.I0
+
+    @property
+    def appendage_mass(self) -> float:
+        return self.m1
+
+    @property
+    def appendage_inertia(self) -> float:
+        return self.I1
+
+    @property
+    def hinge_offset(self) -> float:
+        return self.r
+
+    @property
+    def appendage_com_distance(self) -> float:
+        return self.l
+
+    # ----------------------------------------------------------------- derived quantities
+    @property
+    def mu(self) -> float:
+        """Effective mass mu = m0 m1 / (m0 + m1) [kg] (ERRATA item 1)."""
+        return self.m0 * self.m1 / (self.m0 + self.m1)
+
+    @property
+    def M22(self) -> float:
+        """M22 = I1 + mu l^2 [kg m^2], the appendage's inertia about the hinge in the CoM frame."""
+        return self.I1 + self.mu * self.l ** 2
+
+    def M11(self, q):
+        """M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q) [kg m^2] (eq. 3). ``q`` may be an array."""
+        import numpy as np
+        return self.I0 + self.I1 + self.mu * (self.l ** 2 + self.r ** 2
+                                              + 2 * self.r * self.l * np.cos(q))
+
+    def M12(self, q):
+        """M12(q) = I1 + mu (l^2 + r l cos q) [kg m^2] (eq. 3). ``q`` may be an array."""
+        import numpy as np
+        return self.I1 + self.mu * (self.l ** 2 + self.r * self.l * np.cos(q))
+
+    @property
+    def has_body_angle_singularity(self) -> bool:
+        """True when M12(q) = 0 for some q (I1 + mu l^2 < mu r l, ERRATA item 4)."""
+        return self.M22 < self.mu * self.r * self.l
+
+    def singular_hinge_angles(self):
+        """The hinge angles in (-pi, pi] where M12(q) = 0 (D* singular), an empty tuple if none."""
+        if not self.has_body_angle_singularity:
+            return ()
+        q = math.acos(-self.M22 / (self.mu * self.r * self.l))
+        return (-q, q)
+
+
+def paper_tail(r: float = 0.4) -> TemplateParams:
+    """The paper's tail (VI.A): l = 0.5 m, m1 = 0.5 kg, I1 = 0, body 40 kg / 2 kg m^2."""
+    return TemplateParams.tail(m1=0.5, l=0.5, I1=0.0, r=r)
+
+
+def paper_wheel(r: float = 0.4) -> TemplateParams:
+    """The paper's wheel (VI.A): rho = 0.25 m, m1 = 2 kg (I1 = 0.125 kg m^2), body 40 kg / 2 kg m^2."""
+    return TemplateParams.wheel(m1=2.0, rho=0.25, r=r)
+
+
+def paper_preset(appendage: str, r: float = 0.4) -> TemplateParams:
+    """``paper_tail(r)`` or ``paper_wheel(r)`` by name."""
+    if appendage == "tail":
+        return paper_tail(r)
+    if appendage == "wheel":
+        return paper_wheel(r)
+    raise ParameterError(f"appendage: unknown appendage {appendage!r}; accepted: 'tail' or 'wheel'")
+
+
+def load_params_yaml(*, filename: "str | None" = None, data: "str | None" = None,
+                     child_name: "str | None" = None) -> TemplateParams:
+    """Load :class:`TemplateParams` from YAML with Drake's ``yaml_load_typed``.
+
+    Unknown keys are an error (Drake's strict schema check); the result is validated.
+    """
+    from pydrake.common.yaml import yaml_load_typed
+    try:
+        params = yaml_load_typed(schema=TemplateParams, filename=filename, data=data,
+                                 child_name=child_name)
+    except (RuntimeError, ValueError, TypeError) as err:
+        raise ParameterError(f"bad template YAML: {err}") from None
+    return params.validate()
