@@ -158,6 +158,8 @@ def add_controlled_template(builder, plant, model: TemplateModel, plan: Maneuver
                                          state_size=state_size, state_indices=indices)
     else:
         controller = BangBangController(plan.bang_bang_torque, plan.duration)
+    suffix = "" if plant.num_model_instances() <= 3 else f"_{plant.GetModelInstanceName(model.model_instance)}"
+    controller.set_name(controller.get_name() + suffix)
     builder.AddSystem(controller)
     if hasattr(controller, "plant_state_input"):
         builder.Connect(plant.get_state_output_port(), controller.plant_state_input)
@@ -166,6 +168,7 @@ def add_controlled_template(builder, plant, model: TemplateModel, plan: Maneuver
     else:
         builder.Connect(controller.torque_output, plant.get_actuation_input_port())
     monitor = builder.AddSystem(MomentumMonitor(model))
+    monitor.set_name(monitor.get_name() + suffix)
     builder.Connect(plant.get_state_output_port(), monitor.plant_state_input)
     controlled = ControlledTemplate(
         model=model, plan=plan, controller=controller,

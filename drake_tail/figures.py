@@ -1,0 +1,106 @@
+"""The paper's figures and Table I as matplotlib figures (paper Fig. 3, Fig. 4, Table I).
+
+Colors follow the paper: Fig. 3 red = reaction wheel, black = tail; Fig. 4 red = hinge at the
+body's CoM (r = 0), black = hinge at the edge (r = 0.4 m). Every axis carries its unit.
+"""
+
+import math
+
+import numpy as np
+
+PANELS = (("body angle", "theta [deg]", lambda r: np.degrees(r.theta)),
+          ("hinge angle", "q [deg]", lambda r: np.degrees(r.q)),
+          ("hinge torque", "tau [N m]", lambda r: r.applied_torque),
+          ("motor speed", "q-dot [rad/s]", lambda r: r.qdot))
+
+
+def _figure(rows, cols, width=12.0, height=3.0):
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(width, height * rows), dpi=100, layout="constrained")
+    axes = np.atleast_2d(fig.subplots(rows, cols, squeeze=False))
+    return fig, axes
+
+
+def _draw_row(axes_row, curves, row_title=None):
+    for ax, (title, ylabel, getter) in zip(axes_row, PANELS):
+        for result, label, color in curves:
+            ax.plot(result.time, getter(result), color=color, label=label, lw=1.6)
+        ax.set_title(f"{row_title}: {title}" if row_title else title, fontsize=10)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+    axes_row[0].legend(fontsize=8, loc="best")
+
+
+def figure3(tail, wheel):
+    """Fig. 3: tail (black) vs reaction wheel (red) of equal MoI, both at r = 0.4 m.
+
+    Args:
+        tail, wheel: :class:`~drake_tail.simulation.ManeuverResult` of the 10 deg maneuver.
+    Returns:
+        a matplotlib Figure (not attached to pyplot; nothing to close).
+    """
+    fig, axes = _figure(1, 4, height=3.4)
+    _draw_row(axes[0], [(wheel, "reaction wheel", "red"), (tail, "tail", "black")])
+    fig.suptitle("Fig. 3: body-angle control of a 10 deg maneuver in 0.2 s, appendages of equal "
+                 "MoI hinged at r = 0.4 m")
+    return fig
+
+
+def figure4(cases):
+    """Fig. 4: first row tail, second row wheel; red r = 0 (hinge at the body CoM), black r = 0.4.
+
+    Args:
+        cases: dict with ``tail_r0, tail_r0.4, wheel_r0, wheel_r0.4`` ManeuverResults.
+    """
+    fig, axes = _figure(2, 4, height=3.2)
+    for row, name in enumerate(("tail", "wheel")):
+        _draw_row(axes[row], [(cases[f"{name}_r0"], "hinge at body CoM (r = 0)", "red"),
+                              (cases[f"{name}_r0.4"], "hinge at edge (r = 0.4 m)", "black")],
+                  row_title=name)
+    fig.suptitle("Fig. 4: the 10 deg maneuver for different hinge positions")
+    return fig
+
+
+def table1_figure(table):
+    """Table I: the cheetah's body pitch over the two flight phases, with the derived rates.
+
+    Args:
+        table: rows of :func:`drake_tail.reproduce.cheetah_table` (``time_s``, ``body_pitch_deg``,
+            ``phase``) and ``phases`` summaries.
+    """
+    rows, phases = table
+    fig, axes = _figure(1, 1, width=7.0, height=4.0)
+    ax = axes[0, 0]
+    for name, color in (("extended", "tab:blue"), ("gathered", "tab:green")):
+        t = [r["time_s"] for r in rows if r["phase"] == name]
+        y = [r["body_pitch_deg"] for r in rows if r["phase"] == name]
+        ph = phases[name]
+        ax.plot(t, y, "o-", color=color,
+                label=f"{name}: dt = {ph['dt']:.2f} s, dtheta = {math.degrees(ph['dtheta']):.1f} "
+                      f"deg, omega = {ph['omega']:.2f} rad/s")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("body pitch [deg]")
+    ax.set_title("Table I: cheetah body pitch during the flight phases")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def save_figure(fig, path, *, dpi=100):
+    """Save ``fig`` as PNG atomically (temporary file in the same folder + os.replace)."""
+    import os
+    import tempfile
+    from pathlib import Path
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=dpi, format="png")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return path

@@ -1,0 +1,130 @@
+"""Meshcat recordings -> self-contained HTML replays (``Meshcat.StaticHtml``).
+
+The HTML embeds Meshcat's viewer and the recorded animation; it plays offline in a browser.
+Meshcat is always started on a free port (``MeshcatParams(port=0)``) on localhost.
+"""
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder
+
+
+class MeshcatUnavailable(RuntimeError):
+    """Meshcat could not start (e.g. no loopback networking)."""
+
+
+def start_meshcat():
+    """A Meshcat server on a free localhost port (raises :class:`MeshcatUnavailable`)."""
+    from pydrake.geometry import Meshcat, MeshcatParams
+    params = MeshcatParams()
+    params.port = 0
+    params.host = "localhost"
+    try:
+        return Meshcat(params)
+    except RuntimeError as err:
+        raise MeshcatUnavailable(f"Meshcat could not start: {err}") from None
+
+
+def atomic_write_text(path, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file in the same folder + ``os.replace``,
+    so an interrupted write never leaves a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_static_html(meshcat, path) -> Path:
+    """Write Meshcat's self-contained HTML (scene + published recording) to ``path`` atomically."""
+    return atomic_write_text(path, meshcat.StaticHtml())
+
+
+def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration: float = 0.2,
+                        q0: float = math.radians(90.0), controller: str = "body-angle",
+                        settle_time: "float | None" = None, spacing: float = 1.8,
+                        meshcat=None, hop: bool = True, simulator_config=None):
+    """Simulate several designs in ONE MultibodyPlant and Meshcat scene, side by side along x.
+
+    Args:
+        designs: ``[(label, TemplateParams), ...]``; each gets its own controller and loggers.
+        dtheta, duration, q0, controller, settle_time: the maneuver (see
+            :func:`drake_tail.simulation.simulate`).
+        spacing: distance between the templates' starting positions along x [m].
+        meshcat: a Meshcat to draw into (default: :func:`start_meshcat`).
+        hop: launch each system CoM upward at g (T + settle) / 2 so it lands where it started
+            (gravity is on; it does not change the relative motion).
+
+    Returns:
+        ``(meshcat, {label: ManeuverResult})`` with the recording published in ``meshcat``.
+    """
+    from pydrake.geometry import MeshcatVisualizer
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+
+    from .models import add_template
+    from .simulation import (add_controlled_template, collect_result, default_simulator_config,
+                             plan_maneuver, set_initial_state)
+
+    meshcat = meshcat or start_meshcat()
+    settle_time = duration / 4 if settle_time is None else settle_time
+    t_final = duration + settle_time
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+    models = []
+    for k, (label, params) in enumerate(designs):
+        model = add_template(plant, params, model_name=label)
+        models.append((label, params, model))
+    plant.Finalize()
+    controlled = []
+    for label, params, model in models:
+        plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration,
+                             q0=q0)
+        controlled.append((label, params, add_controlled_template(
+            builder, plant, model, plan, log_period=t_final / 1000)))
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
+    root = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(root)
+    vz = 9.81 * t_final / 2 if hop else 0.0
+    for k, (label, params, ct) in enumerate(controlled):
+        set_initial_state(ct, plant_context, x=k * spacing, com_velocity=(0.0, vz))
+    meshcat.Delete()
+    for k, (label, _, _) in enumerate(controlled):
+        meshcat.SetObject(f"/labels/{label}", _label_geometry(), _label_color(k))
+        meshcat.SetTransform(f"/labels/{label}", RigidTransform([k * spacing, 0.0, -0.45]))
+    center = 0.5 * spacing * (len(controlled) - 1)
+    meshcat.SetCameraPose(camera_in_world=[center - 0.3, -2.6, 0.25],
+                          target_in_world=[center - 0.3, 0.0, 0.0])  # side view of the x-z plane
+    visualizer.StartRecording()
+    simulator.Initialize()
+    simulator.AdvanceTo(t_final)
+    visualizer.StopRecording()
+    visualizer.PublishRecording()
+    results = {label: collect_result(ct, root, params=params, torque_limit=None)
+               for label, params, ct in controlled}
+    return meshcat, results
+
+
+def _label_geometry():
+    from pydrake.geometry import Box
+    return Box(0.3, 0.05, 0.02)
+
+
+def _label_color(k):
+    from pydrake.geometry import Rgba
+    return [Rgba(0.1, 0.1, 0.1, 1.0), Rgba(0.8, 0.1, 0.1, 1.0)][k % 2]

@@ -1,0 +1,403 @@
+"""``drake-tail reproduce``: every result of the paper, written to a folder.
+
+Writes ``figure3.png``, ``figure4.png``, ``table1.csv``, ``table1_data.csv``, ``table1.png``,
+``design.json``, ``holonomy.json``, ``replay_tail_vs_wheel.html``, ``summary.json`` and
+``REPORT.md``. Everything is first written into a staging folder beside the output, then each file
+is moved into place with ``os.replace`` (atomic per file): an interrupted run leaves the previous
+files intact and no half-written file.
+
+The paper's conclusions (VI.A a-c, VI.B a-b) are decided from the simulation numbers by
+:func:`evaluate_claims`, with thresholds stated in each claim's ``criterion``.
+"""
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from . import design, figures, holonomy
+from .params import TemplateParams
+from .replay import MeshcatUnavailable, record_side_by_side, write_static_html
+from .simulation import simulate
+
+OUTPUT_FILES = ("figure3.png", "figure4.png", "table1.csv", "table1_data.csv", "table1.png",
+                "design.json", "holonomy.json", "replay_tail_vs_wheel.html", "summary.json",
+                "REPORT.md")
+
+
+@dataclass
+class PaperSetup:
+    """The numbers of paper section VI (and ERRATA item 8 for the tail's start)."""
+
+    m0: float = 40.0
+    I0: float = 2.0
+    tail_m1: float = 0.5
+    tail_l: float = 0.5
+    wheel_m1: float = 2.0
+    wheel_rho: float = 0.25
+    r_edge: float = 0.4
+    dtheta_deg: float = 10.0
+    duration: float = 0.2
+    q0_deg: float = 90.0
+    tail_sweep_deg: float = -180.0  # the half-turn sweep of eq. (14) (ERRATA item 8)
+
+    def tail(self, r: float) -> TemplateParams:
+        return TemplateParams.tail(m1=self.tail_m1, l=self.tail_l, I1=0.0, r=r, m0=self.m0,
+                                   I0=self.I0)
+
+    def wheel(self, r: float) -> TemplateParams:
+        return TemplateParams.wheel(m1=self.wheel_m1, rho=self.wheel_rho, r=r, m0=self.m0,
+                                    I0=self.I0)
+
+
+def _progress(message: str, quiet: bool) -> None:
+    if not quiet:
+        print(f"[drake-tail reproduce] {message}", file=sys.stderr, flush=True)
+
+
+# ----------------------------------------------------------------------------- Table I
+def cheetah_table():
+    """Table I as rows (``time_s``, ``body_pitch_deg``, ``phase``) and the derived phase numbers
+    ``{phase: {dt, dtheta, omega}}`` (dt [s], dtheta [rad] first to last sample, omega = dtheta/dt
+    [rad/s])."""
+    text = resources.files("drake_tail.data").joinpath("cheetah_table1.csv").read_text()
+    rows = [{"time_s": float(r["time_s"]), "body_pitch_deg": float(r["body_pitch_deg"]),
+             "phase": r["phase"]} for r in csv.DictReader(io.StringIO(text))]
+    phases = {}
+    for name in ("extended", "gathered"):
+        pts = [r for r in rows if r["phase"] == name]
+        dt = pts[-1]["time_s"] - pts[0]["time_s"]
+        dtheta = math.radians(pts[-1]["body_pitch_deg"] - pts[0]["body_pitch_deg"])
+        phases[name] = {"dt": dt, "dtheta": dtheta, "omega": dtheta / dt}
+    return rows, phases
+
+
+def phase_requirements(setup: PaperSetup, phases):
+    """What a paper-sized tail and wheel (r = 0.4 m) must do to cancel each phase's rotation:
+    the body leaves the ground at the phase's rate omega (h0 = M11(q0) omega) and body-angle
+    control brings it back to its lift-off pitch, at rest, by the end of the phase."""
+    rows = []
+    for phase, ph in phases.items():
+        for appendage in ("tail", "wheel"):
+            p = setup.tail(setup.r_edge) if appendage == "tail" else setup.wheel(setup.r_edge)
+            s = simulate(params=p, dtheta=0.0, duration=ph["dt"], body_rate=ph["omega"],
+                         q0=math.radians(setup.q0_deg), settle_time=0.0).summary()
+            rows.append({
+                "phase": phase, "dt_s": ph["dt"], "dtheta_rad": ph["dtheta"],
+                "omega_rad_s": ph["omega"], "appendage": appendage, "h0_kg_m2_s": s["initial_momentum"],
+                "peak_torque_N_m": s["peak_torque"], "peak_motor_speed_rad_s": s["peak_motor_speed"],
+                "peak_power_W": s["peak_power"], "hinge_sweep_rad": s["tail_sweep"],
+                "final_hinge_rate_rad_s": s["final_hinge_rate"],
+                "final_body_angle_error_rad": s["final_body_angle_error"]})
+    return rows
+
+
+# ----------------------------------------------------------------------------- claims
+def _ratio(a, b):
+    return float(a / b) if b else float("inf")
+
+
+def _asymmetry(result, duration):
+    """max |tau(T/2 + s) + tau(T/2 - s)| / max |tau| over the maneuver: 0 for a torque that is
+    antisymmetric about mid-maneuver (a symmetric motion), > 0 otherwise."""
+    s = np.linspace(0.0, duration / 2, 201)
+    tau = lambda t: np.interp(t, result.time, result.applied_torque)  # noqa: E731
+    return float(np.max(np.abs(tau(duration / 2 + s) + tau(duration / 2 - s)))
+                 / np.max(np.abs(result.applied_torque)))
+
+
+def evaluate_claims(fig3, fig4, *, duration):
+    """The paper's conclusions decided by this run's numbers.
+
+    Args:
+        fig3: ``{"tail_r0.4": ManeuverResult, "wheel_r0.4": ...}``.
+        fig4: the same plus ``tail_r0``, ``wheel_r0``.
+        duration: the maneuver time [s].
+
+    Returns:
+        ``{claim_id: {"wording", "criterion", "numbers", "confirmed"}}``.
+    """
+    tail, wheel = fig3["tail_r0.4"].summary(), fig3["wheel_r0.4"].summary()
+    t0, t4 = fig4["tail_r0"].summary(), fig4["tail_r0.4"].summary()
+    w0, w4 = fig4["wheel_r0"].summary(), fig4["wheel_r0.4"].summary()
+    asym_w = _asymmetry(fig3["wheel_r0.4"], duration)
+    asym_t = _asymmetry(fig3["tail_r0.4"], duration)
+    claims = {}
+    claims["VI.A.a"] = {
+        "wording": "The results reveal a symmetry for the wheel case, but not for the tail case; "
+                   "this is because the tail's CoM moves with respect to its hinge, while the "
+                   "wheel's CoM does not.",
+        "criterion": "torque asymmetry about mid-maneuver < 1e-3 for the wheel and > 1e-2 for "
+                     "the tail",
+        "numbers": {"wheel_torque_asymmetry": asym_w, "tail_torque_asymmetry": asym_t},
+        "confirmed": bool(asym_w < 1e-3 and asym_t > 1e-2)}
+    claims["VI.A.b"] = {
+        "wording": "Less torque is required for the tail case; this is because a force appears at "
+                   "the joint (only in the tail case) creating an extra torque that helps the "
+                   "motor rotate the body.",
+        "criterion": "peak torque tail < peak torque wheel (both at r = 0.4 m)",
+        "numbers": {"tail_peak_torque": tail["peak_torque"],
+                    "wheel_peak_torque": wheel["peak_torque"],
+                    "ratio_tail_over_wheel": _ratio(tail["peak_torque"], wheel["peak_torque"])},
+        "confirmed": bool(tail["peak_torque"] < wheel["peak_torque"])}
+    speed_ratio = _ratio(wheel["peak_motor_speed"], tail["peak_motor_speed"])
+    claims["VI.A.c"] = {
+        "wording": "The motor needs to run at a much higher speed in the wheel case; that is for "
+                   "the same result, more power is requested from the motor.",
+        "criterion": "wheel/tail peak motor speed >= 1.25 (\"much higher\") and wheel peak power "
+                     "> tail peak power",
+        "numbers": {"wheel_peak_motor_speed": wheel["peak_motor_speed"],
+                    "tail_peak_motor_speed": tail["peak_motor_speed"],
+                    "speed_ratio_wheel_over_tail": speed_ratio,
+                    "wheel_peak_power": wheel["peak_power"], "tail_peak_power": tail["peak_power"]},
+        "confirmed": bool(speed_ratio >= 1.25 and wheel["peak_power"] > tail["peak_power"])}
+    tq, sp = _ratio(t0["peak_torque"], t4["peak_torque"]), _ratio(t0["peak_motor_speed"],
+                                                                   t4["peak_motor_speed"])
+    claims["VI.B.a"] = {
+        "wording": "For the tail case, much greater torque and motor speed are needed if the tail "
+                   "is hinged at the body's CoM.",
+        "criterion": "tail r = 0 over r = 0.4: torque ratio >= 1.1 and speed ratio >= 1.1",
+        "numbers": {"tail_r0_peak_torque": t0["peak_torque"],
+                    "tail_r0.4_peak_torque": t4["peak_torque"],
+                    "tail_r0_peak_motor_speed": t0["peak_motor_speed"],
+                    "tail_r0.4_peak_motor_speed": t4["peak_motor_speed"],
+                    "torque_ratio": tq, "speed_ratio": sp},
+        "confirmed": bool(tq >= 1.1 and sp >= 1.1)}
+    tq, sp = _ratio(w4["peak_torque"], w0["peak_torque"]), _ratio(w4["peak_motor_speed"],
+                                                                   w0["peak_motor_speed"])
+    claims["VI.B.b"] = {
+        "wording": "For the wheel case, slightly greater torque and speed are needed if the "
+                   "reaction wheel is hinged at the edge.",
+        "criterion": "wheel r = 0.4 over r = 0: 1 < torque ratio < 1.5 and 1 < speed ratio < 1.5 "
+                     "(\"slightly\")",
+        "numbers": {"wheel_r0.4_peak_torque": w4["peak_torque"],
+                    "wheel_r0_peak_torque": w0["peak_torque"],
+                    "wheel_r0.4_peak_motor_speed": w4["peak_motor_speed"],
+                    "wheel_r0_peak_motor_speed": w0["peak_motor_speed"],
+                    "torque_ratio": tq, "speed_ratio": sp},
+        "confirmed": bool(1 < tq < 1.5 and 1 < sp < 1.5)}
+    return claims
+
+
+# ----------------------------------------------------------------------------- holonomy, design
+def holonomy_cases(setup: PaperSetup, h0: float):
+    """Every case of III.C with the paper's designs; h0 != 0 cases use ``h0``."""
+    cases = [("zero momentum, tail at r = 0.4 m", setup.tail(setup.r_edge), 0.0),
+             ("zero momentum, wheel at r = 0.4 m", setup.wheel(setup.r_edge), 0.0),
+             ("h0 != 0, tail hinged at the body CoM (r = 0), eq. (9)", setup.tail(0.0), h0),
+             ("h0 != 0, wheel at r = 0.4 m (l = 0), eq. (10)", setup.wheel(setup.r_edge), h0),
+             ("h0 != 0, wheel at the body CoM (r = l = 0), eq. (11)", setup.wheel(0.0), h0),
+             ("h0 != 0, tail at r = 0.4 m: nonholonomic", setup.tail(setup.r_edge), h0)]
+    out = []
+    for label, p, h in cases:
+        report = holonomy.holonomy_report(p, h)
+        report["case_label"] = label
+        out.append(report)
+    return out
+
+
+def design_numbers(setup: PaperSetup):
+    """Section IV's formulas (eqs. 12-15, ERRATA item 7: r = 0, h0 = 0, I1 = 0 for the tail)."""
+    dtheta = math.radians(setup.dtheta_deg)
+    T = setup.duration
+    tau = design.bang_bang_torque(setup.I0, dtheta, T)
+    wheel_I1 = setup.wheel_m1 * setup.wheel_rho ** 2
+    m1_sized = design.tail_mass(dtheta, math.radians(setup.tail_sweep_deg), setup.tail_l,
+                                setup.I0, setup.m0)
+    return {
+        "inputs": {"m0": setup.m0, "I0": setup.I0, "dtheta_rad": dtheta, "duration_s": T,
+                   "wheel_m1": setup.wheel_m1, "wheel_rho": setup.wheel_rho,
+                   "wheel_I1": wheel_I1, "tail_l": setup.tail_l,
+                   "tail_sweep_rad": math.radians(setup.tail_sweep_deg),
+                   "tail_m1_paper": setup.tail_m1},
+        "assumptions": "eqs. (12)-(15) assume the hinge at the body CoM (r = 0), h0 = 0 and, for "
+                       "the tail, I1 = 0 (ERRATA item 7)",
+        "eq12_bang_bang_torque_N_m": tau,
+        "eq13_wheel_speed_rad_s": design.wheel_speed(tau, T, setup.I0, wheel_I1),
+        "eq14_tail_mass_kg": m1_sized,
+        "eq15_tail_speed_rad_s_sized_mass": design.tail_speed(tau, T, setup.I0, setup.m0,
+                                                              m1_sized, setup.tail_l),
+        "eq15_tail_speed_rad_s_paper_mass": design.tail_speed(tau, T, setup.I0, setup.m0,
+                                                              setup.tail_m1, setup.tail_l),
+    }
+
+
+# ----------------------------------------------------------------------------- report
+def _report_markdown(summary, design_json, table_rows, elapsed):
+    lines = ["# drake-tail: reproduction of the paper", "",
+             f"Generated by `drake-tail reproduce` in {elapsed:.1f} s.", "",
+             "## Fig. 3: tail vs reaction wheel (equal MoI, r = 0.4 m)", "",
+             "![Figure 3](figure3.png)", "",
+             "| case | peak torque [N m] | peak motor speed [rad/s] | peak power [W] | tail sweep "
+             "[deg] | final error [rad] |", "|---|---|---|---|---|---|"]
+    for fig in ("figure3", "figure4"):
+        if fig == "figure4":
+            lines += ["", "## Fig. 4: hinge at the body CoM (r = 0) vs at the edge (r = 0.4 m)",
+                      "", "![Figure 4](figure4.png)", "",
+                      "| case | peak torque [N m] | peak motor speed [rad/s] | peak power [W] | "
+                      "tail sweep [deg] | final error [rad] |", "|---|---|---|---|---|---|"]
+        for key, s in summary[fig].items():
+            lines.append(f"| {key} | {s['peak_torque']:.2f} | {s['peak_motor_speed']:.2f} | "
+                         f"{s['peak_power']:.1f} | {math.degrees(s['tail_sweep']):.1f} | "
+                         f"{s['final_body_angle_error']:.1e} |")
+    lines += ["", "## Conclusions of section VI", ""]
+    for cid, c in summary["claims"].items():
+        verdict = "confirmed" if c["confirmed"] else "NOT confirmed"
+        nums = ", ".join(f"{k} = {v:.4g}" for k, v in c["numbers"].items())
+        lines += [f"- **{cid}** ({verdict}): \"{c['wording']}\"  ",
+                  f"  criterion: {c['criterion']}; {nums}"]
+    d = design_json
+    lines += ["", "## Section IV design formulas (r = 0, h0 = 0)", "",
+              f"- eq. (12) bang-bang torque: {d['eq12_bang_bang_torque_N_m']:.2f} N m",
+              f"- eq. (13) wheel speed (I1 = {d['inputs']['wheel_I1']:.3f} kg m^2): "
+              f"{d['eq13_wheel_speed_rad_s']:.2f} rad/s",
+              f"- eq. (14) tail mass for a 180 deg sweep (l = 0.5 m): {d['eq14_tail_mass_kg']:.3f} kg "
+              "(the paper's 0.5 kg)",
+              f"- eq. (15) tail speed: {d['eq15_tail_speed_rad_s_sized_mass']:.2f} rad/s",
+              "", "## Table I: cheetah flight phases and what the appendages must do", "",
+              "![Table I](table1.png)", "",
+              "| phase | appendage | omega [rad/s] | h0 [kg m^2/s] | peak torque [N m] | peak speed "
+              "[rad/s] | hinge sweep [deg] | hinge rate at the end [rad/s] |",
+              "|---|---|---|---|---|---|---|---|"]
+    for r in table_rows:
+        lines.append(f"| {r['phase']} | {r['appendage']} | {r['omega_rad_s']:.2f} | "
+                     f"{r['h0_kg_m2_s']:.3f} | {r['peak_torque_N_m']:.2f} | "
+                     f"{r['peak_motor_speed_rad_s']:.2f} | {math.degrees(r['hinge_sweep_rad']):.1f} | "
+                     f"{r['final_hinge_rate_rad_s']:.2f} |")
+    h = summary["holonomy"]
+    lines += ["", "## Holonomy (III.C-E)", "",
+              f"Integrability condition (eq. 6, Drake symbolic): `{h['condition']}`; "
+              f"matches 2 mu h0 r l sin q exactly: {h['condition_matches_2_mu_h0_r_l_sin_q']}.", "",
+              "| case | holonomic | time invariant | closed form |", "|---|---|---|---|"]
+    for c in h["cases"]:
+        lines.append(f"| {c['case_label']} | {c['holonomic']} | {c['time_invariant']} | "
+                     f"{c['closed_form']} |")
+    lines += ["", "Replay: open `replay_tail_vs_wheel.html` in a browser (works offline).", ""]
+    return "\n".join(lines)
+
+
+def _write_json(path, data):
+    Path(path).write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
+
+
+def _json_default(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")
+
+
+def _write_csv(path, rows):
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool = False,
+              html: bool = True) -> dict:
+    """Regenerate the paper's results into ``out`` (see module docstring).
+
+    Args:
+        out: output folder (created; existing files of the same names are replaced atomically).
+        setup: the paper's numbers (:class:`PaperSetup`; change one to see claims move).
+        quiet: no progress messages on stderr.
+        html: write the Meshcat replay (skipped with a note in summary.json if Meshcat cannot
+            start).
+
+    Returns:
+        the summary dict written to ``summary.json``.
+    """
+    start = time.perf_counter()
+    setup = setup or PaperSetup()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
+    try:
+        dtheta, T, q0 = math.radians(setup.dtheta_deg), setup.duration, math.radians(setup.q0_deg)
+        _progress("simulating Fig. 3 and Fig. 4 (4 closed-loop maneuvers on the URDF plant)", quiet)
+        cases = {}
+        for name in ("tail", "wheel"):
+            for r, key in ((setup.r_edge, f"{name}_r0.4"), (0.0, f"{name}_r0")):
+                p = setup.tail(r) if name == "tail" else setup.wheel(r)
+                cases[key] = simulate(params=p, dtheta=dtheta, duration=T, q0=q0)
+        fig3 = {k: cases[k] for k in ("tail_r0.4", "wheel_r0.4")}
+        fig4 = {k: cases[k] for k in ("tail_r0", "tail_r0.4", "wheel_r0", "wheel_r0.4")}
+        figures.save_figure(figures.figure3(fig3["tail_r0.4"], fig3["wheel_r0.4"]),
+                            stage / "figure3.png")
+        figures.save_figure(figures.figure4(fig4), stage / "figure4.png")
+        claims = evaluate_claims(fig3, fig4, duration=T)
+
+        _progress("Table I: cheetah flight phases", quiet)
+        rows, phases = cheetah_table()
+        requirements = phase_requirements(setup, phases)
+        _write_csv(stage / "table1.csv", requirements)
+        _write_csv(stage / "table1_data.csv", [
+            dict(r, phase_dt_s=phases[r["phase"]]["dt"],
+                 phase_dtheta_rad=phases[r["phase"]]["dtheta"],
+                 phase_omega_rad_s=phases[r["phase"]]["omega"]) for r in rows])
+        figures.save_figure(figures.table1_figure((rows, phases)), stage / "table1.png")
+
+        _progress("section IV design formulas", quiet)
+        design_json = design_numbers(setup)
+        _write_json(stage / "design.json", design_json)
+
+        _progress("holonomy: symbolic integrability condition and the cases of III.C", quiet)
+        derivation = holonomy.verify_derivation()
+        h0 = float(setup.tail(setup.r_edge).M11(q0) * phases["extended"]["omega"])
+        holonomy_json = {
+            "condition": str(holonomy.integrability_condition()),
+            "condition_matches_2_mu_h0_r_l_sin_q": bool(
+                derivation["integrability_eq6"]),
+            "derivation_checks": derivation,
+            "h0_for_nonzero_cases": h0,
+            "h0_source": "extended flight phase of Table I: h0 = M11(q0) omega",
+            "cases": holonomy_cases(setup, h0)}
+        _write_json(stage / "holonomy.json", holonomy_json)
+
+        replay_note = None
+        if html:
+            _progress("recording the Meshcat replay (tail and wheel side by side)", quiet)
+            try:
+                meshcat, _ = record_side_by_side(
+                    [("tail", setup.tail(setup.r_edge)), ("wheel", setup.wheel(setup.r_edge))],
+                    dtheta=dtheta, duration=T, q0=q0)
+                write_static_html(meshcat, stage / "replay_tail_vs_wheel.html")
+            except MeshcatUnavailable as err:
+                replay_note = str(err)
+        elapsed = time.perf_counter() - start
+        summary = {
+            "figure3": {k: v.summary() for k, v in fig3.items()},
+            "figure4": {k: v.summary() for k, v in fig4.items()},
+            "claims": claims,
+            "holonomy": {"condition": holonomy_json["condition"],
+                         "condition_matches_2_mu_h0_r_l_sin_q":
+                             holonomy_json["condition_matches_2_mu_h0_r_l_sin_q"],
+                         "cases": [{k: c[k] for k in ("case_label", "holonomic", "time_invariant",
+                                                       "closed_form")}
+                                   for c in holonomy_json["cases"]]},
+            "setup": dataclasses.asdict(setup),
+            "replay": replay_note or "replay_tail_vs_wheel.html",
+            "elapsed_s": elapsed,
+        }
+        _write_json(stage / "summary.json", summary)
+        (stage / "REPORT.md").write_text(_report_markdown(summary, design_json, requirements,
+                                                          elapsed))
+        for path in sorted(stage.iterdir()):
+            os.replace(path, out / path.name)
+        _progress(f"done in {elapsed:.1f} s: {out}/", quiet)
+        return summary
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
