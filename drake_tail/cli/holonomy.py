@@ -1,0 +1,64 @@
+"""``drake-tail holonomy``: is the momentum constraint holonomic for this design and h0?
+(paper III.C-E; the physics is in :mod:`drake_tail.holonomy`)."""
+
+import math
+
+from .common import CliError, add_param_flags, finite, params_from_args, print_json, print_table
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "holonomy",
+        help="classify the momentum constraint (holonomic / rheonomic / nonholonomic)",
+        description="Evaluate the integrability condition of eq. (6), 2 mu h0 r l sin q "
+                    "(ERRATA 6), for a design and an initial angular momentum h0, classify the "
+                    "constraint (paper III.C-E) and, with --q-from-deg/--q-to-deg, give the body "
+                    "rotation of the hinge sweep from the closed form eq. (8) where it exists.")
+    add_param_flags(parser)
+    parser.add_argument("--h0", type=float, default=0.0,
+                        help="initial angular momentum about the system CoM [kg m^2/s] (0)")
+    parser.add_argument("--q-from-deg", type=float, default=None,
+                        help="hinge angle at the start of a sweep [deg] (with --q-to-deg)")
+    parser.add_argument("--q-to-deg", type=float, default=None,
+                        help="hinge angle at the end of a sweep [deg] (unwrapped: 720 = 2 turns)")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..holonomy import holonomy_report
+    params = params_from_args(args)
+    h0 = finite("--h0", args.h0)
+    finite("--q-from-deg", args.q_from_deg)
+    finite("--q-to-deg", args.q_to_deg)
+    if (args.q_from_deg is None) != (args.q_to_deg is None):
+        given = "--q-from-deg" if args.q_from_deg is not None else "--q-to-deg"
+        raise CliError(f"{given}: a sweep needs both --q-from-deg and --q-to-deg")
+    q_from = None if args.q_from_deg is None else math.radians(args.q_from_deg)
+    q_to = None if args.q_to_deg is None else math.radians(args.q_to_deg)
+    report = holonomy_report(params, h0, q_from=q_from, q_to=q_to)
+    if q_from is not None:
+        report["q_from_deg"] = float(args.q_from_deg)
+        report["q_to_deg"] = float(args.q_to_deg)
+        if report["body_rotation"] is not None:
+            report["body_rotation_deg"] = math.degrees(report["body_rotation"])
+    if args.json:
+        print_json(report)
+        return 0
+    p = report["parameters"]
+    print(f"{p['appendage']}: m0 = {p['m0']:g} kg, I0 = {p['I0']:g} kg m^2, m1 = {p['m1']:g} kg, "
+          f"I1 = {p['I1']:g} kg m^2, r = {p['r']:g} m, l = {p['l']:g} m, h0 = {p['h0']:g} kg m^2/s")
+    print(f"integrability condition (6): {report['condition']} = {report['condition_value']}")
+    print(f"constraint: {report['constraint']}"
+          + (f", closed form {report['closed_form']}" if report["closed_form"] else ""))
+    print(f"reason: {report['reason']}")
+    if q_from is not None:
+        title = f"hinge sweep {args.q_from_deg:g} deg -> {args.q_to_deg:g} deg:"
+        if report["body_rotation"] is not None:
+            print_table([("body rotation", report["body_rotation"], "rad"),
+                         ("", report["body_rotation_deg"], "deg")], title=title)
+        else:
+            print(title)
+            print("  body rotation: not determined by the end points; "
+                  + report["body_rotation_note"])
+    return 0
