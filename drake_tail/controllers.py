@@ -63,12 +63,26 @@ class _TemplateController(LeafSystem):
         super().__init__()
         self.model_params = model_params.replace()  # own copy
         self._indices = np.asarray(state_indices, dtype=int)
+        p = self.model_params
+        # Scalar constants of eq. (2), computed once: the Calc callbacks run at every derivative
+        # evaluation, where numpy on single numbers costs more than the physics.
+        self._mu = p.mu
+        self._m11_const = p.I0 + p.I1 + self._mu * (p.l ** 2 + p.r ** 2)
+        self._m11_cos = 2 * self._mu * p.r * p.l
+        self._m12_const = p.I1 + self._mu * p.l ** 2
+        self._m12_cos = self._mu * p.r * p.l
+        self._M22 = p.M22
+        self._k = self._mu * p.r * p.l  # mu r l
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
         self.torque_output = self.DeclareVectorOutputPort(
             "hinge_torque", 1, self.CalcHingeTorque)
 
     def _state(self, context):
         return self.plant_state_input.Eval(context)[self._indices]
+
+    def _m11_m12(self, q):
+        c = math.cos(q)
+        return self._m11_const + self._m11_cos * c, self._m12_const + self._m12_cos * c
 
     def CalcHingeTorque(self, context, output: BasicVector):  # noqa: N802 (Drake style)
         raise NotImplementedError
@@ -101,24 +115,28 @@ class BodyAngleController(_TemplateController):
             "desired_body_angle", 3, self.CalcDesired)
 
     def _is_singular(self, q) -> bool:
-        p = self.model_params
-        return abs(p.M12(q)) < self.singular_tolerance * p.M22
+        return abs(self._m11_m12(q)[1]) < self.singular_tolerance * self._M22
 
     def CalcHingeTorque(self, context, output):  # noqa: N802
         _, _, theta, q, _, _, thetadot, qdot = self._state(context)
         theta_d, thetadot_d, thetaddot_d = _desired(self.trajectory, context.get_time())
         g = self.gains
         command = thetaddot_d + g.kv * (thetadot_d - thetadot) + g.kp * (theta_d - theta)
-        p = self.model_params
-        if self._is_singular(q):
-            # D* -> infinity: keep the sign the full law would have, at the clamp magnitude.
-            d_star = p.M12(q) - p.M11(q) * p.M22 / (p.M12(q) if p.M12(q) != 0 else 1e-300)
-            torque = math.copysign(self.singular_torque, d_star * command) if command else 0.0
+        m11, m12 = self._m11_m12(q)
+        limit = self.singular_torque
+        if abs(m12) < self.singular_tolerance * self._M22:
+            # D* = m12 - m11 M22 / m12 -> infinity: keep the sign the full law would have, at the
+            # clamp magnitude.
+            d_star_sign = -math.copysign(1.0, m12) if m12 != 0 else 1.0
+            torque = math.copysign(limit, d_star_sign * command) if command else 0.0
         else:
-            torque = dynamics.body_angle_inverse_dynamics(p, q, thetadot, qdot, command)
-            if not math.isfinite(torque):
-                torque = math.copysign(self.singular_torque, torque) if not math.isnan(torque) else 0.0
-            torque = float(np.clip(torque, -self.singular_torque, self.singular_torque))
+            # eq. (18): D* = M12 - M11 M22 / M12, C* = b2 - M22 b1 / M12 with b of eq. (2).
+            ks = self._k * math.sin(q)
+            b1 = -ks * (qdot * qdot + 2.0 * qdot * thetadot)
+            b2 = ks * thetadot * thetadot
+            d_star = m12 - m11 * self._M22 / m12
+            c_star = b2 - self._M22 * b1 / m12
+            torque = min(max(d_star * command + c_star, -limit), limit)
         output.SetAtIndex(0, torque)
 
     def CalcSingular(self, context, output):  # noqa: N802
@@ -154,11 +172,17 @@ class TailAngleController(_TemplateController):
     def CalcHingeTorque(self, context, output):  # noqa: N802
         _, _, _, q, _, _, thetadot, qdot = self._state(context)
         q_d, qdot_d, qddot_d = _desired(self.trajectory, context.get_time())
-        p = self.model_params
-        h0 = self.h0 if self.h0 is not None else dynamics.angular_momentum(p, q, thetadot, qdot)
+        m11, m12 = self._m11_m12(q)
+        h0 = self.h0 if self.h0 is not None else m11 * thetadot + m12 * qdot  # eq. (3)
         g = self.gains
         command = qddot_d + g.kv * (qdot_d - qdot) + g.kp * (q_d - q)
-        output.SetAtIndex(0, float(dynamics.hinge_angle_inverse_dynamics(p, q, qdot, command, h0)))
+        # eq. (16), ERRATA item 3: D = M22 - M12^2/M11, C = D'(q) qdot / 2, G = h0^2 k sin q/M11^2
+        s = math.sin(q)
+        dm11, dm12 = -2.0 * self._k * s, -self._k * s
+        d = self._M22 - m12 * m12 / m11
+        d_prime = -(2.0 * m12 * dm12 * m11 - m12 * m12 * dm11) / (m11 * m11)
+        torque = d * command + 0.5 * d_prime * qdot * qdot + h0 * h0 * self._k * s / (m11 * m11)
+        output.SetAtIndex(0, torque)
 
     def CalcDesired(self, context, output):  # noqa: N802
         output.SetFromVector(_desired(self.trajectory, context.get_time()))

@@ -10,6 +10,7 @@ angular momentum about the system CoM with the CoM itself (a :class:`MomentumMon
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
@@ -311,7 +312,8 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         settle_time: simulated time after the maneuver [s] (default T / 4).
         simulator_config: Drake SimulatorConfig (default :func:`default_simulator_config`).
         gravity: keep gravity on (it moves the CoM on a parabola only).
-        log_period: logging period [s] (default (T + settle) / 2000).
+        log_period: logging period [s] (default min(1 ms, (T + settle) / 200); 0 logs every
+            integrator step). Periodic logging ends an integrator step at every sample.
         meshcat: a Meshcat instance: adds a MeshcatVisualizer and records the run
             (see :mod:`drake_tail.replay`).
 
@@ -327,7 +329,11 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
     if not (math.isfinite(settle_time) and settle_time >= 0):
         raise ControllerConfigurationError(f"settle_time = {settle_time}: accepted range >= 0 s")
     t_final = duration + settle_time
-    log_period = log_period or t_final / 2000
+    if log_period is None:
+        log_period = min(1e-3, t_final / 200)
+    if not (math.isfinite(log_period) and log_period >= 0):
+        raise ControllerConfigurationError(f"log_period = {log_period}: accepted range >= 0 s "
+                                           "(0 logs every integrator step)")
     plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration, q0=q0,
                          theta0=theta0, body_rate=body_rate, tail_sweep=tail_sweep, gains=gains,
                          bang_bang_torque=bang_bang_torque, model_params=model_params)
@@ -380,8 +386,8 @@ class ManeuverScenario:
     q0_deg: float = 90.0
     body_rate: float = 0.0
     tail_sweep_deg: float = -180.0
-    torque_limit: "float | None" = None
-    settle_time: "float | None" = None
+    torque_limit: Optional[float] = None
+    settle_time: Optional[float] = None
     simulator_config: SimulatorConfig = field(default_factory=default_simulator_config)
 
     def simulate(self, **overrides) -> ManeuverResult:
@@ -403,7 +409,9 @@ def load_scenario(*, filename: "str | None" = None, data: "str | None" = None
     from pydrake.common.yaml import yaml_load_typed
     try:
         scenario = yaml_load_typed(schema=ManeuverScenario, filename=filename, data=data)
-    except (RuntimeError, ValueError, TypeError, AssertionError) as err:
+    except FileNotFoundError:
+        raise ParameterError(f"scenario file {filename!r} does not exist") from None
+    except Exception as err:  # yaml syntax errors, schema errors (Drake raises several types)
         raise ParameterError(f"bad scenario YAML: {err}") from None
     scenario.design.validate()
     if scenario.controller not in CONTROLLERS:
