@@ -214,6 +214,7 @@ class ManeuverResult:
     desired: "np.ndarray | None" = None
     singular: "np.ndarray | None" = None
     wall_time: float = 0.0
+    model_params: "TemplateParams | None" = None  # the controller's model (default: params)
 
     @property
     def power(self) -> np.ndarray:
@@ -255,12 +256,22 @@ class ManeuverResult:
             "hinge_angle_max": float(np.max(self.q)),
             "torque_limit": self.torque_limit,
             "saturated": saturated,
-            "singular": bool(self.singular is not None and np.any(self.singular > 0.5)),
+            "singular": self._touched_singularity(),
         }
+
+    def _touched_singularity(self) -> bool:
+        """The body-angle controller met its D* singularity: flagged at a logged sample, or
+        M12(q) of the controller's model changed sign between two samples."""
+        if self.plan.controller != "body-angle":
+            return False
+        if self.singular is not None and np.any(self.singular > 0.5):
+            return True
+        m12 = (self.model_params or self.params).M12(self.q)
+        return bool(np.any(np.sign(m12[1:]) != np.sign(m12[:-1])))
 
 
 def collect_result(controlled: ControlledTemplate, root_context, *, params, torque_limit,
-                   wall_time=0.0) -> ManeuverResult:
+                   wall_time=0.0, model_params=None) -> ManeuverResult:
     """Read the loggers of one :class:`ControlledTemplate` into a :class:`ManeuverResult`."""
     def log(logger):
         return logger.FindLog(root_context)
@@ -283,7 +294,7 @@ def collect_result(controlled: ControlledTemplate, root_context, *, params, torq
         commanded_torque=log(controlled.commanded_torque_logger).data()[0],
         applied_torque=log(controlled.applied_torque_logger).data()[0],
         momentum=momentum[:, 0], com=momentum[:, 1:3], desired=desired, singular=singular,
-        wall_time=wall_time)
+        wall_time=wall_time, model_params=model_params)
 
 
 def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-angle",
@@ -362,7 +373,7 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         visualizer.StopRecording()
         visualizer.PublishRecording()
     return collect_result(controlled, root, params=params, torque_limit=torque_limit,
-                          wall_time=wall)
+                          wall_time=wall, model_params=model_params)
 
 
 # ----------------------------------------------------------------------------- scenarios

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.systems.analysis import SimulatorConfig
 from scipy.integrate import solve_ivp
 
 from conftest import random_params
@@ -168,8 +169,9 @@ def test_singular_design_is_refused_or_flagged():
     assert abs(ok.summary()["final_body_angle_error"]) < 1e-6
     # Started next to the singularity with momentum (not refusable): no inf/NaN, flagged.
     q_s = light.singular_hinge_angles()[1]
-    result = simulate(params=light, dtheta=0.05, duration=0.2, q0=q_s - 0.0005, body_rate=0.5,
-                      log_period=1e-3, torque_limit=50.0)
+    loose = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=1e-3)
+    result = simulate(params=light, dtheta=0.05, duration=0.1, q0=q_s - 0.0005, body_rate=0.5,
+                      log_period=1e-3, torque_limit=50.0, simulator_config=loose)
     assert np.all(np.isfinite(result.commanded_torque))
     assert result.summary()["singular"]
 
