@@ -94,8 +94,9 @@ class BodyAngleController(_TemplateController):
         tau = D*(q) (thetaddot_d + kv (thetadot_d - thetadot) + kp (theta_d - theta)) + C*(q, qdot, thetadot)
 
     with D*, C* of eq. (18). D* is singular where M12(q) = 0 (ERRATA item 4): within
-    ``singular_tolerance`` (|M12| < singular_tolerance * M22) the torque is clamped to
-    ``singular_torque`` and the ``singular`` output port reads 1.
+    ``singular_tolerance`` (|M12| < singular_tolerance * M22) the torque is replaced by
+    +-``singular_torque`` [N m] (the sign of the full law) and the ``singular`` output port reads 1.
+    Elsewhere the law is not clipped (the actuator limit is the plant's URDF effort limit).
 
     Ports: ``plant_state`` (in), ``hinge_torque`` (out, [N m]), ``singular`` (out, 0 or 1),
     ``desired_body_angle`` (out, [theta_d, thetadot_d, thetaddot_d]).
@@ -136,7 +137,9 @@ class BodyAngleController(_TemplateController):
             b2 = ks * thetadot * thetadot
             d_star = m12 - m11 * self._M22 / m12
             c_star = b2 - self._M22 * b1 / m12
-            torque = min(max(d_star * command + c_star, -limit), limit)
+            torque = d_star * command + c_star
+            if not math.isfinite(torque):  # never hand inf/NaN to the plant
+                torque = 0.0 if math.isnan(torque) else math.copysign(limit, torque)
         output.SetAtIndex(0, torque)
 
     def CalcSingular(self, context, output):  # noqa: N802

@@ -12,7 +12,6 @@ The paper's conclusions (VI.A a-c, VI.B a-b) are decided from the simulation num
 
 import csv
 import dataclasses
-import io
 import json
 import math
 import os
@@ -21,12 +20,11 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from . import design, figures, holonomy
+from . import cheetah, design, figures, holonomy
 from .params import TemplateParams
 from .replay import MeshcatUnavailable, record_side_by_side, write_static_html
 from .simulation import simulate
@@ -68,19 +66,9 @@ def _progress(message: str, quiet: bool) -> None:
 
 # ----------------------------------------------------------------------------- Table I
 def cheetah_table():
-    """Table I as rows (``time_s``, ``body_pitch_deg``, ``phase``) and the derived phase numbers
-    ``{phase: {dt, dtheta, omega}}`` (dt [s], dtheta [rad] first to last sample, omega = dtheta/dt
-    [rad/s])."""
-    text = resources.files("drake_tail.data").joinpath("cheetah_table1.csv").read_text()
-    rows = [{"time_s": float(r["time_s"]), "body_pitch_deg": float(r["body_pitch_deg"]),
-             "phase": r["phase"]} for r in csv.DictReader(io.StringIO(text))]
-    phases = {}
-    for name in ("extended", "gathered"):
-        pts = [r for r in rows if r["phase"] == name]
-        dt = pts[-1]["time_s"] - pts[0]["time_s"]
-        dtheta = math.radians(pts[-1]["body_pitch_deg"] - pts[0]["body_pitch_deg"])
-        phases[name] = {"dt": dt, "dtheta": dtheta, "omega": dtheta / dt}
-    return rows, phases
+    """Table I as ``(rows, phases)``: see :mod:`drake_tail.cheetah`."""
+    rows = cheetah.table1_rows()
+    return rows, cheetah.flight_phases(rows)
 
 
 def phase_requirements(setup: PaperSetup, phases):

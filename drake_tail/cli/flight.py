@@ -1,0 +1,185 @@
+"""``drake-tail flight``: one flight phase with gravity and touchdown (drake_tail.flight)."""
+
+import math
+
+from .common import CliError, add_param_flags, finite, params_from_args, print_json, print_table
+
+DESCRIPTION = """\
+Fly one flight phase of the cheetah's gallop (paper Table I) on the URDF plant with gravity: the
+CoM leaves the ground with vz = g dt / 2 so that it comes back to its lift-off height after the
+phase's dt, the body leaves at the phase's pitch rate, and the body-angle controller (eq. 19)
+brings the pitch back to its lift-off value, at rest, at touchdown. With no flags: the extended
+flight phase, the paper's tail, a perfect model, continuous-time control, no noise.
+
+Measurement noise (--noise, rad) is Gaussian on the measured theta and q; the measured rates get
+--noise times --rate-noise-scale (default: the loop's natural frequency sqrt(kp), 1/s). It is drawn
+at the control rate (1 kHz under continuous control) from --seed. --model-error E makes the
+controller's model of m1, l (tail) or rho (wheel), I0 and r all (1 + E) times the plant's."""
+
+
+def _rate(text):
+    if text.strip().lower() in ("continuous", "0", "0.0", "none"):
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise CliError(f"--control-rate {text!r}: give a rate in Hz or 'continuous'") from None
+
+
+def add_control_flags(parser, *, default_rate=None):
+    """The control-loop flags shared by ``flight`` and ``montecarlo``."""
+    from ..flight import PHASES
+    group = parser.add_argument_group("flight and control loop")
+    group.add_argument("--phase", choices=sorted(PHASES), default="extended",
+                       help="Table I flight phase (default extended: dt 0.08 s, omega -3.05 rad/s)")
+    default = "continuous" if default_rate is None else f"{default_rate:g} Hz"
+    group.add_argument("--control-rate", type=str, default=None, metavar="HZ",
+                       help=f"controller rate [Hz] with a zero-order hold on the torque, or "
+                            f"'continuous' (default {default})")
+    group.add_argument("--delay", type=float, default=0.0,
+                       help="measurement delay [s], a whole number of control periods (0)")
+    group.add_argument("--torque-limit", type=float, default=None,
+                       help="hinge effort limit [N m] (URDF; default unlimited)")
+    group.add_argument("--q-min-deg", type=float, default=None,
+                       help="hinge range lower bound [deg] (tail -100, wheel none)")
+    group.add_argument("--q-max-deg", type=float, default=None,
+                       help="hinge range upper bound [deg] (tail 100, wheel none)")
+    group.add_argument("--rate-noise-scale", type=float, default=None,
+                       help="rate-noise std / angle-noise std [1/s] (default sqrt(kp))")
+
+
+def control_fields(args, *, default_rate=None) -> dict:
+    """FlightScenario fields from :func:`add_control_flags`; bad values raise CliError."""
+    rate = default_rate if args.control_rate is None else _rate(args.control_rate)
+    finite("--control-rate", rate, positive=True)
+    finite("--delay", args.delay, nonnegative=True)
+    finite("--torque-limit", args.torque_limit, positive=True)
+    finite("--rate-noise-scale", args.rate_noise_scale, nonnegative=True)
+    fields = dict(phase=args.phase, control_rate=rate, delay=args.delay,
+                  torque_limit=args.torque_limit, rate_noise_scale=args.rate_noise_scale)
+    for flag, key in (("--q-min-deg", "q_min_deg"), ("--q-max-deg", "q_max_deg")):
+        value = getattr(args, key)
+        if value is not None:
+            if math.isnan(value):
+                raise CliError(f"{flag} = nan: must be a number")
+            fields[key[:-4]] = math.radians(value)
+    return fields
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "flight", help="one flight phase with gravity, touchdown and a sampled control loop",
+        description=DESCRIPTION, formatter_class=_formatter())
+    add_param_flags(parser)
+    add_control_flags(parser)
+    group = parser.add_argument_group("errors and noise")
+    group.add_argument("--noise", type=float, default=0.0,
+                       help="std of the angle measurement noise [rad] (0)")
+    group.add_argument("--model-error", type=float, default=0.0,
+                       help="relative error of the controller's m1, l or rho, I0, r (0)")
+    group.add_argument("--rate-error", type=float, default=0.0,
+                       help="relative error of the true lift-off pitch rate (0)")
+    group.add_argument("--seed", type=int, default=0, help="noise seed (0)")
+    group = parser.add_argument_group("lift-off and touchdown")
+    group.add_argument("--q0-deg", type=float, default=None,
+                       help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
+                            "-90 if up; wheel 0)")
+    group.add_argument("--touchdown-pitch-deg", type=float, default=None,
+                       help="desired pitch at touchdown [deg] (default: the lift-off pitch, 0)")
+    group.add_argument("--vx", type=float, default=None, help="lift-off forward speed [m/s] (5)")
+    group.add_argument("--touchdown", choices=("exact", "witness"), default="exact",
+                       help="touchdown from the parabola's closed form (default) or a Drake "
+                            "witness function on the CoM height")
+    group = parser.add_argument_group("output")
+    group.add_argument("--json", action="store_true", help="print the summary as JSON")
+    group.add_argument("--plot", metavar="FILE.png", help="write a figure of the flight")
+    group.add_argument("--html", metavar="FILE.html",
+                       help="write a self-contained Meshcat replay of the flight")
+    parser.set_defaults(func=run)
+
+
+def _formatter():
+    import argparse
+    return argparse.RawDescriptionHelpFormatter
+
+
+def scenario_from_args(args):
+    from ..flight import FlightError, FlightScenario, perturbed_params
+    from ..params import ParameterError
+    params = params_from_args(args)
+    finite("--noise", args.noise, nonnegative=True)
+    finite("--model-error", args.model_error)
+    finite("--rate-error", args.rate_error)
+    if args.model_error <= -1:
+        raise CliError(f"--model-error = {args.model_error:g}: accepted range > -1")
+    fields = control_fields(args)
+    for flag, key in (("--q0-deg", "q0_deg"), ("--touchdown-pitch-deg", "touchdown_pitch_deg")):
+        value = getattr(args, key)
+        if value is not None:
+            finite(flag, value)
+            fields[key[:-4]] = math.radians(value)
+    if args.vx is not None:
+        fields["vx"] = finite("--vx", args.vx)
+    e = args.model_error
+    try:
+        controller = perturbed_params(params, e_m1=e, e_size=e, e_I0=e, e_r=e)
+        scenario = FlightScenario(params=params, controller_params=controller, noise=args.noise,
+                                  liftoff_rate_error=args.rate_error, seed=args.seed,
+                                  touchdown_detection=args.touchdown, **fields)
+        return scenario.resolved()
+    except (FlightError, ParameterError) as err:
+        raise CliError(_flag_message(err)) from None
+
+
+def _flag_message(err) -> str:
+    text = str(err)
+    for name, flag in (("control_rate", "--control-rate"), ("delay", "--delay"),
+                       ("torque_limit", "--torque-limit"), ("seed", "--seed"),
+                       ("noise", "--noise"), ("q0", "--q0-deg"),
+                       ("hinge range", "--q-min-deg/--q-max-deg")):
+        if text.startswith(name):
+            return f"{flag}: {text}"
+    return text
+
+
+def run(args) -> int:
+    from ..controllers import ControllerConfigurationError
+    from ..flight import FlightError, plot_flight, simulate_flight
+    from ..models import ModelError
+    scenario = scenario_from_args(args)
+    meshcat = None
+    if args.html:
+        from pydrake.geometry import Meshcat, MeshcatParams
+        meshcat = Meshcat(MeshcatParams(host="localhost", port=0))
+    try:
+        result = simulate_flight(scenario, meshcat=meshcat)
+    except (FlightError, ControllerConfigurationError, ModelError) as err:
+        raise CliError(_flag_message(err)) from None
+    summary = result.summary()
+    if args.plot:
+        plot_flight(result, args.plot)
+    if args.html:
+        _write_html(meshcat, args.html)
+    if args.json:
+        print_json(summary)
+    else:
+        rows = [(key, value, _UNITS.get(key, "")) for key, value in summary.items()]
+        print_table(rows, title=f"drake-tail flight ({scenario.phase or 'custom'} phase, "
+                                f"{scenario.params.appendage})")
+    return 0
+
+
+_UNITS = {"flight_time": "s", "touchdown_time": "s", "touchdown_pitch_error": "rad",
+          "touchdown_pitch": "rad", "touchdown_body_rate": "rad/s",
+          "touchdown_hinge_angle": "rad", "touchdown_hinge_rate": "rad/s",
+          "touchdown_com_height": "m", "hinge_min": "rad", "hinge_max": "rad", "q_min": "rad",
+          "q_max": "rad", "peak_torque": "N m", "peak_commanded_torque": "N m",
+          "peak_motor_speed": "rad/s", "torque_limit": "N m", "initial_momentum": "kg m^2/s",
+          "momentum_drift": "kg m^2/s", "natural_rotation": "rad", "control_rate": "Hz",
+          "noise": "rad", "delay": "s", "wall_time": "s"}
+
+
+def _write_html(meshcat, path) -> None:
+    """The Meshcat replay as one self-contained HTML file, written atomically."""
+    from ..replay import write_static_html
+    write_static_html(meshcat, path)
