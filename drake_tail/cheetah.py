@@ -34,3 +34,12 @@ def flight_phases(rows=None) -> dict:
         phases[name] = {"dt": round(dt, 2), "dtheta": round(dtheta, 3),
                         "omega": round(dtheta / dt, 2)}
     return phases
+
+
+def default_hinge_start(params, body_rate: float) -> float:
+    """The default lift-off hinge angle [rad] for a flight phase: a tail starts at the end of its
+    range it sweeps away from (a nose-down rate, h0 < 0, drives q down through the back, so start
+    straight down, +90 deg; h0 > 0: straight up, -90 deg); a wheel starts at 0."""
+    if params.appendage == "wheel":
+        return 0.0
+    return math.pi / 2 if body_rate <= 0 else -math.pi / 2

@@ -65,7 +65,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .controllers import BodyAngleController, Gains, gains_for_duration
-from .cheetah import flight_phases
+from .cheetah import default_hinge_start, flight_phases  # noqa: F401 (re-exported)
 from .params import TemplateParams, paper_preset, paper_tail
 
 #: Drake's default gravity magnitude [m/s^2] (make_plant keeps it).
@@ -164,15 +164,6 @@ def ballistic_com(t, p0, v0, g: float = GRAVITY) -> np.ndarray:
     t = np.asarray(t, dtype=float)[..., None]
     return (np.asarray(p0, dtype=float) + np.asarray(v0, dtype=float) * t
             - 0.5 * g * t ** 2 * np.array([0.0, 1.0]))
-
-
-def default_hinge_start(params: TemplateParams, body_rate: float) -> float:
-    """The default lift-off hinge angle [rad]: a tail starts at the end of its range it sweeps
-    away from (h0 < 0 drives q down, so start straight down, +90 deg; h0 > 0: straight up,
-    -90 deg); a wheel starts at 0."""
-    if params.appendage == "wheel":
-        return 0.0
-    return math.pi / 2 if body_rate <= 0 else -math.pi / 2
 
 
 # ============================================================================ scenario

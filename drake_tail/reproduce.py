@@ -74,15 +74,17 @@ def cheetah_table():
 def phase_requirements(setup: PaperSetup, phases):
     """What a paper-sized tail and wheel (r = 0.4 m) must do to cancel each phase's rotation:
     the body leaves the ground at the phase's rate omega (h0 = M11(q0) omega) and body-angle
-    control brings it back to its lift-off pitch, at rest, by the end of the phase."""
+    control brings it back to its lift-off pitch, at rest, by the end of the phase. A tail starts
+    at the end of its range it sweeps away from (:func:`drake_tail.cheetah.default_hinge_start`)."""
     rows = []
     for phase, ph in phases.items():
         for appendage in ("tail", "wheel"):
             p = setup.tail(setup.r_edge) if appendage == "tail" else setup.wheel(setup.r_edge)
-            s = simulate(params=p, dtheta=0.0, duration=ph["dt"], body_rate=ph["omega"],
-                         q0=math.radians(setup.q0_deg), settle_time=0.0).summary()
+            q0 = cheetah.default_hinge_start(p, ph["omega"])
+            s = simulate(params=p, dtheta=0.0, duration=ph["dt"], body_rate=ph["omega"], q0=q0,
+                         settle_time=0.0).summary()
             rows.append({
-                "phase": phase, "dt_s": ph["dt"], "dtheta_rad": ph["dtheta"],
+                "phase": phase, "dt_s": ph["dt"], "dtheta_rad": ph["dtheta"], "q0_rad": q0,
                 "omega_rad_s": ph["omega"], "appendage": appendage, "h0_kg_m2_s": s["initial_momentum"],
                 "peak_torque_N_m": s["peak_torque"], "peak_motor_speed_rad_s": s["peak_motor_speed"],
                 "peak_power_W": s["peak_power"], "hinge_sweep_rad": s["tail_sweep"],
