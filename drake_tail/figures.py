@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+
 PANELS = (("body angle", "theta [deg]", lambda r: np.degrees(r.theta)),
           ("hinge angle", "q [deg]", lambda r: np.degrees(r.q)),
           ("hinge torque", "tau [N m]", lambda r: r.applied_torque),
@@ -85,22 +86,3 @@ def table1_figure(table):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
-
-
-def save_figure(fig, path, *, dpi=100):
-    """Save ``fig`` as PNG atomically (temporary file in the same folder + os.replace)."""
-    import os
-    import tempfile
-    from pathlib import Path
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=dpi, format="png")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path

@@ -852,12 +852,8 @@ def monte_carlo(*, scheduler=None, processes: "int | None" = None, progress: boo
 
 # ============================================================================ plots
 def _save_figure(figure, path):
-    """Save a matplotlib figure atomically (:func:`drake_tail.studies.atomic_output`)."""
-    from .studies import atomic_output
-    with atomic_output(path) as temporary:
-        figure.savefig(temporary, dpi=120, format=str(path).rsplit(".", 1)[-1] if "." in str(path)
-                       else "png")
-    return path
+    from .files import save_figure
+    return save_figure(figure, path, dpi=120)
 
 
 def plot_flight(result: FlightResult, path) -> "object":

@@ -6,12 +6,11 @@ including a headless ``Agg``, works. Files are written atomically: a temporary f
 folder, then :func:`os.replace`.
 """
 
-import os
-import tempfile
-from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
+
+from .files import save_figure
 
 # (title, y label with units, function of a result -> array, function -> desired array or None)
 _PANELS = (
@@ -93,30 +92,7 @@ def plot_maneuver(results, labels=None, colors=None, path=None) -> Figure:
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize="small", loc="best")
     if path is not None:
-        _save_atomically(fig, path)
+        save_figure(fig, path)
     return fig
 
 
-def _save_atomically(fig: Figure, path) -> None:
-    """Save ``fig`` to ``path`` via a temporary file in the same folder and os.replace, so the
-    target is either the complete new figure or untouched. The format comes from the suffix."""
-    path = Path(path)
-    fmt = path.suffix[1:].lower()
-    supported = fig.canvas.get_supported_filetypes()
-    if fmt not in supported:
-        raise ValueError(f"{path}: unknown figure format {path.suffix!r}; accepted: "
-                         + ", ".join(f".{k}" for k in sorted(supported)))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            fig.savefig(handle, format=fmt)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the usual file mode
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

@@ -5,12 +5,12 @@ Meshcat is always started on a free port (``MeshcatParams(port=0)``) on localhos
 """
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
+
+from .files import atomic_write_text
 
 
 class MeshcatUnavailable(RuntimeError):
@@ -27,24 +27,6 @@ def start_meshcat():
         return Meshcat(params)
     except RuntimeError as err:
         raise MeshcatUnavailable(f"Meshcat could not start: {err}") from None
-
-
-def atomic_write_text(path, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same folder + ``os.replace``,
-    so an interrupted write never leaves a half-written file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 def write_static_html(meshcat, path) -> Path:

@@ -19,12 +19,13 @@ import shutil
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from . import cheetah, design, figures, holonomy
+from .files import save_figure
 from .params import TemplateParams
 from .replay import MeshcatUnavailable, record_side_by_side, write_static_html
 from .simulation import simulate
@@ -325,9 +326,9 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
                 cases[key] = simulate(params=p, dtheta=dtheta, duration=T, q0=q0)
         fig3 = {k: cases[k] for k in ("tail_r0.4", "wheel_r0.4")}
         fig4 = {k: cases[k] for k in ("tail_r0", "tail_r0.4", "wheel_r0", "wheel_r0.4")}
-        figures.save_figure(figures.figure3(fig3["tail_r0.4"], fig3["wheel_r0.4"]),
+        save_figure(figures.figure3(fig3["tail_r0.4"], fig3["wheel_r0.4"]),
                             stage / "figure3.png")
-        figures.save_figure(figures.figure4(fig4), stage / "figure4.png")
+        save_figure(figures.figure4(fig4), stage / "figure4.png")
         claims = evaluate_claims(fig3, fig4, duration=T)
 
         _progress("Table I: cheetah flight phases", quiet)
@@ -338,7 +339,7 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
             dict(r, phase_dt_s=phases[r["phase"]]["dt"],
                  phase_dtheta_rad=phases[r["phase"]]["dtheta"],
                  phase_omega_rad_s=phases[r["phase"]]["omega"]) for r in rows])
-        figures.save_figure(figures.table1_figure((rows, phases)), stage / "table1.png")
+        save_figure(figures.table1_figure((rows, phases)), stage / "table1.png")
 
         _progress("section IV design formulas", quiet)
         design_json = design_numbers(setup)

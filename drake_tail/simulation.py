@@ -7,7 +7,6 @@ applied (its ``net_actuation`` port: Drake clamps silently at the URDF effort li
 angular momentum about the system CoM with the CoM itself (a :class:`MomentumMonitor`).
 """
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Optional
@@ -17,11 +16,11 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from . import dynamics
+
 from .controllers import (BangBangController, BodyAngleController, ControllerConfigurationError,
                           Gains, TailAngleController, check_body_angle_plan, gains_for_duration)
-from .models import TemplateModel, add_template, make_plant
-from .params import ParameterError, TemplateParams, load_params_yaml, paper_tail
+from .models import TemplateModel, make_plant
+from .params import ParameterError, TemplateParams, paper_tail
 from .trajectories import quintic
 
 CONTROLLERS = ("body-angle", "tail-angle", "bang-bang")

@@ -19,16 +19,16 @@ as long as each task carries its own seed.
 reader never sees a half-written table; floats are written with ``repr`` (exact round trip).
 """
 
-import contextlib
 import csv
 import math
 import multiprocessing
 import os
 import sys
-import tempfile
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
+
+from .files import atomic_output  # noqa: E402  (re-exported)
 
 __all__ = ["TaskError", "run_tasks", "write_table", "read_table", "atomic_output", "Progress"]
 
@@ -204,27 +204,6 @@ def _cell(value):
     if isinstance(value, float):
         return repr(float(value))
     return value
-
-
-@contextlib.contextmanager
-def atomic_output(path):
-    """``with atomic_output(path) as temporary: <write the file temporary>``: the file appears at
-    ``path`` (parents created, permissions as for a plain ``open``) only once the block succeeds,
-    by ``os.replace`` of a temporary file in the same folder."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(temporary)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(temporary, 0o666 & ~umask)
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
 
 
 def write_table(rows, path) -> Path:

@@ -1,6 +1,5 @@
 """``drake-tail maneuver``: flags, JSON, YAML scenarios (flags override), errors, --plot, --html."""
 import base64
-import dataclasses
 import json
 import math
 import os
@@ -13,7 +12,7 @@ import pytest
 
 from drake_tail.cli import main
 from drake_tail.params import paper_tail, paper_wheel
-from drake_tail.simulation import ManeuverScenario, simulate
+from drake_tail.simulation import simulate
 
 SUMMARY_FIELDS = ("peak_torque", "peak_motor_speed", "peak_power", "tail_sweep", "body_rotation",
                   "final_body_angle_error", "momentum_drift", "saturated")

@@ -4,14 +4,12 @@ Independent truths: dynamics.py is written from the corrected eq. (2) by hand; t
 by Drake from the URDF with the CoM translation as free coordinates. Eliminating the translation
 (the CoM moves under gravity alone), both must give the same theta-ddot and q-ddot.
 """
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, Sine
+from pydrake.systems.primitives import Sine
 
 from conftest import random_params
 from drake_tail import dynamics

@@ -88,6 +88,6 @@ def test_bad_suffix_or_folder_leaves_target_untouched(results, tmp_path):
     target = tmp_path / "figure.xyz"
     with pytest.raises(ValueError, match="format"):
         plot_maneuver(results[0], path=target)
-    with pytest.raises(OSError):
-        plot_maneuver(results[0], path=tmp_path / "missing" / "figure.png")
-    assert os.listdir(tmp_path) == []
+    assert os.listdir(tmp_path) == []  # nothing half-written
+    plot_maneuver(results[0], path=tmp_path / "new" / "figure.png")  # folders are created
+    assert os.listdir(tmp_path / "new") == ["figure.png"]

@@ -3,13 +3,10 @@ are computed (a perturbed input flips one), and a real-browser render of the rep
 import base64
 import json
 import math
-import os
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
-import numpy as np
 import pytest
 
 from drake_tail.reproduce import OUTPUT_FILES, PaperSetup, evaluate_claims, reproduce

@@ -7,7 +7,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from scipy.integrate import solve_ivp
 
 from conftest import random_params
-from drake_tail import dynamics
+
 from drake_tail.controllers import ControllerConfigurationError
 from drake_tail.params import ParameterError, TemplateParams, paper_tail, paper_wheel
 from drake_tail.simulation import ManeuverScenario, load_scenario, simulate

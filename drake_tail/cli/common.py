@@ -3,7 +3,9 @@
 import argparse
 import json
 import math
+import os
 import sys
+from pathlib import Path
 
 from ..params import ParameterError, TemplateParams, paper_preset
 
@@ -90,3 +92,26 @@ def print_table(rows, *, title: "str | None" = None) -> None:
         if isinstance(value, float):
             value = f"{value:.6g}"
         print(f"  {str(name):<{width}}  {value} {unit}".rstrip())
+
+
+def check_output_path(flag: str, path, suffixes) -> Path:
+    """Check an output file flag before any work: not a directory, an existing writable folder,
+    a known suffix (``suffixes`` without dots, or None for any). Raises :class:`CliError`."""
+    path = Path(path)
+    if path.is_dir():
+        raise CliError(f"{flag} {path}: is a directory")
+    folder = path.parent
+    if not folder.is_dir():
+        raise CliError(f"{flag} {path}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise CliError(f"{flag} {path}: folder {folder} is not writable")
+    if suffixes is not None and path.suffix[1:].lower() not in suffixes:
+        raise CliError(f"{flag} {path}: unknown file type {path.suffix!r}; accepted: "
+                       + ", ".join(f".{s}" for s in sorted(suffixes)))
+    return path
+
+
+def figure_suffixes():
+    """The file suffixes matplotlib can write."""
+    from matplotlib.figure import Figure
+    return set(Figure().canvas.get_supported_filetypes())

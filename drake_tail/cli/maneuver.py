@@ -7,10 +7,10 @@ r = 0.4 m, a 10 deg body rotation in 0.2 s from rest with the tail straight down
 """
 
 import math
-import os
 from pathlib import Path
 
-from .common import CliError, add_param_flags, finite, params_from_args, print_json, print_table
+from .common import (CliError, add_param_flags, check_output_path, figure_suffixes, finite,
+                     params_from_args, print_json, print_table)
 
 CONTROLLER_CHOICES = ("body-angle", "tail-angle", "bang-bang")
 
@@ -142,26 +142,6 @@ def resolve(args) -> dict:
     return {"inputs": inputs, "kwargs": kwargs}
 
 
-def _check_output_path(flag: str, path, suffixes) -> Path:
-    path = Path(path)
-    if path.is_dir():
-        raise CliError(f"{flag} {path}: is a directory")
-    folder = path.parent
-    if not folder.is_dir():
-        raise CliError(f"{flag} {path}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise CliError(f"{flag} {path}: folder {folder} is not writable")
-    if suffixes is not None and path.suffix[1:].lower() not in suffixes:
-        raise CliError(f"{flag} {path}: unknown file type {path.suffix!r}; accepted: "
-                       + ", ".join(f".{s}" for s in sorted(suffixes)))
-    return path
-
-
-def _figure_suffixes():
-    from matplotlib.figure import Figure
-    return set(Figure().canvas.get_supported_filetypes())
-
-
 def _flag_for(message: str) -> str:
     field = message.split(" ", 1)[0].split(":", 1)[0]
     return _FIELD_FLAGS.get(field, "")
@@ -214,9 +194,9 @@ def run(args) -> int:
     resolved = resolve(args)
     inputs, kwargs = resolved["inputs"], resolved["kwargs"]
     plot_path = (None if args.plot is None
-                 else _check_output_path("--plot", args.plot, _figure_suffixes()))
+                 else check_output_path("--plot", args.plot, figure_suffixes()))
     html_path = (None if args.html is None
-                 else _check_output_path("--html", args.html, {"html", "htm"}))
+                 else check_output_path("--html", args.html, {"html", "htm"}))
     meshcat = _start_meshcat() if html_path is not None else None
     try:
         result = simulate(**kwargs, meshcat=meshcat)

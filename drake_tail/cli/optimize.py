@@ -1,0 +1,250 @@
+"""``drake-tail optimize``: the best maneuver under real actuator limits (beyond the paper).
+
+Drake's DirectCollocation on the reduced model (:mod:`drake_tail.optimal`): minimum time for a
+body rotation, or minimum ``integral tau^2 dt`` for a given duration, under a torque limit, a
+hinge-speed limit, a DC-motor line and a hinge range; then the plan is tracked in closed loop on
+the URDF MultibodyPlant with the torque limit active, and every limit is checked there.
+
+Exit codes: 0 a feasible plan (and, unless ``--no-check``, the closed-loop check ran), 1 the
+request is infeasible (the reason is printed; ``--json`` still prints the document), 2 bad flags.
+"""
+
+import math
+
+from .common import (CliError, add_param_flags, check_output_path, figure_suffixes, finite,
+                     params_from_args, print_json, print_table)
+
+# Field names in the library's error messages -> the flag that sets them.
+_FIELD_FLAGS = {
+    "torque_limit": "--torque-limit", "speed_limit": "--speed-limit",
+    "stall_torque": "--stall-torque", "free_speed": "--free-speed",
+    "stall_torque and free_speed": "--stall-torque/--free-speed",
+    "hinge range": "--q-min-deg/--q-max-deg", "num_knots": "--knots",
+    "refine_knots": "--refine-knots", "duration": "--duration", "min-time": "--objective",
+    "solver": "--solver",
+}
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "optimize",
+        help="optimal maneuver under actuator limits (Drake trajectory optimization)",
+        description="Minimum-time or minimum-energy body rotation under a torque limit, a "
+                    "hinge-speed limit, a DC-motor line |tau| <= stall (1 - |qdot|/free) and a "
+                    "hinge range, by Drake's DirectCollocation (SNOPT, else IPOPT) on the reduced "
+                    "model; then tracked in closed loop on the URDF plant with the torque limit "
+                    "active. Exit code 0: feasible, 1: infeasible (reason printed), 2: bad flags.")
+    add_param_flags(parser)
+    group = parser.add_argument_group("maneuver")
+    group.add_argument("--objective", choices=("min-time", "min-energy"), default="min-time",
+                       help="min-time (needs --torque-limit or --stall-torque/--free-speed) or "
+                            "min-energy (integral tau^2 dt over --duration) (default min-time)")
+    group.add_argument("--dtheta-deg", type=float, default=10.0, metavar="DEG",
+                       help="body rotation [deg] (default 10)")
+    group.add_argument("--duration", type=float, default=None, metavar="S",
+                       help="maneuver time for min-energy [s] (default 0.2)")
+    group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
+                       help="initial hinge angle [deg], 0 straight back, +90 straight down "
+                            "(default 90)")
+    group.add_argument("--body-rate", type=float, default=0.0, metavar="RAD_S",
+                       help="initial body pitch rate [rad/s], hinge at rest; sets h0 (default 0)")
+    limits = parser.add_argument_group("actuator limits (unlimited when omitted)")
+    limits.add_argument("--torque-limit", type=float, default=None, metavar="NM",
+                        help="|tau| <= NM [N m]; also the URDF effort limit of the closed-loop run")
+    limits.add_argument("--speed-limit", type=float, default=None, metavar="RAD_S",
+                        help="|qdot| <= RAD_S [rad/s]")
+    limits.add_argument("--stall-torque", type=float, default=None, metavar="NM",
+                        help="motor line: stall torque [N m] (with --free-speed)")
+    limits.add_argument("--free-speed", type=float, default=None, metavar="RAD_S",
+                        help="motor line: no-load speed [rad/s] (with --stall-torque)")
+    limits.add_argument("--q-min-deg", type=float, default=None, metavar="DEG",
+                        help="hinge range lower stop [deg]")
+    limits.add_argument("--q-max-deg", type=float, default=None, metavar="DEG",
+                        help="hinge range upper stop [deg]")
+    solve = parser.add_argument_group("solver")
+    solve.add_argument("--knots", type=int, default=41, help="knots of the first solve (41)")
+    solve.add_argument("--refine-knots", type=int, default=61,
+                       help="knots of the refining solve, 0 for none (61)")
+    solve.add_argument("--solver", choices=("snopt", "ipopt"), default=None,
+                       help="NLP solver (default SNOPT if this Drake ships it, else IPOPT)")
+    solve.add_argument("--no-check", action="store_true",
+                       help="skip the closed-loop simulation on the URDF plant")
+    out = parser.add_argument_group("output")
+    out.add_argument("--json", action="store_true", help="print the result as JSON")
+    out.add_argument("--plot", default=None, metavar="FILE.png",
+                     help="write the plan (and the closed-loop run) to a figure")
+    out.add_argument("--html", default=None, metavar="FILE.html",
+                     help="write a self-contained Meshcat replay of the closed-loop run")
+    parser.set_defaults(func=run)
+
+
+def _limits_from_args(args):
+    from ..optimal import ActuatorLimits, OptimalControlError
+    torque = finite("--torque-limit", args.torque_limit, positive=True)
+    speed = finite("--speed-limit", args.speed_limit, positive=True)
+    stall = finite("--stall-torque", args.stall_torque, positive=True)
+    free = finite("--free-speed", args.free_speed, positive=True)
+    if (stall is None) != (free is None):
+        raise CliError("--stall-torque/--free-speed: the motor line needs both")
+    q_min = finite("--q-min-deg", args.q_min_deg)
+    q_max = finite("--q-max-deg", args.q_max_deg)
+    if q_min is not None and q_max is not None and not q_min < q_max:
+        raise CliError(f"--q-min-deg = {q_min:g}, --q-max-deg = {q_max:g}: need q-min < q-max")
+    try:
+        return ActuatorLimits(torque_limit=torque, speed_limit=speed, stall_torque=stall,
+                              free_speed=free,
+                              q_min=None if q_min is None else math.radians(q_min),
+                              q_max=None if q_max is None else math.radians(q_max))
+    except OptimalControlError as err:
+        raise CliError(str(err)) from None
+
+
+def resolve(args) -> dict:
+    """Check the flags and return the :func:`~drake_tail.optimal.optimize_maneuver` keywords.
+
+    Raises:
+        CliError: naming the bad flag.
+    """
+    params = params_from_args(args)
+    limits = _limits_from_args(args)
+    dtheta_deg = finite("--dtheta-deg", args.dtheta_deg)
+    q0_deg = finite("--q0-deg", args.q0_deg)
+    body_rate = finite("--body-rate", args.body_rate)
+    duration = finite("--duration", args.duration, positive=True)
+    if args.objective == "min-time":
+        if limits.torque_bound is None:
+            raise CliError("--objective min-time needs --torque-limit or --stall-torque/"
+                           "--free-speed: without a torque bound the maneuver is instantaneous")
+        if duration is not None:
+            raise CliError("--duration: only for --objective min-energy (min-time finds it)")
+    elif duration is None:
+        duration = 0.2
+    if args.knots < 5:
+        raise CliError(f"--knots = {args.knots}: accepted integers >= 5")
+    if args.refine_knots != 0 and args.refine_knots < 5:
+        raise CliError(f"--refine-knots = {args.refine_knots}: accepted 0 (none) or >= 5")
+    if args.no_check and args.html is not None:
+        raise CliError("--html replays the closed-loop run: drop --no-check")
+    if dtheta_deg == 0.0 and body_rate == 0.0:
+        raise CliError("--dtheta-deg = 0 from rest: nothing to optimize")
+    return dict(params=params, objective=args.objective, dtheta=math.radians(dtheta_deg),
+                duration=duration, q0=math.radians(q0_deg), body_rate=body_rate, limits=limits,
+                num_knots=args.knots, refine_knots=args.refine_knots or None, solver=args.solver)
+
+
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def _paper_plans(opt, kwargs) -> dict:
+    """The paper's quintic / bang-bang plans under the same limits, for comparison."""
+    from ..optimal import (OptimalControlError, bang_bang_min_duration, quintic_ideal_tracking,
+                           quintic_min_duration)
+    p, limits = kwargs["params"], kwargs["limits"]
+    out = {}
+    if kwargs["objective"] == "min-time":
+        out["quintic_time"] = quintic_min_duration(p, dtheta=kwargs["dtheta"], q0=kwargs["q0"],
+                                                   limits=limits, body_rate=kwargs["body_rate"])
+        out["bang_bang_time"] = (bang_bang_min_duration(p, dtheta=kwargs["dtheta"], limits=limits,
+                                                        q0=kwargs["q0"])
+                                 if kwargs["body_rate"] == 0.0 else None)
+        out["bang_bang_exact"] = p.r == 0.0
+    else:
+        try:
+            run = quintic_ideal_tracking(p, dtheta=kwargs["dtheta"], duration=kwargs["duration"],
+                                         q0=kwargs["q0"], body_rate=kwargs["body_rate"],
+                                         samples=4001)
+            out["quintic_energy"] = run.energy
+            out["quintic_peak_torque"] = run.peak_torque
+            out["quintic_within_limits"] = all(
+                v["held"] for v in limits.check(run.tau, run.qdot, run.q).values())
+        except OptimalControlError as err:
+            out["quintic_energy"] = None
+            out["quintic_note"] = str(err)
+    return out
+
+
+def run(args) -> int:
+    from ..optimal import OptimalControlError, optimize_maneuver, plot_optimal, track_optimal
+
+    kwargs = resolve(args)
+    plot_path = (None if args.plot is None
+                 else check_output_path("--plot", args.plot, figure_suffixes()))
+    html_path = (None if args.html is None
+                 else check_output_path("--html", args.html, {"html", "htm"}))
+    try:
+        opt = optimize_maneuver(**kwargs)
+    except OptimalControlError as err:
+        message = str(err)
+        flag = next((f for key, f in _FIELD_FLAGS.items() if message.startswith(key)), "")
+        raise CliError(f"{flag}: {message}" if flag else message) from None
+
+    tracking, meshcat = None, None
+    if opt.feasible and not args.no_check:
+        if html_path is not None:
+            from ..replay import MeshcatUnavailable, start_meshcat
+            try:
+                meshcat = start_meshcat()
+            except MeshcatUnavailable as err:
+                raise CliError(f"--html: {err}") from None
+        tracking = track_optimal(opt, meshcat=meshcat)
+    if opt.feasible and plot_path is not None:
+        try:
+            plot_optimal(opt, tracking=tracking, path=plot_path)
+        except (OSError, ValueError) as err:
+            raise CliError(f"--plot {plot_path}: {err}") from None
+    if meshcat is not None:
+        from ..replay import write_static_html
+        try:
+            write_static_html(meshcat, html_path)
+        except OSError as err:
+            raise CliError(f"--html {html_path}: {err}") from None
+    written = {"plot": str(plot_path) if opt.feasible and plot_path is not None else None,
+               "html": str(html_path) if meshcat is not None else None}
+
+    summary = opt.summary()
+    if opt.feasible:
+        summary.update(_paper_plans(opt, kwargs))
+    summary["simulation"] = None if tracking is None else tracking.summary()
+    summary["parameters"] = kwargs["params"].as_dict()
+    summary["outputs"] = written
+    if args.json:
+        print_json(_json_safe(summary))
+        return 0 if opt.feasible else 1
+    p = kwargs["params"]
+    title = (f"optimize: {p.appendage} (m1 = {p.m1:g} kg, I1 = {p.I1:g} kg m^2, r = {p.r:g} m, "
+             f"l = {p.l:g} m), {opt.objective}, dtheta = {args.dtheta_deg:g} deg, "
+             f"q0 = {args.q0_deg:g} deg, body rate = {args.body_rate:g} rad/s")
+    if not opt.feasible:
+        print(title)
+        print(f"  {opt.reason}")
+        return 1
+    rows = [("solver", f"{opt.solver} ({opt.status}, {opt.num_knots} knots)", ""),
+            ("duration", opt.duration, "s"), ("peak_torque", opt.peak_torque, "N m"),
+            ("peak_motor_speed", opt.peak_motor_speed, "rad/s"),
+            ("energy (int tau^2 dt)", opt.energy, "N^2 m^2 s"),
+            ("positive_work", opt.positive_work, "J"),
+            ("active_limits", ", ".join(opt.active_limits) or "none", ""),
+            ("final_hinge_rate", opt.final_hinge_rate, "rad/s")]
+    for key, unit in (("quintic_time", "s"), ("bang_bang_time", "s"), ("quintic_energy",
+                                                                       "N^2 m^2 s")):
+        if summary.get(key) is not None:
+            rows.append((key, summary[key], unit))
+    rows.append(("solve_time", opt.solve_time, "s"))
+    if tracking is not None:
+        rows += [("closed loop: limits held", "yes" if tracking.limits_held else "no", ""),
+                 ("closed loop: final body-angle error", tracking.final_body_angle_error, "rad"),
+                 ("closed loop: peak commanded torque", tracking.commanded_torque_peak, "N m")]
+    print_table(rows, title=title)
+    for warning in opt.warnings:
+        print(f"  warning: {warning}")
+    for path in written.values():
+        if path is not None:
+            print(f"wrote {path}")
+    return 0
