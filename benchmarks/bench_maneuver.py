@@ -241,9 +241,10 @@ def main(argv=None):
               lambda: run_simulate(None, None))]
     coarse_log = T_FINAL / 20
     for label, period in (("dense log", DENSE_LOG_PERIOD), ("log T_end/20", coarse_log),
-                          ("log T_end", T_FINAL)):
+                          ("log T_end", T_FINAL), ("log each step", 0.0)):
         acc = coarsest(DRAKE_ACCURACIES, lambda a, p=period: run_simulate(a, p), target)
-        specs.append((f"drake simulate(), {label}", f"accuracy {acc:g}, log {period:.4g} s",
+        setting = f"accuracy {acc:g}, " + (f"log {period:.4g} s" if period else "per-step log")
+        specs.append((f"drake simulate(), {label}", setting,
                       lambda a=acc, p=period: run_simulate(a, p)))
     acc = coarsest(DRAKE_ACCURACIES, lambda a: run_manual(a, coarse_log), target)
     specs.append(("what-if: scalar controller", f"accuracy {acc:g}, log {coarse_log:.4g} s",
@@ -288,6 +289,7 @@ def main(argv=None):
     t_scipy = median[index["scipy DOP853"]]
     print()
     for label, name in (
+            ("drake simulate(), log each step", "drake simulate(), log each step"),
             ("drake simulate(), log T_end/20", "drake simulate(), log T_end/20"),
             ("drake simulate(), defaults", "drake simulate(), defaults"),
             ("what-if scalar ctrl, per-step log", "what-if: scalar ctrl, log each step")):
