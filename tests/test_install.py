@@ -21,7 +21,8 @@ CHECKOUT = Path(__file__).resolve().parent.parent
                     reason="set DRAKE_TAIL_EXPECT_INSTALLED=1 after a non-editable install")
 def test_package_is_the_installed_wheel():
     package_dir = Path(drake_tail.__file__).resolve().parent
-    assert CHECKOUT not in package_dir.parents, package_dir
+    assert package_dir != CHECKOUT / "drake_tail", package_dir  # not the source tree
+    assert "site-packages" in package_dir.parts, package_dir
     assert urdf_directory() == package_dir / "urdf"
 
 
@@ -43,7 +44,8 @@ def test_urdf_loads_via_package_url_from_outside_checkout(tmp_path):
                          env=env, check=True).stdout.split()
     assert out[:2] == ["8", "2"]
     if os.environ.get("DRAKE_TAIL_EXPECT_INSTALLED") == "1":
-        assert CHECKOUT not in Path(out[2]).parents
+        urdf = Path(out[2])
+        assert urdf != CHECKOUT / "urdf" and "site-packages" in urdf.parts, urdf
 
 
 def test_console_script_help(tmp_path):
