@@ -6,11 +6,12 @@ with ``os.replace``, so an interrupted run never leaves a half-written file.
 """
 
 import contextlib
+import json
 import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_output", "atomic_write_text", "save_figure"]
+__all__ = ["atomic_output", "atomic_write_text", "json_default", "write_json", "save_figure"]
 
 
 @contextlib.contextmanager
@@ -56,3 +57,18 @@ def save_figure(fig, path, *, dpi=100) -> Path:
     with atomic_output(path) as temporary:
         fig.savefig(temporary, format=fmt, dpi=dpi)
     return path
+
+
+def json_default(value):
+    """``json.dump(..., default=json_default)``: numpy scalars and arrays as plain numbers."""
+    import numpy as np
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"not JSON serializable: {type(value).__name__}")
+
+
+def write_json(path, data) -> Path:
+    """Write ``data`` as indented JSON to ``path`` atomically."""
+    return atomic_write_text(path, json.dumps(data, indent=2, default=json_default) + "\n")

@@ -565,13 +565,16 @@ def urdf_mass_matrix_residual(params: TemplateParams) -> float:
 def eq8_coefficients(params: TemplateParams):
     """``(A, B, C)`` of eq. (8) [kg m^2]: A = I1 + mu l^2 - I0 - mu r^2,
     B = I0 + I1 + mu (l - r)^2, C = sqrt((I0 + I1 + mu l^2 + mu r^2)^2 - (2 mu r l)^2).
-    C >= B > 0 with C = B exactly when r l = 0 (then eq. 8 is linear in q)."""
+    C >= B > 0 with C = B exactly when r l = 0 (then eq. 8 is linear in q).
+
+    ``params`` is any object with attributes ``mu, I0, I1, r, l`` (a :class:`TemplateParams`,
+    or numpy arrays of many designs, which broadcast: e.g. a ``types.SimpleNamespace``)."""
     mu, I0, I1, r, l = params.mu, params.I0, params.I1, params.r, params.l
     a = I0 + I1 + mu * (l ** 2 + r ** 2)
     b = 2 * mu * r * l
     A = I1 + mu * l ** 2 - I0 - mu * r ** 2
     B = I0 + I1 + mu * (l - r) ** 2
-    C = math.sqrt(B * (a + b))  # = sqrt(a^2 - b^2), since a - b = B
+    C = np.sqrt(B * (a + b))  # = sqrt(a^2 - b^2), since a - b = B
     return A, B, C
 
 
@@ -600,8 +603,10 @@ def body_angle_zero_momentum(params: TemplateParams, q, q0=0.0, theta0=0.0):
     -(M12/M11) (q - q0) of eqs. (9)-(11) with h0 = 0.
 
     Args:
-        params: the design. q: hinge angle(s) [rad] (array allowed, unwrapped: 4 pi is two turns).
-        q0, theta0: the initial hinge and body angles [rad].
+        params: the design: any object with attributes ``mu, I0, I1, r, l`` (see
+            :func:`eq8_coefficients`); numpy arrays of many designs broadcast against ``q``.
+        q: hinge angle(s) [rad] (array allowed, unwrapped: 4 pi is two turns).
+        q0, theta0: the initial hinge and body angles [rad] (arrays broadcast).
     """
     A, _, C = eq8_coefficients(params)
     q = np.asarray(q, dtype=float)

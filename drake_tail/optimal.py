@@ -935,13 +935,8 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
     Raises:
         OptimalControlError: ``opt`` is not feasible.
     """
-    from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-    from pydrake.systems.framework import DiagramBuilder
-
     from .controllers import gains_for_duration
-    from .models import make_plant
-    from .simulation import (ManeuverPlan, add_controlled_template, collect_result,
-                             default_simulator_config, set_initial_state)
+    from .simulation import ManeuverPlan, run_plan
     if not opt.feasible:
         raise OptimalControlError(f"track_optimal: the plan is not feasible ({opt.reason})")
     T = opt.duration
@@ -953,31 +948,9 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
                         body_rate=opt.body_rate, h0=opt.h0, theta_target=opt.theta_target,
                         q_target=None, trajectory=opt.theta_trajectory,
                         gains=gains or gains_for_duration(T))
-    builder = DiagramBuilder()
-    plant, model, scene_graph = make_plant(opt.params, torque_limit=limits.torque_bound,
-                                           gravity=gravity, builder=builder)
-    controlled = add_controlled_template(builder, plant, model, plan, log_period=log_period)
-    visualizer = None
-    if meshcat is not None:
-        from pydrake.geometry import MeshcatVisualizer
-        visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-    diagram = builder.Build()
-    diagram.set_name("drake_tail_optimal_maneuver")
-    simulator = Simulator(diagram)
-    ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
-    root = simulator.get_mutable_context()
-    set_initial_state(controlled, plant.GetMyMutableContextFromRoot(root))
-    if visualizer is not None:
-        visualizer.StartRecording()
-    simulator.Initialize()
-    start = _time.perf_counter()
-    simulator.AdvanceTo(t_final)
-    wall = _time.perf_counter() - start
-    if visualizer is not None:
-        visualizer.StopRecording()
-        visualizer.PublishRecording()
-    run = collect_result(controlled, root, params=opt.params, torque_limit=limits.torque_bound,
-                         wall_time=wall)
+    run = run_plan(opt.params, plan, t_final=t_final, torque_limit=limits.torque_bound,
+                   gravity=gravity, log_period=log_period, simulator_config=simulator_config,
+                   meshcat=meshcat, name="drake_tail_optimal_maneuver")
     commanded, applied = run.commanded_torque, run.applied_torque
     checks = {}
     margins_cmd = limits.margins(commanded, run.qdot, run.q)

@@ -12,7 +12,6 @@ The paper's conclusions (VI.A a-c, VI.B a-b) are decided from the simulation num
 
 import csv
 import dataclasses
-import json
 import math
 import os
 import shutil
@@ -25,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from . import cheetah, design, figures, holonomy
-from .files import save_figure
+from .files import save_figure, write_json
 from .params import TemplateParams
 from .replay import MeshcatUnavailable, record_side_by_side, write_static_html
 from .simulation import simulate
@@ -278,18 +277,6 @@ def _report_markdown(summary, design_json, table_rows, elapsed):
     return "\n".join(lines)
 
 
-def _write_json(path, data):
-    Path(path).write_text(json.dumps(data, indent=2, default=_json_default) + "\n")
-
-
-def _json_default(value):
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serializable: {type(value).__name__}")
-
-
 def _write_csv(path, rows):
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -343,7 +330,7 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
 
         _progress("section IV design formulas", quiet)
         design_json = design_numbers(setup)
-        _write_json(stage / "design.json", design_json)
+        write_json(stage / "design.json", design_json)
 
         _progress("holonomy: symbolic integrability condition and the cases of III.C", quiet)
         derivation = holonomy.verify_derivation()
@@ -356,7 +343,7 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
             "h0_for_nonzero_cases": h0,
             "h0_source": "extended flight phase of Table I: h0 = M11(q0) omega",
             "cases": holonomy_cases(setup, h0)}
-        _write_json(stage / "holonomy.json", holonomy_json)
+        write_json(stage / "holonomy.json", holonomy_json)
 
         replay_note = None
         if html:
@@ -383,7 +370,7 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
             "replay": replay_note or "replay_tail_vs_wheel.html",
             "elapsed_s": elapsed,
         }
-        _write_json(stage / "summary.json", summary)
+        write_json(stage / "summary.json", summary)
         (stage / "REPORT.md").write_text(_report_markdown(summary, design_json, requirements,
                                                           elapsed))
         for path in sorted(stage.iterdir()):

@@ -330,7 +330,6 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
     Returns:
         :class:`ManeuverResult`.
     """
-    import time as _time
     params = params or paper_tail()
     params.validate()
     if controller == "tail-angle" and tail_sweep is None:
@@ -347,6 +346,20 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
     plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration, q0=q0,
                          theta0=theta0, body_rate=body_rate, tail_sweep=tail_sweep, gains=gains,
                          bang_bang_torque=bang_bang_torque, model_params=model_params)
+    return run_plan(params, plan, torque_limit=torque_limit, model_params=model_params,
+                    gravity=gravity, log_period=log_period, t_final=t_final,
+                    simulator_config=simulator_config, meshcat=meshcat)
+
+
+def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
+             torque_limit: "float | None" = None, model_params: "TemplateParams | None" = None,
+             gravity: bool = True, log_period: float = 1e-3,
+             simulator_config: "SimulatorConfig | None" = None, meshcat=None,
+             name: str = "drake_tail_maneuver") -> ManeuverResult:
+    """Build the closed-loop Diagram for a resolved ``plan`` (e.g. from :func:`plan_maneuver`,
+    or one whose trajectory comes from an optimizer), simulate it to ``t_final`` [s] from the
+    plan's initial state and return the logs. Other arguments as in :func:`simulate`."""
+    import time as _time
     builder = DiagramBuilder()
     plant, model, scene_graph = make_plant(params, torque_limit=torque_limit, gravity=gravity,
                                            builder=builder)
@@ -357,7 +370,7 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         from pydrake.geometry import MeshcatVisualizer
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
-    diagram.set_name("drake_tail_maneuver")
+    diagram.set_name(name)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
     root = simulator.get_mutable_context()

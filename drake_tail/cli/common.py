@@ -7,6 +7,7 @@ import os
 import sys
 from pathlib import Path
 
+from ..files import json_default
 from ..params import ParameterError, TemplateParams, paper_preset
 
 
@@ -70,17 +71,8 @@ def finite(name: str, value, *, positive=False, nonnegative=False):
 
 
 def print_json(data) -> None:
-    json.dump(data, sys.stdout, indent=2, sort_keys=False, default=_json_default)
+    json.dump(data, sys.stdout, indent=2, sort_keys=False, default=json_default)
     sys.stdout.write("\n")
-
-
-def _json_default(value):
-    import numpy as np
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"not JSON serializable: {type(value).__name__}")
 
 
 def print_table(rows, *, title: "str | None" = None) -> None:
