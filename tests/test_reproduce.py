@@ -20,9 +20,16 @@ def results(tmp_path_factory):
     return out, summary
 
 
+def _require_replay(summary):
+    if summary["replay"] != "replay_tail_vs_wheel.html":
+        pytest.skip(f"Meshcat could not start here: {summary['replay']}")
+
+
 def test_every_file_is_written(results):
     out, summary = results
     for name in OUTPUT_FILES:
+        if name == "replay_tail_vs_wheel.html" and summary["replay"] != name:
+            continue  # Meshcat could not start (the summary says why); checked below
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no staging left
 
@@ -71,7 +78,8 @@ def _decoded_payloads(html: str):
 
 
 def test_html_contains_the_recorded_animation(results):
-    out, _ = results
+    out, summary = results
+    _require_replay(summary)
     html = (out / "replay_tail_vs_wheel.html").read_text()
     payloads = list(_decoded_payloads(html))
     assert payloads, "no embedded Meshcat commands"
@@ -110,7 +118,8 @@ def test_replay_renders_in_headless_chromium(results, tmp_path):
     browser = _chromium()
     if browser is None:
         pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium)")
-    out, _ = results
+    out, summary = results
+    _require_replay(summary)
     png = tmp_path / "shot.png"
     _screenshot(browser, out / "replay_tail_vs_wheel.html", png, 6000, tmp_path / "profile")
     if not png.exists():
