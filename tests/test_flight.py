@@ -239,6 +239,11 @@ def test_cli_flight_json_defaults(capsys, perfect):
 
 
 def test_cli_flight_flags_plot_and_html(tmp_path, capsys):
+    from drake_tail.replay import MeshcatUnavailable, start_meshcat
+    try:
+        start_meshcat()
+    except MeshcatUnavailable as err:
+        pytest.skip(f"Meshcat cannot start here: {err}")
     png, html = tmp_path / "flight.png", tmp_path / "flight.html"
     assert main(["flight", "--json", "--phase", "gathered", "--appendage", "wheel",
                  "--control-rate", "500", "--noise", "0.002", "--seed", "3", "--delay", "0.004",

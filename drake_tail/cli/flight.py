@@ -149,8 +149,11 @@ def run(args) -> int:
     scenario = scenario_from_args(args)
     meshcat = None
     if args.html:
-        from pydrake.geometry import Meshcat, MeshcatParams
-        meshcat = Meshcat(MeshcatParams(host="localhost", port=0))
+        from ..replay import MeshcatUnavailable, start_meshcat
+        try:
+            meshcat = start_meshcat()
+        except MeshcatUnavailable as err:
+            raise CliError(f"--html {args.html}: {err}") from None
     try:
         result = simulate_flight(scenario, meshcat=meshcat)
     except (FlightError, ControllerConfigurationError, ModelError) as err:
