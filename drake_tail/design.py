@@ -1,6 +1,6 @@
 """Momentum-device design (paper IV, eqs. 12-15): formulas, sizing and vectorized screening.
 
-Three layers:
+Five layers:
 
 1. **Formulas** of paper IV, eqs. (12)-(15): :func:`bang_bang_torque`, :func:`wheel_speed`,
    :func:`tail_mass`, :func:`tail_speed`. They assume (ERRATA item 7) the appendage hinged at the
@@ -20,7 +20,21 @@ Three layers:
    (numpy, vectorized over designs, any ``r``): the body follows the rest-to-rest quintic
    ``theta(t) = theta0 + dtheta s(t/T)``, ``s(u) = 10u^3 - 15u^4 + 6u^5``, at ``h0 = 0``; the hinge
    follows from the momentum constraint (eq. 3) and the torque from eq. (2), second line.
-   :func:`random_designs` draws seeded design sets for sweeps.
+   :func:`random_designs` draws seeded design sets for sweeps. Eq. (8) comes from
+   :func:`drake_tail.holonomy.body_angle_zero_momentum` / :func:`~drake_tail.holonomy.
+   eq8_coefficients` (vectorized over designs), the quintic from
+   :func:`drake_tail.trajectories.rest_to_rest_profile` (the Newton inner loop writes both out
+   for speed; see the comments there).
+
+4. **Formulas vs simulation**, :func:`formula_vs_simulation`: for one design, the r = 0 formulas
+   against closed-loop Drake simulations (:func:`drake_tail.simulation.simulate`, bang-bang and
+   body-angle control) over a range of hinge offsets r; :func:`plot_formula_vs_simulation`.
+
+5. **Sweeps**, :func:`design_sweep`: tails and wheels sampled or on a grid
+   (:func:`sweep_designs`), screened (:func:`screen_table`), a subset verified by closed-loop
+   simulation (:func:`verify_design_task`, a picklable task for
+   :func:`drake_tail.studies.run_tasks` on a process pool or Dask), CSV tables and plots
+   (:func:`plot_sweep`).
 
 Sign convention (the one of :mod:`drake_tail.dynamics`): ``tau`` is the hinge motor's torque on
 the appendage, positive in the +q (= +theta, nose-up) sense; the body receives ``-tau``. So a
@@ -32,13 +46,20 @@ relative to the body, ``q = 0`` straight back, ``q = +pi/2`` straight down.
 import dataclasses
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
+
+from . import holonomy
+from .trajectories import rest_to_rest_profile
 
 __all__ = [
     "DesignError", "bang_bang_torque", "wheel_speed", "tail_mass", "tail_speed",
     "body_angle_change", "Design", "SizingResult", "size_appendage", "ScreeningResult",
-    "screen_designs", "random_designs",
+    "screen_designs", "random_designs", "QUINTIC_TORQUE_FACTOR", "QUINTIC_SPEED_FACTOR",
+    "formula_requirements", "formula_vs_simulation", "plot_formula_vs_simulation",
+    "SWEEP_RANGES", "SWEEP_DEFAULTS", "sweep_designs", "screen_table", "verify_design_task",
+    "select_for_verification", "SweepResult", "design_sweep", "plot_sweep",
 ]
 
 
@@ -245,34 +266,22 @@ def tail_speed(tau, duration, I0, m0, m1, l):
 
 
 # =================================================================== eq. (8), continuous form
-def _eq8_coefficients(mu, I0, I1, r, l):
-    a = I0 + I1 + mu * (l ** 2 + r ** 2)          # M11 = a + b cos q
-    b = 2.0 * mu * r * l
-    A = I1 + mu * l ** 2 - I0 - mu * r ** 2
-    B = I0 + I1 + mu * (l - r) ** 2                 # = a - b > 0
-    C = np.sqrt(B * (a + b))                        # = sqrt(a^2 - b^2)
-    return A, B, C
-
-
-def _phi(q, k):
-    """atan(k tan(q/2)) continued across q = pi (mod 2 pi); k > 0:
-    ``q/2 - atan((1 - k) sin q / ((1 + k) + (1 - k) cos q))`` (denominator >= 2 min(1, k) > 0)."""
-    return 0.5 * q - np.arctan((1.0 - k) * np.sin(q) / ((1.0 + k) + (1.0 - k) * np.cos(q)))
+def _eq8_params(m0, I0, m1, I1, r, l):
+    """The attributes :func:`drake_tail.holonomy.eq8_coefficients` reads (``mu, I0, I1, r, l``)
+    for numpy arrays of designs (broadcast)."""
+    m0, I0, m1, I1, r, l = (np.asarray(x, dtype=float) for x in (m0, I0, m1, I1, r, l))
+    return SimpleNamespace(mu=_effective_mass(m0, m1), I0=I0, I1=I1, r=r, l=l)
 
 
 def body_angle_change(q0, q, *, m0, I0, m1, I1, r, l):
     """theta - theta0 [rad] after the hinge moves from ``q0`` to ``q`` at h0 = 0, eq. (8).
 
-    ``theta - theta0 = -(q - q0)/2 - (A/C) [atan((B/C) tan(q/2)) - atan((B/C) tan(q0/2))]`` with
-    ``A = I1 + mu l^2 - I0 - mu r^2``, ``B = I0 + I1 + mu (l - r)^2``,
-    ``C = sqrt((I0 + I1 + mu l^2 + mu r^2)^2 - (2 mu r l)^2)``; the arctangents are continued
-    across ``q = pi`` so the result is the integral of ``dtheta/dq = -M12(q)/M11(q)`` along the
-    path from ``q0`` to ``q`` (valid for any geometry and any number of turns). Arrays broadcast.
+    A thin wrapper of :func:`drake_tail.holonomy.body_angle_zero_momentum` (the continuous form of
+    eq. 8, valid for any geometry and any number of turns: the integral of
+    ``dtheta/dq = -M12(q)/M11(q)`` along the path) for numpy arrays of designs given by their
+    parameters; arrays broadcast.
     """
-    mu = _effective_mass(np.asarray(m0, float), np.asarray(m1, float))
-    A, B, C = _eq8_coefficients(mu, I0, I1, r, l)
-    k = B / C
-    return -(np.asarray(q) - q0) / 2.0 - A / C * (_phi(q, k) - _phi(q0, k))
+    return holonomy.body_angle_zero_momentum(_eq8_params(m0, I0, m1, I1, r, l), q, q0=q0)
 
 
 # =================================================================== 2. sizing
@@ -606,16 +615,6 @@ def _size_wheel(m0, I0, dtheta, duration, rmax, torque, torque_limit, speed_limi
 
 
 # =================================================================== 3. vectorized screening
-def _quintic(u):
-    """s(u), s'(u), s''(u) of the rest-to-rest quintic s = 10u^3 - 15u^4 + 6u^5 (u = t/T)."""
-    u2 = u * u
-    v = 1.0 - u
-    s = u2 * u * (10.0 + u * (6.0 * u - 15.0))
-    ds = 30.0 * u2 * v * v
-    dds = 60.0 * u * v * (1.0 - 2.0 * u)
-    return s, ds, dds
-
-
 @dataclass
 class ScreeningResult:
     """Per-design results of :func:`screen_designs` (numpy arrays of the broadcast input shape).
@@ -680,9 +679,8 @@ def _reach(mu, I0, I1, r, l, q0, m12_0, dtheta):
         down = base - two_pi * np.ceil((base - q0) / two_pi)       # last <= q0
         hits.append(np.where(sigma > 0, up, down))
     q_hit = np.where(sigma > 0, np.minimum(*hits), np.maximum(*hits))
-    A, B, C = _eq8_coefficients(mu, I0, I1, r, l)
-    k = B / C
-    dth = -(q_hit - q0) / 2.0 - A / C * (_phi(q_hit, k) - _phi(q0, k))
+    dth = holonomy.body_angle_zero_momentum(SimpleNamespace(mu=mu, I0=I0, I1=I1, r=r, l=l),
+                                            q_hit, q0=q0)
     return np.where(has, np.abs(dth), np.inf), np.where(has, q_hit, np.nan), sigma
 
 
@@ -710,10 +708,20 @@ class _Maneuver:
         return _Maneuver(**{k: v[idx] for k, v in self.__dict__.items()})
 
     def theta(self, q, c, s):
-        """theta(q) - theta0 of eq. (8) (continuous form), with c = cos q, s = sin q."""
-        k = self.k
-        phi = 0.5 * q - np.arctan((1.0 - k) * s / ((1.0 + k) + (1.0 - k) * c))
-        return -(q - self.q0) / 2.0 - self.AC * (phi - self.phi0)
+        """theta(q) - theta0 of eq. (8), c = cos q, s = sin q: the continuous form of
+        :func:`drake_tail.holonomy.body_angle_zero_momentum`,
+        ``-(1 + A/C)(q - q0)/2 + (A/C)(G(q) - G(q0))``, ``G = atan((C - B) s / ((C + B) +
+        (C - B) c))`` (the denominator is > 0), with (A, B, C) from
+        :func:`~drake_tail.holonomy.eq8_coefficients`.
+
+        Evaluated here rather than by calling ``body_angle_zero_momentum`` because this is the
+        inner loop of the screening (two Newton steps per grid point): reusing the cos/sin of the
+        caller (from tan(q/2)), G(q0) and the coefficients, ``benchmarks/bench_screening.py`` takes
+        1.1-1.5 s for 10,000 designs; with the call it took 4.1 s (measured on the 2-core
+        development machine), over the 2 s target. The tests check the screening's end point
+        against ``body_angle_zero_momentum`` (tests/test_design_studies.py)."""
+        g = np.arctan(self.cmb * s / (self.cpb + self.cmb * c))
+        return self.lin * (q - self.q0) + self.AC * (g - self.g0)
 
     def slope(self, c):
         """dtheta/dq = -M12(q)/M11(q) along the h0 = 0 constraint."""
@@ -727,6 +735,9 @@ class _Maneuver:
         q = self.q0 + x * self.dq
         c, s = _cos_sin(q)
         u = 2.0 * p - x
+        # s(u), s'(u) of trajectories.rest_to_rest_profile written out: calling it here (it also
+        # computes s'' and clips u) made bench_screening.py ~10 % slower (10,000 designs, best of
+        # 7, three runs each: 1.17-1.19 s vs 1.03-1.12 s); elsewhere the screening calls it.
         u2 = u * u
         v = 1.0 - u
         su = u2 * u * (10.0 + u * (6.0 * u - 15.0))
@@ -744,7 +755,7 @@ class _Maneuver:
     def signals(self, u, c, s, out=None):
         """|tau|, |qdot|, |tau qdot| at u = t/T for cos q = c, sin q = s, stacked on axis 0;
         also returns M12(q)."""
-        _, ds, dds = _quintic(u)
+        _, ds, dds = rest_to_rest_profile(u)
         thd = ds * self.dth / self.T
         thdd = dds * self.dth / self.T ** 2
         m11 = self.a + self.b * c
@@ -916,10 +927,12 @@ def screen_designs(*, m0, I0, m1, I1, r, l, dtheta, duration, q0=np.pi / 2, n_st
     m12_0 = e + f * np.cos(q0)
     reach, q_hit, sigma = _reach(mu, I0, I1, r, l, q0, m12_0, dtheta)
     singular = (m12_0 == 0) | (np.abs(dtheta) >= reach)
-    A, B, C = _eq8_coefficients(mu, I0, I1, r, l)
-    k = B / C
     rho_min = np.minimum((e + f) / (a + b), (e - f) / (a - b))  # min over q of M12/M11
-    full = _Maneuver(a=a, b=b, e=e, f=f, M22=M22, k=k, AC=A / C, q0=q0, phi0=_phi(q0, k),
+    A, B, C = holonomy.eq8_coefficients(SimpleNamespace(mu=mu, I0=I0, I1=I1, r=r, l=l))
+    cmb = 2.0 * b * B / (C + B)                   # C - B without cancellation (C^2 - B^2 = 2bB)
+    cpb = C + B
+    full = _Maneuver(a=a, b=b, e=e, f=f, M22=M22, AC=A / C, lin=-0.5 * (1.0 + A / C), cmb=cmb,
+                     cpb=cpb, g0=np.arctan(cmb * np.sin(q0) / (cpb + cmb * np.cos(q0))), q0=q0,
                      dth=dtheta, T=T)
 
     names = ("peak_torque", "peak_speed", "peak_power", "sweep", "constraint_residual",
@@ -1096,7 +1109,8 @@ def _finish_peaks(model, p_grid, x_hist, best, best_i, refine_tol):
         cs, ss = _cos_sin(qs)
         ys, _ = model.signals(us, cs, ss)
         samples.append(np.take_along_axis(ys, sig[None], axis=0)[0])
-        miss = np.abs(model.theta(qs, cs, ss) - model.dth * _quintic(us)[0]).max(axis=0)
+        miss = np.abs(model.theta(qs, cs, ss)
+                      - model.dth * rest_to_rest_profile(us)[0]).max(axis=0)
         np.maximum(residual, miss, out=residual)
     ym, y0, yp = samples
     peaks = np.where(best > 0, _parabola_peak(ym, y0, yp), 0.0)
@@ -1159,3 +1173,677 @@ def random_designs(n, seed=0, appendage="tail") -> dict:
         I1 = m1 * rho ** 2
         l = np.zeros(n)
     return dict(m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=l, rho=rho)
+
+
+# =================================================================== 4. formulas vs simulation
+# At r = 0 the quintic body-angle maneuver needs max|s''| / 4 = 10 / (4 sqrt 3) = 1.443 times the
+# bang-bang torque of eq. (12) and max s' / 2 = 15/16 of its peak hinge speed (eqs. 13, 15):
+# same decoupled equations, only the body-rate profile differs (bang-bang peak rate 2 dtheta / T,
+# quintic 15/8 dtheta / T).
+QUINTIC_TORQUE_FACTOR = 10.0 / (4.0 * math.sqrt(3.0))
+QUINTIC_SPEED_FACTOR = 15.0 / 16.0
+
+
+def formula_requirements(params, *, dtheta, duration) -> dict:
+    """The r = 0 design formulas for one design (its ``r`` is not used).
+
+    Args:
+        params: a :class:`~drake_tail.params.TemplateParams` (tail or wheel).
+        dtheta: body rotation [rad], nonzero. duration: maneuver time T [s].
+
+    Returns:
+        ``torque`` |tau| [N m] and ``torque_signed`` (eq. 12), ``speed`` [rad/s] (peak hinge speed,
+        eq. 13 for a wheel, eq. 15 for a point-mass tail; both are ``|tau| T/2 (1/M22 + 1/I0)``
+        with ``M22 = I1 + mu l^2``, which this uses for any design), ``sweep`` |dq| [rad]
+        (``(1 + I0/M22) |dtheta|``), ``M22`` [kg m^2], and the same maneuver's r = 0 values under
+        the quintic body-angle plan, ``quintic_torque`` and ``quintic_speed``.
+    """
+    dtheta = _finite("dtheta", dtheta, "rad", nonzero=True)
+    tau = float(bang_bang_torque(params.I0, dtheta, duration))
+    M22 = params.I1 + params.mu * params.l ** 2
+    speed = float(_hinge_speed(tau, duration, params.I0, M22))
+    return dict(torque=abs(tau), torque_signed=tau, speed=speed,
+                sweep=(1.0 + params.I0 / M22) * abs(dtheta), M22=M22,
+                quintic_torque=abs(tau) * QUINTIC_TORQUE_FACTOR,
+                quintic_speed=speed * QUINTIC_SPEED_FACTOR)
+
+
+def _maneuver_summary(params, controller, *, dtheta, duration, q0, log_period, simulator_config,
+                      torque=None):
+    """simulate() one maneuver up to T (no settling time) and return its summary dict."""
+    from .simulation import simulate
+    result = simulate(params=params, controller=controller, dtheta=dtheta, duration=duration,
+                      q0=q0, settle_time=0.0, log_period=log_period,
+                      simulator_config=simulator_config, bang_bang_torque=torque)
+    return result.summary()
+
+
+def _calibrate_bang_bang(params, tau0, first, *, dtheta, tol, max_iter, **kw):
+    """Secant iteration on the bang-bang torque scale k (torque k tau0) until the body rotation at
+    T equals dtheta (relative ``tol``); ``first`` is the summary at k = 1. Returns (k, summary,
+    simulations, converged)."""
+    k_prev, f_prev = 1.0, first["body_rotation"] / dtheta - 1.0
+    if abs(f_prev) <= tol:
+        return 1.0, first, 0, True
+    ratio = first["body_rotation"] / dtheta
+    k = 1.0 / ratio if ratio > 0.05 else 2.0            # exact for linear (wheel) designs
+    summary = first
+    for iteration in range(1, max_iter + 1):
+        summary = _maneuver_summary(params, "bang-bang", dtheta=dtheta, torque=k * tau0, **kw)
+        f = summary["body_rotation"] / dtheta - 1.0
+        if abs(f) <= tol:
+            return k, summary, iteration, True
+        if f == f_prev:
+            break
+        k, k_prev, f_prev = k - f * (k - k_prev) / (f - f_prev), k, f
+        if not (math.isfinite(k) and k > 0):
+            break
+    return k, summary, iteration, False
+
+
+def formula_vs_simulation(appendage, r_values, *, dtheta=math.radians(10.0), duration=0.2,
+                          q0=math.pi / 2, calibrate=True, calibrate_tol=1e-9, max_iter=12,
+                          log_period=None, simulator_config=None) -> list:
+    """Measure how far the r = 0 formulas (eqs. 12-15) are from the closed-loop Drake simulation
+    of the same design hinged at ``r`` behind the body CoM (paper IV: "without bringing important
+    deviations").
+
+    For each ``r`` the design ``appendage.replace(r=r)`` is simulated with
+    :func:`drake_tail.simulation.simulate` (the URDF MultibodyPlant in closed loop, logged every
+    ``log_period``, up to T with no settling time):
+
+    * ``controller="bang-bang"`` with the eq. (12) torque (``bb_*``): the torque is the formula's
+      by construction; at r != 0 the body does not turn by exactly dtheta (``bb_rotation``) and is
+      not at rest at T (``bb_final_body_rate``);
+    * with ``calibrate``, the bang-bang torque rescaled (secant iteration, relative tolerance
+      ``calibrate_tol`` on the rotation) until the body turns by dtheta at T (``bbc_*``): the
+      torque a bang-bang maneuver needs at this r;
+    * ``controller="body-angle"`` (eq. 19 tracking the quintic, ``ba_*``): its peaks against
+      eqs. (12)-(15) (``ba_torque_dev``, ``ba_speed_dev``, which include the quintic's own factors
+      1.443 and 15/16) and against the quintic's r = 0 closed forms (``ba_torque_dev_r0``,
+      ``ba_speed_dev_r0``: the effect of r alone).
+
+    Deviations are relative and signed, ``simulated / formula - 1``.
+
+    Args:
+        appendage: a :class:`~drake_tail.params.TemplateParams` (its ``r`` is replaced), or
+            ``"tail"`` / ``"wheel"`` for the paper's designs (the tail with its eq. 14 mass for
+            a half-turn sweep, 0.476 kg; the wheel 2 kg, rho = 0.25 m).
+        r_values: hinge offsets [m] (>= 0).
+        dtheta: body rotation [rad] (default 10 deg). duration: T [s] (default 0.2).
+        q0: initial hinge angle [rad] (default pi/2, straight down).
+        calibrate: also run the calibrated bang-bang (a few more simulations per r).
+        log_period: logging period [s] (default T/2000; the peaks are the sampled maxima).
+        simulator_config: Drake SimulatorConfig (default simulation's RK5 at 1e-10).
+
+    Returns:
+        One dict per r (SI: N m, rad/s, rad; ``*_dev`` relative):
+
+        * the design and maneuver: ``appendage, m0, I0, m1, I1, l, rho, r, dtheta, duration,
+          q0, log_period``;
+        * the formulas: ``formula_torque`` (|eq. 12|), ``formula_speed`` (eq. 13/15),
+          ``formula_sweep`` (|dq|), ``quintic_torque``, ``quintic_speed`` (the quintic at r = 0);
+        * bang-bang, eq. (12) torque: ``bb_peak_torque, bb_peak_speed, bb_rotation, bb_sweep,
+          bb_final_body_rate, bb_rotation_dev, bb_speed_dev``;
+        * calibrated bang-bang (with ``calibrate``): ``bbc_torque, bbc_peak_speed, bbc_rotation,
+          bbc_sweep, bbc_final_body_rate, bbc_torque_dev, bbc_speed_dev, bbc_simulations,
+          bbc_converged``;
+        * body-angle: ``ba_peak_torque, ba_peak_speed, ba_rotation, ba_sweep, ba_tracking_error,
+          ba_torque_dev, ba_speed_dev, ba_torque_dev_r0, ba_speed_dev_r0`` and ``ba_error``
+          (``""``, or the message when the controller refuses the maneuver because its path
+          crosses M12 = 0; the peaks are NaN then).
+    """
+    from .controllers import ControllerConfigurationError
+    from .params import TemplateParams, paper_preset
+    if isinstance(appendage, str) and appendage in ("tail", "wheel"):
+        base = paper_preset(appendage)
+        if appendage == "tail":
+            base = base.replace(m1=tail_mass(dtheta, -math.pi * math.copysign(1.0, dtheta),
+                                             base.l, base.I0, base.m0))
+    elif isinstance(appendage, TemplateParams):
+        base = appendage
+    else:
+        raise DesignError(f"appendage: {appendage!r}; accepted: a TemplateParams, 'tail' or "
+                          "'wheel'")
+    r_values = [float(_positive("r", r, "m", zero_ok=True)) for r in np.atleast_1d(r_values)]
+    duration = _positive("duration", duration, "s")
+    formula = formula_requirements(base, dtheta=dtheta, duration=duration)
+    log_period = duration / 2000.0 if log_period is None else float(log_period)
+    kw = dict(duration=duration, q0=q0, log_period=log_period, simulator_config=simulator_config)
+    rows = []
+    for r in r_values:
+        params = base.replace(r=r)
+        row = dict(appendage=params.appendage, m0=params.m0, I0=params.I0, m1=params.m1,
+                   I1=params.I1, l=params.l, rho=params.rho, r=r, dtheta=float(dtheta),
+                   duration=duration, q0=float(q0), log_period=log_period,
+                   formula_torque=formula["torque"], formula_speed=formula["speed"],
+                   formula_sweep=formula["sweep"], quintic_torque=formula["quintic_torque"],
+                   quintic_speed=formula["quintic_speed"])
+        bb = _maneuver_summary(params, "bang-bang", dtheta=dtheta,
+                               torque=formula["torque_signed"], **kw)
+        row.update(bb_peak_torque=bb["peak_torque"], bb_peak_speed=bb["peak_motor_speed"],
+                   bb_rotation=bb["body_rotation"], bb_sweep=bb["tail_sweep"],
+                   bb_final_body_rate=bb["final_body_rate"],
+                   bb_rotation_dev=bb["body_rotation"] / dtheta - 1.0,
+                   bb_speed_dev=bb["peak_motor_speed"] / formula["speed"] - 1.0)
+        if calibrate:
+            k, bbc, sims, ok = _calibrate_bang_bang(params, formula["torque_signed"], bb,
+                                                    dtheta=dtheta, tol=calibrate_tol,
+                                                    max_iter=max_iter, **kw)
+            row.update(bbc_torque=bbc["peak_torque"], bbc_peak_speed=bbc["peak_motor_speed"],
+                       bbc_rotation=bbc["body_rotation"], bbc_sweep=bbc["tail_sweep"],
+                       bbc_final_body_rate=bbc["final_body_rate"],
+                       bbc_torque_dev=bbc["peak_torque"] / formula["torque"] - 1.0,
+                       bbc_speed_dev=bbc["peak_motor_speed"] / formula["speed"] - 1.0,
+                       bbc_simulations=sims, bbc_converged=ok)
+        try:
+            ba = _maneuver_summary(params, "body-angle", dtheta=dtheta, **kw)
+        except ControllerConfigurationError as err:
+            nan = math.nan
+            row.update(ba_peak_torque=nan, ba_peak_speed=nan, ba_rotation=nan, ba_sweep=nan,
+                       ba_tracking_error=nan, ba_torque_dev=nan, ba_speed_dev=nan,
+                       ba_torque_dev_r0=nan, ba_speed_dev_r0=nan, ba_error=str(err))
+        else:
+            row.update(ba_peak_torque=ba["peak_torque"], ba_peak_speed=ba["peak_motor_speed"],
+                       ba_rotation=ba["body_rotation"], ba_sweep=ba["tail_sweep"],
+                       ba_tracking_error=ba["tracking_error"],
+                       ba_torque_dev=ba["peak_torque"] / formula["torque"] - 1.0,
+                       ba_speed_dev=ba["peak_motor_speed"] / formula["speed"] - 1.0,
+                       ba_torque_dev_r0=ba["peak_torque"] / formula["quintic_torque"] - 1.0,
+                       ba_speed_dev_r0=ba["peak_motor_speed"] / formula["quintic_speed"] - 1.0,
+                       ba_error="")
+        rows.append(row)
+    return rows
+
+
+def _figure(**kw):
+    from matplotlib.figure import Figure  # no pyplot: no backend or global state
+    return Figure(**kw)
+
+
+def plot_formula_vs_simulation(rows, path=None):
+    """Relative deviation [%] of the simulated requirements from the r = 0 formulas against the
+    hinge offset r: torque (calibrated bang-bang, body-angle quintic vs its r = 0 value), peak
+    hinge speed (bang-bang with the eq. 12 torque, calibrated bang-bang, quintic) and the body
+    rotation reached by the eq. (12) torque.
+
+    Args:
+        rows: :func:`formula_vs_simulation` rows, or ``{label: rows}`` for several designs
+            (e.g. tail and wheel).
+        path: write the figure there (:func:`drake_tail.files.save_figure`; format from the
+            suffix).
+
+    Returns:
+        The :class:`matplotlib.figure.Figure`.
+    """
+    from .files import save_figure
+    groups = rows if isinstance(rows, dict) else {rows[0]["appendage"] if rows else "": rows}
+    figure = _figure(figsize=(12, 4))
+    axes = figure.subplots(1, 3)
+    colors = ("k", "tab:red", "tab:blue", "tab:green", "tab:purple")
+    series = (
+        (0, "bbc_torque_dev", "-", "bang-bang, torque to reach dtheta"),
+        (0, "ba_torque_dev_r0", "--", "body-angle quintic vs its r = 0 value"),
+        (1, "bb_speed_dev", ":", "bang-bang, eq. (12) torque"),
+        (1, "bbc_speed_dev", "-", "bang-bang, torque to reach dtheta"),
+        (1, "ba_speed_dev_r0", "--", "body-angle quintic vs its r = 0 value"),
+        (2, "bb_rotation_dev", ":", "bang-bang, eq. (12) torque"),
+    )
+    for color, (label, group) in zip(colors * 4, groups.items()):
+        r = np.array([row["r"] for row in group])
+        for ax_index, key, style, what in series:
+            values = np.array([row.get(key, math.nan) for row in group], dtype=float)
+            if np.all(np.isnan(values)):
+                continue
+            axes[ax_index].plot(r, 100.0 * values, style, color=color, marker="o", ms=3,
+                                label=f"{label}: {what}")
+    titles = ("torque vs eq. (12)", "peak hinge speed vs eq. (13)/(15)",
+              "body rotation with the eq. (12) torque")
+    ylabels = ("torque deviation [%]", "speed deviation [%]", "rotation / dtheta - 1 [%]")
+    for ax, title, ylabel in zip(axes, titles, ylabels):
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("hinge offset r [m]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="best")
+    figure.suptitle("r = 0 design formulas vs closed-loop Drake simulation", fontsize=11)
+    figure.tight_layout()
+    if path is not None:
+        save_figure(figure, path, dpi=120)
+    return figure
+
+
+# =================================================================== 5. verification and sweeps
+SWEEP_RANGES = {
+    "m1": (0.1, 4.0),              # appendage mass [kg]
+    "tail_length": (0.1, 1.0),     # tail CoM distance l [m]
+    "wheel_radius": (0.05, 0.4),   # wheel radius rho [m]
+    "r": (0.0, 0.6),               # hinge offset [m]
+    "duration": (0.1, 0.4),        # maneuver time T [s]
+}
+SWEEP_DEFAULTS = {"tail": {"m1": 0.5, "size": 0.5}, "wheel": {"m1": 2.0, "size": 0.25},
+                  "r": 0.4, "duration": 0.2}
+SWEEP_APPENDAGES = ("tail", "wheel")
+SWEEP_LOG_FRACTION = 1.0 / 2000.0    # verification log period, as a fraction of T
+
+
+def sweep_designs(samples=None, *, grid=None, seed=0, appendages=SWEEP_APPENDAGES, m0=40.0,
+                  I0=2.0, dtheta=math.radians(10.0), q0=math.pi / 2, ranges=None) -> dict:
+    """The designs of a sweep: point-mass tails (``I1 = 0``, size ``l``) and rim wheels
+    (``I1 = m1 rho^2``, size ``rho``) on one body, each with its own maneuver time.
+
+    Either ``samples`` random designs per appendage (uniform in ``ranges``, default
+    :data:`SWEEP_RANGES`; appendage ``a`` draws from its own generator, child ``a`` of
+    ``numpy.random.SeedSequence(seed)``, so its designs do not depend on the other appendage), or
+    a ``grid``: ``{"m1": [...], "size": [...], "r": [...], "duration": [...]}`` whose Cartesian
+    product is taken per appendage (a missing key takes :data:`SWEEP_DEFAULTS`; ``size`` is l for
+    tails and rho for wheels).
+
+    Returns:
+        A dict of equal-length columns: ``design`` (index), ``appendage`` (str array), ``m0, I0,
+        m1, I1, r, l, rho, size, duration, dtheta, q0``.
+    """
+    appendages = tuple(appendages)
+    if not appendages or any(a not in SWEEP_APPENDAGES for a in appendages):
+        raise DesignError(f"appendages = {appendages!r}: accepted 'tail' and/or 'wheel'")
+    if (samples is None) == (grid is None):
+        raise DesignError("samples / grid: give exactly one (random samples or a grid)")
+    ranges = {**SWEEP_RANGES, **(ranges or {})}
+    m0 = float(_positive("m0", m0, "kg"))
+    I0 = float(_positive("I0", I0, "kg m^2"))
+    dtheta = float(_finite("dtheta", dtheta, "rad", nonzero=True))
+    q0 = float(_finite("q0", q0, "rad"))
+    parts = []
+    if samples is not None:
+        samples = int(samples)
+        if samples < 1:
+            raise DesignError(f"samples = {samples}: accepted range >= 1")
+        children = np.random.SeedSequence(int(seed)).spawn(len(SWEEP_APPENDAGES))
+        for appendage in appendages:
+            rng = np.random.default_rng(children[SWEEP_APPENDAGES.index(appendage)])
+            size_key = "tail_length" if appendage == "tail" else "wheel_radius"
+            cols = {}
+            for key, name in (("m1", "m1"), ("size", size_key), ("r", "r"),
+                              ("duration", "duration")):
+                lo, hi = ranges[name]
+                cols[key] = rng.uniform(lo, hi, samples)
+            parts.append((appendage, cols))
+    else:
+        unknown = set(grid) - {"m1", "size", "r", "duration"}
+        if unknown:
+            raise DesignError(f"grid: unknown keys {sorted(unknown)}; accepted: m1, size, r, "
+                              "duration")
+        for appendage in appendages:
+            values = {key: np.atleast_1d(np.asarray(
+                grid.get(key, SWEEP_DEFAULTS[appendage].get(key, SWEEP_DEFAULTS.get(key))),
+                dtype=float)) for key in ("m1", "size", "r", "duration")}
+            for key, v in values.items():
+                if v.size == 0:
+                    raise DesignError(f"grid[{key!r}]: no values")
+            mesh = np.meshgrid(*(values[k] for k in ("m1", "size", "r", "duration")),
+                               indexing="ij")
+            parts.append((appendage, {k: x.ravel() for k, x in
+                                      zip(("m1", "size", "r", "duration"), mesh)}))
+    out = {key: [] for key in ("appendage", "m1", "I1", "r", "l", "rho", "size", "duration")}
+    for appendage, cols in parts:
+        n = cols["m1"].size
+        _positive("m1", cols["m1"], "kg")
+        _positive("size", cols["size"], "m")
+        _positive("r", cols["r"], "m", zero_ok=True)
+        _positive("duration", cols["duration"], "s")
+        tail = appendage == "tail"
+        out["appendage"].append(np.full(n, appendage, dtype=object))
+        out["m1"].append(cols["m1"])
+        out["I1"].append(np.zeros(n) if tail else cols["m1"] * cols["size"] ** 2)
+        out["r"].append(cols["r"])
+        out["l"].append(cols["size"] if tail else np.zeros(n))
+        out["rho"].append(np.zeros(n) if tail else cols["size"])
+        out["size"].append(cols["size"])
+        out["duration"].append(cols["duration"])
+    out = {key: np.concatenate(v) for key, v in out.items()}
+    n = out["m1"].size
+    return dict(design=np.arange(n), appendage=out["appendage"], m0=np.full(n, m0),
+                I0=np.full(n, I0), m1=out["m1"], I1=out["I1"], r=out["r"], l=out["l"],
+                rho=out["rho"], size=out["size"], duration=out["duration"],
+                dtheta=np.full(n, dtheta), q0=np.full(n, q0))
+
+
+def screen_table(designs, *, torque_limit=math.inf, speed_limit=math.inf, q_range=None,
+                 n_steps=500) -> list:
+    """Screen every design of :func:`sweep_designs` (:func:`screen_designs`, the quintic
+    body-angle maneuver at the design's r, ideal tracking) and tabulate it.
+
+    Each row holds every input, the r = 0 formulas (``formula_torque`` eq. 12,
+    ``formula_speed`` eq. 13/15, ``formula_sweep``), the screening (``screen_peak_torque``,
+    ``screen_peak_speed``, ``screen_peak_power``, ``screen_sweep``, ``singular``, ``resolved``,
+    ``reach``, ``m12_min``) and ``feasible`` / ``violates`` against ``torque_limit`` [N m],
+    ``speed_limit`` [rad/s] and, for tails, ``q_range`` [rad] (largest |sweep|; None: no limit)
+    on the screened (r != 0) peaks.
+    """
+    torque_limit = _positive("torque_limit", torque_limit, "N m", inf_ok=True)
+    speed_limit = _positive("speed_limit", speed_limit, "rad/s", inf_ok=True)
+    if q_range is not None:
+        q_range = _positive("q_range", q_range, "rad", inf_ok=True)
+    d = designs
+    res = screen_designs(m0=d["m0"], I0=d["I0"], m1=d["m1"], I1=d["I1"], r=d["r"], l=d["l"],
+                         dtheta=d["dtheta"], duration=d["duration"], q0=d["q0"], n_steps=n_steps)
+    tau = bang_bang_torque(d["I0"], d["dtheta"], d["duration"])
+    M22 = d["I1"] + _effective_mass(d["m0"], d["m1"]) * d["l"] ** 2
+    f_speed = _hinge_speed(tau, d["duration"], d["I0"], M22)
+    f_sweep = (1.0 + d["I0"] / M22) * np.abs(d["dtheta"])
+    rows = []
+    for i in range(d["m1"].size):
+        violates = []
+        if res.singular[i]:
+            violates.append("singular")
+        else:
+            if res.peak_torque[i] > torque_limit:
+                violates.append("torque limit")
+            if res.peak_speed[i] > speed_limit:
+                violates.append("speed limit")
+            if (q_range is not None and d["appendage"][i] == "tail"
+                    and abs(res.sweep[i]) > q_range):
+                violates.append("hinge range")
+        row = {key: (d[key][i].item() if hasattr(d[key][i], "item") else d[key][i])
+               for key in ("design", "appendage", "m0", "I0", "m1", "I1", "r", "l", "rho",
+                           "size", "duration", "dtheta", "q0")}
+        row.update(formula_torque=float(abs(tau[i])), formula_speed=float(f_speed[i]),
+                   formula_sweep=float(f_sweep[i]),
+                   screen_peak_torque=float(res.peak_torque[i]),
+                   screen_peak_speed=float(res.peak_speed[i]),
+                   screen_peak_power=float(res.peak_power[i]), screen_sweep=float(res.sweep[i]),
+                   singular=bool(res.singular[i]), resolved=bool(res.resolved[i]),
+                   reach=float(res.reach[i]), m12_min=float(res.m12_min[i]),
+                   torque_limit=float(torque_limit), speed_limit=float(speed_limit),
+                   q_range=None if q_range is None else float(q_range),
+                   feasible=not violates, violates=", ".join(violates))
+        rows.append(row)
+    return rows
+
+
+_TASK_DESIGN_KEYS = ("appendage", "m0", "I0", "m1", "I1", "r", "l", "rho")
+
+
+def verify_design_task(task: dict) -> dict:
+    """Verify one design with a full closed-loop Drake simulation (picklable, module level: for
+    :func:`drake_tail.studies.run_tasks` on a ``spawn`` pool or Dask).
+
+    Args:
+        task: a dict with the design (``appendage, m0, I0, m1, I1, r, l, rho``), the maneuver
+            (``dtheta`` [rad], ``duration`` [s], ``q0`` [rad]) and optionally ``controller``
+            (default ``"body-angle"``) and ``log_period`` [s] (default T/2000). Any other keys
+            (e.g. a :func:`screen_table` row) are copied to the result; when the screening's
+            ``screen_peak_torque``, ``screen_peak_speed``, ``screen_peak_power`` and
+            ``screen_sweep`` are present their relative differences are added.
+
+    Returns:
+        The task's keys plus ``sim_peak_torque`` [N m], ``sim_peak_speed`` [rad/s],
+        ``sim_peak_power`` [W], ``sim_sweep``, ``sim_rotation``, ``sim_final_error`` [rad],
+        ``sim_tracking_error`` [rad], ``sim_momentum_drift`` [kg m^2/s], ``sim_singular``,
+        ``sim_error`` (``""`` or why the simulation could not run), and ``err_peak_torque``,
+        ``err_peak_speed``, ``err_peak_power``, ``err_sweep`` (``sim / screen - 1``). No wall
+        times, so a study's table is identical on any scheduler.
+    """
+    from .controllers import ControllerConfigurationError
+    from .models import ModelError
+    from .params import ParameterError, TemplateParams
+    from .simulation import simulate
+    row = dict(task)
+    controller = task.get("controller", "body-angle")
+    duration = float(task["duration"])
+    log_period = float(task.get("log_period") or duration * SWEEP_LOG_FRACTION)
+    row.update(controller=controller, log_period=log_period)
+    names = ("peak_torque", "peak_speed", "peak_power", "sweep", "rotation", "final_error",
+             "tracking_error", "momentum_drift")
+    try:
+        params = TemplateParams(**{key: task[key] for key in _TASK_DESIGN_KEYS})
+        result = simulate(params=params, controller=controller, dtheta=float(task["dtheta"]),
+                          duration=duration, q0=float(task["q0"]), settle_time=0.0,
+                          log_period=log_period)
+    except (ControllerConfigurationError, ParameterError, ModelError, RuntimeError) as err:
+        row.update({f"sim_{name}": math.nan for name in names})
+        row.update(sim_singular=None, sim_error=f"{type(err).__name__}: {err}")
+        s = None
+    else:
+        s = result.summary()
+        row.update(sim_peak_torque=s["peak_torque"], sim_peak_speed=s["peak_motor_speed"],
+                   sim_peak_power=s["peak_power"], sim_sweep=s["tail_sweep"],
+                   sim_rotation=s["body_rotation"], sim_final_error=s["final_body_angle_error"],
+                   sim_tracking_error=s["tracking_error"], sim_momentum_drift=s["momentum_drift"],
+                   sim_singular=s["singular"], sim_error="")
+    for name in ("peak_torque", "peak_speed", "peak_power", "sweep"):
+        screen = task.get(f"screen_{name}")
+        if screen is not None:
+            sim = row[f"sim_{name}"]
+            row[f"err_{name}"] = (sim / screen - 1.0) if screen != 0 else sim - screen
+    return row
+
+
+def select_for_verification(rows, n) -> list:
+    """``n`` rows of a :func:`screen_table` spread evenly over the eligible (non-singular,
+    resolved) designs in table order (all of them when fewer)."""
+    n = int(n)
+    if n < 0:
+        raise DesignError(f"verify = {n}: accepted range >= 0")
+    eligible = [row for row in rows if not row["singular"] and row["resolved"]]
+    if n == 0 or not eligible:
+        return []
+    if n >= len(eligible):
+        return list(eligible)
+    idx = np.unique(np.round(np.linspace(0, len(eligible) - 1, n)).astype(int))
+    return [eligible[i] for i in idx]
+
+
+@dataclass
+class SweepResult:
+    """Result of :func:`design_sweep`: the screening table (one row per design), the verification
+    table (one row per simulated design), the files written and the timing [s]."""
+
+    screening: list
+    verification: list
+    timing: dict
+    files: dict = dataclasses.field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """Counts, the worst screening-vs-simulation difference and the timing."""
+        def count(rows, appendage, key=None):
+            return sum(1 for r in rows if r["appendage"] == appendage and (key is None or r[key]))
+        out = {"designs": len(self.screening), "verified": len(self.verification),
+               "timing": dict(self.timing), "appendages": {}}
+        for appendage in sorted({r["appendage"] for r in self.screening}):
+            out["appendages"][appendage] = {
+                "designs": count(self.screening, appendage),
+                "singular": count(self.screening, appendage, "singular"),
+                "feasible": count(self.screening, appendage, "feasible")}
+        worst = {}
+        for name in ("peak_torque", "peak_speed", "peak_power", "sweep"):
+            errs = [abs(r[f"err_{name}"]) for r in self.verification
+                    if r.get(f"err_{name}") is not None and math.isfinite(r[f"err_{name}"])]
+            worst[name] = max(errs) if errs else None
+        out["worst_relative_difference"] = worst
+        out["failed_simulations"] = sum(1 for r in self.verification if r.get("sim_error"))
+        out["files"] = {key: str(value) for key, value in self.files.items()}
+        return out
+
+
+def design_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES, m0=40.0,
+                 I0=2.0, dtheta=math.radians(10.0), q0=math.pi / 2, ranges=None,
+                 torque_limit=math.inf, speed_limit=math.inf, q_range=None, verify=0,
+                 scheduler=None, processes=None, progress=True, out=None,
+                 n_steps=500) -> SweepResult:
+    """A design sweep: screening of every design, closed-loop verification of a subset, tables
+    and plots.
+
+    1. Designs from :func:`sweep_designs` (``samples`` random per appendage, default 100, or a
+       ``grid``); 2. :func:`screen_table` for all of them (vectorized, seconds for 10^4);
+    3. ``verify`` of them (:func:`select_for_verification`) simulated on the Drake diagram by
+       :func:`verify_design_task` through :func:`drake_tail.studies.run_tasks` (a local
+       ``spawn`` pool, ``processes`` workers, or the Dask cluster ``scheduler``; progress bar on
+       stderr with ``progress``); 4. with ``out`` (a folder): ``screening.csv`` and
+       ``verification.csv`` (:func:`drake_tail.studies.write_table`, every input and output,
+       floats exact), ``sweep_torque_speed.png`` and ``sweep_feasible.png``
+       (:func:`plot_sweep`), ``sweep_verification.png`` when verified, and ``summary.json``.
+
+    Returns:
+        :class:`SweepResult`.
+    """
+    import time
+    from .studies import run_tasks, write_table
+    if samples is None and grid is None:
+        samples = 100
+    start = time.perf_counter()
+    designs = sweep_designs(samples, grid=grid, seed=seed, appendages=appendages, m0=m0, I0=I0,
+                            dtheta=dtheta, q0=q0, ranges=ranges)
+    rows = screen_table(designs, torque_limit=torque_limit, speed_limit=speed_limit,
+                        q_range=q_range, n_steps=n_steps)
+    t_screen = time.perf_counter() - start
+    chosen = select_for_verification(rows, verify)
+    start = time.perf_counter()
+    verified = run_tasks(verify_design_task, chosen, scheduler=scheduler, processes=processes,
+                         progress=progress, label="verify") if chosen else []
+    t_verify = time.perf_counter() - start
+    result = SweepResult(screening=rows, verification=verified,
+                         timing={"screening": t_screen, "verification": t_verify,
+                                 "designs_per_second": len(rows) / t_screen if t_screen else None})
+    if out is not None:
+        from pathlib import Path
+
+        from .files import write_json
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        result.files["screening"] = write_table(rows, out / "screening.csv")
+        if verified:
+            result.files["verification"] = write_table(verified, out / "verification.csv")
+        result.files.update(plot_sweep(rows, out, torque_limit=torque_limit,
+                                       speed_limit=speed_limit, verification=verified))
+        result.files["summary"] = out / "summary.json"
+        write_json(out / "summary.json", result.summary())
+    return result
+
+
+_COLORS = {"tail": "k", "wheel": "tab:red"}
+
+
+def _shade_below(ax, limit, label):
+    """Shade [bottom, limit] (the feasible side of an upper limit) on a log axis."""
+    if limit is None or not math.isfinite(limit):
+        return
+    bottom, top = ax.get_ylim()
+    ax.axhspan(min(bottom, limit) * 1e-3, limit, color="tab:green", alpha=0.12, lw=0,
+               label=label)
+    ax.axhline(limit, color="tab:green", lw=1.0)
+    ax.set_ylim(bottom, max(top, limit * 1.5))
+
+
+def plot_sweep(rows, out_dir=None, *, torque_limit=math.inf, speed_limit=math.inf,
+               verification=None) -> dict:
+    """Sweep plots (``matplotlib.figure.Figure``, saved with :func:`drake_tail.files.save_figure`
+    into ``out_dir`` when given):
+
+    * ``sweep_torque_speed.png``: screened peak torque and peak hinge speed (quintic maneuver at
+      the design's r) against appendage mass and size (tail l, wheel rho), tail (black) vs wheel
+      (red); feasible designs filled, others hollow; the side of each limit that meets it shaded;
+    * ``sweep_feasible.png``: peak speed against peak torque with the feasible rectangle shaded;
+    * ``sweep_verification.png`` (with ``verification`` rows): simulated / screened - 1 per
+      verified design.
+
+    Returns:
+        ``{"plot_torque_speed": path, "plot_feasible": path, ...}`` when saved, else
+        ``{"torque_speed": Figure, "feasible": Figure, ...}``.
+    """
+    from pathlib import Path
+
+    from .files import save_figure
+    ok = [r for r in rows if not r["singular"]]
+    size, alpha = (10, 1.0) if len(ok) <= 500 else (2, 0.4)    # large sweeps: small, faint dots
+    figures = {}
+    fig = _figure(figsize=(10, 7.5))
+    axes = fig.subplots(2, 2)
+    for row_i, (key, ylabel, limit) in enumerate((
+            ("screen_peak_torque", "peak torque [N m]", torque_limit),
+            ("screen_peak_speed", "peak hinge speed [rad/s]", speed_limit))):
+        for col_i, (xkey, xlabel) in enumerate((("m1", "appendage mass m1 [kg]"),
+                                                ("size", "size: tail l / wheel rho [m]"))):
+            ax = axes[row_i, col_i]
+            for appendage in ("tail", "wheel"):
+                sel = [r for r in ok if r["appendage"] == appendage]
+                if not sel:
+                    continue
+                x = np.array([r[xkey] for r in sel])
+                y = np.array([r[key] for r in sel])
+                feas = np.array([r["feasible"] for r in sel])
+                ax.scatter(x[feas], y[feas], s=size, color=_COLORS[appendage], alpha=alpha,
+                           label=f"{appendage} (feasible)")
+                ax.scatter(x[~feas], y[~feas], s=size, facecolors="none", alpha=alpha,
+                           edgecolors=_COLORS[appendage], linewidths=0.6,
+                           label=f"{appendage} (infeasible)")
+            ax.set_yscale("log")
+            _shade_below(ax, limit, "meets the limit")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel(ylabel)
+            ax.tick_params(which="minor", labelsize=6)
+            ax.grid(alpha=0.3, which="both")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    if handles:
+        axes[0, 0].legend(fontsize=7, loc="best")
+    n_sing = len(rows) - len(ok)
+    fig.suptitle(f"screened quintic maneuver ({len(ok)} designs, {n_sing} singular not shown); "
+                 f"torque limit {torque_limit:g} N m, speed limit {speed_limit:g} rad/s",
+                 fontsize=10)
+    fig.tight_layout()
+    figures["torque_speed"] = fig
+
+    fig = _figure(figsize=(6, 5))
+    ax = fig.subplots()
+    for appendage in ("tail", "wheel"):
+        sel = [r for r in ok if r["appendage"] == appendage]
+        if sel:
+            ax.scatter([r["screen_peak_torque"] for r in sel],
+                       [r["screen_peak_speed"] for r in sel], s=size, alpha=alpha,
+                       color=_COLORS[appendage], label=appendage)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    tl = torque_limit if math.isfinite(torque_limit) else x1 * 10
+    sl = speed_limit if math.isfinite(speed_limit) else y1 * 10
+    ax.fill_between([x0 * 1e-3, tl], y0 * 1e-3, sl, color="tab:green", alpha=0.12, lw=0,
+                    label="feasible (torque and speed limits)")
+    ax.set_xlim(x0, max(x1, tl * 1.5) if math.isfinite(torque_limit) else x1)
+    ax.set_ylim(y0, max(y1, sl * 1.5) if math.isfinite(speed_limit) else y1)
+    ax.set_xlabel("peak torque [N m]")
+    ax.set_ylabel("peak hinge speed [rad/s]")
+    ax.tick_params(which="minor", labelsize=6)
+    ax.grid(alpha=0.3, which="both")
+    if ok:
+        ax.legend(fontsize=8, loc="best")
+    ax.set_title("tail vs wheel: screened requirements", fontsize=10)
+    fig.tight_layout()
+    figures["feasible"] = fig
+
+    if verification:
+        fig = _figure(figsize=(7, 4))
+        ax = fig.subplots()
+        for k, (name, marker) in enumerate((("peak_torque", "o"), ("peak_speed", "s"),
+                                            ("peak_power", "^"), ("sweep", "x"))):
+            x = [i + 0.15 * (k - 1.5) for i, r in enumerate(verification)]
+            y = [100.0 * (r.get(f"err_{name}") if r.get(f"err_{name}") is not None else math.nan)
+                 for r in verification]
+            ax.plot(x, y, marker, ls="none", label=name)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set_xticks(range(len(verification)))
+        ax.set_xticklabels([f"{r['appendage'][0]}{r['design']}" for r in verification],
+                           rotation=90, fontsize=7)
+        ax.set_ylabel("simulated / screened - 1 [%]")
+        ax.set_title("closed-loop Drake simulation vs screening", fontsize=10)
+        ax.legend(fontsize=7, loc="best")
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        figures["verification"] = fig
+    if out_dir is None:
+        return figures
+    out_dir = Path(out_dir)
+    return {f"plot_{name}": save_figure(fig, out_dir / f"sweep_{name}.png", dpi=110)
+            for name, fig in figures.items()}

@@ -178,7 +178,7 @@ def _run_dask(function, tasks, scheduler, bar):
         raise RuntimeError("scheduler: running on Dask needs dask[distributed] "
                            "(pip install 'drake-tail[dask]')") from err
     own_client = not isinstance(scheduler, Client)
-    client = Client(scheduler) if own_client else scheduler
+    client = Client(scheduler, timeout="10s") if own_client else scheduler
     try:
         futures = client.map(function, tasks, pure=False)
         index_of = {future.key: index for index, future in enumerate(futures)}

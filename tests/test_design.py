@@ -206,18 +206,6 @@ def test_eq8_closed_form_against_quadrature():
         assert got == pytest.approx(ref, rel=1e-10, abs=1e-12)
 
 
-def test_eq8_agrees_with_holonomy_module():
-    """design.body_angle_change (vectorized over designs) and holonomy.body_angle_zero_momentum
-    (one TemplateParams) implement the same continuous eq. (8) independently: equal to 1e-12."""
-    holonomy = pytest.importorskip("drake_tail.holonomy")
-    d = design.random_designs(6, seed=88, appendage="tail")
-    q = np.linspace(-7.0, 9.0, 33)
-    got = design.body_angle_change(0.4, q[:, None], **{k: v for k, v in d.items() if k != "rho"})
-    for i in range(6):
-        ref = holonomy.body_angle_zero_momentum(_params(d, i), q, q0=0.4)
-        np.testing.assert_allclose(got[:, i], ref, rtol=1e-12, atol=1e-13)
-
-
 # ---------------------------------------------------------------------- sizing
 SIZE = dict(m0=40.0, I0=2.0, dtheta=10 * DEG, duration=0.2)
 

@@ -1,0 +1,190 @@
+"""``drake-tail sweep``: screen many tail and wheel designs, verify some of them with closed-loop
+Drake simulations on a local process pool or a Dask cluster, write tables and plots
+(drake_tail.design.design_sweep). No physics here."""
+
+import argparse
+import math
+import os
+
+from .common import CliError, finite, print_json, print_table
+
+DESCRIPTION = """\
+Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body
+(--m0, --I0). Designs: --samples N random per appendage (m1 in [0.1, 4] kg, l in [0.1, 1] m,
+rho in [0.05, 0.4] m, r in [0, 0.6] m, maneuver time in [0.1, 0.4] s; seeded by --seed) or a grid
+(--m1-values, --size-values, --r-values, --duration-values; the Cartesian product per appendage,
+missing ones at the paper's values). Every design is screened (the quintic body-angle maneuver at
+its hinge offset, ideal tracking, exact peaks) next to the r = 0 formulas of eqs. (12)-(15);
+--verify N of them (spread over the non-singular ones) are simulated in closed loop on the Drake
+diagram, in parallel (local 'spawn' pool, or --scheduler ADDRESS for Dask). Writes into --out:
+screening.csv, verification.csv (every input and output), sweep_torque_speed.png (torque and speed
+against mass and size, tail vs wheel, the side of --torque-limit / --speed-limit that meets them
+shaded), sweep_feasible.png, sweep_verification.png and summary.json."""
+
+
+def _values(text):
+    """``a,b,c`` or ``start:stop:num`` (inclusive, like numpy.linspace)."""
+    import numpy as np
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+            if num < 1:
+                raise ValueError
+            values = [float(v) for v in np.linspace(start, stop, num)]
+        else:
+            values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: give comma-separated numbers (0.1,0.2) or start:stop:num "
+            "(0.1:1.0:10)") from None
+    if not values or any(not math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: need one or more finite numbers")
+    return values
+
+
+def _limit(text: str) -> float:
+    if text.strip().lower() in ("none", "inf", "unlimited"):
+        return math.inf
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
+
+
+_GRID_FLAGS = (("m1", "--m1-values", "appendage masses [kg]"),
+               ("size", "--size-values", "sizes: tail l / wheel rho [m]"),
+               ("r", "--r-values", "hinge offsets [m]"),
+               ("duration", "--duration-values", "maneuver times [s]"))
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "sweep", help="screen many tail/wheel designs, verify some in closed loop (pool or Dask)",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    group = parser.add_argument_group("designs")
+    group.add_argument("--samples", type=int, default=None,
+                       help="random designs per appendage (default 100 without grid flags)")
+    group.add_argument("--seed", type=int, default=0, help="seed of the random designs (0)")
+    group.add_argument("--appendage", choices=("tail", "wheel", "both"), default="both",
+                       help="tails, wheels or both (default both)")
+    for key, flag, what in _GRID_FLAGS:
+        group.add_argument(flag, type=_values, default=None, metavar="A,B,..|START:STOP:N",
+                           dest=f"grid_{key}", help=f"grid of {what}")
+    group.add_argument("--m0", type=float, default=40.0, help="body mass [kg] (40)")
+    group.add_argument("--I0", type=float, default=2.0,
+                       help="body pitch inertia about its CoM [kg m^2] (2)")
+    group.add_argument("--dtheta-deg", type=float, default=10.0, metavar="DEG",
+                       help="body rotation [deg] (10)")
+    group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
+                       help="initial hinge angle [deg]; 0 straight back, +90 straight down (90)")
+    group = parser.add_argument_group("limits (feasible region)")
+    group.add_argument("--torque-limit", type=_limit, default=math.inf, metavar="NM",
+                       help="motor torque limit [N m] (default none)")
+    group.add_argument("--speed-limit", type=_limit, default=math.inf, metavar="RAD_S",
+                       help="motor (hinge) speed limit [rad/s] (default none)")
+    group.add_argument("--q-range-deg", type=_limit, default=None, metavar="DEG",
+                       help="tails: largest hinge sweep [deg] (default none)")
+    group = parser.add_argument_group("verification, execution and output")
+    group.add_argument("--verify", type=int, default=0, metavar="N",
+                       help="closed-loop Drake simulations of N screened designs (default 0)")
+    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="Dask scheduler address (default: a local process pool)")
+    group.add_argument("--processes", type=int, default=None,
+                       help="local pool size (default: the available CPUs; 1: in process)")
+    group.add_argument("--out", default="sweep", metavar="DIR",
+                       help="output folder (default ./sweep)")
+    group.add_argument("--json", action="store_true", help="print the summary as JSON")
+    group.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    parser.set_defaults(func=run)
+
+
+def _options(args) -> dict:
+    """design_sweep keyword arguments from the flags (CliError naming a bad flag)."""
+    grid = {key: getattr(args, f"grid_{key}") for key, _, _ in _GRID_FLAGS
+            if getattr(args, f"grid_{key}") is not None}
+    if grid and args.samples is not None:
+        raise CliError("--samples: give either --samples or grid flags ("
+                       + ", ".join(flag for _, flag, _ in _GRID_FLAGS) + "), not both")
+    if args.samples is not None and args.samples < 1:
+        raise CliError(f"--samples = {args.samples}: accepted range >= 1")
+    for key, flag, _ in _GRID_FLAGS:
+        values = grid.get(key, ())
+        if key == "r":
+            if any(v < 0 for v in values):
+                raise CliError(f"{flag}: hinge offsets must be >= 0 m")
+        elif any(v <= 0 for v in values):
+            raise CliError(f"{flag}: values must be > 0")
+    if args.verify < 0:
+        raise CliError(f"--verify = {args.verify}: accepted range >= 0")
+    if args.processes is not None and args.processes < 1:
+        raise CliError(f"--processes = {args.processes}: accepted range >= 1")
+    if not 0 <= args.seed < 2 ** 63:
+        raise CliError(f"--seed = {args.seed}: accepted range >= 0")
+    finite("--m0", args.m0, positive=True)
+    finite("--I0", args.I0, positive=True)
+    finite("--dtheta-deg", args.dtheta_deg)
+    if args.dtheta_deg == 0:
+        raise CliError("--dtheta-deg = 0: accepted: a nonzero rotation [deg]")
+    finite("--q0-deg", args.q0_deg)
+    for flag, value in (("--torque-limit", args.torque_limit),
+                        ("--speed-limit", args.speed_limit),
+                        ("--q-range-deg", args.q_range_deg)):
+        if value is not None and (math.isnan(value) or value <= 0):
+            raise CliError(f"{flag} = {value:g}: accepted range > 0 (or 'none')")
+    if args.q_range_deg is not None and args.appendage == "wheel":
+        raise CliError("--q-range-deg: only for tails (a wheel turns freely)")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise CliError(f"--out {args.out}: exists and is not a folder")
+    appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
+    return dict(samples=args.samples, grid=grid or None, seed=args.seed, appendages=appendages,
+                m0=args.m0, I0=args.I0, dtheta=math.radians(args.dtheta_deg),
+                q0=math.radians(args.q0_deg), torque_limit=args.torque_limit,
+                speed_limit=args.speed_limit,
+                q_range=None if args.q_range_deg is None else math.radians(args.q_range_deg),
+                verify=args.verify, scheduler=args.scheduler, processes=args.processes,
+                progress=not args.no_progress, out=args.out)
+
+
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def run(args) -> int:
+    from ..design import DesignError, design_sweep
+    from ..studies import TaskError
+    options = _options(args)
+    try:
+        result = design_sweep(**options)
+    except DesignError as err:
+        raise CliError(str(err)) from None
+    except TaskError as err:
+        raise CliError(str(err)) from None
+    except OSError as err:
+        if args.scheduler is not None:
+            raise CliError(f"--scheduler {args.scheduler}: {err}") from None
+        raise
+    summary = result.summary()
+    if args.json:
+        print_json(_json_safe(summary))
+        return 0
+    t = summary["timing"]
+    print(f"drake-tail sweep: {summary['designs']} designs screened in {t['screening']:.2f} s, "
+          f"{summary['verified']} verified in closed loop in {t['verification']:.1f} s; tables "
+          f"and plots in {args.out}")
+    for appendage, counts in summary["appendages"].items():
+        print_table([(key, value, "") for key, value in counts.items()], title=f"{appendage}:")
+    if summary["verified"]:
+        worst = summary["worst_relative_difference"]
+        print_table([(f"|sim / screen - 1|, {key}", value if value is not None else "n/a", "")
+                     for key, value in worst.items()], title="verification (worst):")
+    return 0

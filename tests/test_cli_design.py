@@ -1,0 +1,213 @@
+"""``drake-tail design`` (eqs. 12-15, sizing under constraints) and ``drake-tail sweep``
+(screening + closed-loop verification, tables and plots): JSON fields, errors, files."""
+
+import json
+import math
+
+import matplotlib.image
+import pytest
+
+from drake_tail import design
+from drake_tail.cli import main
+from drake_tail.studies import read_table
+
+TAU_PAPER = 4 * 2.0 * math.radians(10.0) / 0.2 ** 2        # eq. (12), 34.9066 N m
+
+
+def run(capsys, *argv):
+    """Run the CLI in-process; returns (exit code, stdout, stderr)."""
+    try:
+        code = main(list(argv))
+    except SystemExit as exit_:  # argparse's own errors
+        code = exit_.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def design_json(capsys, *argv):
+    code, out, err = run(capsys, "design", "--json", *argv)
+    assert code == 0, err
+    return json.loads(out)
+
+
+# ----------------------------------------------------------------------------- design
+def test_design_tail_paper_case(capsys):
+    """ERRATA item 8: the paper's tail (l = 0.5 m, 10 deg in 0.2 s, half-turn sweep) weighs
+    0.476 kg by eq. (14); without --m1 the eq. (15) speed uses that mass: 2 q_range / t."""
+    data = design_json(capsys)
+    assert data["appendage"] == "tail" and data["mass_source"] == "eq. (14)"
+    assert data["tail_mass"] == pytest.approx(0.476, abs=5e-4)
+    assert data["tail_mass"] == pytest.approx(10 / 21, rel=1e-12)
+    assert data["design"]["m1"] == data["tail_mass"]
+    assert data["torque"] == pytest.approx(TAU_PAPER, rel=1e-14)
+    assert data["torque_signed"] == pytest.approx(-TAU_PAPER, rel=1e-14)   # nose-up: negative
+    assert data["max_motor_speed"] == pytest.approx(2 * math.pi / 0.2, rel=1e-12)
+    assert data["hinge_sweep_deg"] == pytest.approx(180.0, rel=1e-12)
+    assert any("r = 0" in a for a in data["assumptions"])
+    assert any("I1 = 0" in a for a in data["assumptions"])
+    assert "sizing" not in data and data["units"]["torque"] == "N m"
+    # the quintic at the design's r = 0.4 m needs less torque and speed than at r = 0
+    check = data["quintic_check"]
+    assert check["r"] == 0.4 and check["torque_ratio"] < 1 and check["speed_ratio"] < 1
+
+
+def test_design_tail_with_given_mass(capsys):
+    data = design_json(capsys, "--m1", "1.0", "--l", "0.4", "--dtheta-deg", "-15",
+                       "--duration", "0.3")
+    assert data["mass_source"] == "--m1" and data["design"]["m1"] == 1.0
+    dtheta = math.radians(-15)
+    tau = design.bang_bang_torque(2.0, dtheta, 0.3)
+    assert data["torque_signed"] == pytest.approx(tau, rel=1e-14) and tau > 0
+    assert data["max_motor_speed"] == pytest.approx(
+        design.tail_speed(tau, 0.3, 2.0, 40.0, 1.0, 0.4), rel=1e-14)
+    assert data["tail_mass"] == pytest.approx(design.tail_mass(dtheta, math.pi, 0.4, 2.0, 40.0),
+                                              rel=1e-14)
+
+
+def test_design_wheel(capsys):
+    data = design_json(capsys, "--appendage", "wheel")
+    assert "tail_mass" not in data
+    assert data["torque"] == pytest.approx(TAU_PAPER, rel=1e-14)      # eq. (12), any appendage
+    assert data["max_motor_speed"] == pytest.approx(
+        design.wheel_speed(TAU_PAPER, 0.2, 2.0, 2.0 * 0.25 ** 2), rel=1e-14)   # 29.67 rad/s
+    assert data["max_motor_speed"] == pytest.approx(29.6706, rel=1e-5)
+    assert data["design"]["I1"] == 0.125 and data["design"]["rho"] == 0.25
+    assert any("I1 = m1 rho^2" in a for a in data["assumptions"])
+    # a wheel at r = 0.4 needs (I0 + mu r^2)/I0 = 1.152 times the r = 0 torque
+    assert data["quintic_check"]["torque_ratio"] == pytest.approx(
+        1 + (40 * 2 / 42) * 0.16 / 2.0, rel=1e-9)
+    data = design_json(capsys, "--appendage", "wheel", "--m1", "1.0", "--rho", "0.2")
+    assert data["design"]["I1"] == pytest.approx(0.04, rel=1e-14)
+    assert data["max_motor_speed"] == pytest.approx(
+        design.wheel_speed(TAU_PAPER, 0.2, 2.0, 0.04), rel=1e-14)
+
+
+def test_design_constraints_feasible_and_infeasible(capsys):
+    ok = design_json(capsys, "--torque-limit", "40", "--speed-limit", "40", "--mass-budget", "1")
+    assert ok["sizing"]["feasible"] is True and ok["sizing"]["reasons"] == []
+    assert ok["sizing"]["best"]["m1"] == pytest.approx(10 / 21, rel=1e-12)
+    assert ok["design_check"] == {"feasible": True, "violates": []}
+
+    bad = design_json(capsys, "--torque-limit", "5", "--mass-budget", "0.3")
+    sizing = bad["sizing"]
+    assert sizing["feasible"] is False and sizing["best"] is None
+    assert any("torque limit 5 N m < required 34.91 N m" in r for r in sizing["reasons"])
+    assert any("mass budget" in r for r in sizing["reasons"])
+    assert bad["design_check"]["feasible"] is False
+    assert any(v.startswith("torque limit") for v in bad["design_check"]["violates"])
+
+    speed = design_json(capsys, "--speed-limit", "20")
+    assert speed["sizing"]["feasible"] is False
+    assert "speed limit 20 rad/s < required 31.42 rad/s" in speed["sizing"]["reasons"][0]
+
+    wheel = design_json(capsys, "--appendage", "wheel", "--speed-limit", "30",
+                        "--mass-budget", "5")
+    assert wheel["sizing"]["feasible"] is True
+    assert wheel["sizing"]["best"]["speed"] == pytest.approx(30.0, rel=1e-12)
+    heavy = design_json(capsys, "--appendage", "wheel", "--speed-limit", "30",
+                        "--mass-budget", "1")
+    assert heavy["sizing"]["feasible"] is False
+    assert any("m1 needed = 1.977 kg" in r for r in heavy["sizing"]["reasons"])
+    assert any("mass budget" in v for v in heavy["design_check"]["violates"])
+    # a wheel with only a torque limit: feasible, but no lightest wheel exists
+    only = design_json(capsys, "--appendage", "wheel", "--torque-limit", "50")
+    assert only["sizing"]["feasible"] is True and only["sizing"]["best"] is None
+    # a too short max length for the tail
+    short = design_json(capsys, "--max-length", "0.01")
+    assert short["sizing"]["feasible"] is False and "too short" in short["sizing"]["reasons"][0]
+
+
+def test_design_human_output(capsys):
+    code, out, err = run(capsys, "design", "--torque-limit", "5")
+    assert code == 0, err
+    assert "tail_mass (eq. 14)" in out and "INFEASIBLE" in out and "torque limit" in out
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--duration", "0"], "--duration"),
+    (["--duration", "nan"], "--duration"),
+    (["--dtheta-deg", "0"], "--dtheta-deg"),
+    (["--appendage", "wheel", "--q-range-deg", "90"], "--q-range-deg"),
+    (["--q-range-deg", "-5"], "--q-range-deg"),
+    (["--torque-limit", "-1"], "--torque-limit"),
+    (["--speed-limit", "0"], "--speed-limit"),
+    (["--mass-budget", "nan"], "--mass-budget"),
+    (["--max-length", "inf"], "--max-length"),
+    (["--I1", "0.1"], "--I1"),
+    (["--rho", "0.2"], "--rho"),
+    (["--m0", "-1"], "--m0"),
+    (["--l", "0.01"], "--l"),
+    (["--appendage", "wheel", "--l", "0.3"], "--l"),
+])
+def test_design_bad_flags_exit_2(capsys, argv, flag):
+    code, out, err = run(capsys, "design", "--json", *argv)
+    assert code == 2 and out == ""
+    assert flag in err, err
+
+
+def test_design_unparsable_flag_exits_2(capsys):
+    code, _, err = run(capsys, "design", "--torque-limit", "much")
+    assert code == 2 and "--torque-limit" in err
+
+
+# ----------------------------------------------------------------------------- sweep
+def test_sweep_writes_tables_and_plots(capsys, tmp_path):
+    out = tmp_path / "sweep"
+    code, stdout, err = run(capsys, "sweep", "--samples", "2", "--seed", "4", "--verify", "1",
+                            "--processes", "1", "--out", str(out), "--torque-limit", "40",
+                            "--speed-limit", "60", "--no-progress", "--json")
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["designs"] == 4 and summary["verified"] == 1
+    screening = read_table(out / "screening.csv")
+    verification = read_table(out / "verification.csv")
+    assert len(screening) == 4 and len(verification) == 1
+    for key in ("appendage", "m1", "size", "r", "duration", "dtheta", "formula_torque",
+                "screen_peak_torque", "screen_peak_speed", "feasible", "violates",
+                "torque_limit"):
+        assert key in screening[0], key
+    assert verification[0]["sim_error"] is None                 # empty cell: no error
+    assert abs(verification[0]["err_peak_torque"]) < 5e-3
+    for name in ("sweep_torque_speed.png", "sweep_feasible.png", "sweep_verification.png"):
+        image = matplotlib.image.imread(out / name)
+        assert image.ndim == 3 and image.shape[0] > 100
+    assert json.loads((out / "summary.json").read_text())["designs"] == 4
+
+
+def test_sweep_grid_and_human_output(capsys, tmp_path):
+    code, stdout, err = run(capsys, "sweep", "--appendage", "wheel", "--m1-values", "1,2",
+                            "--size-values", "0.1:0.3:3", "--out", str(tmp_path), "--no-progress")
+    assert code == 0, err
+    assert "6 designs screened" in stdout
+    rows = read_table(tmp_path / "screening.csv")
+    assert sorted({r["size"] for r in rows}) == pytest.approx([0.1, 0.2, 0.3])
+    assert {r["appendage"] for r in rows} == {"wheel"}
+    assert not (tmp_path / "verification.csv").exists()
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--samples", "0"], "--samples"),
+    (["--samples", "2", "--m1-values", "1"], "--samples"),
+    (["--verify", "-1"], "--verify"),
+    (["--processes", "0"], "--processes"),
+    (["--r-values", "-0.1,0.2"], "--r-values"),
+    (["--size-values", "0"], "--size-values"),
+    (["--m1-values", "abc"], "--m1-values"),
+    (["--m1-values", "1:2"], "--m1-values"),
+    (["--dtheta-deg", "0"], "--dtheta-deg"),
+    (["--torque-limit", "0"], "--torque-limit"),
+    (["--appendage", "wheel", "--q-range-deg", "90"], "--q-range-deg"),
+    (["--m0", "0"], "--m0"),
+])
+def test_sweep_bad_flags_exit_2(capsys, tmp_path, argv, flag):
+    code, out, err = run(capsys, "sweep", "--out", str(tmp_path / "x"), *argv)
+    assert code == 2
+    assert flag in err, err
+    assert not (tmp_path / "x").exists()
+
+
+def test_sweep_out_is_a_file(capsys, tmp_path):
+    target = tmp_path / "file"
+    target.write_text("x")
+    code, _, err = run(capsys, "sweep", "--samples", "1", "--out", str(target))
+    assert code == 2 and "--out" in err
