@@ -70,9 +70,34 @@ def finite(name: str, value, *, positive=False, nonnegative=False):
     return value
 
 
+def json_safe(value):
+    """Replace non-finite floats (not valid JSON) by ``None``, recursively in dicts and lists."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
 def print_json(data) -> None:
-    json.dump(data, sys.stdout, indent=2, sort_keys=False, default=json_default)
+    """Print ``data`` as indented JSON on stdout (numpy values converted, NaN/inf as null)."""
+    json.dump(json_safe(data), sys.stdout, indent=2, sort_keys=False, default=json_default)
     sys.stdout.write("\n")
+
+
+def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
+    """``--scheduler --processes --out --json --no-progress`` of the parallel studies."""
+    group = parser.add_argument_group("execution and output")
+    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="Dask scheduler address (default: a local process pool)")
+    group.add_argument("--processes", type=int, default=None,
+                       help="local pool size (default: the available CPUs; 1: in process)")
+    group.add_argument("--out", default=default_out, metavar="DIR",
+                       help=f"output folder (default ./{default_out})")
+    group.add_argument("--json", action="store_true", help=json_help)
+    group.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
 def print_table(rows, *, title: "str | None" = None) -> None:

@@ -240,20 +240,10 @@ def _design_check(appendage, result, params, q_range, args, length) -> dict:
     return {"feasible": not violates, "violates": violates}
 
 
-def _json_safe(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def run(args) -> int:
     result = evaluate(args)
     if args.json:
-        print_json(_json_safe(result))
+        print_json((result))
         return 0
     d = result["design"]
     size = f"l = {d['l']:g} m" if "l" in d else f"rho = {d['rho']:g} m"

@@ -161,14 +161,6 @@ def _write_html(meshcat, path: Path) -> None:
     write_static_html(meshcat, path)
 
 
-def _json_safe(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    return value
-
-
 _UNITS = {
     "duration": "s", "simulated_time": "s", "initial_momentum": "kg m^2/s",
     "peak_torque": "N m", "peak_commanded_torque": "N m", "peak_motor_speed": "rad/s",
@@ -218,7 +210,7 @@ def run(args) -> int:
             raise CliError(f"--html {html_path}: {err}") from None
 
     if args.json:
-        print_json(_json_safe({**summary, "parameters": kwargs["params"].as_dict(),
+        print_json(({**summary, "parameters": kwargs["params"].as_dict(),
                                "inputs": inputs,
                                "outputs": {"plot": None if plot_path is None else str(plot_path),
                                            "html": None if html_path is None else str(html_path)},

@@ -5,7 +5,7 @@ import argparse
 import math
 import os
 
-from .common import CliError, finite, print_json, print_table
+from .common import CliError, add_execution_flags, finite, print_json, print_table
 from .flight import add_control_flags, control_fields
 
 DEFAULT_RATE = 1000.0
@@ -54,15 +54,7 @@ def register(subparsers) -> None:
     group.add_argument("--tolerance-deg", type=float, default=1.0,
                        help="success tolerance on |touchdown pitch error| [deg] (1)")
     add_control_flags(parser, default_rate=DEFAULT_RATE)
-    group = parser.add_argument_group("execution and output")
-    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="Dask scheduler address (default: a local process pool)")
-    group.add_argument("--processes", type=int, default=None,
-                       help="local pool size (default: the available CPUs; 1: in process)")
-    group.add_argument("--out", default="montecarlo", metavar="DIR",
-                       help="output folder (default ./montecarlo)")
-    group.add_argument("--json", action="store_true", help="print the statistics as JSON")
-    group.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_execution_flags(parser, default_out="montecarlo", json_help="print the statistics as JSON")
     parser.set_defaults(func=run)
 
 

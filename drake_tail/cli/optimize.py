@@ -132,16 +132,6 @@ def resolve(args) -> dict:
                 num_knots=args.knots, refine_knots=args.refine_knots or None, solver=args.solver)
 
 
-def _json_safe(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def _paper_plans(opt, kwargs) -> dict:
     """The paper's quintic / bang-bang plans under the same limits, for comparison."""
     from ..optimal import (OptimalControlError, bang_bang_min_duration, quintic_ideal_tracking,
@@ -215,7 +205,7 @@ def run(args) -> int:
     summary["parameters"] = kwargs["params"].as_dict()
     summary["outputs"] = written
     if args.json:
-        print_json(_json_safe(summary))
+        print_json((summary))
         return 0 if opt.feasible else 1
     p = kwargs["params"]
     title = (f"optimize: {p.appendage} (m1 = {p.m1:g} kg, I1 = {p.I1:g} kg m^2, r = {p.r:g} m, "

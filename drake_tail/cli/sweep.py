@@ -6,7 +6,7 @@ import argparse
 import math
 import os
 
-from .common import CliError, finite, print_json, print_table
+from .common import CliError, add_execution_flags, finite, print_json, print_table
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body
@@ -88,17 +88,10 @@ def register(subparsers) -> None:
                        help="motor (hinge) speed limit [rad/s] (default none)")
     group.add_argument("--q-range-deg", type=_limit, default=None, metavar="DEG",
                        help="tails: largest hinge sweep [deg] (default none)")
-    group = parser.add_argument_group("verification, execution and output")
+    group = parser.add_argument_group("verification")
     group.add_argument("--verify", type=int, default=0, metavar="N",
                        help="closed-loop Drake simulations of N screened designs (default 0)")
-    group.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                       help="Dask scheduler address (default: a local process pool)")
-    group.add_argument("--processes", type=int, default=None,
-                       help="local pool size (default: the available CPUs; 1: in process)")
-    group.add_argument("--out", default="sweep", metavar="DIR",
-                       help="output folder (default ./sweep)")
-    group.add_argument("--json", action="store_true", help="print the summary as JSON")
-    group.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    add_execution_flags(parser, default_out="sweep", json_help="print the summary as JSON")
     parser.set_defaults(func=run)
 
 
@@ -149,16 +142,6 @@ def _options(args) -> dict:
                 progress=not args.no_progress, out=args.out)
 
 
-def _json_safe(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def run(args) -> int:
     from ..design import DesignError, design_sweep
     from ..studies import TaskError
@@ -175,7 +158,7 @@ def run(args) -> int:
         raise
     summary = result.summary()
     if args.json:
-        print_json(_json_safe(summary))
+        print_json((summary))
         return 0
     t = summary["timing"]
     print(f"drake-tail sweep: {summary['designs']} designs screened in {t['screening']:.2f} s, "
