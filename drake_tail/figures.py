@@ -63,16 +63,22 @@ def figure4(cases):
     return fig
 
 
-def table1_figure(table):
-    """Table I: the cheetah's body pitch over the two flight phases, with the derived rates.
+def table1_figure(table, requirements=None):
+    """Table I: the cheetah's body pitch over the two flight phases, with the derived rates and,
+    when given, what a paper-sized tail and wheel must do to cancel each phase's rotation.
 
     Args:
-        table: rows of :func:`drake_tail.reproduce.cheetah_table` (``time_s``, ``body_pitch_deg``,
-            ``phase``) and ``phases`` summaries.
+        table: ``(rows, phases)`` of :func:`drake_tail.reproduce.cheetah_table`.
+        requirements: rows of :func:`drake_tail.reproduce.phase_requirements` (optional).
     """
+    from matplotlib.figure import Figure
     rows, phases = table
-    fig, axes = _figure(1, 1, width=7.0, height=4.0)
-    ax = axes[0, 0]
+    if requirements:
+        fig = Figure(figsize=(8.0, 6.4), dpi=100, layout="constrained")
+        ax, ax_table = fig.subplots(2, 1, height_ratios=[3, 2])
+    else:
+        fig = Figure(figsize=(8.0, 4.0), dpi=100, layout="constrained")
+        ax, ax_table = fig.subplots(1, 1), None
     for name, color in (("extended", "tab:blue"), ("gathered", "tab:green")):
         t = [r["time_s"] for r in rows if r["phase"] == name]
         y = [r["body_pitch_deg"] for r in rows if r["phase"] == name]
@@ -85,4 +91,18 @@ def table1_figure(table):
     ax.set_title("Table I: cheetah body pitch during the flight phases")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
+    if requirements:
+        cells = [[r["phase"], r["appendage"], f"{r['h0_kg_m2_s']:.2f}", f"{r['peak_torque_N_m']:.0f}",
+                  f"{r['peak_motor_speed_rad_s']:.1f}", f"{math.degrees(r['hinge_sweep_rad']):.0f}",
+                  f"{r['final_hinge_rate_rad_s']:.1f}"] for r in requirements]
+        ax_table.axis("off")
+        table_artist = ax_table.table(
+            cellText=cells, loc="center", cellLoc="center",
+            colLabels=["phase", "appendage", "h0\n[kg m^2/s]", "peak torque\n[N m]",
+                       "peak speed\n[rad/s]", "hinge sweep\n[deg]", "end hinge rate\n[rad/s]"])
+        table_artist.auto_set_font_size(False)
+        table_artist.set_fontsize(8)
+        table_artist.scale(1.0, 1.6)
+        ax_table.set_title("what the paper's tail and wheel (r = 0.4 m) must do to bring the "
+                           "body back to its lift-off pitch by the phase's end", fontsize=9)
     return fig

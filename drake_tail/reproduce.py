@@ -326,7 +326,8 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
             dict(r, phase_dt_s=phases[r["phase"]]["dt"],
                  phase_dtheta_rad=phases[r["phase"]]["dtheta"],
                  phase_omega_rad_s=phases[r["phase"]]["omega"]) for r in rows])
-        save_figure(figures.table1_figure((rows, phases)), stage / "table1.png")
+        save_figure(figures.table1_figure((rows, phases), requirements),
+                    stage / "table1.png")
 
         _progress("section IV design formulas", quiet)
         design_json = design_numbers(setup)
