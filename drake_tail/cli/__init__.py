@@ -46,6 +46,10 @@ def main(argv=None) -> int:
     except CliError as err:
         print(f"drake-tail {args.command}: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # stdout closed early, e.g. `drake-tail ... --json | head`
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

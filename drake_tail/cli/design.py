@@ -243,7 +243,7 @@ def _design_check(appendage, result, params, q_range, args, length) -> dict:
 def run(args) -> int:
     result = evaluate(args)
     if args.json:
-        print_json((result))
+        print_json(result)
         return 0
     d = result["design"]
     size = f"l = {d['l']:g} m" if "l" in d else f"rho = {d['rho']:g} m"

@@ -210,11 +210,10 @@ def run(args) -> int:
             raise CliError(f"--html {html_path}: {err}") from None
 
     if args.json:
-        print_json(({**summary, "parameters": kwargs["params"].as_dict(),
-                               "inputs": inputs,
-                               "outputs": {"plot": None if plot_path is None else str(plot_path),
-                                           "html": None if html_path is None else str(html_path)},
-                               "wall_time": result.wall_time}))
+        print_json({**summary, "parameters": kwargs["params"].as_dict(), "inputs": inputs,
+                    "outputs": {"plot": None if plot_path is None else str(plot_path),
+                                "html": None if html_path is None else str(html_path)},
+                    "wall_time": result.wall_time})
         return 0
     p = kwargs["params"]
     title = (f"maneuver: {p.appendage} (m0 = {p.m0:g} kg, I0 = {p.I0:g} kg m^2, m1 = {p.m1:g} kg, "

@@ -205,7 +205,7 @@ def run(args) -> int:
     summary["parameters"] = kwargs["params"].as_dict()
     summary["outputs"] = written
     if args.json:
-        print_json((summary))
+        print_json(summary)
         return 0 if opt.feasible else 1
     p = kwargs["params"]
     title = (f"optimize: {p.appendage} (m1 = {p.m1:g} kg, I1 = {p.I1:g} kg m^2, r = {p.r:g} m, "

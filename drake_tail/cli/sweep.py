@@ -158,7 +158,7 @@ def run(args) -> int:
         raise
     summary = result.summary()
     if args.json:
-        print_json((summary))
+        print_json(summary)
         return 0
     t = summary["timing"]
     print(f"drake-tail sweep: {summary['designs']} designs screened in {t['screening']:.2f} s, "
