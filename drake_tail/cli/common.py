@@ -1,6 +1,7 @@
 """Flags and helpers shared by the subcommands (no physics here)."""
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -132,3 +133,28 @@ def figure_suffixes():
     """The file suffixes matplotlib can write."""
     from matplotlib.figure import Figure
     return set(Figure().canvas.get_supported_filetypes())
+
+
+def limit_value(text: str) -> float:
+    """argparse type for a limit [> 0]; ``inf`` / ``none`` / ``unlimited`` means no limit."""
+    if text.strip().lower() in ("none", "inf", "unlimited"):
+        return math.inf
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
+
+
+@contextlib.contextmanager
+def study_errors(scheduler, *expected):
+    """Turn a study's expected errors (``expected`` exception types and a failed task) into
+    :class:`CliError`; an OSError is blamed on ``--scheduler`` when one was given."""
+    from ..studies import TaskError
+    try:
+        yield
+    except (TaskError, *expected) as err:
+        raise CliError(str(err)) from None
+    except OSError as err:
+        if scheduler is not None:
+            raise CliError(f"--scheduler {scheduler}: {err}") from None
+        raise

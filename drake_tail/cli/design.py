@@ -4,7 +4,8 @@ design, and optionally its sizing under constraints (drake_tail.design). No phys
 import argparse
 import math
 
-from .common import CliError, add_param_flags, finite, params_from_args, print_json, print_table
+from .common import (CliError, add_param_flags, finite, limit_value, params_from_args, print_json,
+                     print_table)
 
 DESCRIPTION = """\
 Paper IV design formulas for a tail or a reaction wheel: the bang-bang torque of eq. (12)
@@ -24,16 +25,6 @@ _FIELD_FLAGS = {"dtheta": "--dtheta-deg", "duration": "--duration", "q_range": "
                 "I0": "--I0", "l": "--l", "m1": "--m1", "I1": "--I1", "tau": "--duration"}
 
 
-def _limit(text: str) -> float:
-    """A limit [> 0]; ``inf`` / ``none`` means unlimited."""
-    if text.strip().lower() in ("none", "inf", "unlimited"):
-        return math.inf
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
-
-
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "design", help="size a tail or a reaction wheel with the paper's formulas (eqs. 12-15)",
@@ -47,13 +38,13 @@ def register(subparsers) -> None:
     group.add_argument("--q-range-deg", type=float, default=None, metavar="DEG",
                        help="tail only: allowed hinge sweep magnitude [deg] (default 180)")
     group = parser.add_argument_group("constraints (sizing when any is given)")
-    group.add_argument("--torque-limit", type=_limit, default=None, metavar="NM",
+    group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="motor torque limit [N m]")
-    group.add_argument("--speed-limit", type=_limit, default=None, metavar="RAD_S",
+    group.add_argument("--speed-limit", type=limit_value, default=None, metavar="RAD_S",
                        help="motor (hinge) speed limit [rad/s]")
-    group.add_argument("--mass-budget", type=_limit, default=None, metavar="KG",
+    group.add_argument("--mass-budget", type=limit_value, default=None, metavar="KG",
                        help="largest appendage mass [kg]")
-    group.add_argument("--max-length", type=_limit, default=None, metavar="M",
+    group.add_argument("--max-length", type=limit_value, default=None, metavar="M",
                        help="largest tail length l or wheel radius rho [m] (default: the "
                             "design's l or rho)")
     out = parser.add_argument_group("output")

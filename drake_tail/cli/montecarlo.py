@@ -5,7 +5,7 @@ import argparse
 import math
 import os
 
-from .common import CliError, add_execution_flags, finite, print_json, print_table
+from .common import CliError, add_execution_flags, finite, print_json, print_table, study_errors
 from .flight import add_control_flags, control_fields
 
 DEFAULT_RATE = 1000.0
@@ -60,7 +60,6 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..flight import FlightError, monte_carlo
-    from ..studies import TaskError
     if args.samples < 1:
         raise CliError(f"--samples = {args.samples}: accepted range >= 1")
     if args.processes is not None and args.processes < 1:
@@ -74,7 +73,7 @@ def run(args) -> int:
         raise CliError(f"--out {args.out}: exists and is not a folder")
     fields = control_fields(args, default_rate=DEFAULT_RATE)
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
-    try:
+    with study_errors(args.scheduler, FlightError):
         # Check the shared scenario once here, so a bad flag is an error and not N failed rows.
         from ..flight import FlightScenario
         from ..params import paper_preset
@@ -86,14 +85,6 @@ def run(args) -> int:
             rate_error=args.rate_error, distribution=args.distribution,
             tolerance=math.radians(args.tolerance_deg), scheduler=args.scheduler,
             processes=args.processes, progress=not args.no_progress, out=args.out, **fields)
-    except FlightError as err:
-        raise CliError(str(err)) from None
-    except TaskError as err:
-        raise CliError(str(err)) from None
-    except OSError as err:
-        if args.scheduler is not None:
-            raise CliError(f"--scheduler {args.scheduler}: {err}") from None
-        raise
     if args.json:
         print_json({"statistics": result.statistics, "wall_time": result.wall_time,
                     "files": {key: str(value) for key, value in result.files.items()}})

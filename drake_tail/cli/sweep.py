@@ -6,7 +6,8 @@ import argparse
 import math
 import os
 
-from .common import CliError, add_execution_flags, finite, print_json, print_table
+from .common import (CliError, add_execution_flags, finite, limit_value, print_json, print_table,
+                     study_errors)
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body
@@ -46,15 +47,6 @@ def _values(text):
     return values
 
 
-def _limit(text: str) -> float:
-    if text.strip().lower() in ("none", "inf", "unlimited"):
-        return math.inf
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
-
-
 _GRID_FLAGS = (("m1", "--m1-values", "appendage masses [kg]"),
                ("size", "--size-values", "sizes: tail l / wheel rho [m]"),
                ("r", "--r-values", "hinge offsets [m]"),
@@ -82,11 +74,11 @@ def register(subparsers) -> None:
     group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
                        help="initial hinge angle [deg]; 0 straight back, +90 straight down (90)")
     group = parser.add_argument_group("limits (feasible region)")
-    group.add_argument("--torque-limit", type=_limit, default=math.inf, metavar="NM",
+    group.add_argument("--torque-limit", type=limit_value, default=math.inf, metavar="NM",
                        help="motor torque limit [N m] (default none)")
-    group.add_argument("--speed-limit", type=_limit, default=math.inf, metavar="RAD_S",
+    group.add_argument("--speed-limit", type=limit_value, default=math.inf, metavar="RAD_S",
                        help="motor (hinge) speed limit [rad/s] (default none)")
-    group.add_argument("--q-range-deg", type=_limit, default=None, metavar="DEG",
+    group.add_argument("--q-range-deg", type=limit_value, default=None, metavar="DEG",
                        help="tails: largest hinge sweep [deg] (default none)")
     group = parser.add_argument_group("verification")
     group.add_argument("--verify", type=int, default=0, metavar="N",
@@ -144,18 +136,9 @@ def _options(args) -> dict:
 
 def run(args) -> int:
     from ..design import DesignError, design_sweep
-    from ..studies import TaskError
     options = _options(args)
-    try:
+    with study_errors(args.scheduler, DesignError):
         result = design_sweep(**options)
-    except DesignError as err:
-        raise CliError(str(err)) from None
-    except TaskError as err:
-        raise CliError(str(err)) from None
-    except OSError as err:
-        if args.scheduler is not None:
-            raise CliError(f"--scheduler {args.scheduler}: {err}") from None
-        raise
     summary = result.summary()
     if args.json:
         print_json(summary)
