@@ -1,0 +1,1 @@
+"""Studies built on the model and Drake layers: sizing, screening, comparisons, sweeps, Monte Carlo."""

@@ -1,0 +1,1 @@
+"""The Drake layer: URDF plants, LeafSystems, Diagrams, simulation and trajectory optimization."""

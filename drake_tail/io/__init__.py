@@ -1,0 +1,1 @@
+"""Output and input: atomic files, CSV tables, YAML scenarios and robot files."""

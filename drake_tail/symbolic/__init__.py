@@ -1,0 +1,1 @@
+"""The symbolic layer (pydrake.symbolic): derivations, integrability, mechanical connections."""

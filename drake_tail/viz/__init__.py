@@ -1,0 +1,1 @@
+"""Figures (matplotlib, one shared style) and Meshcat replays."""
