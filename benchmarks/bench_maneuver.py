@@ -6,7 +6,7 @@ closed loop (eq. 19: the quintic plan + PD feedback, gains ``controllers.gains_f
 torque from ``dynamics.body_angle_inverse_dynamics``):
 
 * Drake: the URDF MultibodyPlant + the BodyAngleController LeafSystem + loggers, error-controlled
-  RK5, through :func:`drake_tail.simulation.simulate`;
+  RK5, through :func:`drake_tail.drake.simulation.simulate`;
 * scipy: ``solve_ivp(method="DOP853")`` on the reduced model (``dynamics.accelerations``).
 
 With an exact model the closed loop tracks the plan exactly, so the final body-angle error
@@ -36,11 +36,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 from scipy.integrate import solve_ivp
 
-from drake_tail import controllers, dynamics
-from drake_tail.models import make_plant
-from drake_tail.params import paper_tail
-from drake_tail.simulation import simulate
-from drake_tail.trajectories import quintic, quintic_coefficients
+from drake_tail.drake import controllers
+from drake_tail.model import dynamics
+from drake_tail.drake.plant import make_plant
+from drake_tail.model.params import paper_tail
+from drake_tail.drake.simulation import simulate
+from drake_tail.model.trajectories import quintic, quintic_coefficients
 
 DURATION = 0.2
 SETTLE = DURATION / 4  # simulate()'s default

@@ -1,4 +1,4 @@
-"""Time drake_tail.design.screen_designs on many random designs and print a table.
+"""Time drake_tail.analysis.design.screen_designs on many random designs and print a table.
 
     python benchmarks/bench_screening.py                 # 1,000 and 10,000 designs, 5 repeats
     python benchmarks/bench_screening.py --designs 10000 100000 --repeats 3 --check
@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from drake_tail.design import random_designs, screen_designs
+from drake_tail.analysis.design import random_designs, screen_designs
 
 TARGET_DESIGNS = 10_000
 TARGET_SECONDS = 2.0

@@ -1,4 +1,4 @@
-"""Wire the closed-loop body-angle maneuver by hand (what ``drake_tail.simulation.simulate`` does).
+"""Wire the closed-loop body-angle maneuver by hand (what ``drake_tail.drake.simulation.simulate`` does).
 
 The paper's tail (r = 0.4 m) rotates its body by 10 deg in 0.2 s from rest, tail straight down
 (paper VI.A). The Diagram, built here system by system:
@@ -26,8 +26,9 @@ from pydrake.systems.analysis import Simulator  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 from pydrake.systems.primitives import LogVectorOutput  # noqa: E402
 
-from drake_tail import controllers, models, trajectories  # noqa: E402
-from drake_tail.params import paper_tail  # noqa: E402
+from drake_tail.drake import controllers, plant as models  # noqa: E402
+from drake_tail.model import trajectories  # noqa: E402
+from drake_tail.model.params import paper_tail  # noqa: E402
 
 
 def build_and_run(*, duration=0.2, dtheta=math.radians(10.0), q0=math.radians(90.0),

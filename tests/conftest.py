@@ -8,7 +8,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from drake_tail.params import TemplateParams  # noqa: E402
+from drake_tail.model.params import TemplateParams  # noqa: E402
 
 
 def random_params(rng: np.random.Generator) -> TemplateParams:

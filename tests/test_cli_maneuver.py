@@ -11,8 +11,8 @@ import matplotlib.image
 import pytest
 
 from drake_tail.cli import main
-from drake_tail.params import paper_tail, paper_wheel
-from drake_tail.simulation import simulate
+from drake_tail.model.params import paper_tail, paper_wheel
+from drake_tail.drake.simulation import simulate
 
 SUMMARY_FIELDS = ("peak_torque", "peak_motor_speed", "peak_power", "tail_sweep", "body_rotation",
                   "final_body_angle_error", "momentum_drift", "saturated")
@@ -179,7 +179,7 @@ def _meshcat_commands(html: str):
 
 
 def test_html_replay_contains_recording(capsys, tmp_path):
-    from drake_tail.replay import MeshcatUnavailable, start_meshcat
+    from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
     try:
         start_meshcat()
     except MeshcatUnavailable as err:

@@ -1,7 +1,7 @@
-"""Tests of drake_tail.design: eqs. (12)-(15), sizing, and the vectorized screening.
+"""Tests of drake_tail.analysis.design: eqs. (12)-(15), sizing, and the vectorized screening.
 
 Every formula is checked against an independent derivation: a numerical integration of the
-reduced model (drake_tail.dynamics.accelerations, i.e. eq. 2) with scipy's DOP853, or a quadrature
+reduced model (drake_tail.model.dynamics.accelerations, i.e. eq. 2) with scipy's DOP853, or a quadrature
 of the momentum constraint. Random draws are seeded. Tolerances are stated where they are used.
 """
 
@@ -12,9 +12,10 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import minimize_scalar
 
-from drake_tail import design, dynamics
-from drake_tail.design import DesignError
-from drake_tail.params import TemplateParams
+from drake_tail.analysis import design
+from drake_tail.model import dynamics
+from drake_tail.analysis.design import DesignError
+from drake_tail.model.params import TemplateParams
 
 DEG = math.pi / 180.0
 PAPER = dict(m0=40.0, I0=2.0)          # the paper's body (VI.A)

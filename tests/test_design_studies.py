@@ -1,4 +1,4 @@
-"""Design studies (drake_tail.design, issue 6 items 3-4): the r = 0 formulas against closed-loop
+"""Design studies (drake_tail.analysis.design, issue 6 items 3-4): the r = 0 formulas against closed-loop
 Drake simulations over r, the screening against simulate(), and the sweep on a local pool and on
 a Dask cluster. Seeded; tolerances stated where used. ``pytest -s`` prints the measured numbers.
 """
@@ -10,10 +10,11 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from drake_tail import design, holonomy
-from drake_tail.params import TemplateParams, paper_wheel
-from drake_tail.simulation import simulate
-from drake_tail.studies import read_table
+from drake_tail.analysis import design
+from drake_tail.symbolic import holonomy
+from drake_tail.model.params import TemplateParams, paper_wheel
+from drake_tail.drake.simulation import simulate
+from drake_tail.analysis.studies import read_table
 
 DEG = math.pi / 180.0
 R_VALUES = (0.0, 0.2, 0.4)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import random_params
-from drake_tail import dynamics
+from drake_tail.model import dynamics
 
 
 def test_routh_reduction_matches_direct_elimination(rng):
@@ -95,7 +95,7 @@ def test_mass_matrix_and_bias_from_the_lagrangian_by_finite_differences(rng):
 
 
 def test_vectorized_over_designs(rng):
-    from drake_tail.params import paper_tail
+    from drake_tail.model.params import paper_tail
     p = paper_tail()
     q = np.linspace(-3, 3, 7)
     M = dynamics.mass_matrix(p, q)

@@ -1,4 +1,4 @@
-"""The flight phase with gravity and touchdown (drake_tail.flight) against independent truths:
+"""The flight phase with gravity and touchdown (drake_tail.drake.flight) against independent truths:
 the parabola, conservation of angular momentum (eqs. 3, 20), the reduced model integrated with
 scipy, and the sampled loop's convergence with the control rate."""
 import json
@@ -9,10 +9,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from drake_tail.cli import main
-from drake_tail.flight import (GRAVITY, PHASES, FlightError, FlightScenario, ballistic_com,
+from drake_tail.drake.flight import (GRAVITY, PHASES, FlightError, FlightScenario, ballistic_com,
                                flight_time, perturbed_params, simulate_flight)
-from drake_tail.params import paper_tail, paper_wheel
-from drake_tail.trajectories import quintic_coefficients
+from drake_tail.model.params import paper_tail, paper_wheel
+from drake_tail.model.trajectories import quintic_coefficients
 
 APPENDAGES = {"tail": paper_tail(), "wheel": paper_wheel()}
 
@@ -239,7 +239,7 @@ def test_cli_flight_json_defaults(capsys, perfect):
 
 
 def test_cli_flight_flags_plot_and_html(tmp_path, capsys):
-    from drake_tail.replay import MeshcatUnavailable, start_meshcat
+    from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
     try:
         start_meshcat()
     except MeshcatUnavailable as err:

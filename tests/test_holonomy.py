@@ -1,4 +1,4 @@
-"""Tests of drake_tail.holonomy: symbolic derivation (eqs. 1-6), classification (III.C-E), the URDF
+"""Tests of drake_tail.symbolic.holonomy: symbolic derivation (eqs. 1-6), classification (III.C-E), the URDF
 mass matrix, the closed forms (8)-(11), the drift (20)-(21) and path (in)dependence (III.D) on the
 MultibodyPlant."""
 
@@ -10,8 +10,8 @@ import pytest
 pydrake_symbolic = pytest.importorskip("pydrake.symbolic")
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from drake_tail import holonomy as H  # noqa: E402
-from drake_tail.params import TemplateParams, paper_tail, paper_wheel  # noqa: E402
+from drake_tail.symbolic import holonomy as H  # noqa: E402
+from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel  # noqa: E402
 
 sym = pydrake_symbolic
 
@@ -49,7 +49,7 @@ def test_derivation_proves_printed_formulas_exactly():
 
 def test_mass_matrix_of_derivation_matches_dynamics_module():
     # Cross-check with the numpy reduced model at a few points (float evaluation: 1e-13 relative).
-    from drake_tail import dynamics
+    from drake_tail.model import dynamics
     dv = H.derive()
     s = dv.symbols
     for p in (paper_tail(), paper_wheel(), TemplateParams.tail(I1=0.3, r=0.7, l=0.2)):
@@ -146,7 +146,7 @@ def test_urdf_mass_matrix_matches_lagrangian():
     # another design's matrix (the comparison can fail).
     M, var = H.urdf_mass_matrix(paper_tail())
     other = TemplateParams.tail(r=0.41)
-    from drake_tail import dynamics
+    from drake_tail.model import dynamics
     env = {var["theta"]: 0.7, var["q"]: 0.2, var["x"]: 0.0, var["z"]: 0.0}
     assert np.max(np.abs(sym.Evaluate(M, env) - dynamics.mass_matrix(other, 0.2))) > 1e-3
 

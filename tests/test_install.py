@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import drake_tail
-from drake_tail.models import urdf_directory
+from drake_tail.drake.plant import urdf_directory
 
 CHECKOUT = Path(__file__).resolve().parent.parent
 
@@ -30,7 +30,7 @@ def test_urdf_loads_via_package_url_from_outside_checkout(tmp_path):
     code = (
         "from pydrake.multibody.parsing import Parser\n"
         "from pydrake.multibody.plant import MultibodyPlant\n"
-        "from drake_tail.models import urdf_directory\n"
+        "from drake_tail.drake.plant import urdf_directory\n"
         "plant = MultibodyPlant(0.0)\n"
         "parser = Parser(plant)\n"
         "parser.package_map().AddPackageXml(str(urdf_directory() / 'package.xml'))\n"

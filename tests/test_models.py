@@ -12,9 +12,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Sine
 
 from conftest import random_params
-from drake_tail import dynamics
-from drake_tail.models import ModelError, add_template, make_plant, resolve_package_url, urdf_text
-from drake_tail.params import paper_tail, paper_wheel
+from drake_tail.model import dynamics
+from drake_tail.drake.plant import ModelError, add_template, make_plant, resolve_package_url, urdf_text
+from drake_tail.model.params import paper_tail, paper_wheel
 
 
 def test_package_url_resolves_to_shipped_files():

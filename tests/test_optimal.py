@@ -1,4 +1,4 @@
-"""drake_tail.optimal and ``drake-tail optimize``: trajectory optimization under actuator limits.
+"""drake_tail.drake.trajopt and ``drake-tail optimize``: trajectory optimization under actuator limits.
 
 Independent truths: the double integrator at r = 0 (I0 thetaddot = -tau: bang-bang minimum time
 T = 2 sqrt(I0 dtheta / tau_max), minimum energy 12 I0^2 dtheta^2 / T^3 with a linear torque, the
@@ -17,11 +17,11 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from drake_tail.cli import main
-from drake_tail.optimal import (ActuatorLimits, OptimalControlError, bang_bang_min_duration,
+from drake_tail.drake.trajopt import (ActuatorLimits, OptimalControlError, bang_bang_min_duration,
                                 compare_maneuver_times, hinge_range_reach, optimize_maneuver,
                                 plot_comparison, quintic_ideal_tracking, quintic_min_duration,
                                 template_system, track_optimal)
-from drake_tail.params import paper_tail, paper_wheel
+from drake_tail.model.params import paper_tail, paper_wheel
 
 DTHETA = math.radians(10.0)
 Q0 = math.pi / 2
@@ -54,7 +54,7 @@ def _phase_plane_min_time(p, dtheta, q0, tau_max):
 
 # ------------------------------------------------------------------------------- the model
 def test_template_system_matches_reduced_model_and_converts_to_autodiff(rng):
-    from drake_tail import dynamics
+    from drake_tail.model import dynamics
     p = paper_tail(0.4)
     system = template_system(p)
     context = system.CreateDefaultContext()

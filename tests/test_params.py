@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from drake_tail.params import (ParameterError, TemplateParams, load_params_yaml, paper_preset,
+from drake_tail.model.params import (ParameterError, TemplateParams, load_params_yaml, paper_preset,
                                paper_tail, paper_wheel)
 
 

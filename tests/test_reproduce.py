@@ -9,8 +9,8 @@ import subprocess
 
 import pytest
 
-from drake_tail.reproduce import OUTPUT_FILES, PaperSetup, evaluate_claims, reproduce
-from drake_tail.simulation import simulate
+from drake_tail.apps.reproduce import OUTPUT_FILES, PaperSetup, evaluate_claims, reproduce
+from drake_tail.drake.simulation import simulate
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +148,7 @@ def test_a_perturbed_input_flips_a_claim():
 
 
 def test_rerun_replaces_files_and_interruption_leaves_old_ones(tmp_path, monkeypatch):
-    import drake_tail.reproduce as rp
+    import drake_tail.apps.reproduce as rp
     out = tmp_path / "res"
     out.mkdir()
     (out / "figure3.png").write_bytes(b"old")

@@ -8,10 +8,10 @@ from scipy.integrate import solve_ivp
 
 from conftest import random_params
 
-from drake_tail.controllers import ControllerConfigurationError
-from drake_tail.params import ParameterError, TemplateParams, paper_tail, paper_wheel
-from drake_tail.simulation import ManeuverScenario, load_scenario, simulate
-from drake_tail.trajectories import rest_to_rest_profile
+from drake_tail.drake.controllers import ControllerConfigurationError
+from drake_tail.model.params import ParameterError, TemplateParams, paper_tail, paper_wheel
+from drake_tail.drake.simulation import ManeuverScenario, load_scenario, simulate
+from drake_tail.model.trajectories import rest_to_rest_profile
 
 DTHETA = math.radians(10)
 

@@ -8,8 +8,8 @@ import os
 import sys
 from pathlib import Path
 
-from ..files import json_default
-from ..params import ParameterError, TemplateParams, paper_preset
+from drake_tail.io.files import json_default
+from drake_tail.model.params import ParameterError, TemplateParams, paper_preset
 
 
 class CliError(Exception):
@@ -149,7 +149,7 @@ def limit_value(text: str) -> float:
 def study_errors(scheduler, *expected):
     """Turn a study's expected errors (``expected`` exception types and a failed task) into
     :class:`CliError`; an OSError is blamed on ``--scheduler`` when one was given."""
-    from ..studies import TaskError
+    from drake_tail.analysis.studies import TaskError
     try:
         yield
     except (TaskError, *expected) as err:

@@ -1,5 +1,5 @@
 """``drake-tail design``: the momentum-device design formulas of paper IV (eqs. 12-15) for one
-design, and optionally its sizing under constraints (drake_tail.design). No physics here."""
+design, and optionally its sizing under constraints (drake_tail.analysis.design). No physics here."""
 
 import argparse
 import math
@@ -70,8 +70,8 @@ def _check_limits(args):
 
 def evaluate(args) -> dict:
     """The result of ``drake-tail design`` as a dict (what ``--json`` prints)."""
-    from .. import design
-    from ..design import DesignError
+    from drake_tail.analysis import design
+    from drake_tail.analysis.design import DesignError
     appendage = args.appendage or "tail"
     dtheta_deg = finite("--dtheta-deg", args.dtheta_deg)
     if dtheta_deg == 0:
@@ -158,7 +158,7 @@ def evaluate(args) -> dict:
 
 def _quintic_check(params, dtheta, duration) -> dict:
     """The quintic body-angle maneuver at the design's r and at r = 0 (screen_designs)."""
-    from .. import design
+    from drake_tail.analysis import design
     out = {"maneuver": "quintic body-angle plan, ideal tracking (screen_designs)", "r": params.r}
     for label, r in (("at_r", params.r), ("at_r0", 0.0)):
         res = design.screen_designs(m0=params.m0, I0=params.I0, m1=params.m1, I1=params.I1,
@@ -178,8 +178,8 @@ def _quintic_check(params, dtheta, duration) -> dict:
 
 
 def _sizing(appendage, params, dtheta, duration, q_range, args, length) -> dict:
-    from .. import design
-    from ..design import DesignError
+    from drake_tail.analysis import design
+    from drake_tail.analysis.design import DesignError
     inf = math.inf
     max_length = args.max_length if args.max_length is not None else length
     kwargs = dict(m0=params.m0, I0=params.I0, dtheta=dtheta, duration=duration,
@@ -208,7 +208,7 @@ def _sizing(appendage, params, dtheta, duration, q_range, args, length) -> dict:
 
 
 def _formula_torque(params, dtheta, duration) -> float:
-    from ..design import bang_bang_torque
+    from drake_tail.analysis.design import bang_bang_torque
     return abs(float(bang_bang_torque(params.I0, dtheta, duration)))
 
 

@@ -1,4 +1,4 @@
-"""``drake-tail flight``: one flight phase with gravity and touchdown (drake_tail.flight)."""
+"""``drake-tail flight``: one flight phase with gravity and touchdown (drake_tail.drake.flight)."""
 
 import math
 
@@ -28,7 +28,7 @@ def _rate(text):
 
 def add_control_flags(parser, *, default_rate=None):
     """The control-loop flags shared by ``flight`` and ``montecarlo``."""
-    from ..flight import PHASES
+    from drake_tail.drake.flight import PHASES
     group = parser.add_argument_group("flight and control loop")
     group.add_argument("--phase", choices=sorted(PHASES), default="extended",
                        help="Table I flight phase (default extended: dt 0.08 s, omega -3.05 rad/s)")
@@ -104,8 +104,8 @@ def _formatter():
 
 
 def scenario_from_args(args):
-    from ..flight import FlightError, FlightScenario, perturbed_params
-    from ..params import ParameterError
+    from drake_tail.drake.flight import FlightError, FlightScenario, perturbed_params
+    from drake_tail.model.params import ParameterError
     params = params_from_args(args)
     finite("--noise", args.noise, nonnegative=True)
     finite("--model-error", args.model_error)
@@ -143,13 +143,13 @@ def _flag_message(err) -> str:
 
 
 def run(args) -> int:
-    from ..controllers import ControllerConfigurationError
-    from ..flight import FlightError, plot_flight, simulate_flight
-    from ..models import ModelError
+    from drake_tail.drake.controllers import ControllerConfigurationError
+    from drake_tail.drake.flight import FlightError, plot_flight, simulate_flight
+    from drake_tail.drake.plant import ModelError
     scenario = scenario_from_args(args)
     meshcat = None
     if args.html:
-        from ..replay import MeshcatUnavailable, start_meshcat
+        from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
         try:
             meshcat = start_meshcat()
         except MeshcatUnavailable as err:
@@ -184,5 +184,5 @@ _UNITS = {"flight_time": "s", "touchdown_time": "s", "touchdown_pitch_error": "r
 
 def _write_html(meshcat, path) -> None:
     """The Meshcat replay as one self-contained HTML file, written atomically."""
-    from ..replay import write_static_html
+    from drake_tail.viz.replay import write_static_html
     write_static_html(meshcat, path)

@@ -1,5 +1,5 @@
 """``drake-tail holonomy``: is the momentum constraint holonomic for this design and h0?
-(paper III.C-E; the physics is in :mod:`drake_tail.holonomy`)."""
+(paper III.C-E; the physics is in :mod:`drake_tail.symbolic.holonomy`)."""
 
 import math
 
@@ -26,7 +26,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..holonomy import holonomy_report
+    from drake_tail.symbolic.holonomy import holonomy_report
     params = params_from_args(args)
     h0 = finite("--h0", args.h0)
     finite("--q-from-deg", args.q_from_deg)

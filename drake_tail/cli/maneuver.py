@@ -1,7 +1,7 @@
 """``drake-tail maneuver``: simulate one closed-loop maneuver of the template (paper V-VI).
 
 Values come, in order of precedence, from the explicit flags, then the ``--scenario`` YAML file
-(a :class:`~drake_tail.simulation.ManeuverScenario`), then the paper's defaults (the paper's tail at
+(a :class:`~drake_tail.drake.simulation.ManeuverScenario`), then the paper's defaults (the paper's tail at
 r = 0.4 m, a 10 deg body rotation in 0.2 s from rest with the tail straight down). Output files
 (``--plot``, ``--html``) are written atomically, and only after the simulation succeeded.
 """
@@ -77,8 +77,8 @@ def register(subparsers) -> None:
 
 # --------------------------------------------------------------------------- resolution
 def _load_scenario(path):
-    from ..params import ParameterError
-    from ..simulation import ManeuverScenario, load_scenario
+    from drake_tail.model.params import ParameterError
+    from drake_tail.drake.simulation import ManeuverScenario, load_scenario
     if path is None:
         return None, ManeuverScenario()
     if not Path(path).is_file():
@@ -97,7 +97,7 @@ def _load_scenario(path):
 
 
 def resolve(args) -> dict:
-    """The maneuver the flags ask for: a dict of :func:`~drake_tail.simulation.simulate`
+    """The maneuver the flags ask for: a dict of :func:`~drake_tail.drake.simulation.simulate`
     keyword arguments plus ``"inputs"`` (what the user asked, in the flags' units).
 
     Raises:
@@ -149,7 +149,7 @@ def _flag_for(message: str) -> str:
 
 # --------------------------------------------------------------------------- outputs
 def _start_meshcat():
-    from ..replay import MeshcatUnavailable, start_meshcat
+    from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
     try:
         return start_meshcat()
     except MeshcatUnavailable as err:  # no free port, sockets forbidden, ...
@@ -157,7 +157,7 @@ def _start_meshcat():
 
 
 def _write_html(meshcat, path: Path) -> None:
-    from ..replay import write_static_html
+    from drake_tail.viz.replay import write_static_html
     write_static_html(meshcat, path)
 
 
@@ -178,10 +178,10 @@ _TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "pea
 
 # --------------------------------------------------------------------------- command
 def run(args) -> int:
-    from ..controllers import ControllerConfigurationError
-    from ..models import ModelError
-    from ..params import ParameterError
-    from ..simulation import simulate
+    from drake_tail.drake.controllers import ControllerConfigurationError
+    from drake_tail.drake.plant import ModelError
+    from drake_tail.model.params import ParameterError
+    from drake_tail.drake.simulation import simulate
 
     resolved = resolve(args)
     inputs, kwargs = resolved["inputs"], resolved["kwargs"]
@@ -198,7 +198,7 @@ def run(args) -> int:
 
     summary = result.summary()
     if plot_path is not None:
-        from ..plotting import plot_maneuver
+        from drake_tail.viz.maneuver import plot_maneuver
         try:
             plot_maneuver(result, path=plot_path)
         except (OSError, ValueError) as err:

@@ -1,5 +1,5 @@
 """``drake-tail montecarlo``: flight robustness against model error, lift-off rate error and
-measurement noise, on a local process pool or a Dask cluster (drake_tail.flight, studies)."""
+measurement noise, on a local process pool or a Dask cluster (drake_tail.drake.flight, studies)."""
 
 import argparse
 import math
@@ -59,7 +59,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..flight import FlightError, monte_carlo
+    from drake_tail.drake.flight import FlightError, monte_carlo
     if args.samples < 1:
         raise CliError(f"--samples = {args.samples}: accepted range >= 1")
     if args.processes is not None and args.processes < 1:
@@ -75,8 +75,8 @@ def run(args) -> int:
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
     with study_errors(args.scheduler, FlightError):
         # Check the shared scenario once here, so a bad flag is an error and not N failed rows.
-        from ..flight import FlightScenario
-        from ..params import paper_preset
+        from drake_tail.drake.flight import FlightScenario
+        from drake_tail.model.params import paper_preset
         for appendage in appendages:
             FlightScenario(params=paper_preset(appendage), **fields).resolved()
         result = monte_carlo(

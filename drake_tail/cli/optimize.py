@@ -1,6 +1,6 @@
 """``drake-tail optimize``: the best maneuver under real actuator limits (beyond the paper).
 
-Drake's DirectCollocation on the reduced model (:mod:`drake_tail.optimal`): minimum time for a
+Drake's DirectCollocation on the reduced model (:mod:`drake_tail.drake.trajopt`): minimum time for a
 body rotation, or minimum ``integral tau^2 dt`` for a given duration, under a torque limit, a
 hinge-speed limit, a DC-motor line and a hinge range; then the plan is tracked in closed loop on
 the URDF MultibodyPlant with the torque limit active, and every limit is checked there.
@@ -79,7 +79,7 @@ def register(subparsers) -> None:
 
 
 def _limits_from_args(args):
-    from ..optimal import ActuatorLimits, OptimalControlError
+    from drake_tail.drake.trajopt import ActuatorLimits, OptimalControlError
     torque = finite("--torque-limit", args.torque_limit, positive=True)
     speed = finite("--speed-limit", args.speed_limit, positive=True)
     stall = finite("--stall-torque", args.stall_torque, positive=True)
@@ -100,7 +100,7 @@ def _limits_from_args(args):
 
 
 def resolve(args) -> dict:
-    """Check the flags and return the :func:`~drake_tail.optimal.optimize_maneuver` keywords.
+    """Check the flags and return the :func:`~drake_tail.drake.trajopt.optimize_maneuver` keywords.
 
     Raises:
         CliError: naming the bad flag.
@@ -134,7 +134,7 @@ def resolve(args) -> dict:
 
 def _paper_plans(opt, kwargs) -> dict:
     """The paper's quintic / bang-bang plans under the same limits, for comparison."""
-    from ..optimal import (OptimalControlError, bang_bang_min_duration, quintic_ideal_tracking,
+    from drake_tail.drake.trajopt import (OptimalControlError, bang_bang_min_duration, quintic_ideal_tracking,
                            quintic_min_duration)
     p, limits = kwargs["params"], kwargs["limits"]
     out = {}
@@ -161,7 +161,7 @@ def _paper_plans(opt, kwargs) -> dict:
 
 
 def run(args) -> int:
-    from ..optimal import OptimalControlError, optimize_maneuver, plot_optimal, track_optimal
+    from drake_tail.drake.trajopt import OptimalControlError, optimize_maneuver, plot_optimal, track_optimal
 
     kwargs = resolve(args)
     plot_path = (None if args.plot is None
@@ -178,7 +178,7 @@ def run(args) -> int:
     tracking, meshcat = None, None
     if opt.feasible and not args.no_check:
         if html_path is not None:
-            from ..replay import MeshcatUnavailable, start_meshcat
+            from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
             try:
                 meshcat = start_meshcat()
             except MeshcatUnavailable as err:
@@ -190,7 +190,7 @@ def run(args) -> int:
         except (OSError, ValueError) as err:
             raise CliError(f"--plot {plot_path}: {err}") from None
     if meshcat is not None:
-        from ..replay import write_static_html
+        from drake_tail.viz.replay import write_static_html
         try:
             write_static_html(meshcat, html_path)
         except OSError as err:

@@ -16,7 +16,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..reproduce import reproduce
+    from drake_tail.apps.reproduce import reproduce
     try:
         summary = reproduce(args.out, quiet=args.quiet, html=not args.no_html)
     except OSError as err:

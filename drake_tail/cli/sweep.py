@@ -1,6 +1,6 @@
 """``drake-tail sweep``: screen many tail and wheel designs, verify some of them with closed-loop
 Drake simulations on a local process pool or a Dask cluster, write tables and plots
-(drake_tail.design.design_sweep). No physics here."""
+(drake_tail.analysis.design.design_sweep). No physics here."""
 
 import argparse
 import math
@@ -135,7 +135,7 @@ def _options(args) -> dict:
 
 
 def run(args) -> int:
-    from ..design import DesignError, design_sweep
+    from drake_tail.analysis.design import DesignError, design_sweep
     options = _options(args)
     with study_errors(args.scheduler, DesignError):
         result = design_sweep(**options)

@@ -10,7 +10,7 @@ from pathlib import Path
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from .files import atomic_write_text
+from drake_tail.io.files import atomic_write_text
 
 
 class MeshcatUnavailable(RuntimeError):
@@ -43,7 +43,7 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     Args:
         designs: ``[(label, TemplateParams), ...]``; each gets its own controller and loggers.
         dtheta, duration, q0, controller, settle_time: the maneuver (see
-            :func:`drake_tail.simulation.simulate`).
+            :func:`drake_tail.drake.simulation.simulate`).
         spacing: distance between the templates' starting positions along x [m].
         meshcat: a Meshcat to draw into (default: :func:`start_meshcat`).
         hop: launch each system CoM upward at g (T + settle) / 2 so it lands where it started
@@ -56,8 +56,8 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 
-    from .models import add_template
-    from .simulation import (add_controlled_template, collect_result, default_simulator_config,
+    from drake_tail.drake.plant import add_template
+    from drake_tail.drake.simulation import (add_controlled_template, collect_result, default_simulator_config,
                              plan_maneuver, set_initial_state)
 
     meshcat = meshcat or start_meshcat()

@@ -8,7 +8,7 @@ finds the best maneuver they allow:
 * ``"min-time"``: the shortest rest-to-rest body rotation ``dtheta``;
 * ``"min-energy"``: the least ``integral tau^2 dt`` for a given duration.
 
-**Model.** The optimizer works on the reduced model of :mod:`drake_tail.dynamics` in the CoM frame,
+**Model.** The optimizer works on the reduced model of :mod:`drake_tail.model.dynamics` in the CoM frame,
 state ``[theta, q, thetadot, qdot]``, input the hinge torque ``tau`` (``M(q) [thetaddot, qddot] +
 bias = [0, tau]``, ERRATA items 1-2), as a :class:`~pydrake.systems.primitives.SymbolicVectorSystem`
 (it converts to AutoDiffXd for the collocation gradients). The URDF MultibodyPlant has two more
@@ -42,7 +42,7 @@ otherwise reported from the solver's status (:attr:`OptimalManeuver.reason`).
 Also here: the paper's plans under the same limits (:func:`quintic_min_duration`,
 :func:`bang_bang_min_duration`), the comparison study (:func:`compare_maneuver_times`,
 :func:`plot_comparison`) and the closed-loop check on the URDF plant (:func:`track_optimal`).
-Angles in rad, SI units; sign convention of :mod:`drake_tail.dynamics` (a nose-up rotation at
+Angles in rad, SI units; sign convention of :mod:`drake_tail.model.dynamics` (a nose-up rotation at
 ``r = 0`` needs a negative torque, ``I0 thetaddot = -tau``).
 """
 
@@ -53,9 +53,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import dynamics
-from .params import TemplateParams, paper_preset
-from .trajectories import quintic_coefficients
+from drake_tail.model import dynamics
+from drake_tail.model.params import TemplateParams, paper_preset
+from drake_tail.model.trajectories import quintic_coefficients
 
 __all__ = [
     "OBJECTIVES", "LIMIT_NAMES", "OptimalControlError", "ActuatorLimits", "template_system",
@@ -182,7 +182,7 @@ class ActuatorLimits:
 def template_system(params: TemplateParams):
     """The reduced model as a Drake system (a ``SymbolicVectorSystem``, scalar-convertible to
     AutoDiffXd): state ``[theta, q, thetadot, qdot]``, input ``[tau]``; the dynamics are
-    :func:`drake_tail.dynamics.accelerations` evaluated on pydrake.symbolic expressions."""
+    :func:`drake_tail.model.dynamics.accelerations` evaluated on pydrake.symbolic expressions."""
     from pydrake.symbolic import Expression, Variable
     from pydrake.systems.primitives import SymbolicVectorSystem
     x = [Variable(name) for name in ("theta", "q", "thetadot", "qdot")]
@@ -207,7 +207,7 @@ def hinge_range_reach(params: TemplateParams, q0: float, q_min: "float | None",
     ``[q_min, q_max]`` (``None``: no stop on that side), from the holonomic relation
     ``dtheta / dq = -M12(q) / M11(q)`` (eq. 8) integrated over the range. Infinite where a free
     side lets the appendage turn round and round (each turn adds the same rotation)."""
-    from .holonomy import body_angle_zero_momentum  # eq. (8), exact over any sweep
+    from drake_tail.symbolic.holonomy import body_angle_zero_momentum  # eq. (8), exact over any sweep
 
     def cumulative(a, b):  # theta(q) - theta(a) on a grid from a to b
         return body_angle_zero_momentum(params, np.linspace(a, b, samples), a)
@@ -285,10 +285,10 @@ class IdealTracking:
 def quintic_ideal_tracking(params: TemplateParams, *, dtheta: float, duration: float, q0: float,
                            theta0: float = 0.0, body_rate: float = 0.0,
                            samples: int = 801) -> IdealTracking:
-    """The body follows the paper's quintic (:func:`drake_tail.trajectories.quintic`, from
+    """The body follows the paper's quintic (:func:`drake_tail.model.trajectories.quintic`, from
     ``body_rate`` to rest) exactly; the hinge follows from the momentum constraint (eq. 3,
     ``qdot = (h0 - M11 thetadot) / M12``, integrated with scipy's DOP853) and the torque from
-    eq. (18) (:func:`drake_tail.dynamics.body_angle_inverse_dynamics`).
+    eq. (18) (:func:`drake_tail.model.dynamics.body_angle_inverse_dynamics`).
 
     Raises:
         OptimalControlError: the path reaches the body-angle singularity M12(q) = 0.
@@ -913,11 +913,11 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
                   meshcat=None, log_period: "float | None" = None) -> TrackingCheck:
     """Run ``opt`` in closed loop on the URDF MultibodyPlant with the torque limit active.
 
-    The Diagram is :func:`drake_tail.simulation.add_controlled_template` with a body-angle
-    controller (eq. 19, feedback linearization) whose :class:`~drake_tail.simulation.ManeuverPlan`
+    The Diagram is :func:`drake_tail.drake.simulation.add_controlled_template` with a body-angle
+    controller (eq. 19, feedback linearization) whose :class:`~drake_tail.drake.simulation.ManeuverPlan`
     trajectory is :attr:`OptimalManeuver.theta_trajectory` (C2 quintic Hermite through the knots):
     with an exact model the feedforward ``D* thetaddot_d + C*`` reproduces the optimal torque, and
-    the PD part (default :func:`~drake_tail.controllers.gains_for_duration`) only removes
+    the PD part (default :func:`~drake_tail.drake.controllers.gains_for_duration`) only removes
     interpolation and integration errors. The plant's effort limit is
     :attr:`ActuatorLimits.torque_bound` (Drake clamps there).
 
@@ -926,17 +926,17 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
         gains: PD gains; settle_time: simulated time after the maneuver [s] (default T / 4).
         rtol: relative tolerance of the limit checks (torque, speed, motor line; hinge range in
             rad).
-        simulator_config: default :func:`drake_tail.simulation.default_simulator_config`.
+        simulator_config: default :func:`drake_tail.drake.simulation.default_simulator_config`.
         gravity: keep gravity (it moves only the CoM).
-        meshcat: a ``pydrake.geometry.Meshcat`` (e.g. :func:`drake_tail.replay.start_meshcat`):
+        meshcat: a ``pydrake.geometry.Meshcat`` (e.g. :func:`drake_tail.viz.replay.start_meshcat`):
             a MeshcatVisualizer records the run and publishes the recording (then
-            :func:`drake_tail.replay.write_static_html` writes the replay).
+            :func:`drake_tail.viz.replay.write_static_html` writes the replay).
 
     Raises:
         OptimalControlError: ``opt`` is not feasible.
     """
-    from .controllers import gains_for_duration
-    from .simulation import ManeuverPlan, run_plan
+    from drake_tail.drake.controllers import gains_for_duration
+    from drake_tail.drake.simulation import ManeuverPlan, run_plan
     if not opt.feasible:
         raise OptimalControlError(f"track_optimal: the plan is not feasible ({opt.reason})")
     T = opt.duration
@@ -1042,7 +1042,7 @@ def plot_comparison(rows, path=None):
     """Maneuver time against torque limit, one panel per appendage, one colour per design: the
     optimum (solid, dots), the quintic (dashed) and the bang-bang estimate of eq. (12) (dotted).
 
-    Like :mod:`drake_tail.plotting`: a bare :class:`matplotlib.figure.Figure` (never pyplot, so
+    Like :mod:`drake_tail.viz.maneuver`: a bare :class:`matplotlib.figure.Figure` (never pyplot, so
     nothing to close; any backend incl. Agg), saved atomically to ``path`` if given (format from
     the suffix). Returns the Figure."""
     from matplotlib.figure import Figure
@@ -1078,7 +1078,7 @@ def plot_comparison(rows, path=None):
 
 def _save(fig, path):
     if path is not None:
-        from .files import save_figure
+        from drake_tail.io.files import save_figure
         save_figure(fig, path)
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
-from .params import TemplateParams
+from drake_tail.model.params import TemplateParams
 
 DEFAULT_STATE_INDICES = tuple(range(8))
 THETA, Q, THETADOT, QDOT = 2, 3, 6, 7
@@ -244,7 +244,7 @@ def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h
     above = (singular + 2 * np.pi * k_above).min()
     k_below = np.floor((q0 - singular) / (2 * np.pi))
     below = (singular + 2 * np.pi * k_below).max()
-    from .holonomy import body_angle_zero_momentum  # eq. (8), exact over any sweep
+    from drake_tail.symbolic.holonomy import body_angle_zero_momentum  # eq. (8), exact over any sweep
     reach = [float(body_angle_zero_momentum(p, q_end, q0)) for q_end in (above, below)]
     lo, hi = min(reach), max(reach)
     if not (lo < dtheta < hi):

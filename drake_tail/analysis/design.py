@@ -5,7 +5,7 @@ Five layers:
 1. **Formulas** of paper IV, eqs. (12)-(15): :func:`bang_bang_torque`, :func:`wheel_speed`,
    :func:`tail_mass`, :func:`tail_speed`. They assume (ERRATA item 7) the appendage hinged at the
    body's CoM (``r = 0``), zero angular momentum (``h0 = 0``) and, for the tail, a point mass
-   (``I1 = 0``). At ``r = 0`` the reduced model (:mod:`drake_tail.dynamics`) decouples into
+   (``I1 = 0``). At ``r = 0`` the reduced model (:mod:`drake_tail.model.dynamics`) decouples into
 
        (I0 + M22) thetaddot + M22 qddot = 0,      M22 (thetaddot + qddot) = tau,
 
@@ -21,22 +21,22 @@ Five layers:
    ``theta(t) = theta0 + dtheta s(t/T)``, ``s(u) = 10u^3 - 15u^4 + 6u^5``, at ``h0 = 0``; the hinge
    follows from the momentum constraint (eq. 3) and the torque from eq. (2), second line.
    :func:`random_designs` draws seeded design sets for sweeps. Eq. (8) comes from
-   :func:`drake_tail.holonomy.body_angle_zero_momentum` / :func:`~drake_tail.holonomy.
+   :func:`drake_tail.symbolic.holonomy.body_angle_zero_momentum` / :func:`~drake_tail.symbolic.holonomy.
    eq8_coefficients` (vectorized over designs), the quintic from
-   :func:`drake_tail.trajectories.rest_to_rest_profile` (the Newton inner loop writes both out
+   :func:`drake_tail.model.trajectories.rest_to_rest_profile` (the Newton inner loop writes both out
    for speed; see the comments there).
 
 4. **Formulas vs simulation**, :func:`formula_vs_simulation`: for one design, the r = 0 formulas
-   against closed-loop Drake simulations (:func:`drake_tail.simulation.simulate`, bang-bang and
+   against closed-loop Drake simulations (:func:`drake_tail.drake.simulation.simulate`, bang-bang and
    body-angle control) over a range of hinge offsets r; :func:`plot_formula_vs_simulation`.
 
 5. **Sweeps**, :func:`design_sweep`: tails and wheels sampled or on a grid
    (:func:`sweep_designs`), screened (:func:`screen_table`), a subset verified by closed-loop
    simulation (:func:`verify_design_task`, a picklable task for
-   :func:`drake_tail.studies.run_tasks` on a process pool or Dask), CSV tables and plots
+   :func:`drake_tail.analysis.studies.run_tasks` on a process pool or Dask), CSV tables and plots
    (:func:`plot_sweep`).
 
-Sign convention (the one of :mod:`drake_tail.dynamics`): ``tau`` is the hinge motor's torque on
+Sign convention (the one of :mod:`drake_tail.model.dynamics`): ``tau`` is the hinge motor's torque on
 the appendage, positive in the +q (= +theta, nose-up) sense; the body receives ``-tau``. So a
 nose-up maneuver (``dtheta > 0``) starts with a *negative* torque (eq. 12) and the hinge swings the
 appendage the other way (``q`` decreases). Angles in rad, SI units throughout. Hinge angle ``q`` is
@@ -50,8 +50,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from . import holonomy
-from .trajectories import rest_to_rest_profile
+from drake_tail.symbolic import holonomy
+from drake_tail.model.trajectories import rest_to_rest_profile
 
 __all__ = [
     "DesignError", "bang_bang_torque", "wheel_speed", "tail_mass", "tail_speed",
@@ -267,7 +267,7 @@ def tail_speed(tau, duration, I0, m0, m1, l):
 
 # =================================================================== eq. (8), continuous form
 def _eq8_params(m0, I0, m1, I1, r, l):
-    """The attributes :func:`drake_tail.holonomy.eq8_coefficients` reads (``mu, I0, I1, r, l``)
+    """The attributes :func:`drake_tail.symbolic.holonomy.eq8_coefficients` reads (``mu, I0, I1, r, l``)
     for numpy arrays of designs (broadcast)."""
     m0, I0, m1, I1, r, l = (np.asarray(x, dtype=float) for x in (m0, I0, m1, I1, r, l))
     return SimpleNamespace(mu=_effective_mass(m0, m1), I0=I0, I1=I1, r=r, l=l)
@@ -276,7 +276,7 @@ def _eq8_params(m0, I0, m1, I1, r, l):
 def body_angle_change(q0, q, *, m0, I0, m1, I1, r, l):
     """theta - theta0 [rad] after the hinge moves from ``q0`` to ``q`` at h0 = 0, eq. (8).
 
-    A thin wrapper of :func:`drake_tail.holonomy.body_angle_zero_momentum` (the continuous form of
+    A thin wrapper of :func:`drake_tail.symbolic.holonomy.body_angle_zero_momentum` (the continuous form of
     eq. 8, valid for any geometry and any number of turns: the integral of
     ``dtheta/dq = -M12(q)/M11(q)`` along the path) for numpy arrays of designs given by their
     parameters; arrays broadcast.
@@ -709,10 +709,10 @@ class _Maneuver:
 
     def theta(self, q, c, s):
         """theta(q) - theta0 of eq. (8), c = cos q, s = sin q: the continuous form of
-        :func:`drake_tail.holonomy.body_angle_zero_momentum`,
+        :func:`drake_tail.symbolic.holonomy.body_angle_zero_momentum`,
         ``-(1 + A/C)(q - q0)/2 + (A/C)(G(q) - G(q0))``, ``G = atan((C - B) s / ((C + B) +
         (C - B) c))`` (the denominator is > 0), with (A, B, C) from
-        :func:`~drake_tail.holonomy.eq8_coefficients`.
+        :func:`~drake_tail.symbolic.holonomy.eq8_coefficients`.
 
         Evaluated here rather than by calling ``body_angle_zero_momentum`` because this is the
         inner loop of the screening (two Newton steps per grid point): reusing the cos/sin of the
@@ -884,7 +884,7 @@ def screen_designs(*, m0, I0, m1, I1, r, l, dtheta, duration, q0=np.pi / 2, n_st
 
     Args:
         m0, I0, m1, I1, r, l: design arrays (numpy broadcasting; SI; the conventions of
-            :class:`~drake_tail.params.TemplateParams`: wheel l = 0 and I1 = m1 rho^2).
+            :class:`~drake_tail.model.params.TemplateParams`: wheel l = 0 and I1 = m1 rho^2).
         dtheta: body rotation [rad] (broadcast). duration: maneuver time T [s] (broadcast).
         q0: initial hinge angle [rad] (default pi/2, tail straight down; broadcast).
         n_steps: grid intervals (>= 50).
@@ -1188,7 +1188,7 @@ def formula_requirements(params, *, dtheta, duration) -> dict:
     """The r = 0 design formulas for one design (its ``r`` is not used).
 
     Args:
-        params: a :class:`~drake_tail.params.TemplateParams` (tail or wheel).
+        params: a :class:`~drake_tail.model.params.TemplateParams` (tail or wheel).
         dtheta: body rotation [rad], nonzero. duration: maneuver time T [s].
 
     Returns:
@@ -1211,7 +1211,7 @@ def formula_requirements(params, *, dtheta, duration) -> dict:
 def _maneuver_summary(params, controller, *, dtheta, duration, q0, log_period, simulator_config,
                       torque=None):
     """simulate() one maneuver up to T (no settling time) and return its summary dict."""
-    from .simulation import simulate
+    from drake_tail.drake.simulation import simulate
     result = simulate(params=params, controller=controller, dtheta=dtheta, duration=duration,
                       q0=q0, settle_time=0.0, log_period=log_period,
                       simulator_config=simulator_config, bang_bang_torque=torque)
@@ -1249,7 +1249,7 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=math.radians(10.0), dur
     deviations").
 
     For each ``r`` the design ``appendage.replace(r=r)`` is simulated with
-    :func:`drake_tail.simulation.simulate` (the URDF MultibodyPlant in closed loop, logged every
+    :func:`drake_tail.drake.simulation.simulate` (the URDF MultibodyPlant in closed loop, logged every
     ``log_period``, up to T with no settling time):
 
     * ``controller="bang-bang"`` with the eq. (12) torque (``bb_*``): the torque is the formula's
@@ -1266,7 +1266,7 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=math.radians(10.0), dur
     Deviations are relative and signed, ``simulated / formula - 1``.
 
     Args:
-        appendage: a :class:`~drake_tail.params.TemplateParams` (its ``r`` is replaced), or
+        appendage: a :class:`~drake_tail.model.params.TemplateParams` (its ``r`` is replaced), or
             ``"tail"`` / ``"wheel"`` for the paper's designs (the tail with its eq. 14 mass for
             a half-turn sweep, 0.476 kg; the wheel 2 kg, rho = 0.25 m).
         r_values: hinge offsets [m] (>= 0).
@@ -1293,8 +1293,8 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=math.radians(10.0), dur
           (``""``, or the message when the controller refuses the maneuver because its path
           crosses M12 = 0; the peaks are NaN then).
     """
-    from .controllers import ControllerConfigurationError
-    from .params import TemplateParams, paper_preset
+    from drake_tail.drake.controllers import ControllerConfigurationError
+    from drake_tail.model.params import TemplateParams, paper_preset
     if isinstance(appendage, str) and appendage in ("tail", "wheel"):
         base = paper_preset(appendage)
         if appendage == "tail":
@@ -1370,13 +1370,13 @@ def plot_formula_vs_simulation(rows, path=None):
     Args:
         rows: :func:`formula_vs_simulation` rows, or ``{label: rows}`` for several designs
             (e.g. tail and wheel).
-        path: write the figure there (:func:`drake_tail.files.save_figure`; format from the
+        path: write the figure there (:func:`drake_tail.io.files.save_figure`; format from the
             suffix).
 
     Returns:
         The :class:`matplotlib.figure.Figure`.
     """
-    from .files import save_figure
+    from drake_tail.io.files import save_figure
     groups = rows if isinstance(rows, dict) else {rows[0]["appendage"] if rows else "": rows}
     figure = _figure(figsize=(12, 4))
     axes = figure.subplots(1, 3)
@@ -1568,7 +1568,7 @@ _TASK_DESIGN_KEYS = ("appendage", "m0", "I0", "m1", "I1", "r", "l", "rho")
 
 def verify_design_task(task: dict) -> dict:
     """Verify one design with a full closed-loop Drake simulation (picklable, module level: for
-    :func:`drake_tail.studies.run_tasks` on a ``spawn`` pool or Dask).
+    :func:`drake_tail.analysis.studies.run_tasks` on a ``spawn`` pool or Dask).
 
     Args:
         task: a dict with the design (``appendage, m0, I0, m1, I1, r, l, rho``), the maneuver
@@ -1586,10 +1586,10 @@ def verify_design_task(task: dict) -> dict:
         ``err_peak_speed``, ``err_peak_power``, ``err_sweep`` (``sim / screen - 1``). No wall
         times, so a study's table is identical on any scheduler.
     """
-    from .controllers import ControllerConfigurationError
-    from .models import ModelError
-    from .params import ParameterError, TemplateParams
-    from .simulation import simulate
+    from drake_tail.drake.controllers import ControllerConfigurationError
+    from drake_tail.drake.plant import ModelError
+    from drake_tail.model.params import ParameterError, TemplateParams
+    from drake_tail.drake.simulation import simulate
     row = dict(task)
     controller = task.get("controller", "body-angle")
     duration = float(task["duration"])
@@ -1679,10 +1679,10 @@ def design_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES
     1. Designs from :func:`sweep_designs` (``samples`` random per appendage, default 100, or a
        ``grid``); 2. :func:`screen_table` for all of them (vectorized, seconds for 10^4);
     3. ``verify`` of them (:func:`select_for_verification`) simulated on the Drake diagram by
-       :func:`verify_design_task` through :func:`drake_tail.studies.run_tasks` (a local
+       :func:`verify_design_task` through :func:`drake_tail.analysis.studies.run_tasks` (a local
        ``spawn`` pool, ``processes`` workers, or the Dask cluster ``scheduler``; progress bar on
        stderr with ``progress``); 4. with ``out`` (a folder): ``screening.csv`` and
-       ``verification.csv`` (:func:`drake_tail.studies.write_table`, every input and output,
+       ``verification.csv`` (:func:`drake_tail.analysis.studies.write_table`, every input and output,
        floats exact), ``sweep_torque_speed.png`` and ``sweep_feasible.png``
        (:func:`plot_sweep`), ``sweep_verification.png`` when verified, and ``summary.json``.
 
@@ -1690,7 +1690,7 @@ def design_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES
         :class:`SweepResult`.
     """
     import time
-    from .studies import run_tasks, write_table
+    from drake_tail.analysis.studies import run_tasks, write_table
     if samples is None and grid is None:
         samples = 100
     start = time.perf_counter()
@@ -1710,7 +1710,7 @@ def design_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES
     if out is not None:
         from pathlib import Path
 
-        from .files import write_json
+        from drake_tail.io.files import write_json
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         result.files["screening"] = write_table(rows, out / "screening.csv")
@@ -1739,7 +1739,7 @@ def _shade_below(ax, limit, label):
 
 def plot_sweep(rows, out_dir=None, *, torque_limit=math.inf, speed_limit=math.inf,
                verification=None) -> dict:
-    """Sweep plots (``matplotlib.figure.Figure``, saved with :func:`drake_tail.files.save_figure`
+    """Sweep plots (``matplotlib.figure.Figure``, saved with :func:`drake_tail.io.files.save_figure`
     into ``out_dir`` when given):
 
     * ``sweep_torque_speed.png``: screened peak torque and peak hinge speed (quintic maneuver at
@@ -1755,7 +1755,7 @@ def plot_sweep(rows, out_dir=None, *, torque_limit=math.inf, speed_limit=math.in
     """
     from pathlib import Path
 
-    from .files import save_figure
+    from drake_tail.io.files import save_figure
     ok = [r for r in rows if not r["singular"]]
     size, alpha = (10, 1.0) if len(ok) <= 500 else (2, 0.4)    # large sweeps: small, faint dots
     figures = {}

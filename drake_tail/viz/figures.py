@@ -37,7 +37,7 @@ def figure3(tail, wheel):
     """Fig. 3: tail (black) vs reaction wheel (red) of equal MoI, both at r = 0.4 m.
 
     Args:
-        tail, wheel: :class:`~drake_tail.simulation.ManeuverResult` of the 10 deg maneuver.
+        tail, wheel: :class:`~drake_tail.drake.simulation.ManeuverResult` of the 10 deg maneuver.
     Returns:
         a matplotlib Figure (not attached to pyplot; nothing to close).
     """
@@ -68,8 +68,8 @@ def table1_figure(table, requirements=None):
     when given, what a paper-sized tail and wheel must do to cancel each phase's rotation.
 
     Args:
-        table: ``(rows, phases)`` of :func:`drake_tail.reproduce.cheetah_table`.
-        requirements: rows of :func:`drake_tail.reproduce.phase_requirements` (optional).
+        table: ``(rows, phases)`` of :func:`drake_tail.apps.reproduce.cheetah_table`.
+        requirements: rows of :func:`drake_tail.apps.reproduce.phase_requirements` (optional).
     """
     from matplotlib.figure import Figure
     rows, phases = table

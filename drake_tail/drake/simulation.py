@@ -17,11 +17,11 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
 
-from .controllers import (BangBangController, BodyAngleController, ControllerConfigurationError,
+from drake_tail.drake.controllers import (BangBangController, BodyAngleController, ControllerConfigurationError,
                           Gains, TailAngleController, check_body_angle_plan, gains_for_duration)
-from .models import TemplateModel, make_plant
-from .params import ParameterError, TemplateParams, paper_tail
-from .trajectories import quintic
+from drake_tail.drake.plant import TemplateModel, make_plant
+from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
+from drake_tail.model.trajectories import quintic
 
 CONTROLLERS = ("body-angle", "tail-angle", "bang-bang")
 
@@ -325,7 +325,7 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         log_period: logging period [s] (default min(1 ms, (T + settle) / 200); 0 logs every
             integrator step). Periodic logging ends an integrator step at every sample.
         meshcat: a Meshcat instance: adds a MeshcatVisualizer and records the run
-            (see :mod:`drake_tail.replay`).
+            (see :mod:`drake_tail.viz.replay`).
 
     Returns:
         :class:`ManeuverResult`.

@@ -1,7 +1,7 @@
 """The whole flight phase: ballistic flight with gravity, touchdown, a sampled control loop, and
 Monte Carlo robustness studies (beyond the paper; Table I gives the phases).
 
-**Scenario.** The URDF plant (:func:`drake_tail.models.make_plant`, gravity on) leaves the ground
+**Scenario.** The URDF plant (:func:`drake_tail.drake.plant.make_plant`, gravity on) leaves the ground
 with its system CoM at height ``com_height`` moving at ``(vx, vz)``, body pitch ``theta0`` at
 rate ``body_rate`` and the hinge at rest at ``q0``, so the angular momentum about the CoM is
 ``h0 = M11(q0) * body_rate`` (eq. 3). The CoM then follows the parabola
@@ -11,7 +11,7 @@ rate ``body_rate`` and the hinge at rest at ``q0``, so the angular momentum abou
 
 For the Table I presets :data:`PHASES` the lift-off vertical speed is ``vz = g dt / 2`` so that
 the flight lasts the phase's ``dt`` exactly. During the flight the body-angle controller (eq. 19,
-:class:`~drake_tail.controllers.BodyAngleController`) tracks the quintic that starts at ``theta0``
+:class:`~drake_tail.drake.controllers.BodyAngleController`) tracks the quintic that starts at ``theta0``
 with rate ``body_rate`` and ends *at rest* at the touchdown pitch (default ``theta0``: cancel the
 phase's rotation) at ``t_td``. With ``h0 != 0`` the appendage then has to carry all of the
 momentum at touchdown, ``qdot_td = h0 / M12(q_td)`` (eq. 20).
@@ -44,7 +44,7 @@ and r are each multiplied by ``(1 + e)``, ``e`` uniform in ``[-level, level]`` o
 makes the per-sample seeds up front (:func:`sample_seeds`); each sample draws its errors and its
 noise seed from its own generator and shares them with every appendage and noise level (common
 random numbers), so results depend neither on scheduling nor on the number of samples. Flights
-run through :func:`drake_tail.studies.run_tasks` (local process pool or Dask); a flight that
+run through :func:`drake_tail.analysis.studies.run_tasks` (local process pool or Dask); a flight that
 fails to build or integrate is a failed row, not a crash. Note that the body-angle controller
 clamps its torque at :data:`CONTROLLER_TORQUE_CLAMP` (1000 N m; ``controller_clamped`` in the
 summary): with large noise the peak torque sits there.
@@ -64,9 +64,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .controllers import BodyAngleController, Gains, gains_for_duration
-from .cheetah import default_hinge_start, flight_phases  # noqa: F401 (re-exported)
-from .params import TemplateParams, paper_preset, paper_tail
+from drake_tail.drake.controllers import BodyAngleController, Gains, gains_for_duration
+from drake_tail.model.cheetah import default_hinge_start, flight_phases  # noqa: F401 (re-exported)
+from drake_tail.model.params import TemplateParams, paper_preset, paper_tail
 
 #: Drake's default gravity magnitude [m/s^2] (make_plant keeps it).
 GRAVITY = 9.81
@@ -116,7 +116,7 @@ class FlightPhase:
         return g * self.duration / 2.0
 
 
-#: The two flight phases of paper Table I (derived from the shipped data, drake_tail.cheetah):
+#: The two flight phases of paper Table I (derived from the shipped data, drake_tail.model.cheetah):
 #: extended dt = 0.08 s, omega = -3.05 rad/s; gathered dt = 0.06 s, omega = 1.83 rad/s.
 PHASES = {name: FlightPhase(name, duration=ph["dt"], dtheta=ph["dtheta"], body_rate=ph["omega"])
           for name, ph in flight_phases().items()}
@@ -193,7 +193,7 @@ class FlightScenario:
         torque_limit: hinge effort limit [N m] (``None``: unlimited).
         liftoff_rate_error: relative error of the true lift-off rate w.r.t. the planned one.
         seed: noise seed (uint32).
-        gains: PD gains (default :func:`~drake_tail.controllers.gains_for_duration` of the
+        gains: PD gains (default :func:`~drake_tail.drake.controllers.gains_for_duration` of the
             flight time).
         touchdown_detection: ``"exact"`` (simulate to the parabola's touchdown time) or
             ``"witness"`` (stop at the zero of a witness function CoM z - touchdown height).
@@ -493,7 +493,7 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
             with the paper's tail, perfect model, continuous control, no noise).
         meshcat: a Meshcat instance: adds a MeshcatVisualizer and records the flight.
         simulator_config: Drake SimulatorConfig (default
-            :func:`drake_tail.simulation.default_simulator_config`).
+            :func:`drake_tail.drake.simulation.default_simulator_config`).
         **overrides: fields of :class:`FlightScenario` to change.
 
     Returns:
@@ -508,8 +508,8 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
     from pydrake.systems.primitives import (Adder, DiscreteTimeDelay, LogVectorOutput,
                                             MatrixGain, RandomSource, ZeroOrderHold)
 
-    from .models import make_plant
-    from .simulation import (ControlledTemplate, MomentumMonitor, collect_result,
+    from drake_tail.drake.plant import make_plant
+    from drake_tail.drake.simulation import (ControlledTemplate, MomentumMonitor, collect_result,
                              default_simulator_config, plan_maneuver)
 
     s = (scenario or FlightScenario()).replace(**overrides).resolved()
@@ -774,7 +774,7 @@ def run_flight_task(task: dict) -> dict:
     """Fly one Monte Carlo task (:func:`monte_carlo_tasks`) and return its flat table row: the
     task's inputs, every scenario input, the summary and ``success``. A flight that cannot be
     built or integrated is a failure with its message in ``error``."""
-    from .controllers import ControllerConfigurationError
+    from drake_tail.drake.controllers import ControllerConfigurationError
     row = {key: value for key, value in task.items() if key != "scenario"}
     scenario = task["scenario"]
     try:
@@ -830,10 +830,10 @@ def success_statistics(rows) -> list:
 def monte_carlo(*, scheduler=None, processes: "int | None" = None, progress: bool = True,
                 out: "str | None" = None, **task_options) -> MonteCarloResult:
     """Run a Monte Carlo study (tasks from :func:`monte_carlo_tasks`, options as there) through
-    :func:`drake_tail.studies.run_tasks`; with ``out`` (a folder) write ``flights.csv`` (one row
+    :func:`drake_tail.analysis.studies.run_tasks`; with ``out`` (a folder) write ``flights.csv`` (one row
     per flight, every input and output), ``statistics.csv`` and the plots
     ``touchdown_error_histogram.png`` and ``success_rate.png``."""
-    from .studies import run_tasks, write_table
+    from drake_tail.analysis.studies import run_tasks, write_table
     tasks = monte_carlo_tasks(**task_options)
     start = _time.perf_counter()
     rows = run_tasks(run_flight_task, tasks, scheduler=scheduler, processes=processes,
@@ -852,7 +852,7 @@ def monte_carlo(*, scheduler=None, processes: "int | None" = None, progress: boo
 
 # ============================================================================ plots
 def _save_figure(figure, path):
-    from .files import save_figure
+    from drake_tail.io.files import save_figure
     return save_figure(figure, path, dpi=120)
 
 

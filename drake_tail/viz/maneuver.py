@@ -1,4 +1,4 @@
-"""Matplotlib figures from :class:`~drake_tail.simulation.ManeuverResult` (paper Figs. 3-4).
+"""Matplotlib figures from :class:`~drake_tail.drake.simulation.ManeuverResult` (paper Figs. 3-4).
 
 Figures are built with :class:`matplotlib.figure.Figure` directly, never through ``pyplot``, so
 nothing is registered with pyplot's figure manager (no figure to leak or close) and any backend,
@@ -10,7 +10,7 @@ folder, then :func:`os.replace`.
 import numpy as np
 from matplotlib.figure import Figure
 
-from .files import save_figure
+from drake_tail.io.files import save_figure
 
 # (title, y label with units, function of a result -> array, function -> desired array or None)
 _PANELS = (

@@ -28,7 +28,7 @@ import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
-from .files import atomic_output  # noqa: E402  (re-exported)
+from drake_tail.io.files import atomic_output  # noqa: E402  (re-exported)
 
 __all__ = ["TaskError", "run_tasks", "write_table", "read_table", "atomic_output", "Progress"]
 

@@ -9,7 +9,7 @@ M22 = I1 + mu l^2, the corrected eq. (2) reads
 
 and eq. (3) is h = M11 thetadot + M12 qdot. Every function accepts numpy arrays (broadcast) so
 the design sweeps can evaluate many designs at once; ``params`` is a
-:class:`~drake_tail.params.TemplateParams` (or any object with ``mu, I0, I1, r, l``).
+:class:`~drake_tail.model.params.TemplateParams` (or any object with ``mu, I0, I1, r, l``).
 """
 
 import numpy as np

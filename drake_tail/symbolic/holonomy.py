@@ -33,8 +33,8 @@ import math
 
 import numpy as np
 
-from . import dynamics
-from .params import TemplateParams
+from drake_tail.model import dynamics
+from drake_tail.model.params import TemplateParams
 
 __all__ = [
     "TemplateSymbols", "Derivation", "derive", "printed_lagrangian", "printed_eom",
@@ -434,7 +434,7 @@ def classify(params: TemplateParams, h0: float = 0.0) -> Classification:
 def urdf_mass_matrix(params: "TemplateParams | None" = None):
     """The CoM-frame 2x2 mass matrix in (theta, q) of the URDF MultibodyPlant, symbolic.
 
-    The plant of :func:`drake_tail.models.make_plant` (no gravity) is converted with
+    The plant of :func:`drake_tail.drake.plant.make_plant` (no gravity) is converted with
     ``plant.ToSymbolic()``; ``CalcMassMatrix`` is evaluated on a symbolic context whose positions
     ``[x, z, theta, q]`` are Variables. The CoM translation is eliminated by the Schur complement
     over the translational block: ``M_rr - M_rt M_tt^-1 M_tr`` (the reduced kinetic energy when the
@@ -454,7 +454,7 @@ def urdf_mass_matrix(params: "TemplateParams | None" = None):
     import pydrake.symbolic as sym
     from pydrake.math import RigidTransform_
     from pydrake.multibody.tree import RotationalInertia_, SpatialInertia_
-    from . import models
+    from drake_tail.drake import plant as models
 
     Expr = sym.Expression
     base = params if params is not None else TemplateParams.tail()
@@ -848,7 +848,7 @@ def _controller_class():
 def _simulate(params, law, *, theta0, q0, qdot0, h0, sample_times, accuracy, gravity):
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
     from pydrake.systems.framework import DiagramBuilder
-    from . import models
+    from drake_tail.drake import plant as models
     builder = DiagramBuilder()
     plant, model, _ = models.make_plant(params, gravity=gravity, builder=builder)
     controller = builder.AddSystem(_controller_class()(plant.num_multibody_states(),
@@ -878,10 +878,10 @@ def drive_hinge(params: TemplateParams, trajectory, *, h0=0.0, theta0=0.0, sampl
                 kp=400.0, kd=40.0, accuracy=1e-10, gravity=False) -> DriveResult:
     """Drive the hinge of the MultibodyPlant along ``trajectory`` q(t) and record the body angle.
 
-    The plant is :func:`drake_tail.models.make_plant` in a Drake Diagram with a LeafSystem that
+    The plant is :func:`drake_tail.drake.plant.make_plant` in a Drake Diagram with a LeafSystem that
     applies the computed torque of the Routhian reduced dynamics (eqs. 16-17, ERRATA 3),
     ``tau = D(q) (qddot_d + kd (qdot_d - qdot) + kp (q_d - q)) + C(q, qdot) qdot + G(q, h0^2)``
-    (:func:`drake_tail.dynamics.hinge_angle_inverse_dynamics`, with h evaluated from the measured
+    (:func:`drake_tail.model.dynamics.hinge_angle_inverse_dynamics`, with h evaluated from the measured
     state by eq. 3), so the hinge follows q(t) essentially exactly and the body does whatever
     conservation of momentum makes it do. The initial state is q(0), qdot(0) of the trajectory and
     the thetadot that gives momentum ``h0``. Integrated with Drake's RK5 at ``accuracy``.
@@ -923,7 +923,7 @@ def hold_body(params: TemplateParams, *, h0, duration, q0=0.0, theta0=0.0, sampl
 
     A LeafSystem applies the body-angle computed torque of eq. (18)-(19) (ERRATA 4),
     ``tau = D*(q) thetaddot_c + C*(q, qdot, thetadot)``, ``thetaddot_c = kp (theta0 - theta) -
-    kd thetadot`` (:func:`drake_tail.dynamics.body_angle_inverse_dynamics`), starting at rest with
+    kd thetadot`` (:func:`drake_tail.model.dynamics.body_angle_inverse_dynamics`), starting at rest with
     qdot = h0/M12(q0). Only meaningful while M12(q) != 0 (see :func:`drift_singular_time`).
     """
     def law(t, th, q, thd, qd):
@@ -999,5 +999,5 @@ def holonomy_report(params: TemplateParams, h0: float = 0.0, q_from: "float | No
         report["body_rotation_note"] = (
             "nonholonomic (h0, r, l all nonzero): theta_end - theta_start depends on the whole "
             "hinge history q(t) (its path and timing), not only on q_from and q_to (III.D); "
-            "simulate a history with drake_tail.holonomy.drive_hinge")
+            "simulate a history with drake_tail.symbolic.holonomy.drive_hinge")
     return report

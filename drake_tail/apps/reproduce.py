@@ -23,11 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from . import cheetah, design, figures, holonomy
-from .files import save_figure, write_json
-from .params import TemplateParams
-from .replay import MeshcatUnavailable, record_side_by_side, write_static_html
-from .simulation import simulate
+from drake_tail.model import cheetah
+from drake_tail.analysis import design
+from drake_tail.viz import figures
+from drake_tail.symbolic import holonomy
+from drake_tail.io.files import save_figure, write_json
+from drake_tail.model.params import TemplateParams
+from drake_tail.viz.replay import MeshcatUnavailable, record_side_by_side, write_static_html
+from drake_tail.drake.simulation import simulate
 
 OUTPUT_FILES = ("figure3.png", "figure4.png", "table1.csv", "table1_data.csv", "table1.png",
                 "design.json", "holonomy.json", "replay_tail_vs_wheel.html", "summary.json",
@@ -66,7 +69,7 @@ def _progress(message: str, quiet: bool) -> None:
 
 # ----------------------------------------------------------------------------- Table I
 def cheetah_table():
-    """Table I as ``(rows, phases)``: see :mod:`drake_tail.cheetah`."""
+    """Table I as ``(rows, phases)``: see :mod:`drake_tail.model.cheetah`."""
     rows = cheetah.table1_rows()
     return rows, cheetah.flight_phases(rows)
 
@@ -75,7 +78,7 @@ def phase_requirements(setup: PaperSetup, phases):
     """What a paper-sized tail and wheel (r = 0.4 m) must do to cancel each phase's rotation:
     the body leaves the ground at the phase's rate omega (h0 = M11(q0) omega) and body-angle
     control brings it back to its lift-off pitch, at rest, by the end of the phase. A tail starts
-    at the end of its range it sweeps away from (:func:`drake_tail.cheetah.default_hinge_start`)."""
+    at the end of its range it sweeps away from (:func:`drake_tail.model.cheetah.default_hinge_start`)."""
     rows = []
     for phase, ph in phases.items():
         for appendage in ("tail", "wheel"):

@@ -2,7 +2,7 @@
 
 The shipped URDFs (``urdf/tail.urdf``, ``urdf/reaction_wheel.urdf``, found through the
 ``package://drake_tail/`` package) carry the paper's defaults. :func:`urdf_text` writes any
-:class:`~drake_tail.params.TemplateParams` into the model (masses, inertias, hinge origin, tail CoM,
+:class:`~drake_tail.model.params.TemplateParams` into the model (masses, inertias, hinge origin, tail CoM,
 drawn geometry, optional effort limit) before it is parsed, so one file serves every design.
 
 Plant coordinates of one template, in order: ``[x, z, theta, q]`` (planar base: CoM-of-body
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .params import TemplateParams
+from drake_tail.model.params import TemplateParams
 
 PACKAGE_NAME = "drake_tail"
 URDF_FILES = {"tail": "tail.urdf", "wheel": "reaction_wheel.urdf"}
@@ -33,7 +33,7 @@ class ModelError(RuntimeError):
 def urdf_directory() -> Path:
     """The folder holding ``package.xml`` and the URDFs (inside the installed package, or the
     top-level ``urdf/`` of a source checkout)."""
-    here = Path(__file__).resolve().parent
+    here = Path(__file__).resolve().parents[1]  # drake_tail/
     for candidate in (here / "urdf", here.parent / "urdf"):
         if (candidate / "package.xml").is_file():
             return candidate
