@@ -37,10 +37,10 @@ from pydrake.systems.primitives import LogVectorOutput
 from scipy.integrate import solve_ivp
 
 from drake_tail.drake import controllers
-from drake_tail.model import dynamics
 from drake_tail.drake.plant import make_plant
-from drake_tail.model.params import paper_tail
 from drake_tail.drake.simulation import simulate
+from drake_tail.model import dynamics
+from drake_tail.model.params import paper_tail
 from drake_tail.model.trajectories import quintic, quintic_coefficients
 
 DURATION = 0.2

@@ -26,7 +26,8 @@ from pydrake.systems.analysis import Simulator  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 from pydrake.systems.primitives import LogVectorOutput  # noqa: E402
 
-from drake_tail.drake import controllers, plant as models  # noqa: E402
+from drake_tail.drake import controllers  # noqa: E402
+from drake_tail.drake import plant as models
 from drake_tail.model import trajectories  # noqa: E402
 from drake_tail.model.params import paper_tail  # noqa: E402
 

@@ -8,8 +8,8 @@ import matplotlib.image
 import pytest
 
 from drake_tail.analysis import design
-from drake_tail.cli import main
 from drake_tail.analysis.studies import read_table
+from drake_tail.cli import main
 
 TAU_PAPER = 4 * 2.0 * math.radians(10.0) / 0.2 ** 2        # eq. (12), 34.9066 N m
 

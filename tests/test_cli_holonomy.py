@@ -7,9 +7,9 @@ import sys
 
 import pytest
 
-from drake_tail.symbolic import holonomy as H
 from drake_tail.cli import main
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
+from drake_tail.symbolic import holonomy as H
 
 
 def run_json(capsys, *argv):

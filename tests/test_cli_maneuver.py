@@ -11,8 +11,8 @@ import matplotlib.image
 import pytest
 
 from drake_tail.cli import main
-from drake_tail.model.params import paper_tail, paper_wheel
 from drake_tail.drake.simulation import simulate
+from drake_tail.model.params import paper_tail, paper_wheel
 
 SUMMARY_FIELDS = ("peak_torque", "peak_motor_speed", "peak_power", "tail_sweep", "body_rotation",
                   "final_body_angle_error", "momentum_drift", "saturated")

@@ -13,8 +13,8 @@ from scipy.integrate import quad, solve_ivp
 from scipy.optimize import minimize_scalar
 
 from drake_tail.analysis import design
-from drake_tail.model import dynamics
 from drake_tail.analysis.design import DesignError
+from drake_tail.model import dynamics
 from drake_tail.model.params import TemplateParams
 
 DEG = math.pi / 180.0

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from drake_tail.analysis import design
-from drake_tail.symbolic import holonomy
-from drake_tail.model.params import TemplateParams, paper_wheel
-from drake_tail.drake.simulation import simulate
 from drake_tail.analysis.studies import read_table
+from drake_tail.drake.simulation import simulate
+from drake_tail.model.params import TemplateParams, paper_wheel
+from drake_tail.symbolic import holonomy
 
 DEG = math.pi / 180.0
 R_VALUES = (0.0, 0.2, 0.4)

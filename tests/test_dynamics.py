@@ -8,8 +8,8 @@
 """
 import numpy as np
 import pytest
-
 from conftest import random_params
+
 from drake_tail.model import dynamics
 
 

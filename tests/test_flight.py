@@ -9,8 +9,16 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from drake_tail.cli import main
-from drake_tail.drake.flight import (GRAVITY, PHASES, FlightError, FlightScenario, ballistic_com,
-                               flight_time, perturbed_params, simulate_flight)
+from drake_tail.drake.flight import (
+    GRAVITY,
+    PHASES,
+    FlightError,
+    FlightScenario,
+    ballistic_com,
+    flight_time,
+    perturbed_params,
+    simulate_flight,
+)
 from drake_tail.model.params import paper_tail, paper_wheel
 from drake_tail.model.trajectories import quintic_coefficients
 

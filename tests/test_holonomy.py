@@ -10,8 +10,8 @@ import pytest
 pydrake_symbolic = pytest.importorskip("pydrake.symbolic")
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from drake_tail.symbolic import holonomy as H  # noqa: E402
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel  # noqa: E402
+from drake_tail.symbolic import holonomy as H  # noqa: E402
 
 sym = pydrake_symbolic
 

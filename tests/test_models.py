@@ -7,13 +7,19 @@ by Drake from the URDF with the CoM translation as free coordinates. Eliminating
 
 import numpy as np
 import pytest
+from conftest import random_params
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Sine
 
-from conftest import random_params
+from drake_tail.drake.plant import (
+    ModelError,
+    add_template,
+    make_plant,
+    resolve_package_url,
+    urdf_text,
+)
 from drake_tail.model import dynamics
-from drake_tail.drake.plant import ModelError, add_template, make_plant, resolve_package_url, urdf_text
 from drake_tail.model.params import paper_tail, paper_wheel
 
 

@@ -17,10 +17,19 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from drake_tail.cli import main
-from drake_tail.drake.trajopt import (ActuatorLimits, OptimalControlError, bang_bang_min_duration,
-                                compare_maneuver_times, hinge_range_reach, optimize_maneuver,
-                                plot_comparison, quintic_ideal_tracking, quintic_min_duration,
-                                template_system, track_optimal)
+from drake_tail.drake.trajopt import (
+    ActuatorLimits,
+    OptimalControlError,
+    bang_bang_min_duration,
+    compare_maneuver_times,
+    hinge_range_reach,
+    optimize_maneuver,
+    plot_comparison,
+    quintic_ideal_tracking,
+    quintic_min_duration,
+    template_system,
+    track_optimal,
+)
 from drake_tail.model.params import paper_tail, paper_wheel
 
 DTHETA = math.radians(10.0)

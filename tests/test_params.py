@@ -3,8 +3,14 @@ import math
 import numpy as np
 import pytest
 
-from drake_tail.model.params import (ParameterError, TemplateParams, load_params_yaml, paper_preset,
-                               paper_tail, paper_wheel)
+from drake_tail.model.params import (
+    ParameterError,
+    TemplateParams,
+    load_params_yaml,
+    paper_preset,
+    paper_tail,
+    paper_wheel,
+)
 
 
 def test_paper_presets():

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from drake_tail.drake.simulation import simulate
 from drake_tail.model.params import paper_tail, paper_wheel
 from drake_tail.viz.maneuver import plot_maneuver
-from drake_tail.drake.simulation import simulate
 
 UNITS = ("[deg]", "[deg]", "[N m]", "[rad/s]")
 

@@ -3,14 +3,13 @@ import math
 
 import numpy as np
 import pytest
+from conftest import random_params
 from pydrake.systems.analysis import SimulatorConfig
 from scipy.integrate import solve_ivp
 
-from conftest import random_params
-
 from drake_tail.drake.controllers import ControllerConfigurationError
-from drake_tail.model.params import ParameterError, TemplateParams, paper_tail, paper_wheel
 from drake_tail.drake.simulation import ManeuverScenario, load_scenario, simulate
+from drake_tail.model.params import ParameterError, TemplateParams, paper_tail, paper_wheel
 from drake_tail.model.trajectories import rest_to_rest_profile
 
 DTHETA = math.radians(10)

@@ -7,11 +7,17 @@ import os
 import numpy as np
 import pytest
 
-from drake_tail.cli import main
-from drake_tail.drake.flight import (ERROR_NAMES, monte_carlo, monte_carlo_tasks, run_flight_task,
-                               sample_seeds, success_statistics)
-from drake_tail.model.params import paper_tail
 from drake_tail.analysis.studies import Progress, TaskError, read_table, run_tasks, write_table
+from drake_tail.cli import main
+from drake_tail.drake.flight import (
+    ERROR_NAMES,
+    monte_carlo,
+    monte_carlo_tasks,
+    run_flight_task,
+    sample_seeds,
+    success_statistics,
+)
+from drake_tail.model.params import paper_tail
 
 # A tiny study: 2 samples x 2 noise levels x 2 appendages = 8 sampled-control flights.
 STUDY = dict(samples=2, seed=11, noise_levels=(0.0, 0.01), model_error=0.1, rate_error=0.1,

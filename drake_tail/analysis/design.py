@@ -50,8 +50,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from drake_tail.symbolic import holonomy
 from drake_tail.model.trajectories import rest_to_rest_profile
+from drake_tail.symbolic import holonomy
 
 __all__ = [
     "DesignError", "bang_bang_torque", "wheel_speed", "tail_mass", "tail_speed",
@@ -1588,8 +1588,8 @@ def verify_design_task(task: dict) -> dict:
     """
     from drake_tail.drake.controllers import ControllerConfigurationError
     from drake_tail.drake.plant import ModelError
-    from drake_tail.model.params import ParameterError, TemplateParams
     from drake_tail.drake.simulation import simulate
+    from drake_tail.model.params import ParameterError, TemplateParams
     row = dict(task)
     controller = task.get("controller", "body-angle")
     duration = float(task["duration"])
@@ -1690,6 +1690,7 @@ def design_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES
         :class:`SweepResult`.
     """
     import time
+
     from drake_tail.analysis.studies import run_tasks, write_table
     if samples is None and grid is None:
         samples = 100

@@ -23,14 +23,14 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_tail.model import cheetah
 from drake_tail.analysis import design
-from drake_tail.viz import figures
-from drake_tail.symbolic import holonomy
-from drake_tail.io.files import save_figure, write_json
-from drake_tail.model.params import TemplateParams
-from drake_tail.viz.replay import MeshcatUnavailable, record_side_by_side, write_static_html
 from drake_tail.drake.simulation import simulate
+from drake_tail.io.files import save_figure, write_json
+from drake_tail.model import cheetah
+from drake_tail.model.params import TemplateParams
+from drake_tail.symbolic import holonomy
+from drake_tail.viz import figures
+from drake_tail.viz.replay import MeshcatUnavailable, record_side_by_side, write_static_html
 
 OUTPUT_FILES = ("figure3.png", "figure4.png", "table1.csv", "table1_data.csv", "table1.png",
                 "design.json", "holonomy.json", "replay_tail_vs_wheel.html", "summary.json",

@@ -4,8 +4,15 @@ design, and optionally its sizing under constraints (drake_tail.analysis.design)
 import argparse
 import math
 
-from .common import (CliError, add_param_flags, finite, limit_value, params_from_args, print_json,
-                     print_table)
+from .common import (
+    CliError,
+    add_param_flags,
+    finite,
+    limit_value,
+    params_from_args,
+    print_json,
+    print_table,
+)
 
 DESCRIPTION = """\
 Paper IV design formulas for a tail or a reaction wheel: the bang-bang torque of eq. (12)

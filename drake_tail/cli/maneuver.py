@@ -9,8 +9,16 @@ r = 0.4 m, a 10 deg body rotation in 0.2 s from rest with the tail straight down
 import math
 from pathlib import Path
 
-from .common import (CliError, add_param_flags, check_output_path, figure_suffixes, finite,
-                     params_from_args, print_json, print_table)
+from .common import (
+    CliError,
+    add_param_flags,
+    check_output_path,
+    figure_suffixes,
+    finite,
+    params_from_args,
+    print_json,
+    print_table,
+)
 
 CONTROLLER_CHOICES = ("body-angle", "tail-angle", "bang-bang")
 
@@ -77,8 +85,8 @@ def register(subparsers) -> None:
 
 # --------------------------------------------------------------------------- resolution
 def _load_scenario(path):
-    from drake_tail.model.params import ParameterError
     from drake_tail.drake.simulation import ManeuverScenario, load_scenario
+    from drake_tail.model.params import ParameterError
     if path is None:
         return None, ManeuverScenario()
     if not Path(path).is_file():
@@ -180,8 +188,8 @@ _TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "pea
 def run(args) -> int:
     from drake_tail.drake.controllers import ControllerConfigurationError
     from drake_tail.drake.plant import ModelError
-    from drake_tail.model.params import ParameterError
     from drake_tail.drake.simulation import simulate
+    from drake_tail.model.params import ParameterError
 
     resolved = resolve(args)
     inputs, kwargs = resolved["inputs"], resolved["kwargs"]

@@ -11,8 +11,16 @@ request is infeasible (the reason is printed; ``--json`` still prints the docume
 
 import math
 
-from .common import (CliError, add_param_flags, check_output_path, figure_suffixes, finite,
-                     params_from_args, print_json, print_table)
+from .common import (
+    CliError,
+    add_param_flags,
+    check_output_path,
+    figure_suffixes,
+    finite,
+    params_from_args,
+    print_json,
+    print_table,
+)
 
 # Field names in the library's error messages -> the flag that sets them.
 _FIELD_FLAGS = {
@@ -134,8 +142,12 @@ def resolve(args) -> dict:
 
 def _paper_plans(opt, kwargs) -> dict:
     """The paper's quintic / bang-bang plans under the same limits, for comparison."""
-    from drake_tail.drake.trajopt import (OptimalControlError, bang_bang_min_duration, quintic_ideal_tracking,
-                           quintic_min_duration)
+    from drake_tail.drake.trajopt import (
+        OptimalControlError,
+        bang_bang_min_duration,
+        quintic_ideal_tracking,
+        quintic_min_duration,
+    )
     p, limits = kwargs["params"], kwargs["limits"]
     out = {}
     if kwargs["objective"] == "min-time":
@@ -161,7 +173,12 @@ def _paper_plans(opt, kwargs) -> dict:
 
 
 def run(args) -> int:
-    from drake_tail.drake.trajopt import OptimalControlError, optimize_maneuver, plot_optimal, track_optimal
+    from drake_tail.drake.trajopt import (
+        OptimalControlError,
+        optimize_maneuver,
+        plot_optimal,
+        track_optimal,
+    )
 
     kwargs = resolve(args)
     plot_path = (None if args.plot is None

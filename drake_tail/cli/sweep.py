@@ -6,8 +6,15 @@ import argparse
 import math
 import os
 
-from .common import (CliError, add_execution_flags, finite, limit_value, print_json, print_table,
-                     study_errors)
+from .common import (
+    CliError,
+    add_execution_flags,
+    finite,
+    limit_value,
+    print_json,
+    print_table,
+    study_errors,
+)
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-
 from drake_tail.model.params import TemplateParams
 
 DEFAULT_STATE_INDICES = tuple(range(8))
@@ -244,7 +243,9 @@ def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h
     above = (singular + 2 * np.pi * k_above).min()
     k_below = np.floor((q0 - singular) / (2 * np.pi))
     below = (singular + 2 * np.pi * k_below).max()
-    from drake_tail.symbolic.holonomy import body_angle_zero_momentum  # eq. (8), exact over any sweep
+    from drake_tail.symbolic.holonomy import (
+        body_angle_zero_momentum,  # eq. (8), exact over any sweep
+    )
     reach = [float(body_angle_zero_momentum(p, q_end, q0)) for q_end in (above, below)]
     lo, hi = min(reach), max(reach)
     if not (lo < dtheta < hi):

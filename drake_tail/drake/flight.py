@@ -449,8 +449,12 @@ class FlightResult:
 
 # ============================================================================ Diagram
 def _touchdown_detector_class():
-    from pydrake.systems.framework import (EventStatus, LeafSystem, PublishEvent,
-                                           WitnessFunctionDirection)
+    from pydrake.systems.framework import (
+        EventStatus,
+        LeafSystem,
+        PublishEvent,
+        WitnessFunctionDirection,
+    )
 
     class TouchdownDetector(LeafSystem):
         """Input ``plant_state``; a witness function (CoM z - touchdown height, positive then
@@ -505,12 +509,23 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
     from pydrake.common import RandomDistribution, RandomGenerator
     from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
     from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import (Adder, DiscreteTimeDelay, LogVectorOutput,
-                                            MatrixGain, RandomSource, ZeroOrderHold)
+    from pydrake.systems.primitives import (
+        Adder,
+        DiscreteTimeDelay,
+        LogVectorOutput,
+        MatrixGain,
+        RandomSource,
+        ZeroOrderHold,
+    )
 
     from drake_tail.drake.plant import make_plant
-    from drake_tail.drake.simulation import (ControlledTemplate, MomentumMonitor, collect_result,
-                             default_simulator_config, plan_maneuver)
+    from drake_tail.drake.simulation import (
+        ControlledTemplate,
+        MomentumMonitor,
+        collect_result,
+        default_simulator_config,
+        plan_maneuver,
+    )
 
     s = (scenario or FlightScenario()).replace(**overrides).resolved()
     params, ctrl = s.params, s.controller_params

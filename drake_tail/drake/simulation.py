@@ -9,16 +9,21 @@ angular momentum about the system CoM with the CoM itself (a :class:`MomentumMon
 
 import math
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-
-from drake_tail.drake.controllers import (BangBangController, BodyAngleController, ControllerConfigurationError,
-                          Gains, TailAngleController, check_body_angle_plan, gains_for_duration)
+from drake_tail.drake.controllers import (
+    BangBangController,
+    BodyAngleController,
+    ControllerConfigurationError,
+    Gains,
+    TailAngleController,
+    check_body_angle_plan,
+    gains_for_duration,
+)
 from drake_tail.drake.plant import TemplateModel, make_plant
 from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
 from drake_tail.model.trajectories import quintic
@@ -409,8 +414,8 @@ class ManeuverScenario:
     q0_deg: float = 90.0
     body_rate: float = 0.0
     tail_sweep_deg: float = -180.0
-    torque_limit: Optional[float] = None
-    settle_time: Optional[float] = None
+    torque_limit: float | None = None
+    settle_time: float | None = None
     simulator_config: SimulatorConfig = field(default_factory=default_simulator_config)
 
     def simulate(self, **overrides) -> ManeuverResult:

@@ -207,7 +207,9 @@ def hinge_range_reach(params: TemplateParams, q0: float, q_min: "float | None",
     ``[q_min, q_max]`` (``None``: no stop on that side), from the holonomic relation
     ``dtheta / dq = -M12(q) / M11(q)`` (eq. 8) integrated over the range. Infinite where a free
     side lets the appendage turn round and round (each turn adds the same rotation)."""
-    from drake_tail.symbolic.holonomy import body_angle_zero_momentum  # eq. (8), exact over any sweep
+    from drake_tail.symbolic.holonomy import (
+        body_angle_zero_momentum,  # eq. (8), exact over any sweep
+    )
 
     def cumulative(a, b):  # theta(q) - theta(a) on a grid from a to b
         return body_angle_zero_momentum(params, np.linspace(a, b, samples), a)

@@ -166,7 +166,7 @@ def _pythagorean_normal_form(expr, pairs):
     return result.Expand()
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def derive() -> Derivation:
     """Derive eqs. (1)-(6) symbolically with pydrake.symbolic (cached; about 0.1 s).
 
@@ -454,6 +454,7 @@ def urdf_mass_matrix(params: "TemplateParams | None" = None):
     import pydrake.symbolic as sym
     from pydrake.math import RigidTransform_
     from pydrake.multibody.tree import RotationalInertia_, SpatialInertia_
+
     from drake_tail.drake import plant as models
 
     Expr = sym.Expression
@@ -848,6 +849,7 @@ def _controller_class():
 def _simulate(params, law, *, theta0, q0, qdot0, h0, sample_times, accuracy, gravity):
     from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
     from pydrake.systems.framework import DiagramBuilder
+
     from drake_tail.drake import plant as models
     builder = DiagramBuilder()
     plant, model, _ = models.make_plant(params, gravity=gravity, builder=builder)

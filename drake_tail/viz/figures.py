@@ -8,7 +8,6 @@ import math
 
 import numpy as np
 
-
 PANELS = (("body angle", "theta [deg]", lambda r: np.degrees(r.theta)),
           ("hinge angle", "q [deg]", lambda r: np.degrees(r.q)),
           ("hinge torque", "tau [N m]", lambda r: r.applied_torque),

@@ -57,8 +57,13 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 
     from drake_tail.drake.plant import add_template
-    from drake_tail.drake.simulation import (add_controlled_template, collect_result, default_simulator_config,
-                             plan_maneuver, set_initial_state)
+    from drake_tail.drake.simulation import (
+        add_controlled_template,
+        collect_result,
+        default_simulator_config,
+        plan_maneuver,
+        set_initial_state,
+    )
 
     meshcat = meshcat or start_meshcat()
     settle_time = duration / 4 if settle_time is None else settle_time
