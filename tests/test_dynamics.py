@@ -8,7 +8,7 @@
 """
 import numpy as np
 import pytest
-from conftest import random_params
+from tests.conftest import random_params
 
 from drake_tail.model import dynamics
 

@@ -7,7 +7,7 @@ by Drake from the URDF with the CoM translation as free coordinates. Eliminating
 
 import numpy as np
 import pytest
-from conftest import random_params
+from tests.conftest import random_params
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Sine

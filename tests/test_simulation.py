@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import random_params
+from tests.conftest import random_params
 from pydrake.systems.analysis import SimulatorConfig
 from scipy.integrate import solve_ivp
 
