@@ -12,41 +12,82 @@ the design sweeps can evaluate many designs at once; ``params`` is a
 :class:`~drake_tail.model.params.TemplateParams` (or any object with ``mu, I0, I1, r, l``).
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
+__all__ = ["ReducedCoefficients", "effective_mass", "coefficients", "m11", "m12", "mass_matrix",
+           "bias", "angular_momentum", "body_rate_from_momentum", "accelerations",
+           "kinetic_energy", "routh_D", "routh_D_prime", "routh_C", "routh_G", "body_D_star",
+           "body_C_star", "body_angle_inverse_dynamics", "hinge_angle_inverse_dynamics"]
 
-def _coefficients(params):
-    mu = params.mu
-    return mu, params.I0, params.I1, params.r, params.l
+
+class ReducedCoefficients(NamedTuple):
+    """The constants of eq. (3): ``M11(q) = a + 2 b cos q``, ``M12(q) = c + b cos q``, ``M22 = c``.
+
+    ``a = I0 + I1 + mu (l^2 + r^2)`` [kg m^2], ``b = mu r l`` [kg m^2] (the coupling that makes
+    M depend on q, and the whole of eq. (6)'s integrability condition), ``c = I1 + mu l^2``
+    [kg m^2]. Arrays broadcast (one entry per design).
+    """
+
+    a: object
+    b: object
+    c: object
+
+
+def effective_mass(m0, m1):
+    """mu = m0 m1 / (m0 + m1) [kg] (docs/errata.md item 1)."""
+    return m0 * m1 / (m0 + m1)
+
+
+def coefficients(params) -> ReducedCoefficients:
+    """Eq. (3)'s coefficients for ``params`` (anything with ``mu, I0, I1, r, l``; arrays broadcast).
+
+    This is the one place the reduced model's inertias are formed; every other function, the
+    controllers, the screening, the closed forms and the trajectory optimizer build on it.
+    """
+    mu, I0, I1, r, l = params.mu, params.I0, params.I1, params.r, params.l
+    return ReducedCoefficients(a=I0 + I1 + mu * (l ** 2 + r ** 2), b=mu * r * l, c=I1 + mu * l ** 2)
+
+
+def m11(params, q):
+    """M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q) [kg m^2] (eq. 3)."""
+    k = coefficients(params)
+    return k.a + 2.0 * k.b * np.cos(q)
+
+
+def m12(params, q):
+    """M12(q) = I1 + mu (l^2 + r l cos q) [kg m^2] (eq. 3)."""
+    k = coefficients(params)
+    return k.c + k.b * np.cos(q)
 
 
 def mass_matrix(params, q):
     """The 2x2 mass matrix in (theta, q) of eq. (1)-(2) [kg m^2]; shape (..., 2, 2)."""
-    mu, I0, I1, r, l = _coefficients(params)
+    k = coefficients(params)
     c = np.cos(q)
-    m11 = I0 + I1 + mu * (l ** 2 + r ** 2 + 2 * r * l * c)
-    m12 = I1 + mu * (l ** 2 + r * l * c)
-    m22 = I1 + mu * l ** 2 + 0.0 * c
-    return np.stack([np.stack([m11, m12], -1), np.stack([m12, m22], -1)], -2)
+    m_11 = k.a + 2.0 * k.b * c
+    m_12 = k.c + k.b * c
+    m_22 = k.c + 0.0 * c
+    return np.stack([np.stack([m_11, m_12], -1), np.stack([m_12, m_22], -1)], -2)
 
 
 def bias(params, q, thetadot, qdot):
     """Velocity-product terms of eq. (2) (ERRATA item 2), shape (..., 2):
     ``[-mu r l sin q (qdot^2 + 2 qdot thetadot), mu r l sin q thetadot^2]``; then
     ``M @ [thetaddot, qddot] + bias = [0, tau]``."""
-    mu, _, _, r, l = _coefficients(params)
-    k = mu * r * l * np.sin(q)
+    k = coefficients(params).b * np.sin(q)
     return np.stack([-k * (qdot ** 2 + 2 * qdot * thetadot), k * thetadot ** 2], -1)
 
 
 def angular_momentum(params, q, thetadot, qdot):
     """h = M11(q) thetadot + M12(q) qdot about the system CoM [kg m^2/s] (eq. 3)."""
-    return params.M11(q) * thetadot + params.M12(q) * qdot
+    return m11(params, q) * thetadot + m12(params, q) * qdot
 
 
 def body_rate_from_momentum(params, q, qdot, h0=0.0):
     """thetadot = (h0 - M12(q) qdot) / M11(q) [rad/s], the momentum constraint (eq. 3) solved."""
-    return (h0 - params.M12(q) * qdot) / params.M11(q)
+    return (h0 - m12(params, q) * qdot) / m11(params, q)
 
 
 def accelerations(params, q, thetadot, qdot, tau):
@@ -70,17 +111,17 @@ def kinetic_energy(params, q, thetadot, qdot):
 # ----------------------------------------------------------------------- eq. (16): Routhian
 def routh_D(params, q):
     """D(q) = M22 - M12^2 / M11 > 0 [kg m^2] of eq. (16) (ERRATA item 3)."""
-    return params.M22 - params.M12(q) ** 2 / params.M11(q)
+    return coefficients(params).c - m12(params, q) ** 2 / m11(params, q)
 
 
 def routh_D_prime(params, q):
     """dD/dq [kg m^2/rad] (analytic)."""
-    mu, _, _, r, l = _coefficients(params)
     s = np.sin(q)
-    m11, m12 = params.M11(q), params.M12(q)
-    dm11 = -2 * mu * r * l * s
-    dm12 = -mu * r * l * s
-    return -(2 * m12 * dm12 * m11 - m12 ** 2 * dm11) / m11 ** 2
+    b = coefficients(params).b
+    m_11, m_12 = m11(params, q), m12(params, q)
+    dm11 = -2 * b * s
+    dm12 = -b * s
+    return -(2 * m_12 * dm12 * m_11 - m_12 ** 2 * dm11) / m_11 ** 2
 
 
 def routh_C(params, q, qdot):
@@ -90,8 +131,7 @@ def routh_C(params, q, qdot):
 
 def routh_G(params, q, h0):
     """G(q, h0^2) = h0^2 mu r l sin q / M11(q)^2 [N m] of eq. (16)."""
-    mu, _, _, r, l = _coefficients(params)
-    return h0 ** 2 * mu * r * l * np.sin(q) / params.M11(q) ** 2
+    return h0 ** 2 * coefficients(params).b * np.sin(q) / m11(params, q) ** 2
 
 
 # ----------------------------------------------------------------------- eq. (18): body angle
@@ -99,16 +139,16 @@ def body_D_star(params, q):
     """D*(q) = M12 - M11 M22 / M12 = -det M / M12 [kg m^2] of eq. (18) (ERRATA item 4).
 
     Infinite where M12(q) = 0 (the body-angle controller's singularity)."""
-    m11, m12 = params.M11(q), params.M12(q)
+    m_11, m_12 = m11(params, q), m12(params, q)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return m12 - m11 * params.M22 / m12
+        return m_12 - m_11 * coefficients(params).c / m_12
 
 
 def body_C_star(params, q, thetadot, qdot):
     """C*(q, qdot, thetadot) = b2 - M22 b1 / M12 [N m] of eq. (18), with b the bias of eq. (2)."""
     b = bias(params, q, thetadot, qdot)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return b[..., 1] - params.M22 * b[..., 0] / params.M12(q)
+        return b[..., 1] - coefficients(params).c * b[..., 0] / m12(params, q)
 
 
 def body_angle_inverse_dynamics(params, q, thetadot, qdot, thetaddot):

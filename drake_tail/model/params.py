@@ -14,10 +14,13 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from drake_tail.model import dynamics
+from drake_tail.model.errors import DrakeTailError
+
 APPENDAGES = ("tail", "wheel")
 
 
-class ParameterError(ValueError):
+class ParameterError(DrakeTailError):
     """A template parameter is outside its accepted range (the message names the field)."""
 
 
@@ -129,23 +132,20 @@ class TemplateParams:
     @property
     def mu(self) -> float:
         """Effective mass mu = m0 m1 / (m0 + m1) [kg] (ERRATA item 1)."""
-        return self.m0 * self.m1 / (self.m0 + self.m1)
+        return dynamics.effective_mass(self.m0, self.m1)
 
     @property
     def M22(self) -> float:
         """M22 = I1 + mu l^2 [kg m^2], the appendage's inertia about the hinge in the CoM frame."""
-        return self.I1 + self.mu * self.l ** 2
+        return dynamics.coefficients(self).c
 
     def M11(self, q):
         """M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q) [kg m^2] (eq. 3). ``q`` may be an array."""
-        import numpy as np
-        return self.I0 + self.I1 + self.mu * (self.l ** 2 + self.r ** 2
-                                              + 2 * self.r * self.l * np.cos(q))
+        return dynamics.m11(self, q)
 
     def M12(self, q):
         """M12(q) = I1 + mu (l^2 + r l cos q) [kg m^2] (eq. 3). ``q`` may be an array."""
-        import numpy as np
-        return self.I1 + self.mu * (self.l ** 2 + self.r * self.l * np.cos(q))
+        return dynamics.m12(self, q)
 
     @property
     def has_body_angle_singularity(self) -> bool:
