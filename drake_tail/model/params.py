@@ -56,7 +56,8 @@ class TemplateParams:
         """Raise :class:`ParameterError` naming the first bad field and its accepted range."""
         if self.appendage not in APPENDAGES:
             raise ParameterError(
-                f"appendage: unknown appendage {self.appendage!r}; accepted: 'tail' or 'wheel'")
+                f"appendage: unknown appendage {self.appendage!r}; accepted: 'tail' or 'wheel'",
+                field="appendage")
         rules = (("m0", "kg", False), ("I0", "kg m^2", False), ("m1", "kg", False),
                  ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True), ("rho", "m", True))
         for name, unit, zero_ok in rules:
@@ -64,21 +65,22 @@ class TemplateParams:
             try:
                 value = float(value)
             except (TypeError, ValueError):
-                raise ParameterError(f"{name}: {value!r} is not a number") from None
+                raise ParameterError(f"{name}: {value!r} is not a number", field=name) from None
             accepted = f">= 0 {unit}" if zero_ok else f"> 0 {unit}"
             if not math.isfinite(value):
-                raise ParameterError(f"{name} = {value}: must be finite; accepted range {accepted}")
+                raise ParameterError(f"{name} = {value}: must be finite; accepted range {accepted}",
+                                     field=name)
             if value < 0 or (value == 0 and not zero_ok):
-                raise ParameterError(f"{name} = {value:g}: accepted range {accepted}")
+                raise ParameterError(f"{name} = {value:g}: accepted range {accepted}", field=name)
             setattr(self, name, value)
         if self.appendage == "wheel" and self.l != 0.0:
             raise ParameterError(
                 f"l = {self.l:g}: a wheel has its CoM on the hinge; accepted value l = 0 m "
-                "(use appendage='tail' for an off-axis mass)")
+                "(use appendage='tail' for an off-axis mass)", field="l")
         if self.I1 + self.mu * self.l ** 2 <= 0.0:
             raise ParameterError(
                 "I1 + mu l^2 = 0: the appendage has no inertia about its hinge; accepted: I1 > 0 "
-                "or l > 0")
+                "or l > 0", field="I1")
         return self
 
     # ----------------------------------------------------------------- constructors
@@ -176,7 +178,8 @@ def paper_preset(appendage: str, r: float = 0.4) -> TemplateParams:
         return paper_tail(r)
     if appendage == "wheel":
         return paper_wheel(r)
-    raise ParameterError(f"appendage: unknown appendage {appendage!r}; accepted: 'tail' or 'wheel'")
+    raise ParameterError(f"appendage: unknown appendage {appendage!r}; accepted: 'tail' or "
+                         "'wheel'", field="appendage")
 
 
 def load_params_yaml(*, filename: "str | None" = None, data: "str | None" = None,

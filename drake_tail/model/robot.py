@@ -1,0 +1,204 @@
+"""The user's robot: body, appendage, hinge stops and motor, as one typed record (the robot file's
+schema; loading it from YAML is :mod:`drake_tail.io.robot_file`).
+
+A robot file (SI units; keys ending in ``_deg`` are in degrees)::
+
+    body: {m0: 12.0, I0: 0.35}
+    appendage: {type: tail, m1: 0.13, l: 0.5, I1: 0.0, r: 0.3}  # wheel: {type: wheel, m1, rho, r}
+    hinge: {q_min_deg: -100.0, q_max_deg: 100.0, enforce: false}  # omit for a wheel (unlimited)
+    motor: {stall_torque: 1.0, free_speed: 600.0, rotor_inertia: 1.0e-5, gear_ratio: 15.0}
+
+The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
+``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
+the hinge a :class:`HingeRange`. ``hinge.enforce`` asks for the range to be a joint limit of the
+plant (Drake enforces joint limits in a discrete-time plant); the range is always checked and
+reported whether or not it is enforced.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from drake_tail.model.actuator import Motor
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.params import TemplateParams
+
+__all__ = ["RobotError", "BodySpec", "AppendageSpec", "HingeRange", "HingeSpec", "MotorSpec",
+           "Robot", "APPENDAGE_TYPES"]
+
+APPENDAGE_TYPES = ("tail", "wheel")
+
+
+class RobotError(DrakeTailError):
+    """A robot-file entry is missing or out of range (``field`` is its dotted key)."""
+
+
+def _number(key, value, unit, *, zero_ok=False, negative_ok=False):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise RobotError(f"{key}: {value!r} is not a number", field=key) from None
+    accepted = "any finite value" if negative_ok else f"{'>=' if zero_ok else '>'} 0 {unit}"
+    if (not math.isfinite(value) or (not negative_ok and value < 0)
+            or (value == 0 and not zero_ok and not negative_ok)):
+        raise RobotError(f"{key} = {value:g}: accepted range {accepted}", field=key)
+    return value
+
+
+@dataclass
+class BodySpec:
+    """The body: mass ``m0`` [kg] and pitch inertia ``I0`` about its CoM [kg m^2]."""
+
+    m0: float = 40.0
+    I0: float = 2.0
+
+
+@dataclass
+class AppendageSpec:
+    """The appendage. ``type`` is ``tail`` (mass ``m1`` with CoM ``l`` beyond the hinge, own
+    inertia ``I1``) or ``wheel`` (mass ``m1``, radius ``rho``; ``l = 0``, ``I1 = m1 rho^2``).
+    ``r`` [m] is the hinge's distance behind the body CoM."""
+
+    type: str = "tail"
+    m1: float = 0.5
+    r: float = 0.4
+    l: Optional[float] = None
+    I1: Optional[float] = None
+    rho: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class HingeRange:
+    """The hinge's allowed range [rad] (``-inf, inf`` when unlimited) and whether the plant
+    enforces it as a joint limit."""
+
+    q_min: float = -math.inf
+    q_max: float = math.inf
+    enforce: bool = False
+
+    @property
+    def limited(self) -> bool:
+        return math.isfinite(self.q_min) or math.isfinite(self.q_max)
+
+    def contains(self, q, tol: float = 1e-9):
+        """True where hinge angle(s) ``q`` [rad] lie within the range (``tol`` rad of slack)."""
+        q = np.asarray(q, dtype=float)
+        return (q >= self.q_min - tol) & (q <= self.q_max + tol)
+
+
+@dataclass
+class HingeSpec:
+    """The hinge stops in degrees; ``enforce`` makes them a joint limit of the plant."""
+
+    q_min_deg: float = -180.0
+    q_max_deg: float = 180.0
+    enforce: bool = False
+
+
+@dataclass
+class MotorSpec:
+    """The motor at its shaft (see :class:`~drake_tail.model.actuator.Motor` for each key)."""
+
+    stall_torque: float = 1.0
+    free_speed: float = 600.0
+    rotor_inertia: float = 0.0
+    gear_ratio: float = 1.0
+    torque_constant: Optional[float] = None
+    resistance: Optional[float] = None
+    voltage: Optional[float] = None
+    peak_current: Optional[float] = None
+
+
+@dataclass
+class Robot:
+    """A whole robot: body, appendage, optional hinge stops and optional motor.
+
+    Use :meth:`params`, :meth:`motor_model` and :meth:`hinge_range` for the package's model
+    objects; :meth:`validate` names the first bad key (dotted, as in the file). A record built
+    by hand is checked by :meth:`validate` (the loader and :meth:`from_params` call it).
+    """
+
+    body: BodySpec = field(default_factory=BodySpec)
+    appendage: AppendageSpec = field(default_factory=AppendageSpec)
+    hinge: Optional[HingeSpec] = None
+    motor: Optional[MotorSpec] = None
+
+    # ------------------------------------------------------------------ validation
+    def validate(self) -> "Robot":
+        """Raise :class:`RobotError` (or the model's own error) naming the first bad key."""
+        a = self.appendage
+        if a.type not in APPENDAGE_TYPES:
+            raise RobotError(f"appendage.type: {a.type!r}; accepted: 'tail' or 'wheel'",
+                             field="appendage.type")
+        if a.type == "wheel":
+            for key in ("l", "I1"):
+                if getattr(a, key) not in (None, 0.0):
+                    raise RobotError(
+                        f"appendage.{key}: a wheel's {key} follows from its type (l = 0, "
+                        f"I1 = m1 rho^2); remove the key or use type: tail",
+                        field=f"appendage.{key}")
+            if a.rho is None:
+                raise RobotError("appendage.rho: a wheel needs its radius rho [m] (> 0)",
+                                 field="appendage.rho")
+        else:
+            if a.l is None:
+                raise RobotError("appendage.l: a tail needs the distance l [m] from the hinge to "
+                                 "its CoM (>= 0)", field="appendage.l")
+            if a.rho not in (None, 0.0):
+                raise RobotError("appendage.rho: only a wheel has a radius; remove the key or use "
+                                 "type: wheel", field="appendage.rho")
+        self.params()   # TemplateParams validates masses, inertias and lengths
+        if self.hinge is not None:
+            lo = _number("hinge.q_min_deg", self.hinge.q_min_deg, "deg", negative_ok=True)
+            hi = _number("hinge.q_max_deg", self.hinge.q_max_deg, "deg", negative_ok=True)
+            if not lo < hi:
+                raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
+                                 f"{hi:g}", field="hinge.q_min_deg")
+        self.motor_model()
+        return self
+
+    # ------------------------------------------------------------------ model objects
+    def params(self) -> TemplateParams:
+        """The planar template's parameters (a wheel's l and I1 follow from its type)."""
+        a, b = self.appendage, self.body
+        try:
+            if a.type == "wheel":
+                return TemplateParams.wheel(m1=a.m1, rho=a.rho, r=a.r, m0=b.m0, I0=b.I0)
+            return TemplateParams.tail(m1=a.m1, l=a.l, I1=a.I1 or 0.0, r=a.r, m0=b.m0, I0=b.I0)
+        except DrakeTailError as err:
+            name = err.field or ""
+            section = "body" if name in ("m0", "I0") else "appendage"
+            key = f"{section}.{name}" if name else None
+            raise RobotError(f"{section}.{err}" if name else str(err), field=key) from None
+
+    def motor_model(self) -> "Motor | None":
+        """The :class:`~drake_tail.model.actuator.Motor`, or ``None`` (an ideal actuator)."""
+        if self.motor is None:
+            return None
+        return Motor(**dataclasses.asdict(self.motor))
+
+    def hinge_range(self) -> HingeRange:
+        """The hinge range in radians (unlimited when the file has no ``hinge`` entry)."""
+        if self.hinge is None:
+            return HingeRange()
+        return HingeRange(math.radians(self.hinge.q_min_deg), math.radians(self.hinge.q_max_deg),
+                          bool(self.hinge.enforce))
+
+    @classmethod
+    def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,
+                    hinge: "HingeRange | None" = None) -> "Robot":
+        """The robot record of a planar design (inverse of :meth:`params`)."""
+        if params.appendage == "wheel":
+            app = AppendageSpec(type="wheel", m1=params.m1, r=params.r, rho=params.rho)
+        else:
+            app = AppendageSpec(type="tail", m1=params.m1, r=params.r, l=params.l, I1=params.I1)
+        hinge_spec = None
+        if hinge is not None and hinge.limited:
+            hinge_spec = HingeSpec(math.degrees(hinge.q_min), math.degrees(hinge.q_max),
+                                   hinge.enforce)
+        motor_spec = None if motor is None else MotorSpec(**dataclasses.asdict(motor))
+        return cls(body=BodySpec(params.m0, params.I0), appendage=app, hinge=hinge_spec,
+                   motor=motor_spec).validate()
