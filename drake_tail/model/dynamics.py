@@ -23,16 +23,21 @@ __all__ = ["ReducedCoefficients", "effective_mass", "coefficients", "m11", "m12"
 
 
 class ReducedCoefficients(NamedTuple):
-    """The constants of eq. (3): ``M11(q) = a + 2 b cos q``, ``M12(q) = c + b cos q``, ``M22 = c``.
+    """The constants of eq. (3): ``M11(q) = a + 2 b cos q``, ``M12(q) = c + b cos q``,
+    ``M22 = m22 = c + Jr``.
 
     ``a = I0 + I1 + mu (l^2 + r^2)`` [kg m^2], ``b = mu r l`` [kg m^2] (the coupling that makes
     M depend on q, and the whole of eq. (6)'s integrability condition), ``c = I1 + mu l^2``
-    [kg m^2]. Arrays broadcast (one entry per design).
+    [kg m^2], the appendage's inertia about the hinge. ``Jr`` is the motor's reflected rotor
+    inertia at the hinge (gear_ratio^2 x rotor inertia, :mod:`drake_tail.model.actuator`; 0 for
+    the paper's ideal actuator): like Drake's ``drake:rotor_inertia`` it adds to the hinge's own
+    diagonal entry only. Arrays broadcast (one entry per design).
     """
 
     a: object
     b: object
     c: object
+    m22: object
 
 
 def effective_mass(m0, m1):
@@ -47,7 +52,9 @@ def coefficients(params) -> ReducedCoefficients:
     controllers, the screening, the closed forms and the trajectory optimizer build on it.
     """
     mu, I0, I1, r, l = params.mu, params.I0, params.I1, params.r, params.l
-    return ReducedCoefficients(a=I0 + I1 + mu * (l ** 2 + r ** 2), b=mu * r * l, c=I1 + mu * l ** 2)
+    c = I1 + mu * l ** 2
+    return ReducedCoefficients(a=I0 + I1 + mu * (l ** 2 + r ** 2), b=mu * r * l, c=c,
+                               m22=c + getattr(params, "Jr", 0.0))
 
 
 def m11(params, q):
@@ -68,7 +75,7 @@ def mass_matrix(params, q):
     c = np.cos(q)
     m_11 = k.a + 2.0 * k.b * c
     m_12 = k.c + k.b * c
-    m_22 = k.c + 0.0 * c
+    m_22 = k.m22 + 0.0 * c
     return np.stack([np.stack([m_11, m_12], -1), np.stack([m_12, m_22], -1)], -2)
 
 
@@ -111,7 +118,7 @@ def kinetic_energy(params, q, thetadot, qdot):
 # ----------------------------------------------------------------------- eq. (16): Routhian
 def routh_D(params, q):
     """D(q) = M22 - M12^2 / M11 > 0 [kg m^2] of eq. (16) (ERRATA item 3)."""
-    return coefficients(params).c - m12(params, q) ** 2 / m11(params, q)
+    return coefficients(params).m22 - m12(params, q) ** 2 / m11(params, q)
 
 
 def routh_D_prime(params, q):
@@ -141,14 +148,14 @@ def body_D_star(params, q):
     Infinite where M12(q) = 0 (the body-angle controller's singularity)."""
     m_11, m_12 = m11(params, q), m12(params, q)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return m_12 - m_11 * coefficients(params).c / m_12
+        return m_12 - m_11 * coefficients(params).m22 / m_12
 
 
 def body_C_star(params, q, thetadot, qdot):
     """C*(q, qdot, thetadot) = b2 - M22 b1 / M12 [N m] of eq. (18), with b the bias of eq. (2)."""
     b = bias(params, q, thetadot, qdot)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return b[..., 1] - coefficients(params).c * b[..., 0] / m12(params, q)
+        return b[..., 1] - coefficients(params).m22 * b[..., 0] / m12(params, q)
 
 
 def body_angle_inverse_dynamics(params, q, thetadot, qdot, thetaddot):
