@@ -6,7 +6,7 @@ closed loop (eq. 19: the quintic plan + PD feedback, gains ``controllers.gains_f
 torque from ``dynamics.body_angle_inverse_dynamics``):
 
 * Drake: the URDF MultibodyPlant + the BodyAngleController LeafSystem + loggers, error-controlled
-  RK5, through :func:`drake_tail.drake.simulation.simulate`;
+  RK5, through :func:`drake_tail.drake.maneuver.simulate`;
 * scipy: ``solve_ivp(method="DOP853")`` on the reduced model (``dynamics.accelerations``).
 
 With an exact model the closed loop tracks the plan exactly, so the final body-angle error
@@ -37,8 +37,8 @@ from pydrake.systems.primitives import LogVectorOutput
 from scipy.integrate import solve_ivp
 
 from drake_tail.drake import controllers
+from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.plant import make_plant
-from drake_tail.drake.simulation import simulate
 from drake_tail.model import dynamics
 from drake_tail.model.params import paper_tail
 from drake_tail.model.trajectories import quintic, quintic_coefficients
@@ -77,8 +77,9 @@ class ScalarBodyAngleController(controllers.BodyAngleController):
     from the D* singularity only (the paper's tail has none)."""
 
     def __init__(self, params, trajectory, coefficients, duration, **kwargs):
-        super().__init__(params, trajectory, **kwargs)
-        p = self.model_params
+        super().__init__(params, **kwargs)
+        self.gains = kwargs["gains"]
+        p = params
         self._k = p.mu * p.r * p.l
         self._m22 = p.M22
         self._a = p.I0 + p.I1 + p.mu * (p.l ** 2 + p.r ** 2)
@@ -208,7 +209,7 @@ def check_scalar_controller(samples=50, seed=0):
     plan = quintic(0.0, DTHETA, DURATION)
     ours = ScalarBodyAngleController(params, plan, quintic_coefficients(0.0, DTHETA, DURATION),
                                      DURATION, **kwargs)
-    reference = controllers.BodyAngleController(params, plan, **kwargs)
+    reference = controllers.BodyAngleController(params, **kwargs)
     rng = np.random.default_rng(seed)
     for _ in range(samples):
         x = np.zeros(plant.num_multibody_states())
@@ -219,6 +220,9 @@ def check_scalar_controller(samples=50, seed=0):
             context = system.CreateDefaultContext()
             context.SetTime(t)
             system.plant_state_input.FixValue(context, x)
+            system.desired_input.FixValue(context, [plan.value(t)[0, 0],
+                                                    plan.EvalDerivative(t, 1)[0, 0],
+                                                    plan.EvalDerivative(t, 2)[0, 0]])
             values.append(system.torque_output.Eval(context)[0])
         if abs(values[1]) >= reference.singular_torque:
             continue  # the package clamps there; the what-if controller does not

@@ -1,12 +1,13 @@
-"""Time drake_tail.analysis.design.screen_designs on many random designs and print a table.
+"""Time drake_tail.analysis.screening.screen_designs on many random designs and print a table.
 
     python benchmarks/bench_screening.py                 # 1,000 and 10,000 designs, 5 repeats
     python benchmarks/bench_screening.py --designs 10000 100000 --repeats 3 --check
 
-Designs: ``random_designs(n, seed, "mixed")`` (half tails, half wheels, hinge offsets 0-0.6 m);
-maneuver: the paper's dtheta = 10 deg in T = 0.2 s from the tail hanging straight down. The time
-is the median of ``--repeats`` runs (after one untimed warm-up run). Target: 10,000 designs in
-<= 2 s. With ``--check`` the exit code is 1 when a 10,000-design run misses the target.
+Designs: ``drake_tail.model.sampling.random_designs(n, seed=seed, appendage="mixed")`` (half
+tails, half wheels, hinge offsets 0-0.6 m); maneuver: the paper's dtheta = 10 deg in T = 0.2 s
+from the tail hanging straight down. The time is the median of ``--repeats`` runs (after one
+untimed warm-up run). Target: 10,000 designs in <= 2 s. With ``--check`` the exit code is 1 when
+a 10,000-design run misses the target.
 """
 
 import argparse
@@ -19,7 +20,8 @@ import time
 
 import numpy as np
 
-from drake_tail.analysis.design import random_designs, screen_designs
+from drake_tail.analysis.screening import screen_designs
+from drake_tail.model.sampling import random_designs
 
 TARGET_DESIGNS = 10_000
 TARGET_SECONDS = 2.0

@@ -1,4 +1,5 @@
-"""Wire the closed-loop body-angle maneuver by hand (what ``drake_tail.drake.simulation.simulate`` does).
+"""Wire the closed-loop body-angle maneuver by hand (what ``drake_tail.drake.maneuver.simulate``
+does).
 
 The paper's tail (r = 0.4 m) rotates its body by 10 deg in 0.2 s from rest, tail straight down
 (paper VI.A). The Diagram, built here system by system:
@@ -41,13 +42,16 @@ def build_and_run(*, duration=0.2, dtheta=math.radians(10.0), q0=math.radians(90
 
     # Plan: theta from 0 to dtheta at rest in `duration` (quintic, paper V.B), PD gains from T.
     plan = trajectories.quintic(0.0, dtheta, duration)
+    source = builder.AddSystem(controllers.PlanSource(plan))
     controller = builder.AddSystem(controllers.BodyAngleController(
-        params, plan, gains=controllers.gains_for_duration(duration),
+        params, gains=controllers.gains_for_duration(duration),
         state_size=plant.num_multibody_states(), state_indices=model.state_indices()))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
+    builder.Connect(source.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
     builder.Connect(controller.GetOutputPort("hinge_torque"), plant.get_actuation_input_port())
 
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
+    plan_log = LogVectorOutput(source.GetOutputPort("desired_state"), builder, log_period)
     command_log = LogVectorOutput(controller.GetOutputPort("hinge_torque"), builder, log_period)
     applied_log = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period)
     diagram = builder.Build()
@@ -66,7 +70,7 @@ def build_and_run(*, duration=0.2, dtheta=math.radians(10.0), q0=math.radians(90
         "theta": states.data()[indices[2]],
         "q": states.data()[indices[3]],
         "qdot": states.data()[indices[7]],
-        "theta_planned": np.array([plan.value(t)[0, 0] for t in states.sample_times()]),
+        "theta_planned": plan_log.FindLog(context).data()[0],
         "command_time": command_log.FindLog(context).sample_times(),
         "commanded_torque": command_log.FindLog(context).data()[0],
         "applied_time": applied_log.FindLog(context).sample_times(),

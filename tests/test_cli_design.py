@@ -7,9 +7,9 @@ import math
 import matplotlib.image
 import pytest
 
-from drake_tail.analysis import design
-from drake_tail.analysis.studies import read_table
+from drake_tail.io.tables import read_table
 from drake_tail.cli import main
+from drake_tail.model import formulas
 
 TAU_PAPER = 4 * 2.0 * math.radians(10.0) / 0.2 ** 2        # eq. (12), 34.9066 N m
 
@@ -56,11 +56,11 @@ def test_design_tail_with_given_mass(capsys):
                        "--duration", "0.3")
     assert data["mass_source"] == "--m1" and data["design"]["m1"] == 1.0
     dtheta = math.radians(-15)
-    tau = design.bang_bang_torque(2.0, dtheta, 0.3)
+    tau = formulas.bang_bang_torque(2.0, dtheta, 0.3)
     assert data["torque_signed"] == pytest.approx(tau, rel=1e-14) and tau > 0
     assert data["max_motor_speed"] == pytest.approx(
-        design.tail_speed(tau, 0.3, 2.0, 40.0, 1.0, 0.4), rel=1e-14)
-    assert data["tail_mass"] == pytest.approx(design.tail_mass(dtheta, math.pi, 0.4, 2.0, 40.0),
+        formulas.tail_speed(tau, 0.3, 2.0, 40.0, 1.0, 0.4), rel=1e-14)
+    assert data["tail_mass"] == pytest.approx(formulas.tail_mass(dtheta, math.pi, 0.4, 2.0, 40.0),
                                               rel=1e-14)
 
 
@@ -69,7 +69,7 @@ def test_design_wheel(capsys):
     assert "tail_mass" not in data
     assert data["torque"] == pytest.approx(TAU_PAPER, rel=1e-14)      # eq. (12), any appendage
     assert data["max_motor_speed"] == pytest.approx(
-        design.wheel_speed(TAU_PAPER, 0.2, 2.0, 2.0 * 0.25 ** 2), rel=1e-14)   # 29.67 rad/s
+        formulas.wheel_speed(TAU_PAPER, 0.2, 2.0, 2.0 * 0.25 ** 2), rel=1e-14)   # 29.67 rad/s
     assert data["max_motor_speed"] == pytest.approx(29.6706, rel=1e-5)
     assert data["design"]["I1"] == 0.125 and data["design"]["rho"] == 0.25
     assert any("I1 = m1 rho^2" in a for a in data["assumptions"])
@@ -79,7 +79,7 @@ def test_design_wheel(capsys):
     data = design_json(capsys, "--appendage", "wheel", "--m1", "1.0", "--rho", "0.2")
     assert data["design"]["I1"] == pytest.approx(0.04, rel=1e-14)
     assert data["max_motor_speed"] == pytest.approx(
-        design.wheel_speed(TAU_PAPER, 0.2, 2.0, 0.04), rel=1e-14)
+        formulas.wheel_speed(TAU_PAPER, 0.2, 2.0, 0.04), rel=1e-14)
 
 
 def test_design_constraints_feasible_and_infeasible(capsys):

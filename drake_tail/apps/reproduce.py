@@ -10,7 +10,6 @@ The paper's conclusions (VI.A a-c, VI.B a-b) are decided from the simulation num
 :func:`evaluate_claims`, with thresholds stated in each claim's ``criterion``.
 """
 
-import csv
 import dataclasses
 import math
 import os
@@ -23,35 +22,44 @@ from pathlib import Path
 
 import numpy as np
 
-from drake_tail.analysis import design
-from drake_tail.drake.simulation import simulate
+from drake_tail.analysis.holonomy_report import holonomy_report
+from drake_tail.drake.maneuver import simulate
 from drake_tail.io.files import save_figure, write_json
-from drake_tail.model import cheetah
-from drake_tail.model.params import TemplateParams
-from drake_tail.symbolic import holonomy
+from drake_tail.io.tables import write_table
+from drake_tail.model import cheetah, formulas
+from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
+from drake_tail.symbolic.classification import integrability_condition
+from drake_tail.symbolic.derivation import verify_derivation
 from drake_tail.viz import figures
 from drake_tail.viz.replay import MeshcatUnavailable, record_side_by_side, write_static_html
+
+__all__ = ["OUTPUT_FILES", "PaperSetup", "cheetah_table", "design_numbers", "evaluate_claims",
+           "holonomy_cases", "phase_requirements", "reproduce"]
 
 OUTPUT_FILES = ("figure3.png", "figure4.png", "table1.csv", "table1_data.csv", "table1.png",
                 "design.json", "holonomy.json", "replay_tail_vs_wheel.html", "summary.json",
                 "REPORT.md")
 
 
+_PAPER_TAIL, _PAPER_WHEEL = paper_tail(), paper_wheel()
+
+
 @dataclass
 class PaperSetup:
-    """The numbers of paper section VI (and ERRATA item 8 for the tail's start)."""
+    """The numbers of paper section VI (the designs default to :func:`paper_tail` and
+    :func:`paper_wheel`; docs/errata.md item 8 for the tail's start)."""
 
-    m0: float = 40.0
-    I0: float = 2.0
-    tail_m1: float = 0.5
-    tail_l: float = 0.5
-    wheel_m1: float = 2.0
-    wheel_rho: float = 0.25
-    r_edge: float = 0.4
+    m0: float = _PAPER_TAIL.m0
+    I0: float = _PAPER_TAIL.I0
+    tail_m1: float = _PAPER_TAIL.m1
+    tail_l: float = _PAPER_TAIL.l
+    wheel_m1: float = _PAPER_WHEEL.m1
+    wheel_rho: float = _PAPER_WHEEL.rho
+    r_edge: float = _PAPER_TAIL.r
     dtheta_deg: float = 10.0
     duration: float = 0.2
     q0_deg: float = 90.0
-    tail_sweep_deg: float = -180.0  # the half-turn sweep of eq. (14) (ERRATA item 8)
+    tail_sweep_deg: float = -180.0  # the half-turn sweep of eq. (14) (docs/errata.md item 8)
 
     def tail(self, r: float) -> TemplateParams:
         return TemplateParams.tail(m1=self.tail_m1, l=self.tail_l, I1=0.0, r=r, m0=self.m0,
@@ -78,7 +86,8 @@ def phase_requirements(setup: PaperSetup, phases):
     """What a paper-sized tail and wheel (r = 0.4 m) must do to cancel each phase's rotation:
     the body leaves the ground at the phase's rate omega (h0 = M11(q0) omega) and body-angle
     control brings it back to its lift-off pitch, at rest, by the end of the phase. A tail starts
-    at the end of its range it sweeps away from (:func:`drake_tail.model.cheetah.default_hinge_start`)."""
+    at the end of its range it sweeps away from
+    (:func:`drake_tail.model.cheetah.default_hinge_start`)."""
     rows = []
     for phase, ph in phases.items():
         for appendage in ("tail", "wheel"):
@@ -88,8 +97,9 @@ def phase_requirements(setup: PaperSetup, phases):
                          settle_time=0.0).summary()
             rows.append({
                 "phase": phase, "dt_s": ph["dt"], "dtheta_rad": ph["dtheta"], "q0_rad": q0,
-                "omega_rad_s": ph["omega"], "appendage": appendage, "h0_kg_m2_s": s["initial_momentum"],
-                "peak_torque_N_m": s["peak_torque"], "peak_motor_speed_rad_s": s["peak_motor_speed"],
+                "omega_rad_s": ph["omega"], "appendage": appendage,
+                "h0_kg_m2_s": s["initial_momentum"], "peak_torque_N_m": s["peak_torque"],
+                "peak_motor_speed_rad_s": s["peak_motor_speed"],
                 "peak_power_W": s["peak_power"], "hinge_sweep_rad": s["tail_sweep"],
                 "final_hinge_rate_rad_s": s["final_hinge_rate"],
                 "final_body_angle_error_rad": s["final_body_angle_error"]})
@@ -194,20 +204,21 @@ def holonomy_cases(setup: PaperSetup, h0: float):
              ("h0 != 0, tail at r = 0.4 m: nonholonomic", setup.tail(setup.r_edge), h0)]
     out = []
     for label, p, h in cases:
-        report = holonomy.holonomy_report(p, h)
+        report = holonomy_report(p, h)
         report["case_label"] = label
         out.append(report)
     return out
 
 
 def design_numbers(setup: PaperSetup):
-    """Section IV's formulas (eqs. 12-15, ERRATA item 7: r = 0, h0 = 0, I1 = 0 for the tail)."""
+    """Section IV's formulas (eqs. 12-15, docs/errata.md item 7: r = 0, h0 = 0, I1 = 0 for the
+    tail)."""
     dtheta = math.radians(setup.dtheta_deg)
     T = setup.duration
-    tau = design.bang_bang_torque(setup.I0, dtheta, T)
-    wheel_I1 = setup.wheel_m1 * setup.wheel_rho ** 2
-    m1_sized = design.tail_mass(dtheta, math.radians(setup.tail_sweep_deg), setup.tail_l,
-                                setup.I0, setup.m0)
+    tau = formulas.bang_bang_torque(setup.I0, dtheta, T)
+    wheel_I1 = setup.wheel(0.0).I1
+    m1_sized = formulas.tail_mass(dtheta, math.radians(setup.tail_sweep_deg), setup.tail_l,
+                                  setup.I0, setup.m0)
     return {
         "inputs": {"m0": setup.m0, "I0": setup.I0, "dtheta_rad": dtheta, "duration_s": T,
                    "wheel_m1": setup.wheel_m1, "wheel_rho": setup.wheel_rho,
@@ -215,14 +226,14 @@ def design_numbers(setup: PaperSetup):
                    "tail_sweep_rad": math.radians(setup.tail_sweep_deg),
                    "tail_m1_paper": setup.tail_m1},
         "assumptions": "eqs. (12)-(15) assume the hinge at the body CoM (r = 0), h0 = 0 and, for "
-                       "the tail, I1 = 0 (ERRATA item 7)",
+                       "the tail, I1 = 0 (docs/errata.md item 7)",
         "eq12_bang_bang_torque_N_m": tau,
-        "eq13_wheel_speed_rad_s": design.wheel_speed(tau, T, setup.I0, wheel_I1),
+        "eq13_wheel_speed_rad_s": formulas.wheel_speed(tau, T, setup.I0, wheel_I1),
         "eq14_tail_mass_kg": m1_sized,
-        "eq15_tail_speed_rad_s_sized_mass": design.tail_speed(tau, T, setup.I0, setup.m0,
-                                                              m1_sized, setup.tail_l),
-        "eq15_tail_speed_rad_s_paper_mass": design.tail_speed(tau, T, setup.I0, setup.m0,
-                                                              setup.tail_m1, setup.tail_l),
+        "eq15_tail_speed_rad_s_sized_mass": formulas.tail_speed(tau, T, setup.I0, setup.m0,
+                                                                m1_sized, setup.tail_l),
+        "eq15_tail_speed_rad_s_paper_mass": formulas.tail_speed(tau, T, setup.I0, setup.m0,
+                                                                setup.tail_m1, setup.tail_l),
     }
 
 
@@ -255,18 +266,19 @@ def _report_markdown(summary, design_json, table_rows, elapsed):
               f"- eq. (12) bang-bang torque: {d['eq12_bang_bang_torque_N_m']:.2f} N m",
               f"- eq. (13) wheel speed (I1 = {d['inputs']['wheel_I1']:.3f} kg m^2): "
               f"{d['eq13_wheel_speed_rad_s']:.2f} rad/s",
-              f"- eq. (14) tail mass for a 180 deg sweep (l = 0.5 m): {d['eq14_tail_mass_kg']:.3f} kg "
-              "(the paper's 0.5 kg)",
+              f"- eq. (14) tail mass for a 180 deg sweep (l = 0.5 m): "
+              f"{d['eq14_tail_mass_kg']:.3f} kg (the paper's 0.5 kg)",
               f"- eq. (15) tail speed: {d['eq15_tail_speed_rad_s_sized_mass']:.2f} rad/s",
               "", "## Table I: cheetah flight phases and what the appendages must do", "",
               "![Table I](table1.png)", "",
-              "| phase | appendage | omega [rad/s] | h0 [kg m^2/s] | peak torque [N m] | peak speed "
-              "[rad/s] | hinge sweep [deg] | hinge rate at the end [rad/s] |",
+              "| phase | appendage | omega [rad/s] | h0 [kg m^2/s] | peak torque [N m] | "
+              "peak speed [rad/s] | hinge sweep [deg] | hinge rate at the end [rad/s] |",
               "|---|---|---|---|---|---|---|---|"]
     for r in table_rows:
         lines.append(f"| {r['phase']} | {r['appendage']} | {r['omega_rad_s']:.2f} | "
                      f"{r['h0_kg_m2_s']:.3f} | {r['peak_torque_N_m']:.2f} | "
-                     f"{r['peak_motor_speed_rad_s']:.2f} | {math.degrees(r['hinge_sweep_rad']):.1f} | "
+                     f"{r['peak_motor_speed_rad_s']:.2f} | "
+                     f"{math.degrees(r['hinge_sweep_rad']):.1f} | "
                      f"{r['final_hinge_rate_rad_s']:.2f} |")
     h = summary["holonomy"]
     lines += ["", "## Holonomy (III.C-E)", "",
@@ -278,13 +290,6 @@ def _report_markdown(summary, design_json, table_rows, elapsed):
                      f"{c['closed_form']} |")
     lines += ["", "Replay: open `replay_tail_vs_wheel.html` in a browser (works offline).", ""]
     return "\n".join(lines)
-
-
-def _write_csv(path, rows):
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool = False,
@@ -317,32 +322,30 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
         fig3 = {k: cases[k] for k in ("tail_r0.4", "wheel_r0.4")}
         fig4 = {k: cases[k] for k in ("tail_r0", "tail_r0.4", "wheel_r0", "wheel_r0.4")}
         save_figure(figures.figure3(fig3["tail_r0.4"], fig3["wheel_r0.4"]),
-                            stage / "figure3.png")
+                    stage / "figure3.png")
         save_figure(figures.figure4(fig4), stage / "figure4.png")
         claims = evaluate_claims(fig3, fig4, duration=T)
 
         _progress("Table I: cheetah flight phases", quiet)
         rows, phases = cheetah_table()
         requirements = phase_requirements(setup, phases)
-        _write_csv(stage / "table1.csv", requirements)
-        _write_csv(stage / "table1_data.csv", [
-            dict(r, phase_dt_s=phases[r["phase"]]["dt"],
-                 phase_dtheta_rad=phases[r["phase"]]["dtheta"],
-                 phase_omega_rad_s=phases[r["phase"]]["omega"]) for r in rows])
-        save_figure(figures.table1_figure((rows, phases), requirements),
-                    stage / "table1.png")
+        write_table(requirements, stage / "table1.csv")
+        write_table([dict(r, phase_dt_s=phases[r["phase"]]["dt"],
+                          phase_dtheta_rad=phases[r["phase"]]["dtheta"],
+                          phase_omega_rad_s=phases[r["phase"]]["omega"]) for r in rows],
+                    stage / "table1_data.csv")
+        save_figure(figures.table1_figure((rows, phases), requirements), stage / "table1.png")
 
         _progress("section IV design formulas", quiet)
         design_json = design_numbers(setup)
         write_json(stage / "design.json", design_json)
 
         _progress("holonomy: symbolic integrability condition and the cases of III.C", quiet)
-        derivation = holonomy.verify_derivation()
+        derivation = verify_derivation()
         h0 = float(setup.tail(setup.r_edge).M11(q0) * phases["extended"]["omega"])
         holonomy_json = {
-            "condition": str(holonomy.integrability_condition()),
-            "condition_matches_2_mu_h0_r_l_sin_q": bool(
-                derivation["integrability_eq6"]),
+            "condition": str(integrability_condition()),
+            "condition_matches_2_mu_h0_r_l_sin_q": bool(derivation["integrability_eq6"]),
             "derivation_checks": derivation,
             "h0_for_nonzero_cases": h0,
             "h0_source": "extended flight phase of Table I: h0 = M11(q0) omega",

@@ -1,5 +1,7 @@
+"""``python -m drake_tail.cli``: the ``drake-tail`` command line."""
+
 import sys
 
-from . import main
+from drake_tail.cli import main
 
 sys.exit(main())

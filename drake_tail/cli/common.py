@@ -1,4 +1,10 @@
-"""Flags and helpers shared by the subcommands (no physics here)."""
+"""Flags, the field -> flag table and the printing helpers shared by the subcommands.
+
+The library names a bad input by its field (:class:`~drake_tail.model.errors.DrakeTailError`
+``field``: ``"m1"``, ``"torque_limit"``, ...); :data:`FLAGS` is the one table that turns a field
+into the flag that sets it, so ``ParameterError("m1 = -1: accepted range > 0 kg", field="m1")``
+prints as ``drake-tail maneuver: error: --m1 = -1: accepted range > 0 kg`` (exit code 2).
+"""
 
 import argparse
 import contextlib
@@ -8,17 +14,85 @@ import os
 import sys
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from drake_tail.io.files import json_default
-from drake_tail.model.params import ParameterError, TemplateParams, paper_preset
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.params import TemplateParams, paper_preset
+
+__all__ = ["FLAGS", "CliError", "add_execution_flags", "add_param_flags", "check_output_path",
+           "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
+           "params_from_args", "print_json", "print_table", "scheduler_errors"]
+
+# The library's field names -> the flag that sets them. A field whose flag is its own name
+# ("m1" -> "--m1") has its name in the message replaced by the flag; the others (other units,
+# e.g. "dtheta" [rad] -> "--dtheta-deg") get the flag put in front of the message.
+FLAGS = {
+    # the design (add_param_flags)
+    "appendage": "--appendage", "m0": "--m0", "I0": "--I0", "m1": "--m1", "I1": "--I1",
+    "r": "--r", "l": "--l", "rho": "--rho",
+    # the maneuver
+    "controller": "--controller", "dtheta": "--dtheta-deg", "duration": "--duration",
+    "q0": "--q0-deg", "body_rate": "--body-rate", "tail_sweep": "--tail-sweep-deg",
+    "settle_time": "settle_time (scenario)", "objective": "--objective",
+    # actuator limits and sizing
+    "torque_limit": "--torque-limit", "speed_limit": "--speed-limit",
+    "stall_torque": "--stall-torque", "free_speed": "--free-speed",
+    "q_min": "--q-min-deg", "q_max": "--q-max-deg", "hinge_range": "--q-min-deg/--q-max-deg",
+    "mass_budget": "--mass-budget", "max_length": "--max-length", "q_range": "--q-range-deg",
+    "dq": "--q-range-deg",
+    # trajectory optimization
+    "num_knots": "--knots", "refine_knots": "--refine-knots", "solver": "--solver",
+    # holonomy
+    "h0": "--h0", "q_from": "--q-from-deg", "q_to": "--q-to-deg",
+    # flight and Monte Carlo
+    "phase": "--phase", "control_rate": "--control-rate", "delay": "--delay", "seed": "--seed",
+    "noise": "--noise", "rate_noise_scale": "--rate-noise-scale", "vx": "--vx",
+    "touchdown_detection": "--touchdown",
+    "touchdown_pitch": "--touchdown-pitch-deg", "model_error": "--model-error",
+    "rate_error": "--rate-error", "liftoff_rate_error": "--rate-error",
+    "samples": "--samples", "noise_levels": "--noise-levels", "tolerance": "--tolerance-deg",
+    "distribution": "--distribution", "appendages": "--appendage",
+    # sweeps, execution and output files
+    "verify": "--verify", "processes": "--processes", "scheduler": "--scheduler", "out": "--out",
+    "plot": "--plot", "html": "--html", "scenario": "--scenario",
+}
 
 
 class CliError(Exception):
     """A bad flag or input: printed as ``drake-tail CMD: error: ...`` with exit code 2."""
 
 
+def error_message(err: DrakeTailError) -> str:
+    """A library error in the command line's terms: its field replaced by (or prefixed with)
+    the flag of :data:`FLAGS`; the message alone when no flag sets the field."""
+    message, field = str(err), getattr(err, "field", None)
+    flag = FLAGS.get(field)
+    if flag is None:
+        return message
+    own_name = flag == "--" + field.replace("_", "-")
+    if own_name and message.startswith(field) and message[len(field):][:1] in (" ", ":", "["):
+        return flag + message[len(field):]
+    if message.startswith(f"{field}: "):
+        message = message[len(field) + 2:]
+    return f"{flag}: {message}"
+
+
+@contextlib.contextmanager
+def scheduler_errors(scheduler):
+    """Blame an ``OSError`` of a parallel study on ``--scheduler`` when one was given."""
+    try:
+        yield
+    except OSError as err:
+        if scheduler is not None:
+            raise CliError(f"--scheduler {scheduler}: {err}") from None
+        raise
+
+
 def add_param_flags(parser: argparse.ArgumentParser) -> None:
     """``--appendage --m0 --I0 --m1 --I1 --r --l --rho``; omitted values take the paper's design
-    (tail: r = 0.4, l = 0.5, m1 = 0.5, I1 = 0; wheel: r = 0.4, rho = 0.25, m1 = 2, I1 = m1 rho^2)."""
+    (tail: r = 0.4, l = 0.5, m1 = 0.5, I1 = 0; wheel: r = 0.4, rho = 0.25, m1 = 2,
+    I1 = m1 rho^2)."""
     group = parser.add_argument_group("design (paper values when omitted)")
     group.add_argument("--appendage", choices=("tail", "wheel"), default=None,
                        help="appendage type (default tail)")
@@ -33,29 +107,27 @@ def add_param_flags(parser: argparse.ArgumentParser) -> None:
 
 
 def params_from_args(args, base: "TemplateParams | None" = None) -> TemplateParams:
-    """Build validated parameters from the flags, starting from ``base`` (e.g. a YAML scenario's
-    design) or the paper's preset for ``--appendage``. Bad values raise :class:`CliError`."""
+    """The design the flags ask for, starting from ``base`` (e.g. a YAML scenario's design) or
+    the paper's preset for ``--appendage``. A wheel given ``--m1`` or ``--rho`` without ``--I1``
+    gets the rim inertia of :meth:`TemplateParams.wheel`. Bad values raise :class:`CliError`."""
     appendage = args.appendage or (base.appendage if base is not None else "tail")
     if base is None or base.appendage != appendage:
         base = paper_preset(appendage)
-    values = base.as_dict()
-    for key in ("m0", "I0", "m1", "I1", "r", "l", "rho"):
-        value = getattr(args, key, None)
-        if value is not None:
-            values[key] = value
-    if appendage == "tail" and getattr(args, "rho", None) is not None:
+    given = {key: getattr(args, key, None) for key in ("m0", "I0", "m1", "I1", "r", "l", "rho")}
+    if appendage == "tail" and given["rho"] is not None:
         raise CliError("--rho: only for --appendage wheel (a tail uses --l and --I1)")
-    if appendage == "wheel":
-        if getattr(args, "l", None) not in (None, 0.0):
-            raise CliError("--l: a wheel has its CoM on the hinge; accepted value 0 "
-                           "(use --appendage tail)")
-        values["l"] = 0.0
-        if getattr(args, "I1", None) is None and (args.m1 is not None or args.rho is not None):
-            values["I1"] = values["m1"] * values["rho"] ** 2
+    if appendage == "wheel" and given["l"] not in (None, 0.0):
+        raise CliError("--l: a wheel has its CoM on the hinge; accepted value 0 "
+                       "(use --appendage tail)")
+    changes = {key: value for key, value in given.items() if value is not None}
     try:
-        return TemplateParams(**values)
-    except ParameterError as err:
-        raise CliError(f"--{err}") from None
+        if appendage == "wheel" and given["I1"] is None and ("m1" in changes or "rho" in changes):
+            design = base.replace(**changes)
+            return TemplateParams.wheel(m1=design.m1, rho=design.rho, r=design.r, m0=design.m0,
+                                        I0=design.I0)
+        return base.replace(**changes)
+    except DrakeTailError as err:
+        raise CliError(error_message(err)) from None
 
 
 def finite(name: str, value, *, positive=False, nonnegative=False):
@@ -71,21 +143,14 @@ def finite(name: str, value, *, positive=False, nonnegative=False):
     return value
 
 
-def json_safe(value):
-    """Replace non-finite floats (not valid JSON) by ``None``, recursively in dicts and lists."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
-    return value
-
-
-def print_json(data) -> None:
-    """Print ``data`` as indented JSON on stdout (numpy values converted, NaN/inf as null)."""
-    json.dump(json_safe(data), sys.stdout, indent=2, sort_keys=False, default=json_default)
-    sys.stdout.write("\n")
+def limit_value(text: str) -> float:
+    """argparse type for a limit [> 0]; ``inf`` / ``none`` / ``unlimited`` means no limit."""
+    if text.strip().lower() in ("none", "inf", "unlimited"):
+        return math.inf
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
 
 
 def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
@@ -99,17 +164,6 @@ def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
                        help=f"output folder (default ./{default_out})")
     group.add_argument("--json", action="store_true", help=json_help)
     group.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
-
-
-def print_table(rows, *, title: "str | None" = None) -> None:
-    """Print ``[(name, value, unit), ...]`` as an aligned table."""
-    if title:
-        print(title)
-    width = max(len(str(name)) for name, _, _ in rows)
-    for name, value, unit in rows:
-        if isinstance(value, float):
-            value = f"{value:.6g}"
-        print(f"  {str(name):<{width}}  {value} {unit}".rstrip())
 
 
 def check_output_path(flag: str, path, suffixes) -> Path:
@@ -131,30 +185,32 @@ def check_output_path(flag: str, path, suffixes) -> Path:
 
 def figure_suffixes():
     """The file suffixes matplotlib can write."""
-    from matplotlib.figure import Figure
     return set(Figure().canvas.get_supported_filetypes())
 
 
-def limit_value(text: str) -> float:
-    """argparse type for a limit [> 0]; ``inf`` / ``none`` / ``unlimited`` means no limit."""
-    if text.strip().lower() in ("none", "inf", "unlimited"):
-        return math.inf
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
+def json_safe(value):
+    """Replace non-finite floats (not valid JSON) by ``None``, recursively in dicts and lists."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
 
 
-@contextlib.contextmanager
-def study_errors(scheduler, *expected):
-    """Turn a study's expected errors (``expected`` exception types and a failed task) into
-    :class:`CliError`; an OSError is blamed on ``--scheduler`` when one was given."""
-    from drake_tail.analysis.studies import TaskError
-    try:
-        yield
-    except (TaskError, *expected) as err:
-        raise CliError(str(err)) from None
-    except OSError as err:
-        if scheduler is not None:
-            raise CliError(f"--scheduler {scheduler}: {err}") from None
-        raise
+def print_json(data) -> None:
+    """Print ``data`` as indented JSON on stdout (numpy values converted, NaN/inf as null)."""
+    json.dump(json_safe(data), sys.stdout, indent=2, sort_keys=False, default=json_default)
+    sys.stdout.write("\n")
+
+
+def print_table(rows, *, title: "str | None" = None) -> None:
+    """Print ``[(name, value, unit), ...]`` as an aligned table."""
+    if title:
+        print(title)
+    width = max(len(str(name)) for name, _, _ in rows)
+    for name, value, unit in rows:
+        if isinstance(value, float):
+            value = f"{value:.6g}"
+        print(f"  {str(name):<{width}}  {value} {unit}".rstrip())

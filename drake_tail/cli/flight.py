@@ -1,8 +1,23 @@
-"""``drake-tail flight``: one flight phase with gravity and touchdown (drake_tail.drake.flight)."""
+"""``drake-tail flight``: one flight phase with gravity and touchdown
+(:func:`drake_tail.apps.flight.run_flight`)."""
 
+import argparse
 import math
 
-from .common import CliError, add_param_flags, finite, params_from_args, print_json, print_table
+from drake_tail.apps.flight import run_flight
+from drake_tail.cli.common import (
+    CliError,
+    add_param_flags,
+    check_output_path,
+    figure_suffixes,
+    finite,
+    params_from_args,
+    print_json,
+    print_table,
+)
+from drake_tail.model.flight_phase import PHASES
+
+__all__ = ["add_control_flags", "control_fields", "register", "run"]
 
 DESCRIPTION = """\
 Fly one flight phase of the cheetah's gallop (paper Table I) on the URDF plant with gravity: the
@@ -28,7 +43,6 @@ def _rate(text):
 
 def add_control_flags(parser, *, default_rate=None):
     """The control-loop flags shared by ``flight`` and ``montecarlo``."""
-    from drake_tail.drake.flight import PHASES
     group = parser.add_argument_group("flight and control loop")
     group.add_argument("--phase", choices=sorted(PHASES), default="extended",
                        help="Table I flight phase (default extended: dt 0.08 s, omega -3.05 rad/s)")
@@ -69,7 +83,7 @@ def control_fields(args, *, default_rate=None) -> dict:
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "flight", help="one flight phase with gravity, touchdown and a sampled control loop",
-        description=DESCRIPTION, formatter_class=_formatter())
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_param_flags(parser)
     add_control_flags(parser)
     group = parser.add_argument_group("errors and noise")
@@ -98,14 +112,7 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-def _formatter():
-    import argparse
-    return argparse.RawDescriptionHelpFormatter
-
-
-def scenario_from_args(args):
-    from drake_tail.drake.flight import FlightError, FlightScenario, perturbed_params
-    from drake_tail.model.params import ParameterError
+def run(args) -> int:
     params = params_from_args(args)
     finite("--noise", args.noise, nonnegative=True)
     finite("--model-error", args.model_error)
@@ -120,55 +127,18 @@ def scenario_from_args(args):
             fields[key[:-4]] = math.radians(value)
     if args.vx is not None:
         fields["vx"] = finite("--vx", args.vx)
-    e = args.model_error
-    try:
-        controller = perturbed_params(params, e_m1=e, e_size=e, e_I0=e, e_r=e)
-        scenario = FlightScenario(params=params, controller_params=controller, noise=args.noise,
-                                  liftoff_rate_error=args.rate_error, seed=args.seed,
-                                  touchdown_detection=args.touchdown, **fields)
-        return scenario.resolved()
-    except (FlightError, ParameterError) as err:
-        raise CliError(_flag_message(err)) from None
-
-
-def _flag_message(err) -> str:
-    text = str(err)
-    for name, flag in (("control_rate", "--control-rate"), ("delay", "--delay"),
-                       ("torque_limit", "--torque-limit"), ("seed", "--seed"),
-                       ("noise", "--noise"), ("q0", "--q0-deg"),
-                       ("hinge range", "--q-min-deg/--q-max-deg")):
-        if text.startswith(name):
-            return f"{flag}: {text}"
-    return text
-
-
-def run(args) -> int:
-    from drake_tail.drake.controllers import ControllerConfigurationError
-    from drake_tail.drake.flight import FlightError, plot_flight, simulate_flight
-    from drake_tail.drake.plant import ModelError
-    scenario = scenario_from_args(args)
-    meshcat = None
-    if args.html:
-        from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
-        try:
-            meshcat = start_meshcat()
-        except MeshcatUnavailable as err:
-            raise CliError(f"--html {args.html}: {err}") from None
-    try:
-        result = simulate_flight(scenario, meshcat=meshcat)
-    except (FlightError, ControllerConfigurationError, ModelError) as err:
-        raise CliError(_flag_message(err)) from None
-    summary = result.summary()
-    if args.plot:
-        plot_flight(result, args.plot)
-    if args.html:
-        _write_html(meshcat, args.html)
+    plot = None if args.plot is None else check_output_path("--plot", args.plot,
+                                                            figure_suffixes())
+    html = None if args.html is None else check_output_path("--html", args.html,
+                                                            {"html", "htm"})
+    summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
+                         liftoff_rate_error=args.rate_error, seed=args.seed,
+                         touchdown_detection=args.touchdown, plot=plot, html=html, **fields)
     if args.json:
         print_json(summary)
     else:
         rows = [(key, value, _UNITS.get(key, "")) for key, value in summary.items()]
-        print_table(rows, title=f"drake-tail flight ({scenario.phase or 'custom'} phase, "
-                                f"{scenario.params.appendage})")
+        print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage})")
     return 0
 
 
@@ -180,9 +150,3 @@ _UNITS = {"flight_time": "s", "touchdown_time": "s", "touchdown_pitch_error": "r
           "peak_motor_speed": "rad/s", "torque_limit": "N m", "initial_momentum": "kg m^2/s",
           "momentum_drift": "kg m^2/s", "natural_rotation": "rad", "control_rate": "Hz",
           "noise": "rad", "delay": "s", "wall_time": "s"}
-
-
-def _write_html(meshcat, path) -> None:
-    """The Meshcat replay as one self-contained HTML file, written atomically."""
-    from drake_tail.viz.replay import write_static_html
-    write_static_html(meshcat, path)

@@ -1,9 +1,19 @@
 """``drake-tail holonomy``: is the momentum constraint holonomic for this design and h0?
-(paper III.C-E; the physics is in :mod:`drake_tail.symbolic.holonomy`)."""
+(paper III.C-E; the result is :func:`drake_tail.analysis.holonomy_report.holonomy_report`)."""
 
 import math
 
-from .common import CliError, add_param_flags, finite, params_from_args, print_json, print_table
+from drake_tail.analysis.holonomy_report import holonomy_report
+from drake_tail.cli.common import (
+    CliError,
+    add_param_flags,
+    finite,
+    params_from_args,
+    print_json,
+    print_table,
+)
+
+__all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
@@ -11,9 +21,10 @@ def register(subparsers) -> None:
         "holonomy",
         help="classify the momentum constraint (holonomic / rheonomic / nonholonomic)",
         description="Evaluate the integrability condition of eq. (6), 2 mu h0 r l sin q "
-                    "(ERRATA 6), for a design and an initial angular momentum h0, classify the "
-                    "constraint (paper III.C-E) and, with --q-from-deg/--q-to-deg, give the body "
-                    "rotation of the hinge sweep from the closed form eq. (8) where it exists.")
+                    "(docs/errata.md item 6), for a design and an initial angular momentum h0, "
+                    "classify the constraint (paper III.C-E) and, with --q-from-deg/--q-to-deg, "
+                    "give the body rotation of the hinge sweep from the closed form eq. (8) where "
+                    "it exists.")
     add_param_flags(parser)
     parser.add_argument("--h0", type=float, default=0.0,
                         help="initial angular momentum about the system CoM [kg m^2/s] (0)")
@@ -26,7 +37,6 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from drake_tail.symbolic.holonomy import holonomy_report
     params = params_from_args(args)
     h0 = finite("--h0", args.h0)
     finite("--q-from-deg", args.q_from_deg)
@@ -34,10 +44,10 @@ def run(args) -> int:
     if (args.q_from_deg is None) != (args.q_to_deg is None):
         given = "--q-from-deg" if args.q_from_deg is not None else "--q-to-deg"
         raise CliError(f"{given}: a sweep needs both --q-from-deg and --q-to-deg")
-    q_from = None if args.q_from_deg is None else math.radians(args.q_from_deg)
-    q_to = None if args.q_to_deg is None else math.radians(args.q_to_deg)
-    report = holonomy_report(params, h0, q_from=q_from, q_to=q_to)
-    if q_from is not None:
+    sweep = args.q_from_deg is not None
+    report = holonomy_report(params, h0, q_from=math.radians(args.q_from_deg) if sweep else None,
+                             q_to=math.radians(args.q_to_deg) if sweep else None)
+    if sweep:
         report["q_from_deg"] = float(args.q_from_deg)
         report["q_to_deg"] = float(args.q_to_deg)
         if report["body_rotation"] is not None:
@@ -52,7 +62,7 @@ def run(args) -> int:
     print(f"constraint: {report['constraint']}"
           + (f", closed form {report['closed_form']}" if report["closed_form"] else ""))
     print(f"reason: {report['reason']}")
-    if q_from is not None:
+    if sweep:
         title = f"hinge sweep {args.q_from_deg:g} deg -> {args.q_to_deg:g} deg:"
         if report["body_rotation"] is not None:
             print_table([("body rotation", report["body_rotation"], "rad"),

@@ -1,12 +1,25 @@
 """``drake-tail montecarlo``: flight robustness against model error, lift-off rate error and
-measurement noise, on a local process pool or a Dask cluster (drake_tail.drake.flight, studies)."""
+measurement noise, on a local process pool or a Dask cluster
+(:func:`drake_tail.apps.montecarlo.run_monte_carlo`)."""
 
 import argparse
 import math
 import os
 
-from .common import CliError, add_execution_flags, finite, print_json, print_table, study_errors
-from .flight import add_control_flags, control_fields
+from drake_tail.apps.montecarlo import run_monte_carlo
+from drake_tail.cli.common import (
+    CliError,
+    add_execution_flags,
+    finite,
+    print_json,
+    print_table,
+    scheduler_errors,
+)
+from drake_tail.cli.flight import add_control_flags, control_fields
+from drake_tail.drake.flight import FlightScenario
+from drake_tail.model.params import paper_preset
+
+__all__ = ["register", "run"]
 
 DEFAULT_RATE = 1000.0
 
@@ -59,7 +72,6 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from drake_tail.drake.flight import FlightError, monte_carlo
     if args.samples < 1:
         raise CliError(f"--samples = {args.samples}: accepted range >= 1")
     if args.processes is not None and args.processes < 1:
@@ -73,18 +85,16 @@ def run(args) -> int:
         raise CliError(f"--out {args.out}: exists and is not a folder")
     fields = control_fields(args, default_rate=DEFAULT_RATE)
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
-    with study_errors(args.scheduler, FlightError):
+    with scheduler_errors(args.scheduler):
         # Check the shared scenario once here, so a bad flag is an error and not N failed rows.
-        from drake_tail.drake.flight import FlightScenario
-        from drake_tail.model.params import paper_preset
         for appendage in appendages:
             FlightScenario(params=paper_preset(appendage), **fields).resolved()
-        result = monte_carlo(
-            samples=args.samples, seed=args.seed, appendages=appendages,
+        result = run_monte_carlo(
+            args.out, samples=args.samples, seed=args.seed, appendages=appendages,
             noise_levels=args.noise_levels, model_error=args.model_error,
             rate_error=args.rate_error, distribution=args.distribution,
             tolerance=math.radians(args.tolerance_deg), scheduler=args.scheduler,
-            processes=args.processes, progress=not args.no_progress, out=args.out, **fields)
+            processes=args.processes, progress=not args.no_progress, **fields)
     if args.json:
         print_json({"statistics": result.statistics, "wall_time": result.wall_time,
                     "files": {key: str(value) for key, value in result.files.items()}})

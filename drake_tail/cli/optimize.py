@@ -1,9 +1,10 @@
 """``drake-tail optimize``: the best maneuver under real actuator limits (beyond the paper).
 
-Drake's DirectCollocation on the reduced model (:mod:`drake_tail.drake.trajopt`): minimum time for a
-body rotation, or minimum ``integral tau^2 dt`` for a given duration, under a torque limit, a
+Drake's DirectCollocation on the reduced model (:mod:`drake_tail.drake.trajopt`): minimum time for
+a body rotation, or minimum ``integral tau^2 dt`` for a given duration, under a torque limit, a
 hinge-speed limit, a DC-motor line and a hinge range; then the plan is tracked in closed loop on
-the URDF MultibodyPlant with the torque limit active, and every limit is checked there.
+the URDF MultibodyPlant with the torque limit active, and every limit is checked there
+(:func:`drake_tail.apps.optimize.run_optimize`).
 
 Exit codes: 0 a feasible plan (and, unless ``--no-check``, the closed-loop check ran), 1 the
 request is infeasible (the reason is printed; ``--json`` still prints the document), 2 bad flags.
@@ -11,7 +12,8 @@ request is infeasible (the reason is printed; ``--json`` still prints the docume
 
 import math
 
-from .common import (
+from drake_tail.apps.optimize import run_optimize
+from drake_tail.cli.common import (
     CliError,
     add_param_flags,
     check_output_path,
@@ -21,16 +23,9 @@ from .common import (
     print_json,
     print_table,
 )
+from drake_tail.model.limits import ActuatorLimits
 
-# Field names in the library's error messages -> the flag that sets them.
-_FIELD_FLAGS = {
-    "torque_limit": "--torque-limit", "speed_limit": "--speed-limit",
-    "stall_torque": "--stall-torque", "free_speed": "--free-speed",
-    "stall_torque and free_speed": "--stall-torque/--free-speed",
-    "hinge range": "--q-min-deg/--q-max-deg", "num_knots": "--knots",
-    "refine_knots": "--refine-knots", "duration": "--duration", "min-time": "--objective",
-    "solver": "--solver",
-}
+__all__ = ["register", "resolve", "run"]
 
 
 def register(subparsers) -> None:
@@ -87,7 +82,6 @@ def register(subparsers) -> None:
 
 
 def _limits_from_args(args):
-    from drake_tail.drake.trajopt import ActuatorLimits, OptimalControlError
     torque = finite("--torque-limit", args.torque_limit, positive=True)
     speed = finite("--speed-limit", args.speed_limit, positive=True)
     stall = finite("--stall-torque", args.stall_torque, positive=True)
@@ -98,17 +92,13 @@ def _limits_from_args(args):
     q_max = finite("--q-max-deg", args.q_max_deg)
     if q_min is not None and q_max is not None and not q_min < q_max:
         raise CliError(f"--q-min-deg = {q_min:g}, --q-max-deg = {q_max:g}: need q-min < q-max")
-    try:
-        return ActuatorLimits(torque_limit=torque, speed_limit=speed, stall_torque=stall,
-                              free_speed=free,
-                              q_min=None if q_min is None else math.radians(q_min),
-                              q_max=None if q_max is None else math.radians(q_max))
-    except OptimalControlError as err:
-        raise CliError(str(err)) from None
+    return ActuatorLimits(torque_limit=torque, speed_limit=speed, stall_torque=stall,
+                          free_speed=free, q_min=None if q_min is None else math.radians(q_min),
+                          q_max=None if q_max is None else math.radians(q_max))
 
 
 def resolve(args) -> dict:
-    """Check the flags and return the :func:`~drake_tail.drake.trajopt.optimize_maneuver` keywords.
+    """Check the flags and return the :func:`~drake_tail.apps.optimize.run_optimize` keywords.
 
     Raises:
         CliError: naming the bad flag.
@@ -140,118 +130,46 @@ def resolve(args) -> dict:
                 num_knots=args.knots, refine_knots=args.refine_knots or None, solver=args.solver)
 
 
-def _paper_plans(opt, kwargs) -> dict:
-    """The paper's quintic / bang-bang plans under the same limits, for comparison."""
-    from drake_tail.drake.trajopt import (
-        OptimalControlError,
-        bang_bang_min_duration,
-        quintic_ideal_tracking,
-        quintic_min_duration,
-    )
-    p, limits = kwargs["params"], kwargs["limits"]
-    out = {}
-    if kwargs["objective"] == "min-time":
-        out["quintic_time"] = quintic_min_duration(p, dtheta=kwargs["dtheta"], q0=kwargs["q0"],
-                                                   limits=limits, body_rate=kwargs["body_rate"])
-        out["bang_bang_time"] = (bang_bang_min_duration(p, dtheta=kwargs["dtheta"], limits=limits,
-                                                        q0=kwargs["q0"])
-                                 if kwargs["body_rate"] == 0.0 else None)
-        out["bang_bang_exact"] = p.r == 0.0
-    else:
-        try:
-            run = quintic_ideal_tracking(p, dtheta=kwargs["dtheta"], duration=kwargs["duration"],
-                                         q0=kwargs["q0"], body_rate=kwargs["body_rate"],
-                                         samples=4001)
-            out["quintic_energy"] = run.energy
-            out["quintic_peak_torque"] = run.peak_torque
-            out["quintic_within_limits"] = all(
-                v["held"] for v in limits.check(run.tau, run.qdot, run.q).values())
-        except OptimalControlError as err:
-            out["quintic_energy"] = None
-            out["quintic_note"] = str(err)
-    return out
-
-
 def run(args) -> int:
-    from drake_tail.drake.trajopt import (
-        OptimalControlError,
-        optimize_maneuver,
-        plot_optimal,
-        track_optimal,
-    )
-
     kwargs = resolve(args)
-    plot_path = (None if args.plot is None
-                 else check_output_path("--plot", args.plot, figure_suffixes()))
-    html_path = (None if args.html is None
-                 else check_output_path("--html", args.html, {"html", "htm"}))
-    try:
-        opt = optimize_maneuver(**kwargs)
-    except OptimalControlError as err:
-        message = str(err)
-        flag = next((f for key, f in _FIELD_FLAGS.items() if message.startswith(key)), "")
-        raise CliError(f"{flag}: {message}" if flag else message) from None
-
-    tracking, meshcat = None, None
-    if opt.feasible and not args.no_check:
-        if html_path is not None:
-            from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
-            try:
-                meshcat = start_meshcat()
-            except MeshcatUnavailable as err:
-                raise CliError(f"--html: {err}") from None
-        tracking = track_optimal(opt, meshcat=meshcat)
-    if opt.feasible and plot_path is not None:
-        try:
-            plot_optimal(opt, tracking=tracking, path=plot_path)
-        except (OSError, ValueError) as err:
-            raise CliError(f"--plot {plot_path}: {err}") from None
-    if meshcat is not None:
-        from drake_tail.viz.replay import write_static_html
-        try:
-            write_static_html(meshcat, html_path)
-        except OSError as err:
-            raise CliError(f"--html {html_path}: {err}") from None
-    written = {"plot": str(plot_path) if opt.feasible and plot_path is not None else None,
-               "html": str(html_path) if meshcat is not None else None}
-
-    summary = opt.summary()
-    if opt.feasible:
-        summary.update(_paper_plans(opt, kwargs))
-    summary["simulation"] = None if tracking is None else tracking.summary()
-    summary["parameters"] = kwargs["params"].as_dict()
-    summary["outputs"] = written
+    plot = None if args.plot is None else check_output_path("--plot", args.plot,
+                                                            figure_suffixes())
+    html = None if args.html is None else check_output_path("--html", args.html,
+                                                            {"html", "htm"})
+    summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html)
     if args.json:
         print_json(summary)
-        return 0 if opt.feasible else 1
+        return 0 if summary["feasible"] else 1
     p = kwargs["params"]
     title = (f"optimize: {p.appendage} (m1 = {p.m1:g} kg, I1 = {p.I1:g} kg m^2, r = {p.r:g} m, "
-             f"l = {p.l:g} m), {opt.objective}, dtheta = {args.dtheta_deg:g} deg, "
+             f"l = {p.l:g} m), {summary['objective']}, dtheta = {args.dtheta_deg:g} deg, "
              f"q0 = {args.q0_deg:g} deg, body rate = {args.body_rate:g} rad/s")
-    if not opt.feasible:
+    if not summary["feasible"]:
         print(title)
-        print(f"  {opt.reason}")
+        print(f"  {summary['reason']}")
         return 1
-    rows = [("solver", f"{opt.solver} ({opt.status}, {opt.num_knots} knots)", ""),
-            ("duration", opt.duration, "s"), ("peak_torque", opt.peak_torque, "N m"),
-            ("peak_motor_speed", opt.peak_motor_speed, "rad/s"),
-            ("energy (int tau^2 dt)", opt.energy, "N^2 m^2 s"),
-            ("positive_work", opt.positive_work, "J"),
-            ("active_limits", ", ".join(opt.active_limits) or "none", ""),
-            ("final_hinge_rate", opt.final_hinge_rate, "rad/s")]
-    for key, unit in (("quintic_time", "s"), ("bang_bang_time", "s"), ("quintic_energy",
-                                                                       "N^2 m^2 s")):
+    rows = [("solver", f"{summary['solver']} ({summary['status']}, {summary['num_knots']} knots)",
+             ""),
+            ("duration", summary["duration"], "s"), ("peak_torque", summary["peak_torque"], "N m"),
+            ("peak_motor_speed", summary["peak_motor_speed"], "rad/s"),
+            ("energy (int tau^2 dt)", summary["energy"], "N^2 m^2 s"),
+            ("positive_work", summary["positive_work"], "J"),
+            ("active_limits", ", ".join(summary["active_limits"]) or "none", ""),
+            ("final_hinge_rate", summary["final_hinge_rate"], "rad/s")]
+    for key, unit in (("quintic_time", "s"), ("bang_bang_time", "s"),
+                      ("quintic_energy", "N^2 m^2 s")):
         if summary.get(key) is not None:
             rows.append((key, summary[key], unit))
-    rows.append(("solve_time", opt.solve_time, "s"))
-    if tracking is not None:
-        rows += [("closed loop: limits held", "yes" if tracking.limits_held else "no", ""),
-                 ("closed loop: final body-angle error", tracking.final_body_angle_error, "rad"),
-                 ("closed loop: peak commanded torque", tracking.commanded_torque_peak, "N m")]
+    rows.append(("solve_time", summary["solve_time"], "s"))
+    sim = summary["simulation"]
+    if sim is not None:
+        rows += [("closed loop: limits held", "yes" if sim["limits_held"] else "no", ""),
+                 ("closed loop: final body-angle error", sim["final_body_angle_error"], "rad"),
+                 ("closed loop: peak commanded torque", sim["commanded_torque_peak"], "N m")]
     print_table(rows, title=title)
-    for warning in opt.warnings:
+    for warning in summary["warnings"]:
         print(f"  warning: {warning}")
-    for path in written.values():
+    for path in summary["outputs"].values():
         if path is not None:
             print(f"wrote {path}")
     return 0

@@ -1,6 +1,10 @@
-"""``drake-tail reproduce``: the paper's figures, tables, claims and replay into a folder."""
+"""``drake-tail reproduce``: the paper's figures, tables, claims and replay into a folder
+(:func:`drake_tail.apps.reproduce.reproduce`)."""
 
-from .common import CliError
+from drake_tail.apps.reproduce import reproduce
+from drake_tail.cli.common import CliError
+
+__all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
@@ -16,7 +20,6 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from drake_tail.apps.reproduce import reproduce
     try:
         summary = reproduce(args.out, quiet=args.quiet, html=not args.no_html)
     except OSError as err:

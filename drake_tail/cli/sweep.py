@@ -1,20 +1,25 @@
 """``drake-tail sweep``: screen many tail and wheel designs, verify some of them with closed-loop
 Drake simulations on a local process pool or a Dask cluster, write tables and plots
-(drake_tail.analysis.design.design_sweep). No physics here."""
+(:func:`drake_tail.apps.sweep.design_sweep`)."""
 
 import argparse
 import math
 import os
 
-from .common import (
+import numpy as np
+
+from drake_tail.apps.sweep import design_sweep
+from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
     finite,
     limit_value,
     print_json,
     print_table,
-    study_errors,
+    scheduler_errors,
 )
+
+__all__ = ["register", "run"]
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body
@@ -32,7 +37,6 @@ shaded), sweep_feasible.png, sweep_verification.png and summary.json."""
 
 def _values(text):
     """``a,b,c`` or ``start:stop:num`` (inclusive, like numpy.linspace)."""
-    import numpy as np
     text = text.strip()
     try:
         if ":" in text:
@@ -142,9 +146,8 @@ def _options(args) -> dict:
 
 
 def run(args) -> int:
-    from drake_tail.analysis.design import DesignError, design_sweep
     options = _options(args)
-    with study_errors(args.scheduler, DesignError):
+    with scheduler_errors(args.scheduler):
         result = design_sweep(**options)
     summary = result.summary()
     if args.json:

@@ -1,24 +1,36 @@
-"""The paper's controllers as Drake LeafSystems (paper V, eqs. 12, 16-19; ERRATA items 3-5).
+"""The paper's controllers as Drake LeafSystems (paper V, eqs. 12, 16-19; docs/errata.md items 3-5).
 
-Every controller has an input port ``plant_state`` (the MultibodyPlant's full state vector; the
-template's coordinates are picked with ``state_indices``, default ``[x, z, theta, q, xdot, zdot,
-thetadot, qdot]`` = 0..7) and an output port ``hinge_torque`` [N m]. Model-based controllers use
-their *own* copy of the parameters (``model_params``), which may differ from the plant's.
+Every feedback controller has the input ports ``plant_state`` (the MultibodyPlant's full state
+vector; the template's coordinates are picked with ``state_indices``, default ``[x, z, theta, q,
+xdot, zdot, thetadot, qdot]`` = 0..7) and ``desired_state`` (the plan ``[y_d, ydot_d, yddot_d]``,
+from a :class:`PlanSource`), and the output port ``hinge_torque`` [N m]. The controller's model
+``[m0, I0, m1, I1, r, l]`` and gains ``[kp, kv]`` are a numeric parameter in the Context
+(:meth:`set_model`), so one built Diagram runs any design; the model may differ from the plant's.
+The inertias are eq. (3)'s coefficients (:func:`drake_tail.model.dynamics.coefficients`).
 """
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_tail.model import dynamics
+from drake_tail.model.closed_forms import body_angle_zero_momentum
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
+
+__all__ = ["DEFAULT_STATE_INDICES", "ControllerConfigurationError", "Gains", "gains_for_duration",
+           "PlanSource", "BodyAngleController", "TailAngleController", "BangBangController",
+           "check_body_angle_plan"]
 
 DEFAULT_STATE_INDICES = tuple(range(8))
 THETA, Q, THETADOT, QDOT = 2, 3, 6, 7
 
 
-class ControllerConfigurationError(ValueError):
+class ControllerConfigurationError(DrakeTailError):
     """A controller cannot be built as asked (singular configuration, bad gains, ...)."""
 
 
@@ -33,7 +45,8 @@ class Gains:
         for name in ("kp", "kv"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
-                raise ControllerConfigurationError(f"{name} = {value}: accepted range >= 0")
+                raise ControllerConfigurationError(f"{name} = {value}: accepted range >= 0",
+                                                   field=name)
 
 
 def gains_for_duration(duration: float, *, bandwidth: float = 10.0) -> Gains:
@@ -45,43 +58,77 @@ def gains_for_duration(duration: float, *, bandwidth: float = 10.0) -> Gains:
         bandwidth: wn T (dimensionless), default 10: the error decays ~e^-10 over one maneuver.
     """
     if not (math.isfinite(duration) and duration > 0):
-        raise ControllerConfigurationError(f"duration = {duration}: accepted range > 0 s")
+        raise ControllerConfigurationError(f"duration = {duration}: accepted range > 0 s",
+                                           field="duration")
     wn = bandwidth / duration
     return Gains(kp=wn ** 2, kv=2 * wn)
 
 
-def _desired(trajectory, t):
-    return (float(trajectory.value(t)[0, 0]), float(trajectory.EvalDerivative(t, 1)[0, 0]),
-            float(trajectory.EvalDerivative(t, 2)[0, 0]))
+class PlanSource(LeafSystem):
+    """The plan as a signal: output ``desired_state`` = ``[y(t), y'(t), y''(t)]`` of a scalar
+    trajectory (a PiecewisePolynomial, e.g. the quintic). The trajectory is an abstract parameter
+    of the Context (:meth:`set_trajectory`), so a built Diagram can fly another plan."""
+
+    def __init__(self, trajectory):
+        super().__init__()
+        self.set_name("plan")
+        self._trajectory_index = self.DeclareAbstractParameter(AbstractValue.Make(trajectory))
+        self.desired_output = self.DeclareVectorOutputPort("desired_state", 3, self.CalcDesired)
+
+    def set_trajectory(self, context, trajectory) -> None:
+        """Use ``trajectory`` in ``context`` (this system's context)."""
+        context.get_mutable_abstract_parameter(self._trajectory_index).set_value(trajectory)
+
+    def CalcDesired(self, context, output: BasicVector):  # noqa: N802 (Drake style)
+        trajectory = context.get_abstract_parameter(self._trajectory_index).get_value()
+        t = context.get_time()
+        output.SetFromVector([float(trajectory.value(t)[0, 0]),
+                              float(trajectory.EvalDerivative(t, 1)[0, 0]),
+                              float(trajectory.EvalDerivative(t, 2)[0, 0])])
+
+
+class _Model(NamedTuple):
+    """The controller's model as :func:`dynamics.coefficients` reads it."""
+
+    mu: float
+    I0: float
+    I1: float
+    r: float
+    l: float
+
+
+def _parameter_vector(params: TemplateParams, gains: Gains) -> list:
+    return [params.m0, params.I0, params.m1, params.I1, params.r, params.l, gains.kp, gains.kv]
 
 
 class _TemplateController(LeafSystem):
-    """Shared ports: ``plant_state`` in, ``hinge_torque`` out."""
+    """Shared ports (``plant_state``, ``desired_state`` in; ``hinge_torque`` out) and the model
+    parameter ``[m0, I0, m1, I1, r, l, kp, kv]``."""
 
-    def __init__(self, model_params: TemplateParams, state_size: int, state_indices):
+    def __init__(self, model_params: TemplateParams, gains: Gains, state_size: int,
+                 state_indices):
         super().__init__()
-        self.model_params = model_params.replace()  # own copy
         self._indices = np.asarray(state_indices, dtype=int)
-        p = self.model_params
-        # Scalar constants of eq. (2), computed once: the Calc callbacks run at every derivative
-        # evaluation, where numpy on single numbers costs more than the physics.
-        self._mu = p.mu
-        self._m11_const = p.I0 + p.I1 + self._mu * (p.l ** 2 + p.r ** 2)
-        self._m11_cos = 2 * self._mu * p.r * p.l
-        self._m12_const = p.I1 + self._mu * p.l ** 2
-        self._m12_cos = self._mu * p.r * p.l
-        self._M22 = p.M22
-        self._k = self._mu * p.r * p.l  # mu r l
+        self._model_index = self.DeclareNumericParameter(
+            BasicVector(_parameter_vector(model_params, gains)))
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
+        self.desired_input = self.DeclareVectorInputPort("desired_state", 3)
         self.torque_output = self.DeclareVectorOutputPort(
             "hinge_torque", 1, self.CalcHingeTorque)
 
+    def set_model(self, context, model_params: TemplateParams, gains: Gains) -> None:
+        """Set the controller's model and gains in ``context`` (this system's context)."""
+        context.get_mutable_numeric_parameter(self._model_index).SetFromVector(
+            _parameter_vector(model_params, gains))
+
+    def _model(self, context):
+        """``(a, b, c, kp, kv)``: eq. (3)'s coefficients and the gains, from the Context."""
+        m0, I0, m1, I1, r, l, kp, kv = context.get_numeric_parameter(self._model_index).value()
+        k = dynamics.coefficients(_Model(dynamics.effective_mass(m0, m1), I0, I1, r, l))
+        return float(k.a), float(k.b), float(k.c), float(kp), float(kv)
+
     def _state(self, context):
         return self.plant_state_input.Eval(context)[self._indices]
-
-    def _m11_m12(self, q):
-        c = math.cos(q)
-        return self._m11_const + self._m11_cos * c, self._m12_const + self._m12_cos * c
 
     def CalcHingeTorque(self, context, output: BasicVector):  # noqa: N802 (Drake style)
         raise NotImplementedError
@@ -90,52 +137,48 @@ class _TemplateController(LeafSystem):
 class BodyAngleController(_TemplateController):
     """Feedback linearization of the body angle, eq. (19):
 
-        tau = D*(q) (thetaddot_d + kv (thetadot_d - thetadot) + kp (theta_d - theta)) + C*(q, qdot, thetadot)
+        tau = D*(q) (thetaddot_d + kv (thetadot_d - thetadot) + kp (theta_d - theta))
+              + C*(q, qdot, thetadot)
 
-    with D*, C* of eq. (18). D* is singular where M12(q) = 0 (ERRATA item 4): within
-    ``singular_tolerance`` (|M12| < singular_tolerance * M22) the torque is replaced by
-    +-``singular_torque`` [N m] (the sign of the full law) and the ``singular`` output port reads 1.
-    Elsewhere the law is not clipped (the actuator limit is the plant's URDF effort limit).
+    with D*, C* of eq. (18) and ``desired_state`` = ``[theta_d, thetadot_d, thetaddot_d]``. D* is
+    singular where M12(q) = 0 (docs/errata.md item 4): within ``singular_tolerance``
+    (|M12| < singular_tolerance * M22) the torque is replaced by +-``singular_torque`` [N m] (the
+    sign of the full law) and the ``singular`` output port reads 1. Elsewhere the law is not
+    clipped (the actuator limit is the plant's URDF effort limit).
 
-    Ports: ``plant_state`` (in), ``hinge_torque`` (out, [N m]), ``singular`` (out, 0 or 1),
-    ``desired_body_angle`` (out, [theta_d, thetadot_d, thetaddot_d]).
+    Ports: ``plant_state``, ``desired_state`` (in); ``hinge_torque`` (out, [N m]), ``singular``
+    (out, 0 or 1).
     """
 
-    def __init__(self, model_params: TemplateParams, trajectory, *, gains: Gains,
-                 state_size: int = 8, state_indices=DEFAULT_STATE_INDICES,
-                 singular_tolerance: float = 1e-3, singular_torque: float = 1e3):
-        super().__init__(model_params, state_size, state_indices)
+    def __init__(self, model_params: TemplateParams, *, gains: Gains, state_size: int = 8,
+                 state_indices=DEFAULT_STATE_INDICES, singular_tolerance: float = 1e-3,
+                 singular_torque: float = 1e3):
+        super().__init__(model_params, gains, state_size, state_indices)
         self.set_name("body_angle_controller")
-        self.trajectory = trajectory
-        self.gains = gains
         self.singular_tolerance = singular_tolerance
         self.singular_torque = singular_torque
         self.singular_output = self.DeclareVectorOutputPort("singular", 1, self.CalcSingular)
-        self.desired_output = self.DeclareVectorOutputPort(
-            "desired_body_angle", 3, self.CalcDesired)
-
-    def _is_singular(self, q) -> bool:
-        return abs(self._m11_m12(q)[1]) < self.singular_tolerance * self._M22
 
     def CalcHingeTorque(self, context, output):  # noqa: N802
         _, _, theta, q, _, _, thetadot, qdot = self._state(context)
-        theta_d, thetadot_d, thetaddot_d = _desired(self.trajectory, context.get_time())
-        g = self.gains
-        command = thetaddot_d + g.kv * (thetadot_d - thetadot) + g.kp * (theta_d - theta)
-        m11, m12 = self._m11_m12(q)
+        theta_d, thetadot_d, thetaddot_d = self.desired_input.Eval(context)
+        a, b, c, kp, kv = self._model(context)
+        command = thetaddot_d + kv * (thetadot_d - thetadot) + kp * (theta_d - theta)
+        cos_q = math.cos(q)
+        m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q
         limit = self.singular_torque
-        if abs(m12) < self.singular_tolerance * self._M22:
+        if abs(m12) < self.singular_tolerance * c:
             # D* = m12 - m11 M22 / m12 -> infinity: keep the sign the full law would have, at the
             # clamp magnitude.
             d_star_sign = -math.copysign(1.0, m12) if m12 != 0 else 1.0
             torque = math.copysign(limit, d_star_sign * command) if command else 0.0
         else:
             # eq. (18): D* = M12 - M11 M22 / M12, C* = b2 - M22 b1 / M12 with b of eq. (2).
-            ks = self._k * math.sin(q)
+            ks = b * math.sin(q)
             b1 = -ks * (qdot * qdot + 2.0 * qdot * thetadot)
             b2 = ks * thetadot * thetadot
-            d_star = m12 - m11 * self._M22 / m12
-            c_star = b2 - self._M22 * b1 / m12
+            d_star = m12 - m11 * c / m12
+            c_star = b2 - c * b1 / m12
             torque = d_star * command + c_star
             if not math.isfinite(torque):  # never hand inf/NaN to the plant
                 torque = 0.0 if math.isnan(torque) else math.copysign(limit, torque)
@@ -143,10 +186,9 @@ class BodyAngleController(_TemplateController):
 
     def CalcSingular(self, context, output):  # noqa: N802
         q = self._state(context)[Q]
-        output.SetAtIndex(0, 1.0 if self._is_singular(q) else 0.0)
-
-    def CalcDesired(self, context, output):  # noqa: N802
-        output.SetFromVector(_desired(self.trajectory, context.get_time()))
+        _, b, c, _, _ = self._model(context)
+        singular = abs(c + b * math.cos(q)) < self.singular_tolerance * c
+        output.SetAtIndex(0, 1.0 if singular else 0.0)
 
 
 class TailAngleController(_TemplateController):
@@ -154,67 +196,77 @@ class TailAngleController(_TemplateController):
 
         tau = D(q) (qddot_d + kv (qdot_d - qdot) + kp (q_d - q)) + C(q, qdot) qdot + G(q, h0^2)
 
-    D, C, G as corrected in ERRATA item 3. The momentum h0 is the model's eq. (3) evaluated on the
-    measured state (constant for the true plant), unless ``h0`` is given.
+    D, C, G as corrected in docs/errata.md item 3, ``desired_state`` = ``[q_d, qdot_d, qddot_d]``.
+    The momentum h0 is the model's eq. (3) evaluated on the measured state (constant for the true
+    plant), unless ``h0`` is given.
 
-    Ports: ``plant_state`` (in), ``hinge_torque`` (out, [N m]), ``desired_hinge_angle`` (out).
+    Ports: ``plant_state``, ``desired_state`` (in); ``hinge_torque`` (out, [N m]).
     """
 
-    def __init__(self, model_params: TemplateParams, trajectory, *, gains: Gains,
+    def __init__(self, model_params: TemplateParams, *, gains: Gains,
                  h0: "float | None" = None, state_size: int = 8,
                  state_indices=DEFAULT_STATE_INDICES):
-        super().__init__(model_params, state_size, state_indices)
+        super().__init__(model_params, gains, state_size, state_indices)
         self.set_name("tail_angle_controller")
-        self.trajectory = trajectory
-        self.gains = gains
         self.h0 = h0
-        self.desired_output = self.DeclareVectorOutputPort(
-            "desired_hinge_angle", 3, self.CalcDesired)
 
     def CalcHingeTorque(self, context, output):  # noqa: N802
         _, _, _, q, _, _, thetadot, qdot = self._state(context)
-        q_d, qdot_d, qddot_d = _desired(self.trajectory, context.get_time())
-        m11, m12 = self._m11_m12(q)
+        q_d, qdot_d, qddot_d = self.desired_input.Eval(context)
+        a, b, c, kp, kv = self._model(context)
+        cos_q = math.cos(q)
+        m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q
         h0 = self.h0 if self.h0 is not None else m11 * thetadot + m12 * qdot  # eq. (3)
-        g = self.gains
-        command = qddot_d + g.kv * (qdot_d - qdot) + g.kp * (q_d - q)
-        # eq. (16), ERRATA item 3: D = M22 - M12^2/M11, C = D'(q) qdot / 2, G = h0^2 k sin q/M11^2
+        command = qddot_d + kv * (qdot_d - qdot) + kp * (q_d - q)
+        # eq. (16), docs/errata.md item 3: D = M22 - M12^2/M11, C = D'(q) qdot / 2,
+        # G = h0^2 b sin q / M11^2
         s = math.sin(q)
-        dm11, dm12 = -2.0 * self._k * s, -self._k * s
-        d = self._M22 - m12 * m12 / m11
+        dm11, dm12 = -2.0 * b * s, -b * s
+        d = c - m12 * m12 / m11
         d_prime = -(2.0 * m12 * dm12 * m11 - m12 * m12 * dm11) / (m11 * m11)
-        torque = d * command + 0.5 * d_prime * qdot * qdot + h0 * h0 * self._k * s / (m11 * m11)
+        torque = d * command + 0.5 * d_prime * qdot * qdot + h0 * h0 * b * s / (m11 * m11)
         output.SetAtIndex(0, torque)
-
-    def CalcDesired(self, context, output):  # noqa: N802
-        output.SetFromVector(_desired(self.trajectory, context.get_time()))
 
 
 class BangBangController(LeafSystem):
     """The open-loop maneuver of eq. (12): +tau for T/2, -tau for T/2, then zero.
 
-    Ports: ``hinge_torque`` (out, [N m]). It reads no state (open loop).
+    ``[torque [N m], duration [s], start_time [s]]`` is a numeric parameter of the Context
+    (:meth:`set_maneuver`). Ports: ``hinge_torque`` (out, [N m]). It reads no state (open loop).
     """
 
     def __init__(self, torque: float, duration: float, *, start_time: float = 0.0):
         super().__init__()
         self.set_name("bang_bang_controller")
-        if not (math.isfinite(torque) and math.isfinite(duration) and duration > 0):
-            raise ControllerConfigurationError(
-                f"bang-bang torque = {torque}, duration = {duration}: need a finite torque and "
-                "duration > 0 s")
-        self.torque, self.duration, self.start_time = float(torque), float(duration), start_time
+        _check_bang_bang(torque, duration)
+        self._maneuver_index = self.DeclareNumericParameter(
+            BasicVector([float(torque), float(duration), float(start_time)]))
         self.torque_output = self.DeclareVectorOutputPort("hinge_torque", 1, self.CalcHingeTorque)
 
+    def set_maneuver(self, context, torque: float, duration: float, *,
+                     start_time: float = 0.0) -> None:
+        """Set the maneuver in ``context`` (this system's context)."""
+        _check_bang_bang(torque, duration)
+        context.get_mutable_numeric_parameter(self._maneuver_index).SetFromVector(
+            [float(torque), float(duration), float(start_time)])
+
     def CalcHingeTorque(self, context, output):  # noqa: N802
-        s = context.get_time() - self.start_time
-        if 0.0 <= s < self.duration / 2:
-            value = self.torque
-        elif self.duration / 2 <= s < self.duration:
-            value = -self.torque
+        torque, duration, start_time = context.get_numeric_parameter(self._maneuver_index).value()
+        s = context.get_time() - start_time
+        if 0.0 <= s < duration / 2:
+            value = torque
+        elif duration / 2 <= s < duration:
+            value = -torque
         else:
             value = 0.0
         output.SetAtIndex(0, value)
+
+
+def _check_bang_bang(torque, duration):
+    if not (math.isfinite(torque) and math.isfinite(duration) and duration > 0):
+        raise ControllerConfigurationError(
+            f"bang-bang torque = {torque}, duration = {duration}: need a finite torque and "
+            "duration > 0 s", field="bang_bang_torque" if math.isfinite(duration) else "duration")
 
 
 def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h0: float) -> None:
@@ -234,7 +286,8 @@ def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h
     if abs(p.M12(q0)) < 1e-9 * p.M22:
         raise ControllerConfigurationError(
             f"q0 = {q0:.6g} rad: the body-angle controller is singular there (M12(q0) = 0, "
-            "ERRATA item 4); start the hinge elsewhere or use tail-angle control")
+            "docs/errata.md item 4); start the hinge elsewhere or use tail-angle control",
+            field="q0")
     if h0 != 0.0:
         return
     singular = np.array(p.singular_hinge_angles())
@@ -243,9 +296,7 @@ def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h
     above = (singular + 2 * np.pi * k_above).min()
     k_below = np.floor((q0 - singular) / (2 * np.pi))
     below = (singular + 2 * np.pi * k_below).max()
-    from drake_tail.symbolic.holonomy import (
-        body_angle_zero_momentum,  # eq. (8), exact over any sweep
-    )
+    # eq. (8), exact over any sweep
     reach = [float(body_angle_zero_momentum(p, q_end, q0)) for q_end in (above, below)]
     lo, hi = min(reach), max(reach)
     if not (lo < dtheta < hi):
@@ -253,4 +304,4 @@ def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h
             f"dtheta = {dtheta:.6g} rad: with h0 = 0 this design can only rotate its body by "
             f"{lo:.6g} .. {hi:.6g} rad from q0 = {q0:.6g} rad before the hinge reaches the D* "
             f"singularity (M12(q) = 0 at q = {', '.join(f'{s:.4g}' for s in singular)} rad, "
-            "ERRATA item 4): the planned path crosses it")
+            "docs/errata.md item 4): the planned path crosses it", field="dtheta")

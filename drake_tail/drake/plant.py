@@ -2,13 +2,18 @@
 
 The shipped URDFs (``urdf/tail.urdf``, ``urdf/reaction_wheel.urdf``, found through the
 ``package://drake_tail/`` package) carry the paper's defaults. :func:`urdf_text` writes any
-:class:`~drake_tail.model.params.TemplateParams` into the model (masses, inertias, hinge origin, tail CoM,
-drawn geometry, optional effort limit) before it is parsed, so one file serves every design.
+:class:`~drake_tail.model.params.TemplateParams` into the model (masses, inertias, hinge origin,
+tail CoM, drawn geometry, optional effort limit) before it is parsed, so one file serves every
+design.
 
 Plant coordinates of one template, in order: ``[x, z, theta, q]`` (planar base: CoM-of-body
 position in the x-z plane and body pitch, nose-up positive; then the hinge angle, same sense), and
 the matching velocities. The angular momentum is reported about the system CoM, positive in the
 nose-up sense (about the world's -y axis), which is h of eq. (3).
+
+:func:`set_design` writes another design into an already built plant's Context (masses,
+inertias, the hinge's position and the appendage's CoM), so a study that flies many designs
+builds one plant (the drawn geometry and the URDF effort limit stay as built).
 """
 
 import dataclasses
@@ -18,8 +23,16 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import PackageMap, Parser
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
 from drake_tail.model.params import TemplateParams
+
+__all__ = ["PACKAGE_NAME", "URDF_FILES", "STATE_NAMES", "ModelError", "urdf_directory",
+           "package_url", "resolve_package_url", "urdf_text", "TemplateModel", "add_template",
+           "make_plant", "set_design"]
 
 PACKAGE_NAME = "drake_tail"
 URDF_FILES = {"tail": "tail.urdf", "wheel": "reaction_wheel.urdf"}
@@ -49,7 +62,6 @@ def package_url(appendage: str) -> str:
 
 def resolve_package_url(url: str) -> Path:
     """Resolve a ``package://drake_tail/...`` URL with Drake's PackageMap."""
-    from pydrake.multibody.parsing import PackageMap
     package_map = PackageMap()
     package_map.AddPackageXml(str(urdf_directory() / "package.xml"))
     prefix = f"package://{PACKAGE_NAME}/"
@@ -78,7 +90,8 @@ def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
     params.validate()
     if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
         raise ModelError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)")
-    path = Path(source) if source is not None else resolve_package_url(package_url(params.appendage))
+    path = (Path(source) if source is not None
+            else resolve_package_url(package_url(params.appendage)))
     try:
         root = ET.parse(path).getroot()
     except (OSError, ET.ParseError) as err:
@@ -89,7 +102,8 @@ def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
     for name, table in (("body", links), (appendage_link, links), ("hinge", joints),
                         ("planar_base", joints)):
         if name not in table:
-            raise ModelError(f"URDF {path} has no {name!r} link/joint; it is not a drake_tail model")
+            raise ModelError(f"URDF {path} has no {name!r} link/joint; it is not a drake_tail "
+                             "model")
 
     def set_inertial(link, mass, ixx, iyy, izz, com_x):
         inertial = link.find("inertial")
@@ -104,7 +118,8 @@ def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
     box = links["body"].find("visual/geometry/box")
     body_length = max(0.8, 2.0 * p.r)
     box.set("size", f"{_fmt(body_length)} 0.3 0.2")
-    links["body"].findall("visual")[1].find("origin").set("xyz", f"{_fmt(body_length / 2 + 0.02)} 0 0")
+    links["body"].findall("visual")[1].find("origin").set(
+        "xyz", f"{_fmt(body_length / 2 + 0.02)} 0 0")
     hinge = joints["hinge"]
     hinge.find("origin").set("xyz", f"{_fmt(-p.r)} 0 0")
     for old in hinge.findall("limit"):
@@ -158,7 +173,8 @@ class TemplateModel:
 
     def set_state(self, context, *, theta=0.0, q=0.0, thetadot=0.0, qdot=0.0, x=0.0, z=0.0,
                   xdot=0.0, zdot=0.0) -> None:
-        """Set this template's coordinates (body CoM position x, z [m]; pitch theta, hinge q [rad])."""
+        """Set this template's coordinates (body CoM position x, z [m]; pitch theta, hinge q
+        [rad])."""
         self.base_joint.set_translation(context, [x, z])
         self.base_joint.set_rotation(context, theta)
         self.base_joint.set_translational_velocity(context, [xdot, zdot])
@@ -167,10 +183,12 @@ class TemplateModel:
         self.hinge_joint.set_angular_rate(context, qdot)
 
     def set_state_with_momentum(self, context, *, theta=0.0, q=0.0, qdot=0.0, h0=0.0,
-                                com_velocity=(0.0, 0.0), x=0.0, z=0.0) -> None:
+                                com_velocity=(0.0, 0.0), x=0.0, z=0.0,
+                                params: "TemplateParams | None" = None) -> None:
         """Set the configuration and choose thetadot so that the momentum about the system CoM is
-        ``h0`` (eq. 3) and the system CoM moves at ``com_velocity`` [m/s]."""
-        p = self.params
+        ``h0`` (eq. 3) and the system CoM moves at ``com_velocity`` [m/s]. ``params`` is the design
+        in ``context`` (default: the one the plant was built with, see :func:`set_design`)."""
+        p = params or self.params
         thetadot = (h0 - p.M12(q) * qdot) / p.M11(q)
         self.set_state(context, theta=theta, q=q, thetadot=thetadot, qdot=qdot, x=x, z=z)
         # Shift the base velocity so that the system CoM moves as asked.
@@ -230,7 +248,6 @@ def add_template(plant, params: TemplateParams, *, torque_limit: "float | None" 
         model_name: model-instance name (to add several templates to one plant).
         source: optional URDF file to start from (default: the shipped model).
     """
-    from pydrake.multibody.parsing import Parser
     text = urdf_text(params, torque_limit=torque_limit, source=source)
     if model_name is not None:
         root = ET.fromstring(text)
@@ -268,7 +285,6 @@ def make_plant(params: TemplateParams, *, torque_limit: "float | None" = None,
     Returns:
         ``(plant, model, scene_graph)``; ``scene_graph`` is None without a builder.
     """
-    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
     if builder is None:
         plant, scene_graph = MultibodyPlant(time_step), None
     else:
@@ -278,3 +294,30 @@ def make_plant(params: TemplateParams, *, torque_limit: "float | None" = None,
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
     return plant, model, scene_graph
+
+
+def set_design(model: TemplateModel, context, params: TemplateParams) -> None:
+    """Write the design ``params`` into ``context`` (a Context of ``model.plant``) as the URDF
+    would (:func:`urdf_text`): body mass m0 and inertia I0 about its CoM; appendage mass m1 with
+    its CoM l behind the hinge and inertia I1 (a wheel: I1 about its axle, I1/2 about the others);
+    the hinge r behind the body CoM.
+
+    Raises:
+        ModelError: ``params`` is another appendage than the plant's.
+    """
+    params.validate()
+    if params.appendage != model.params.appendage:
+        raise ModelError(f"appendage: the plant holds a {model.params.appendage}, not a "
+                         f"{params.appendage}")
+    p = params
+    model.body.SetSpatialInertiaInBodyFrame(context, SpatialInertia.MakeFromCentralInertia(
+        p.m0, [0.0, 0.0, 0.0], RotationalInertia(p.I0, p.I0, p.I0)))
+    if p.appendage == "tail":
+        appendage = SpatialInertia.MakeFromCentralInertia(
+            p.m1, [-p.l, 0.0, 0.0], RotationalInertia(p.I1, p.I1, p.I1))
+    else:
+        appendage = SpatialInertia.MakeFromCentralInertia(
+            p.m1, [0.0, 0.0, 0.0], RotationalInertia(p.I1 / 2, p.I1, p.I1 / 2))
+    model.appendage_body.SetSpatialInertiaInBodyFrame(context, appendage)
+    model.hinge_joint.frame_on_parent().SetPoseInParentFrame(context,
+                                                            RigidTransform([-p.r, 0.0, 0.0]))

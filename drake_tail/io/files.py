@@ -11,6 +11,8 @@ import os
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 __all__ = ["atomic_output", "atomic_write_text", "json_default", "write_json", "save_figure"]
 
 
@@ -61,7 +63,6 @@ def save_figure(fig, path, *, dpi=100) -> Path:
 
 def json_default(value):
     """``json.dump(..., default=json_default)``: numpy scalars and arrays as plain numbers."""
-    import numpy as np
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):

@@ -11,6 +11,8 @@ import io
 import math
 from importlib import resources
 
+__all__ = ["PHASE_NAMES", "table1_rows", "flight_phases", "default_hinge_start"]
+
 PHASE_NAMES = ("extended", "gathered")
 
 

@@ -17,6 +17,9 @@ from dataclasses import dataclass
 from drake_tail.model import dynamics
 from drake_tail.model.errors import DrakeTailError
 
+__all__ = ["APPENDAGES", "ParameterError", "TemplateParams", "paper_tail", "paper_wheel",
+           "paper_preset", "load_params_yaml"]
+
 APPENDAGES = ("tail", "wheel")
 
 

@@ -7,22 +7,24 @@ body's CoM (r = 0), black = hinge at the edge (r = 0.4 m). Every axis carries it
 import math
 
 import numpy as np
+from matplotlib.figure import Figure
 
-PANELS = (("body angle", "theta [deg]", lambda r: np.degrees(r.theta)),
+__all__ = ["figure3", "figure4", "table1_figure"]
+
+_PANELS = (("body angle", "theta [deg]", lambda r: np.degrees(r.theta)),
           ("hinge angle", "q [deg]", lambda r: np.degrees(r.q)),
           ("hinge torque", "tau [N m]", lambda r: r.applied_torque),
           ("motor speed", "q-dot [rad/s]", lambda r: r.qdot))
 
 
 def _figure(rows, cols, width=12.0, height=3.0):
-    from matplotlib.figure import Figure
     fig = Figure(figsize=(width, height * rows), dpi=100, layout="constrained")
     axes = np.atleast_2d(fig.subplots(rows, cols, squeeze=False))
     return fig, axes
 
 
 def _draw_row(axes_row, curves, row_title=None):
-    for ax, (title, ylabel, getter) in zip(axes_row, PANELS):
+    for ax, (title, ylabel, getter) in zip(axes_row, _PANELS):
         for result, label, color in curves:
             ax.plot(result.time, getter(result), color=color, label=label, lw=1.6)
         ax.set_title(f"{row_title}: {title}" if row_title else title, fontsize=10)
@@ -36,7 +38,7 @@ def figure3(tail, wheel):
     """Fig. 3: tail (black) vs reaction wheel (red) of equal MoI, both at r = 0.4 m.
 
     Args:
-        tail, wheel: :class:`~drake_tail.drake.simulation.ManeuverResult` of the 10 deg maneuver.
+        tail, wheel: :class:`~drake_tail.drake.maneuver.ManeuverResult` of the 10 deg maneuver.
     Returns:
         a matplotlib Figure (not attached to pyplot; nothing to close).
     """
@@ -70,7 +72,6 @@ def table1_figure(table, requirements=None):
         table: ``(rows, phases)`` of :func:`drake_tail.apps.reproduce.cheetah_table`.
         requirements: rows of :func:`drake_tail.apps.reproduce.phase_requirements` (optional).
     """
-    from matplotlib.figure import Figure
     rows, phases = table
     if requirements:
         fig = Figure(figsize=(8.0, 6.4), dpi=100, layout="constrained")
@@ -91,9 +92,10 @@ def table1_figure(table, requirements=None):
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     if requirements:
-        cells = [[r["phase"], r["appendage"], f"{r['h0_kg_m2_s']:.2f}", f"{r['peak_torque_N_m']:.0f}",
-                  f"{r['peak_motor_speed_rad_s']:.1f}", f"{math.degrees(r['hinge_sweep_rad']):.0f}",
-                  f"{r['final_hinge_rate_rad_s']:.1f}"] for r in requirements]
+        cells = [[r["phase"], r["appendage"], f"{r['h0_kg_m2_s']:.2f}",
+                  f"{r['peak_torque_N_m']:.0f}", f"{r['peak_motor_speed_rad_s']:.1f}",
+                  f"{math.degrees(r['hinge_sweep_rad']):.0f}", f"{r['final_hinge_rate_rad_s']:.1f}"]
+                 for r in requirements]
         ax_table.axis("off")
         table_artist = ax_table.table(
             cellText=cells, loc="center", cellLoc="center",

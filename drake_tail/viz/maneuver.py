@@ -1,4 +1,4 @@
-"""Matplotlib figures from :class:`~drake_tail.drake.simulation.ManeuverResult` (paper Figs. 3-4).
+"""Matplotlib figures from :class:`~drake_tail.drake.maneuver.ManeuverResult` (paper Figs. 3-4).
 
 Figures are built with :class:`matplotlib.figure.Figure` directly, never through ``pyplot``, so
 nothing is registered with pyplot's figure manager (no figure to leak or close) and any backend,
@@ -6,11 +6,12 @@ including a headless ``Agg``, works. Files are written atomically: a temporary f
 folder, then :func:`os.replace`.
 """
 
-
 import numpy as np
 from matplotlib.figure import Figure
 
 from drake_tail.io.files import save_figure
+
+__all__ = ["plot_maneuver"]
 
 # (title, y label with units, function of a result -> array, function -> desired array or None)
 _PANELS = (
@@ -94,5 +95,3 @@ def plot_maneuver(results, labels=None, colors=None, path=None) -> Figure:
     if path is not None:
         save_figure(fig, path)
     return fig
-
-

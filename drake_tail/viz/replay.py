@@ -7,10 +7,22 @@ Meshcat is always started on a free port (``MeshcatParams(port=0)``) on localhos
 import math
 from pathlib import Path
 
+from pydrake.geometry import Box, Meshcat, MeshcatParams, MeshcatVisualizer, Rgba
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_tail.drake.diagrams import (
+    add_controlled_template,
+    default_simulator_config,
+    set_initial_state,
+)
+from drake_tail.drake.maneuver import collect_result, plan_maneuver
+from drake_tail.drake.plant import add_template
 from drake_tail.io.files import atomic_write_text
+
+__all__ = ["MeshcatUnavailable", "start_meshcat", "write_static_html", "record_side_by_side"]
 
 
 class MeshcatUnavailable(RuntimeError):
@@ -19,7 +31,6 @@ class MeshcatUnavailable(RuntimeError):
 
 def start_meshcat():
     """A Meshcat server on a free localhost port (raises :class:`MeshcatUnavailable`)."""
-    from pydrake.geometry import Meshcat, MeshcatParams
     params = MeshcatParams()
     params.port = 0
     params.host = "localhost"
@@ -43,7 +54,7 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     Args:
         designs: ``[(label, TemplateParams), ...]``; each gets its own controller and loggers.
         dtheta, duration, q0, controller, settle_time: the maneuver (see
-            :func:`drake_tail.drake.simulation.simulate`).
+            :func:`drake_tail.drake.maneuver.simulate`).
         spacing: distance between the templates' starting positions along x [m].
         meshcat: a Meshcat to draw into (default: :func:`start_meshcat`).
         hop: launch each system CoM upward at g (T + settle) / 2 so it lands where it started
@@ -52,26 +63,13 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     Returns:
         ``(meshcat, {label: ManeuverResult})`` with the recording published in ``meshcat``.
     """
-    from pydrake.geometry import MeshcatVisualizer
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
-
-    from drake_tail.drake.plant import add_template
-    from drake_tail.drake.simulation import (
-        add_controlled_template,
-        collect_result,
-        default_simulator_config,
-        plan_maneuver,
-        set_initial_state,
-    )
-
     meshcat = meshcat or start_meshcat()
     settle_time = duration / 4 if settle_time is None else settle_time
     t_final = duration + settle_time
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     models = []
-    for k, (label, params) in enumerate(designs):
+    for label, params in designs:
         model = add_template(plant, params, model_name=label)
         models.append((label, params, model))
     plant.Finalize()
@@ -79,8 +77,10 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     for label, params, model in models:
         plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration,
                              q0=q0)
-        controlled.append((label, params, add_controlled_template(
-            builder, plant, model, plan, log_period=t_final / 1000)))
+        controlled.append((label, params, plan, add_controlled_template(
+            builder, plant, model, controller=plan.controller, gains=plan.gains,
+            trajectory=plan.trajectory, bang_bang_torque=plan.bang_bang_torque,
+            duration=plan.duration, log_period=t_final / 1000, per_instance=True)))
     visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
     simulator = Simulator(diagram)
@@ -88,10 +88,11 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     root = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(root)
     vz = 9.81 * t_final / 2 if hop else 0.0
-    for k, (label, params, ct) in enumerate(controlled):
-        set_initial_state(ct, plant_context, x=k * spacing, com_velocity=(0.0, vz))
+    for k, (_, _, plan, ct) in enumerate(controlled):
+        set_initial_state(ct, plant_context, theta0=plan.theta0, q0=plan.q0, h0=plan.h0,
+                          x=k * spacing, com_velocity=(0.0, vz))
     meshcat.Delete()
-    for k, (label, _, _) in enumerate(controlled):
+    for k, (label, _, _, _) in enumerate(controlled):
         meshcat.SetObject(f"/labels/{label}", _label_geometry(), _label_color(k))
         meshcat.SetTransform(f"/labels/{label}", RigidTransform([k * spacing, 0.0, -0.45]))
     center = 0.5 * spacing * (len(controlled) - 1)
@@ -102,16 +103,14 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     simulator.AdvanceTo(t_final)
     visualizer.StopRecording()
     visualizer.PublishRecording()
-    results = {label: collect_result(ct, root, params=params, torque_limit=None)
-               for label, params, ct in controlled}
+    results = {label: collect_result(ct, root, plan=plan, params=params, torque_limit=None)
+               for label, params, plan, ct in controlled}
     return meshcat, results
 
 
 def _label_geometry():
-    from pydrake.geometry import Box
     return Box(0.3, 0.05, 0.02)
 
 
 def _label_color(k):
-    from pydrake.geometry import Rgba
     return [Rgba(0.1, 0.1, 0.1, 1.0), Rgba(0.8, 0.1, 0.1, 1.0)][k % 2]

@@ -1,0 +1,383 @@
+"""Many closed-loop flights at once: the flight Diagram's loop on the reduced model, vectorized
+over the samples (numpy arrays), for Monte Carlo studies and sweeps.
+
+**What is integrated.** The relative motion ``(theta, q, thetadot, qdot)`` of the template about
+its CoM: eq. (2) solved by :func:`drake_tail.model.dynamics.accelerations` (the package's one
+coefficient function, M22 = c + Jr with the motor's reflected inertia). Gravity moves the CoM on
+its parabola only, so the relative motion does not depend on it, and the flight ends at the
+parabola's touchdown time :func:`drake_tail.model.flight_phase.flight_time`, as in the Drake
+flight with exact touchdown. The loop is the Drake flight's (:mod:`drake_tail.drake.sensing`)::
+
+    state --(+ noise n_k)--(delay d periods)--> eq. (19) on the controller's model --(hold)-->
+    motor envelope at the true hinge rate --> effort limit --> plant
+
+* sampled control at period ``T``: the torque held on ``[t_k, t_k+1)``, ``t_k = k T``, is the law
+  (:func:`~drake_tail.analysis.batch_control.body_angle_torque`) at ``t_k`` of the measurement
+  ``x(t_{k-d}) + n_{k-d}`` (the noise-free lift-off state while ``k < d``);
+* continuous control (``period=None``): the law is evaluated at every integrator stage on
+  ``x(t) + n_k``, the noise held on ``[t_k, t_k+1)`` at the noise period ``T``;
+* the noise ``n_k = std * z_k``: ``z`` the sample's pre-drawn standard normals
+  (:func:`drake_tail.drake.sensing.noise_sequence` of its seed, the sequence the Drake diagram
+  reads), so any sample can be replayed on the Diagram;
+* the motor (:func:`drake_tail.model.actuator.clip_torque`) clips the held request to its
+  four-quadrant envelope at the true hinge rate, re-evaluated at every stage; then the effort
+  limit. ``motor_envelope_exceeded`` is set when a request lay outside the envelope at a stage.
+
+**Integration.** Classic RK4 with a fixed step: every control (or noise) period is cut into
+``ceil(T / max_step)`` equal steps, so a step never straddles a torque or noise jump and the
+right-hand side is smooth within a step (except where the motor's clip starts or stops). The
+last period ends exactly at touchdown. With the default :data:`DEFAULT_MAX_STEP` (0.25 ms) the
+touchdown pitch of the paper's flights is within ~1e-10 rad of the step-halved result (measured
+by ``tests/analysis/test_batch.py`` and ``benchmarks/bench_montecarlo.py``). Hinge extremes and
+peak rates are read at every step, peak torques at every stage.
+
+Every sample's arithmetic is elementwise, so its result does not depend on which other samples
+share its batch (tables are bitwise identical whatever the chunking).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_tail.analysis.batch_control import (
+    DesignArrays,
+    Plan,
+    applied_torque,
+    body_angle_torque,
+    envelope_exceeded,
+)
+from drake_tail.drake.controllers import gains_for_duration
+from drake_tail.drake.flight import flight_measurement
+from drake_tail.model import dynamics
+from drake_tail.model.actuator import Motor
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.flight_phase import flight_time
+from drake_tail.model.robot import HingeRange
+
+__all__ = ["DEFAULT_MAX_STEP", "BatchError", "FlightBatch", "FlightBatchResult",
+           "sample_count", "simulate_batch", "true_liftoff_rate", "batch_from_scenarios"]
+
+#: Largest RK4 step [s]: 4 steps per 1 kHz control period.
+DEFAULT_MAX_STEP = 2.5e-4
+
+#: A last period shorter than this fraction of T is not integrated (it is rounding, e.g. 0.08 s
+#: = 80.00000000000001 periods of 1 ms).
+_TINY = 1e-9
+
+
+class BatchError(DrakeTailError):
+    """A batch of flights is ill-posed (``field`` names the input)."""
+
+
+def sample_count(end_time: float, period: float) -> int:
+    """Number of control (noise) samples ``t_k = k period`` with ``t_k < end_time``, ignoring a
+    last period shorter than 1e-9 of ``period``."""
+    return max(1, int(math.ceil(end_time / period - _TINY)))
+
+
+@dataclass
+class FlightBatch:
+    """The inputs of N flights, arrays of shape (N,) unless stated (SI units, radians).
+
+    Attributes:
+        plant: the true designs (with ``Jr``, the reflected rotor inertia).
+        ctrl: the controllers' models (may differ from ``plant``).
+        theta0, q0: lift-off pitch and hinge angle [rad]; the hinge leaves at rest.
+        true_rate: the true lift-off pitch rate [rad/s].
+        plan: the body-angle plans (start at the *planned* rate).
+        kp, kv: PD gains [1/s^2], [1/s].
+        end_time: touchdown time [s] (the parabola's).
+        period: control period [s], or ``None`` for continuous-time control.
+        noise_period: noise sample period [s] (the control period when sampled).
+        delay_steps: measurement delay [control periods] (sampled control only).
+        noise_std: (N, 4) stds on theta, q, thetadot, qdot [rad, rad, rad/s, rad/s].
+        noise: (N, K, 4) standard normals (``None``: no noise), K >= the sample count.
+        torque_limit: hinge effort limit [N m] (``inf``: none).
+        motor: one :class:`~drake_tail.model.actuator.Motor` for every flight, or ``None``.
+        q_min, q_max: hinge range [rad] (``-inf``/``inf``: none).
+        singular_tolerance, singular_torque: the controller's clamp (as the Drake controller).
+    """
+
+    plant: DesignArrays
+    ctrl: DesignArrays
+    theta0: np.ndarray
+    q0: np.ndarray
+    true_rate: np.ndarray
+    plan: Plan
+    kp: np.ndarray
+    kv: np.ndarray
+    end_time: np.ndarray
+    period: "float | None"
+    noise_period: float
+    delay_steps: int
+    noise_std: np.ndarray
+    noise: "np.ndarray | None"
+    torque_limit: np.ndarray
+    motor: "Motor | None"
+    q_min: np.ndarray
+    q_max: np.ndarray
+    singular_tolerance: float = 1e-3
+    singular_torque: float = 1e3
+
+    def __len__(self) -> int:
+        return len(self.plant)
+
+    def check(self) -> "FlightBatch":
+        """Raise :class:`BatchError` naming the first inconsistent input."""
+        n = len(self)
+        for name in ("theta0", "q0", "true_rate", "kp", "kv", "end_time", "torque_limit",
+                     "q_min", "q_max"):
+            value = np.asarray(getattr(self, name), dtype=float).reshape(-1)
+            if value.size == 1 and n != 1:
+                value = np.full(n, value[0])
+            if value.shape != (n,):
+                raise BatchError(f"{name}: {value.size} values for {n} flights", field=name)
+            setattr(self, name, value)
+        if len(self.ctrl) != n or self.plan.duration.shape != (n,):
+            raise BatchError(f"ctrl/plan: need {n} entries", field="ctrl")
+        if not np.all(np.isfinite(self.end_time) & (self.end_time > 0)):
+            raise BatchError("end_time: accepted range > 0 s", field="end_time")
+        if self.period is not None and not (math.isfinite(self.period) and self.period > 0):
+            raise BatchError(f"period = {self.period}: accepted range > 0 s (or None)",
+                             field="period")
+        if not (math.isfinite(self.noise_period) and self.noise_period > 0):
+            raise BatchError(f"noise_period = {self.noise_period}: accepted range > 0 s",
+                             field="noise_period")
+        if self.delay_steps and self.period is None:
+            raise BatchError("delay: a measurement delay needs a control rate", field="delay")
+        self.noise_std = np.broadcast_to(np.asarray(self.noise_std, dtype=float), (n, 4))
+        if self.noise is not None:
+            need = sample_count(float(np.max(self.end_time)), self.grid_period)
+            if self.noise.shape[0] != n or self.noise.shape[1] < need or self.noise.shape[2] != 4:
+                raise BatchError(f"noise: shape {self.noise.shape}, need ({n}, >= {need}, 4)",
+                                 field="noise")
+        return self
+
+    def take(self, index) -> "FlightBatch":
+        """The flights ``index`` (an index array or slice) as a batch of their own."""
+        per_flight = {name: getattr(self, name)[index] for name in (
+            "theta0", "q0", "true_rate", "kp", "kv", "end_time", "noise_std", "torque_limit",
+            "q_min", "q_max")}
+        return FlightBatch(
+            plant=self.plant.take(index), ctrl=self.ctrl.take(index), plan=self.plan.take(index),
+            period=self.period, noise_period=self.noise_period, delay_steps=self.delay_steps,
+            noise=None if self.noise is None else self.noise[index], motor=self.motor,
+            singular_tolerance=self.singular_tolerance, singular_torque=self.singular_torque,
+            **per_flight)
+
+    @property
+    def grid_period(self) -> float:
+        """The period of the loop's samples [s]: control period, or noise period."""
+        return self.period if self.period is not None else self.noise_period
+
+
+@dataclass
+class FlightBatchResult:
+    """Per-flight outputs, arrays of shape (N,) (SI units, radians).
+
+    ``touchdown_*``: the state at the end time; ``hinge_min``/``hinge_max`` over every step;
+    ``peak_torque`` the largest applied |torque|, ``peak_commanded_torque`` the largest held
+    request; ``peak_hinge_rate`` the largest |qdot|; flags ``saturated`` (a request beyond the
+    effort limit), ``motor_envelope_exceeded``, ``controller_clamped`` (the law hit its clamp),
+    ``hinge_in_range``; ``h0`` and ``momentum_drift`` (|h(end) - h0|, an integration check).
+    """
+
+    touchdown_pitch: np.ndarray
+    touchdown_body_rate: np.ndarray
+    touchdown_hinge_angle: np.ndarray
+    touchdown_hinge_rate: np.ndarray
+    hinge_min: np.ndarray
+    hinge_max: np.ndarray
+    hinge_in_range: np.ndarray
+    peak_torque: np.ndarray
+    peak_commanded_torque: np.ndarray
+    peak_hinge_rate: np.ndarray
+    saturated: np.ndarray
+    motor_envelope_exceeded: np.ndarray
+    controller_clamped: np.ndarray
+    h0: np.ndarray
+    momentum_drift: np.ndarray
+    steps: int = 0
+
+
+def _derivative(plant, torque, t, x, stages):
+    """d/dt (theta, q, thetadot, qdot) under ``torque(t, *x) -> (request, applied)``; the stage's
+    request, applied torque and hinge rate are appended to ``stages``."""
+    theta, q, thetadot, qdot = x
+    request, tau = torque(t, theta, q, thetadot, qdot)
+    stages.append((request, tau, qdot))
+    thetaddot, qddot = dynamics.accelerations(plant, q, thetadot, qdot, tau)
+    return thetadot, qdot, thetaddot, qddot
+
+
+def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
+                   ) -> FlightBatchResult:
+    """Fly every flight of ``batch`` (module docstring) and return the per-flight outputs.
+
+    Args:
+        batch: the inputs (:class:`FlightBatch`).
+        max_step: largest RK4 step [s] (> 0).
+
+    Raises:
+        BatchError: inconsistent inputs.
+    """
+    batch.check()
+    if not (math.isfinite(max_step) and max_step > 0):
+        raise BatchError(f"max_step = {max_step}: accepted range > 0 s", field="max_step")
+    b = batch
+    n = len(b)
+    T = b.grid_period
+    substeps = max(1, int(math.ceil(T / max_step - _TINY)))
+    periods = sample_count(float(np.max(b.end_time)), T)
+    sampled = b.period is not None
+    law = dict(singular_tolerance=b.singular_tolerance, singular_torque=b.singular_torque)
+    motor, limit = b.motor, b.torque_limit
+
+    theta, q, thetadot, qdot = (b.theta0.copy(), b.q0.copy(), b.true_rate.copy(), np.zeros(n))
+    liftoff = (theta.copy(), q.copy(), thetadot.copy(), qdot.copy())
+    h0 = dynamics.angular_momentum(b.plant, q, thetadot, qdot)
+    hinge_min, hinge_max = q.copy(), q.copy()
+    peak_torque = np.zeros(n)
+    peak_request = np.zeros(n)
+    peak_rate = np.zeros(n)
+    saturated = np.zeros(n, dtype=bool)
+    exceeded = np.zeros(n, dtype=bool)
+    clamped = np.zeros(n, dtype=bool)
+    history = []  # measurements for the delay line
+
+    for k in range(periods):
+        t0 = k * T
+        span = np.clip(b.end_time - t0, 0.0, T)
+        span = np.where(span > _TINY * T, span, 0.0)
+        active = span > 0.0
+        if b.noise is not None:
+            offset = b.noise_std * b.noise[:, k, :]
+        else:
+            offset = None
+        if sampled:
+            measured = (theta, q, thetadot, qdot)
+            if offset is not None:
+                measured = tuple(v + offset[:, j] for j, v in enumerate(measured))
+            if b.delay_steps:
+                history.append(measured)
+                seen = history.pop(0) if k >= b.delay_steps else liftoff
+            else:
+                seen = measured
+            request, singular = body_angle_torque(b.ctrl, b.plan, t0, b.kp, b.kv, *seen, **law)
+            peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
+                                    peak_request)
+            clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
+            saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
+
+            def torque(t, th, qq, thd, qd, request=request):
+                return request, applied_torque(request, qd, motor=motor, torque_limit=limit)
+        else:
+            def torque(t, th, qq, thd, qd, offset=offset):
+                m = (th, qq, thd, qd)
+                if offset is not None:
+                    m = tuple(v + offset[:, j] for j, v in enumerate(m))
+                request, _ = body_angle_torque(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
+                return request, applied_torque(request, qd, motor=motor, torque_limit=limit)
+
+        h = span / substeps
+        for j in range(substeps):
+            t = t0 + j * h
+            x = (theta, q, thetadot, qdot)
+            stages = []
+            k1 = _derivative(b.plant, torque, t, x, stages)
+            half = 0.5 * h
+            k2 = _derivative(b.plant, torque, t + half,
+                             tuple(v + half * d for v, d in zip(x, k1)), stages)
+            k3 = _derivative(b.plant, torque, t + half,
+                             tuple(v + half * d for v, d in zip(x, k2)), stages)
+            k4 = _derivative(b.plant, torque, t + h, tuple(v + h * d for v, d in zip(x, k3)),
+                             stages)
+            sixth = h / 6.0
+            theta, q, thetadot, qdot = (v + sixth * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
+                                        for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
+            for request, tau, qd in stages:
+                peak_torque = np.where(active, np.maximum(peak_torque, np.abs(tau)), peak_torque)
+                if motor is not None:
+                    exceeded |= active & envelope_exceeded(request, qd, motor=motor)
+                if not sampled:
+                    peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
+                                            peak_request)
+                    clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
+                    saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
+            hinge_min = np.where(active, np.minimum(hinge_min, q), hinge_min)
+            hinge_max = np.where(active, np.maximum(hinge_max, q), hinge_max)
+            peak_rate = np.where(active, np.maximum(peak_rate, np.abs(qdot)), peak_rate)
+
+    hinge = HingeRange(q_min=b.q_min, q_max=b.q_max)
+    drift = np.abs(dynamics.angular_momentum(b.plant, q, thetadot, qdot) - h0)
+    return FlightBatchResult(
+        touchdown_pitch=theta, touchdown_body_rate=thetadot, touchdown_hinge_angle=q,
+        touchdown_hinge_rate=qdot, hinge_min=hinge_min, hinge_max=hinge_max,
+        hinge_in_range=hinge.contains(hinge_min, tol=0.0) & hinge.contains(hinge_max, tol=0.0),
+        peak_torque=peak_torque, peak_commanded_torque=peak_request, peak_hinge_rate=peak_rate,
+        saturated=saturated, motor_envelope_exceeded=exceeded, controller_clamped=clamped,
+        h0=h0, momentum_drift=drift, steps=periods * substeps)
+
+
+def noise_sequence(seed: int, count: int) -> np.ndarray:
+    """The ``(count, 4)`` standard normals of noise seed ``seed`` (rows: samples k = 0, 1, ...;
+    columns theta, q, thetadot, qdot); a longer sequence extends a shorter one."""
+    return np.random.default_rng(int(seed)).standard_normal((int(count), 4))
+
+
+def true_liftoff_rate(s) -> float:
+    """The true lift-off pitch rate [rad/s] of a resolved flight scenario: the planned rate with
+    its relative error and its offset, ``body_rate (1 + liftoff_rate_error) +
+    liftoff_rate_offset``."""
+    return s.body_rate * (1.0 + s.liftoff_rate_error) + getattr(s, "liftoff_rate_offset", 0.0)
+
+
+def batch_from_scenarios(scenarios, *, noise_draws=noise_sequence) -> FlightBatch:
+    """The :class:`FlightBatch` of flight scenarios
+    (:class:`~drake_tail.drake.flight.FlightScenario`, resolved here) that share one control
+    rate, delay and motor: the same inputs the Drake flight reads, with each scenario's noise
+    drawn from its ``seed`` by ``noise_draws``.
+
+    Raises:
+        BatchError: the scenarios do not share control rate, delay and motor.
+    """
+    resolved = [s.resolved() for s in scenarios]
+    if not resolved:
+        raise BatchError("scenarios: none given", field="scenarios")
+    first = resolved[0]
+    for name in ("control_rate", "delay"):
+        values = {getattr(s, name) for s in resolved}
+        if len(values) > 1:
+            raise BatchError(f"{name}: one batch needs one value, got {sorted(values)}",
+                             field=name)
+    motor = getattr(first, "motor", None)
+    end = np.array([flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)
+                    for s in resolved])
+    gains = [s.gains or gains_for_duration(t) for s, t in zip(resolved, end)]
+    measurements = [flight_measurement(s) for s in resolved]
+    period = measurements[0].control_period
+    noise_period = period or 1e-3
+    std = np.array([m.noise_std for m in measurements], dtype=float)
+    noise = None
+    if np.any(std > 0):
+        count = sample_count(float(end.max()), noise_period) + 1
+        noise = np.stack([noise_draws(s.seed, count) for s in resolved])
+    maneuver = np.array([getattr(s, "maneuver_time", None) or t for s, t in zip(resolved, end)])
+    planned = np.array([s.body_rate for s in resolved])
+    batch = FlightBatch(
+        plant=DesignArrays.from_params([s.params for s in resolved]),
+        ctrl=DesignArrays.from_params([s.controller_params for s in resolved]),
+        theta0=np.array([s.theta0 for s in resolved]), q0=np.array([s.q0 for s in resolved]),
+        true_rate=np.array([true_liftoff_rate(s) for s in resolved]),
+        plan=Plan(theta0=[s.theta0 for s in resolved],
+                  target=[s.touchdown_pitch for s in resolved], duration=maneuver,
+                  start_rate=planned),
+        kp=np.array([g.kp for g in gains]), kv=np.array([g.kv for g in gains]), end_time=end,
+        period=period, noise_period=noise_period, delay_steps=measurements[0].delay_steps,
+        noise_std=std, noise=noise,
+        torque_limit=np.array([math.inf if s.torque_limit is None else s.torque_limit
+                               for s in resolved]),
+        motor=motor, q_min=np.array([s.q_min for s in resolved]),
+        q_max=np.array([s.q_max for s in resolved]))
+    return batch.check()

@@ -1,0 +1,146 @@
+"""The batch engine's controller side, as numpy arrays over the samples: the designs, the plan,
+eq. (19)'s body-angle law with the Drake controller's clamp, and the actuator chain.
+
+Each function mirrors one Drake system of the flight Diagram so that both engines compute the
+same torque from the same measurement:
+
+* :func:`body_angle_torque` - :class:`drake_tail.drake.controllers.BodyAngleController`:
+  ``tau = D*(q) (thetaddot_d + kv (thetadot_d - thetadot) + kp (theta_d - theta)) + C*(q, qdot,
+  thetadot)`` (eq. 19, D* and C* of eq. 18 from :mod:`drake_tail.model.dynamics`, on the
+  controller's own parameters). Within ``|M12| < singular_tolerance M22`` (the D* singularity,
+  docs/errata.md item 4) it is ``+-singular_torque`` with the sign the full law would have; a
+  non-finite torque becomes 0 (NaN) or ``+-singular_torque`` (inf).
+* :func:`applied_torque` - the motor (:func:`drake_tail.model.actuator.clip_torque`, the
+  four-quadrant envelope at the true hinge rate) then the plant's effort limit (Drake clamps the
+  actuation at the URDF effort limit).
+* :class:`Plan` - the quintic of :func:`drake_tail.model.trajectories.quintic_coefficients` from
+  ``theta0`` at the planned lift-off rate to the touchdown pitch at rest in the maneuver time,
+  then held (a PiecewisePolynomial evaluated past its end holds its end value).
+
+Units: SI, radians.
+"""
+
+import numpy as np
+
+from drake_tail.model import dynamics
+from drake_tail.model.actuator import Motor, clip_torque, exceeds_envelope
+from drake_tail.model.trajectories import quintic_coefficients
+
+__all__ = ["DesignArrays", "Plan", "body_angle_torque", "applied_torque", "envelope_exceeded"]
+
+
+class DesignArrays:
+    """Template parameters as arrays, one entry per sample (anything
+    :func:`drake_tail.model.dynamics.coefficients` takes): ``m0, I0, m1, I1, r, l`` and the
+    reflected rotor inertia ``Jr`` at the hinge [SI]."""
+
+    FIELDS = ("m0", "I0", "m1", "I1", "r", "l", "Jr")
+
+    def __init__(self, *, m0, I0, m1, I1, r, l, Jr=0.0):
+        values = np.broadcast_arrays(*(np.asarray(v, dtype=float)
+                                       for v in (m0, I0, m1, I1, r, l, Jr)))
+        for name, value in zip(self.FIELDS, values):
+            setattr(self, name, np.array(value, dtype=float).reshape(-1))
+
+    @classmethod
+    def from_params(cls, params_list, Jr=None) -> "DesignArrays":
+        """From :class:`~drake_tail.model.params.TemplateParams` objects (``Jr``: one value or
+        one per design; default each design's own ``Jr``, 0 where it has none)."""
+        params_list = list(params_list)
+        if Jr is None:
+            Jr = [float(getattr(p, "Jr", 0.0)) for p in params_list]
+        columns = {name: [float(getattr(p, name)) for p in params_list]
+                   for name in cls.FIELDS[:-1]}
+        return cls(**columns, Jr=Jr)
+
+    @property
+    def mu(self):
+        """Effective mass m0 m1 / (m0 + m1) [kg] (docs/errata.md item 1)."""
+        return dynamics.effective_mass(self.m0, self.m1)
+
+    def __len__(self) -> int:
+        return self.m0.size
+
+    def take(self, index) -> "DesignArrays":
+        return DesignArrays(**{name: getattr(self, name)[index] for name in self.FIELDS})
+
+
+class Plan:
+    """The body-angle plans of the samples: quintic coefficients ``c`` (N, 6) on ``[0, T]``,
+    ``T = duration`` (N,), then the end value held."""
+
+    def __init__(self, *, theta0, target, duration, start_rate):
+        theta0, target, duration, start_rate = np.broadcast_arrays(
+            *(np.asarray(v, dtype=float).reshape(-1) for v in (theta0, target, duration,
+                                                               start_rate)))
+        cache = {}
+        rows = []
+        for key in zip(theta0.tolist(), target.tolist(), duration.tolist(), start_rate.tolist()):
+            if key not in cache:
+                cache[key] = quintic_coefficients(key[0], key[1], key[2], start_rate=key[3])
+            rows.append(cache[key])
+        self.c = np.array(rows, dtype=float).reshape(-1, 6)
+        self.c1 = self.c[:, 1:] * np.arange(1, 6)            # d/dt
+        self.c2 = self.c1[:, 1:] * np.arange(1, 5)           # d2/dt2
+        self.duration = duration.astype(float)
+        self.target = target.astype(float)
+
+    def take(self, index) -> "Plan":
+        plan = object.__new__(Plan)
+        for name in ("c", "c1", "c2", "duration", "target"):
+            setattr(plan, name, getattr(self, name)[index])
+        return plan
+
+    def desired(self, t):
+        """``(theta_d, thetadot_d, thetaddot_d)`` at time(s) ``t`` [s] (scalar or (N,))."""
+        s = np.minimum(np.broadcast_to(np.asarray(t, dtype=float), self.duration.shape),
+                       self.duration)
+        value = _horner(self.c, s)
+        rate = _horner(self.c1, s)
+        acceleration = _horner(self.c2, s)
+        after = np.asarray(t, dtype=float) >= self.duration
+        return (np.where(after, self.target, value), np.where(after, 0.0, rate),
+                np.where(after, 0.0, acceleration))
+
+
+def _horner(c, s):
+    value = c[:, -1].copy()
+    for k in range(c.shape[1] - 2, -1, -1):
+        value = value * s + c[:, k]
+    return value
+
+
+def body_angle_torque(ctrl: DesignArrays, plan: Plan, t, kp, kv, theta, q, thetadot, qdot, *,
+                      singular_tolerance: float = 1e-3, singular_torque: float = 1e3):
+    """Eq. (19)'s torque [N m] on the controller's model ``ctrl`` for measured ``theta, q,
+    thetadot, qdot`` at time ``t`` (arrays over the samples; see the module docstring for the
+    clamp). Returns ``(torque, singular)``."""
+    theta_d, thetadot_d, thetaddot_d = plan.desired(t)
+    command = thetaddot_d + kv * (thetadot_d - thetadot) + kp * (theta_d - theta)
+    m12 = dynamics.m12(ctrl, q)
+    singular = np.abs(m12) < singular_tolerance * dynamics.coefficients(ctrl).m22
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        torque = (dynamics.body_D_star(ctrl, q) * command
+                  + dynamics.body_C_star(ctrl, q, thetadot, qdot))
+    torque = np.where(np.isnan(torque), 0.0, torque)
+    torque = np.where(np.isinf(torque), np.copysign(singular_torque, torque), torque)
+    if np.any(singular):
+        d_star_sign = np.where(m12 != 0.0, -np.sign(m12), 1.0)
+        clamped = np.where(command != 0.0, np.copysign(singular_torque, d_star_sign * command),
+                           0.0)
+        torque = np.where(singular, clamped, torque)
+    return torque, singular
+
+
+def applied_torque(request, hinge_rate, *, motor: "Motor | None", torque_limit):
+    """The hinge torque [N m] the plant receives for ``request``: clipped to the motor's envelope
+    at the true ``hinge_rate`` (when there is a motor), then to +-``torque_limit`` (inf: none)."""
+    tau = request if motor is None else clip_torque(motor, request, hinge_rate)
+    return np.minimum(np.maximum(tau, -torque_limit), torque_limit)
+
+
+def envelope_exceeded(request, hinge_rate, *, motor: "Motor | None"):
+    """True where the motor could not give ``request`` at ``hinge_rate`` (False without one)."""
+    if motor is None:
+        return np.zeros(np.shape(request), dtype=bool)
+    return exceeds_envelope(motor, request, hinge_rate)

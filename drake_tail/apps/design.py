@@ -1,0 +1,185 @@
+"""``drake-tail design``: the section IV design formulas for one design (eqs. 12-15), the quintic
+check at the design's hinge offset and, under limits, the sizing of the lightest appendage.
+
+:func:`design_report` gathers :func:`~drake_tail.model.formulas.formula_requirements`,
+:func:`~drake_tail.model.formulas.tail_mass` (eq. 14),
+:func:`~drake_tail.analysis.screening.screen_designs` (the quintic body-angle maneuver at r and at
+r = 0) and :func:`~drake_tail.analysis.sizing.size_appendage` into one JSON-ready dict. The
+formulas assume the hinge at the body CoM, h0 = 0 and, for a tail, I1 = 0 (docs/errata.md item 7);
+the result lists these assumptions.
+"""
+
+import math
+
+from drake_tail.analysis.screening import screen_designs
+from drake_tail.analysis.sizing import size_appendage
+from drake_tail.model.formulas import DesignError, formula_requirements, tail_mass
+from drake_tail.model.params import TemplateParams
+
+__all__ = ["design_report"]
+
+_UNITS = {"torque": "N m", "max_motor_speed": "rad/s", "tail_mass": "kg", "peak_power": "W",
+          "hinge_sweep": "rad"}
+
+
+def design_report(params: TemplateParams, *, dtheta: float, duration: float,
+                  q_range: "float | None" = None, size_tail_mass: bool = False,
+                  torque_limit: "float | None" = None, speed_limit: "float | None" = None,
+                  mass_budget: "float | None" = None, max_length: "float | None" = None,
+                  inputs: "dict | None" = None) -> dict:
+    """The design formulas of paper IV for ``params`` and, with any limit, the sizing.
+
+    Args:
+        params: the design (tail or wheel); its ``r`` is used only by the quintic check.
+        dtheta: body rotation [rad], nonzero. duration: maneuver time t [s], > 0.
+        q_range: tail only: the allowed hinge sweep magnitude [rad] (the eq. 14 sweep is
+            ``-q_range sign(dtheta)``).
+        size_tail_mass: tail only: replace ``params.m1`` by the eq. (14) mass (else the given
+            mass is evaluated and the eq. 14 mass is still reported, or a note says why there is
+            none).
+        torque_limit, speed_limit, mass_budget, max_length: limits [N m, rad/s, kg, m]; with any
+            of them given the request is sized (:func:`size_appendage`, ``max_length`` defaulting
+            to the design's l or rho) and the evaluated design checked against them.
+        inputs: the request as the caller states it (units of its choosing), echoed under
+            ``"inputs"``.
+
+    Returns:
+        ``appendage``; for a tail ``tail_mass`` [kg] (None when eq. 14 has no solution) and
+        ``mass_source`` (``"eq. (14)"`` or ``"given"``); ``torque``, ``torque_signed`` [N m],
+        ``max_motor_speed`` [rad/s], ``peak_power`` [W], ``hinge_sweep`` [rad] and
+        ``hinge_sweep_deg``; ``design``; ``units``; ``inputs``; ``assumptions``;
+        ``quintic_check``; with limits ``sizing`` and ``design_check``; ``notes``.
+
+    Raises:
+        DesignError: an input out of range, or no eq. (14) mass when ``size_tail_mass``
+            (``field`` names the input).
+    """
+    appendage = params.appendage
+    notes = []
+    result = {"appendage": appendage}
+    if appendage == "tail":
+        dq = -q_range * math.copysign(1.0, dtheta)
+        try:
+            sized = float(tail_mass(dtheta, dq, params.l, params.I0, params.m0))
+        except DesignError as err:
+            if size_tail_mass:
+                raise
+            sized = None
+            notes.append(f"no eq. (14) mass for this sweep: {err}")
+        if size_tail_mass:
+            params = params.replace(m1=sized)
+        result["tail_mass"] = sized
+        result["mass_source"] = "eq. (14)" if size_tail_mass else "given"
+    formula = formula_requirements(params, dtheta=dtheta, duration=duration)
+    length = params.l if appendage == "tail" else params.rho
+    result.update({
+        "torque": formula["torque"],
+        "torque_signed": formula["torque_signed"],
+        "max_motor_speed": formula["speed"],
+        "peak_power": formula["torque"] * formula["speed"],
+        "hinge_sweep": formula["sweep"],
+        "hinge_sweep_deg": math.degrees(formula["sweep"]),
+        "design": {"m0": params.m0, "I0": params.I0, "m1": params.m1, "I1": params.I1,
+                   ("l" if appendage == "tail" else "rho"): length, "M22": formula["M22"],
+                   "r": params.r},
+        "units": dict(_UNITS),
+        "inputs": dict(inputs or {}),
+    })
+    result["assumptions"] = _assumptions(params, size_tail_mass, q_range)
+    result["quintic_check"] = _quintic_check(params, dtheta, duration)
+    limits = {"torque_limit": torque_limit, "speed_limit": speed_limit,
+              "mass_budget": mass_budget, "max_length": max_length}
+    if any(v is not None for v in limits.values()):
+        result["sizing"] = _sizing(params, dtheta, duration, q_range, limits, length)
+        result["design_check"] = _design_check(result, params, q_range, limits, length)
+    result["notes"] = notes
+    return result
+
+
+def _assumptions(params, size_tail_mass, q_range) -> list:
+    assumptions = [
+        "hinge at the body CoM (r = 0): eqs. (12)-(15) decouple the body and the hinge "
+        "(docs/errata.md item 7); the design's r is not used by them",
+        "zero initial angular momentum (h0 = 0)",
+        "bang-bang torque: +tau for t/2, -tau for t/2 (eq. 12); the speed peaks at t/2",
+        "torque_signed is the motor's torque on the appendage (positive +q); a nose-up rotation "
+        "needs a negative one",
+    ]
+    if params.appendage == "tail":
+        assumptions.append("point-mass tail, I1 = 0 (eqs. 14, 15)" if params.I1 == 0 else
+                           f"tail with I1 = {params.I1:g} kg m^2: eq. (15) evaluated with "
+                           "mu l^2 -> I1 + mu l^2")
+        if size_tail_mass:
+            assumptions.append(f"tail mass from eq. (14) for the full hinge sweep of "
+                               f"{math.degrees(q_range):g} deg")
+    else:
+        assumptions.append("rim wheel, I1 = m1 rho^2 (eq. 13), CoM on its axis (l = 0)")
+    return assumptions
+
+
+def _quintic_check(params, dtheta, duration) -> dict:
+    """The quintic body-angle maneuver at the design's r and at r = 0 (screen_designs)."""
+    out = {"maneuver": "quintic body-angle plan, ideal tracking (screen_designs)", "r": params.r}
+    for label, r in (("at_r", params.r), ("at_r0", 0.0)):
+        res = screen_designs(m0=params.m0, I0=params.I0, m1=params.m1, I1=params.I1, r=r,
+                             l=params.l, dtheta=dtheta, duration=duration)
+        if bool(res.singular):
+            out[label] = None
+            out.setdefault("notes", []).append(
+                f"r = {r:g} m: the maneuver needs M12(q) = 0 (body-angle singularity)")
+        else:
+            out[label] = {"peak_torque": float(res.peak_torque),
+                          "peak_speed": float(res.peak_speed),
+                          "hinge_sweep": float(res.sweep)}
+    if out["at_r"] and out["at_r0"]:
+        out["torque_ratio"] = out["at_r"]["peak_torque"] / out["at_r0"]["peak_torque"]
+        out["speed_ratio"] = out["at_r"]["peak_speed"] / out["at_r0"]["peak_speed"]
+    return out
+
+
+def _sizing(params, dtheta, duration, q_range, limits, length) -> dict:
+    inf = math.inf
+    kwargs = dict(m0=params.m0, I0=params.I0, dtheta=dtheta, duration=duration,
+                  max_length=length if limits["max_length"] is None else limits["max_length"],
+                  **{key: inf if limits[key] is None else limits[key]
+                     for key in ("torque_limit", "speed_limit", "mass_budget")})
+    if params.appendage == "tail":
+        kwargs["q_range"] = q_range
+    try:
+        res = size_appendage(params.appendage, **kwargs)
+    except DesignError as err:
+        if err.field != "speed_limit":
+            raise
+        # A wheel without a speed limit or mass budget: any mass works, there is no lightest.
+        return {"feasible": True, "reasons": [], "best": None, "feasible_candidates": None,
+                "torque_required": formula_requirements(params, dtheta=dtheta,
+                                                        duration=duration)["torque"],
+                "notes": ["no speed limit or mass budget: every wheel mass meets the other "
+                          "limits (eq. 13 speed -> inf as m1 -> 0), so there is no lightest "
+                          "wheel; give a speed limit to size one"]}
+    return {"feasible": res.feasible, "reasons": list(res.reasons),
+            "best": None if res.best is None else res.best.as_dict(),
+            "feasible_candidates": int(res.candidates["feasible"].sum()),
+            "candidates": int(len(res.candidates["m1"])),
+            "torque_required": res.torque_required, "notes": list(res.notes)}
+
+
+def _design_check(result, params, q_range, limits, length) -> dict:
+    """The evaluated design against the limits (its eq. 12-15 values)."""
+    violates = []
+    torque_limit, speed_limit = limits["torque_limit"], limits["speed_limit"]
+    mass_budget, max_length = limits["mass_budget"], limits["max_length"]
+    if torque_limit is not None and result["torque"] > torque_limit:
+        violates.append(f"torque limit: {result['torque']:.4g} N m > {torque_limit:g} N m")
+    if speed_limit is not None and result["max_motor_speed"] > speed_limit:
+        violates.append(f"speed limit: {result['max_motor_speed']:.4g} rad/s > "
+                        f"{speed_limit:g} rad/s")
+    if mass_budget is not None and params.m1 > mass_budget:
+        violates.append(f"mass budget: m1 = {params.m1:.4g} kg > {mass_budget:g} kg")
+    if max_length is not None and length > max_length:
+        name = "l" if params.appendage == "tail" else "rho"
+        violates.append(f"max length: {name} = {length:g} m > {max_length:g} m")
+    if params.appendage == "tail" and result["hinge_sweep"] > q_range * (1 + 1e-12):
+        violates.append(f"hinge range: sweep {result['hinge_sweep_deg']:.4g} deg > "
+                        f"{math.degrees(q_range):g} deg")
+    return {"feasible": not violates, "violates": violates}

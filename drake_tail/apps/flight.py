@@ -1,0 +1,62 @@
+"""``drake-tail flight``: one flight phase with gravity and touchdown, its summary and its files.
+
+:func:`run_flight` builds the :class:`~drake_tail.drake.flight.FlightScenario` (the controller's
+model of the design off by a relative ``model_error``,
+:func:`~drake_tail.analysis.monte_carlo.perturbed_params`), flies it on the URDF plant
+(:func:`~drake_tail.drake.flight.simulate_flight`) and writes the figure and the Meshcat replay
+when asked, each atomically.
+"""
+
+from pathlib import Path
+
+from drake_tail.analysis.monte_carlo import perturbed_params
+from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.params import TemplateParams
+from drake_tail.viz.flight import plot_flight
+from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+
+__all__ = ["run_flight"]
+
+
+def run_flight(*, params: TemplateParams, model_error: float = 0.0, plot=None, html=None,
+               **fields) -> dict:
+    """Fly one flight phase and write the requested files.
+
+    Args:
+        params: the plant's design.
+        model_error: the controller's model has m1, the size (l or rho), I0 and r each
+            ``(1 + model_error)`` times the plant's (> -1).
+        plot: figure path (PNG) of pitch, hinge angle, torque and CoM height, or None.
+        html: Meshcat replay path (``.html``), or None.
+        **fields: any other :class:`~drake_tail.drake.flight.FlightScenario` field (phase,
+            control_rate, delay, noise, seed, q0, ...).
+
+    Returns:
+        :meth:`~drake_tail.drake.flight.FlightResult.summary`.
+
+    Raises:
+        DrakeTailError: a bad input (``field`` names it), Meshcat unable to start
+            (``field="html"``) or a file that cannot be written (``field="plot"`` / ``"html"``).
+    """
+    e = model_error
+    controller = perturbed_params(params, e_m1=e, e_size=e, e_I0=e, e_r=e)
+    scenario = FlightScenario(params=params, controller_params=controller, **fields).resolved()
+    meshcat = None
+    if html is not None:
+        try:
+            meshcat = start_meshcat()
+        except MeshcatUnavailable as err:
+            raise DrakeTailError(str(err), field="html") from None
+    result = simulate_flight(scenario, meshcat=meshcat)
+    if plot is not None:
+        try:
+            plot_flight(result, Path(plot))
+        except (OSError, ValueError) as err:
+            raise DrakeTailError(str(err), field="plot") from None
+    if html is not None:
+        try:
+            write_static_html(meshcat, html)
+        except OSError as err:
+            raise DrakeTailError(str(err), field="html") from None
+    return result.summary()

@@ -1,0 +1,81 @@
+"""``drake-tail maneuver``: one closed-loop maneuver of a scenario, its summary and its files.
+
+:func:`run_maneuver` simulates a :class:`~drake_tail.io.scenarios.ManeuverScenario` on the URDF
+MultibodyPlant (:func:`drake_tail.drake.maneuver.simulate`) and, only once the simulation has
+succeeded, writes the time-history figure (``plot``) and the self-contained Meshcat replay
+(``html``), each atomically.
+"""
+
+import math
+from pathlib import Path
+
+from drake_tail.drake.maneuver import simulate
+from drake_tail.io.scenarios import ManeuverScenario
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.viz.maneuver import plot_maneuver
+from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+
+__all__ = ["run_maneuver"]
+
+
+def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None,
+                 scenario_file: "str | None" = None) -> dict:
+    """Simulate ``scenario`` and write the requested files.
+
+    Args:
+        scenario: the maneuver (design, controller, angles in degrees, torque limit, ...);
+            a ``torque_limit`` of None or inf means unlimited.
+        plot: figure path (format from the suffix), or None.
+        html: Meshcat replay path (``.html``), or None.
+        scenario_file: where the scenario came from, echoed in ``inputs``.
+
+    Returns:
+        The maneuver's :meth:`~drake_tail.drake.maneuver.ManeuverResult.summary` plus
+        ``parameters`` (the design), ``inputs`` (the scenario's values in its units),
+        ``outputs`` (the written files, or None) and ``wall_time`` [s].
+
+    Raises:
+        DrakeTailError: a bad scenario value, Meshcat unable to start (``field="html"``) or a
+            file that cannot be written (``field="plot"`` / ``"html"``).
+    """
+    torque_limit = scenario.torque_limit
+    if torque_limit is not None and math.isinf(torque_limit):
+        torque_limit = None
+    meshcat = None
+    if html is not None:
+        try:
+            meshcat = start_meshcat()
+        except MeshcatUnavailable as err:  # no free port, sockets forbidden, ...
+            raise DrakeTailError(str(err), field="html") from None
+    result = simulate(params=scenario.design, controller=scenario.controller,
+                      dtheta=math.radians(scenario.dtheta_deg), duration=scenario.duration,
+                      q0=math.radians(scenario.q0_deg), body_rate=scenario.body_rate,
+                      tail_sweep=math.radians(scenario.tail_sweep_deg),
+                      torque_limit=torque_limit, settle_time=scenario.settle_time,
+                      simulator_config=scenario.simulator_config, meshcat=meshcat)
+    outputs = {"plot": None, "html": None}
+    if plot is not None:
+        try:
+            plot_maneuver(result, path=plot)
+        except (OSError, ValueError) as err:
+            raise DrakeTailError(str(err), field="plot") from None
+        outputs["plot"] = str(Path(plot))
+    if html is not None:
+        try:
+            write_static_html(meshcat, html)
+        except OSError as err:
+            raise DrakeTailError(str(err), field="html") from None
+        outputs["html"] = str(Path(html))
+    inputs = {
+        "controller": scenario.controller,
+        "dtheta_deg": scenario.dtheta_deg,
+        "duration": scenario.duration,
+        "q0_deg": scenario.q0_deg,
+        "body_rate": scenario.body_rate,
+        "tail_sweep_deg": scenario.tail_sweep_deg,
+        "torque_limit": torque_limit,
+        "settle_time": scenario.settle_time,
+        "scenario": scenario_file,
+    }
+    return {**result.summary(), "parameters": scenario.design.as_dict(), "inputs": inputs,
+            "outputs": outputs, "wall_time": result.wall_time}

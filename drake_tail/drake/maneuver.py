@@ -1,0 +1,327 @@
+"""One maneuver in closed loop: ``simulate(*, ...)`` -> :class:`ManeuverResult` (paper V-VI).
+
+:func:`plan_maneuver` resolves a request into a :class:`ManeuverPlan` (controller, targets, the
+quintic plan, gains); :func:`run_plan` builds the Diagram of
+:func:`drake_tail.drake.diagrams.build_template_diagram` (or reuses the per-process one of
+:func:`~drake_tail.drake.diagrams.cached_template_diagram` with the design written into its
+Context), simulates it and reads the logs with :func:`collect_result`. The desired trajectory is
+logged like every other signal. Gravity is off by default: a uniform field moves only the system
+CoM, not the relative motion, and a replay keeps the robot in view.
+"""
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+
+from drake_tail.drake.controllers import (
+    ControllerConfigurationError,
+    Gains,
+    check_body_angle_plan,
+    gains_for_duration,
+)
+from drake_tail.drake.diagrams import (
+    CONTROLLERS,
+    ControlledTemplate,
+    build_template_diagram,
+    cached_template_diagram,
+    default_simulator_config,
+    frame_side_view,
+    set_design,
+    set_initial_state,
+)
+from drake_tail.model.params import TemplateParams, paper_tail
+from drake_tail.model.trajectories import quintic
+
+__all__ = ["ManeuverPlan", "plan_maneuver", "ManeuverResult", "collect_result", "run_plan",
+           "simulate"]
+
+
+@dataclass
+class ManeuverPlan:
+    """What a maneuver asks, resolved: controller kind, targets, trajectories and gains."""
+
+    controller: str
+    duration: float
+    theta0: float
+    q0: float
+    body_rate: float
+    h0: float
+    theta_target: "float | None"
+    q_target: "float | None"
+    trajectory: object = None
+    gains: "Gains | None" = None
+    bang_bang_torque: "float | None" = None
+
+
+def plan_maneuver(params: TemplateParams, *, controller: str = "body-angle", dtheta: float,
+                  duration: float, q0: float, theta0: float = 0.0, body_rate: float = 0.0,
+                  tail_sweep: "float | None" = None, gains: "Gains | None" = None,
+                  bang_bang_torque: "float | None" = None, hold: float = 0.0,
+                  model_params: "TemplateParams | None" = None) -> ManeuverPlan:
+    """Resolve a maneuver request into a :class:`ManeuverPlan` (checks it; no simulation).
+
+    Args:
+        params: the plant's design (sets h0 = M11(q0) body_rate with the hinge at rest).
+        controller: ``"body-angle"`` (target theta0 + dtheta at rest in ``duration``),
+            ``"tail-angle"`` (target q0 + tail_sweep) or ``"bang-bang"`` (eq. 12, torque from
+            ``bang_bang_torque`` or -4 I0 dtheta / T^2).
+        dtheta: body rotation [rad]; duration: maneuver time [s]; q0: initial hinge angle [rad];
+        theta0: initial pitch [rad]; body_rate: initial pitch rate [rad/s].
+        tail_sweep: hinge sweep for tail-angle control [rad] (required there).
+        gains: override :func:`~drake_tail.drake.controllers.gains_for_duration`.
+        hold: time the plan holds its target after ``duration`` [s].
+        model_params: the controller's model (default ``params``).
+    """
+    if controller not in CONTROLLERS:
+        raise ControllerConfigurationError(
+            f"controller: unknown controller {controller!r}; accepted: {', '.join(CONTROLLERS)}",
+            field="controller")
+    for name, value in (("dtheta", dtheta), ("q0", q0), ("theta0", theta0),
+                        ("body_rate", body_rate)):
+        if not math.isfinite(value):
+            raise ControllerConfigurationError(f"{name} = {value}: must be finite", field=name)
+    if not (math.isfinite(duration) and duration > 0):
+        raise ControllerConfigurationError(f"duration = {duration}: accepted range > 0 s",
+                                           field="duration")
+    model_params = model_params or params
+    h0 = float(params.M11(q0) * body_rate)
+    gains = gains or gains_for_duration(duration)
+    plan = ManeuverPlan(controller=controller, duration=duration, theta0=theta0, q0=q0,
+                        body_rate=body_rate, h0=h0, theta_target=None, q_target=None, gains=gains)
+    if controller == "body-angle":
+        check_body_angle_plan(model_params, q0=q0, dtheta=dtheta, h0=h0)
+        plan.theta_target = theta0 + dtheta
+        plan.trajectory = quintic(theta0, theta0 + dtheta, duration, start_rate=body_rate,
+                                  hold=hold)
+    elif controller == "tail-angle":
+        if tail_sweep is None or not math.isfinite(tail_sweep):
+            raise ControllerConfigurationError(
+                "tail_sweep: tail-angle control needs a finite hinge sweep [rad]",
+                field="tail_sweep")
+        plan.q_target = q0 + tail_sweep
+        plan.trajectory = quintic(q0, q0 + tail_sweep, duration, hold=hold)
+    else:
+        plan.theta_target = theta0 + dtheta
+        plan.bang_bang_torque = (bang_bang_torque if bang_bang_torque is not None
+                                 else -4.0 * model_params.I0 * dtheta / duration ** 2)
+    return plan
+
+
+@dataclass
+class ManeuverResult:
+    """Time series (numpy arrays, SI units) and summary of one simulated maneuver.
+
+    ``desired`` is the logged plan ``[y_d, ydot_d, yddot_d]`` (theta_d for body-angle control,
+    q_d for tail-angle control; ``None`` for bang-bang).
+    """
+
+    params: TemplateParams
+    plan: ManeuverPlan
+    torque_limit: "float | None"
+    time: np.ndarray
+    theta: np.ndarray
+    q: np.ndarray
+    thetadot: np.ndarray
+    qdot: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    commanded_torque: np.ndarray
+    applied_torque: np.ndarray
+    momentum: np.ndarray
+    com: np.ndarray
+    desired: "np.ndarray | None" = None
+    singular: "np.ndarray | None" = None
+    wall_time: float = 0.0
+    model_params: "TemplateParams | None" = None  # the controller's model (default: params)
+
+    @property
+    def power(self) -> np.ndarray:
+        """Mechanical power at the hinge tau * qdot [W]."""
+        return self.applied_torque * self.qdot
+
+    def summary(self) -> dict:
+        """The fields of ``drake-tail maneuver --json`` (radians, N m, rad/s, W, kg m^2/s)."""
+        plan = self.plan
+        if plan.controller == "tail-angle":
+            tracking = float(np.max(np.abs(self.q - self.desired[:, 0])))
+        elif plan.controller == "body-angle":
+            tracking = float(np.max(np.abs(self.theta - self.desired[:, 0])))
+        else:
+            tracking = None
+        saturated = False
+        if self.torque_limit is not None:
+            saturated = bool(np.any(np.abs(self.commanded_torque)
+                                    > self.torque_limit * (1 + 1e-12)))
+        return {
+            "controller": plan.controller,
+            "duration": plan.duration,
+            "simulated_time": float(self.time[-1]),
+            "initial_momentum": plan.h0,
+            "peak_torque": float(np.max(np.abs(self.applied_torque))),
+            "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
+            "peak_motor_speed": float(np.max(np.abs(self.qdot))),
+            "peak_power": float(np.max(np.abs(self.power))),
+            "tail_sweep": float(self.q[-1] - self.q[0]),
+            "body_rotation": float(self.theta[-1] - self.theta[0]),
+            "final_body_angle_error": (None if plan.theta_target is None
+                                       else float(self.theta[-1] - plan.theta_target)),
+            "final_hinge_angle_error": (None if plan.q_target is None
+                                        else float(self.q[-1] - plan.q_target)),
+            "final_body_rate": float(self.thetadot[-1]),
+            "final_hinge_rate": float(self.qdot[-1]),
+            "tracking_error": tracking,
+            "momentum_drift": float(np.max(np.abs(self.momentum - self.momentum[0]))),
+            "hinge_angle_min": float(np.min(self.q)),
+            "hinge_angle_max": float(np.max(self.q)),
+            "torque_limit": self.torque_limit,
+            "saturated": saturated,
+            "singular": self._touched_singularity(),
+        }
+
+    def _touched_singularity(self) -> bool:
+        """The body-angle controller met its D* singularity: flagged at a logged sample, or
+        M12(q) of the controller's model changed sign between two samples."""
+        if self.plan.controller != "body-angle":
+            return False
+        if self.singular is not None and np.any(self.singular > 0.5):
+            return True
+        m12 = (self.model_params or self.params).M12(self.q)
+        return bool(np.any(np.sign(m12[1:]) != np.sign(m12[:-1])))
+
+
+def collect_result(controlled: ControlledTemplate, root_context, *, plan: ManeuverPlan,
+                   params: TemplateParams, torque_limit, wall_time=0.0,
+                   model_params=None) -> ManeuverResult:
+    """Read the loggers of one :class:`~drake_tail.drake.diagrams.ControlledTemplate` into a
+    :class:`ManeuverResult`."""
+    def log(logger):
+        return logger.FindLog(root_context)
+    state_log = log(controlled.state_logger)
+    states = state_log.data()[controlled.model.state_indices()].T
+    momentum = log(controlled.momentum_logger).data().T
+    desired = None
+    if controlled.desired_logger is not None:
+        desired = log(controlled.desired_logger).data().T.copy()
+    singular = None
+    if controlled.singular_logger is not None:
+        singular = log(controlled.singular_logger).data()[0]
+    return ManeuverResult(
+        params=params, plan=plan, torque_limit=torque_limit,
+        time=state_log.sample_times().copy(), x=states[:, 0], z=states[:, 1],
+        theta=states[:, 2], q=states[:, 3], thetadot=states[:, 6], qdot=states[:, 7],
+        commanded_torque=log(controlled.commanded_torque_logger).data()[0],
+        applied_torque=log(controlled.applied_torque_logger).data()[0],
+        momentum=momentum[:, 0], com=momentum[:, 1:3], desired=desired, singular=singular,
+        wall_time=wall_time, model_params=model_params)
+
+
+def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
+             torque_limit: "float | None" = None, model_params: "TemplateParams | None" = None,
+             gravity: bool = False, log_period: float = 1e-3,
+             simulator_config: "SimulatorConfig | None" = None, meshcat=None,
+             name: str = "drake_tail_maneuver", reuse: bool = False) -> ManeuverResult:
+    """Simulate a resolved ``plan`` (e.g. from :func:`plan_maneuver`, or one whose trajectory
+    comes from an optimizer) to ``t_final`` [s] from the plan's initial state and return the
+    logs. With ``reuse`` the Diagram is the process's
+    :func:`~drake_tail.drake.diagrams.cached_template_diagram` for these options, with the design,
+    the controller's model and the plan written into a fresh Context (no URDF parse; the same
+    numbers). With ``meshcat`` the run is recorded with a side view of the robot filling the
+    frame. Other arguments as in :func:`simulate`."""
+    if reuse and meshcat is not None:
+        raise ControllerConfigurationError("reuse: a recorded (meshcat) run builds its own "
+                                           "Diagram", field="reuse")
+    options = dict(controller=plan.controller, torque_limit=torque_limit, gravity=gravity,
+                   log_period=log_period, name=name)
+    if reuse:
+        built = cached_template_diagram(params.appendage, **options)
+        root = built.diagram.CreateDefaultContext()
+        set_design(built.controlled, root, params=params, model_params=model_params,
+                   gains=plan.gains, trajectory=plan.trajectory,
+                   bang_bang_torque=plan.bang_bang_torque, duration=plan.duration)
+        simulator = Simulator(built.diagram, root)
+    else:
+        built = build_template_diagram(
+            params, gains=plan.gains, trajectory=plan.trajectory,
+            bang_bang_torque=plan.bang_bang_torque, duration=plan.duration,
+            model_params=model_params, meshcat=meshcat, **options)
+        simulator = Simulator(built.diagram)
+        root = simulator.get_mutable_context()
+    ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
+    set_initial_state(built.controlled, built.plant.GetMyMutableContextFromRoot(root),
+                      theta0=plan.theta0, q0=plan.q0, h0=plan.h0, params=params)
+    if built.visualizer is not None:
+        frame_side_view(meshcat, params)
+        built.visualizer.StartRecording()
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(t_final)
+    wall = time.perf_counter() - start
+    if built.visualizer is not None:
+        built.visualizer.StopRecording()
+        built.visualizer.PublishRecording()
+    return collect_result(built.controlled, root, plan=plan, params=params,
+                          torque_limit=torque_limit, wall_time=wall, model_params=model_params)
+
+
+def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-angle",
+             dtheta: float = math.radians(10.0), duration: float = 0.2,
+             q0: float = math.radians(90.0), theta0: float = 0.0, body_rate: float = 0.0,
+             tail_sweep: "float | None" = None, torque_limit: "float | None" = None,
+             model_params: "TemplateParams | None" = None, gains: "Gains | None" = None,
+             bang_bang_torque: "float | None" = None, settle_time: "float | None" = None,
+             simulator_config: "SimulatorConfig | None" = None, gravity: bool = False,
+             log_period: "float | None" = None, meshcat=None,
+             reuse: bool = False) -> ManeuverResult:
+    """Simulate one maneuver of the URDF plant in closed loop (keyword-only, Drake style).
+
+    Args:
+        params: the plant's design (default: the paper's tail at r = 0.4 m).
+        controller: ``"body-angle"`` (eq. 19), ``"tail-angle"`` (eq. 17), ``"bang-bang"`` (eq. 12).
+        dtheta: body rotation [rad] (body-angle and bang-bang), default 10 deg.
+        duration: maneuver time T [s], default 0.2.
+        q0: initial hinge angle [rad], default +90 deg (tail straight down, docs/errata.md
+            item 8).
+        theta0: initial pitch [rad]. body_rate: initial pitch rate [rad/s] (sets h0).
+        tail_sweep: hinge sweep [rad] for tail-angle control (default -pi).
+        torque_limit: hinge effort limit [N m] written into the URDF (Drake clamps to it).
+        model_params: the controllers' model (default ``params``; give a wrong one to test
+            robustness).
+        gains: PD gains (default :func:`~drake_tail.drake.controllers.gains_for_duration`).
+        bang_bang_torque: first-half torque [N m] (default -4 I0 dtheta / T^2, eq. 12).
+        settle_time: simulated time after the maneuver [s] (default T / 4).
+        simulator_config: Drake SimulatorConfig (default
+            :func:`~drake_tail.drake.diagrams.default_simulator_config`).
+        gravity: Drake's gravity on (default off: it moves only the system CoM on a parabola).
+        log_period: logging period [s] (default min(1 ms, (T + settle) / 200); 0 logs every
+            integrator step). Periodic logging ends an integrator step at every sample.
+        meshcat: a Meshcat instance: adds a MeshcatVisualizer and records the run, seen from the
+            side (see :mod:`drake_tail.viz.replay`).
+        reuse: run on this process's cached Diagram for the appendage and options (see
+            :func:`run_plan`): for studies that simulate many designs.
+
+    Returns:
+        :class:`ManeuverResult`.
+    """
+    params = params or paper_tail()
+    params.validate()
+    if controller == "tail-angle" and tail_sweep is None:
+        tail_sweep = -math.pi
+    settle_time = duration / 4 if settle_time is None else settle_time
+    if not (math.isfinite(settle_time) and settle_time >= 0):
+        raise ControllerConfigurationError(f"settle_time = {settle_time}: accepted range >= 0 s",
+                                           field="settle_time")
+    t_final = duration + settle_time
+    if log_period is None:
+        log_period = min(1e-3, t_final / 200)
+    if not (math.isfinite(log_period) and log_period >= 0):
+        raise ControllerConfigurationError(f"log_period = {log_period}: accepted range >= 0 s "
+                                           "(0 logs every integrator step)", field="log_period")
+    plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration, q0=q0,
+                         theta0=theta0, body_rate=body_rate, tail_sweep=tail_sweep, gains=gains,
+                         bang_bang_torque=bang_bang_torque, model_params=model_params)
+    return run_plan(params, plan, torque_limit=torque_limit, model_params=model_params,
+                    gravity=gravity, log_period=log_period, t_final=t_final,
+                    simulator_config=simulator_config, meshcat=meshcat, reuse=reuse)

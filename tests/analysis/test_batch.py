@@ -1,0 +1,152 @@
+"""The batch engine (drake_tail.analysis.batch) against independent truths: the Drake flight
+Diagram sample by sample, the closed forms of a perfect continuous loop (eqs. 3, 20), RK4's
+order under step halving, and the sampled loop's first-order convergence in the control period."""
+import math
+
+import numpy as np
+import pytest
+
+from drake_tail.analysis.batch import (
+    DEFAULT_MAX_STEP,
+    BatchError,
+    batch_from_scenarios,
+    simulate_batch,
+)
+from drake_tail.analysis.monte_carlo import perturbed_params
+from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.model.flight_phase import PHASES
+from drake_tail.model.params import paper_tail, paper_wheel
+from drake_tail.model.sampling import random_params
+
+PITCH_TOLERANCE = 1e-6  # [rad] batch vs Drake at touchdown
+
+
+def _random_scenarios(seed, count, **fields):
+    """Seeded random designs, model and lift-off-rate errors (+-10 %), control rates, torque
+    limits and phases (the hinge range left open: random tails sweep anywhere)."""
+    rng = np.random.default_rng(seed)
+    scenarios = []
+    for i in range(count):
+        p = random_params(rng)
+        e = rng.uniform(-0.1, 0.1, 5)
+        options = dict(control_rate=(250.0, 500.0, 1000.0)[i % 3],
+                       torque_limit=(None, 80.0)[i % 2], phase=("extended", "gathered")[i % 2],
+                       q_min=-math.inf, q_max=math.inf)
+        options.update(fields)
+        scenarios.append(FlightScenario(
+            params=p, controller_params=perturbed_params(p, e_m1=e[0], e_size=e[1], e_I0=e[2],
+                                                         e_r=e[3]),
+            liftoff_rate_error=e[4], **options))
+    return scenarios
+
+
+def _compare(scenario):
+    drake = simulate_flight(scenario, reuse=True)
+    batch = simulate_batch(batch_from_scenarios([scenario]))
+    td = drake.touchdown_state
+    return drake, batch, {
+        "pitch": abs(batch.touchdown_pitch[0] - td["theta"]),
+        "hinge": abs(batch.touchdown_hinge_angle[0] - td["q"]),
+        "rate": abs(batch.touchdown_body_rate[0] - td["thetadot"])}
+
+
+@pytest.mark.parametrize("seed", [11, 12])
+def test_batch_matches_the_drake_diagram_sample_by_sample(seed):
+    """Random designs, +-10 % model and rate errors, 250 Hz - 1 kHz, with and without an effort
+    limit: touchdown pitch within 1e-6 rad of the Drake Diagram's (measured <= ~1e-11 rad), hinge
+    angle and body rate within 1e-5, the same saturation verdict and the same side of the 1 deg
+    tolerance."""
+    for scenario in _random_scenarios(seed, 4):
+        drake, batch, diff = _compare(scenario)
+        assert diff["pitch"] <= PITCH_TOLERANCE
+        assert diff["hinge"] <= 1e-5 and diff["rate"] <= 1e-5
+        assert bool(batch.saturated[0]) == drake.saturated
+        tolerance = math.radians(1.0)
+        assert (abs(batch.touchdown_pitch[0] - scenario.resolved().touchdown_pitch) < tolerance
+                ) == (abs(drake.touchdown_pitch_error) < tolerance)
+        assert batch.peak_torque[0] == pytest.approx(drake.peak_torque, rel=1e-6, abs=1e-9)
+
+
+def test_perfect_continuous_loop_meets_the_closed_forms():
+    """Continuous control on an exact model tracks the plan exactly: the body lands at the
+    lift-off pitch at rest (1e-8 rad, 1e-6 rad/s; measured ~1e-12), the momentum
+    h0 = M11(q0) omega is conserved (1e-7 kg m^2/s; measured 1.3e-8) and the appendage carries
+    it all, qdot_td = h0 / M12(q_td) (eq. 20); a wheel's hinge turns by h0 dt / I1 (M11, M12
+    constant)."""
+    scenarios = [FlightScenario(params=p, phase=phase) for p in (paper_tail(), paper_wheel())
+                 for phase in PHASES]
+    result = simulate_batch(batch_from_scenarios(scenarios))
+    for i, s in enumerate(scenarios):
+        s = s.resolved()
+        p = s.params
+        assert abs(result.touchdown_pitch[i] - s.touchdown_pitch) <= 1e-8
+        assert abs(result.touchdown_body_rate[i]) <= 1e-6
+        assert result.h0[i] == pytest.approx(float(p.M11(s.q0)) * s.body_rate, rel=1e-14)
+        assert result.momentum_drift[i] <= 1e-7
+        q_td = result.touchdown_hinge_angle[i]
+        assert result.touchdown_hinge_rate[i] == pytest.approx(
+            result.h0[i] / float(p.M12(q_td)), rel=1e-6)
+        if p.appendage == "wheel":
+            assert q_td == pytest.approx(s.q0 + result.h0[i] * PHASES[s.phase].duration / p.I1,
+                                         abs=1e-8)
+
+
+def test_rk4_step_halving_and_order():
+    """The default step (0.25 ms) is within 1e-9 rad of the step-halved touchdown pitch
+    (measured ~1e-12 - 1e-10) on random flights, and the step-halving differences fall ~16x per
+    halving (RK4 is fourth order; ratio in [10, 24])."""
+    scenarios = _random_scenarios(3, 12, control_rate=1000.0, torque_limit=None)
+    batch = batch_from_scenarios(scenarios)
+    pitch = {h: simulate_batch(batch, max_step=h).touchdown_pitch
+             for h in (4 * DEFAULT_MAX_STEP, 2 * DEFAULT_MAX_STEP, DEFAULT_MAX_STEP,
+                       DEFAULT_MAX_STEP / 2)}
+    steps = sorted(pitch, reverse=True)
+    differences = [np.max(np.abs(pitch[a] - pitch[b])) for a, b in zip(steps[:-1], steps[1:])]
+    assert differences[-1] <= 1e-9
+    assert 10.0 <= differences[0] / differences[1] <= 24.0
+
+
+@pytest.mark.parametrize("phase", list(PHASES))
+def test_sampled_control_error_halves_with_the_period(phase):
+    """Zero-order-held torque: the touchdown error (the continuous loop's is ~0, above) is first
+    order in the period: halving it from 2 ms to 1 ms and to 0.5 ms halves the error (ratio in
+    [1.6, 2.4]), and it is not zero."""
+    rates = (500.0, 1000.0, 2000.0)
+    scenarios = [FlightScenario(params=p, phase=phase, control_rate=rate)
+                 for p in (paper_tail(), paper_wheel()) for rate in rates]
+    errors = np.array(_touchdown_errors(scenarios)).reshape(2, 3)
+    for row in errors:
+        assert np.all(np.abs(row) > 1e-7)
+        assert 1.6 <= row[0] / row[1] <= 2.4 and 1.6 <= row[1] / row[2] <= 2.4
+
+
+def _touchdown_errors(scenarios):
+    """Touchdown pitch errors [rad], one batch per scenario (a batch shares one control rate)."""
+    errors = []
+    for s in scenarios:
+        r = simulate_batch(batch_from_scenarios([s]))
+        errors.append(r.touchdown_pitch[0] - s.resolved().touchdown_pitch)
+    return errors
+
+
+def test_results_do_not_depend_on_the_batch():
+    """A flight's outputs are bitwise the same alone, in a sub-batch and in the whole batch."""
+    scenarios = _random_scenarios(5, 9, control_rate=1000.0, torque_limit=None)
+    batch = batch_from_scenarios(scenarios)
+    whole = simulate_batch(batch)
+    for index in (slice(0, 4), slice(4, 9), np.array([7]), np.array([8, 0, 3])):
+        part = simulate_batch(batch.take(index))
+        for name in ("touchdown_pitch", "touchdown_hinge_angle", "peak_torque", "hinge_min"):
+            assert np.array_equal(getattr(part, name), getattr(whole, name)[index])
+
+
+def test_bad_batches_are_refused():
+    batch = batch_from_scenarios([FlightScenario(control_rate=1000.0)])
+    with pytest.raises(BatchError, match="max_step"):
+        simulate_batch(batch, max_step=0.0)
+    with pytest.raises(BatchError, match="control_rate"):
+        batch_from_scenarios([FlightScenario(control_rate=1000.0),
+                              FlightScenario(control_rate=500.0)])
+    batch.end_time = np.array([-1.0])
+    with pytest.raises(BatchError, match="end_time"):
+        simulate_batch(batch)

@@ -1,0 +1,36 @@
+"""The task executor (drake_tail.analysis.parallel): order, failures, progress."""
+import io
+import math
+
+import pytest
+
+from drake_tail.analysis.parallel import Progress, TaskError, run_tasks
+
+
+def test_run_tasks_in_order_serial_and_on_a_pool():
+    tasks = list(range(12))
+    expected = [math.factorial(n) for n in tasks]
+    assert run_tasks(math.factorial, tasks, processes=1, progress=False) == expected
+    assert run_tasks(math.factorial, tasks, processes=2, progress=False) == expected
+    assert run_tasks(math.factorial, [], progress=False) == []
+
+
+def test_run_tasks_reports_the_failing_task():
+    for processes in (1, 2):
+        with pytest.raises(TaskError, match="task 2 failed: ValueError") as info:
+            run_tasks(math.sqrt, [4.0, 1.0, -1.0, 9.0], processes=processes, progress=False)
+        assert info.value.index == 2 and info.value.task == -1.0
+    with pytest.raises(ValueError, match="processes"):
+        run_tasks(math.sqrt, [1.0], processes=0, progress=False)
+
+
+def test_progress_bar_without_a_terminal():
+    stream = io.StringIO()
+    bar = Progress(20, label="demo", stream=stream)
+    for _ in range(20):
+        bar.update()
+    lines = stream.getvalue().splitlines()
+    assert lines[-1].startswith("demo: 20/20 (100 %)") and 10 <= len(lines) <= 11
+    silent = io.StringIO()
+    Progress(3, enabled=False, stream=silent).update()
+    assert silent.getvalue() == ""

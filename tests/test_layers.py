@@ -1,0 +1,194 @@
+"""The package's architecture: every module imports, imports flow one way down the layers, no
+function-level imports of drake_tail, no import cycle, and every public module declares
+``__all__``.
+
+Layers, lowest first: model < symbolic < drake < io < analysis < viz < apps < cli. A module may
+import its own layer or a lower one. The top-level ``drake_tail/__init__.py`` is the facade (it
+re-exports the main entry points and may import any layer; no layer may import it), and
+``drake_tail.data`` / ``drake_tail.urdf`` are resource packages anyone may use. The checks read
+each module's source with :mod:`ast`, so they see every import statement, executed or not.
+"""
+
+import ast
+import importlib
+import importlib.util
+import pkgutil
+
+import pytest
+
+import drake_tail
+
+LAYERS = ("model", "symbolic", "drake", "io", "analysis", "viz", "apps", "cli")
+RESOURCES = ("drake_tail.data", "drake_tail.urdf")
+FACADE = "drake_tail"
+
+
+def _module_names() -> list:
+    names = [FACADE]
+    for info in pkgutil.walk_packages(drake_tail.__path__, prefix=f"{FACADE}."):
+        if info.name.rsplit(".", 1)[-1] == "__main__":
+            continue  # runs the command line when imported
+        names.append(info.name)
+    return sorted(names)
+
+
+MODULES = _module_names()
+
+
+def _source(name: str) -> "tuple[str, bool]":
+    """(file path, is_package) of module ``name``, found without importing it."""
+    spec = importlib.util.find_spec(name)
+    return spec.origin, spec.submodule_search_locations is not None
+
+
+def _is_resource(name: str) -> bool:
+    return any(name == r or name.startswith(r + ".") for r in RESOURCES)
+
+
+def _layer(name: str) -> "int | None":
+    """Index of ``name``'s layer in LAYERS; None for the facade and the resources."""
+    parts = name.split(".")
+    if len(parts) < 2 or _is_resource(name):
+        return None
+    return LAYERS.index(parts[1]) if parts[1] in LAYERS else None
+
+
+def _imports(name: str) -> list:
+    """``(target module, line, function-level)`` for each drake_tail import of module ``name``.
+
+    ``from X import y`` counts as importing ``X.y`` when that is a module, else ``X``."""
+    path, is_package = _source(name)
+    with open(path, encoding="utf-8") as file:
+        tree = ast.parse(file.read(), filename=path)
+    package = name if is_package else name.rpartition(".")[0]
+    found = []
+
+    def visit(node, in_function):
+        for child in ast.iter_child_nodes(node):
+            nested = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef,
+                                                       ast.Lambda))
+            if isinstance(child, ast.Import):
+                for alias in child.names:
+                    found.append((alias.name, child.lineno, in_function))
+            elif isinstance(child, ast.ImportFrom):
+                if child.level:
+                    base = package.split(".")
+                    base = base[:len(base) - (child.level - 1)]
+                    module = ".".join(base + ([child.module] if child.module else []))
+                else:
+                    module = child.module or ""
+                for alias in child.names:
+                    candidate = f"{module}.{alias.name}"
+                    target = candidate if candidate in MODULES else module
+                    found.append((target, child.lineno, in_function))
+            visit(child, nested)
+
+    visit(tree, False)
+    unique = dict.fromkeys(found)  # one entry per statement and target, in source order
+    return [(target, line, inner) for target, line, inner in unique
+            if target == FACADE or target.startswith(FACADE + ".")]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_module_imports(name):
+    importlib.import_module(name)
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m != FACADE])
+def test_imports_flow_down_the_layers(name):
+    """No upward import, no import of the facade from inside, no function-level import."""
+    own = _layer(name)
+    problems = []
+    for target, line, in_function in _imports(name):
+        if in_function:
+            problems.append(f"line {line}: function-level import of {target}")
+        if target == FACADE:
+            problems.append(f"line {line}: imports the facade {FACADE} (import the module that "
+                            "defines the name)")
+            continue
+        if _is_resource(target) or own is None:
+            continue
+        theirs = _layer(target)
+        if theirs is not None and theirs > own:
+            problems.append(f"line {line}: {LAYERS[own]} imports the higher layer "
+                            f"{LAYERS[theirs]} ({target})")
+    assert not problems, f"{name}:\n  " + "\n  ".join(problems)
+
+
+def _graph() -> dict:
+    """Module-level import edges between drake_tail modules (the facade left out)."""
+    graph = {}
+    for name in MODULES:
+        if name == FACADE:
+            continue
+        graph[name] = sorted({target for target, _, in_function in _imports(name)
+                              if not in_function and target in MODULES and target != FACADE
+                              and target != name})
+    return graph
+
+
+def _cycles(graph: dict) -> list:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on_stack, components = {}, {}, [], set(), []
+
+    def connect(node):
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for nxt in graph.get(node, ()):
+            if nxt not in index:
+                connect(nxt)
+                low[node] = min(low[node], low[nxt])
+            elif nxt in on_stack:
+                low[node] = min(low[node], index[nxt])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                components.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            connect(node)
+    return components
+
+
+def test_cycle_finder_finds_a_planted_cycle():
+    graph = {"a": ["b"], "b": ["c"], "c": ["a"], "d": ["a"], "e": []}
+    assert _cycles(graph) == [["a", "b", "c"]]
+    assert _cycles({"a": ["b"], "b": []}) == []
+
+
+def test_no_import_cycle():
+    cycles = _cycles(_graph())
+    assert not cycles, "import cycles:\n  " + "\n  ".join(" <-> ".join(c) for c in cycles)
+
+
+def _public(name: str) -> bool:
+    return not any(part.startswith("_") for part in name.split("."))
+
+
+def _binds_names(name: str) -> bool:
+    """True when the module's source defines or imports anything (a package ``__init__`` that
+    holds only its docstring exports nothing and needs no ``__all__``)."""
+    path, _ = _source(name)
+    with open(path, encoding="utf-8") as file:
+        tree = ast.parse(file.read())
+    return any(not (isinstance(node, ast.Expr) and isinstance(node.value, ast.Constant))
+               for node in tree.body)
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if _public(m) and not _is_resource(m)])
+def test_public_module_declares_all(name):
+    if not _binds_names(name):
+        pytest.skip("docstring-only package")
+    module = importlib.import_module(name)
+    assert hasattr(module, "__all__"), f"{name} has no __all__"
+    missing = [item for item in module.__all__ if not hasattr(module, item)]
+    assert not missing, f"{name}.__all__ names undefined {missing}"
+    assert len(set(module.__all__)) == len(module.__all__), f"{name}.__all__ has duplicates"

@@ -1,0 +1,27 @@
+"""Tests of drake_tail.viz.design: the formula-vs-simulation figure (the sweep plots are checked
+by tests/apps/test_sweep.py, which writes them)."""
+
+import matplotlib.image
+import pytest
+
+from drake_tail.analysis.comparison import formula_vs_simulation
+from drake_tail.viz.design import plot_formula_vs_simulation
+
+R_VALUES = (0.0, 0.2, 0.4)
+
+
+@pytest.fixture(scope="module")
+def deviations():
+    """formula_vs_simulation for the paper's tail (eq. 14 mass, 0.476 kg) and wheel, r = 0, 0.2,
+    0.4 m, with the calibrated bang-bang."""
+    return {appendage: formula_vs_simulation(appendage, R_VALUES)
+            for appendage in ("tail", "wheel")}
+
+
+def test_plot_formula_vs_simulation(deviations, tmp_path):
+    path = tmp_path / "deviation.png"
+    figure = plot_formula_vs_simulation(deviations, path)
+    assert len(figure.axes) == 3
+    image = matplotlib.image.imread(path)
+    assert image.ndim == 3 and image.shape[0] > 200
+    plot_formula_vs_simulation(deviations["tail"])          # a plain list works too
