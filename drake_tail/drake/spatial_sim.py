@@ -1,0 +1,406 @@
+"""Closed-loop Diagrams of the spatial templates and keyword-only simulation entry points.
+
+* :func:`simulate_cone` - the tail's direction traces a cone n times (phi(t) a rest-to-rest
+  quintic from 0 to 2 pi n, or any given phi trajectory), tracked by computed torque
+  (:class:`~drake_tail.drake.spatial_systems.ShapeTrackingController`); reports the body's net
+  rotation at zero momentum (the geometric phase).
+* :func:`simulate_reorientation` - ``wheels3``: a rest-to-rest quintic rotation about a fixed axis
+  to a target attitude (:class:`~drake_tail.drake.spatial_systems.So3WheelController`);
+  ``tail2``: the cone loops of a :class:`ConeLoop` plan (from
+  :mod:`drake_tail.analysis.cone_planner`), tracked in closed loop.
+* :func:`simulate_spatial_maneuver` - the planar body-angle maneuver (eq. 19) in 3D:
+  :class:`~drake_tail.drake.spatial_systems.PitchYawController` on pitch and yaw.
+
+Every result carries numpy logs (SI units) and a ``summary()`` dict. The integrator is Drake's
+error-controlled RK5 at accuracy 1e-10 unless a SimulatorConfig is given.
+"""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.math import RollPitchYaw, RotationMatrix
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
+
+from ..model import spatial_kinematics as sk
+from ..model.spatial_params import SpatialParams, paper_spatial_tail, paper_spatial_wheels
+from ..params import ParameterError
+from ..trajectories import quintic
+from .spatial_plant import make_spatial_plant
+from .spatial_systems import (ConeDrive, PitchYawController, ShapeTrackingController,
+                              So3WheelController, SpatialMomentumMonitor)
+
+__all__ = ["ConeLoop", "SpatialResult", "default_spatial_simulator_config", "rotation_vector",
+           "simulate_cone", "simulate_reorientation", "simulate_spatial_maneuver"]
+
+
+def default_spatial_simulator_config() -> SimulatorConfig:
+    """Drake's error-controlled RK5 at accuracy 1e-10 (net rotations reproduce to ~1e-9 rad)."""
+    return SimulatorConfig(integration_scheme="runge_kutta5", accuracy=1e-10,
+                           max_step_size=0.01, use_error_control=True)
+
+
+def rotation_vector(R) -> np.ndarray:
+    """Axis x angle [rad] of a rotation matrix (Drake's AngleAxis), angle in [0, pi]."""
+    angle_axis = RotationMatrix(np.asarray(R, dtype=float)).ToAngleAxis()
+    return angle_axis.angle() * np.asarray(angle_axis.axis())
+
+
+@dataclasses.dataclass(frozen=True)
+class ConeLoop:
+    """``cycles`` loops of the tail direction around the cone u(phi) of
+    :func:`~drake_tail.model.spatial_kinematics.cone_direction` (half-angle ``cone_angle``, axis
+    tilted by ``tilt_pitch`` / ``tilt_yaw`` [rad] from straight back), phi from 0 to 2 pi cycles
+    (negative cycles run the loop backwards)."""
+
+    cone_angle: float
+    cycles: float = 1.0
+    tilt_pitch: float = 0.0
+    tilt_yaw: float = 0.0
+
+    def start_shape(self) -> tuple:
+        """(psi, q) [rad] at phi = 0 (where the loop starts and ends)."""
+        return sk.shape_from_direction(sk.cone_direction(
+            self.cone_angle, 0.0, tilt_pitch=self.tilt_pitch, tilt_yaw=self.tilt_yaw))
+
+
+@dataclasses.dataclass
+class SpatialResult:
+    """Logs of one spatial simulation (numpy, SI units) and its summary.
+
+    Attributes:
+        kind: ``"cone"``, ``"reorientation"`` or ``"maneuver"``.
+        params: the plant's design.
+        time: sample times [s]; quaternion: R_WB as [qw, qx, qy, qz] per sample; shape, shape_rate:
+            the appendage's joint angles [rad] and rates [rad/s]; torque: the applied actuation
+            (the plant's net_actuation) [N m]; momentum: angular momentum about the system CoM in W
+            [kg m^2/s]; com: system CoM [m].
+        target: R_WB asked for at the end (None for a cone).
+        wall_time: simulation wall time [s].
+    """
+
+    kind: str
+    params: SpatialParams
+    time: np.ndarray
+    quaternion: np.ndarray
+    shape: np.ndarray
+    shape_rate: np.ndarray
+    torque: np.ndarray
+    momentum: np.ndarray
+    com: np.ndarray
+    target: "np.ndarray | None" = None
+    info: dict = dataclasses.field(default_factory=dict)
+    wall_time: float = 0.0
+
+    def rotation(self, k: int) -> np.ndarray:
+        """R_WB at sample ``k``."""
+        q = self.quaternion[k]
+        return RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
+
+    @property
+    def net_rotation_vector(self) -> np.ndarray:
+        """Rotation vector of R_WB(end) R_WB(0)^T, in W [rad]."""
+        return rotation_vector(self.rotation(-1) @ self.rotation(0).T)
+
+    @property
+    def momentum_drift(self) -> float:
+        """max_t |h(t) - h(0)| [kg m^2/s]."""
+        return float(np.max(np.linalg.norm(self.momentum - self.momentum[0], axis=1)))
+
+    def rpy(self) -> np.ndarray:
+        """Roll, pitch, yaw [rad] of R_WB = Rz(yaw) Ry(pitch) Rx(roll) per sample (Drake)."""
+        return np.array([RollPitchYaw(RotationMatrix(self.rotation(k))).vector()
+                         for k in range(len(self.time))])
+
+    def summary(self) -> dict:
+        """Scalars and vectors of the run (radians, N m, rad/s, kg m^2/s, s)."""
+        out = {
+            "kind": self.kind,
+            "simulated_time": float(self.time[-1]),
+            "net_rotation_vector": self.net_rotation_vector.tolist(),
+            "net_rotation_deg": float(math.degrees(np.linalg.norm(self.net_rotation_vector))),
+            "momentum_drift": self.momentum_drift,
+            "initial_momentum": float(np.linalg.norm(self.momentum[0])),
+            "peak_torques": np.max(np.abs(self.torque), axis=0).tolist(),
+            "peak_torque": float(np.max(np.abs(self.torque))),
+            "peak_shape_rates": np.max(np.abs(self.shape_rate), axis=0).tolist(),
+            "wall_time": self.wall_time,
+        }
+        if self.target is not None:
+            err = rotation_vector(self.target.T @ self.rotation(-1))
+            out["final_attitude_error"] = float(np.linalg.norm(err))
+        if self.params.appendage == "tail2":
+            u0 = sk.tail_direction(*self.shape[0])
+            u1 = sk.tail_direction(*self.shape[-1])
+            out["final_tail_direction_error"] = float(
+                math.atan2(np.linalg.norm(np.cross(u0, u1)), float(u0 @ u1)))
+            out["peak_hinge_rate"] = float(np.max(np.abs(self.shape_rate[:, 1])))
+        out.update(self.info)
+        return out
+
+
+# ----------------------------------------------------------------------------- helpers
+def _check_positive(name, value, unit):
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ParameterError(f"{name} = {value}: accepted range > 0 {unit}")
+    return float(value)
+
+
+def _run(builder, plant, model, controller_torque, *, t_final, set_state, simulator_config,
+         meshcat, scene_graph, log_period, kind, params, target=None, info=None,
+         camera=None):
+    monitor = builder.AddSystem(SpatialMomentumMonitor(model))
+    builder.Connect(plant.get_state_output_port(), monitor.plant_state_input)
+    builder.Connect(controller_torque, plant.get_actuation_input_port())
+    state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
+    torque_log = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period)
+    momentum_log = LogVectorOutput(monitor.momentum_output, builder, log_period)
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(simulator_config or default_spatial_simulator_config(), simulator)
+    root = simulator.get_mutable_context()
+    set_state(plant.GetMyMutableContextFromRoot(root))
+    if visualizer is not None:
+        meshcat.Delete()
+        if camera is not None:
+            meshcat.SetCameraPose(camera_in_world=camera[0], target_in_world=camera[1])
+        visualizer.StartRecording()
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(t_final)
+    wall = time.perf_counter() - start
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    states = state_log.FindLog(root).data().T
+    nq = plant.num_positions()
+    qi, vi = model.shape_position_indices(), model.shape_velocity_indices()
+    momentum = momentum_log.FindLog(root).data().T
+    return SpatialResult(
+        kind=kind, params=params, time=state_log.FindLog(root).sample_times().copy(),
+        quaternion=states[:, :4], shape=states[:, qi], shape_rate=states[:, nq + vi],
+        torque=torque_log.FindLog(root).data().T, momentum=momentum[:, :3], com=momentum[:, 3:],
+        target=target, info=info or {}, wall_time=wall)
+
+
+DEFAULT_CAMERA = ([-1.6, -2.2, 1.2], [0.0, 0.0, 0.0])  # perspective from behind-left-above
+
+
+def _add_cone(builder, plant, model, loop: ConeLoop, *, phi_trajectory, kp, kv):
+    source = builder.AddSystem(TrajectorySource(phi_trajectory, output_derivative_order=2))
+    source.set_name("phi_plan")
+    drive = builder.AddSystem(ConeDrive(loop.cone_angle, tilt_pitch=loop.tilt_pitch,
+                                        tilt_yaw=loop.tilt_yaw))
+    controller = builder.AddSystem(ShapeTrackingController(
+        plant, model.shape_velocity_indices(), kp=kp, kv=kv))
+    builder.Connect(source.get_output_port(), drive.phi_input)
+    builder.Connect(drive.desired_shape_output, controller.desired_shape_input)
+    builder.Connect(plant.get_state_output_port(), controller.plant_state_input)
+    return controller
+
+
+# ----------------------------------------------------------------------------- cone
+def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = math.radians(30),
+                  cycles: float = 1.0, period: float = 1.0, tilt_pitch: float = 0.0,
+                  tilt_yaw: float = 0.0, phi_trajectory=None, settle_time: "float | None" = None,
+                  torque_limit: "float | None" = None, simulator_config=None,
+                  log_period: "float | None" = None, meshcat=None, target=None,
+                  kind: str = "cone") -> SpatialResult:
+    """Drive the tail around a cone ``cycles`` times starting at rest, zero momentum, body level.
+
+    Args:
+        params: a ``tail2`` design (default :func:`paper_spatial_tail`).
+        cone_angle: half-angle a [rad], in (0, 90 deg) (the gimbal is singular at q = +-90 deg).
+        cycles: number of loops n (non-zero; n > 0 runs phi upwards, u going from
+            (-cos a, 0, -sin a) to (-cos a, -sin a, 0) first, i.e. down, then right; n < 0 the
+            other way).
+        period: time per loop [s]; phi(t) = quintic from 0 to 2 pi n in n * period (at rest at
+            both ends, so the tail starts and stops smoothly).
+        tilt_pitch, tilt_yaw: tilt of the cone's axis [rad] (:class:`ConeLoop`).
+        phi_trajectory: any PiecewisePolynomial phi(t) [rad] instead of the quintic (starting at
+            0 at rest); the net rotation depends on its path only.
+        settle_time: simulated time after phi stops [s] (default 0.1 period).
+        torque_limit: effort limit of both tail motors [N m] (None: unlimited).
+        target: optional R_WB to report ``final_attitude_error`` against.
+        meshcat: record the run into this Meshcat.
+
+    Returns:
+        :class:`SpatialResult` (``summary()["net_rotation_vector"]`` is the geometric phase).
+    """
+    params = params or paper_spatial_tail()
+    params.validate()
+    if params.appendage != "tail2":
+        raise ParameterError("appendage: cone loops need appendage 'tail2'")
+    if not (math.isfinite(cone_angle) and 0 < cone_angle < math.pi / 2):
+        raise ParameterError(f"cone_angle = {cone_angle}: accepted range 0 < a < pi/2 rad")
+    if not (math.isfinite(cycles) and cycles != 0):
+        raise ParameterError(f"cycles = {cycles}: accepted: a finite non-zero number of loops")
+    period = _check_positive("period", period, "s")
+    loop = ConeLoop(cone_angle=cone_angle, cycles=cycles, tilt_pitch=tilt_pitch,
+                    tilt_yaw=tilt_yaw)
+    if phi_trajectory is None:
+        phi_trajectory = quintic(0.0, 2 * math.pi * cycles, abs(cycles) * period)
+    t_move = phi_trajectory.end_time()
+    settle_time = 0.1 * period if settle_time is None else settle_time
+    builder = DiagramBuilder()
+    plant, model, scene_graph = make_spatial_plant(params, torque_limit=torque_limit,
+                                                   builder=builder)
+    wn = 20.0 / period
+    controller = _add_cone(builder, plant, model, loop, phi_trajectory=phi_trajectory,
+                           kp=wn ** 2, kv=2 * wn)
+    start = loop.start_shape()
+    t_final = t_move + settle_time
+    return _run(builder, plant, model, controller.torque_output, t_final=t_final,
+                set_state=lambda ctx: model.set_state(ctx, shape=start),
+                simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
+                log_period=log_period if log_period is not None else t_final / 500,
+                kind=kind, params=params, target=target, camera=DEFAULT_CAMERA,
+                info={"cone_angle": cone_angle, "cycles": cycles, "period": period,
+                      "tilt_pitch": tilt_pitch, "tilt_yaw": tilt_yaw})
+
+
+# ----------------------------------------------------------------------------- reorientation
+def _target_rotation(target) -> np.ndarray:
+    if isinstance(target, RollPitchYaw):
+        return RotationMatrix(target).matrix()
+    if isinstance(target, RotationMatrix):
+        return target.matrix()
+    target = np.asarray(target, dtype=float)
+    if target.shape == (3,):
+        return RotationMatrix(RollPitchYaw(target)).matrix()
+    if target.shape == (3, 3):
+        return RotationMatrix(target).matrix()
+    raise ParameterError("target: accepted: roll-pitch-yaw [rad] (3), a 3 x 3 rotation matrix, "
+                         "RollPitchYaw or RotationMatrix")
+
+
+def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0, 0.0, 0.0),
+                           duration: float = 0.5, cone_plan: "ConeLoop | None" = None,
+                           settle_time: "float | None" = None,
+                           torque_limit: "float | None" = None, bandwidth: float = 10.0,
+                           simulator_config=None, log_period: "float | None" = None,
+                           meshcat=None) -> SpatialResult:
+    """Rest-to-rest reorientation from level to ``target`` at zero momentum.
+
+    Args:
+        params: ``wheels3`` (default :func:`paper_spatial_wheels`) or ``tail2``.
+        target: final R_WB: roll-pitch-yaw [rad] (Drake's RollPitchYaw, R = Rz Ry Rx), a 3 x 3
+            matrix, RollPitchYaw or RotationMatrix.
+        duration: maneuver time T [s] (wheels3: the quintic's time; tail2: the whole loop plan).
+        cone_plan: tail2 only, the loops that reach ``target``
+            (:func:`drake_tail.analysis.cone_planner.plan_cone_reorientation`).
+        settle_time: simulated time after the plan [s] (default T / 4).
+        torque_limit: effort limit of every actuator [N m]; ``feasible`` in the summary says
+            whether the unlimited plan stays within it.
+        bandwidth: wn T of the feedback (wheels3: kR = wn^2, kw = 2 wn).
+
+    Returns:
+        :class:`SpatialResult`; summary has ``final_attitude_error`` [rad], ``peak_torques``,
+        ``feasible`` (and for tail2 ``final_tail_direction_error``).
+    """
+    params = params or paper_spatial_wheels()
+    params.validate()
+    duration = _check_positive("duration", duration, "s")
+    R_target = _target_rotation(target)
+    settle_time = duration / 4 if settle_time is None else settle_time
+    if params.appendage == "tail2":
+        if cone_plan is None:
+            raise ParameterError("cone_plan: a tail2 reorientation needs a ConeLoop plan "
+                                 "(drake_tail.analysis.cone_planner.plan_cone_reorientation)")
+        result = simulate_cone(params=params, cone_angle=cone_plan.cone_angle,
+                               cycles=cone_plan.cycles, period=duration / abs(cone_plan.cycles),
+                               tilt_pitch=cone_plan.tilt_pitch, tilt_yaw=cone_plan.tilt_yaw,
+                               settle_time=settle_time, torque_limit=torque_limit,
+                               simulator_config=simulator_config, log_period=log_period,
+                               meshcat=meshcat, target=R_target, kind="reorientation")
+    else:
+        angle_axis = RotationMatrix(R_target).ToAngleAxis()
+        angle, axis = angle_axis.angle(), np.asarray(angle_axis.axis())
+        builder = DiagramBuilder()
+        plant, model, scene_graph = make_spatial_plant(params, torque_limit=torque_limit,
+                                                       builder=builder)
+        source = builder.AddSystem(TrajectorySource(quintic(0.0, angle, duration),
+                                                    output_derivative_order=2))
+        source.set_name("rotation_angle_plan")
+        wn = bandwidth / duration
+        controller = builder.AddSystem(So3WheelController(
+            state_size=plant.num_multibody_states(),
+            wheel_velocity_indices=model.shape_velocity_indices(),
+            num_positions=plant.num_positions(), locked_inertia=sk.wheels_locked_inertia(params),
+            Iw=params.Iw, axis=axis, kR=wn ** 2, kw=2 * wn))
+        builder.Connect(source.get_output_port(), controller.plan_input)
+        builder.Connect(plant.get_state_output_port(), controller.plant_state_input)
+        t_final = duration + settle_time
+        result = _run(builder, plant, model, controller.torque_output, t_final=t_final,
+                      set_state=lambda ctx: model.set_state(ctx),
+                      simulator_config=simulator_config, meshcat=meshcat,
+                      scene_graph=scene_graph,
+                      log_period=log_period if log_period is not None else t_final / 500,
+                      kind="reorientation", params=params, target=R_target,
+                      camera=DEFAULT_CAMERA,
+                      info={"rotation_angle": angle, "rotation_axis": axis.tolist(),
+                            "duration": duration})
+    summary = result.summary()
+    feasible = summary["final_attitude_error"] < 1e-4
+    if torque_limit is not None:
+        feasible = feasible and summary["peak_torque"] <= torque_limit * (1 + 1e-9)
+    if params.appendage == "tail2":
+        feasible = feasible and summary["final_tail_direction_error"] < 1e-4
+    result.info["feasible"] = bool(feasible)
+    result.info["torque_limit"] = torque_limit
+    return result
+
+
+# ----------------------------------------------------------------------------- pitch maneuver
+def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
+                              pitch: float = math.radians(10.0), yaw: float = 0.0,
+                              duration: float = 0.2, q0: float = math.radians(90.0),
+                              settle_time: "float | None" = None, bandwidth: float = 10.0,
+                              torque_limit: "float | None" = None, simulator_config=None,
+                              log_period: "float | None" = None, meshcat=None) -> SpatialResult:
+    """The planar body-angle maneuver in 3D: a rest-to-rest quintic in body pitch (and yaw) in
+    ``duration`` [s] from level, tail at rest at (psi, q) = (0, q0), by the
+    :class:`~drake_tail.drake.spatial_systems.PitchYawController` (eq. 19 generalized; gains
+    kp = wn^2, kv = 2 wn, wn = bandwidth / T as in the planar package).
+
+    Returns:
+        :class:`SpatialResult` with ``peak_torque``, ``peak_hinge_rate`` (tail_pitch),
+        ``final_attitude_error`` in its summary.
+    """
+    params = params or paper_spatial_tail()
+    params.validate()
+    if params.appendage != "tail2":
+        raise ParameterError("appendage: the pitch/yaw maneuver needs appendage 'tail2'")
+    duration = _check_positive("duration", duration, "s")
+    for name, value in (("pitch", pitch), ("yaw", yaw), ("q0", q0)):
+        if not math.isfinite(value):
+            raise ParameterError(f"{name} = {value}: must be finite [rad]")
+    settle_time = duration / 4 if settle_time is None else settle_time
+    builder = DiagramBuilder()
+    plant, model, scene_graph = make_spatial_plant(params, torque_limit=torque_limit,
+                                                   builder=builder)
+    wn = bandwidth / duration
+    controller = builder.AddSystem(PitchYawController(plant, kp=wn ** 2, kv=2 * wn))
+    for value, port, name in ((pitch, controller.pitch_plan_input, "pitch_plan"),
+                              (yaw, controller.yaw_plan_input, "yaw_plan")):
+        source = builder.AddSystem(TrajectorySource(quintic(0.0, value, duration),
+                                                    output_derivative_order=2))
+        source.set_name(name)
+        builder.Connect(source.get_output_port(), port)
+    builder.Connect(plant.get_state_output_port(), controller.plant_state_input)
+    R_target = sk.rot_z(yaw) @ sk.rot_y(-pitch)
+    t_final = duration + settle_time
+    return _run(builder, plant, model, controller.torque_output, t_final=t_final,
+                set_state=lambda ctx: model.set_state(ctx, shape=(0.0, q0)),
+                simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
+                log_period=log_period if log_period is not None else min(1e-3, t_final / 200),
+                kind="maneuver", params=params, target=R_target, camera=DEFAULT_CAMERA,
+                info={"pitch": pitch, "yaw": yaw, "duration": duration, "q0": q0})
