@@ -3,13 +3,14 @@
      Body frame: x forward, y left, z up, origin at the body CoM; the body floats freely
      (no joint to the world: Drake adds a
      quaternion floating joint named 'body'). The tail is hinged r = 0.4 m behind the body
-     CoM through two revolute joints in series: tail_yaw (psi) about the body z axis, then
-     tail_pitch (q) about the yaw link's -y axis. The tail CoM is l = 0.5 m beyond the hinge
-     along the tail's -x axis, so its direction in the body frame is
-     u = (-cos q cos psi, -cos q sin psi, -sin q): with psi = 0, q = 0 points straight back and
-     q = +90 deg straight down, as in the planar tail.urdf.
-     The yaw link between the two joints is massless (Drake accepts it since the tail beyond it
-     has mass). drake_tail.drake.spatial_plant rewrites masses, inertias and lengths on load. -->
+     CoM through two revolute joints in series: first tail_pitch (q) about the body's -y axis
+     (as the planar hinge), then tail_yaw (psi) about the pitch link's z axis (a lateral swing).
+     The tail CoM is l = 0.5 m beyond the hinge along the tail's -x axis, so its direction in
+     the body frame is u = Ry(-q) Rz(psi) (-1, 0, 0) = (-cos psi cos q, -sin psi, -cos psi sin q):
+     with psi = 0, q = 0 points straight back and q = +90 deg straight down, as in the planar
+     tail.urdf. The gimbal is singular only with the tail pointing straight sideways
+     (psi = +-90 deg). The pitch link between the two joints is massless (Drake accepts it since
+     the tail beyond it has mass). drake_tail.drake.spatial_plant rewrites masses, inertias and lengths on load. -->
 <robot name="tail2_template">
   <link name="body">
     <inertial>
@@ -38,7 +39,7 @@
       <material name="top_blue"><color rgba="0.1 0.3 0.9 1"/></material>
     </visual>
   </link>
-  <link name="tail_yaw_link">
+  <link name="tail_pitch_link">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0"/>
@@ -50,11 +51,11 @@
       <material name="hinge_black"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
   </link>
-  <joint name="tail_yaw" type="continuous">
+  <joint name="tail_pitch" type="continuous">
     <parent link="body"/>
-    <child link="tail_yaw_link"/>
+    <child link="tail_pitch_link"/>
     <origin xyz="-0.4 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
+    <axis xyz="0 -1 0"/>
   </joint>
   <link name="tail">
     <inertial>
@@ -73,11 +74,11 @@
       <material name="tail_ball_black"><color rgba="0.15 0.15 0.15 1"/></material>
     </visual>
   </link>
-  <joint name="tail_pitch" type="continuous">
-    <parent link="tail_yaw_link"/>
+  <joint name="tail_yaw" type="continuous">
+    <parent link="tail_pitch_link"/>
     <child link="tail"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 -1 0"/>
+    <axis xyz="0 0 1"/>
   </joint>
   <transmission type="SimpleTransmission" name="tail_yaw_transmission">
     <actuator name="tail_yaw_motor"/>

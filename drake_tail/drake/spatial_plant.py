@@ -25,8 +25,14 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from ..model.spatial_params import SpatialParams
 from ..models import ModelError, resolve_package_url, urdf_directory
 
-__all__ = ["SPATIAL_URDF_FILES", "SHAPE_JOINTS", "spatial_urdf_text", "SpatialModel",
-           "add_spatial_template", "make_spatial_plant"]
+__all__ = [
+    "SHAPE_JOINTS",
+    "SPATIAL_URDF_FILES",
+    "SpatialModel",
+    "add_spatial_template",
+    "make_spatial_plant",
+    "spatial_urdf_text",
+]
 
 SPATIAL_URDF_FILES = {"tail2": "tail2.urdf", "wheels3": "wheels3.urdf"}
 SHAPE_JOINTS = {"tail2": ("tail_yaw", "tail_pitch"),
@@ -62,8 +68,8 @@ def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = N
     p = params
     _set_inertial(links["body"], p.m0, p.Ix, p.Iy, p.Iz)
     if p.appendage == "tail2":
-        joints["tail_yaw"].find("origin").set("xyz", f"{_fmt(-p.r)} 0 0")
-        _set_inertial(links["tail_yaw_link"], p.link_mass, 0.0, 0.0, 0.0)
+        joints["tail_pitch"].find("origin").set("xyz", f"{_fmt(-p.r)} 0 0")
+        _set_inertial(links["tail_pitch_link"], p.link_mass, 0.0, 0.0, 0.0)
         _set_inertial(links["tail"], p.m1, p.I1, p.I1, p.I1, (-p.l, 0.0, 0.0))
         rod, ball = links["tail"].findall("visual")
         rod.find("origin").set("xyz", f"{_fmt(-p.l / 2)} 0 0")

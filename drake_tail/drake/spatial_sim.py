@@ -32,8 +32,13 @@ from ..model.spatial_params import SpatialParams, paper_spatial_tail, paper_spat
 from ..params import ParameterError
 from ..trajectories import quintic
 from .spatial_plant import make_spatial_plant
-from .spatial_systems import (ConeDrive, PitchYawController, ShapeTrackingController,
-                              So3WheelController, SpatialMomentumMonitor)
+from .spatial_systems import (
+    ConeDrive,
+    PitchYawController,
+    ShapeTrackingController,
+    So3WheelController,
+    SpatialMomentumMonitor,
+)
 
 __all__ = ["ConeLoop", "SpatialResult", "default_spatial_simulator_config", "rotation_vector",
            "simulate_cone", "simulate_reorientation", "simulate_spatial_maneuver"]

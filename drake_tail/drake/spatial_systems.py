@@ -16,9 +16,15 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from ..model import spatial_kinematics as sk
 
-__all__ = ["ConeDrive", "ShapeTrackingController", "So3WheelController",
-           "PitchYawController", "SpatialMomentumMonitor", "rotation_from_state",
-           "desired_pitch_yaw"]
+__all__ = [
+    "ConeDrive",
+    "PitchYawController",
+    "ShapeTrackingController",
+    "So3WheelController",
+    "SpatialMomentumMonitor",
+    "desired_pitch_yaw",
+    "rotation_from_state",
+]
 
 
 def rotation_from_state(x) -> np.ndarray:
@@ -52,7 +58,7 @@ class ConeDrive(LeafSystem):
         self.desired_shape_output = self.DeclareVectorOutputPort(
             "desired_shape", 6, self.CalcDesiredShape)
 
-    def CalcDesiredShape(self, context, output):  # noqa: N802 (Drake style)
+    def CalcDesiredShape(self, context, output):
         a, tilt_pitch, tilt_yaw = context.get_numeric_parameter(self.geometry_index).value()
         phi, phidot, phiddot = self.phi_input.Eval(context)
         u, du, ddu = sk.cone_direction(a, phi, tilt_pitch=tilt_pitch, tilt_yaw=tilt_yaw, order=2)
@@ -103,7 +109,7 @@ class ShapeTrackingController(_PlantDynamics):
         self.desired_shape_input = self.DeclareVectorInputPort("desired_shape", 3 * n)
         self.torque_output = self.DeclareVectorOutputPort("shape_torque", n, self.CalcTorque)
 
-    def CalcTorque(self, context, output):  # noqa: N802
+    def CalcTorque(self, context, output):
         x = self.plant_state_input.Eval(context)
         n = len(self._vs)
         desired = self.desired_shape_input.Eval(context)
@@ -170,13 +176,13 @@ class So3WheelController(LeafSystem):
         kb = R0.T @ k
         return Rd, kb * thetadot, kb * thetaddot
 
-    def CalcAttitudeError(self, context, output):  # noqa: N802
+    def CalcAttitudeError(self, context, output):
         """Rotation vector of R_d^T R (body frame) [rad]."""
         x = self.plant_state_input.Eval(context)
         Rd, _, _ = self._desired(context)
         output.SetFromVector(_vee_log(Rd.T @ rotation_from_state(x)))
 
-    def CalcTorque(self, context, output):  # noqa: N802
+    def CalcTorque(self, context, output):
         x = self.plant_state_input.Eval(context)
         R = rotation_from_state(x)
         omega = R.T @ x[self._nq:self._nq + 3]
@@ -234,7 +240,7 @@ class PitchYawController(_PlantDynamics):
         self.yaw_plan_input = self.DeclareVectorInputPort("yaw_plan", 3)
         self.torque_output = self.DeclareVectorOutputPort("tail_torque", 2, self.CalcTorque)
 
-    def CalcTorque(self, context, output):  # noqa: N802
+    def CalcTorque(self, context, output):
         x = self.plant_state_input.Eval(context)
         kp, kv = context.get_numeric_parameter(self.gains_index).value()
         nq = self._plant.num_positions()
@@ -267,7 +273,7 @@ class SpatialMomentumMonitor(LeafSystem):
             "plant_state", model.plant.num_multibody_states())
         self.momentum_output = self.DeclareVectorOutputPort("momentum", 6, self.CalcMomentum)
 
-    def CalcMomentum(self, context, output):  # noqa: N802
+    def CalcMomentum(self, context, output):
         self._model.plant.SetPositionsAndVelocities(self._scratch,
                                                     self.plant_state_input.Eval(context))
         output.SetFromVector(np.concatenate([self._model.angular_momentum(self._scratch),

@@ -1,13 +1,16 @@
 """Spatial kinematics and the zero-momentum closed forms of the 3D templates (numpy only).
 
-Shape s = (psi, q) of the 2-DOF tail (``tail_yaw`` about body z, then ``tail_pitch`` about the yaw
-link's -y axis): the tail's rotation relative to the body is R_BT = Rz(psi) Ry(-q), and its
-direction (hinge -> tail CoM) in the body frame is
+Shape s = (psi, q) of the 2-DOF tail (joints in series: ``tail_pitch`` q about the body's -y
+axis, as the planar hinge, then ``tail_yaw`` psi about the pitch link's z axis): the tail's
+rotation relative to the body is R_BT = Ry(-q) Rz(psi), and its direction (hinge -> tail CoM) in
+the body frame is
 
-    u(psi, q) = R_BT (-1, 0, 0) = (-cos q cos psi, -cos q sin psi, -sin q).
+    u(psi, q) = R_BT (-1, 0, 0) = (-cos psi cos q, -sin psi, -cos psi sin q),
+
+singular (the two joint axes aligned with the tail) only at psi = +-90 deg (tail sideways).
 
 With the body frame B at the body's CoM, the points of the system have positions x_i(s) in B
-(body CoM 0, yaw link at the hinge p_H = (-r, 0, 0), tail CoM p_H + l u(s)); the system CoM is
+(body CoM 0, pitch link at the hinge p_H = (-r, 0, 0), tail CoM p_H + l u(s)); the system CoM is
 c = sum m_i x_i / M. The angular momentum about the system CoM, in B, is
 
     H_B = I_lock(s) omega_B + A(s) sdot,
@@ -29,11 +32,25 @@ import numpy as np
 from .spatial_params import SpatialParams
 
 __all__ = [
-    "skew", "rot_x", "rot_y", "rot_z", "tail_rotation", "tail_direction",
-    "tail_direction_jacobian", "relative_rate_map", "tail_points", "locked_inertia",
-    "momentum_map", "connection", "body_rate_zero_momentum", "wheels_locked_inertia",
-    "shape_from_direction", "shape_trajectory_from_direction", "cone_direction",
-    "quintic_peak_acceleration_factor", "wheel_roll_peak_torque",
+    "body_rate_zero_momentum",
+    "cone_direction",
+    "connection",
+    "locked_inertia",
+    "momentum_map",
+    "quintic_peak_acceleration_factor",
+    "relative_rate_map",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "shape_from_direction",
+    "shape_trajectory_from_direction",
+    "skew",
+    "tail_direction",
+    "tail_direction_jacobian",
+    "tail_points",
+    "tail_rotation",
+    "wheel_roll_peak_torque",
+    "wheels_locked_inertia",
 ]
 
 
@@ -59,30 +76,31 @@ def rot_z(a) -> np.ndarray:
 
 
 def tail_rotation(psi: float, q: float) -> np.ndarray:
-    """R_BT = Rz(psi) Ry(-q): yaw about body z, then pitch q about the yaw link's -y axis."""
-    return rot_z(psi) @ rot_y(-q)
+    """R_BT = Ry(-q) Rz(psi): pitch q about the body's -y axis, then yaw psi about the pitch
+    link's z axis."""
+    return rot_y(-q) @ rot_z(psi)
 
 
 def tail_direction(psi: float, q: float) -> np.ndarray:
-    """u = (-cos q cos psi, -cos q sin psi, -sin q): the unit vector hinge -> tail CoM in B."""
-    cq = math.cos(q)
-    return np.array([-cq * math.cos(psi), -cq * math.sin(psi), -math.sin(q)])
+    """u = (-cos psi cos q, -sin psi, -cos psi sin q): the unit vector hinge -> tail CoM in B."""
+    cp = math.cos(psi)
+    return np.array([-cp * math.cos(q), -math.sin(psi), -cp * math.sin(q)])
 
 
 def tail_direction_jacobian(psi: float, q: float) -> np.ndarray:
     """du/ds, columns d/dpsi and d/dq (3 x 2)."""
     cq, sq, cp, sp = math.cos(q), math.sin(q), math.cos(psi), math.sin(psi)
-    return np.array([[cq * sp, sq * cp], [-cq * cp, sq * sp], [0.0, -cq]])
+    return np.array([[sp * cq, cp * sq], [-cp, 0.0], [sp * sq, -cp * cq]])
 
 
 def relative_rate_map(psi: float, q: float) -> np.ndarray:
     """W(s): the tail's angular velocity relative to the body, in B, is W sdot (3 x 2):
-    psidot about e_z plus qdot about the yaw link's -y axis, -Rz(psi) e_y."""
-    return np.array([[0.0, math.sin(psi)], [0.0, -math.cos(psi)], [1.0, 0.0]])
+    psidot about the pitch link's z axis Ry(-q) e_z = (-sin q, 0, cos q) plus qdot about -e_y."""
+    return np.array([[-math.sin(q), 0.0], [0.0, -1.0], [math.cos(q), 0.0]])
 
 
 def tail_points(params: SpatialParams, psi: float, q: float):
-    """``[(mass, x, dx/ds), ...]`` of the body CoM, the yaw link (at the hinge) and the tail CoM,
+    """``[(mass, x, dx/ds), ...]`` of the body CoM, the pitch link (at the hinge) and the tail CoM,
     positions in B [m], dx/ds 3 x 2 [m/rad]."""
     hinge = np.array([-params.r, 0.0, 0.0])
     zero = np.zeros((3, 2))
@@ -150,30 +168,30 @@ def wheels_locked_inertia(params: SpatialParams) -> np.ndarray:
 
 # ------------------------------------------------------------------------- paths in shape space
 def shape_from_direction(u) -> tuple:
-    """(psi, q) with tail_direction(psi, q) = u/|u|, for u off the gimbal singularity
-    (u not vertical, cos q > 0)."""
+    """(psi, q) with tail_direction(psi, q) = u/|u| and |psi| < 90 deg, for u off the gimbal
+    singularity (u not along +-y)."""
     u = np.asarray(u, dtype=float)
     u = u / np.linalg.norm(u)
-    q = math.asin(max(-1.0, min(1.0, -u[2])))
-    psi = math.atan2(-u[1], -u[0])
+    psi = math.asin(max(-1.0, min(1.0, -u[1])))
+    q = math.atan2(-u[2], -u[0])
     return psi, q
 
 
 def shape_trajectory_from_direction(u, du, ddu) -> np.ndarray:
     """[psi, q, psidot, qdot, psiddot, qddot] from a unit direction u(t) and its first two time
-    derivatives (inverting u = (-cos q cos psi, -cos q sin psi, -sin q) for cos q > 0)."""
+    derivatives (inverting u = (-cos psi cos q, -sin psi, -cos psi sin q) for cos psi > 0)."""
     u, du, ddu = (np.asarray(v, dtype=float) for v in (u, du, ddu))
     psi, q = shape_from_direction(u)
-    cq, sq = math.cos(q), math.sin(q)
-    qdot = -du[2] / cq
-    qddot = (-ddu[2] + sq * qdot ** 2) / cq
-    a, b = -u[0], -u[1]
-    da, db = -du[0], -du[1]
-    dda, ddb = -ddu[0], -ddu[1]
+    cp, sp = math.cos(psi), math.sin(psi)
+    psidot = -du[1] / cp
+    psiddot = (-ddu[1] + sp * psidot ** 2) / cp
+    a, b = -u[0], -u[2]
+    da, db = -du[0], -du[2]
+    dda, ddb = -ddu[0], -ddu[2]
     den = a * a + b * b
     num = a * db - b * da
-    psidot = num / den
-    psiddot = ((a * ddb - b * dda) * den - num * 2.0 * (a * da + b * db)) / den ** 2
+    qdot = num / den
+    qddot = ((a * ddb - b * dda) * den - num * 2.0 * (a * da + b * db)) / den ** 2
     return np.array([psi, q, psidot, qdot, psiddot, qddot])
 
 

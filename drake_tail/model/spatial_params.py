@@ -4,10 +4,12 @@ wheels (numpy only; see ``docs/spatial.md``).
 Body frame B: x forward, y left, z up, origin at the body's CoM, principal axes along x, y, z.
 
 * ``tail2``: a tail hinged at (-r, 0, 0) in B through two revolute joints in series, first
-  ``tail_yaw`` (angle psi about the body z axis), then ``tail_pitch`` (angle q about the yaw
-  link's -y axis). The tail's CoM lies ``l`` beyond the hinge along the tail's -x axis, so its
-  direction in B is u = (-cos q cos psi, -cos q sin psi, -sin q): with psi = 0 this is the planar
-  template's convention (q = 0 straight back, q = +90 deg straight down).
+  ``tail_pitch`` (angle q about the body's -y axis, the planar hinge), then ``tail_yaw`` (angle
+  psi about the pitch link's z axis, a lateral swing). The tail's CoM lies ``l`` beyond the hinge
+  along the tail's -x axis, so its direction in B is u = (-cos psi cos q, -sin psi,
+  -cos psi sin q): with psi = 0 this is the planar template's convention (q = 0 straight back,
+  q = +90 deg straight down). The gimbal is singular only at psi = +-90 deg (tail sideways); the
+  other order (yaw first) would be singular with the tail straight down, the planar start.
 * ``wheels3``: three thin discs (spin inertia Iw about their axis, Iw / 2 about any diameter,
   mass mw) spinning about the body's x, y and z axes, their centres at ``wheel_offset`` in B
   (default the body's CoM).
@@ -59,9 +61,9 @@ class SpatialParams:
         Iw: wheel spin inertia [kg m^2], > 0 (wheels3); transverse inertia Iw / 2.
         mw: wheel mass [kg], > 0 (wheels3).
         wheel_offset: the wheels' centre in B [m] (wheels3), default the body CoM (0, 0, 0).
-        link_mass: mass [kg] >= 0 of the massless yaw link between the two tail joints, at the
-            hinge (default 0: Drake accepts it because the tail beyond it has mass). A non-zero
-            value is modelled exactly by the numpy formulas too (a point mass at the hinge).
+        link_mass: mass [kg] >= 0 of the pitch link between the two tail joints, a point mass at
+            the hinge (default 0: Drake accepts a massless link because the tail beyond it has
+            mass). A non-zero value is modelled exactly by the numpy and symbolic formulas too.
     """
 
     appendage: str = "tail2"
@@ -127,7 +129,7 @@ class SpatialParams:
 
     @property
     def mu(self) -> float:
-        """Effective mass m0' m1 / (m0' + m1) [kg] of the body (with the yaw link's mass at the
+        """Effective mass m0' m1 / (m0' + m1) [kg] of the body (with the pitch link's mass at the
         hinge counted in the body, m0' = m0 + link_mass) and the tail."""
         m0 = self.m0 + self.link_mass
         return m0 * self.m1 / (m0 + self.m1)
@@ -137,7 +139,7 @@ class SpatialParams:
         if self.appendage != "tail2":
             raise ParameterError("appendage: the planar reduction is defined for 'tail2' only")
         if self.link_mass != 0.0:
-            raise ParameterError("link_mass: the planar template has no yaw link; accepted "
+            raise ParameterError("link_mass: the planar template has no pitch link; accepted "
                                  "value 0 kg for the planar reduction")
         return TemplateParams.tail(m1=self.m1, l=self.l, I1=self.I1, r=self.r, m0=self.m0,
                                    I0=self.Iy)

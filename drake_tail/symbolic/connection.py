@@ -3,7 +3,7 @@ derived with :mod:`pydrake.symbolic` (the falling cat's geometric phase).
 
 Derivation (body frame B at the body CoM; shape s = (s1, s2) = (psi, q), see
 :mod:`drake_tail.model.spatial_kinematics`): the tail CoM sits at x_T(s) = (-r, 0, 0) + l u(s) with
-u = (-cos q cos psi, -cos q sin psi, -sin q); the yaw link's (optional) point mass at the hinge.
+u = (-cos psi cos q, -sin psi, -cos psi sin q); the pitch link's (optional) point mass at the hinge.
 With the CoM c(s) = sum m_i x_i / M, the angular momentum about the system CoM in B is
 
     H_B = I_lock(s) omega_B + A(s) sdot,
@@ -33,12 +33,30 @@ from pydrake.symbolic import Evaluate, Expression, Variable, cos, sin
 
 from ..model.spatial_params import SpatialParams
 
-__all__ = ["ConnectionDerivation", "derive_connection", "connection_at", "curvature_at",
-           "is_nonholonomic"]
+__all__ = [
+    "ConnectionDerivation",
+    "connection_at",
+    "curvature_at",
+    "derive_connection",
+    "is_nonholonomic",
+]
 
 
 def _expr(e) -> Expression:
     return e if isinstance(e, Expression) else Expression(e)
+
+
+def _matmul(a, b):
+    """Matrix product of symbolic object arrays (explicit sums; numpy's object matmul warns)."""
+    a, b = np.asarray(a, dtype=object), np.asarray(b, dtype=object)
+    out = np.empty((a.shape[0], b.shape[1]), dtype=object)
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
+            total = Expression(0.0)
+            for k in range(a.shape[1]):
+                total = total + a[i, k] * b[k, j]
+            out[i, j] = total
+    return out
 
 
 def _cross_matrix(v):
@@ -91,32 +109,39 @@ class ConnectionDerivation:
 
 def derive_connection(params: SpatialParams) -> ConnectionDerivation:
     """Build I_lock, A, A_conn and dA_conn/ds symbolically for the design ``params`` (tail2)."""
+    # numpy checks the floating-point flags after its object-array loops; Drake's Expression
+    # arithmetic leaves the "invalid" flag raised internally, which is not a numerical event here.
+    with np.errstate(invalid="ignore"):
+        return _derive_connection(params)
+
+
+def _derive_connection(params: SpatialParams) -> ConnectionDerivation:
     if params.appendage != "tail2":
         raise ValueError("appendage: the connection is derived for 'tail2' (wheels3 has a "
                          "constant, flat connection)")
     psi, q = Variable("psi"), Variable("q")
     shape = [psi, q]
-    u = np.array([-cos(q) * cos(psi), -cos(q) * sin(psi), -sin(q)], dtype=object)
+    u = np.array([-cos(psi) * cos(q), -sin(psi), -cos(psi) * sin(q)], dtype=object)
     hinge = np.array([-params.r, 0.0, 0.0], dtype=object)
     points = [(params.m0, np.array([Expression(0.0)] * 3, dtype=object)),
               (params.link_mass, hinge + Expression(0.0)),
               (params.m1, hinge + params.l * u)]
     total = sum(m for m, _ in points)
     c = sum(m * x for m, x in points) / total
-    # The tail's relative angular velocity: psidot e_z + qdot (-Rz(psi) e_y).
-    W = np.array([[0.0, sin(psi)], [0.0, -cos(psi)], [1.0, 0.0]], dtype=object)
+    # The tail's relative angular velocity: psidot Ry(-q) e_z + qdot (-e_y).
+    W = np.array([[-sin(q), 0.0], [0.0, -1.0], [cos(q), 0.0]], dtype=object)
     inertia = np.diag([params.Ix + params.I1, params.Iy + params.I1,
                        params.Iz + params.I1]).astype(object)
     A = params.I1 * W
     for m, x in points:
         X = _cross_matrix(x)
-        inertia = inertia + m * (X.T @ X)
-        A = A + m * (X @ _jacobian(x, shape))
+        inertia = inertia + m * _matmul(X.T, X)
+        A = A + m * _matmul(X, _jacobian(x, shape))
     C = _cross_matrix(c)
-    inertia = inertia - total * (C.T @ C)
-    A = A - total * (C @ _jacobian(c, shape))
+    inertia = inertia - total * _matmul(C.T, C)
+    A = A - total * _matmul(C, _jacobian(c, shape))
     adj, det = _adjugate_inverse(inertia)
-    conn = -(adj @ A) / det
+    conn = _matmul(adj, A) * (-1.0 / det)
     dconn = tuple(np.array([[_expr(e).Differentiate(v) for e in row] for row in conn],
                            dtype=object) for v in shape)
     return ConnectionDerivation(psi=psi, q=q, locked_inertia=inertia, momentum_map=A,
