@@ -13,7 +13,7 @@ from .common import CliError
 # Subcommand modules, in the order they appear in --help. A module that is not importable (its
 # optional dependency missing) is skipped with a note rather than breaking the whole CLI.
 SUBCOMMANDS = ("holonomy", "maneuver", "reproduce", "design", "sweep", "optimize", "flight",
-               "montecarlo")
+               "montecarlo", "spatial")
 
 
 def build_parser() -> argparse.ArgumentParser:
