@@ -32,6 +32,7 @@ __all__ = [
     "MAX_TILT",
     "ConePlan",
     "PlanningError",
+    "loop_area",
     "loop_holonomy",
     "plan_cone_reorientation",
     "reorient_with_tail",
@@ -67,6 +68,15 @@ def loop_holonomy(params: SpatialParams, loop: ConeLoop, *, rtol: float = 1e-12)
     R = sol.y[:, -1].reshape(3, 3)
     u, _, vt = np.linalg.svd(R)  # re-project on SO(3) (removes integration drift off the group)
     return u @ vt
+
+
+def loop_area(loop: ConeLoop, *, samples: int = 4001) -> float:
+    """Signed area [rad^2] enclosed by one loop in the (psi, q) shape plane (positive
+    counter-clockwise with psi to the right, q up): the integral of (psi q' - q psi') / 2 over
+    phi (trapezoidal rule; a loop about -x runs clockwise, so its area is negative)."""
+    phis = np.linspace(0.0, 2 * math.pi, samples)
+    rows = np.array([np.concatenate(_shape_rate_per_phi(loop, phi)) for phi in phis])
+    return float(np.trapezoid(0.5 * (rows[:, 0] * rows[:, 3] - rows[:, 1] * rows[:, 2]), phis))
 
 
 @dataclasses.dataclass

@@ -18,7 +18,7 @@ import math
 
 from .common import CliError, check_output_path, print_json, print_table
 
-__all__ = ["register", "run_cone", "run_maneuver", "run_reorient", "parse_rpy"]
+__all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]
 
 _BODY_FLAGS = (("m0", "body mass [kg] (40)"), ("Ix", "body roll inertia [kg m^2] (0.5)"),
                ("Iy", "body pitch inertia [kg m^2] (2.0)"),

@@ -15,7 +15,9 @@ from ..drake.spatial_sim import simulate_cone, simulate_reorientation
 from ..model.spatial_params import paper_spatial_tail, paper_spatial_wheels
 from ..replay import MeshcatUnavailable, start_meshcat, write_static_html
 
-__all__ = ["MeshcatUnavailable", "record_cone", "record_reorientation"]
+__all__ = ["DEFAULT_TARGET", "MeshcatUnavailable", "record_cone", "record_reorientation"]
+
+DEFAULT_TARGET = (math.radians(20.0), 0.0, 0.0)  # a 20 deg roll [rad]
 
 
 def record_cone(path, *, params=None, cone_angle: float = math.radians(45.0),
@@ -33,7 +35,7 @@ def record_cone(path, *, params=None, cone_angle: float = math.radians(45.0),
     return Path(write_static_html(meshcat, path)), result
 
 
-def record_reorientation(path, *, params=None, target=(math.radians(20.0), 0.0, 0.0),
+def record_reorientation(path, *, params=None, target=DEFAULT_TARGET,
                          duration: float = 1.0, meshcat=None, **kwargs):
     """Simulate a reorientation into Meshcat and write the replay to ``path``: ``wheels3``
     (default) by :func:`~drake_tail.drake.spatial_sim.simulate_reorientation`, ``tail2`` by
