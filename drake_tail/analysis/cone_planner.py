@@ -38,8 +38,10 @@ __all__ = [
     "reorient_with_tail",
 ]
 
-MAX_CONE_ANGLE = math.radians(75.0)  # keeps the tail off the gimbal singularity (psi = 90 deg)
-MAX_TILT = math.radians(40.0)
+# a + |tilt| <= 85 deg keeps every loop >= 5 deg away from the gimbal singularity (tail along
+# +-y, psi = +-90 deg): the angle between u and +-y is at least 90 deg - |tilt_yaw| - a.
+MAX_CONE_ANGLE = math.radians(60.0)
+MAX_TILT = math.radians(25.0)
 
 
 class PlanningError(ValueError):
@@ -102,8 +104,8 @@ def plan_cone_reorientation(params: SpatialParams, target, *, cycles: "int | Non
     """Cone loops of the tail that turn the body from ``R0`` (default level) to ``target`` at
     zero momentum, the tail ending where it started.
 
-    Unknowns: the cone half-angle a in (1 deg, 75 deg) and the tilt of its axis (pitch, yaw, each
-    within +-40 deg); three equations: the rotation vector of target^T R0 Hol^n is zero.
+    Unknowns: the cone half-angle a in (1 deg, 60 deg) and the tilt of its axis (pitch, yaw, each
+    within +-25 deg); three equations: the rotation vector of target^T R0 Hol^n is zero.
     With ``cycles`` None, n = 1, 2, ... ``max_cycles`` are tried (the first one that converges),
     the loops' sense set by the sign of the requested roll.
 

@@ -81,7 +81,7 @@ def register(subparsers) -> None:
     _add_design(cone, tail=True, wheels=False)
     group = cone.add_argument_group("loop")
     group.add_argument("--cone-deg", type=float, default=30.0, metavar="A",
-                       help="cone half-angle [deg], 0 < A < 90 (default 30)")
+                       help="cone half-angle [deg], 0 < A <= 88 (default 30)")
     group.add_argument("--cycles", type=float, default=1.0, metavar="N",
                        help="number of loops, non-zero; negative runs backwards (default 1)")
     group.add_argument("--period", type=float, default=1.0, metavar="T",
@@ -202,8 +202,9 @@ def _simulation_error(err):
 def run_cone(args) -> int:
     from ..drake.spatial_sim import simulate_cone
     from ..params import ParameterError
-    if not (math.isfinite(args.cone_deg) and 0 < args.cone_deg < 90):
-        raise CliError(f"--cone-deg = {args.cone_deg:g}: accepted range 0 < A < 90 deg")
+    if not (math.isfinite(args.cone_deg) and 0 < args.cone_deg <= 88):
+        raise CliError(f"--cone-deg = {args.cone_deg:g}: accepted range 0 < A <= 88 deg "
+                       "(the tail must stay off the gimbal singularity at 90 deg)")
     if not math.isfinite(args.cycles) or args.cycles == 0:
         raise CliError(f"--cycles = {args.cycles:g}: accepted: a finite non-zero number of loops")
     _positive("--period", args.period, "s")

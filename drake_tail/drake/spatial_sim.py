@@ -40,8 +40,16 @@ from .spatial_systems import (
     SpatialMomentumMonitor,
 )
 
-__all__ = ["ConeLoop", "SpatialResult", "default_spatial_simulator_config", "rotation_vector",
-           "simulate_cone", "simulate_reorientation", "simulate_spatial_maneuver"]
+__all__ = [
+    "GIMBAL_LIMIT",
+    "ConeLoop",
+    "SpatialResult",
+    "default_spatial_simulator_config",
+    "rotation_vector",
+    "simulate_cone",
+    "simulate_reorientation",
+    "simulate_spatial_maneuver",
+]
 
 
 def default_spatial_simulator_config() -> SimulatorConfig:
@@ -196,6 +204,7 @@ def _run(builder, plant, model, controller_torque, *, t_final, set_state, simula
         target=target, info=info or {}, wall_time=wall)
 
 
+GIMBAL_LIMIT = math.radians(88.0)  # the tail stays >= 2 deg away from the psi = +-90 deg singularity
 DEFAULT_CAMERA = ([-1.6, -2.2, 1.2], [0.0, 0.0, 0.0])  # perspective from behind-left-above
 
 
@@ -223,7 +232,8 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
 
     Args:
         params: a ``tail2`` design (default :func:`paper_spatial_tail`).
-        cone_angle: half-angle a [rad], in (0, 90 deg) (the gimbal is singular at q = +-90 deg).
+        cone_angle: half-angle a [rad], in (0, 88 deg]: the loop must stay >= 2 deg away from
+            the gimbal singularity (tail along +-y, psi = +-90 deg).
         cycles: number of loops n (non-zero; n > 0 runs phi upwards, u going from
             (-cos a, 0, -sin a) to (-cos a, -sin a, 0) first, i.e. down, then right; n < 0 the
             other way).
@@ -244,11 +254,23 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
     params.validate()
     if params.appendage != "tail2":
         raise ParameterError("appendage: cone loops need appendage 'tail2'")
-    if not (math.isfinite(cone_angle) and 0 < cone_angle < math.pi / 2):
-        raise ParameterError(f"cone_angle = {cone_angle}: accepted range 0 < a < pi/2 rad")
+    if not (math.isfinite(cone_angle) and 0 < cone_angle <= GIMBAL_LIMIT):
+        raise ParameterError(f"cone_angle = {cone_angle}: accepted range 0 < a <= "
+                             f"{GIMBAL_LIMIT:.4f} rad (88 deg)")
     if not (math.isfinite(cycles) and cycles != 0):
         raise ParameterError(f"cycles = {cycles}: accepted: a finite non-zero number of loops")
     period = _check_positive("period", period, "s")
+    for name, value in (("tilt_pitch", tilt_pitch), ("tilt_yaw", tilt_yaw)):
+        if not math.isfinite(value):
+            raise ParameterError(f"{name} = {value}: must be finite [rad]")
+    closest = min(math.acos(min(1.0, abs(sk.cone_direction(
+        cone_angle, phi, tilt_pitch=tilt_pitch, tilt_yaw=tilt_yaw)[1])))
+        for phi in np.linspace(0.0, 2 * math.pi, 721))
+    if closest < math.pi / 2 - GIMBAL_LIMIT:
+        raise ParameterError(
+            f"tilt_yaw = {tilt_yaw:g}: with cone_angle = {cone_angle:g} the tail passes within "
+            f"{math.degrees(closest):.2f} deg of the gimbal singularity (tail along +-y); "
+            "accepted: cone_angle + |tilt_yaw| <= 88 deg")
     loop = ConeLoop(cone_angle=cone_angle, cycles=cycles, tilt_pitch=tilt_pitch,
                     tilt_yaw=tilt_yaw)
     if phi_trajectory is None:

@@ -15,6 +15,7 @@ from scipy.spatial.transform import Rotation
 from drake_tail.drake.spatial_sim import simulate_cone
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.spatial_params import paper_spatial_tail
+from drake_tail.params import ParameterError
 from drake_tail.symbolic.connection import curvature_at, derive_connection
 from drake_tail.trajectories import quintic_coefficients
 
@@ -102,3 +103,15 @@ def test_small_loops_rotate_by_curvature_times_area():
     rows = np.array([cone_shape(0.05, phi) for phi in phis])
     area = np.trapezoid(0.5 * (rows[:, 0] * rows[:, 3] - rows[:, 1] * rows[:, 2]), phis)
     assert abs(np.linalg.norm(rotation) / np.linalg.norm(F * area) - 1) < 1e-2
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"cone_angle": math.radians(89.0)}, "cone_angle"),
+    ({"cone_angle": math.radians(60.0), "tilt_yaw": math.radians(30.0)}, "tilt_yaw"),
+    ({"cycles": 0.0}, "cycles"),
+    ({"period": -1.0}, "period"),
+])
+def test_bad_cone_requests_name_the_field(kwargs, field):
+    with pytest.raises(ParameterError) as info:
+        simulate_cone(params=PARAMS, **kwargs)
+    assert str(info.value).startswith(field)

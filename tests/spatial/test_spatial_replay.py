@@ -5,11 +5,11 @@ import math
 import pytest
 
 from drake_tail.model.spatial_params import paper_spatial_tail, paper_spatial_wheels
+from drake_tail.replay import start_meshcat
 from drake_tail.viz.spatial_replay import MeshcatUnavailable, record_cone, record_reorientation
 
 
 def _meshcat_or_skip():
-    from drake_tail.replay import start_meshcat
     try:
         return start_meshcat()
     except MeshcatUnavailable as err:
