@@ -214,7 +214,7 @@ def _add_cone(builder, plant, model, loop: ConeLoop, *, phi_trajectory, kp, kv):
     drive = builder.AddSystem(ConeDrive(loop.cone_angle, tilt_pitch=loop.tilt_pitch,
                                         tilt_yaw=loop.tilt_yaw))
     controller = builder.AddSystem(ShapeTrackingController(
-        plant, model.shape_velocity_indices(), kp=kp, kv=kv))
+        plant, model.shape_position_indices(), model.shape_velocity_indices(), kp=kp, kv=kv))
     builder.Connect(source.get_output_port(), drive.phi_input)
     builder.Connect(drive.desired_shape_output, controller.desired_shape_input)
     builder.Connect(plant.get_state_output_port(), controller.plant_state_input)

@@ -98,11 +98,12 @@ class ShapeTrackingController(_PlantDynamics):
     Numeric parameter 0: [kp [1/s^2], kv [1/s]].
     """
 
-    def __init__(self, plant, shape_velocity_indices, *, kp: float, kv: float):
+    def __init__(self, plant, shape_position_indices, shape_velocity_indices, *, kp: float,
+                 kv: float):
         super().__init__(plant)
         self.set_name("shape_tracking_controller")
         self._vs = np.asarray(shape_velocity_indices, dtype=int)
-        self._qs = self._vs + (plant.num_positions() - plant.num_velocities())
+        self._qs = np.asarray(shape_position_indices, dtype=int)
         n = len(self._vs)
         self._vb = np.array([k for k in range(plant.num_velocities()) if k not in set(self._vs)])
         self.gains_index = self.DeclareNumericParameter(BasicVector([kp, kv]))

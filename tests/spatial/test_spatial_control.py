@@ -22,7 +22,7 @@ def test_wheel_roll_torque_closed_form():
     params = paper_spatial_wheels(Ix=0.6, Iw=0.03, mw=2.0)
     D, T = math.radians(25.0), 0.4
     result = simulate_reorientation(params=params, target=(D, 0.0, 0.0), duration=T,
-                                    log_period=T / 2000)
+                                    log_period=T / 400)
     t = result.time
     _, _, dds = rest_to_rest_profile(t / T)
     expected = -(params.Ix + params.Iw) * D * dds / T ** 2
