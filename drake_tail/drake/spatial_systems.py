@@ -106,6 +106,11 @@ class ShapeTrackingController(_PlantDynamics):
         self._qs = np.asarray(shape_position_indices, dtype=int)
         n = len(self._vs)
         self._vb = np.array([k for k in range(plant.num_velocities()) if k not in set(self._vs)])
+        # Index grids and the (constant) actuation-to-joint map, built once: the Calc callback
+        # runs at every derivative evaluation.
+        self._bb, self._bs = np.ix_(self._vb, self._vb), np.ix_(self._vb, self._vs)
+        self._sb, self._ss = np.ix_(self._vs, self._vb), np.ix_(self._vs, self._vs)
+        self._joint_to_actuation = np.linalg.inv(self._B[self._vs, :])
         self.gains_index = self.DeclareNumericParameter(BasicVector([kp, kv]))
         self.desired_shape_input = self.DeclareVectorInputPort("desired_shape", 3 * n)
         self.torque_output = self.DeclareVectorOutputPort("shape_torque", n, self.CalcTorque)
@@ -119,11 +124,9 @@ class ShapeTrackingController(_PlantDynamics):
         s, sdot = x[self._qs], x[nq + self._vs]
         a_s = desired[2 * n:] + kv * (desired[n:2 * n] - sdot) + kp * (desired[:n] - s)
         M, c = self._dynamics(x)
-        b, sh = self._vb, self._vs
-        vdot_b = -np.linalg.solve(M[np.ix_(b, b)], M[np.ix_(b, sh)] @ a_s + c[b])
-        tau_gen = M[np.ix_(sh, b)] @ vdot_b + M[np.ix_(sh, sh)] @ a_s + c[sh]
-        # Actuators are ordered like the shape joints with unit reduction (URDF transmissions).
-        output.SetFromVector(np.linalg.solve(self._B[sh, :], tau_gen))
+        vdot_b = -np.linalg.solve(M[self._bb], M[self._bs] @ a_s + c[self._vb])
+        tau_gen = M[self._sb] @ vdot_b + M[self._ss] @ a_s + c[self._vs]
+        output.SetFromVector(self._joint_to_actuation @ tau_gen)
 
 
 class So3WheelController(LeafSystem):
