@@ -26,6 +26,7 @@ from ..drake.spatial_sim import ConeLoop, rotation_vector, simulate_reorientatio
 from ..model import spatial_kinematics as sk
 from ..model.spatial_params import SpatialParams, paper_spatial_tail
 from ..params import ParameterError
+from ..symbolic.connection import curvature_at, derive_connection
 
 __all__ = [
     "MAX_CONE_ANGLE",
@@ -128,6 +129,7 @@ def plan_cone_reorientation(params: SpatialParams, target, *, cycles: "int | Non
         loop = ConeLoop(cone_angle=math.radians(30.0), cycles=0.0)
         return ConePlan(loop, target, R0, 0.0, True, "target equals the start: no loop")
     sense = 1.0 if wanted[0] >= 0 else -1.0
+    f0 = max(float(np.linalg.norm(curvature_at(derive_connection(params), 0.0, 0.0))), 1e-6)
     candidates = [cycles] if cycles is not None else [sense * n for n in range(1, max_cycles + 1)]
     best = None
     for n in candidates:
@@ -136,7 +138,7 @@ def plan_cone_reorientation(params: SpatialParams, target, *, cycles: "int | Non
             return rotation_vector(target.T @ R0 @ loop_holonomy(params, loop, rtol=accuracy))
 
         # Initial half-angle from the small-cone estimate |rotation| ~ |F(0, 0)| pi a^2 per loop.
-        a0 = math.sqrt(min(1.0, np.linalg.norm(wanted) / abs(n) / (math.pi * 0.4)))
+        a0 = math.sqrt(min(1.0, np.linalg.norm(wanted) / abs(n) / (math.pi * f0)))
         guess = np.array([min(max(a0, math.radians(5)), math.radians(60)), 0.0, 0.0])
         bounds = ([math.radians(1.0), -MAX_TILT, -MAX_TILT], [MAX_CONE_ANGLE, MAX_TILT, MAX_TILT])
         # A coarse solve (rtol 1e-8), then a polish at rtol 1e-12 from its solution.
