@@ -234,9 +234,9 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
         params: a ``tail2`` design (default :func:`paper_spatial_tail`).
         cone_angle: half-angle a [rad], in (0, 88 deg]: the loop must stay >= 2 deg away from
             the gimbal singularity (tail along +-y, psi = +-90 deg).
-        cycles: number of loops n (non-zero; n > 0 runs phi upwards, u going from
-            (-cos a, 0, -sin a) to (-cos a, -sin a, 0) first, i.e. down, then right; n < 0 the
-            other way).
+        cycles: number of loops n (non-zero; n > 0 runs phi upwards: u starts low behind the
+            body, (-cos a, 0, -sin a), and swings to the right, (-cos a, -sin a, 0) at
+            phi = 90 deg; n < 0 runs the other way).
         period: time per loop [s]; phi(t) = quintic from 0 to 2 pi n in n * period (at rest at
             both ends, so the tail starts and stops smoothly).
         tilt_pitch, tilt_yaw: tilt of the cone's axis [rad] (:class:`ConeLoop`).
@@ -246,6 +246,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
         torque_limit: effort limit of both tail motors [N m] (None: unlimited).
         target: optional R_WB to report ``final_attitude_error`` against.
         meshcat: record the run into this Meshcat.
+        kind: the label of the result (``"cone"``; ``"reorientation"`` when a plan is tracked).
 
     Returns:
         :class:`SpatialResult` (``summary()["net_rotation_vector"]`` is the geometric phase).
