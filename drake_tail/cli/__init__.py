@@ -22,6 +22,7 @@ from drake_tail.cli import (
     montecarlo,
     optimize,
     reproduce,
+    spatial,
     sweep,
 )
 from drake_tail.cli.common import CliError, error_message
@@ -30,7 +31,7 @@ from drake_tail.model.errors import DrakeTailError
 __all__ = ["SUBCOMMANDS", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
-SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo)
+SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
 
 
 def build_parser() -> argparse.ArgumentParser:
