@@ -1,7 +1,8 @@
 """Reorienting the body at zero momentum with cone loops of a 2-DOF tail (the geometric phase).
 
 A loop of the tail's direction u(phi) around a cone
-(:class:`~drake_tail.drake.spatial_sim.ConeLoop`) starts and ends at the same shape, yet leaves the body rotated by the holonomy
+(:class:`~drake_tail.drake.spatial_sim.ConeLoop`) starts and ends at the same shape, yet leaves
+the body rotated by the holonomy
 
     R_B(end) = R_B(0) Hol,   dHol/dphi = Hol [A_conn(s(phi)) ds/dphi]x,   Hol(0) = 1,
 
