@@ -11,8 +11,10 @@ and the plan written into a fresh Context (``simulate(..., reuse=True)``,
 Both give the same numbers (tests/drake/test_diagrams.py). Monte Carlo flight: the paper's tail,
 extended phase, 1 kHz sampled control, noise 0.01 rad, 10 % model error. Sweep verification: a
 body-angle maneuver of 10 deg in 0.2 s (no settling, logged every T/2000) of seeded random
-designs (:func:`drake_tail.model.sampling.random_params`). Times are medians over ``--runs``
-runs after one untimed warm-up (which builds the cached Diagram).
+designs (:func:`drake_tail.model.sampling.random_params`). *Setup only*: the part reuse saves
+(URDF text, parse, Diagram build and Context, against a Context of the cached Diagram with the
+design written into it). Times are medians over ``--runs`` runs, fresh and reused interleaved,
+after one untimed warm-up (which builds the cached Diagram).
 """
 
 import argparse
@@ -24,20 +26,39 @@ import numpy as np
 
 from drake_tail.analysis.monte_carlo import perturbed_params
 from drake_tail.analysis.sweeps import SWEEP_LOG_FRACTION
+from drake_tail.drake.diagrams import build_template_diagram, cached_template_diagram, set_design
 from drake_tail.drake.flight import FlightScenario, simulate_flight
-from drake_tail.drake.maneuver import simulate
+from drake_tail.drake.maneuver import plan_maneuver, simulate
 from drake_tail.model.params import paper_tail
 from drake_tail.model.sampling import random_params
 
 
-def _median_ms(run, items):
-    run(items[0])  # warm-up: imports, the cached Diagram
-    times = []
+def _median_ms(fresh, reused, items):
+    """Median times [ms] of ``fresh(item)`` and ``reused(item)``, interleaved item by item (so a
+    change of machine load hits both alike)."""
+    fresh(items[0])  # warm-up: imports, the cached Diagram
+    reused(items[0])
+    times = ([], [])
     for item in items:
-        start = time.perf_counter()
-        run(item)
-        times.append(time.perf_counter() - start)
-    return 1e3 * statistics.median(times)
+        for run, out in zip((fresh, reused), times):
+            start = time.perf_counter()
+            run(item)
+            out.append(time.perf_counter() - start)
+    return tuple(1e3 * statistics.median(t) for t in times)
+
+
+def _setup(params, plan, reuse):
+    """Only what reuse saves: parse + build + Context (fresh) or Context + set_design (reused)."""
+    if reuse:
+        built = cached_template_diagram(params.appendage, controller="body-angle",
+                                        log_period=1e-4, gravity=False)
+        root = built.diagram.CreateDefaultContext()
+        set_design(built.controlled, root, params=params, gains=plan.gains,
+                   trajectory=plan.trajectory)
+        return root
+    built = build_template_diagram(params, controller="body-angle", gains=plan.gains,
+                                   trajectory=plan.trajectory, log_period=1e-4, gravity=False)
+    return built.diagram.CreateDefaultContext()
 
 
 def flights(n, seed=7):
@@ -72,13 +93,15 @@ def main(argv=None):
     args = parser.parse_args(argv)
     rows = []
     scenarios = flights(args.runs)
-    rows.append(("Monte Carlo flight",
-                 _median_ms(lambda s: simulate_flight(s), scenarios),
-                 _median_ms(lambda s: simulate_flight(s, reuse=True), scenarios)))
+    rows.append(("Monte Carlo flight", *_median_ms(
+        simulate_flight, lambda s: simulate_flight(s, reuse=True), scenarios)))
     params = designs(args.runs)
-    rows.append(("sweep verification",
-                 _median_ms(lambda p: verify(p, False), params),
-                 _median_ms(lambda p: verify(p, True), params)))
+    rows.append(("sweep verification", *_median_ms(
+        lambda p: verify(p, False), lambda p: verify(p, True), params)))
+    plans = [(p, plan_maneuver(p, dtheta=math.radians(10.0), duration=0.2, q0=math.pi / 2))
+             for p in params]
+    rows.append(("  setup only", *_median_ms(lambda item: _setup(*item, False),
+                                             lambda item: _setup(*item, True), plans)))
     print(f"{'task':<22}{'fresh [ms]':>12}{'reused [ms]':>13}{'saved [ms]':>12}{'saved':>8}")
     for name, fresh, reused in rows:
         print(f"{name:<22}{fresh:>12.1f}{reused:>13.1f}{fresh - reused:>12.1f}"

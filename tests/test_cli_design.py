@@ -32,7 +32,7 @@ def design_json(capsys, *argv):
 
 # ----------------------------------------------------------------------------- design
 def test_design_tail_paper_case(capsys):
-    """ERRATA item 8: the paper's tail (l = 0.5 m, 10 deg in 0.2 s, half-turn sweep) weighs
+    """docs/errata.md item 8: the paper's tail (l = 0.5 m, 10 deg in 0.2 s, half-turn sweep) weighs
     0.476 kg by eq. (14); without --m1 the eq. (15) speed uses that mass: 2 q_range / t."""
     data = design_json(capsys)
     assert data["appendage"] == "tail" and data["mass_source"] == "eq. (14)"

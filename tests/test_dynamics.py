@@ -1,6 +1,6 @@
 """The reduced model's derived quantities against independent routes.
 
-- D, C, G of eq. (16) (ERRATA item 3, the closed forms) against eliminating thetaddot and
+- D, C, G of eq. (16) (docs/errata.md item 3, the closed forms) against eliminating thetaddot and
   thetadot from eq. (2) + eq. (3) directly (a linear solve), at random states.
 - D*, C* of eq. (18) against solving eq. (2) for (thetaddot, qddot).
 - the mass matrix against finite differences of the Lagrangian (eq. 1), the bias terms against

@@ -54,13 +54,16 @@ def _layer(name: str) -> "int | None":
 
 
 def _imports(name: str) -> list:
-    """``(target module, line, function-level)`` for each drake_tail import of module ``name``.
-
-    ``from X import y`` counts as importing ``X.y`` when that is a module, else ``X``."""
+    """``(target module, line, function-level)`` for each drake_tail import of module ``name``."""
     path, is_package = _source(name)
     with open(path, encoding="utf-8") as file:
-        tree = ast.parse(file.read(), filename=path)
-    package = name if is_package else name.rpartition(".")[0]
+        source = file.read()
+    return _imports_in(source, name if is_package else name.rpartition(".")[0])
+
+
+def _imports_in(source: str, package: str) -> list:
+    """The drake_tail imports of ``source`` (a module of ``package``), resolving relative ones;
+    ``from X import y`` counts as importing ``X.y`` when that is a module, else ``X``."""
     found = []
 
     def visit(node, in_function):
@@ -83,10 +86,24 @@ def _imports(name: str) -> list:
                     found.append((target, child.lineno, in_function))
             visit(child, nested)
 
-    visit(tree, False)
+    visit(ast.parse(source), False)
     unique = dict.fromkeys(found)  # one entry per statement and target, in source order
     return [(target, line, inner) for target, line, inner in unique
             if target == FACADE or target.startswith(FACADE + ".")]
+
+
+def test_import_parser_on_a_planted_module():
+    """The parser sees relative, absolute and function-level imports (else every check below
+    would pass vacuously)."""
+    source = ("import numpy\n"
+              "from drake_tail.model import params\n"
+              "from .common import CliError\n"
+              "def f():\n"
+              "    from drake_tail.drake import plant\n"
+              "    return plant\n")
+    assert _imports_in(source, "drake_tail.cli") == [
+        ("drake_tail.model.params", 2, False), ("drake_tail.cli.common", 3, False),
+        ("drake_tail.drake.plant", 5, True)]
 
 
 @pytest.mark.parametrize("name", MODULES)
@@ -94,12 +111,11 @@ def test_module_imports(name):
     importlib.import_module(name)
 
 
-@pytest.mark.parametrize("name", [m for m in MODULES if m != FACADE])
-def test_imports_flow_down_the_layers(name):
-    """No upward import, no import of the facade from inside, no function-level import."""
+def _problems(name: str, imports) -> list:
+    """Upward imports, imports of the facade and function-level imports among ``imports``."""
     own = _layer(name)
     problems = []
-    for target, line, in_function in _imports(name):
+    for target, line, in_function in imports:
         if in_function:
             problems.append(f"line {line}: function-level import of {target}")
         if target == FACADE:
@@ -112,6 +128,24 @@ def test_imports_flow_down_the_layers(name):
         if theirs is not None and theirs > own:
             problems.append(f"line {line}: {LAYERS[own]} imports the higher layer "
                             f"{LAYERS[theirs]} ({target})")
+    return problems
+
+
+def test_layer_rules_on_planted_imports():
+    assert _problems("drake_tail.model.params", [("drake_tail.drake.plant", 3, False)]) == [
+        "line 3: model imports the higher layer drake (drake_tail.drake.plant)"]
+    assert _problems("drake_tail.cli.common", [("drake_tail", 4, False)])[0].startswith(
+        "line 4: imports the facade")
+    assert _problems("drake_tail.viz.figures", [("drake_tail.io.files", 5, True)]) == [
+        "line 5: function-level import of drake_tail.io.files"]
+    assert _problems("drake_tail.apps.sweep", [("drake_tail.model.params", 6, False),
+                                               ("drake_tail.data", 7, False)]) == []
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m != FACADE])
+def test_imports_flow_down_the_layers(name):
+    """No upward import, no import of the facade from inside, no function-level import."""
+    problems = _problems(name, _imports(name))
     assert not problems, f"{name}:\n  " + "\n  ".join(problems)
 
 

@@ -56,7 +56,8 @@ from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.robot import HingeRange
 
 __all__ = ["DEFAULT_MAX_STEP", "BatchError", "FlightBatch", "FlightBatchResult",
-           "sample_count", "simulate_batch", "true_liftoff_rate", "batch_from_scenarios"]
+           "sample_count", "simulate_batch", "true_liftoff_rate", "batch_from_scenarios",
+           "maneuver_batch"]
 
 #: Largest RK4 step [s]: 4 steps per 1 kHz control period.
 DEFAULT_MAX_STEP = 2.5e-4
@@ -180,7 +181,10 @@ class FlightBatchResult:
     ``peak_torque`` the largest applied |torque|, ``peak_commanded_torque`` the largest held
     request; ``peak_hinge_rate`` the largest |qdot|; flags ``saturated`` (a request beyond the
     effort limit), ``motor_envelope_exceeded``, ``controller_clamped`` (the law hit its clamp),
-    ``hinge_in_range``; ``h0`` and ``momentum_drift`` (|h(end) - h0|, an integration check).
+    ``hinge_in_range``, ``singular`` (the law met its D* singularity, or M12 of the
+    controller's model changed sign between steps); ``peak_power`` the largest |tau qdot| [W],
+    ``tracking_error`` the largest |theta - theta_d| [rad] over the steps; ``h0`` and
+    ``momentum_drift`` (|h(end) - h0|, an integration check).
     """
 
     touchdown_pitch: np.ndarray
@@ -196,17 +200,21 @@ class FlightBatchResult:
     saturated: np.ndarray
     motor_envelope_exceeded: np.ndarray
     controller_clamped: np.ndarray
+    singular: np.ndarray
+    peak_power: np.ndarray
+    tracking_error: np.ndarray
     h0: np.ndarray
     momentum_drift: np.ndarray
     steps: int = 0
 
 
 def _derivative(plant, torque, t, x, stages):
-    """d/dt (theta, q, thetadot, qdot) under ``torque(t, *x) -> (request, applied)``; the stage's
-    request, applied torque and hinge rate are appended to ``stages``."""
+    """d/dt (theta, q, thetadot, qdot) under ``torque(t, *x) -> (request, applied, singular)``;
+    the stage's request, applied torque, hinge rate and singular flag are appended to
+    ``stages``."""
     theta, q, thetadot, qdot = x
-    request, tau = torque(t, theta, q, thetadot, qdot)
-    stages.append((request, tau, qdot))
+    request, tau, singular = torque(t, theta, q, thetadot, qdot)
+    stages.append((request, tau, qdot, singular))
     thetaddot, qddot = dynamics.accelerations(plant, q, thetadot, qdot, tau)
     return thetadot, qdot, thetaddot, qddot
 
@@ -244,6 +252,10 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     saturated = np.zeros(n, dtype=bool)
     exceeded = np.zeros(n, dtype=bool)
     clamped = np.zeros(n, dtype=bool)
+    touched = np.zeros(n, dtype=bool)
+    peak_power = np.zeros(n)
+    tracking = np.abs(theta - b.plan.desired(0.0)[0])
+    m12_before = dynamics.m12(b.ctrl, q)
     history = []  # measurements for the delay line
 
     for k in range(periods):
@@ -270,15 +282,17 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
             clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
             saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
 
-            def torque(t, th, qq, thd, qd, request=request):
-                return request, applied_torque(request, qd, motor=motor, torque_limit=limit)
+            def torque(t, th, qq, thd, qd, request=request, singular=singular):
+                return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
+                        singular)
         else:
             def torque(t, th, qq, thd, qd, offset=offset):
                 m = (th, qq, thd, qd)
                 if offset is not None:
                     m = tuple(v + offset[:, j] for j, v in enumerate(m))
-                request, _ = body_angle_torque(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
-                return request, applied_torque(request, qd, motor=motor, torque_limit=limit)
+                request, singular = body_angle_torque(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
+                return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
+                        singular)
 
         h = span / substeps
         for j in range(substeps):
@@ -296,8 +310,11 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
             sixth = h / 6.0
             theta, q, thetadot, qdot = (v + sixth * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
                                         for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
-            for request, tau, qd in stages:
+            for request, tau, qd, singular in stages:
                 peak_torque = np.where(active, np.maximum(peak_torque, np.abs(tau)), peak_torque)
+                peak_power = np.where(active, np.maximum(peak_power, np.abs(tau * qd)),
+                                      peak_power)
+                touched |= active & singular
                 if motor is not None:
                     exceeded |= active & envelope_exceeded(request, qd, motor=motor)
                 if not sampled:
@@ -305,6 +322,11 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                                             peak_request)
                     clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
                     saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
+            m12 = dynamics.m12(b.ctrl, q)
+            touched |= active & (np.sign(m12) != np.sign(m12_before))
+            m12_before = m12
+            tracking = np.where(active, np.maximum(tracking, np.abs(
+                theta - b.plan.desired(t + h)[0])), tracking)
             hinge_min = np.where(active, np.minimum(hinge_min, q), hinge_min)
             hinge_max = np.where(active, np.maximum(hinge_max, q), hinge_max)
             peak_rate = np.where(active, np.maximum(peak_rate, np.abs(qdot)), peak_rate)
@@ -317,7 +339,8 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
         hinge_in_range=hinge.contains(hinge_min, tol=0.0) & hinge.contains(hinge_max, tol=0.0),
         peak_torque=peak_torque, peak_commanded_torque=peak_request, peak_hinge_rate=peak_rate,
         saturated=saturated, motor_envelope_exceeded=exceeded, controller_clamped=clamped,
-        h0=h0, momentum_drift=drift, steps=periods * substeps)
+        singular=touched, peak_power=peak_power, tracking_error=tracking, h0=h0,
+        momentum_drift=drift, steps=periods * substeps)
 
 
 def noise_sequence(seed: int, count: int) -> np.ndarray:
@@ -333,16 +356,18 @@ def true_liftoff_rate(s) -> float:
     return s.body_rate * (1.0 + s.liftoff_rate_error) + getattr(s, "liftoff_rate_offset", 0.0)
 
 
-def batch_from_scenarios(scenarios, *, noise_draws=noise_sequence) -> FlightBatch:
+def batch_from_scenarios(scenarios, *, resolved: bool = False,
+                         noise_draws=noise_sequence) -> FlightBatch:
     """The :class:`FlightBatch` of flight scenarios
     (:class:`~drake_tail.drake.flight.FlightScenario`, resolved here) that share one control
     rate, delay and motor: the same inputs the Drake flight reads, with each scenario's noise
-    drawn from its ``seed`` by ``noise_draws``.
+    drawn from its ``seed`` by ``noise_draws``. ``resolved=True`` says the scenarios already
+    are (:meth:`~drake_tail.drake.flight.FlightScenario.resolved`).
 
     Raises:
         BatchError: the scenarios do not share control rate, delay and motor.
     """
-    resolved = [s.resolved() for s in scenarios]
+    resolved = list(scenarios) if resolved else [s.resolved() for s in scenarios]
     if not resolved:
         raise BatchError("scenarios: none given", field="scenarios")
     first = resolved[0]
@@ -381,3 +406,40 @@ def batch_from_scenarios(scenarios, *, noise_draws=noise_sequence) -> FlightBatc
         motor=motor, q_min=np.array([s.q_min for s in resolved]),
         q_max=np.array([s.q_max for s in resolved]))
     return batch.check()
+
+
+def maneuver_batch(params_list, *, dtheta, duration, q0, theta0=0.0, body_rate=0.0,
+                   settle_time=0.0, model_params=None, intervals: int = 200) -> FlightBatch:
+    """N body-angle maneuvers under continuous-time control, as
+    :func:`drake_tail.drake.maneuver.simulate` flies them (no noise, delay or limit): from pitch
+    ``theta0`` at rate ``body_rate`` with the hinge at rest at ``q0``, the quintic to
+    ``theta0 + dtheta`` at rest in ``duration``, simulated to ``duration + settle_time``, gains
+    :func:`~drake_tail.drake.controllers.gains_for_duration` of the duration.
+
+    Args:
+        params_list: the designs (:class:`~drake_tail.model.params.TemplateParams`).
+        dtheta, duration, q0, theta0, body_rate, settle_time: one value or one per design
+            [rad, s, rad, rad, rad/s, s].
+        model_params: the controllers' models (default the designs).
+        intervals: the integration grid: the shortest run is cut into this many intervals
+            (each into RK4 steps of at most ``max_step``).
+    """
+    params_list = list(params_list)
+    n = len(params_list)
+    if n == 0:
+        raise BatchError("params_list: no designs", field="params_list")
+    dtheta, duration, q0, theta0, body_rate, settle_time = (
+        np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
+        for v in (dtheta, duration, q0, theta0, body_rate, settle_time))
+    gains = [gains_for_duration(float(t)) for t in duration]
+    end = duration + settle_time
+    return FlightBatch(
+        plant=DesignArrays.from_params(params_list),
+        ctrl=DesignArrays.from_params(model_params or params_list),
+        theta0=theta0, q0=q0, true_rate=body_rate,
+        plan=Plan(theta0=theta0, target=theta0 + dtheta, duration=duration,
+                  start_rate=body_rate),
+        kp=np.array([g.kp for g in gains]), kv=np.array([g.kv for g in gains]), end_time=end,
+        period=None, noise_period=float(np.min(end)) / intervals, delay_steps=0,
+        noise_std=np.zeros((n, 4)), noise=None, torque_limit=np.full(n, math.inf), motor=None,
+        q_min=np.full(n, -math.inf), q_max=np.full(n, math.inf)).check()

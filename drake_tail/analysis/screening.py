@@ -155,7 +155,7 @@ def screen_designs(*, m0, I0, m1, I1, r, l, dtheta, duration, q0=np.pi / 2, n_st
     check_positive("duration", T, "s")
     check_finite("dtheta", dtheta, "rad")
     check_finite("q0", q0, "rad")
-    design = SimpleNamespace(mu=dynamics.effective_mass(m0, m1), I0=I0, I1=I1, r=r, l=l)
+    design = SimpleNamespace(mu=dynamics.effective_mass(m0, m1), I0=I0, I1=I1, r=r, l=l, Jr=0.0)
     k = dynamics.coefficients(design)
     M22 = k.c
     if np.any(M22 <= 0):

@@ -53,11 +53,10 @@ class Maneuver:
         :func:`~drake_tail.model.closed_forms.eq8_coefficients`.
 
         Evaluated here rather than by calling ``body_angle_zero_momentum`` because this is the
-        inner loop of the screening (two Newton steps per grid point): reusing the cos/sin of the
-        caller (from tan(q/2)), G(q0) and the coefficients, ``benchmarks/bench_screening.py`` takes
-        1.1-1.5 s for 10,000 designs; with the call it took 4.1 s (measured on the 2-core
-        development machine), over the 2 s target. The tests check the screening's end point
-        against ``body_angle_zero_momentum`` (tests/analysis/test_screening.py)."""
+        inner loop of the screening (two Newton steps per grid point): it reuses the caller's
+        cos/sin (from tan(q/2)), G(q0) and the coefficients (timings:
+        ``benchmarks/bench_screening.py``). The tests check the screening's end point against
+        ``body_angle_zero_momentum`` (tests/analysis/test_screening.py)."""
         g = np.arctan(self.cmb * s / (self.cpb + self.cmb * c))
         return self.lin * (q - self.q0) + self.AC * (g - self.g0)
 

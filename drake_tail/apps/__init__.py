@@ -1,1 +1,2 @@
-"""Whole jobs built on every layer below (``drake-tail reproduce``)."""
+"""Whole jobs built on every layer below: one function per ``drake-tail`` command that computes
+and writes a result set, returning a JSON-ready summary."""

@@ -45,6 +45,10 @@ FLAGS = {
     "num_knots": "--knots", "refine_knots": "--refine-knots", "solver": "--solver",
     # holonomy
     "h0": "--h0", "q_from": "--q-from-deg", "q_to": "--q-to-deg",
+    # the body in 3D (spatial)
+    "Ix": "--Ix", "Iy": "--Iy", "Iz": "--Iz", "Iw": "--Iw", "mw": "--mw",
+    "cone_angle": "--cone-deg", "cycles": "--cycles", "period": "--period",
+    "pitch": "--pitch-deg", "target": "--rpy-deg",
     # flight and Monte Carlo
     "phase": "--phase", "control_rate": "--control-rate", "delay": "--delay", "seed": "--seed",
     "noise": "--noise", "rate_noise_scale": "--rate-noise-scale", "vx": "--vx",

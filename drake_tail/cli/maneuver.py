@@ -23,13 +23,14 @@ from drake_tail.cli.common import (
     print_json,
     print_table,
 )
+from drake_tail.drake.diagrams import CONTROLLERS
 from drake_tail.io.scenarios import ManeuverScenario, load_scenario
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.params import TemplateParams
 
 __all__ = ["register", "resolve", "run"]
 
-CONTROLLER_CHOICES = ("body-angle", "tail-angle", "bang-bang")
-_DESIGN_FIELDS = ("appendage", "m0", "I0", "m1", "I1", "r", "l", "rho")
+_DESIGN_FIELDS = tuple(f.name for f in dataclasses.fields(TemplateParams))
 
 
 def register(subparsers) -> None:
@@ -42,7 +43,7 @@ def register(subparsers) -> None:
                     "defaults.")
     add_param_flags(parser)
     group = parser.add_argument_group("maneuver (paper defaults when omitted)")
-    group.add_argument("--controller", choices=CONTROLLER_CHOICES, default=None,
+    group.add_argument("--controller", choices=CONTROLLERS, default=None,
                        help="body-angle (eq. 19), tail-angle (eq. 17) or open-loop bang-bang "
                             "(eq. 12) (default body-angle)")
     group.add_argument("--dtheta-deg", type=float, default=None, metavar="DEG",

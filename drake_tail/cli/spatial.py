@@ -9,22 +9,25 @@ Subcommands (each with ``--json`` and ``--html FILE``):
   by planned cone loops at zero momentum.
 
 Design flags omitted take the defaults of :class:`~drake_tail.model.spatial_params.SpatialParams`
-(the paper's 40 kg body, Iy = 2 kg m^2, Ix = 0.5, Iz = 2.2 kg m^2; the paper's tail).
+(the paper's 40 kg body, Iy = 2 kg m^2, Ix = 0.5, Iz = 2.2 kg m^2; the paper's tail). Each
+subcommand's run and replay is a function of :mod:`drake_tail.apps.spatial`.
 """
 
 import argparse
 import math
 
-from drake_tail.analysis.cone_planner import reorient_with_tail
-from drake_tail.cli.common import CliError, check_output_path, print_json, print_table
-from drake_tail.drake.spatial_sim import (
-    simulate_cone,
-    simulate_reorientation,
-    simulate_spatial_maneuver,
+from drake_tail.analysis.cone_planner import PlanningError
+from drake_tail.apps import spatial as jobs
+from drake_tail.cli.common import (
+    CliError,
+    check_output_path,
+    error_message,
+    print_json,
+    print_table,
 )
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import ParameterError
 from drake_tail.model.spatial_params import SpatialParams
-from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
 
 __all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]
 
@@ -149,7 +152,7 @@ def _params(args, appendage):
     try:
         return SpatialParams(appendage=appendage, **values)
     except ParameterError as err:
-        raise CliError(f"--{err}") from None
+        raise _simulation_error(err) from None
 
 
 def _html_path(args):
@@ -157,26 +160,12 @@ def _html_path(args):
                                                             {"html", "htm"})
 
 
-def _meshcat(html_path):
-    if html_path is None:
-        return None
-    try:
-        return start_meshcat()
-    except MeshcatUnavailable as err:
-        raise CliError(f"--html: {err}") from None
-
-
-def _finish(args, title, fields, params, html_path, meshcat, extra=None):
-    if html_path is not None:
-        try:
-            write_static_html(meshcat, html_path)
-        except OSError as err:
-            raise CliError(f"--html {html_path}: {err}") from None
+def _print(args, title, fields, params, outputs, extra=None):
     if args.json:
         out = dict(fields)
         out["parameters"] = params.as_dict()
         out.update(extra or {})
-        out["outputs"] = {"html": None if html_path is None else str(html_path)}
+        out["outputs"] = outputs
         out["units"] = {k: v for k, v in _UNITS.items() if k in out}
         print_json(out)
         return 0
@@ -188,18 +177,16 @@ def _finish(args, title, fields, params, html_path, meshcat, extra=None):
             value = "yes" if value else "no"
         rows.append((key, value, _UNITS.get(key, "").split(" (")[0]))
     print_table(rows, title=title)
-    if html_path is not None:
-        print(f"wrote {html_path}")
+    if outputs["html"] is not None:
+        print(f"wrote {outputs['html']}")
     return 0
 
 
 def _simulation_error(err):
-    message = str(err)
-    flags = {"cone_angle": "--cone-deg", "cycles": "--cycles", "period": "--period",
-             "duration": "--duration"}
-    field = message.split(" ", 1)[0]
-    flag = flags.get(field)
-    return CliError(f"{flag}: {message}" if flag else message)
+    """The error in flag terms (:data:`~drake_tail.cli.common.FLAGS`); the spatial library names
+    the input at the start of its message where it sets no ``field``."""
+    field = err.field or str(err).split(" ", 1)[0]
+    return CliError(error_message(DrakeTailError(str(err), field=field)))
 
 
 # ----------------------------------------------------------------------------- commands
@@ -211,21 +198,19 @@ def run_cone(args) -> int:
         raise CliError(f"--cycles = {args.cycles:g}: accepted: a finite non-zero number of loops")
     _positive("--period", args.period, "s")
     params = _params(args, "tail2")
-    html_path = _html_path(args)
-    meshcat = _meshcat(html_path)
+    html = _html_path(args)
     try:
-        result = simulate_cone(params=params, cone_angle=math.radians(args.cone_deg),
-                               cycles=args.cycles, period=args.period, meshcat=meshcat)
+        s = jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
+                          cycles=args.cycles, period=args.period, html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
-    s = result.summary()
     fields = {k: s[k] for k in ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
                                 "peak_torques", "peak_shape_rates",
                                 "final_tail_direction_error", "cone_angle", "cycles", "period",
                                 "simulated_time", "wall_time")}
     title = (f"spatial cone: a = {args.cone_deg:g} deg, {args.cycles:g} loop(s) of "
              f"{args.period:g} s, zero momentum")
-    return _finish(args, title, fields, params, html_path, meshcat)
+    return _print(args, title, fields, params, s["outputs"])
 
 
 def run_maneuver(args) -> int:
@@ -235,23 +220,21 @@ def run_maneuver(args) -> int:
     if not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180:
         raise CliError(f"--q0-deg = {args.q0_deg:g}: accepted range -180..180 deg")
     params = _params(args, "tail2")
-    html_path = _html_path(args)
-    meshcat = _meshcat(html_path)
+    html = _html_path(args)
     try:
-        result = simulate_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
-                                           duration=args.duration, q0=math.radians(args.q0_deg),
-                                           meshcat=meshcat)
+        s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
+                                      duration=args.duration, q0=math.radians(args.q0_deg),
+                                      html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
-    except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (ERRATA item 4)
+    except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
         raise CliError(f"the maneuver failed: {err}") from None
-    s = result.summary()
     fields = {k: s[k] for k in ("peak_torque", "peak_torques", "peak_hinge_rate",
                                 "final_attitude_error", "momentum_drift", "pitch", "duration",
                                 "q0", "simulated_time", "wall_time")}
     title = (f"spatial maneuver: tail2, pitch {args.pitch_deg:g} deg in {args.duration:g} s, "
              f"q0 = {args.q0_deg:g} deg")
-    return _finish(args, title, fields, params, html_path, meshcat)
+    return _print(args, title, fields, params, s["outputs"])
 
 
 def run_reorient(args) -> int:
@@ -266,22 +249,17 @@ def run_reorient(args) -> int:
             raise CliError(f"--{flag}: not a parameter of --appendage {args.appendage}")
     params = _params(args, args.appendage)
     rpy = [math.radians(v) for v in args.rpy_deg]
-    html_path = _html_path(args)
-    meshcat = _meshcat(html_path)
-    extra = {"target_rpy": rpy}
+    html = _html_path(args)
     try:
-        if args.appendage == "wheels3":
-            result = simulate_reorientation(params=params, target=rpy, duration=duration,
-                                            torque_limit=args.torque_limit, meshcat=meshcat)
-        else:
-            plan, result = reorient_with_tail(params=params, target=rpy, duration=duration,
-                                              torque_limit=args.torque_limit, meshcat=meshcat)
-            extra["plan"] = plan.as_dict()
+        s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
+                                   torque_limit=args.torque_limit, html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
-    except ValueError as err:  # PlanningError: nothing to plan
+    except PlanningError as err:  # nothing to plan
         raise CliError(f"--rpy-deg: {err}") from None
-    s = result.summary()
+    extra = {"target_rpy": rpy}
+    if args.appendage == "tail2":
+        extra["plan"] = s["plan"]
     keys = ["final_attitude_error", "peak_torques", "feasible", "momentum_drift",
             "simulated_time", "wall_time"]
     if args.appendage == "tail2":
@@ -291,4 +269,4 @@ def run_reorient(args) -> int:
              f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s")
     if args.appendage == "tail2" and not extra["plan"]["feasible"]:
         title += f" ({extra['plan']['message']})"
-    return _finish(args, title, fields, params, html_path, meshcat, extra)
+    return _print(args, title, fields, params, s["outputs"], extra)

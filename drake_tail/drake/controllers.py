@@ -4,7 +4,7 @@ Every feedback controller has the input ports ``plant_state`` (the MultibodyPlan
 vector; the template's coordinates are picked with ``state_indices``, default ``[x, z, theta, q,
 xdot, zdot, thetadot, qdot]`` = 0..7) and ``desired_state`` (the plan ``[y_d, ydot_d, yddot_d]``,
 from a :class:`PlanSource`), and the output port ``hinge_torque`` [N m]. The controller's model
-``[m0, I0, m1, I1, r, l]`` and gains ``[kp, kv]`` are a numeric parameter in the Context
+``[m0, I0, m1, I1, r, l, Jr]`` (Jr: the motor's reflected rotor inertia at the hinge) and gains ``[kp, kv]`` are a numeric parameter in the Context
 (:meth:`set_model`), so one built Diagram runs any design; the model may differ from the plant's.
 The inertias are eq. (3)'s coefficients (:func:`drake_tail.model.dynamics.coefficients`).
 """
@@ -27,7 +27,7 @@ __all__ = ["DEFAULT_STATE_INDICES", "ControllerConfigurationError", "Gains", "ga
            "check_body_angle_plan"]
 
 DEFAULT_STATE_INDICES = tuple(range(8))
-THETA, Q, THETADOT, QDOT = 2, 3, 6, 7
+Q = 3  # the hinge angle in the state [x, z, theta, q, xdot, zdot, thetadot, qdot]
 
 
 class ControllerConfigurationError(DrakeTailError):
@@ -95,15 +95,17 @@ class _Model(NamedTuple):
     I1: float
     r: float
     l: float
+    Jr: float
 
 
 def _parameter_vector(params: TemplateParams, gains: Gains) -> list:
-    return [params.m0, params.I0, params.m1, params.I1, params.r, params.l, gains.kp, gains.kv]
+    return [params.m0, params.I0, params.m1, params.I1, params.r, params.l, params.Jr, gains.kp,
+            gains.kv]
 
 
 class _TemplateController(LeafSystem):
     """Shared ports (``plant_state``, ``desired_state`` in; ``hinge_torque`` out) and the model
-    parameter ``[m0, I0, m1, I1, r, l, kp, kv]``."""
+    parameter ``[m0, I0, m1, I1, r, l, Jr, kp, kv]``."""
 
     def __init__(self, model_params: TemplateParams, gains: Gains, state_size: int,
                  state_indices):
@@ -122,10 +124,12 @@ class _TemplateController(LeafSystem):
             _parameter_vector(model_params, gains))
 
     def _model(self, context):
-        """``(a, b, c, kp, kv)``: eq. (3)'s coefficients and the gains, from the Context."""
-        m0, I0, m1, I1, r, l, kp, kv = context.get_numeric_parameter(self._model_index).value()
-        k = dynamics.coefficients(_Model(dynamics.effective_mass(m0, m1), I0, I1, r, l))
-        return float(k.a), float(k.b), float(k.c), float(kp), float(kv)
+        """``(a, b, c, m22, kp, kv)``: eq. (3)'s coefficients (M22 = m22 with the reflected rotor
+        inertia) and the gains, from the Context."""
+        m0, I0, m1, I1, r, l, Jr, kp, kv = context.get_numeric_parameter(
+            self._model_index).value()
+        k = dynamics.coefficients(_Model(dynamics.effective_mass(m0, m1), I0, I1, r, l, Jr))
+        return float(k.a), float(k.b), float(k.c), float(k.m22), float(kp), float(kv)
 
     def _state(self, context):
         return self.plant_state_input.Eval(context)[self._indices]
@@ -142,9 +146,9 @@ class BodyAngleController(_TemplateController):
 
     with D*, C* of eq. (18) and ``desired_state`` = ``[theta_d, thetadot_d, thetaddot_d]``. D* is
     singular where M12(q) = 0 (docs/errata.md item 4): within ``singular_tolerance``
-    (|M12| < singular_tolerance * M22) the torque is replaced by +-``singular_torque`` [N m] (the
-    sign of the full law) and the ``singular`` output port reads 1. Elsewhere the law is not
-    clipped (the actuator limit is the plant's URDF effort limit).
+    (|M12| < singular_tolerance * (I1 + mu l^2)) the torque is replaced by +-``singular_torque``
+    [N m] (the sign of the full law) and the ``singular`` output port reads 1. Elsewhere the law
+    is not clipped (the actuator's limits are the motor system's and the plant's).
 
     Ports: ``plant_state``, ``desired_state`` (in); ``hinge_torque`` (out, [N m]), ``singular``
     (out, 0 or 1).
@@ -162,7 +166,7 @@ class BodyAngleController(_TemplateController):
     def CalcHingeTorque(self, context, output):  # noqa: N802
         _, _, theta, q, _, _, thetadot, qdot = self._state(context)
         theta_d, thetadot_d, thetaddot_d = self.desired_input.Eval(context)
-        a, b, c, kp, kv = self._model(context)
+        a, b, c, m22, kp, kv = self._model(context)
         command = thetaddot_d + kv * (thetadot_d - thetadot) + kp * (theta_d - theta)
         cos_q = math.cos(q)
         m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q
@@ -177,8 +181,8 @@ class BodyAngleController(_TemplateController):
             ks = b * math.sin(q)
             b1 = -ks * (qdot * qdot + 2.0 * qdot * thetadot)
             b2 = ks * thetadot * thetadot
-            d_star = m12 - m11 * c / m12
-            c_star = b2 - c * b1 / m12
+            d_star = m12 - m11 * m22 / m12
+            c_star = b2 - m22 * b1 / m12
             torque = d_star * command + c_star
             if not math.isfinite(torque):  # never hand inf/NaN to the plant
                 torque = 0.0 if math.isnan(torque) else math.copysign(limit, torque)
@@ -186,7 +190,7 @@ class BodyAngleController(_TemplateController):
 
     def CalcSingular(self, context, output):  # noqa: N802
         q = self._state(context)[Q]
-        _, b, c, _, _ = self._model(context)
+        _, b, c, _, _, _ = self._model(context)
         singular = abs(c + b * math.cos(q)) < self.singular_tolerance * c
         output.SetAtIndex(0, 1.0 if singular else 0.0)
 
@@ -213,7 +217,7 @@ class TailAngleController(_TemplateController):
     def CalcHingeTorque(self, context, output):  # noqa: N802
         _, _, _, q, _, _, thetadot, qdot = self._state(context)
         q_d, qdot_d, qddot_d = self.desired_input.Eval(context)
-        a, b, c, kp, kv = self._model(context)
+        a, b, c, m22, kp, kv = self._model(context)
         cos_q = math.cos(q)
         m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q
         h0 = self.h0 if self.h0 is not None else m11 * thetadot + m12 * qdot  # eq. (3)
@@ -222,7 +226,7 @@ class TailAngleController(_TemplateController):
         # G = h0^2 b sin q / M11^2
         s = math.sin(q)
         dm11, dm12 = -2.0 * b * s, -b * s
-        d = c - m12 * m12 / m11
+        d = m22 - m12 * m12 / m11
         d_prime = -(2.0 * m12 * dm12 * m11 - m12 * m12 * dm11) / (m11 * m11)
         torque = d * command + 0.5 * d_prime * qdot * qdot + h0 * h0 * b * s / (m11 * m11)
         output.SetAtIndex(0, torque)
@@ -283,7 +287,7 @@ def check_body_angle_plan(params: TemplateParams, *, q0: float, dtheta: float, h
     if not params.has_body_angle_singularity:
         return
     p = params
-    if abs(p.M12(q0)) < 1e-9 * p.M22:
+    if abs(p.M12(q0)) < 1e-9 * p.appendage_inertia:
         raise ControllerConfigurationError(
             f"q0 = {q0:.6g} rad: the body-angle controller is singular there (M12(q0) = 0, "
             "docs/errata.md item 4); start the hinge elsewhere or use tail-angle control",

@@ -6,6 +6,18 @@ The shipped URDFs (``urdf/tail.urdf``, ``urdf/reaction_wheel.urdf``, found throu
 tail CoM, drawn geometry, optional effort limit) before it is parsed, so one file serves every
 design.
 
+**Actuator.** The hinge motor's gearbox and rotor go into the URDF transmission's ``<actuator>``
+as ``drake:gear_ratio`` (N) and ``drake:rotor_inertia`` (J_m), so Drake adds the reflected inertia
+N^2 J_m to the hinge's diagonal entry of the mass matrix (M22 of eq. 3 with ``params.Jr``). The
+plant's actuation input stays the *hinge* torque (Drake does not scale it by the gear ratio; the
+URDF effort limit also bounds the hinge torque); the shaft torque is hinge torque / N
+(:mod:`drake_tail.drake.motor` limits it to the motor's envelope).
+
+**Hinge stops.** A :class:`~drake_tail.model.robot.HingeRange` with ``enforce`` turns the
+continuous hinge into a revolute joint with position limits ``[q_min, q_max]``. Drake enforces
+joint limits only in a discrete-time plant, so such a plant is built with the time step
+:data:`HINGE_STOP_TIME_STEP` (unless another one is given).
+
 Plant coordinates of one template, in order: ``[x, z, theta, q]`` (planar base: CoM-of-body
 position in the x-z plane and body pitch, nose-up positive; then the hinge angle, same sense), and
 the matching velocities. The angular momentum is reported about the system CoM, positive in the
@@ -28,15 +40,20 @@ from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
+from drake_tail.model.actuator import Motor
 from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import HingeRange
 
-__all__ = ["PACKAGE_NAME", "URDF_FILES", "STATE_NAMES", "ModelError", "urdf_directory",
-           "package_url", "resolve_package_url", "urdf_text", "TemplateModel", "add_template",
-           "make_plant", "set_design"]
+__all__ = ["PACKAGE_NAME", "URDF_FILES", "STATE_NAMES", "HINGE_STOP_TIME_STEP", "ModelError",
+           "urdf_directory", "package_url", "resolve_package_url", "urdf_text", "TemplateModel",
+           "add_template", "make_plant", "set_design", "params_with_motor"]
 
 PACKAGE_NAME = "drake_tail"
 URDF_FILES = {"tail": "tail.urdf", "wheel": "reaction_wheel.urdf"}
 STATE_NAMES = ("x", "z", "theta", "q", "xdot", "zdot", "thetadot", "qdot")
+#: Time step [s] of the discrete plant that enforces the hinge stops (Drake enforces joint limits
+#: only in discrete-time plants): 0.1 ms resolves a 0.1-0.3 s maneuver in 1000+ steps.
+HINGE_STOP_TIME_STEP = 1e-4
 
 
 class ModelError(RuntimeError):
@@ -74,20 +91,56 @@ def _fmt(value: float) -> str:
     return repr(float(value))
 
 
+def params_with_motor(params: TemplateParams, motor: "Motor | None") -> TemplateParams:
+    """``params`` with ``Jr`` = the motor's reflected inertia N^2 J_m (``params`` itself without
+    a motor): the design the plant of :func:`make_plant` with ``motor`` has."""
+    if motor is None:
+        return params
+    return params.replace(Jr=motor.reflected_inertia)
+
+
+def _transmission(params: TemplateParams, motor: "Motor | None") -> tuple:
+    """``(gear_ratio, rotor_inertia)`` for the URDF/plant: the motor's, or (1, Jr) without one.
+
+    Raises:
+        ModelError: ``params.Jr`` differs from the motor's reflected inertia.
+    """
+    if motor is None:
+        return 1.0, float(params.Jr)
+    if not math.isclose(params.Jr, motor.reflected_inertia, rel_tol=1e-12, abs_tol=1e-300):
+        raise ModelError(f"Jr = {params.Jr:g} kg m^2 differs from the motor's reflected inertia "
+                         f"gear_ratio^2 x rotor_inertia = {motor.reflected_inertia:g} kg m^2 "
+                         "(use params_with_motor)")
+    return float(motor.gear_ratio), float(motor.rotor_inertia)
+
+
 def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
+              motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
               source: "str | os.PathLike | None" = None) -> str:
     """The URDF of ``params`` as text.
 
     Args:
-        params: the template's parameters (validated again here).
+        params: the template's parameters (validated again here). ``params.Jr`` must be the
+            motor's reflected inertia (:func:`params_with_motor`).
         torque_limit: hinge effort limit [N m] written into the URDF (``None``: unlimited).
-            Drake's MultibodyPlant clamps the actuation input to it.
+            Drake's MultibodyPlant clamps the actuation input (the hinge torque) to it.
+        motor: the hinge motor: its gear ratio and rotor inertia go into the transmission's
+            ``<actuator>`` (``drake:gear_ratio``, ``drake:rotor_inertia``). Without one a
+            nonzero ``params.Jr`` is written as the rotor inertia at gear ratio 1.
+        hinge: with ``hinge.enforce`` (and a finite range), the hinge becomes a revolute joint
+            with position limits ``[q_min, q_max]`` [rad] (enforced by a discrete plant only).
         source: a URDF file to start from; default the shipped model for ``params.appendage``.
 
     Raises:
-        ModelError: the source cannot be read or lacks the expected links and joints.
+        ModelError: the source cannot be read or lacks the expected links and joints, or
+            ``params.Jr`` does not match the motor.
     """
     params.validate()
+    gear_ratio, rotor_inertia = _transmission(params, motor)
+    stops = hinge if hinge is not None else HingeRange()
+    enforce_stops = stops.enforce and stops.limited
+    if enforce_stops and not (math.isfinite(stops.q_min) and math.isfinite(stops.q_max)):
+        raise ModelError("hinge: enforced stops need a finite q_min and q_max")
     if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
         raise ModelError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)")
     path = (Path(source) if source is not None
@@ -124,8 +177,26 @@ def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
     hinge.find("origin").set("xyz", f"{_fmt(-p.r)} 0 0")
     for old in hinge.findall("limit"):
         hinge.remove(old)
+    limit = {}
     if torque_limit is not None:
-        ET.SubElement(hinge, "limit", effort=_fmt(torque_limit), velocity="1e6")
+        limit.update(effort=_fmt(torque_limit), velocity="1e6")
+    if enforce_stops:
+        hinge.set("type", "revolute")
+        limit.update(lower=_fmt(stops.q_min), upper=_fmt(stops.q_max))
+    if limit:
+        ET.SubElement(hinge, "limit", **limit)
+    transmission = next((t for t in root.findall("transmission")
+                         if t.find("joint") is not None
+                         and t.find("joint").get("name") == "hinge"), None)
+    if transmission is None or transmission.find("actuator") is None:
+        raise ModelError(f"URDF {path} has no transmission with an actuator for the hinge")
+    actuator_element = transmission.find("actuator")
+    for tag in ("drake:gear_ratio", "drake:rotor_inertia"):
+        for old in actuator_element.findall(tag):
+            actuator_element.remove(old)
+    if gear_ratio != 1.0 or rotor_inertia != 0.0:
+        ET.SubElement(actuator_element, "drake:gear_ratio", value=_fmt(gear_ratio))
+        ET.SubElement(actuator_element, "drake:rotor_inertia", value=_fmt(rotor_inertia))
     link = links[appendage_link]
     if p.appendage == "tail":
         set_inertial(link, p.m1, p.I1, p.I1, p.I1, -p.l)
@@ -238,17 +309,20 @@ class TemplateModel:
 
 
 def add_template(plant, params: TemplateParams, *, torque_limit: "float | None" = None,
+                 motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
                  model_name: "str | None" = None, source=None) -> TemplateModel:
     """Parse the template with ``params`` into an existing (not yet finalized) ``plant``.
 
     Args:
         plant: a MultibodyPlant (continuous or discrete), not finalized.
-        params: the design.
+        params: the design (``params.Jr`` = the motor's reflected inertia).
         torque_limit: hinge effort limit [N m] written into the URDF, ``None`` for unlimited.
+        motor: the hinge motor (gear ratio and rotor inertia in the URDF transmission).
+        hinge: the hinge range; with ``enforce`` a joint limit (see :func:`urdf_text`).
         model_name: model-instance name (to add several templates to one plant).
         source: optional URDF file to start from (default: the shipped model).
     """
-    text = urdf_text(params, torque_limit=torque_limit, source=source)
+    text = urdf_text(params, torque_limit=torque_limit, motor=motor, hinge=hinge, source=source)
     if model_name is not None:
         root = ET.fromstring(text)
         root.set("name", model_name)
@@ -271,41 +345,65 @@ def add_template(plant, params: TemplateParams, *, torque_limit: "float | None" 
 
 
 def make_plant(params: TemplateParams, *, torque_limit: "float | None" = None,
-               gravity: bool = True, builder=None, time_step: float = 0.0, source=None):
-    """A finalized continuous-time MultibodyPlant holding one template.
+               motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
+               gravity: bool = True, builder=None, time_step: "float | None" = None,
+               source=None):
+    """A finalized MultibodyPlant holding one template.
 
     Args:
-        params: the design.
+        params: the design (``params.Jr`` = the motor's reflected inertia,
+            :func:`params_with_motor`).
         torque_limit: hinge effort limit [N m] (``None``: unlimited).
+        motor: the hinge motor (gear ratio and rotor inertia in the URDF transmission).
+        hinge: the hinge range; with ``enforce`` the hinge has joint limits and the plant is
+            discrete.
         gravity: keep Drake's default gravity (-9.81 m/s^2 along z) when True, zero it otherwise.
         builder: a DiagramBuilder to add the plant and a SceneGraph to; ``None`` for a bare plant.
-        time_step: 0 for a continuous plant (the default; the template has no contact).
+        time_step: the plant's time step [s]; default 0 (continuous; the template has no
+            contact), or :data:`HINGE_STOP_TIME_STEP` when enforced hinge stops need a discrete
+            plant.
         source: optional URDF file to start from.
 
     Returns:
         ``(plant, model, scene_graph)``; ``scene_graph`` is None without a builder.
+
+    Raises:
+        ModelError: enforced stops with ``time_step = 0`` (a continuous plant ignores them).
     """
+    enforce = hinge is not None and hinge.enforce and hinge.limited
+    if time_step is None:
+        time_step = HINGE_STOP_TIME_STEP if enforce else 0.0
+    if enforce and not time_step > 0:
+        raise ModelError("time_step: enforced hinge stops need a discrete plant (time_step > 0 "
+                         "s); Drake ignores joint limits in a continuous one")
     if builder is None:
         plant, scene_graph = MultibodyPlant(time_step), None
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step)
-    model = add_template(plant, params, torque_limit=torque_limit, source=source)
+    model = add_template(plant, params, torque_limit=torque_limit, motor=motor, hinge=hinge,
+                         source=source)
     if not gravity:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()
     return plant, model, scene_graph
 
 
-def set_design(model: TemplateModel, context, params: TemplateParams) -> None:
+def set_design(model: TemplateModel, context, params: TemplateParams,
+               motor: "Motor | None" = None) -> None:
     """Write the design ``params`` into ``context`` (a Context of ``model.plant``) as the URDF
     would (:func:`urdf_text`): body mass m0 and inertia I0 about its CoM; appendage mass m1 with
     its CoM l behind the hinge and inertia I1 (a wheel: I1 about its axle, I1/2 about the others);
-    the hinge r behind the body CoM.
+    the hinge r behind the body CoM; the actuator's gear ratio and rotor inertia (``motor``'s, or
+    1 and ``params.Jr`` without one).
 
     Raises:
-        ModelError: ``params`` is another appendage than the plant's.
+        ModelError: ``params`` is another appendage than the plant's, or ``params.Jr`` does not
+            match the motor.
     """
     params.validate()
+    gear_ratio, rotor_inertia = _transmission(params, motor)
+    model.actuator.SetGearRatio(context, gear_ratio)
+    model.actuator.SetRotorInertia(context, rotor_inertia)
     if params.appendage != model.params.appendage:
         raise ModelError(f"appendage: the plant holds a {model.params.appendage}, not a "
                          f"{params.appendage}")

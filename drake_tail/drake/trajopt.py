@@ -389,9 +389,9 @@ def optimize_maneuver(params: TemplateParams, *, objective: str = "min-time",
             The speed, motor-line and hinge-range limits are imposed at the knots and at the
             Hermite-Simpson collocation points between them.
         refine_knots: knots of a second solve started from the first one's solution (``None``:
-            no refinement); its result is used when it converges. (Free time steps, which
-            would let knots gather at the torque switches, converged unreliably - iteration
-            limits after 5-50 s on motor-line problems - for a 1e-4 gain.)
+            no refinement); its result is used when it converges. The time steps are equal:
+            free time steps, which would let knots gather at the torque switches, do not
+            converge reliably on motor-line problems.
         solver: ``"snopt"``, ``"ipopt"`` or None (SNOPT if the wheel ships it, else IPOPT).
         active_tolerance: relative tolerance for :attr:`OptimalManeuver.active_limits` (the hinge
             range: this many rad).

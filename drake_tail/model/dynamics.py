@@ -1,15 +1,16 @@
-"""The reduced model in the CoM frame (paper III.A-B, V; ERRATA items 1-4).
+"""The reduced model in the CoM frame (paper III.A-B, V; docs/errata.md items 1-4).
 
 Coordinates: body pitch theta and hinge angle q (the CoM translation is eliminated). With
 M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q), M12(q) = I1 + mu (l^2 + r l cos q),
-M22 = I1 + mu l^2, the corrected eq. (2) reads
+M22 = I1 + mu l^2 + Jr (Jr: the motor's reflected rotor inertia, 0 in the paper), the corrected
+eq. (2) reads
 
     M11 thetaddot + M12 qddot - mu r l sin q (qdot^2 + 2 qdot thetadot) = 0
     M12 thetaddot + M22 qddot + mu r l sin q thetadot^2                  = tau
 
 and eq. (3) is h = M11 thetadot + M12 qdot. Every function accepts numpy arrays (broadcast) so
 the design sweeps can evaluate many designs at once; ``params`` is a
-:class:`~drake_tail.model.params.TemplateParams` (or any object with ``mu, I0, I1, r, l``).
+:class:`~drake_tail.model.params.TemplateParams` (or any object with ``mu, I0, I1, r, l, Jr``).
 """
 
 from typing import NamedTuple
@@ -46,7 +47,8 @@ def effective_mass(m0, m1):
 
 
 def coefficients(params) -> ReducedCoefficients:
-    """Eq. (3)'s coefficients for ``params`` (anything with ``mu, I0, I1, r, l``; arrays broadcast).
+    """Eq. (3)'s coefficients for ``params`` (anything with ``mu, I0, I1, r, l, Jr``; arrays
+    broadcast).
 
     This is the one place the reduced model's inertias are formed; every other function, the
     controllers, the screening, the closed forms and the trajectory optimizer build on it.
@@ -54,7 +56,7 @@ def coefficients(params) -> ReducedCoefficients:
     mu, I0, I1, r, l = params.mu, params.I0, params.I1, params.r, params.l
     c = I1 + mu * l ** 2
     return ReducedCoefficients(a=I0 + I1 + mu * (l ** 2 + r ** 2), b=mu * r * l, c=c,
-                               m22=c + getattr(params, "Jr", 0.0))
+                               m22=c + params.Jr)
 
 
 def m11(params, q):
@@ -80,7 +82,7 @@ def mass_matrix(params, q):
 
 
 def bias(params, q, thetadot, qdot):
-    """Velocity-product terms of eq. (2) (ERRATA item 2), shape (..., 2):
+    """Velocity-product terms of eq. (2) (docs/errata.md item 2), shape (..., 2):
     ``[-mu r l sin q (qdot^2 + 2 qdot thetadot), mu r l sin q thetadot^2]``; then
     ``M @ [thetaddot, qddot] + bias = [0, tau]``."""
     k = coefficients(params).b * np.sin(q)
@@ -117,7 +119,7 @@ def kinetic_energy(params, q, thetadot, qdot):
 
 # ----------------------------------------------------------------------- eq. (16): Routhian
 def routh_D(params, q):
-    """D(q) = M22 - M12^2 / M11 > 0 [kg m^2] of eq. (16) (ERRATA item 3)."""
+    """D(q) = M22 - M12^2 / M11 > 0 [kg m^2] of eq. (16) (docs/errata.md item 3)."""
     return coefficients(params).m22 - m12(params, q) ** 2 / m11(params, q)
 
 
@@ -143,7 +145,7 @@ def routh_G(params, q, h0):
 
 # ----------------------------------------------------------------------- eq. (18): body angle
 def body_D_star(params, q):
-    """D*(q) = M12 - M11 M22 / M12 = -det M / M12 [kg m^2] of eq. (18) (ERRATA item 4).
+    """D*(q) = M12 - M11 M22 / M12 = -det M / M12 [kg m^2] of eq. (18) (docs/errata.md item 4).
 
     Infinite where M12(q) = 0 (the body-angle controller's singularity)."""
     m_11, m_12 = m11(params, q), m12(params, q)

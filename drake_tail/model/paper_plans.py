@@ -190,7 +190,7 @@ def bang_bang_min_duration(params: TemplateParams, *, dtheta: float, limits: Act
     if not any(name in limits.present() for name in ("torque", "speed", "motor_line")):
         raise OptimalControlError(
             "bang_bang_min_duration: give a torque, speed or motor-line limit", field="limits")
-    I0, M22, d = params.I0, params.M22, abs(dtheta)
+    I0, M22, d = params.I0, params.appendage_inertia, abs(dtheta)
     c = 1.0 / M22 + 1.0 / I0
     if q0 is not None:
         q_end = q0 - (I0 + M22) / M22 * dtheta

@@ -5,8 +5,9 @@ appendage (mass ``m1``, inertia ``I1`` about its own CoM) on a hinge a distance 
 body's CoM; the appendage's CoM lies ``l`` beyond the hinge. A reaction wheel of radius ``rho`` has
 its CoM on the hinge (``l = 0``) and ``I1 = m1 rho^2`` (paper IV.A).
 
-Field names follow the paper's symbols because the command line and YAML scenarios use them; the
-properties ``body_mass``, ``hinge_offset`` ... give the descriptive names.
+Field names follow the paper's symbols because the command line and YAML scenarios use them.
+``Jr`` is the hinge motor's reflected rotor inertia (gear_ratio^2 x rotor inertia, see
+:mod:`drake_tail.model.actuator`); the paper's ideal actuator has ``Jr = 0``.
 """
 
 
@@ -40,6 +41,9 @@ class TemplateParams:
         r: hinge offset behind the body CoM [m], >= 0.
         l: distance from the hinge to the appendage CoM [m], >= 0 (0 for a wheel).
         rho: wheel radius [m], >= 0 (geometry only; the wheel constructor sets I1 = m1 rho^2).
+        Jr: reflected rotor inertia at the hinge [kg m^2], >= 0 (gear_ratio^2 x the motor's
+            rotor inertia). It adds to the hinge's diagonal entry M22 of the mass matrix only
+            (Drake's ``drake:rotor_inertia`` model), not to M11 or M12.
     """
 
     appendage: str = "tail"
@@ -50,6 +54,7 @@ class TemplateParams:
     r: float = 0.4
     l: float = 0.5
     rho: float = 0.0
+    Jr: float = 0.0
 
     def __post_init__(self):
         self.validate()
@@ -62,7 +67,8 @@ class TemplateParams:
                 f"appendage: unknown appendage {self.appendage!r}; accepted: 'tail' or 'wheel'",
                 field="appendage")
         rules = (("m0", "kg", False), ("I0", "kg m^2", False), ("m1", "kg", False),
-                 ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True), ("rho", "m", True))
+                 ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True), ("rho", "m", True),
+                 ("Jr", "kg m^2", True))
         for name, unit, zero_ok in rules:
             value = getattr(self, name)
             try:
@@ -89,17 +95,17 @@ class TemplateParams:
     # ----------------------------------------------------------------- constructors
     @classmethod
     def tail(cls, *, m1: float = 0.5, l: float = 0.5, I1: float = 0.0, r: float = 0.4,
-             m0: float = 40.0, I0: float = 2.0) -> "TemplateParams":
+             m0: float = 40.0, I0: float = 2.0, Jr: float = 0.0) -> "TemplateParams":
         """A tail of mass ``m1`` [kg] with CoM ``l`` [m] beyond the hinge (paper defaults)."""
-        return cls(appendage="tail", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=l, rho=0.0)
+        return cls(appendage="tail", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=l, rho=0.0, Jr=Jr)
 
     @classmethod
     def wheel(cls, *, m1: float = 2.0, rho: float = 0.25, r: float = 0.4, m0: float = 40.0,
-              I0: float = 2.0, I1: "float | None" = None) -> "TemplateParams":
+              I0: float = 2.0, I1: "float | None" = None, Jr: float = 0.0) -> "TemplateParams":
         """A reaction wheel of mass ``m1`` [kg] and radius ``rho`` [m]; I1 = m1 rho^2 unless given."""
         if I1 is None:
             I1 = float(m1) * float(rho) ** 2
-        return cls(appendage="wheel", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=0.0, rho=rho)
+        return cls(appendage="wheel", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=0.0, rho=rho, Jr=Jr)
 
     def replace(self, **changes) -> "TemplateParams":
         """A validated copy with some fields changed."""
@@ -108,40 +114,23 @@ class TemplateParams:
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)
 
-    # ----------------------------------------------------------------- descriptive names
-    @property
-    def body_mass(self) -> float:
-        return self.m0
-
-    @property
-    def body_inertia(self) -> float:
-        return self.I0
-
-    @property
-    def appendage_mass(self) -> float:
-        return self.m1
-
-    @property
-    def appendage_inertia(self) -> float:
-        return self.I1
-
-    @property
-    def hinge_offset(self) -> float:
-        return self.r
-
-    @property
-    def appendage_com_distance(self) -> float:
-        return self.l
-
     # ----------------------------------------------------------------- derived quantities
     @property
     def mu(self) -> float:
-        """Effective mass mu = m0 m1 / (m0 + m1) [kg] (ERRATA item 1)."""
+        """Effective mass mu = m0 m1 / (m0 + m1) [kg] (docs/errata.md item 1)."""
         return dynamics.effective_mass(self.m0, self.m1)
 
     @property
     def M22(self) -> float:
-        """M22 = I1 + mu l^2 [kg m^2], the appendage's inertia about the hinge in the CoM frame."""
+        """M22 = I1 + mu l^2 + Jr [kg m^2] (eq. 3 with the reflected rotor inertia): the hinge's
+        diagonal entry of the mass matrix. Without the rotor (Jr = 0) it is the appendage's
+        inertia about the hinge in the CoM frame, :attr:`appendage_inertia`."""
+        return dynamics.coefficients(self).m22
+
+    @property
+    def appendage_inertia(self) -> float:
+        """c = I1 + mu l^2 [kg m^2], the appendage's inertia about the hinge in the CoM frame (the
+        constant part of M12, eq. 3; no rotor)."""
         return dynamics.coefficients(self).c
 
     def M11(self, q):
@@ -154,14 +143,14 @@ class TemplateParams:
 
     @property
     def has_body_angle_singularity(self) -> bool:
-        """True when M12(q) = 0 for some q (I1 + mu l^2 < mu r l, ERRATA item 4)."""
-        return self.M22 < self.mu * self.r * self.l
+        """True when M12(q) = 0 for some q (I1 + mu l^2 < mu r l, docs/errata.md item 4)."""
+        return self.appendage_inertia < self.mu * self.r * self.l
 
     def singular_hinge_angles(self):
         """The hinge angles in (-pi, pi] where M12(q) = 0 (D* singular), an empty tuple if none."""
         if not self.has_body_angle_singularity:
             return ()
-        q = math.acos(-self.M22 / (self.mu * self.r * self.l))
+        q = math.acos(-self.appendage_inertia / (self.mu * self.r * self.l))
         return (-q, q)
 
 

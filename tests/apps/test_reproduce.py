@@ -50,7 +50,7 @@ def test_json_and_claims(results):
     # This run confirms every conclusion of the paper.
     assert all(c["confirmed"] for c in summary["claims"].values())
     design = json.loads((out / "design.json").read_text())
-    assert design["eq14_tail_mass_kg"] == pytest.approx(0.476, abs=5e-4)  # ERRATA item 8
+    assert design["eq14_tail_mass_kg"] == pytest.approx(0.476, abs=5e-4)  # docs/errata.md item 8
     assert design["eq12_bang_bang_torque_N_m"] == pytest.approx(-4 * 2 * math.radians(10) / 0.04)
     holonomy = json.loads((out / "holonomy.json").read_text())
     assert holonomy["condition_matches_2_mu_h0_r_l_sin_q"] is True

@@ -11,11 +11,16 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams, paper_wheel
 
 
-def _option_strings() -> set:
-    parser = build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return {option for command in sub.choices.values() for action in command._actions
-            for option in action.option_strings}
+def _option_strings(parser=None) -> set:
+    """Every option string of the command line, sub-subcommands included."""
+    parser = parser or build_parser()
+    options = set()
+    for action in parser._actions:
+        options.update(action.option_strings)
+        if isinstance(action, argparse._SubParsersAction):
+            for command in action.choices.values():
+                options |= _option_strings(command)
+    return options
 
 
 def test_every_flag_of_the_table_exists():

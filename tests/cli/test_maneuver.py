@@ -112,7 +112,8 @@ def test_scenario_torque_limit_and_override(capsys, tmp_path):
     (["--rho", "0.2"], "--rho"),
     (["--dtheta-deg", "abc"], "--dtheta-deg"),
     (["--controller", "sideways"], "--controller"),
-    # A light, short tail far behind the CoM: the plan crosses the D* singularity (ERRATA 4).
+    # A light, short tail far behind the CoM: the plan crosses the D* singularity
+    # (docs/errata.md item 4).
     (["--m1", "0.1", "--l", "0.1", "--r", "0.5", "--dtheta-deg", "30"], "--dtheta-deg"),
 ])
 def test_bad_flags_exit_2(capsys, tmp_path, argv, message):

@@ -1,0 +1,95 @@
+"""``drake-tail spatial``: the body in 3D, one job per subcommand (the simulation, its summary
+and the optional 3D Meshcat replay, written atomically once the simulation has succeeded).
+
+* :func:`run_cone` - tail loops around a cone at zero momentum
+  (:func:`drake_tail.drake.spatial_sim.simulate_cone`).
+* :func:`run_spatial_maneuver` - the planar pitch maneuver on the 3D plant
+  (:func:`drake_tail.drake.spatial_sim.simulate_spatial_maneuver`).
+* :func:`run_reorientation` - rest-to-rest reorientation: wheels3 on SO(3)
+  (:func:`drake_tail.drake.spatial_sim.simulate_reorientation`), tail2 by planned cone loops
+  (:func:`drake_tail.analysis.cone_planner.reorient_with_tail`).
+"""
+
+from pathlib import Path
+
+from drake_tail.analysis.cone_planner import reorient_with_tail
+from drake_tail.drake.spatial_sim import (
+    simulate_cone,
+    simulate_reorientation,
+    simulate_spatial_maneuver,
+)
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.spatial_params import SpatialParams
+from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+
+__all__ = ["run_cone", "run_reorientation", "run_spatial_maneuver"]
+
+
+def _start(html):
+    if html is None:
+        return None
+    try:
+        return start_meshcat()
+    except MeshcatUnavailable as err:
+        raise DrakeTailError(str(err), field="html") from None
+
+
+def _finish(summary: dict, meshcat, html) -> dict:
+    outputs = {"html": None}
+    if html is not None:
+        try:
+            write_static_html(meshcat, html)
+        except OSError as err:
+            raise DrakeTailError(str(err), field="html") from None
+        outputs["html"] = str(Path(html))
+    return {**summary, "outputs": outputs}
+
+
+def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period: float,
+             html=None) -> dict:
+    """Tail loops around a cone of half-angle ``cone_angle`` [rad], ``cycles`` times of
+    ``period`` [s] each, from rest at zero momentum.
+
+    Returns:
+        The :class:`~drake_tail.drake.spatial_sim.SpatialResult` summary plus ``outputs``
+        (the replay written, or None).
+    """
+    meshcat = _start(html)
+    result = simulate_cone(params=params, cone_angle=cone_angle, cycles=cycles, period=period,
+                           meshcat=meshcat)
+    return _finish(result.summary(), meshcat, html)
+
+
+def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float, q0: float,
+                         html=None) -> dict:
+    """A rest-to-rest body pitch change ``pitch`` [rad] in ``duration`` [s] from the tail pitch
+    angle ``q0`` [rad] (eq. 19 on the 3D plant).
+
+    Returns:
+        The summary plus ``outputs``.
+    """
+    meshcat = _start(html)
+    result = simulate_spatial_maneuver(params=params, pitch=pitch, duration=duration, q0=q0,
+                                       meshcat=meshcat)
+    return _finish(result.summary(), meshcat, html)
+
+
+def run_reorientation(*, params: SpatialParams, target, duration: float,
+                      torque_limit: "float | None" = None, html=None) -> dict:
+    """Reorient the body from level to ``target`` (roll, pitch, yaw [rad]) at zero momentum in
+    ``duration`` [s]: three wheels by the SO(3) controller, a 2-DOF tail by planned cone loops.
+
+    Returns:
+        The summary plus ``outputs`` and, for the tail, ``plan`` (the cone-loop plan's fields).
+    """
+    meshcat = _start(html)
+    plan = None
+    if params.appendage == "wheels3":
+        result = simulate_reorientation(params=params, target=target, duration=duration,
+                                        torque_limit=torque_limit, meshcat=meshcat)
+    else:
+        plan, result = reorient_with_tail(params=params, target=target, duration=duration,
+                                          torque_limit=torque_limit, meshcat=meshcat)
+    out = _finish(result.summary(), meshcat, html)
+    out["plan"] = None if plan is None else plan.as_dict()
+    return out
