@@ -50,7 +50,7 @@ from drake_tail.analysis.batch_control import (
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.flight import flight_measurement
 from drake_tail.model import dynamics
-from drake_tail.model.actuator import Motor
+from drake_tail.model.actuator import Motor, electrical
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.robot import HingeRange
@@ -183,8 +183,9 @@ class FlightBatchResult:
     effort limit), ``motor_envelope_exceeded``, ``controller_clamped`` (the law hit its clamp),
     ``hinge_in_range``, ``singular`` (the law met its D* singularity, or M12 of the
     controller's model changed sign between steps); ``peak_power`` the largest |tau qdot| [W],
-    ``tracking_error`` the largest |theta - theta_d| [rad] over the steps; ``h0`` and
-    ``momentum_drift`` (|h(end) - h0|, an integration check).
+    ``tracking_error`` the largest |theta - theta_d| [rad] over the steps; ``energy`` the
+    electrical energy drawn [J] (motor with electrical keys; regenerated energy not stored);
+    ``h0`` and ``momentum_drift`` (|h(end) - h0|, an integration check).
     """
 
     touchdown_pitch: np.ndarray
@@ -203,6 +204,7 @@ class FlightBatchResult:
     singular: np.ndarray
     peak_power: np.ndarray
     tracking_error: np.ndarray
+    energy: "np.ndarray | None"
     h0: np.ndarray
     momentum_drift: np.ndarray
     steps: int = 0
@@ -254,6 +256,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     clamped = np.zeros(n, dtype=bool)
     touched = np.zeros(n, dtype=bool)
     peak_power = np.zeros(n)
+    energy = np.zeros(n) if motor is not None and motor.has_electrical else None
     tracking = np.abs(theta - b.plan.desired(0.0)[0])
     m12_before = dynamics.m12(b.ctrl, q)
     history = []  # measurements for the delay line
@@ -310,6 +313,11 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
             sixth = h / 6.0
             theta, q, thetadot, qdot = (v + sixth * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
                                         for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
+            if energy is not None:  # Simpson's weights of the RK4 stages: drawn power only
+                drawn = [np.maximum(electrical(motor, tau, qd)["power"], 0.0)
+                         for _, tau, qd, _ in stages]
+                energy += np.where(active, sixth * (drawn[0] + 2.0 * drawn[1] + 2.0 * drawn[2]
+                                                    + drawn[3]), 0.0)
             for request, tau, qd, singular in stages:
                 peak_torque = np.where(active, np.maximum(peak_torque, np.abs(tau)), peak_torque)
                 peak_power = np.where(active, np.maximum(peak_power, np.abs(tau * qd)),
@@ -339,7 +347,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
         hinge_in_range=hinge.contains(hinge_min, tol=0.0) & hinge.contains(hinge_max, tol=0.0),
         peak_torque=peak_torque, peak_commanded_torque=peak_request, peak_hinge_rate=peak_rate,
         saturated=saturated, motor_envelope_exceeded=exceeded, controller_clamped=clamped,
-        singular=touched, peak_power=peak_power, tracking_error=tracking, h0=h0,
+        singular=touched, peak_power=peak_power, tracking_error=tracking, energy=energy, h0=h0,
         momentum_drift=drift, steps=periods * substeps)
 
 
@@ -365,7 +373,8 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
     are (:meth:`~drake_tail.drake.flight.FlightScenario.resolved`).
 
     Raises:
-        BatchError: the scenarios do not share control rate, delay and motor.
+        BatchError: the scenarios do not share control rate, delay and motor, or one asks for
+            enforced hinge stops (a joint limit of the Drake plant; the batch engine has none).
     """
     resolved = list(scenarios) if resolved else [s.resolved() for s in scenarios]
     if not resolved:
@@ -377,9 +386,16 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
             raise BatchError(f"{name}: one batch needs one value, got {sorted(values)}",
                              field=name)
     motor = getattr(first, "motor", None)
+    if any(getattr(s, "motor", None) != motor for s in resolved):
+        raise BatchError("motor: one batch needs one motor", field="motor")
+    if any(getattr(s, "hinge_enforce", False) for s in resolved):
+        raise BatchError("hinge_enforce: enforced hinge stops are a joint limit of the Drake "
+                         "plant; the batch engine has none (fly these on the Drake engine)",
+                         field="hinge_enforce")
     end = np.array([flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)
                     for s in resolved])
-    gains = [s.gains or gains_for_duration(t) for s, t in zip(resolved, end)]
+    maneuver = np.array([getattr(s, "maneuver_time", None) or t for s, t in zip(resolved, end)])
+    gains = [s.gains or gains_for_duration(t) for s, t in zip(resolved, maneuver)]
     measurements = [flight_measurement(s) for s in resolved]
     period = measurements[0].control_period
     noise_period = period or 1e-3
@@ -388,7 +404,6 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
     if np.any(std > 0):
         count = sample_count(float(end.max()), noise_period) + 1
         noise = np.stack([noise_draws(s.seed, count) for s in resolved])
-    maneuver = np.array([getattr(s, "maneuver_time", None) or t for s, t in zip(resolved, end)])
     planned = np.array([s.body_rate for s in resolved])
     batch = FlightBatch(
         plant=DesignArrays.from_params([s.params for s in resolved]),

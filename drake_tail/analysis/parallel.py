@@ -13,21 +13,58 @@ as long as each task carries its own seed.
 * Dask: ``scheduler`` is a scheduler address (``"tcp://host:8786"``), a
   ``dask.distributed.Client`` or a cluster object (e.g. ``LocalCluster``); the tasks go through
   ``Client.map`` / ``Client.gather``. The workers must be able to import ``function``'s module.
+
+Failure modes are bounded. A malformed address is refused before anything runs
+(:func:`check_scheduler_address`); a scheduler that does not complete Dask's handshake within
+``timeout`` seconds (e.g. a port that accepts and never answers), that is lost during the run or
+that cancels the tasks raises :class:`SchedulerError` naming the address. An interruption
+(``KeyboardInterrupt``, or SIGTERM turned into one by the command line) cancels the remaining
+tasks and terminates the local workers before it propagates; a local worker also exits by itself
+when its parent process dies (SIGKILL), so no worker outlives the study.
 """
 
+import ctypes
 import math
 import multiprocessing
 import os
+import re
+import signal
 import sys
+import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from drake_tail.model.errors import DrakeTailError
 
 try:
     from tqdm import tqdm
 except ImportError:  # optional: a plain progress line instead
     tqdm = None
 
-__all__ = ["TaskError", "run_tasks", "Progress"]
+__all__ = ["MAIN_GUARD_MESSAGE", "SCHEDULER_TIMEOUT", "Progress", "SchedulerError", "TaskError",
+           "check_scheduler_address", "run_tasks"]
+
+SCHEDULER_TIMEOUT = 10.0  # [s] connect + handshake with a Dask scheduler; also its lost-grace
+
+# [scheme://]host:port, host a name, an IPv4 address or a bracketed IPv6 address
+_ADDRESS = re.compile(r"^(?:(?P<scheme>[A-Za-z][A-Za-z0-9+.-]*)://)?"
+                      r"(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(?P<port>[0-9]{1,5})$")
+_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+
+MAIN_GUARD_MESSAGE = (
+    "the process pool's workers could not start the tasks: a script that runs a parallel study "
+    "(monte_carlo, a sweep, run_tasks) must guard its top level with "
+    "'if __name__ == \"__main__\":' because each worker of the \"spawn\" pool re-imports the "
+    "script (without the guard the workers start the study again and die). Put the call under "
+    "the guard, or pass processes=1")
+
+
+class SchedulerError(DrakeTailError):
+    """The Dask scheduler is malformed, unreachable, silent or lost (``field="scheduler"``)."""
+
+    def __init__(self, message: str):
+        super().__init__(message, field="scheduler")
 
 
 class TaskError(RuntimeError):
@@ -85,6 +122,27 @@ class Progress:
             self._tqdm.close()
 
 
+def check_scheduler_address(address: str) -> str:
+    """Check the form of a Dask scheduler address, ``[scheme://]host:port`` (scheme one of tcp,
+    tls, ws, wss, ucx; port 1-65535), without connecting.
+
+    Returns:
+        ``address``.
+
+    Raises:
+        SchedulerError: the address is malformed (the message gives the accepted form).
+    """
+    form = "accepted form [tcp://]HOST:PORT (schemes " + ", ".join(_SCHEMES) + ", port 1-65535)"
+    match = _ADDRESS.match(address.strip()) if isinstance(address, str) else None
+    if match is None:
+        raise SchedulerError(f"scheduler {address!r}: not a scheduler address; {form}")
+    if match["scheme"] is not None and match["scheme"].lower() not in _SCHEMES:
+        raise SchedulerError(f"scheduler {address!r}: unknown scheme {match['scheme']!r}; {form}")
+    if not 1 <= int(match["port"]) <= 65535:
+        raise SchedulerError(f"scheduler {address!r}: port {match['port']} out of range; {form}")
+    return address
+
+
 def _default_processes() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -93,7 +151,8 @@ def _default_processes() -> int:
 
 
 def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None,
-              progress: bool = True, start_method: str = "spawn", label: str = "tasks") -> list:
+              progress: bool = True, start_method: str = "spawn", label: str = "tasks",
+              timeout: float = SCHEDULER_TIMEOUT) -> list:
     """``[function(task) for task in tasks]``, in parallel, results in task order.
 
     Args:
@@ -107,21 +166,31 @@ def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None
         start_method: multiprocessing start method of the local pool (``"spawn"`` or
             ``"forkserver"``; ``"fork"`` is unsafe with Drake's threads).
         label: progress-bar label.
+        timeout: [s] how long a Dask scheduler may take to complete the handshake, and how long
+            it may stay unreachable during the run.
 
     Returns:
         The list of results, ``results[i] = function(tasks[i])``.
 
     Raises:
-        TaskError: a task raised (the first failure; the remaining local tasks are cancelled).
+        TaskError: a task raised (the first failure; the remaining tasks are cancelled).
+        SchedulerError: the Dask scheduler is malformed, silent, unreachable or lost.
+        DrakeTailError: the local pool broke (a worker died), as it does when the calling script
+            lacks an ``if __name__ == "__main__":`` guard (:data:`MAIN_GUARD_MESSAGE`).
         ValueError: bad ``processes``.
     """
+    if isinstance(scheduler, str):
+        check_scheduler_address(scheduler)
     tasks = list(tasks)
     if not tasks:
         return []
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        # A spawned worker is importing an unguarded script that starts a pool again.
+        raise DrakeTailError(MAIN_GUARD_MESSAGE, field="__main__")
     bar = Progress(len(tasks), enabled=progress, label=label)
     try:
         if scheduler is not None:
-            return _run_dask(function, tasks, scheduler, bar)
+            return _run_dask(function, tasks, scheduler, bar, timeout)
         if processes is None:
             processes = _default_processes()
         if not (isinstance(processes, int) and processes >= 1):
@@ -141,47 +210,150 @@ def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None
         bar.close()
 
 
+def _worker_init(parent_pid: int) -> None:
+    """Pool-worker setup: leave SIGINT to the parent (which cancels and terminates the pool) and
+    exit as soon as the parent is gone: ``PR_SET_PDEATHSIG`` on Linux, plus a watchdog thread
+    that polls the parent's PID (any platform; covers a parent killed by SIGKILL)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before this worker started
+        os._exit(1)
+
+    def watchdog():
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watchdog, name="drake-tail-parent-watchdog", daemon=True).start()
+
+
+def _terminate_workers(pool: ProcessPoolExecutor, grace: float = 2.0) -> None:
+    """Cancel what has not started and end every worker process now (SIGTERM, then SIGKILL after
+    ``grace`` seconds). ``ProcessPoolExecutor`` has no public way to stop running tasks on
+    Python < 3.14, hence its ``_processes`` table."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    deadline = time.monotonic() + grace
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+            process.join(1.0)
+
+
 def _run_pool(function, tasks, processes, start_method, bar):
     context = multiprocessing.get_context(start_method)
-    with ProcessPoolExecutor(max_workers=processes, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(max_workers=processes, mp_context=context,
+                               initializer=_worker_init, initargs=(os.getpid(),))
+    try:
         futures = [pool.submit(function, task) for task in tasks]
         index_of = {future: index for index, future in enumerate(futures)}
         pending = set(futures)
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                error = future.exception()
+                if isinstance(error, BrokenProcessPool):  # a worker died, not a task's error
+                    raise error
+                if error is not None:
+                    index = index_of[future]
+                    raise TaskError(index, tasks[index], error) from error
+                bar.update()
+        results = [future.result() for future in futures]
+    except BrokenProcessPool:
+        _terminate_workers(pool)
+        raise DrakeTailError(MAIN_GUARD_MESSAGE, field="__main__") from None
+    except BaseException:
+        _terminate_workers(pool)
+        raise
+    pool.shutdown(wait=True)
+    return results
+
+
+def _connect(scheduler, timeout):
+    """A ``Client`` for an address or a cluster object, within ``timeout`` seconds. Dask's own
+    ``timeout`` covers the TCP connection but not the handshake (a port that accepts and never
+    answers blocks forever), so the connection is made in a daemon thread and abandoned if it
+    does not finish in time."""
+    from dask.distributed import Client
+    box = {}
+
+    def connect():
         try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    error = future.exception()
-                    if error is not None:
-                        index = index_of[future]
-                        raise TaskError(index, tasks[index], error) from error
-                    bar.update()
-        except BaseException:
-            for future in pending:
-                future.cancel()
-            raise
-        return [future.result() for future in futures]
+            box["client"] = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
+        except BaseException as err:  # reported by the caller's thread
+            box["error"] = err
+
+    name = scheduler if isinstance(scheduler, str) else type(scheduler).__name__
+    thread = threading.Thread(target=connect, name="drake-tail-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 5.0)
+    if thread.is_alive():
+        raise SchedulerError(f"scheduler {name}: no answer within {timeout:g} s (the port "
+                             "accepts connections but does not speak Dask's protocol, or the "
+                             "scheduler is stuck)")
+    if "error" in box:
+        err = box["error"]
+        raise SchedulerError(f"scheduler {name}: cannot connect within {timeout:g} s: "
+                             f"{type(err).__name__}: {err}") from None
+    return box["client"]
 
 
-def _run_dask(function, tasks, scheduler, bar):
+def _run_dask(function, tasks, scheduler, bar, timeout):
     try:  # optional and slow to import (~2 s): only when a Dask run is asked for
-        from dask.distributed import Client, as_completed
+        from dask.distributed import Client
+        from dask.distributed import wait as dask_wait
     except ImportError as err:
-        raise RuntimeError("scheduler: running on Dask needs dask[distributed] "
-                           "(pip install 'drake-tail[dask]')") from err
+        raise SchedulerError("scheduler: running on Dask needs dask[distributed] "
+                             "(pip install 'drake-tail[dask]')") from err
     own_client = not isinstance(scheduler, Client)
-    client = Client(scheduler, timeout="10s") if own_client else scheduler
+    client = _connect(scheduler, timeout) if own_client else scheduler
+    name = scheduler if isinstance(scheduler, str) else getattr(client, "scheduler", client)
+    futures = []
     try:
         futures = client.map(function, tasks, pure=False)
         index_of = {future.key: index for index, future in enumerate(futures)}
-        for future in as_completed(futures):
-            if future.status == "error":
-                index = index_of[future.key]
-                error = future.exception()
-                client.cancel(futures)
-                raise TaskError(index, tasks[index], error) from error
-            bar.update()
+        pending, lost_since = set(futures), None
+        while pending:
+            done, pending = dask_wait(pending, timeout=0.5, return_when="FIRST_COMPLETED")
+            for future in done:
+                if future.status == "error":
+                    index = index_of[future.key]
+                    error = future.exception()
+                    raise TaskError(index, tasks[index], error) from error
+                if future.status != "finished":  # cancelled: the scheduler or its workers lost
+                    raise SchedulerError(f"scheduler {name}: task {index_of[future.key]} was "
+                                         f"{future.status} (scheduler or workers lost)")
+                bar.update()
+            if client.status == "running":
+                lost_since = None
+            elif lost_since is None:
+                lost_since = time.monotonic()
+            elif time.monotonic() - lost_since > timeout:
+                raise SchedulerError(f"scheduler {name}: connection lost during the run "
+                                     f"(client {client.status} for more than {timeout:g} s)")
         return client.gather(futures)
+    except BaseException:
+        if futures and client.status == "running":
+            try:
+                client.cancel(futures)
+            except Exception:  # the scheduler is already gone: nothing to cancel
+                pass
+        raise
     finally:
         if own_client:
-            client.close()
+            _close_client(client)
+
+
+def _close_client(client) -> None:
+    """Close a Client without waiting long for a scheduler that may be gone."""
+    thread = threading.Thread(target=lambda: client.close(timeout=2), daemon=True)
+    thread.start()
+    thread.join(5.0)

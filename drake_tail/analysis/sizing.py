@@ -5,6 +5,12 @@ hinge-speed limit and a mass budget, picks the lightest of them, or names the co
 makes the request infeasible. It uses the r = 0 formulas of :mod:`drake_tail.model.formulas`
 (docs/errata.md item 7); :func:`drake_tail.analysis.screening.screen_designs` checks a chosen design
 at its real hinge offset.
+
+With a motor (``motor=``, or :func:`size_for_robot` for a robot file) the limits are the motor's at
+the hinge: the torque is capped at N x its stall torque (or its current limit), and since the
+bang-bang torque is the same for every appendage at r = 0 while the hinge speed peaks at the
+switch under full torque, the motor line ``tau <= stall (1 - qdot / free_speed)`` becomes the
+speed limit ``free_speed (1 - tau / stall)`` there (all at the hinge).
 """
 
 import dataclasses
@@ -14,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_tail.model import dynamics
+from drake_tail.model.actuator import Motor
 from drake_tail.model.formulas import (
     DesignError,
     bang_bang_torque,
@@ -25,7 +32,7 @@ from drake_tail.model.formulas import (
     tail_mass_or_nan,
 )
 
-__all__ = ["Design", "SizingResult", "size_appendage"]
+__all__ = ["Design", "SizingResult", "size_appendage", "size_for_robot"]
 
 
 @dataclass(frozen=True)
@@ -154,7 +161,7 @@ def _constraint_checks(torque, speed, m1, torque_limit, speed_limit, mass_budget
 
 def size_appendage(appendage, *, m0, I0, dtheta, duration, max_length, q_range=None,
                    torque_limit=math.inf, speed_limit=math.inf, mass_budget=math.inf,
-                   n_candidates=50) -> SizingResult:
+                   n_candidates=50, motor: "Motor | None" = None) -> SizingResult:
     """Size a tail or a reaction wheel for a rest-to-rest body rotation (paper IV, eqs. 12-15).
 
     Assumptions (docs/errata.md item 7): hinge at the body CoM (r = 0), h0 = 0, point-mass tail
@@ -182,6 +189,11 @@ def size_appendage(appendage, *, m0, I0, dtheta, duration, max_length, q_range=N
         speed_limit: motor (hinge) speed limit [rad/s] (default unlimited).
         mass_budget: largest appendage mass [kg] (default unlimited).
         n_candidates: grid size (tail: lengths; wheel: radii and masses), >= 2.
+        motor: the hinge motor and gearbox: its hinge stall torque (or current limit) caps
+            ``torque_limit`` and its line at the required torque caps ``speed_limit`` (module
+            docstring). The reflected inertia N^2 J_m is not in the r = 0 formulas (it adds
+            N^2 J_m (I0 + M22) / M22 to the body's inertia in the torque): check a chosen
+            design with the motor on the plant (``drake-tail maneuver --robot``).
 
     Returns:
         :class:`SizingResult` with the candidate table, the lightest design and, when infeasible,
@@ -223,6 +235,19 @@ def size_appendage(appendage, *, m0, I0, dtheta, duration, max_length, q_range=N
     reasons, notes = [], ["r = 0, h0 = 0, bang-bang torque (docs/errata.md item 7); a hinge "
                           "behind the body CoM changes torque and speed: check with "
                           "screen_designs"]
+    if motor is not None:
+        stall, free = motor.gear_ratio * motor.stall_torque, motor.hinge_free_speed
+        torque_limit = min(torque_limit, motor.hinge_stall_torque)
+        line_speed = free * max(0.0, 1.0 - torque / stall)
+        speed_limit = min(speed_limit, line_speed)
+        request.update(torque_limit=torque_limit, speed_limit=speed_limit,
+                       gear_ratio=motor.gear_ratio, motor_stall_torque=stall,
+                       motor_free_speed=free)
+        notes.append(f"motor at gear ratio {motor.gear_ratio:g}: hinge stall {stall:.4g} N m, "
+                     f"free speed {free:.4g} rad/s; at the required {torque:.4g} N m its line "
+                     f"allows {line_speed:.4g} rad/s; the reflected inertia "
+                     f"{motor.reflected_inertia:.4g} kg m^2 is not in these formulas (check "
+                     "the design on the plant)")
     if torque > torque_limit:
         reasons.append(f"torque limit {torque_limit:.4g} N m < required {torque:.4g} N m "
                        "(eq. 12): no appendage can meet it at r = 0 (the bang-bang torque "
@@ -357,3 +382,27 @@ def _size_wheel(m0, I0, dtheta, duration, rmax, torque, torque_limit, speed_limi
     return candidates, best
 
 
+
+
+def size_for_robot(robot, *, dtheta, duration, max_length, mass_budget=math.inf,
+                   appendage: "str | None" = None, q_range: "float | None" = None,
+                   n_candidates: int = 50) -> SizingResult:
+    """:func:`size_appendage` for a robot file's body and motor (``robot``: a
+    :class:`~drake_tail.model.robot.Robot`).
+
+    Args:
+        robot: gives m0, I0 and the motor (limits as in :func:`size_appendage`).
+        dtheta, duration, max_length, mass_budget, n_candidates: as in :func:`size_appendage`.
+        appendage: ``"tail"`` or ``"wheel"`` (default the robot's own).
+        q_range: a tail's allowed sweep [rad] (default the robot's hinge range q_max - q_min,
+            or pi without one).
+    """
+    appendage = appendage or robot.appendage.type
+    if appendage == "tail" and q_range is None:
+        hinge = robot.hinge_range()
+        q_range = (hinge.q_max - hinge.q_min if hinge.limited and math.isfinite(hinge.q_max)
+                   and math.isfinite(hinge.q_min) else math.pi)
+    return size_appendage(appendage, m0=robot.body.m0, I0=robot.body.I0, dtheta=dtheta,
+                          duration=duration, max_length=max_length, mass_budget=mass_budget,
+                          q_range=q_range if appendage == "tail" else None,
+                          n_candidates=n_candidates, motor=robot.motor_model())

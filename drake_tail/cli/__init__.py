@@ -6,10 +6,17 @@ A subcommand parses its flags, calls one library function (in :mod:`drake_tail.a
 :mod:`drake_tail.analysis`) and prints. A library error about an input
 (:class:`~drake_tail.model.errors.DrakeTailError`) is printed in the flags' terms
 (:data:`drake_tail.cli.common.FLAGS`) with exit code 2.
+
+Interruptions end in one line, never a traceback: Ctrl-C (SIGINT) exits with 130 and SIGTERM with
+143, after the running study has cancelled its tasks and ended its worker processes (SIGTERM is
+raised as :class:`Terminated`, a ``KeyboardInterrupt``, so the same clean-up runs). A closed or
+full stdout is an error on stderr (exit 2).
 """
 
 import argparse
+import contextlib
 import os
+import signal
 import sys
 from importlib.metadata import version
 
@@ -28,7 +35,7 @@ from drake_tail.cli import (
 from drake_tail.cli.common import CliError, error_message
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["SUBCOMMANDS", "build_parser", "main"]
+__all__ = ["SUBCOMMANDS", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
 SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
@@ -47,23 +54,75 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that the clean-up of an interruption runs."""
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises :class:`Terminated` while the command runs (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _silence_stdout() -> None:
+    """Point fd 1 at /dev/null so that the interpreter's final flush cannot fail again."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+
+
 def main(argv=None) -> int:
+    if sys.stdout is None:  # started with fd 1 closed (`drake-tail ... >&-`)
+        print("drake-tail: error: stdout is closed", file=sys.stderr)
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     if getattr(args, "func", None) is None:
         parser.print_help()
         return 0
     try:
-        return int(args.func(args) or 0)
+        with _sigterm_as_interrupt():
+            code = int(args.func(args) or 0)
+            sys.stdout.flush()
+            return code
     except (CliError, TaskError) as err:
         message = str(err)
     except DrakeTailError as err:
         message = error_message(err)
     except BrokenPipeError:  # stdout closed early, e.g. `drake-tail ... --json | head`
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _silence_stdout()
         return 0
+    except OSError as err:
+        if not _is_stdout_error(err):
+            raise
+        _silence_stdout()
+        message = f"cannot write to stdout: {err.strerror or err}"
+    except KeyboardInterrupt as err:
+        name = "SIGTERM" if isinstance(err, Terminated) else "SIGINT"
+        print(f"drake-tail {args.command}: interrupted ({name}); nothing half-written is left",
+              file=sys.stderr)
+        return 143 if isinstance(err, Terminated) else 130
     print(f"drake-tail {args.command}: error: {message}", file=sys.stderr)
     return 2
+
+
+def _is_stdout_error(err: OSError) -> bool:
+    """An error from writing to stdout (full disk, closed descriptor), not from a file."""
+    import errno
+    if err.errno not in (errno.ENOSPC, errno.EBADF, errno.EIO, errno.EPIPE):
+        return False
+    return getattr(err, "filename", None) is None
 
 
 if __name__ == "__main__":

@@ -4,15 +4,17 @@ Drake Diagram (paper V-VI).
 :func:`add_controlled_template` wires one template already in a finalized MultibodyPlant::
 
     PlanSource --desired_state--> controller <--(measurement chain)-- plant state
-    controller --hinge_torque--(torque hold)--> plant actuation
+    controller --hinge_torque--(torque hold)--(motor)--> plant actuation
 
-and logs (``LogVectorOutput``) the plant state, the plan, the torque reaching the plant, the
-torque the plant actually applied (its ``net_actuation`` port: Drake clamps silently at the URDF
-effort limit), and the angular momentum about the system CoM with the CoM itself (a
-:class:`~drake_tail.drake.sensing.MomentumMonitor`). :func:`build_template_diagram` builds the
-Diagram of one template; :func:`cached_template_diagram` keeps one per process and set of
-structural options, and :func:`set_design` writes a design, a controller model and a plan into a
-fresh Context of it, so a study that runs many designs builds and parses once.
+and logs (``LogVectorOutput``) the plant state, the plan, the torque asked for (after the hold),
+the torque the plant actually applied (its ``net_actuation`` port: after the motor's envelope,
+:class:`~drake_tail.drake.motor.MotorSystem`, and Drake's clamp at the URDF effort limit), the
+motor's state (rotor speed, current, power: with a motor), and the angular momentum about the
+system CoM with the CoM itself (a :class:`~drake_tail.drake.sensing.MomentumMonitor`).
+:func:`build_template_diagram` builds the Diagram of one template;
+:func:`cached_template_diagram` keeps one per process and set of structural options, and
+:func:`set_design` writes a design, a motor, a controller model and a plan into a fresh Context
+of it, so a study that runs many designs builds and parses once.
 """
 
 import functools
@@ -35,7 +37,8 @@ from drake_tail.drake.controllers import (
     PlanSource,
     TailAngleController,
 )
-from drake_tail.drake.plant import TemplateModel, make_plant
+from drake_tail.drake.motor import MotorSystem
+from drake_tail.drake.plant import TemplateModel, make_plant, params_with_motor
 from drake_tail.drake.sensing import (
     Measurement,
     MeasurementChain,
@@ -44,7 +47,9 @@ from drake_tail.drake.sensing import (
     add_measurement_chain,
     add_torque_hold,
 )
+from drake_tail.model.actuator import Motor
 from drake_tail.model.params import TemplateParams, paper_preset
+from drake_tail.model.robot import HingeRange
 
 __all__ = ["CONTROLLERS", "default_simulator_config", "ControlledTemplate",
            "add_controlled_template", "set_initial_state", "set_design", "TemplateDiagram",
@@ -76,6 +81,8 @@ class ControlledTemplate:
     desired_logger: object = None
     singular_logger: object = None
     chain: MeasurementChain = field(default_factory=MeasurementChain)
+    motor_system: "MotorSystem | None" = None
+    motor_logger: object = None
 
 
 def add_controlled_template(builder, plant, model: TemplateModel, *, controller: str,
@@ -86,7 +93,8 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
                             log_period: float = 1e-4,
                             measurement: "Measurement | None" = None,
                             per_instance: bool = False,
-                            singular_torque: float = 1e3) -> ControlledTemplate:
+                            singular_torque: float = 1e3,
+                            motor: "Motor | None" = None) -> ControlledTemplate:
     """Wire a controller to ``model`` (already in the finalized ``plant`` inside ``builder``)
     and add loggers.
 
@@ -103,6 +111,9 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         per_instance: ``True`` when several templates share ``plant`` (each drives its own model
             instance's actuation port and gets the instance name as a suffix).
         singular_torque: the body-angle controller's clamp [N m] at its singularity.
+        motor: the hinge motor: a :class:`~drake_tail.drake.motor.MotorSystem` between the
+            torque hold and the plant limits the torque to its envelope (``None``: an ideal
+            actuator).
 
     The applied torque is read from the plant's ``net_actuation`` output (after Drake's clamping
     to the effort limit) restricted to this template's actuator.
@@ -139,6 +150,15 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         builder.Connect(plan_source.desired_output, system.desired_input)
         desired_logger = LogVectorOutput(plan_source.desired_output, builder, log_period)
     torque = add_torque_hold(builder, system.torque_output, measurement, chain)
+    requested = torque
+    motor_system = None
+    if motor is not None:
+        motor_system = builder.AddSystem(MotorSystem(motor, state_size=state_size,
+                                                     state_indices=indices))
+        motor_system.set_name(motor_system.get_name() + suffix)
+        builder.Connect(torque, motor_system.torque_request_input)
+        builder.Connect(plant.get_state_output_port(), motor_system.plant_state_input)
+        torque = motor_system.torque_output
     if per_instance:
         builder.Connect(torque, plant.get_actuation_input_port(model.model_instance))
     else:
@@ -149,11 +169,15 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
     controlled = ControlledTemplate(
         model=model, controller_kind=controller, controller=system, monitor=monitor,
         state_logger=LogVectorOutput(plant.get_state_output_port(), builder, log_period),
-        commanded_torque_logger=LogVectorOutput(torque, builder, log_period),
+        commanded_torque_logger=LogVectorOutput(requested, builder, log_period),
         applied_torque_logger=LogVectorOutput(
             plant.get_net_actuation_output_port(model.model_instance), builder, log_period),
         momentum_logger=LogVectorOutput(monitor.momentum_output, builder, log_period),
-        plan_source=plan_source, desired_logger=desired_logger, chain=chain)
+        plan_source=plan_source, desired_logger=desired_logger, chain=chain,
+        motor_system=motor_system)
+    if motor_system is not None:
+        controlled.motor_logger = LogVectorOutput(motor_system.motor_state_output, builder,
+                                                  log_period)
     if controller == "body-angle":
         controlled.singular_logger = LogVectorOutput(system.singular_output, builder, log_period)
     return controlled
@@ -172,12 +196,25 @@ def set_initial_state(controlled: ControlledTemplate, plant_context, *, theta0: 
 def set_design(controlled: ControlledTemplate, root_context, *, params: TemplateParams,
                model_params: "TemplateParams | None" = None, gains: "Gains | None" = None,
                trajectory=None, bang_bang_torque: "float | None" = None,
-               duration: "float | None" = None) -> None:
-    """Write the plant's design ``params`` (plant and read-outs), the controller's model
-    (default ``params``) with ``gains``, and the plan (``trajectory``, or the bang-bang
-    ``bang_bang_torque`` and ``duration``) into ``root_context`` of a built Diagram."""
+               duration: "float | None" = None, motor: "Motor | None" = None) -> None:
+    """Write the plant's design ``params`` (plant and read-outs; ``params.Jr`` = the motor's
+    reflected inertia), the motor (its system and the plant's gear ratio and rotor inertia), the
+    controller's model (default ``params``) with ``gains``, and the plan (``trajectory``, or the
+    bang-bang ``bang_bang_torque`` and ``duration``) into ``root_context`` of a built Diagram.
+
+    Raises:
+        ControllerConfigurationError: a motor for a Diagram built without one, or the reverse.
+    """
     model = controlled.model
-    plant_module.set_design(model, model.plant.GetMyMutableContextFromRoot(root_context), params)
+    if (motor is None) != (controlled.motor_system is None):
+        raise ControllerConfigurationError(
+            "motor: the Diagram was built " + ("without" if motor is not None else "with")
+            + " a motor system; build it with the same structure", field="motor")
+    plant_module.set_design(model, model.plant.GetMyMutableContextFromRoot(root_context), params,
+                            motor)
+    if motor is not None:
+        controlled.motor_system.set_motor(
+            controlled.motor_system.GetMyMutableContextFromRoot(root_context), motor)
     controlled.monitor.set_design(controlled.monitor.GetMyMutableContextFromRoot(root_context),
                                   params)
     system = controlled.controller
@@ -200,6 +237,8 @@ class TemplateDiagram:
     controlled: ControlledTemplate
     detector: "TouchdownDetector | None" = None
     visualizer: object = None
+    motor: "Motor | None" = None
+    hinge: "HingeRange | None" = None
 
 
 def build_template_diagram(params: TemplateParams, *, controller: str, gains=None,
@@ -208,18 +247,24 @@ def build_template_diagram(params: TemplateParams, *, controller: str, gains=Non
                            gravity: bool = True, log_period: float = 1e-3,
                            measurement: "Measurement | None" = None,
                            touchdown_height: "float | None" = None, meshcat=None,
-                           singular_torque: float = 1e3,
+                           singular_torque: float = 1e3, motor: "Motor | None" = None,
+                           hinge: "HingeRange | None" = None,
                            name: str = "drake_tail_maneuver") -> TemplateDiagram:
     """The URDF plant of ``params`` with :func:`add_controlled_template` (arguments as there),
     a :class:`~drake_tail.drake.sensing.TouchdownDetector` when ``touchdown_height`` [m] is
-    given, and a MeshcatVisualizer when ``meshcat`` is given; built."""
+    given, and a MeshcatVisualizer when ``meshcat`` is given; built. ``motor`` puts its gearbox
+    and rotor into the plant (``params.Jr`` is set to its reflected inertia) and its envelope
+    between controller and plant; ``hinge`` with ``enforce`` makes the hinge range a joint limit
+    of a discrete plant (:func:`~drake_tail.drake.plant.make_plant`)."""
     builder = DiagramBuilder()
-    plant, model, scene_graph = make_plant(params, torque_limit=torque_limit, gravity=gravity,
-                                           builder=builder)
+    params = params_with_motor(params, motor)
+    plant, model, scene_graph = make_plant(params, torque_limit=torque_limit, motor=motor,
+                                           hinge=hinge, gravity=gravity, builder=builder)
     controlled = add_controlled_template(
         builder, plant, model, controller=controller, gains=gains, trajectory=trajectory,
         bang_bang_torque=bang_bang_torque, duration=duration, model_params=model_params,
-        log_period=log_period, measurement=measurement, singular_torque=singular_torque)
+        log_period=log_period, measurement=measurement, singular_torque=singular_torque,
+        motor=motor)
     detector = None
     if touchdown_height is not None:
         detector = builder.AddSystem(TouchdownDetector(model, touchdown_height))
@@ -230,7 +275,7 @@ def build_template_diagram(params: TemplateParams, *, controller: str, gains=Non
     diagram = builder.Build()
     diagram.set_name(name)
     return TemplateDiagram(diagram=diagram, plant=plant, model=model, controlled=controlled,
-                           detector=detector, visualizer=visualizer)
+                           detector=detector, visualizer=visualizer, motor=motor, hinge=hinge)
 
 
 @functools.lru_cache(maxsize=32)
@@ -238,12 +283,14 @@ def cached_template_diagram(appendage: str, *, controller: str,
                             torque_limit: "float | None" = None, gravity: bool = True,
                             log_period: float = 1e-3, measurement: "Measurement | None" = None,
                             touchdown: bool = False, singular_torque: float = 1e3,
+                            motor: bool = False, hinge: "HingeRange | None" = None,
                             name: str = "drake_tail_maneuver") -> TemplateDiagram:
     """One :func:`build_template_diagram` per process and structural option (the appendage, the
     controller kind, the URDF effort limit, gravity, the logging period, the measurement chain,
-    a touchdown witness): every design, controller model and plan is then written into a fresh
-    Context with :func:`set_design` (and the detector's height with
-    ``TouchdownDetector.set_touchdown_height``). The placeholder design is the paper's preset."""
+    a touchdown witness, whether a motor system sits before the plant, enforced hinge stops):
+    every design, motor, controller model and plan is then written into a fresh Context with
+    :func:`set_design` (and the detector's height with ``TouchdownDetector.set_touchdown_height``).
+    The placeholder design is the paper's preset (with a placeholder motor when ``motor``)."""
     params = paper_preset(appendage)
     placeholder = Gains(kp=0.0, kv=0.0)
     return build_template_diagram(
@@ -251,7 +298,9 @@ def cached_template_diagram(appendage: str, *, controller: str,
         trajectory=None if controller == "bang-bang" else PiecewisePolynomial(np.zeros((1, 1))),
         bang_bang_torque=0.0, duration=1.0, torque_limit=torque_limit, gravity=gravity,
         log_period=log_period, measurement=measurement,
-        touchdown_height=0.0 if touchdown else None, singular_torque=singular_torque, name=name)
+        touchdown_height=0.0 if touchdown else None, singular_torque=singular_torque,
+        motor=Motor() if motor else None,
+        hinge=hinge if hinge is not None and hinge.enforce else None, name=name)
 
 
 def frame_side_view(meshcat, params: TemplateParams, *, center=(0.0, 0.0),

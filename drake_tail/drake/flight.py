@@ -41,6 +41,21 @@ Logs: a log sample at a sampling instant ``t_k`` shows the torque held up to ``t
 publishes before the discrete update at ``t_k``); the ``touchdown_*`` values are read from the
 context at touchdown.
 
+**The user's robot** (:meth:`FlightScenario.from_robot`, ``simulate_flight(robot=...)``): its
+design, its motor (gearbox and rotor in the plant, the envelope in a
+:class:`~drake_tail.drake.motor.MotorSystem` before it; the controller's model carries the
+reflected inertia) and its hinge range (``hinge_enforce``: a joint limit of a discrete plant).
+The lift-off state is the phase's, or ``time_of_flight`` (which sets vz), ``vz``, ``body_rate``
+and ``theta0`` (a lift-off pitch error to correct, with ``touchdown_pitch`` the target). With
+``maneuver_time`` shorter than the flight the quintic reaches the target at rest at that time and
+the plan then holds the attitude until touchdown (with h0 != 0 the appendage keeps carrying the
+momentum, so a tail may run into its stops).
+
+**Success** (:meth:`FlightResult.success`): |touchdown pitch error| < ``tolerance``,
+|touchdown body rate| < ``rate_tolerance``, the torque asked for never left the motor's envelope
+(or the URDF effort limit: nothing was clipped) and the hinge stayed in its range;
+:meth:`FlightResult.failure_causes` names the criteria a flight failed.
+
 Conventions: SI units; x forward, z up; theta > 0 nose-up; hinge q relative to the body, 0
 straight back, +pi/2 straight down.
 """
@@ -60,8 +75,11 @@ from drake_tail.drake.diagrams import (
     default_simulator_config,
     set_design,
 )
-from drake_tail.drake.maneuver import collect_result, plan_maneuver
+from drake_tail.drake.maneuver import HINGE_RANGE_TOL, collect_result, plan_maneuver
+from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electrical_energy
+from drake_tail.drake.plant import params_with_motor
 from drake_tail.drake.sensing import Measurement, initialize_measurement
+from drake_tail.model.actuator import Motor, exceeds_envelope
 from drake_tail.model.cheetah import default_hinge_start
 from drake_tail.model.flight_phase import (
     DEFAULT_COM_HEIGHT,
@@ -74,12 +92,35 @@ from drake_tail.model.flight_phase import (
     get_phase,
 )
 from drake_tail.model.params import TemplateParams, paper_tail
+from drake_tail.model.robot import HingeRange, Robot
 
-__all__ = ["CONTROLLER_TORQUE_CLAMP", "FlightScenario", "FlightResult", "flight_measurement",
+__all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FAILURE_CAUSES",
+           "FLIGHT_UNITS", "FlightScenario", "FlightResult", "flight_measurement",
            "simulate_flight"]
 
 #: The body-angle controller's own torque clamp (its ``singular_torque`` default) [N m].
 CONTROLLER_TORQUE_CLAMP = 1e3
+
+#: Success tolerance on |body rate| at touchdown [rad/s]: 1 rad/s turns the body by under 3 deg
+#: during a 50 ms stance.
+DEFAULT_RATE_TOLERANCE = 1.0
+
+#: The failure causes :meth:`FlightResult.failure_causes` reports.
+FAILURE_CAUSES = ("pitch", "body_rate", "motor", "hinge")
+
+#: Units of the numeric fields of :meth:`FlightResult.summary` (the ``units`` block of --json).
+FLIGHT_UNITS = {
+    "flight_time": "s", "touchdown_time": "s", "maneuver_time": "s",
+    "touchdown_pitch_error": "rad", "touchdown_pitch": "rad", "touchdown_body_rate": "rad/s",
+    "touchdown_hinge_angle": "rad", "touchdown_hinge_rate": "rad/s", "touchdown_com_height": "m",
+    "hinge_min": "rad", "hinge_max": "rad", "q_min": "rad", "q_max": "rad", "peak_torque": "N m",
+    "peak_commanded_torque": "N m", "peak_motor_torque": "N m", "peak_hinge_rate": "rad/s",
+    "peak_rotor_speed": "rad/s", "peak_motor_speed": "rad/s", "torque_limit": "N m",
+    "initial_momentum": "kg m^2/s", "momentum_drift": "kg m^2/s", "natural_rotation": "rad",
+    "control_rate": "Hz", "noise": "rad", "delay": "s", "wall_time": "s", "gear_ratio": "1",
+    "reflected_inertia": "kg m^2", "peak_current": "A", "energy": "J", "tolerance": "rad",
+    "rate_tolerance": "rad/s", "body_rate": "rad/s", "vz": "m/s",
+}
 
 
 # ============================================================================ scenario
@@ -110,10 +151,17 @@ class FlightScenario:
         liftoff_rate_error: relative error of the true lift-off rate w.r.t. the planned one.
         seed: noise seed (uint32).
         gains: PD gains (default :func:`~drake_tail.drake.controllers.gains_for_duration` of the
-            flight time).
+            maneuver time).
         touchdown_detection: ``"exact"`` (simulate to the parabola's touchdown time) or
             ``"witness"`` (stop at the zero of a witness function CoM z - touchdown height).
         log_period: logging period [s] (default flight time / 2000).
+        motor: the hinge motor and gearbox (``None``: an ideal actuator). With a motor the
+            plant's and the controller's ``Jr`` are its reflected inertia.
+        hinge_enforce: make ``[q_min, q_max]`` a joint limit of a discrete plant.
+        time_of_flight: the flight time [s] (> 0); sets ``vz`` (give one of the two, or neither
+            for the phase's).
+        maneuver_time: the maneuver's duration [s] (default: the whole flight), at most the
+            flight time; the attitude is then held until touchdown.
     """
 
     params: TemplateParams = field(default_factory=paper_tail)
@@ -139,6 +187,25 @@ class FlightScenario:
     gains: "Gains | None" = None
     touchdown_detection: str = "exact"
     log_period: "float | None" = None
+    motor: "Motor | None" = None
+    hinge_enforce: bool = False
+    time_of_flight: "float | None" = None
+    maneuver_time: "float | None" = None
+
+    @classmethod
+    def from_robot(cls, robot: Robot, **fields) -> "FlightScenario":
+        """The scenario of ``robot``: its design, motor and hinge range (unlimited when the file
+        has none), with ``fields`` overriding them and setting the rest."""
+        hinge = robot.hinge_range()
+        base = dict(params=robot.params(), motor=robot.motor_model(), q_min=hinge.q_min,
+                    q_max=hinge.q_max, hinge_enforce=hinge.enforce)
+        base.update(fields)
+        return cls(**base)
+
+    @property
+    def hinge(self) -> HingeRange:
+        """The hinge range (resolved scenario)."""
+        return HingeRange(self.q_min, self.q_max, bool(self.hinge_enforce))
 
     def replace(self, **changes) -> "FlightScenario":
         return dataclasses.replace(self, **changes)
@@ -150,10 +217,14 @@ class FlightScenario:
             FlightError: naming the first bad input.
         """
         s = dataclasses.replace(self)
-        s.params = s.params.replace()
+        if s.motor is not None:
+            if not isinstance(s.motor, Motor):
+                raise FlightError(f"motor: {s.motor!r} is not a Motor", field="motor")
+            s.motor = s.motor.replace()
+        s.params = params_with_motor(s.params.replace(), s.motor)
         s.params.validate()
         s.controller_params = (s.params.replace() if s.controller_params is None
-                               else s.controller_params.replace())
+                               else params_with_motor(s.controller_params.replace(), s.motor))
         s.controller_params.validate()
         if s.controller_params.appendage != s.params.appendage:
             raise FlightError("controller_params: the controller's model must be the same "
@@ -164,12 +235,22 @@ class FlightScenario:
             if phase is None:
                 raise FlightError("body_rate: required when no phase is given", field="body_rate")
             s.body_rate = phase.body_rate
+        if s.touchdown_height is None:
+            s.touchdown_height = s.com_height
+        if s.time_of_flight is not None:
+            if s.vz is not None:
+                raise FlightError("time_of_flight and vz: give one of the two (each sets the "
+                                  "other)", field="time_of_flight")
+            t = s.time_of_flight
+            if not (math.isfinite(t) and t > 0):
+                raise FlightError(f"time_of_flight = {t}: accepted range > 0 s",
+                                  field="time_of_flight")
+            # z_td = z0 + vz t - g t^2 / 2
+            s.vz = (float(s.touchdown_height) - float(s.com_height)) / t + GRAVITY * t / 2
         if s.vz is None:
             if phase is None:
                 raise FlightError("vz: required when no phase is given", field="vz")
             s.vz = phase.liftoff_vertical_speed()
-        if s.touchdown_height is None:
-            s.touchdown_height = s.com_height
         if s.touchdown_pitch is None:
             s.touchdown_pitch = s.theta0
         if s.q0 is None:
@@ -224,7 +305,18 @@ class FlightScenario:
         if s.log_period is not None and not (math.isfinite(s.log_period) and s.log_period > 0):
             raise FlightError(f"log_period = {s.log_period}: accepted range > 0 s",
                               field="log_period")
-        flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)  # raises if no touchdown
+        t_td = flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)  # raises: no touchdown
+        if s.maneuver_time is None:
+            s.maneuver_time = t_td
+        if not (math.isfinite(s.maneuver_time) and 0 < s.maneuver_time <= t_td * (1 + 1e-12)):
+            raise FlightError(f"maneuver_time = {s.maneuver_time}: accepted range 0 < "
+                              f"maneuver_time <= the flight time {t_td:.6g} s",
+                              field="maneuver_time")
+        s.maneuver_time = float(min(s.maneuver_time, t_td))
+        s.hinge_enforce = bool(s.hinge_enforce)
+        if s.hinge_enforce and not (math.isfinite(s.q_min) and math.isfinite(s.q_max)):
+            raise FlightError("hinge_enforce: enforced stops need a finite q_min and q_max",
+                              field="hinge_enforce")
         return s
 
     @property
@@ -248,13 +340,15 @@ class FlightScenario:
             if key != "appendage":
                 row[f"ctrl_{key}"] = value
         for f in dataclasses.fields(s):
-            if f.name in ("params", "controller_params", "gains"):
+            if f.name in ("params", "controller_params", "gains", "motor"):
                 continue
             row[f.name] = getattr(s, f.name)
+        if s.motor is not None:
+            for key, value in dataclasses.asdict(s.motor).items():
+                row[f"motor_{key}"] = value
         gains = s.gains
         if gains is None and s is not self:
-            gains = gains_for_duration(flight_time(s.vz, z0=s.com_height,
-                                                   z_td=s.touchdown_height))
+            gains = gains_for_duration(s.maneuver_time)
         row["kp"], row["kv"] = (gains.kp, gains.kv) if gains is not None else (None, None)
         return row
 
@@ -288,6 +382,7 @@ class FlightResult:
     liftoff_com: np.ndarray  # system CoM [x, z] at lift-off (Drake's read-out) [m]
     liftoff_com_velocity: np.ndarray  # [m/s]
     wall_time: float = 0.0
+    motor_state: "np.ndarray | None" = None  # (N, 8), columns MOTOR_STATE_NAMES (with a motor)
 
     # ---------------------------------------------------------------- summary values
     @property
@@ -304,16 +399,41 @@ class FlightResult:
 
     @property
     def hinge_in_range(self) -> bool:
+        """The hinge stayed in ``[q_min, q_max]`` (within :data:`HINGE_RANGE_TOL` [rad] of an
+        enforced range, whose stops are stiff, not rigid)."""
         s = self.scenario
-        return bool(s.q_min <= self.hinge_min and self.hinge_max <= s.q_max)
+        tol = HINGE_RANGE_TOL if s.hinge_enforce else 0.0
+        return bool(s.q_min - tol <= self.hinge_min and self.hinge_max <= s.q_max + tol)
+
+    @property
+    def hinge_stop_hit(self) -> bool:
+        """An enforced stop was reached (within :data:`HINGE_RANGE_TOL`)."""
+        s = self.scenario
+        return bool(s.hinge_enforce and (self.hinge_min <= s.q_min + HINGE_RANGE_TOL
+                                         or self.hinge_max >= s.q_max - HINGE_RANGE_TOL))
+
+    @property
+    def gear_ratio(self) -> float:
+        return 1.0 if self.scenario.motor is None else self.scenario.motor.gear_ratio
 
     @property
     def peak_torque(self) -> float:
         return float(np.max(np.abs(self.applied_torque)))
 
     @property
-    def peak_motor_speed(self) -> float:
+    def peak_hinge_rate(self) -> float:
+        """Largest |qdot| [rad/s] over the logs and the touchdown state."""
         return float(max(np.max(np.abs(self.qdot)), abs(self.touchdown_state["qdot"])))
+
+    @property
+    def peak_rotor_speed(self) -> float:
+        """Largest motor shaft speed gear_ratio x |qdot| [rad/s]."""
+        return self.gear_ratio * self.peak_hinge_rate
+
+    @property
+    def peak_motor_speed(self) -> float:
+        """The motor shaft's peak speed [rad/s] (:attr:`peak_rotor_speed`)."""
+        return self.peak_rotor_speed
 
     @property
     def saturated(self) -> bool:
@@ -321,17 +441,79 @@ class FlightResult:
         return bool(limit is not None
                     and np.any(np.abs(self.commanded_torque) > limit * (1 + 1e-12)))
 
-    def success(self, tolerance: float = DEFAULT_TOLERANCE) -> bool:
-        """|touchdown pitch error| < ``tolerance`` [rad] and the hinge stayed in range."""
-        return bool(abs(self.touchdown_pitch_error) < tolerance and self.hinge_in_range)
+    @property
+    def motor_envelope_exceeded(self) -> bool:
+        """The torque asked for left the motor's envelope at the measured speed (it was clipped,
+        by more than :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of the hinge stall torque)
+        at a logged sample, or exceeded the URDF effort limit."""
+        motor = self.scenario.motor
+        clipped = motor is not None and bool(
+            np.any(exceeds_envelope(motor, self.commanded_torque, self.qdot,
+                                    rtol=CLIP_REPORT_RTOL)))
+        return clipped or self.saturated
 
-    def summary(self) -> dict:
-        """The outputs of ``drake-tail flight --json`` (radians, rad/s, N m, m, s)."""
+    @property
+    def energy(self) -> "float | None":
+        """Electrical energy drawn during the flight [J] (``None`` without electrical keys)."""
+        motor = self.scenario.motor
+        if motor is None or not motor.has_electrical or self.motor_state is None:
+            return None
+        return electrical_energy(self.time,
+                                 self.motor_state[:, MOTOR_STATE_NAMES.index("electrical_power")])
+
+    def failure_causes(self, tolerance: float = DEFAULT_TOLERANCE,
+                       rate_tolerance: float = DEFAULT_RATE_TOLERANCE) -> tuple:
+        """The :data:`FAILURE_CAUSES` this flight fails: ``"pitch"`` (|touchdown pitch error| >=
+        ``tolerance`` [rad]), ``"body_rate"`` (|touchdown body rate| >= ``rate_tolerance``
+        [rad/s]), ``"motor"`` (:attr:`motor_envelope_exceeded`), ``"hinge"`` (out of range)."""
+        causes = []
+        if not abs(self.touchdown_pitch_error) < tolerance:
+            causes.append("pitch")
+        if not abs(self.touchdown_state["thetadot"]) < rate_tolerance:
+            causes.append("body_rate")
+        if self.motor_envelope_exceeded:
+            causes.append("motor")
+        if not self.hinge_in_range:
+            causes.append("hinge")
+        return tuple(causes)
+
+    def success(self, tolerance: float = DEFAULT_TOLERANCE,
+                rate_tolerance: float = DEFAULT_RATE_TOLERANCE) -> bool:
+        """No :meth:`failure_causes`: pitch error and body rate at touchdown within tolerance,
+        nothing clipped, the hinge in range."""
+        return not self.failure_causes(tolerance, rate_tolerance)
+
+    def timeseries(self) -> dict:
+        """The time history as columns for :func:`drake_tail.io.timeseries.write_timeseries`
+        (SI units)."""
+        columns = {"time": self.time, "theta": self.theta, "q": self.q,
+                   "thetadot": self.thetadot, "qdot": self.qdot,
+                   "theta_desired": self.theta_desired, "torque_request": self.commanded_torque,
+                   "torque_applied": self.applied_torque,
+                   "rotor_speed": self.gear_ratio * self.qdot,
+                   "com_x": self.com[:, 0], "com_z": self.com[:, 1]}
+        motor = self.scenario.motor
+        if motor is not None and motor.has_electrical and self.motor_state is not None:
+            columns["current"] = self.motor_state[:, MOTOR_STATE_NAMES.index("current")]
+            columns["electrical_power"] = self.motor_state[
+                :, MOTOR_STATE_NAMES.index("electrical_power")]
+        return columns
+
+    def summary(self, tolerance: float = DEFAULT_TOLERANCE,
+                rate_tolerance: float = DEFAULT_RATE_TOLERANCE) -> dict:
+        """The outputs of ``drake-tail flight --json`` (SI: radians, rad/s, N m, m, s; the
+        ``units`` block names each)."""
         s, td = self.scenario, self.touchdown_state
+        causes = self.failure_causes(tolerance, rate_tolerance)
+        current = None
+        if self.energy is not None:
+            current = float(np.max(np.abs(
+                self.motor_state[:, MOTOR_STATE_NAMES.index("current")])))
         return {
             "phase": s.phase,
             "appendage": s.params.appendage,
             "flight_time": self.flight_time,
+            "maneuver_time": s.maneuver_time,
             "touchdown_time": self.touchdown_time,
             "touchdown_pitch_error": self.touchdown_pitch_error,
             "touchdown_pitch": td["theta"],
@@ -340,15 +522,27 @@ class FlightResult:
             "touchdown_hinge_rate": td["qdot"],
             "touchdown_com_height": td["com_z"],
             "hinge_in_range": self.hinge_in_range,
+            "hinge_range_exceeded": not self.hinge_in_range,
+            "hinge_range_enforced": s.hinge_enforce,
+            "hinge_stop_hit": self.hinge_stop_hit,
             "hinge_min": self.hinge_min,
             "hinge_max": self.hinge_max,
             "q_min": s.q_min,
             "q_max": s.q_max,
             "peak_torque": self.peak_torque,
             "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
+            "peak_motor_torque": self.peak_torque / self.gear_ratio,
+            "peak_hinge_rate": self.peak_hinge_rate,
+            "peak_rotor_speed": self.peak_rotor_speed,
             "peak_motor_speed": self.peak_motor_speed,
             "torque_limit": s.torque_limit,
             "saturated": self.saturated,
+            "motor": s.motor is not None,
+            "gear_ratio": self.gear_ratio,
+            "reflected_inertia": float(s.params.Jr),
+            "motor_envelope_exceeded": self.motor_envelope_exceeded,
+            "peak_current": current,
+            "energy": self.energy,
             "controller_clamped": bool(np.max(np.abs(self.commanded_torque))
                                        >= CONTROLLER_TORQUE_CLAMP * (1 - 1e-12)),
             "initial_momentum": self.h0,
@@ -358,6 +552,11 @@ class FlightResult:
             "noise": s.noise,
             "delay": s.delay,
             "wall_time": self.wall_time,
+            "tolerance": tolerance,
+            "rate_tolerance": rate_tolerance,
+            "success": not causes,
+            "failure_causes": list(causes),
+            "units": dict(FLIGHT_UNITS),
         }
 
     def as_row(self) -> dict:
@@ -372,8 +571,7 @@ class FlightResult:
 def flight_measurement(s: FlightScenario) -> Measurement:
     """The measurement chain of a resolved scenario ``s``."""
     period = None if s.control_rate is None else 1.0 / s.control_rate
-    gains = s.gains or gains_for_duration(flight_time(s.vz, z0=s.com_height,
-                                                      z_td=s.touchdown_height))
+    gains = s.gains or gains_for_duration(s.maneuver_time)
     rate_scale = math.sqrt(gains.kp) if s.rate_noise_scale is None else s.rate_noise_scale
     return Measurement(
         control_period=period,
@@ -381,13 +579,15 @@ def flight_measurement(s: FlightScenario) -> Measurement:
         delay_steps=int(round(s.delay * s.control_rate)) if s.delay > 0 else 0)
 
 
-def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
-                    simulator_config=None, reuse: bool = False, **overrides) -> FlightResult:
+def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot | None" = None,
+                    meshcat=None, simulator_config=None, reuse: bool = False,
+                    **overrides) -> FlightResult:
     """Simulate one flight phase on the URDF plant with gravity (see the module docstring).
 
     Args:
         scenario: the inputs (default ``FlightScenario()``: the extended flight phase of Table I
             with the paper's tail, perfect model, continuous control, no noise).
+        robot: the user's robot (:meth:`FlightScenario.from_robot`; not with ``scenario``).
         meshcat: a Meshcat instance: adds a MeshcatVisualizer and records the flight.
         simulator_config: Drake SimulatorConfig (default
             :func:`drake_tail.drake.diagrams.default_simulator_config`).
@@ -403,33 +603,40 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
     Raises:
         FlightError: bad inputs.
     """
+    if robot is not None:
+        if scenario is not None:
+            raise FlightError("robot: give a scenario or a robot, not both", field="robot")
+        scenario = FlightScenario.from_robot(robot)
     s = (scenario or FlightScenario()).replace(**overrides).resolved()
     if reuse and meshcat is not None:
         raise FlightError("reuse: a recorded (meshcat) flight builds its own Diagram",
                           field="reuse")
     params, ctrl = s.params, s.controller_params
     t_td = flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)
-    gains = s.gains or gains_for_duration(t_td)
+    gains = s.gains or gains_for_duration(s.maneuver_time)
     plan = plan_maneuver(params, controller="body-angle", dtheta=s.touchdown_pitch - s.theta0,
-                         duration=t_td, q0=s.q0, theta0=s.theta0, body_rate=s.body_rate,
-                         gains=gains, model_params=ctrl)
+                         duration=s.maneuver_time, q0=s.q0, theta0=s.theta0,
+                         body_rate=s.body_rate, gains=gains, model_params=ctrl,
+                         hold=max(t_td - s.maneuver_time, 0.0))
+    hinge = s.hinge if s.hinge_enforce else None
     true_rate = s.body_rate * (1.0 + s.liftoff_rate_error)
     h0 = float(params.M11(s.q0) * true_rate)
     witness = s.touchdown_detection == "witness"
     options = dict(controller="body-angle", torque_limit=s.torque_limit, gravity=True,
                    log_period=s.log_period or t_td / 2000.0, measurement=flight_measurement(s),
-                   singular_torque=CONTROLLER_TORQUE_CLAMP, name="drake_tail_flight")
+                   singular_torque=CONTROLLER_TORQUE_CLAMP, name="drake_tail_flight", hinge=hinge)
     if reuse:
-        built = cached_template_diagram(params.appendage, touchdown=witness, **options)
+        built = cached_template_diagram(params.appendage, touchdown=witness,
+                                        motor=s.motor is not None, **options)
         root = built.diagram.CreateDefaultContext()
         set_design(built.controlled, root, params=params, model_params=ctrl, gains=gains,
-                   trajectory=plan.trajectory)
+                   trajectory=plan.trajectory, motor=s.motor)
         simulator = Simulator(built.diagram, root)
     else:
         built = build_template_diagram(
             params, gains=gains, trajectory=plan.trajectory, model_params=ctrl,
             touchdown_height=s.touchdown_height if witness else None, meshcat=meshcat,
-            **options)
+            motor=s.motor, **options)
         simulator = Simulator(built.diagram)
         root = simulator.get_mutable_context()
     plant, model, controlled, detector = built.plant, built.model, built.controlled, built.detector
@@ -476,7 +683,8 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
         built.visualizer.PublishRecording()
 
     maneuver = collect_result(controlled, root, plan=plan, params=params,
-                              torque_limit=s.torque_limit, wall_time=wall)
+                              torque_limit=s.torque_limit, wall_time=wall, motor=s.motor,
+                              hinge=s.hinge)
     times = maneuver.time
     keep = np.concatenate([np.diff(times) > 0, [True]])  # drop a duplicate final sample
     momentum_log = controlled.momentum_logger.FindLog(root).data().T[keep]
@@ -495,4 +703,5 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, meshcat=None,
         commanded_torque=maneuver.commanded_torque[keep],
         applied_torque=maneuver.applied_torque[keep],
         touchdown_state=touchdown_state, liftoff_com=p0, liftoff_com_velocity=v0,
-        wall_time=wall)
+        wall_time=wall,
+        motor_state=None if maneuver.motor_state is None else maneuver.motor_state[keep])

@@ -7,8 +7,18 @@ quintic plan, gains); :func:`run_plan` builds the Diagram of
 Context), simulates it and reads the logs with :func:`collect_result`. The desired trajectory is
 logged like every other signal. Gravity is off by default: a uniform field moves only the system
 CoM, not the relative motion, and a replay keeps the robot in view.
+
+**The user's robot.** ``simulate(robot=...)`` (a :class:`~drake_tail.model.robot.Robot`, e.g.
+from :func:`drake_tail.io.robot_file.load_robot`) flies its design, its motor and its hinge
+range; ``params``, ``motor`` and ``hinge`` override the robot's. With a motor its gearbox and
+rotor are in the plant (reflected inertia N^2 J_m, also in the controllers' model through
+``Jr``) and its envelope is a :class:`~drake_tail.drake.motor.MotorSystem` before the plant; the
+summary reports whether the request ever left the envelope (``motor_envelope_exceeded``: the
+applied torque was clipped) and whether the hinge left its range (``hinge_range_exceeded``, with
+:data:`HINGE_RANGE_TOL`), enforced as a joint limit or not.
 """
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -32,11 +42,33 @@ from drake_tail.drake.diagrams import (
     set_design,
     set_initial_state,
 )
+from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electrical_energy
+from drake_tail.drake.plant import params_with_motor
+from drake_tail.model.actuator import Motor, exceeds_envelope
 from drake_tail.model.params import TemplateParams, paper_tail
+from drake_tail.model.robot import HingeRange, Robot
 from drake_tail.model.trajectories import quintic
 
-__all__ = ["ManeuverPlan", "plan_maneuver", "ManeuverResult", "collect_result", "run_plan",
-           "simulate"]
+__all__ = ["HINGE_RANGE_TOL", "SUMMARY_UNITS", "ManeuverPlan", "plan_maneuver", "ManeuverResult",
+           "collect_result", "run_plan", "resolve_robot", "simulate"]
+
+#: Slack [rad] of the hinge-range check (an enforced stop is a stiff constraint, not a rigid one:
+#: the discrete plant lets the hinge pass its limit by well under this).
+HINGE_RANGE_TOL = 1e-3
+
+#: The units of :meth:`ManeuverResult.summary`'s numeric fields (the ``units`` block of
+#: ``--json``).
+SUMMARY_UNITS = {
+    "duration": "s", "simulated_time": "s", "initial_momentum": "kg m^2/s", "peak_torque": "N m",
+    "peak_commanded_torque": "N m", "peak_motor_torque": "N m", "peak_hinge_rate": "rad/s",
+    "peak_rotor_speed": "rad/s", "peak_motor_speed": "rad/s", "peak_power": "W",
+    "hinge_sweep": "rad", "tail_sweep": "rad", "body_rotation": "rad",
+    "final_body_angle_error": "rad", "final_hinge_angle_error": "rad", "final_body_rate": "rad/s",
+    "final_hinge_rate": "rad/s", "tracking_error": "rad", "momentum_drift": "kg m^2/s",
+    "hinge_angle_min": "rad", "hinge_angle_max": "rad", "q_min": "rad", "q_max": "rad",
+    "torque_limit": "N m", "gear_ratio": "1", "reflected_inertia": "kg m^2",
+    "peak_current": "A", "energy": "J",
+}
 
 
 @dataclass
@@ -136,11 +168,88 @@ class ManeuverResult:
     singular: "np.ndarray | None" = None
     wall_time: float = 0.0
     model_params: "TemplateParams | None" = None  # the controller's model (default: params)
+    motor: "Motor | None" = None
+    hinge: HingeRange = dataclasses.field(default_factory=HingeRange)
+    motor_state: "np.ndarray | None" = None  # (N, 8), columns MOTOR_STATE_NAMES
 
     @property
     def power(self) -> np.ndarray:
         """Mechanical power at the hinge tau * qdot [W]."""
         return self.applied_torque * self.qdot
+
+    @property
+    def gear_ratio(self) -> float:
+        return 1.0 if self.motor is None else self.motor.gear_ratio
+
+    @property
+    def rotor_speed(self) -> np.ndarray:
+        """Motor shaft speed = gear_ratio x hinge rate [rad/s] (the hinge rate without a
+        motor)."""
+        return self.gear_ratio * self.qdot
+
+    @property
+    def current(self) -> "np.ndarray | None":
+        """Motor current [A] (``None`` without the motor's electrical keys)."""
+        if self.motor is None or not self.motor.has_electrical or self.motor_state is None:
+            return None
+        return self.motor_state[:, MOTOR_STATE_NAMES.index("current")]
+
+    @property
+    def motor_envelope_exceeded(self) -> bool:
+        """The torque asked for left the motor's envelope at the measured speed (so the applied
+        torque was clipped) by more than :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of the
+        hinge stall torque at some logged sample; without a motor, the request exceeded the URDF
+        effort limit."""
+        if self.motor is not None:
+            return bool(np.any(exceeds_envelope(self.motor, self.commanded_torque, self.qdot,
+                                                rtol=CLIP_REPORT_RTOL)))
+        return self.saturated
+
+    @property
+    def saturated(self) -> bool:
+        """The request exceeded the URDF effort limit ``torque_limit``."""
+        return bool(self.torque_limit is not None
+                    and np.any(np.abs(self.commanded_torque) > self.torque_limit * (1 + 1e-12)))
+
+    @property
+    def hinge_range_exceeded(self) -> bool:
+        """The hinge left its range by more than :data:`HINGE_RANGE_TOL` [rad]."""
+        return not bool(np.all(self.hinge.contains(self.q, tol=HINGE_RANGE_TOL)))
+
+    @property
+    def hinge_stop_hit(self) -> bool:
+        """An enforced hinge stop was reached (the hinge came within :data:`HINGE_RANGE_TOL`
+        [rad] of a limit of an enforced range): the motion asked for went past it."""
+        h = self.hinge
+        if not (h.enforce and h.limited):
+            return False
+        return bool(np.min(self.q) <= h.q_min + HINGE_RANGE_TOL
+                    or np.max(self.q) >= h.q_max - HINGE_RANGE_TOL)
+
+    @property
+    def energy(self) -> "float | None":
+        """Electrical energy drawn over the run [J] (``None`` without electrical keys)."""
+        if self.current is None:
+            return None
+        return electrical_energy(self.time,
+                                 self.motor_state[:, MOTOR_STATE_NAMES.index("electrical_power")])
+
+    def timeseries(self) -> dict:
+        """The time history as columns for :func:`drake_tail.io.timeseries.write_timeseries`
+        (SI units): time, theta, q, their rates, the plan, the torque asked for and applied, the
+        rotor speed and (with the motor's electrical keys) current and electrical power."""
+        columns = {"time": self.time, "theta": self.theta, "q": self.q,
+                   "thetadot": self.thetadot, "qdot": self.qdot}
+        if self.desired is not None:
+            key = "q_desired" if self.plan.controller == "tail-angle" else "theta_desired"
+            columns[key] = self.desired[:, 0]
+        columns.update(torque_request=self.commanded_torque, torque_applied=self.applied_torque,
+                       rotor_speed=self.rotor_speed)
+        if self.current is not None:
+            columns["current"] = self.current
+            columns["electrical_power"] = self.motor_state[
+                :, MOTOR_STATE_NAMES.index("electrical_power")]
+        return columns
 
     def summary(self) -> dict:
         """The fields of ``drake-tail maneuver --json`` (radians, N m, rad/s, W, kg m^2/s)."""
@@ -151,10 +260,8 @@ class ManeuverResult:
             tracking = float(np.max(np.abs(self.theta - self.desired[:, 0])))
         else:
             tracking = None
-        saturated = False
-        if self.torque_limit is not None:
-            saturated = bool(np.any(np.abs(self.commanded_torque)
-                                    > self.torque_limit * (1 + 1e-12)))
+        hinge_sweep = float(self.q[-1] - self.q[0])
+        current = self.current
         return {
             "controller": plan.controller,
             "duration": plan.duration,
@@ -162,9 +269,13 @@ class ManeuverResult:
             "initial_momentum": plan.h0,
             "peak_torque": float(np.max(np.abs(self.applied_torque))),
             "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
-            "peak_motor_speed": float(np.max(np.abs(self.qdot))),
+            "peak_motor_torque": float(np.max(np.abs(self.applied_torque))) / self.gear_ratio,
+            "peak_hinge_rate": float(np.max(np.abs(self.qdot))),
+            "peak_rotor_speed": float(np.max(np.abs(self.rotor_speed))),
+            "peak_motor_speed": float(np.max(np.abs(self.rotor_speed))),
             "peak_power": float(np.max(np.abs(self.power))),
-            "tail_sweep": float(self.q[-1] - self.q[0]),
+            "hinge_sweep": hinge_sweep,
+            "tail_sweep": hinge_sweep,
             "body_rotation": float(self.theta[-1] - self.theta[0]),
             "final_body_angle_error": (None if plan.theta_target is None
                                        else float(self.theta[-1] - plan.theta_target)),
@@ -176,9 +287,21 @@ class ManeuverResult:
             "momentum_drift": float(np.max(np.abs(self.momentum - self.momentum[0]))),
             "hinge_angle_min": float(np.min(self.q)),
             "hinge_angle_max": float(np.max(self.q)),
+            "q_min": self.hinge.q_min if math.isfinite(self.hinge.q_min) else None,
+            "q_max": self.hinge.q_max if math.isfinite(self.hinge.q_max) else None,
+            "hinge_range_enforced": bool(self.hinge.enforce and self.hinge.limited),
+            "hinge_range_exceeded": self.hinge_range_exceeded,
+            "hinge_stop_hit": self.hinge_stop_hit,
             "torque_limit": self.torque_limit,
-            "saturated": saturated,
+            "saturated": self.saturated,
+            "motor": self.motor is not None,
+            "gear_ratio": self.gear_ratio,
+            "reflected_inertia": float(self.params.Jr),
+            "motor_envelope_exceeded": self.motor_envelope_exceeded,
+            "peak_current": None if current is None else float(np.max(np.abs(current))),
+            "energy": self.energy,
             "singular": self._touched_singularity(),
+            "units": dict(SUMMARY_UNITS),
         }
 
     def _touched_singularity(self) -> bool:
@@ -194,7 +317,8 @@ class ManeuverResult:
 
 def collect_result(controlled: ControlledTemplate, root_context, *, plan: ManeuverPlan,
                    params: TemplateParams, torque_limit, wall_time=0.0,
-                   model_params=None) -> ManeuverResult:
+                   model_params=None, motor: "Motor | None" = None,
+                   hinge: "HingeRange | None" = None) -> ManeuverResult:
     """Read the loggers of one :class:`~drake_tail.drake.diagrams.ControlledTemplate` into a
     :class:`ManeuverResult`."""
     def log(logger):
@@ -208,6 +332,9 @@ def collect_result(controlled: ControlledTemplate, root_context, *, plan: Maneuv
     singular = None
     if controlled.singular_logger is not None:
         singular = log(controlled.singular_logger).data()[0]
+    motor_state = None
+    if controlled.motor_logger is not None:
+        motor_state = log(controlled.motor_logger).data().T.copy()
     return ManeuverResult(
         params=params, plan=plan, torque_limit=torque_limit,
         time=state_log.sample_times().copy(), x=states[:, 0], z=states[:, 1],
@@ -215,38 +342,43 @@ def collect_result(controlled: ControlledTemplate, root_context, *, plan: Maneuv
         commanded_torque=log(controlled.commanded_torque_logger).data()[0],
         applied_torque=log(controlled.applied_torque_logger).data()[0],
         momentum=momentum[:, 0], com=momentum[:, 1:3], desired=desired, singular=singular,
-        wall_time=wall_time, model_params=model_params)
+        wall_time=wall_time, model_params=model_params, motor=motor,
+        hinge=hinge or HingeRange(), motor_state=motor_state)
 
 
 def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
              torque_limit: "float | None" = None, model_params: "TemplateParams | None" = None,
              gravity: bool = False, log_period: float = 1e-3,
              simulator_config: "SimulatorConfig | None" = None, meshcat=None,
-             name: str = "drake_tail_maneuver", reuse: bool = False) -> ManeuverResult:
+             name: str = "drake_tail_maneuver", reuse: bool = False,
+             motor: "Motor | None" = None, hinge: "HingeRange | None" = None) -> ManeuverResult:
     """Simulate a resolved ``plan`` (e.g. from :func:`plan_maneuver`, or one whose trajectory
     comes from an optimizer) to ``t_final`` [s] from the plan's initial state and return the
     logs. With ``reuse`` the Diagram is the process's
     :func:`~drake_tail.drake.diagrams.cached_template_diagram` for these options, with the design,
     the controller's model and the plan written into a fresh Context (no URDF parse; the same
     numbers). With ``meshcat`` the run is recorded with a side view of the robot filling the
-    frame. Other arguments as in :func:`simulate`."""
+    frame. ``params.Jr`` is set to ``motor``'s reflected inertia. Other arguments as in
+    :func:`simulate`."""
+    params = params_with_motor(params, motor)
     if reuse and meshcat is not None:
         raise ControllerConfigurationError("reuse: a recorded (meshcat) run builds its own "
                                            "Diagram", field="reuse")
     options = dict(controller=plan.controller, torque_limit=torque_limit, gravity=gravity,
                    log_period=log_period, name=name)
     if reuse:
-        built = cached_template_diagram(params.appendage, **options)
+        built = cached_template_diagram(params.appendage, motor=motor is not None,
+                                        hinge=hinge, **options)
         root = built.diagram.CreateDefaultContext()
         set_design(built.controlled, root, params=params, model_params=model_params,
                    gains=plan.gains, trajectory=plan.trajectory,
-                   bang_bang_torque=plan.bang_bang_torque, duration=plan.duration)
+                   bang_bang_torque=plan.bang_bang_torque, duration=plan.duration, motor=motor)
         simulator = Simulator(built.diagram, root)
     else:
         built = build_template_diagram(
             params, gains=plan.gains, trajectory=plan.trajectory,
             bang_bang_torque=plan.bang_bang_torque, duration=plan.duration,
-            model_params=model_params, meshcat=meshcat, **options)
+            model_params=model_params, meshcat=meshcat, motor=motor, hinge=hinge, **options)
         simulator = Simulator(built.diagram)
         root = simulator.get_mutable_context()
     ApplySimulatorConfig(simulator_config or default_simulator_config(), simulator)
@@ -263,7 +395,24 @@ def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
         built.visualizer.StopRecording()
         built.visualizer.PublishRecording()
     return collect_result(built.controlled, root, plan=plan, params=params,
-                          torque_limit=torque_limit, wall_time=wall, model_params=model_params)
+                          torque_limit=torque_limit, wall_time=wall, model_params=model_params,
+                          motor=motor, hinge=hinge)
+
+
+def resolve_robot(*, robot: "Robot | None" = None, params: "TemplateParams | None" = None,
+                  motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
+                  default=paper_tail) -> tuple:
+    """``(params, motor, hinge)`` of a request: the robot's design, motor and hinge range, each
+    overridden by ``params``, ``motor``, ``hinge`` where given (``default()`` without either
+    design; an ideal actuator and an unlimited hinge without either). ``params.Jr`` is the
+    motor's reflected inertia."""
+    if robot is not None:
+        params = params if params is not None else robot.params()
+        motor = motor if motor is not None else robot.motor_model()
+        hinge = hinge if hinge is not None else robot.hinge_range()
+    params = params if params is not None else default()
+    params.validate()
+    return params_with_motor(params, motor), motor, hinge if hinge is not None else HingeRange()
 
 
 def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-angle",
@@ -274,11 +423,17 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
              bang_bang_torque: "float | None" = None, settle_time: "float | None" = None,
              simulator_config: "SimulatorConfig | None" = None, gravity: bool = False,
              log_period: "float | None" = None, meshcat=None,
-             reuse: bool = False) -> ManeuverResult:
+             reuse: bool = False, robot: "Robot | None" = None, motor: "Motor | None" = None,
+             hinge: "HingeRange | None" = None) -> ManeuverResult:
     """Simulate one maneuver of the URDF plant in closed loop (keyword-only, Drake style).
 
     Args:
-        params: the plant's design (default: the paper's tail at r = 0.4 m).
+        robot: the user's robot (design, motor, hinge range); ``params``, ``motor`` and
+            ``hinge`` override its entries.
+        params: the plant's design (default: the robot's, else the paper's tail at r = 0.4 m).
+        motor: the hinge motor and gearbox (default: the robot's, else an ideal actuator).
+        hinge: the hinge range, checked and reported; with ``enforce`` a joint limit of a
+            discrete plant (default: the robot's, else unlimited).
         controller: ``"body-angle"`` (eq. 19), ``"tail-angle"`` (eq. 17), ``"bang-bang"`` (eq. 12).
         dtheta: body rotation [rad] (body-angle and bang-bang), default 10 deg.
         duration: maneuver time T [s], default 0.2.
@@ -305,8 +460,7 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
     Returns:
         :class:`ManeuverResult`.
     """
-    params = params or paper_tail()
-    params.validate()
+    params, motor, hinge = resolve_robot(robot=robot, params=params, motor=motor, hinge=hinge)
     if controller == "tail-angle" and tail_sweep is None:
         tail_sweep = -math.pi
     settle_time = duration / 4 if settle_time is None else settle_time
@@ -324,4 +478,5 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
                          bang_bang_torque=bang_bang_torque, model_params=model_params)
     return run_plan(params, plan, torque_limit=torque_limit, model_params=model_params,
                     gravity=gravity, log_period=log_period, t_final=t_final,
-                    simulator_config=simulator_config, meshcat=meshcat, reuse=reuse)
+                    simulator_config=simulator_config, meshcat=meshcat, reuse=reuse, motor=motor,
+                    hinge=hinge)

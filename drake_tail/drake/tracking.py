@@ -63,7 +63,10 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
     the knots): with an exact model the feedforward ``D* thetaddot_d + C*`` reproduces the optimal
     torque, and the PD part (default :func:`~drake_tail.drake.controllers.gains_for_duration`)
     only removes interpolation and integration errors. The plant's effort limit is
-    :attr:`drake_tail.model.limits.ActuatorLimits.torque_bound` (Drake clamps there).
+    :attr:`drake_tail.model.limits.ActuatorLimits.torque_bound` (Drake clamps there); a plan
+    made for a motor (``opt.motor``) runs with that motor's gearbox and rotor in the plant and
+    its envelope before it (:class:`~drake_tail.drake.motor.MotorSystem`), and with its hinge
+    range (``opt.hinge``; a joint limit when enforced).
 
     Args:
         opt: a feasible :class:`~drake_tail.drake.trajopt.OptimalManeuver`.
@@ -93,7 +96,8 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
                         gains=gains or gains_for_duration(T))
     run = run_plan(opt.params, plan, t_final=t_final, torque_limit=limits.torque_bound,
                    gravity=gravity, log_period=log_period, simulator_config=simulator_config,
-                   meshcat=meshcat, name="drake_tail_optimal_maneuver")
+                   meshcat=meshcat, name="drake_tail_optimal_maneuver", motor=opt.motor,
+                   hinge=opt.hinge)
     commanded, applied = run.commanded_torque, run.applied_torque
     checks = {}
     margins_cmd = limits.margins(commanded, run.qdot, run.q)

@@ -17,6 +17,11 @@ coordinates (the body CoM's x, z), but the uniform gravity field moves only the 
 separates from the relative motion (paper III.A): the reduced model *is* the plant's attitude
 dynamics, and :func:`drake_tail.drake.tracking.track_optimal` checks the plan on the plant.
 
+**The user's robot.** ``optimize_maneuver(params, motor=...)`` (or ``robot=...``) plans with the
+motor's reflected inertia in the model (``params.Jr = N^2 J_m``) and, unless ``limits`` are
+given, the motor's limits at its gear ratio
+(:meth:`~drake_tail.model.limits.ActuatorLimits.from_motor`) and the robot's hinge range.
+
 **Limits** (:class:`drake_tail.model.limits.ActuatorLimits`): ``|tau| <= torque_limit``,
 ``|qdot| <= speed_limit``, the DC motor line ``|tau| <= stall_torque (1 - |qdot| / free_speed)``
 (the four linear constraints ``+-tau +- (stall_torque / free_speed) qdot <= stall_torque`` at
@@ -60,7 +65,9 @@ from pydrake.symbolic import Expression, Variable
 from pydrake.systems.primitives import SymbolicVectorSystem
 from pydrake.trajectories import PiecewisePolynomial
 
+from drake_tail.drake.plant import params_with_motor
 from drake_tail.model import dynamics
+from drake_tail.model.actuator import Motor
 from drake_tail.model.closed_forms import body_angle_zero_momentum
 from drake_tail.model.limits import LIMIT_NAMES, ActuatorLimits, OptimalControlError
 from drake_tail.model.paper_plans import (
@@ -69,6 +76,7 @@ from drake_tail.model.paper_plans import (
     quintic_min_duration,
 )
 from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import HingeRange, Robot
 from drake_tail.model.trajectories import quintic_coefficients
 
 __all__ = ["OBJECTIVES", "template_system", "hinge_range_reach", "OptimalManeuver",
@@ -194,6 +202,8 @@ class OptimalManeuver:
     momentum_error: float = math.nan
     max_hinge_step: float = math.nan
     warnings: list = field(default_factory=list)
+    motor: "Motor | None" = None
+    hinge: "HingeRange | None" = None
 
     @property
     def theta_target(self) -> float:
@@ -231,6 +241,11 @@ class OptimalManeuver:
             "plan_limits_held": all(v["held"] for v in self.plan_check.values()),
             "plan_check": self.plan_check,
             "limits": self.limits.as_dict(),
+            "gear_ratio": 1.0 if self.motor is None else self.motor.gear_ratio,
+            "reflected_inertia": float(self.params.Jr),
+            "peak_hinge_rate": None if not self.feasible else self.peak_motor_speed,
+            "peak_rotor_speed": (None if not self.feasible else self.peak_motor_speed
+                                 * (1.0 if self.motor is None else self.motor.gear_ratio)),
             "num_knots": self.num_knots,
             "momentum_error": None if not self.feasible else self.momentum_error,
             "max_hinge_step": None if not self.feasible else self.max_hinge_step,
@@ -368,16 +383,23 @@ def _solve_stage(system, context, params, *, objective, num_knots, duration_boun
     return dc, result, elapsed
 
 
-def optimize_maneuver(params: TemplateParams, *, objective: str = "min-time",
+def optimize_maneuver(params: "TemplateParams | None" = None, *, objective: str = "min-time",
                       dtheta: float = math.radians(10.0), duration: "float | None" = None,
                       q0: float = math.pi / 2, theta0: float = 0.0, body_rate: float = 0.0,
                       limits: "ActuatorLimits | None" = None, num_knots: int = 41,
                       refine_knots: "int | None" = 61, solver: "str | None" = None,
-                      active_tolerance: float = 1e-3) -> OptimalManeuver:
+                      active_tolerance: float = 1e-3, robot: "Robot | None" = None,
+                      motor: "Motor | None" = None,
+                      hinge: "HingeRange | None" = None) -> OptimalManeuver:
     """Optimize a body rotation under actuator limits with Drake's DirectCollocation.
 
     Args:
-        params: the design.
+        params: the design (default: the robot's).
+        robot: the user's robot: its design, motor and hinge range (``params``, ``motor`` and
+            ``hinge`` override them).
+        motor: the hinge motor: ``params.Jr`` becomes its reflected inertia and, without
+            ``limits``, the limits are its line at its gear ratio.
+        hinge: the hinge range imposed when ``limits`` are derived from the motor.
         objective: ``"min-time"`` (needs a torque limit or a motor line) or ``"min-energy"``
             (minimize integral tau^2 dt over a fixed ``duration``).
         dtheta: body rotation [rad]; theta0: initial pitch [rad].
@@ -403,7 +425,17 @@ def optimize_maneuver(params: TemplateParams, *, objective: str = "min-time",
         OptimalControlError: the request cannot be posed (unknown objective, min-time without a
             torque limit or motor line, min-energy without a duration, bad knots or limits).
     """
+    if robot is not None:
+        params = params if params is not None else robot.params()
+        motor = motor if motor is not None else robot.motor_model()
+        hinge = hinge if hinge is not None else robot.hinge_range()
+    if params is None:
+        raise OptimalControlError("params: give a design or a robot", field="params")
+    params = params_with_motor(params, motor)
     params.validate()
+    if limits is None and motor is not None:
+        h = hinge or HingeRange()
+        limits = ActuatorLimits.from_motor(motor, q_min=h.q_min, q_max=h.q_max)
     limits = (limits or ActuatorLimits()).validate()
     if objective not in OBJECTIVES:
         raise OptimalControlError(f"objective = {objective!r}: accepted {', '.join(OBJECTIVES)}",
@@ -431,7 +463,7 @@ def optimize_maneuver(params: TemplateParams, *, objective: str = "min-time",
     solver_obj = _pick_solver(solver)
     base = dict(objective=objective, solver=solver_obj.solver_id().name(), params=params,
                 limits=limits, dtheta=float(dtheta), theta0=float(theta0), q0=float(q0),
-                body_rate=float(body_rate), h0=h0)
+                body_rate=float(body_rate), h0=h0, motor=motor, hinge=hinge)
 
     reason = _hinge_range_reason(params, q0, dtheta, h0, limits)
     if reason is not None:

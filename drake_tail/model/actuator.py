@@ -159,11 +159,11 @@ def clip_torque(motor: Motor, hinge_torque, hinge_rate):
     return np.minimum(np.maximum(np.asarray(hinge_torque, dtype=float), lower), upper)
 
 
-def exceeds_envelope(motor: Motor, hinge_torque, hinge_rate):
-    """True where ``hinge_torque`` at ``hinge_rate`` lies outside the envelope (relative slack
-    ENVELOPE_RTOL of the hinge stall torque)."""
+def exceeds_envelope(motor: Motor, hinge_torque, hinge_rate, *, rtol: float = ENVELOPE_RTOL):
+    """True where ``hinge_torque`` at ``hinge_rate`` lies outside the envelope (slack ``rtol``
+    times the hinge stall torque)."""
     lower, upper = hinge_torque_bounds(motor, hinge_rate)
-    tol = ENVELOPE_RTOL * motor.hinge_stall_torque
+    tol = rtol * motor.hinge_stall_torque
     tau = np.asarray(hinge_torque, dtype=float)
     return (tau > upper + tol) | (tau < lower - tol)
 

@@ -245,8 +245,8 @@ def tail_speed(tau, duration, I0, m0, m1, l):
 
 def design_view(m0, I0, m1, I1, r, l):
     """Designs given by their parameters as an object with ``mu, I0, I1, r, l`` and ``Jr = 0``
-    (numpy arrays, broadcast), the attributes :func:`drake_tail.model.dynamics.coefficients` and the eq. (8)
-    closed forms read."""
+    (numpy arrays, broadcast), the attributes :func:`drake_tail.model.dynamics.coefficients` and
+    the eq. (8) closed forms read."""
     m0, I0, m1, I1, r, l = (np.asarray(x, dtype=float) for x in (m0, I0, m1, I1, r, l))
     return SimpleNamespace(mu=dynamics.effective_mass(m0, m1), I0=I0, I1=I1, r=r, l=l, Jr=0.0)
 

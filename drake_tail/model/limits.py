@@ -3,9 +3,11 @@ line and the hinge range.
 
 ``|tau| <= torque_limit``, ``|qdot| <= speed_limit``, the motor line
 ``|tau| <= stall_torque (1 - |qdot| / free_speed)`` and ``q_min <= q <= q_max``, all at the hinge
-(SI units: N m, rad/s, rad). :class:`ActuatorLimits` validates them and checks sampled plans
-against them; :class:`OptimalControlError` is the error of a request (limits, objective, knots)
-that cannot be posed.
+(SI units: N m, rad/s, rad). :meth:`ActuatorLimits.from_motor` derives them from a
+:class:`~drake_tail.model.actuator.Motor` at its gear ratio (the one source of the motor's
+numbers). :class:`ActuatorLimits` validates them and checks sampled plans against them;
+:class:`OptimalControlError` is the error of a request (limits, objective, knots) that cannot be
+posed.
 """
 
 import dataclasses
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["LIMIT_NAMES", "OptimalControlError", "ActuatorLimits"]
@@ -48,6 +51,34 @@ class ActuatorLimits:
 
     def __post_init__(self):
         self.validate()
+
+    @classmethod
+    def from_motor(cls, motor: Motor, *, gear_ratio: "float | None" = None,
+                   q_min: "float | None" = None, q_max: "float | None" = None,
+                   torque_limit: "float | None" = None,
+                   speed_limit: "float | None" = None) -> "ActuatorLimits":
+        """The hinge limits of ``motor`` at ``gear_ratio`` (default the motor's own): the motor
+        line at the hinge, stall ``N stall_torque`` and free speed ``free_speed / N``, and a
+        torque limit ``N torque_constant peak_current`` where the drive's current limit is below
+        the stall torque (the smaller of that and ``torque_limit``); ``q_min``, ``q_max`` the
+        hinge range [rad] (``None`` or infinite: unlimited).
+
+        The planner's motor line is the motoring quadrant's, imposed in all four quadrants: a
+        convex subset of the envelope of :mod:`drake_tail.model.actuator`, which also lets the
+        motor brake with up to the stall torque at any speed. A plan inside these limits is
+        inside the motor's envelope."""
+        if gear_ratio is not None:
+            motor = motor.replace(gear_ratio=gear_ratio)
+        N = motor.gear_ratio
+        cap = None
+        if motor.torque_cap < motor.stall_torque:
+            cap = N * motor.torque_cap
+        if torque_limit is not None:
+            cap = torque_limit if cap is None else min(cap, float(torque_limit))
+        finite = [None if v is None or not math.isfinite(v) else v for v in (q_min, q_max)]
+        return cls(torque_limit=cap, speed_limit=speed_limit,
+                   stall_torque=N * motor.stall_torque, free_speed=motor.free_speed / N,
+                   q_min=finite[0], q_max=finite[1])
 
     def validate(self) -> "ActuatorLimits":
         """Check (and convert to float) every limit; returns ``self``.

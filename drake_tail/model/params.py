@@ -102,7 +102,8 @@ class TemplateParams:
     @classmethod
     def wheel(cls, *, m1: float = 2.0, rho: float = 0.25, r: float = 0.4, m0: float = 40.0,
               I0: float = 2.0, I1: "float | None" = None, Jr: float = 0.0) -> "TemplateParams":
-        """A reaction wheel of mass ``m1`` [kg] and radius ``rho`` [m]; I1 = m1 rho^2 unless given."""
+        """A reaction wheel of mass ``m1`` [kg] and radius ``rho`` [m]; I1 = m1 rho^2 unless
+        given."""
         if I1 is None:
             I1 = float(m1) * float(rho) ** 2
         return cls(appendage="wheel", m0=m0, I0=I0, m1=m1, I1=I1, r=r, l=0.0, rho=rho, Jr=Jr)
@@ -134,7 +135,8 @@ class TemplateParams:
         return dynamics.coefficients(self).c
 
     def M11(self, q):
-        """M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q) [kg m^2] (eq. 3). ``q`` may be an array."""
+        """M11(q) = I0 + I1 + mu (l^2 + r^2 + 2 r l cos q) [kg m^2] (eq. 3); ``q`` may be an
+        array."""
         return dynamics.m11(self, q)
 
     def M12(self, q):
@@ -160,7 +162,8 @@ def paper_tail(r: float = 0.4) -> TemplateParams:
 
 
 def paper_wheel(r: float = 0.4) -> TemplateParams:
-    """The paper's wheel (VI.A): rho = 0.25 m, m1 = 2 kg (I1 = 0.125 kg m^2), body 40 kg / 2 kg m^2."""
+    """The paper's wheel (VI.A): rho = 0.25 m, m1 = 2 kg (I1 = 0.125 kg m^2), body 40 kg /
+    2 kg m^2."""
     return TemplateParams.wheel(m1=2.0, rho=0.25, r=r)
 
 

@@ -162,12 +162,16 @@ class Robot:
 
     # ------------------------------------------------------------------ model objects
     def params(self) -> TemplateParams:
-        """The planar template's parameters (a wheel's l and I1 follow from its type)."""
+        """The planar template's parameters (a wheel's l and I1 follow from its type; ``Jr`` is
+        the motor's reflected inertia gear_ratio^2 x rotor_inertia, 0 without a motor)."""
         a, b = self.appendage, self.body
+        motor = self.motor_model()
+        Jr = 0.0 if motor is None else motor.reflected_inertia
         try:
             if a.type == "wheel":
-                return TemplateParams.wheel(m1=a.m1, rho=a.rho, r=a.r, m0=b.m0, I0=b.I0)
-            return TemplateParams.tail(m1=a.m1, l=a.l, I1=a.I1 or 0.0, r=a.r, m0=b.m0, I0=b.I0)
+                return TemplateParams.wheel(m1=a.m1, rho=a.rho, r=a.r, m0=b.m0, I0=b.I0, Jr=Jr)
+            return TemplateParams.tail(m1=a.m1, l=a.l, I1=a.I1 or 0.0, r=a.r, m0=b.m0, I0=b.I0,
+                                       Jr=Jr)
         except DrakeTailError as err:
             name = err.field or ""
             section = "body" if name in ("m0", "I0") else "appendage"
@@ -186,6 +190,46 @@ class Robot:
             return HingeRange()
         return HingeRange(math.radians(self.hinge.q_min_deg), math.radians(self.hinge.q_max_deg),
                           bool(self.hinge.enforce))
+
+    def override(self, changes: dict) -> "Robot":
+        """A validated copy with entries changed: ``changes`` maps dotted keys
+        (``"body.m0"``, ``"appendage.l"``, ``"hinge.enforce"``, ``"motor.gear_ratio"``) to values
+        (``None`` values are skipped). A ``hinge.*`` key on a robot without hinge stops starts
+        from the unlimited -180 .. 180 deg entry; a ``motor.*`` key on a robot without a motor
+        needs ``motor.stall_torque`` and ``motor.free_speed`` among the changes.
+
+        Raises:
+            RobotError: an unknown key, or a motor without its line (``field`` is the key).
+        """
+        sections = {"body": BodySpec, "appendage": AppendageSpec, "hinge": HingeSpec,
+                    "motor": MotorSpec}
+        grouped = {}
+        for key, value in changes.items():
+            if value is None:
+                continue
+            section, _, name = key.partition(".")
+            if section not in sections or name not in {
+                    f.name for f in dataclasses.fields(sections[section])}:
+                raise RobotError(f"{key}: unknown robot key", field=key)
+            grouped.setdefault(section, {})[name] = value
+        values = {name: getattr(self, name) for name in sections}
+        for section, entries in grouped.items():
+            current = values[section]
+            if current is None:
+                if section == "motor" and not {"stall_torque", "free_speed"} <= set(entries):
+                    missing = sorted({"stall_torque", "free_speed"} - set(entries))
+                    raise RobotError(f"motor.{missing[0]}: the robot has no motor; a new one "
+                                     "needs its stall torque and free speed",
+                                     field=f"motor.{missing[0]}")
+                current = sections[section]()
+            values[section] = dataclasses.replace(current, **entries)
+        if "appendage" in grouped and "type" in grouped["appendage"]:
+            a = values["appendage"]
+            if a.type == "wheel":
+                values["appendage"] = dataclasses.replace(a, l=None, I1=None)
+            elif a.type == "tail":
+                values["appendage"] = dataclasses.replace(a, rho=None)
+        return Robot(**values).validate()
 
     @classmethod
     def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,

@@ -14,6 +14,7 @@ from drake_tail.analysis.batch import (
 )
 from drake_tail.analysis.monte_carlo import perturbed_params
 from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.model.actuator import Motor
 from drake_tail.model.flight_phase import PHASES
 from drake_tail.model.params import paper_tail, paper_wheel
 from drake_tail.model.sampling import random_params
@@ -65,6 +66,35 @@ def test_batch_matches_the_drake_diagram_sample_by_sample(seed):
         assert (abs(batch.touchdown_pitch[0] - scenario.resolved().touchdown_pitch) < tolerance
                 ) == (abs(drake.touchdown_pitch_error) < tolerance)
         assert batch.peak_torque[0] == pytest.approx(drake.peak_torque, rel=1e-6, abs=1e-9)
+
+
+def test_motor_envelope_matches_the_drake_motor_system():
+    """Random designs on random geared motors (stall 1-40 N m, free speed 100-600 rad/s, gear
+    1-20, rotor 0-2e-5 kg m^2: some clip, some do not), 1 kHz: the batch engine's envelope (clipped
+    at every RK4 stage at the true hinge rate, reflected inertia in M22) against the Diagram's
+    MotorSystem and rotor inertia: touchdown pitch within 1e-6 rad (measured <= 3e-8 rad: the
+    clip's kinks cost RK4 its order there), the same motor verdict, and the peak torque within
+    1e-3 relative (a clipped torque varies within a period with the hinge rate; each engine
+    reads its peak at its own samples, the batch at RK4 stages, Drake every T/2000)."""
+    rng = np.random.default_rng(21)
+    verdicts = set()
+    for i in range(8):
+        p = random_params(rng)
+        motor = Motor(stall_torque=rng.uniform(1.0, 40.0), free_speed=rng.uniform(100.0, 600.0),
+                      gear_ratio=rng.uniform(1.0, 20.0), rotor_inertia=rng.uniform(0.0, 2e-5))
+        e = rng.uniform(-0.1, 0.1, 5)
+        scenario = FlightScenario(
+            params=p, controller_params=perturbed_params(p, e_m1=e[0], e_size=e[1], e_I0=e[2],
+                                                         e_r=e[3]),
+            liftoff_rate_error=e[4], motor=motor, control_rate=1000.0, q_min=-math.inf,
+            q_max=math.inf, phase=("extended", "gathered")[i % 2])
+        drake, batch, diff = _compare(scenario)
+        assert diff["pitch"] <= PITCH_TOLERANCE and diff["hinge"] <= 1e-5
+        assert batch.peak_torque[0] == pytest.approx(drake.peak_torque, rel=1e-3)
+        exceeded = bool(batch.motor_envelope_exceeded[0] or batch.saturated[0])
+        assert exceeded == drake.motor_envelope_exceeded
+        verdicts.add(exceeded)
+    assert verdicts == {True, False}  # both kinds of motor were drawn
 
 
 def test_perfect_continuous_loop_meets_the_closed_forms():

@@ -78,3 +78,41 @@ def test_bad_keys_and_values_name_the_key(text, key):
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(DrakeTailError, match="cannot read the robot file"):
         load_robot(tmp_path / "nope.yaml")
+
+
+def test_robot_params_carry_the_reflected_inertia():
+    geared = shipped_robot("geared_tail")
+    assert geared.params().Jr == pytest.approx(15.0 ** 2 * 1.0e-5, rel=1e-14)
+    assert geared.params().M22 == pytest.approx(0.13 * 12 / 12.13 * 0.25 + 15.0 ** 2 * 1.0e-5)
+    assert shipped_robot("paper_tail").params().Jr == 0.0
+
+
+def test_override_changes_dotted_keys_and_validates():
+    geared = shipped_robot("geared_tail")
+    robot = geared.override({"body.m0": 20.0, "motor.gear_ratio": 20.0, "hinge.enforce": True,
+                             "appendage.l": None})
+    assert robot.body.m0 == 20.0 and robot.motor.gear_ratio == 20.0
+    assert robot.hinge_range().enforce and robot.appendage.l == 0.5
+    assert geared.body.m0 == 12.0  # a copy
+    wheel = geared.override({"appendage.type": "wheel", "appendage.rho": 0.2})
+    assert wheel.params().appendage == "wheel" and wheel.params().l == 0.0
+    new_motor = shipped_robot("paper_wheel").override({"motor.stall_torque": 2.0,
+                                                       "motor.free_speed": 50.0})
+    assert new_motor.motor_model().stall_torque == 2.0
+
+
+@pytest.mark.parametrize("changes, key", [
+    ({"motor.gear": 2.0}, "motor.gear"),
+    ({"body.m0": -1.0}, "body.m0"),
+    ({"motor.gear_ratio": -3.0}, "motor.gear_ratio"),
+])
+def test_override_errors_name_the_key(changes, key):
+    with pytest.raises(DrakeTailError) as err:
+        shipped_robot("geared_tail").override(changes)
+    assert err.value.field == key
+
+
+def test_a_new_motor_needs_its_line():
+    with pytest.raises(DrakeTailError) as err:
+        shipped_robot("paper_wheel").override({"motor.gear_ratio": 3.0})
+    assert err.value.field in ("motor.stall_torque", "motor.free_speed")

@@ -10,8 +10,8 @@ and asserts, for every Axes that shows data:
   horizontal or vertical lines;
 * inside: every line, collection and patch lies within the axes limits (its vertices, in display
   coordinates, inside the Axes' box with a 1.5 pixel tolerance);
-* units: the y label, and the x label where the x tick labels are shown, end in a unit in
-  brackets (``[N m]``, ``[-]``);
+* units: the x and y labels of every axis that shows tick labels (a shared axis whose labels
+  are hidden needs none) end in a unit in brackets (``[N m]``, ``[-]``);
 * log axes: no tick label in ``x10^`` form (no ``^``, ``\\times`` or ``$``);
 * numbers: no text of the figure (titles, labels, legends, table cells) prints a number with
   more than 6 decimals (``0.09999999999999999``).
@@ -163,11 +163,12 @@ def check_figure(figure, *, inside: bool = True):
                         problems.append(f"{name}: {what} {text!r} reaches outside the axes "
                                         f"(x {ax.get_xlim()}, y {ax.get_ylim()})")
                         break
-        if not UNIT.search(ax.get_ylabel()):
-            problems.append(f"{name}: y label {ax.get_ylabel()!r} has no [unit]")
-        shows_x = any(t.get_visible() and t.get_text() for t in ax.get_xticklabels())
-        if shows_x and not UNIT.search(ax.get_xlabel()):
-            problems.append(f"{name}: x label {ax.get_xlabel()!r} has no [unit]")
+        for which in ("x", "y"):
+            axis_label = getattr(ax, f"get_{which}label")()
+            shown = any(t.get_visible() and t.get_text()
+                        for t in getattr(ax, f"get_{which}ticklabels")())
+            if shown and not UNIT.search(axis_label):
+                problems.append(f"{name}: {which} label {axis_label!r} has no [unit]")
         for which in ("x", "y"):
             axis = getattr(ax, f"{which}axis")
             if axis.get_scale() != "log":

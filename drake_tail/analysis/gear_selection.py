@@ -1,0 +1,188 @@
+"""Gear-ratio selection: the gearbox that gives the fastest maneuver under the motor's line.
+
+A gearbox of ratio N multiplies the motor's torque by N, divides its speed by N and adds the
+reflected rotor inertia N^2 J_m to the hinge (:mod:`drake_tail.model.actuator`). Too small a
+ratio leaves the motor's torque too weak, too large a ratio spends it on spinning the rotor
+(Libby et al., T-RO 2016: for a geared motor N^2 J_m is often larger than the appendage's own
+inertia). :func:`select_gear_ratio` solves the minimum-time maneuver of
+:func:`drake_tail.drake.trajopt.optimize_maneuver` under the motor's limits at each ratio of a
+geometric grid (:meth:`~drake_tail.model.limits.ActuatorLimits.from_motor`, with ``Jr = N^2 J_m``
+in the model) and refines the best one with a bounded scalar search in log N.
+
+Reference value: for a pure inertia load (torque-limited, the speed limit not binding) the
+hinge's acceleration N T_s / (I_load + N^2 J_m) is largest at the inertia match
+N* = sqrt(I_load / J_m) (:func:`inertia_match_ratio`); ``I_load`` is the inertia the hinge moves
+with the body free, M22 - M12^2 / M11 at the start (eq. 16's D(q0) without the rotor; a wheel at
+r = 0: I0 I1 / (I0 + I1)).
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from drake_tail.drake.trajopt import OptimalManeuver, optimize_maneuver
+from drake_tail.model import dynamics
+from drake_tail.model.actuator import Motor
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.limits import ActuatorLimits
+from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import HingeRange
+
+__all__ = ["GearSelection", "inertia_match_ratio", "select_gear_ratio", "GEAR_UNITS"]
+
+#: Units of :meth:`GearSelection.summary`'s fields and table columns.
+GEAR_UNITS = {"best_gear_ratio": "1", "best_time": "s", "inertia_match_ratio": "1",
+              "load_inertia": "kg m^2", "gear_ratio": "1", "reflected_inertia": "kg m^2",
+              "min_time": "s", "peak_torque": "N m", "peak_motor_torque": "N m",
+              "peak_hinge_rate": "rad/s", "peak_rotor_speed": "rad/s", "dtheta": "rad",
+              "q0": "rad"}
+
+
+def _load_inertia(params: TemplateParams, q0: float) -> float:
+    p = params.replace(Jr=0.0)
+    return float(dynamics.routh_D(p, q0))
+
+
+def inertia_match_ratio(params: TemplateParams, motor: Motor, *, q0: float = math.pi / 2
+                        ) -> float:
+    """N* = sqrt(I_load / J_m) (see the module docstring); ``inf`` for a rotor without inertia."""
+    if motor.rotor_inertia == 0.0:
+        return math.inf
+    return math.sqrt(_load_inertia(params, q0) / motor.rotor_inertia)
+
+
+@dataclass
+class GearSelection:
+    """The result of :func:`select_gear_ratio` (SI units).
+
+    Attributes:
+        best_gear_ratio: the ratio of the shortest maneuver found.
+        best_time: its maneuver time [s].
+        inertia_match_ratio: N* = sqrt(I_load / J_m) (the pure-inertia optimum).
+        load_inertia: I_load [kg m^2].
+        table: one row per ratio tried (grid and refinement), sorted by ratio: ``gear_ratio``,
+            ``reflected_inertia``, ``feasible``, ``min_time``, ``peak_torque`` (hinge),
+            ``peak_motor_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
+            ``active_limits``, ``stage`` (``"grid"`` or ``"refine"``).
+        best: the :class:`~drake_tail.drake.trajopt.OptimalManeuver` at the best ratio.
+        motor: the motor at the best ratio.
+    """
+
+    best_gear_ratio: float
+    best_time: float
+    inertia_match_ratio: float
+    load_inertia: float
+    table: list
+    best: "OptimalManeuver | None" = None
+    motor: "Motor | None" = None
+    request: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """JSON-ready: ``best_gear_ratio``, ``best_time`` [s], ``gear_table`` and ``units``."""
+        return {"best_gear_ratio": self.best_gear_ratio, "best_time": self.best_time,
+                "inertia_match_ratio": self.inertia_match_ratio,
+                "load_inertia": self.load_inertia, "request": dict(self.request),
+                "gear_table": [dict(row) for row in self.table], "units": dict(GEAR_UNITS)}
+
+
+def _row(N, motor, opt, stage):
+    row = {"gear_ratio": float(N), "reflected_inertia": N * N * motor.rotor_inertia,
+           "feasible": bool(opt.feasible), "min_time": None, "peak_torque": None,
+           "peak_motor_torque": None, "peak_hinge_rate": None, "peak_rotor_speed": None,
+           "active_limits": ",".join(opt.active_limits), "stage": stage}
+    if opt.feasible:
+        row.update(min_time=float(opt.duration), peak_torque=float(opt.peak_torque),
+                   peak_motor_torque=float(opt.peak_torque) / N,
+                   peak_hinge_rate=float(opt.peak_motor_speed),
+                   peak_rotor_speed=N * float(opt.peak_motor_speed))
+    return row
+
+
+def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = math.radians(10),
+                      q0: float = math.pi / 2, theta0: float = 0.0, body_rate: float = 0.0,
+                      hinge: "HingeRange | None" = None, gear_ratios=None,
+                      refine: bool = True, xatol: float = 1e-4, num_knots: int = 21,
+                      refine_knots: "int | None" = None,
+                      solver: "str | None" = None) -> GearSelection:
+    """The gear ratio that minimizes the maneuver time under ``motor``'s line.
+
+    Args:
+        params: the design (its ``Jr`` is replaced by N^2 J_m at each ratio).
+        motor: the motor (its own ``gear_ratio`` is ignored).
+        dtheta: body rotation [rad]; q0: initial hinge angle [rad]; theta0 [rad];
+            body_rate: initial pitch rate [rad/s] (see
+            :func:`~drake_tail.drake.trajopt.optimize_maneuver`).
+        hinge: the hinge range imposed on the plans (default unlimited).
+        gear_ratios: the grid (> 0); default 17 ratios geometrically from N*/16 to 16 N* (1 to
+            256 when the rotor has no inertia).
+        refine: refine the best grid ratio by a bounded scalar search (Brent) in log N between
+            its neighbours, to ``xatol`` in log N.
+        num_knots, refine_knots, solver: of :func:`optimize_maneuver`. The default 21 knots
+            without refinement: the collocation's relative time error (~1.7e-3 on a bang-bang
+            plan) is nearly the same at every ratio (the problems are time-scaled copies of one
+            another for a pure inertia load), so the best ratio is resolved far more finely than
+            the time itself.
+
+    Returns:
+        :class:`GearSelection`.
+
+    Raises:
+        DrakeTailError: a bad grid (``field="gear_ratios"``); no ratio gives a feasible plan is
+            not an error (``best_gear_ratio`` is NaN).
+    """
+    params.validate()
+    hinge = hinge or HingeRange()
+    n_star = inertia_match_ratio(params, motor, q0=q0)
+    if gear_ratios is None:
+        center = n_star if math.isfinite(n_star) else 16.0
+        gear_ratios = center * np.geomspace(1 / 16, 16, 17)
+    gear_ratios = np.unique(np.asarray(gear_ratios, dtype=float).reshape(-1))
+    if gear_ratios.size == 0 or not np.all(np.isfinite(gear_ratios) & (gear_ratios > 0)):
+        raise DrakeTailError(f"gear_ratios = {gear_ratios!r}: accepted finite values > 0",
+                             field="gear_ratios")
+    cache = {}
+
+    def solve(N, stage):
+        key = float(N)
+        if key not in cache:
+            m = motor.replace(gear_ratio=key)
+            limits = ActuatorLimits.from_motor(m, q_min=hinge.q_min, q_max=hinge.q_max)
+            opt = optimize_maneuver(params.replace(Jr=m.reflected_inertia), objective="min-time",
+                                    dtheta=dtheta, q0=q0, theta0=theta0, body_rate=body_rate,
+                                    limits=limits, num_knots=num_knots,
+                                    refine_knots=refine_knots, solver=solver)
+            cache[key] = (opt, _row(key, motor, opt, stage))
+        return cache[key][0]
+
+    def time_of(N):
+        opt = solve(N, "refine")
+        return opt.duration if opt.feasible else math.inf
+
+    times = []
+    for N in gear_ratios:
+        opt = solve(N, "grid")
+        times.append(opt.duration if opt.feasible else math.inf)
+    k = int(np.argmin(times))
+    if refine and math.isfinite(times[k]):
+        lo = math.log(gear_ratios[max(k - 1, 0)])
+        hi = math.log(gear_ratios[min(k + 1, len(gear_ratios) - 1)])
+        if hi > lo:
+            minimize_scalar(lambda x: time_of(math.exp(x)), bounds=(lo, hi), method="bounded",
+                            options={"xatol": xatol})
+    rows = sorted((row for _, row in cache.values()), key=lambda r: r["gear_ratio"])
+    feasible = [r for r in rows if r["feasible"]]
+    request = {"dtheta": dtheta, "q0": q0, "theta0": theta0, "body_rate": body_rate,
+               "stall_torque": motor.stall_torque, "free_speed": motor.free_speed,
+               "rotor_inertia": motor.rotor_inertia}
+    load = _load_inertia(params, q0)
+    if not feasible:
+        return GearSelection(best_gear_ratio=math.nan, best_time=math.nan,
+                             inertia_match_ratio=n_star, load_inertia=load, table=rows,
+                             request=request)
+    best_row = min(feasible, key=lambda r: r["min_time"])
+    N = best_row["gear_ratio"]
+    return GearSelection(best_gear_ratio=N, best_time=best_row["min_time"],
+                         inertia_match_ratio=n_star, load_inertia=load, table=rows,
+                         best=cache[N][0], motor=motor.replace(gear_ratio=N), request=request)
