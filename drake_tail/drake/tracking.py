@@ -53,7 +53,7 @@ class TrackingCheck:
 
 
 def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | None" = None,
-                  rtol: float = 1e-2, simulator_config=None, gravity: bool = True,
+                  rtol: float = 1e-2, simulator_config=None, gravity: bool = False,
                   meshcat=None, log_period: "float | None" = None) -> TrackingCheck:
     """Run ``opt`` in closed loop on the URDF MultibodyPlant with the torque limit active.
 
@@ -74,7 +74,8 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
         rtol: relative tolerance of the limit checks (torque, speed, motor line; hinge range in
             rad).
         simulator_config: default :func:`drake_tail.drake.diagrams.default_simulator_config`.
-        gravity: keep gravity (it moves only the CoM).
+        gravity: simulate with gravity (off by default: it moves only the CoM, and the replay
+            keeps the body in view).
         meshcat: a ``pydrake.geometry.Meshcat`` (e.g. :func:`drake_tail.viz.replay.start_meshcat`):
             a MeshcatVisualizer records the run and publishes the recording (then
             :func:`drake_tail.viz.replay.write_static_html` writes the replay).
