@@ -15,8 +15,8 @@ coarsest tolerance (Drake ``SimulatorConfig.accuracy``; scipy ``rtol = atol``) w
 <= ``--target-error`` (default 1e-8 rad) is picked, then timed (median of ``--repeats``).
 
 Drake's periodic logging ends an integration step at every log sample, so the logging period bounds
-the step size; the table shows a dense period ((T + settle) / 2000), simulate's default
-(min(1 ms, (T + settle) / 200)) and coarser ones.
+the step size; the table shows simulate's defaults (RK5 at accuracy 3e-8, a log sample after
+every integrator step), a dense period ((T + settle) / 2000) and coarser ones.
 Two "what-if" rows (not the package's code path) show where the remaining time goes: a Drake
 Diagram whose controller evaluates the same law with scalar ``math`` instead of numpy, and the same
 logging after every integrator step (LogVectorOutput with period 0) instead of periodically.
@@ -48,7 +48,7 @@ SETTLE = DURATION / 4  # simulate()'s default
 T_FINAL = DURATION + SETTLE
 DTHETA = math.radians(10.0)
 Q0 = math.radians(90.0)
-DENSE_LOG_PERIOD = T_FINAL / 2000  # a dense log (simulate()'s default is min(1 ms, T_end / 200))
+DENSE_LOG_PERIOD = T_FINAL / 2000  # a dense log (simulate()'s default logs every step)
 
 DRAKE_ACCURACIES = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 3e-9, 1e-9, 1e-10)
 SCIPY_TOLERANCES = (1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8, 1e-9, 1e-10)
@@ -242,7 +242,7 @@ def main(argv=None):
 
     # Pick each row's coarsest tolerance meeting the target, then time all rows round-robin
     # (robust to load changes on a shared machine).
-    specs = [("drake simulate(), defaults", "accuracy 1e-10, log 1 ms",
+    specs = [("drake simulate(), defaults", "accuracy 3e-8, per-step log",
               lambda: run_simulate(None, None))]
     coarse_log = T_FINAL / 20
     for label, period in (("dense log", DENSE_LOG_PERIOD), ("log T_end/20", coarse_log),

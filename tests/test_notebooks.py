@@ -1,7 +1,10 @@
 """The teaching notebooks in notebooks/: each one runs top to bottom without an error in a fresh
 Jupyter kernel of *this* interpreter (the venv the tests run in), with the short-horizon switch
-DRAKE_TAIL_NOTEBOOK_SHORT=1 and a headless matplotlib, in a temporary working folder; and the
-committed notebooks carry no outputs.
+DRAKE_TAIL_NOTEBOOK_SHORT=1 and a headless matplotlib, in a temporary working folder; notebooks
+01-05 also run with a user's own infeasible or edge-case numbers (their parameters cell
+overridden through DRAKE_TAIL_NOTEBOOK_PARAMETERS, a JSON object) and then say why in words; one
+notebook runs from the command line (``jupyter execute``); and the committed notebooks carry no
+outputs.
 
 The kernel is started from a kernelspec written into a temporary folder whose argv is
 ``[sys.executable, "-m", "ipykernel_launcher", ...]``, read by a KernelSpecManager that looks only
@@ -10,8 +13,10 @@ notebook's environment variables come from that kernelspec (the test process's e
 changed). Set DRAKE_TAIL_NOTEBOOK_SHORT=0 to run the full-length notebooks instead.
 """
 
+import ast
 import json
 import os
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -26,8 +31,34 @@ NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
             "04_design.ipynb", "05_cheetah_flight.ipynb")
-CELL_TIMEOUT = 600  # s, per cell (the short runs take a few seconds per notebook)
+PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
+CELL_TIMEOUT = 180  # s, per cell (short runs: a few seconds per notebook; full ones < 1 min)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
+PARAMETERS_SWITCH = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
+
+# A user's own numbers that used to crash a notebook or that a reader must have explained:
+# (notebook, case, parameter overrides, words the outputs must contain).
+EDGE_CASES = [
+    ("04_design", "infeasible_wheel", {"wheel_mass_budget": 0.3},
+     ["No wheel meets", "mass budget"]),
+    ("04_design", "infeasible_tail", {"tail_q_range_deg": 12.0},
+     ["No tail meets", "Nothing to simulate for the tail"]),
+    ("04_design", "nothing_feasible", {"motor": {"torque_limit": 5.0, "speed_limit": 60.0}},
+     ["No tail meets", "No wheel meets", "torque limit"]),
+    ("01_template_and_momentum", "hinge_at_com_at_rest",
+     {"tail_design": {"m1": 0.5, "l": 0.5, "r": 0.0}, "body_rate": 0.0},
+     ["h0 = 0"]),
+    ("01_template_and_momentum", "singular_tail",
+     {"tail_design": {"m1": 0.5, "l": 0.2, "r": 0.4}, "body_rate": 0.5},
+     ["cannot do this maneuver"]),
+    ("02_holonomy", "zero_momentum", {"h0": 0.0},
+     ["h0 = 0", "same final body angle"]),
+    ("03_tail_vs_wheel", "singular_and_light_tails",
+     {"interactive": False, "settings": [[0.6, 0.2], [0.0, 0.15]]},
+     ["cannot do this maneuver", "swings"]),
+    ("05_cheetah_flight", "short_drift_horizon", {"drift_horizon": 0.005},
+     ["does not reach the hinge limit"]),
+]
 
 # Appended to the in-memory copy of each notebook: which interpreter ran it and where.
 PROBE = "import json, os, sys\nprint(json.dumps([sys.executable, sys.prefix, os.getcwd()]))"
@@ -55,6 +86,31 @@ def test_committed_notebook_has_no_outputs(path):
     # The short-horizon switch is read in the first code cell.
     assert f'os.environ.get("{SHORT_SWITCH}") == "1"' in code_cells[0].source
     assert "widgets" not in nb.metadata  # no saved widget state
+
+
+@pytest.mark.parametrize("path", PARAMETRIZED, ids=_ids(PARAMETRIZED))
+def test_notebook_has_a_parameters_cell(path):
+    """One code cell tagged ``parameters`` (the papermill convention), followed by the cell that
+    applies DRAKE_TAIL_NOTEBOOK_PARAMETERS and refuses unknown names."""
+    nb = nbformat.read(path, as_version=4)
+    code_cells = [c for c in nb.cells if c.cell_type == "code"]
+    tagged = [i for i, c in enumerate(code_cells) if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
+    following = code_cells[tagged[0] + 1].source
+    assert f'os.environ.get("{PARAMETERS_SWITCH}")' in following
+    # PARAMETERS lists exactly the names the cell assigns (what the override accepts).
+    tree = ast.parse(code_cells[tagged[0]].source)
+    assigned, listed = set(), None
+    for node in tree.body:
+        assert isinstance(node, ast.Assign), "the parameters cell only assigns values"
+        for target in node.targets:
+            if target.id == "PARAMETERS":
+                listed = ast.literal_eval(node.value)
+            else:
+                assigned.add(target.id)
+    assert listed is not None and set(listed) == assigned and len(listed) == len(assigned)
+    for _, case, overrides, _ in (c for c in EDGE_CASES if c[0] == path.stem):
+        assert set(overrides) <= assigned, case
 
 
 def _kernel_manager(tmp_path, env):
@@ -90,16 +146,26 @@ def _snapshot(folder: Path):
                   if ".ipynb_checkpoints" not in p.parts)
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
-def test_notebook_runs(path, tmp_path):
-    work = tmp_path / "work"
-    work.mkdir()
+def _environment(tmp_path, parameters=None) -> dict:
     env = {
         SHORT_SWITCH: os.environ.get(SHORT_SWITCH, "1"),
         "MPLBACKEND": "Agg",
         "IPYTHONDIR": str(tmp_path / "ipython"),  # no history or profile in the user's home
         "PYDEVD_DISABLE_FILE_VALIDATION": "1",
     }
+    if parameters is not None:
+        env[PARAMETERS_SWITCH] = json.dumps(parameters)
+    return env
+
+
+def _run(path, tmp_path, parameters=None):
+    """Execute ``path`` (a copy in memory, with PROBE appended) in a fresh kernel in
+    ``tmp_path/work``; checks the interpreter, the working folder, no error output, nothing
+    written into the checkout and a figure or replay in the last cell. Returns the executed
+    notebook."""
+    work = tmp_path / "work"
+    work.mkdir()
+    env = _environment(tmp_path, parameters)
     nb = nbformat.read(path, as_version=4)
     nb.cells.append(nbformat.v4.new_code_cell(PROBE))
     before = _snapshot(NOTEBOOK_DIR)
@@ -133,3 +199,55 @@ def test_notebook_runs(path, tmp_path):
     last = [c for c in nb.cells[:-1] if c.cell_type == "code"][-1]
     kinds = {key for o in last.outputs for key in o.get("data", {})}
     assert kinds & {"image/png", "text/html"}, f"last code cell shows {kinds or 'nothing'}"
+    return nb
+
+
+def _text(nb) -> str:
+    """Everything the notebook printed or displayed as text or Markdown."""
+    parts = []
+    for cell in nb.cells:
+        for output in cell.get("outputs", []):
+            if output.get("output_type") == "stream":
+                parts.append(output.get("text", ""))
+            data = output.get("data", {})
+            for kind in ("text/plain", "text/markdown"):
+                if kind in data:
+                    parts.append(data[kind])
+    return "\n".join(parts)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
+def test_notebook_runs(path, tmp_path):
+    _run(path, tmp_path)
+
+
+@pytest.mark.parametrize("stem, case, parameters, words", EDGE_CASES,
+                         ids=[f"{c[0][:2]}-{c[1]}" for c in EDGE_CASES])
+def test_notebook_explains_edge_cases(stem, case, parameters, words, tmp_path):
+    """The notebook runs to the end with the user's numbers and says why in words."""
+    nb = _run(NOTEBOOK_DIR / f"{stem}.ipynb", tmp_path, parameters)
+    text = _text(nb)
+    for word in words:
+        assert word in text, f"{stem} [{case}]: {word!r} not in the outputs"
+
+
+def test_unknown_parameter_is_refused(tmp_path):
+    """A misspelt override fails at once, naming it and the accepted names."""
+    with pytest.raises(nbclient.exceptions.CellExecutionError,
+                       match="wheel_mass_budgt.*accepted"):
+        _run(NOTEBOOK_DIR / "04_design.ipynb", tmp_path, {"wheel_mass_budgt": 0.3})
+
+
+def test_runs_from_the_command_line(tmp_path):
+    """``jupyter execute`` (nbclient's command line, in the notebooks extra) runs a copy of a
+    notebook with parameters from the environment and saves it with its outputs."""
+    copy = tmp_path / "02_holonomy.ipynb"
+    copy.write_bytes((NOTEBOOK_DIR / "02_holonomy.ipynb").read_bytes())
+    env = {**os.environ, **_environment(tmp_path, {"h0": 0.0})}
+    run = subprocess.run(
+        [sys.executable, "-m", "jupyter", "execute", "--inplace", "--timeout=600", str(copy)],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-3000:]
+    executed = nbformat.read(copy, as_version=4)
+    assert "parameters from DRAKE_TAIL_NOTEBOOK_PARAMETERS" in _text(executed)
+    assert "same final body angle" in _text(executed)

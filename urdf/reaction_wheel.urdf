@@ -3,7 +3,9 @@
      Plane: x forward, z up; the planar floating base moves in x-z (axis 0 -1 0). The wheel
      (rho = 0.25 m, m1 = 2 kg, I1 = m1 rho^2 = 0.125 kg m^2) spins about its CoM on a hinge
      r = 0.4 m behind the body CoM. The spoke marks q = 0 (straight back along -x).
-     drake_tail.models rewrites masses, inertias and the hinge origin before parsing. -->
+     drake_tail.drake.plant rewrites masses, inertias and the hinge origin before parsing, and
+     adds the motor (drake:gear_ratio, drake:rotor_inertia in the transmission actuator) when
+     asked. -->
 <robot name="reaction_wheel_template">
   <link name="world"/>
   <link name="body">

@@ -3,7 +3,9 @@
      Plane: x forward, z up. The planar floating base moves in x-z (axis 0 -1 0), so a positive
      pitch is nose-up. The hinge is r = 0.4 m behind the body CoM; the tail CoM is l = 0.5 m beyond
      the hinge along the tail's -x axis, so q = 0 points straight back and q = +90 deg straight down.
-     drake_tail.models rewrites masses, inertias, hinge origin and tail CoM before parsing. -->
+     drake_tail.drake.plant rewrites masses, inertias, hinge origin and tail CoM before parsing,
+     and adds the motor (drake:gear_ratio, drake:rotor_inertia in the transmission actuator) and
+     enforced hinge stops (a revolute joint with limits) when asked. -->
 <robot name="tail_template">
   <link name="world"/>
   <link name="body">

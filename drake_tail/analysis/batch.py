@@ -49,6 +49,7 @@ from drake_tail.analysis.batch_control import (
 )
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.flight import flight_measurement
+from drake_tail.drake.sensing import noise_sequence
 from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor, electrical
 from drake_tail.model.errors import DrakeTailError
@@ -351,12 +352,6 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
         momentum_drift=drift, steps=periods * substeps)
 
 
-def noise_sequence(seed: int, count: int) -> np.ndarray:
-    """The ``(count, 4)`` standard normals of noise seed ``seed`` (rows: samples k = 0, 1, ...;
-    columns theta, q, thetadot, qdot); a longer sequence extends a shorter one."""
-    return np.random.default_rng(int(seed)).standard_normal((int(count), 4))
-
-
 def true_liftoff_rate(s) -> float:
     """The true lift-off pitch rate [rad/s] of a resolved flight scenario: the planned rate with
     its relative error and its offset, ``body_rate (1 + liftoff_rate_error) +
@@ -398,7 +393,7 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
     gains = [s.gains or gains_for_duration(t) for s, t in zip(resolved, maneuver)]
     measurements = [flight_measurement(s) for s in resolved]
     period = measurements[0].control_period
-    noise_period = period or 1e-3
+    noise_period = measurements[0].noise_sample_period
     std = np.array([m.noise_std for m in measurements], dtype=float)
     noise = None
     if np.any(std > 0):

@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from drake_tail.drake.controllers import ControllerConfigurationError
+from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.maneuver import simulate
 from drake_tail.model.formulas import (
     PAPER_DTHETA,
@@ -85,7 +86,9 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=PAPER_DTHETA, duration=
         q0: initial hinge angle [rad] (default pi/2, straight down).
         calibrate: also run the calibrated bang-bang (a few more simulations per r).
         log_period: logging period [s] (default T/2000; the peaks are the sampled maxima).
-        simulator_config: Drake SimulatorConfig (default simulation's RK5 at 1e-10).
+        simulator_config: Drake SimulatorConfig (default
+            :func:`~drake_tail.drake.diagrams.default_simulator_config`, RK5 at 1e-10: the
+            formulas are exact at r = 0 to that accuracy).
 
     Returns:
         One dict per r (SI: N m, rad/s, rad; ``*_dev`` relative):
@@ -118,7 +121,8 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=PAPER_DTHETA, duration=
     duration = check_positive("duration", duration, "s")
     formula = formula_requirements(base, dtheta=dtheta, duration=duration)
     log_period = duration / 2000.0 if log_period is None else float(log_period)
-    kw = dict(duration=duration, q0=q0, log_period=log_period, simulator_config=simulator_config)
+    kw = dict(duration=duration, q0=q0, log_period=log_period,
+              simulator_config=simulator_config or default_simulator_config())
     rows = []
     for r in r_values:
         params = base.replace(r=r)

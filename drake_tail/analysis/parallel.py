@@ -24,6 +24,7 @@ when its parent process dies (SIGKILL), so no worker outlives the study.
 """
 
 import ctypes
+import logging
 import math
 import multiprocessing
 import os
@@ -32,7 +33,8 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
+from concurrent.futures import process as _process_module
 from concurrent.futures.process import BrokenProcessPool
 
 from drake_tail.model.errors import DrakeTailError
@@ -234,8 +236,9 @@ def _worker_init(parent_pid: int) -> None:
 def _terminate_workers(pool: ProcessPoolExecutor, grace: float = 2.0) -> None:
     """Cancel what has not started and end every worker process now (SIGTERM, then SIGKILL after
     ``grace`` seconds). ``ProcessPoolExecutor`` has no public way to stop running tasks on
-    Python < 3.14, hence its ``_processes`` table."""
+    Python < 3.14, hence its ``_processes`` and manager-thread internals."""
     processes = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for process in processes:
         if process.is_alive():
@@ -246,6 +249,12 @@ def _terminate_workers(pool: ProcessPoolExecutor, grace: float = 2.0) -> None:
         if process.is_alive():
             process.kill()
             process.join(1.0)
+    if manager is not None:
+        # The pool's manager thread ends once its workers are gone; drop its exit hook so
+        # that the interpreter does not wake a closed pipe at exit (EBADF, Python 3.11).
+        manager.join(grace)
+        if not manager.is_alive():
+            getattr(_process_module, "_threads_wakeups", {}).pop(manager, None)
 
 
 def _run_pool(function, tasks, processes, start_method, bar):
@@ -287,7 +296,7 @@ def _connect(scheduler, timeout):
 
     def connect():
         try:
-            box["client"] = Client(scheduler, timeout=f"{timeout}s", set_as_default=False)
+            box["client"] = Client(scheduler, timeout=f"{timeout}s")
         except BaseException as err:  # reported by the caller's thread
             box["error"] = err
 
@@ -322,7 +331,10 @@ def _run_dask(function, tasks, scheduler, bar, timeout):
         index_of = {future.key: index for index, future in enumerate(futures)}
         pending, lost_since = set(futures), None
         while pending:
-            done, pending = dask_wait(pending, timeout=0.5, return_when="FIRST_COMPLETED")
+            try:
+                done, pending = dask_wait(pending, timeout=0.5, return_when="FIRST_COMPLETED")
+            except TimeoutError:  # nothing finished in this half second
+                done = ()
             for future in done:
                 if future.status == "error":
                     index = index_of[future.key]
@@ -340,7 +352,13 @@ def _run_dask(function, tasks, scheduler, bar, timeout):
                 raise SchedulerError(f"scheduler {name}: connection lost during the run "
                                      f"(client {client.status} for more than {timeout:g} s)")
         return client.gather(futures)
+    except CancelledError:  # Dask cancels every future when the scheduler is lost
+        _quiet_dask()
+        raise SchedulerError(f"scheduler {name}: lost during the run (its tasks were "
+                             "cancelled)") from None
     except BaseException:
+        if client.status != "running":
+            _quiet_dask()
         if futures and client.status == "running":
             try:
                 client.cancel(futures)
@@ -350,6 +368,12 @@ def _run_dask(function, tasks, scheduler, bar, timeout):
     finally:
         if own_client:
             _close_client(client)
+
+
+def _quiet_dask() -> None:
+    """The scheduler is gone and the error says so: keep Dask's reconnection tracebacks (logged
+    at ERROR while the client closes) off stderr."""
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
 
 
 def _close_client(client) -> None:

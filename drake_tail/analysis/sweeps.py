@@ -12,9 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_tail.analysis.batch import DEFAULT_MAX_STEP, maneuver_batch, simulate_batch
 from drake_tail.analysis.parallel import run_tasks
 from drake_tail.analysis.screening import screen_designs
-from drake_tail.drake.controllers import ControllerConfigurationError
+from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
 from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.plant import ModelError
 from drake_tail.model import dynamics
@@ -32,7 +33,8 @@ from drake_tail.model.params import ParameterError, TemplateParams, paper_tail, 
 from drake_tail.model.sampling import random_designs
 
 __all__ = ["SWEEP_RANGES", "SWEEP_DEFAULTS", "SWEEP_APPENDAGES", "SWEEP_LOG_FRACTION",
-           "sweep_designs", "screen_table", "verify_design_task", "select_for_verification",
+           "SWEEP_ENGINES", "sweep_designs", "screen_table", "verify_design_task",
+           "verify_designs_batch", "select_for_verification",
            "SweepResult", "run_sweep"]
 
 _PAPER_TAIL, _PAPER_WHEEL = paper_tail(), paper_wheel()
@@ -50,6 +52,7 @@ SWEEP_DEFAULTS = {"tail": {"m1": _PAPER_TAIL.m1, "size": _PAPER_TAIL.l},
                   "r": _PAPER_TAIL.r, "duration": PAPER_DURATION}
 SWEEP_APPENDAGES = ("tail", "wheel")
 SWEEP_LOG_FRACTION = 1.0 / 2000.0    # verification log period, as a fraction of T
+SWEEP_ENGINES = ("drake", "batch")   # closed-loop verification engines
 
 
 def sweep_designs(samples=None, *, grid=None, seed=0, appendages=SWEEP_APPENDAGES,
@@ -248,6 +251,62 @@ def verify_design_task(task: dict) -> dict:
     return row
 
 
+def verify_designs_batch(tasks, max_step: float = DEFAULT_MAX_STEP) -> list:
+    """:func:`verify_design_task` for many designs at once on the batch engine
+    (:func:`drake_tail.analysis.batch.maneuver_batch`: the same continuous-time body-angle loop
+    on the reduced model, RK4 steps of at most ``max_step`` [s]; peaks read at every stage).
+    Same rows as :func:`verify_design_task`; designs whose controller is not ``"body-angle"``
+    (the batch engine's law) are simulated on the Drake Diagram."""
+    rows = [dict(task) for task in tasks]
+    names = ("peak_torque", "peak_speed", "peak_power", "sweep", "rotation", "final_error",
+             "tracking_error", "momentum_drift")
+    flying, params_list = [], []
+    for i, row in enumerate(rows):
+        if row.get("controller", "body-angle") != "body-angle":
+            rows[i] = verify_design_task(row)
+            continue
+        duration = float(row["duration"])
+        row.update(controller="body-angle",
+                   log_period=float(row.get("log_period") or duration * SWEEP_LOG_FRACTION))
+        try:
+            params = TemplateParams(**{key: row[key] for key in _TASK_DESIGN_KEYS})
+            check_body_angle_plan(params, q0=float(row["q0"]), dtheta=float(row["dtheta"]),
+                                  h0=0.0)
+        except (ControllerConfigurationError, ParameterError) as err:
+            row.update({f"sim_{name}": math.nan for name in names})
+            row.update(sim_singular=None, sim_error=f"{type(err).__name__}: {err}")
+            continue
+        flying.append(i)
+        params_list.append(params)
+    if flying:
+        r = simulate_batch(maneuver_batch(
+            params_list, dtheta=[float(rows[i]["dtheta"]) for i in flying],
+            duration=[float(rows[i]["duration"]) for i in flying],
+            q0=[float(rows[i]["q0"]) for i in flying]), max_step=max_step)
+        for j, i in enumerate(flying):
+            row = rows[i]
+            row.update(sim_peak_torque=float(r.peak_torque[j]),
+                       sim_peak_speed=float(r.peak_hinge_rate[j]),
+                       sim_peak_power=float(r.peak_power[j]),
+                       sim_sweep=float(r.touchdown_hinge_angle[j] - float(row["q0"])),
+                       sim_rotation=float(r.touchdown_pitch[j]),
+                       sim_final_error=float(r.touchdown_pitch[j] - float(row["dtheta"])),
+                       sim_tracking_error=float(r.tracking_error[j]),
+                       sim_momentum_drift=float(r.momentum_drift[j]),
+                       sim_singular=bool(r.singular[j]), sim_error="")
+    for row in rows:
+        for name in ("peak_torque", "peak_speed", "peak_power", "sweep"):
+            screen = row.get(f"screen_{name}")
+            if screen is not None and f"err_{name}" not in row:
+                sim = row[f"sim_{name}"]
+                row[f"err_{name}"] = (sim / screen - 1.0) if screen != 0 else sim - screen
+    return rows
+
+
+def _verify_chunk(chunk) -> list:
+    return verify_designs_batch(chunk)
+
+
 def select_for_verification(rows, n) -> list:
     """``n`` rows of a :func:`screen_table` spread evenly over the eligible (non-singular,
     resolved) designs in table order (all of them when fewer)."""
@@ -299,7 +358,8 @@ class SweepResult:
 def run_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES,
               m0=_PAPER_TAIL.m0, I0=_PAPER_TAIL.I0, dtheta=PAPER_DTHETA, q0=math.pi / 2,
               ranges=None, torque_limit=math.inf, speed_limit=math.inf, q_range=None, verify=0,
-              scheduler=None, processes=None, progress=True, n_steps=500) -> SweepResult:
+              scheduler=None, processes=None, progress=True, n_steps=500,
+              engine: str = "drake") -> SweepResult:
     """A design sweep, compute only: screening of every design, closed-loop verification of a
     subset.
 
@@ -308,7 +368,8 @@ def run_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES,
     3. ``verify`` of them (:func:`select_for_verification`) simulated on the Drake diagram by
        :func:`verify_design_task` through :func:`drake_tail.analysis.parallel.run_tasks` (a local
        ``spawn`` pool, ``processes`` workers, or the Dask cluster ``scheduler``; progress bar on
-       stderr with ``progress``).
+       stderr with ``progress``). ``engine="batch"`` verifies body-angle maneuvers on the batch
+       engine instead (:func:`verify_designs_batch`, chunks of 500 designs as the tasks).
 
     Returns:
         :class:`SweepResult` (``files`` empty).
@@ -321,10 +382,20 @@ def run_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES,
     rows = screen_table(designs, torque_limit=torque_limit, speed_limit=speed_limit,
                         q_range=q_range, n_steps=n_steps)
     t_screen = time.perf_counter() - start
+    if engine not in SWEEP_ENGINES:
+        raise DesignError(f"engine: {engine!r}; accepted: {', '.join(SWEEP_ENGINES)}",
+                          field="engine")
     chosen = select_for_verification(rows, verify)
     start = time.perf_counter()
-    verified = run_tasks(verify_design_task, chosen, scheduler=scheduler, processes=processes,
-                         progress=progress, label="verify") if chosen else []
+    if engine == "batch":
+        chunks = [chosen[i:i + 500] for i in range(0, len(chosen), 500)]
+        verified = [row for part in run_tasks(_verify_chunk, chunks, scheduler=scheduler,
+                                              processes=processes, progress=progress,
+                                              label="verify (batch)") for row in part]
+    else:
+        verified = run_tasks(verify_design_task, chosen, scheduler=scheduler,
+                             processes=processes, progress=progress,
+                             label="verify") if chosen else []
     t_verify = time.perf_counter() - start
     return SweepResult(screening=rows, verification=verified,
                        timing={"screening": t_screen, "verification": t_verify,

@@ -6,15 +6,24 @@ check at the design's hinge offset and, under limits, the sizing of the lightest
 :func:`~drake_tail.analysis.screening.screen_designs` (the quintic body-angle maneuver at r and at
 r = 0) and :func:`~drake_tail.analysis.sizing.size_appendage` into one JSON-ready dict. The
 formulas assume the hinge at the body CoM, h0 = 0 and, for a tail, I1 = 0 (docs/errata.md item 7);
-the result lists these assumptions.
+the result lists these assumptions. With a motor the sizing uses its limits at the hinge, and
+``select_gear`` adds the gear ratio that minimizes the maneuver time under the motor's line with
+the reflected inertia (:func:`~drake_tail.analysis.gear_selection.select_gear_ratio`, trajectory
+optimization on the design at its real hinge offset), its table and its figure.
 """
 
 import math
+from pathlib import Path
 
+from drake_tail.analysis.gear_selection import GEAR_UNITS, select_gear_ratio
 from drake_tail.analysis.screening import screen_designs
 from drake_tail.analysis.sizing import size_appendage
+from drake_tail.model.actuator import Motor
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import DesignError, formula_requirements, tail_mass
 from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import HingeRange
+from drake_tail.viz.gear_selection import plot_gear_selection
 
 __all__ = ["design_report"]
 
@@ -26,7 +35,9 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
                   q_range: "float | None" = None, size_tail_mass: bool = False,
                   torque_limit: "float | None" = None, speed_limit: "float | None" = None,
                   mass_budget: "float | None" = None, max_length: "float | None" = None,
-                  inputs: "dict | None" = None) -> dict:
+                  inputs: "dict | None" = None, motor: "Motor | None" = None,
+                  hinge: "HingeRange | None" = None, select_gear: bool = False,
+                  gear_ratios=None, q0: "float | None" = None, gear_plot=None) -> dict:
     """The design formulas of paper IV for ``params`` and, with any limit, the sizing.
 
     Args:
@@ -42,13 +53,23 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
             to the design's l or rho) and the evaluated design checked against them.
         inputs: the request as the caller states it (units of its choosing), echoed under
             ``"inputs"``.
+        motor: the hinge motor and gearbox: the request is sized with its limits at the hinge
+            (:func:`size_appendage`'s ``motor``).
+        hinge: the hinge range (the gear selection's plans stay in it).
+        select_gear: add the gear-ratio selection (needs ``motor``): ``best_gear_ratio``,
+            ``best_time`` [s], ``gear_table`` and ``gear_selection`` (its request, N*, ...).
+        gear_ratios: the ratios to try (default the selection's grid around N*).
+        q0: the gear selection's initial hinge angle [rad] (default the middle of a limited
+            hinge range, else pi/2).
+        gear_plot: figure path of time (and rotor speed) against the gear ratio, or None.
 
     Returns:
         ``appendage``; for a tail ``tail_mass`` [kg] (None when eq. 14 has no solution) and
         ``mass_source`` (``"eq. (14)"`` or ``"given"``); ``torque``, ``torque_signed`` [N m],
         ``max_motor_speed`` [rad/s], ``peak_power`` [W], ``hinge_sweep`` [rad] and
         ``hinge_sweep_deg``; ``design``; ``units``; ``inputs``; ``assumptions``;
-        ``quintic_check``; with limits ``sizing`` and ``design_check``; ``notes``.
+        ``quintic_check``; with limits ``sizing`` and ``design_check``; ``notes``; with
+        ``select_gear`` the gear selection and ``outputs``.
 
     Raises:
         DesignError: an input out of range, or no eq. (14) mass when ``size_tail_mass``
@@ -89,11 +110,46 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
     result["quintic_check"] = _quintic_check(params, dtheta, duration)
     limits = {"torque_limit": torque_limit, "speed_limit": speed_limit,
               "mass_budget": mass_budget, "max_length": max_length}
+    if motor is not None:
+        torque = motor.hinge_stall_torque
+        line = motor.hinge_free_speed * max(0.0, 1.0 - result["torque"] / torque)
+        limits["torque_limit"] = min(torque, torque_limit or math.inf)
+        limits["speed_limit"] = min(line, speed_limit or math.inf)
     if any(v is not None for v in limits.values()):
-        result["sizing"] = _sizing(params, dtheta, duration, q_range, limits, length)
+        result["sizing"] = _sizing(params, dtheta, duration, q_range, limits, length, motor)
         result["design_check"] = _design_check(result, params, q_range, limits, length)
+    if select_gear:
+        result.update(_gear_selection(params, motor, dtheta=dtheta, hinge=hinge,
+                                      gear_ratios=gear_ratios, q0=q0, gear_plot=gear_plot))
+        result["units"].update({key: GEAR_UNITS[key] for key in ("best_gear_ratio",
+                                                                 "best_time")})
     result["notes"] = notes
     return result
+
+
+def _gear_selection(params, motor, *, dtheta, hinge, gear_ratios, q0, gear_plot) -> dict:
+    if motor is None:
+        raise DrakeTailError("select_gear: the gear selection needs a motor (its stall torque, "
+                             "free speed and rotor inertia)", field="robot")
+    hinge = hinge or HingeRange()
+    if q0 is None:
+        q0 = (0.5 * (hinge.q_min + hinge.q_max)
+              if math.isfinite(hinge.q_min) and math.isfinite(hinge.q_max) else math.pi / 2)
+    selection = select_gear_ratio(params, motor, dtheta=dtheta, q0=q0, hinge=hinge,
+                                  gear_ratios=gear_ratios)
+    outputs = {"gear_plot": None}
+    if gear_plot is not None:
+        try:
+            plot_gear_selection(selection, gear_plot)
+        except (OSError, ValueError) as err:
+            raise DrakeTailError(str(err), field="gear_plot") from None
+        outputs["gear_plot"] = str(Path(gear_plot))
+    summary = selection.summary()
+    return {"best_gear_ratio": summary["best_gear_ratio"], "best_time": summary["best_time"],
+            "gear_table": summary["gear_table"],
+            "gear_selection": {k: v for k, v in summary.items()
+                               if k not in ("best_gear_ratio", "best_time", "gear_table")},
+            "outputs": outputs}
 
 
 def _assumptions(params, size_tail_mass, q_range) -> list:
@@ -137,7 +193,7 @@ def _quintic_check(params, dtheta, duration) -> dict:
     return out
 
 
-def _sizing(params, dtheta, duration, q_range, limits, length) -> dict:
+def _sizing(params, dtheta, duration, q_range, limits, length, motor=None) -> dict:
     inf = math.inf
     kwargs = dict(m0=params.m0, I0=params.I0, dtheta=dtheta, duration=duration,
                   max_length=length if limits["max_length"] is None else limits["max_length"],
@@ -146,7 +202,7 @@ def _sizing(params, dtheta, duration, q_range, limits, length) -> dict:
     if params.appendage == "tail":
         kwargs["q_range"] = q_range
     try:
-        res = size_appendage(params.appendage, **kwargs)
+        res = size_appendage(params.appendage, motor=motor, **kwargs)
     except DesignError as err:
         if err.field != "speed_limit":
             raise

@@ -2,43 +2,64 @@
 
 :func:`run_flight` builds the :class:`~drake_tail.drake.flight.FlightScenario` (the controller's
 model of the design off by a relative ``model_error``,
-:func:`~drake_tail.analysis.monte_carlo.perturbed_params`), flies it on the URDF plant
-(:func:`~drake_tail.drake.flight.simulate_flight`) and writes the figure and the Meshcat replay
-when asked, each atomically.
+:func:`~drake_tail.analysis.monte_carlo.perturbed_params`), with the user's robot (design, motor,
+hinge range) when given, flies it on the URDF plant
+(:func:`~drake_tail.drake.flight.simulate_flight`) and writes the figure, the Meshcat replay and
+the time-history CSV when asked, each atomically.
 """
 
 from pathlib import Path
 
 from drake_tail.analysis.monte_carlo import perturbed_params
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import DEFAULT_RATE_TOLERANCE, FlightScenario, simulate_flight
+from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.flight_phase import DEFAULT_TOLERANCE
 from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import Robot
 from drake_tail.viz.flight import plot_flight
 from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
 
 __all__ = ["run_flight"]
 
 
-def run_flight(*, params: TemplateParams, model_error: float = 0.0, plot=None, html=None,
-               **fields) -> dict:
+def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" = None,
+               model_error: float = 0.0, plot=None, html=None, csv=None,
+               tolerance: float = DEFAULT_TOLERANCE,
+               rate_tolerance: float = DEFAULT_RATE_TOLERANCE, **fields) -> dict:
     """Fly one flight phase and write the requested files.
 
     Args:
-        params: the plant's design.
+        params: the plant's design (default the robot's).
+        robot: the user's robot: its design, motor and hinge range
+            (:meth:`~drake_tail.drake.flight.FlightScenario.from_robot`; ``fields`` override).
         model_error: the controller's model has m1, the size (l or rho), I0 and r each
             ``(1 + model_error)`` times the plant's (> -1).
         plot: figure path (PNG) of pitch, hinge angle, torque and CoM height, or None.
         html: Meshcat replay path (``.html``), or None.
+        csv: time-history CSV path, or None.
+        tolerance, rate_tolerance: success tolerances on |touchdown pitch error| [rad] and
+            |touchdown body rate| [rad/s] (:meth:`~drake_tail.drake.flight.FlightResult.success`).
         **fields: any other :class:`~drake_tail.drake.flight.FlightScenario` field (phase,
             control_rate, delay, noise, seed, q0, ...).
 
     Returns:
-        :meth:`~drake_tail.drake.flight.FlightResult.summary`.
+        :meth:`~drake_tail.drake.flight.FlightResult.summary` with ``outputs`` (the written
+        files, or None).
 
     Raises:
         DrakeTailError: a bad input (``field`` names it), Meshcat unable to start
-            (``field="html"``) or a file that cannot be written (``field="plot"`` / ``"html"``).
+            (``field="html"``) or a file that cannot be written (``field="plot"`` / ``"html"`` /
+            ``"csv"``).
     """
+    if robot is not None:
+        base = FlightScenario.from_robot(robot)
+        params = params if params is not None else base.params
+        for key in ("motor", "q_min", "q_max", "hinge_enforce"):
+            if fields.get(key) is None:
+                fields[key] = getattr(base, key)
+    if params is None:
+        raise DrakeTailError("params: give a design or a robot", field="params")
     e = model_error
     controller = perturbed_params(params, e_m1=e, e_size=e, e_I0=e, e_r=e)
     scenario = FlightScenario(params=params, controller_params=controller, **fields).resolved()
@@ -59,4 +80,12 @@ def run_flight(*, params: TemplateParams, model_error: float = 0.0, plot=None, h
             write_static_html(meshcat, html)
         except OSError as err:
             raise DrakeTailError(str(err), field="html") from None
-    return result.summary()
+    if csv is not None:
+        try:
+            write_timeseries(result.timeseries(), csv)
+        except OSError as err:
+            raise DrakeTailError(str(err), field="csv") from None
+    outputs = {"plot": None if plot is None else str(Path(plot)),
+               "html": None if html is None else str(Path(html)),
+               "csv": None if csv is None else str(Path(csv))}
+    return {**result.summary(tolerance, rate_tolerance), "outputs": outputs}

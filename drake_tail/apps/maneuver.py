@@ -1,9 +1,10 @@
 """``drake-tail maneuver``: one closed-loop maneuver of a scenario, its summary and its files.
 
 :func:`run_maneuver` simulates a :class:`~drake_tail.io.scenarios.ManeuverScenario` on the URDF
-MultibodyPlant (:func:`drake_tail.drake.maneuver.simulate`) and, only once the simulation has
-succeeded, writes the time-history figure (``plot``) and the self-contained Meshcat replay
-(``html``), each atomically.
+MultibodyPlant (:func:`drake_tail.drake.maneuver.simulate`), with the user's motor and hinge range
+when given, and, only once the simulation has succeeded, writes the time-history figure
+(``plot``), the self-contained Meshcat replay (``html``) and the time-history CSV (``csv``), each
+atomically.
 """
 
 import math
@@ -11,15 +12,19 @@ from pathlib import Path
 
 from drake_tail.drake.maneuver import simulate
 from drake_tail.io.scenarios import ManeuverScenario
+from drake_tail.io.timeseries import write_timeseries
+from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.robot import HingeRange
 from drake_tail.viz.maneuver import plot_maneuver
 from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
 
 __all__ = ["run_maneuver"]
 
 
-def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None,
-                 scenario_file: "str | None" = None) -> dict:
+def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
+                 motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
+                 scenario_file: "str | None" = None, robot_file: "str | None" = None) -> dict:
     """Simulate ``scenario`` and write the requested files.
 
     Args:
@@ -27,7 +32,11 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None,
             a ``torque_limit`` of None or inf means unlimited.
         plot: figure path (format from the suffix), or None.
         html: Meshcat replay path (``.html``), or None.
-        scenario_file: where the scenario came from, echoed in ``inputs``.
+        csv: time-history CSV path (:func:`drake_tail.io.timeseries.write_timeseries`), or None.
+        motor: the hinge motor and gearbox (``None``: an ideal actuator).
+        hinge: the hinge range, checked and reported (enforced with ``hinge.enforce``).
+        scenario_file, robot_file: where the scenario and the robot came from, echoed in
+            ``inputs``.
 
     Returns:
         The maneuver's :meth:`~drake_tail.drake.maneuver.ManeuverResult.summary` plus
@@ -36,7 +45,7 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None,
 
     Raises:
         DrakeTailError: a bad scenario value, Meshcat unable to start (``field="html"``) or a
-            file that cannot be written (``field="plot"`` / ``"html"``).
+            file that cannot be written (``field="plot"`` / ``"html"`` / ``"csv"``).
     """
     torque_limit = scenario.torque_limit
     if torque_limit is not None and math.isinf(torque_limit):
@@ -52,8 +61,15 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None,
                       q0=math.radians(scenario.q0_deg), body_rate=scenario.body_rate,
                       tail_sweep=math.radians(scenario.tail_sweep_deg),
                       torque_limit=torque_limit, settle_time=scenario.settle_time,
-                      simulator_config=scenario.simulator_config, meshcat=meshcat)
-    outputs = {"plot": None, "html": None}
+                      simulator_config=scenario.simulator_config, meshcat=meshcat, motor=motor,
+                      hinge=hinge)
+    outputs = {"plot": None, "html": None, "csv": None}
+    if csv is not None:
+        try:
+            write_timeseries(result.timeseries(), csv)
+        except OSError as err:
+            raise DrakeTailError(str(err), field="csv") from None
+        outputs["csv"] = str(Path(csv))
     if plot is not None:
         try:
             plot_maneuver(result, path=plot)
@@ -76,6 +92,7 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None,
         "torque_limit": torque_limit,
         "settle_time": scenario.settle_time,
         "scenario": scenario_file,
+        "robot": robot_file,
     }
-    return {**result.summary(), "parameters": scenario.design.as_dict(), "inputs": inputs,
+    return {**result.summary(), "parameters": result.params.as_dict(), "inputs": inputs,
             "outputs": outputs, "wall_time": result.wall_time}

@@ -20,6 +20,8 @@ import signal
 import sys
 from importlib.metadata import version
 
+import numpy as np
+
 from drake_tail.analysis.parallel import TaskError
 from drake_tail.cli import (
     design,
@@ -35,7 +37,7 @@ from drake_tail.cli import (
 from drake_tail.cli.common import CliError, error_message
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["SUBCOMMANDS", "Terminated", "build_parser", "main"]
+__all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
 SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
@@ -76,6 +78,37 @@ def _sigterm_as_interrupt():
         signal.signal(signal.SIGTERM, previous)
 
 
+class StdoutError(OSError):
+    """Writing to stdout failed (a full disk, a closed descriptor); not a broken pipe."""
+
+
+class _CheckedStdout:
+    """stdout whose write errors are :class:`StdoutError` (so that they are told apart from the
+    errors of the files a command writes)."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text):
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            raise
+        except OSError as err:
+            raise StdoutError(err.errno, err.strerror) from None
+
+    def flush(self):
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as err:
+            raise StdoutError(err.errno, err.strerror) from None
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def _silence_stdout() -> None:
     """Point fd 1 at /dev/null so that the interpreter's final flush cannot fail again."""
     with contextlib.suppress(OSError, ValueError, AttributeError):
@@ -91,7 +124,9 @@ def main(argv=None) -> int:
     if getattr(args, "func", None) is None:
         parser.print_help()
         return 0
+    stdout = sys.stdout
     try:
+        sys.stdout = _CheckedStdout(stdout)
         with _sigterm_as_interrupt():
             code = int(args.func(args) or 0)
             sys.stdout.flush()
@@ -103,27 +138,22 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # stdout closed early, e.g. `drake-tail ... --json | head`
         _silence_stdout()
         return 0
-    except OSError as err:
-        if not _is_stdout_error(err):
-            raise
+    except StdoutError as err:
         _silence_stdout()
         message = f"cannot write to stdout: {err.strerror or err}"
+    except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as err:
+        # A numerical failure the checks up front did not foresee (Drake's integrator, an
+        # overflow, a singular matrix): one line naming the inputs instead of a traceback.
+        given = " ".join(argv if argv is not None else sys.argv[1:]) or args.command
+        detail = str(err).strip().splitlines()[0] if str(err).strip() else ""
+        message = (f"the computation failed for these inputs ({given}): "
+                   f"{type(err).__name__}{': ' + detail if detail else ''}")
     except KeyboardInterrupt as err:
         name = "SIGTERM" if isinstance(err, Terminated) else "SIGINT"
         print(f"drake-tail {args.command}: interrupted ({name}); nothing half-written is left",
               file=sys.stderr)
         return 143 if isinstance(err, Terminated) else 130
+    finally:
+        sys.stdout = stdout
     print(f"drake-tail {args.command}: error: {message}", file=sys.stderr)
     return 2
-
-
-def _is_stdout_error(err: OSError) -> bool:
-    """An error from writing to stdout (full disk, closed descriptor), not from a file."""
-    import errno
-    if err.errno not in (errno.ENOSPC, errno.EBADF, errno.EIO, errno.EPIPE):
-        return False
-    return getattr(err, "filename", None) is None
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -12,15 +12,21 @@ import json
 import math
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from drake_tail.analysis.parallel import check_scheduler_address
 from drake_tail.io.files import json_default
+from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams, paper_preset
+from drake_tail.model.robot import Robot
 
-__all__ = ["FLAGS", "CliError", "add_execution_flags", "add_param_flags", "check_output_path",
+__all__ = ["FLAGS", "ROBOT_FLAGS", "add_robot_flags", "robot_from_args", "INERTIA_RATIO",
+           "MASS_RATIO", "CliError", "add_execution_flags",
+           "add_param_flags", "check_output_path", "check_plausible",
            "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
            "params_from_args", "print_json", "print_table", "scheduler_errors"]
 
@@ -57,9 +63,16 @@ FLAGS = {
     "rate_error": "--rate-error", "liftoff_rate_error": "--rate-error",
     "samples": "--samples", "noise_levels": "--noise-levels", "tolerance": "--tolerance-deg",
     "distribution": "--distribution", "appendages": "--appendage",
+    "rate_error_abs": "--rate-error-abs", "liftoff_rate_offset": "--rate-error-abs",
+    "rate_tolerance": "--rate-tolerance", "engine": "--engine", "chunk_size": "--chunk-size",
     # sweeps, execution and output files
     "verify": "--verify", "processes": "--processes", "scheduler": "--scheduler", "out": "--out",
     "plot": "--plot", "html": "--html", "scenario": "--scenario",
+    # the user's robot and its actuator (issue 13)
+    "robot": "--robot", "gear_ratio": "--gear-ratio", "rotor_inertia": "--rotor-inertia",
+    "Jr": "--rotor-inertia", "hinge_enforce": "--enforce-hinge-range", "csv": "--csv",
+    "time_of_flight": "--flight-time", "vz": "--vz", "maneuver_time": "--maneuver-time",
+    "theta0": "--pitch-error-deg", "gear_ratios": "--gear-ratios", "gear_plot": "--gear-plot",
 }
 
 
@@ -84,7 +97,13 @@ def error_message(err: DrakeTailError) -> str:
 
 @contextlib.contextmanager
 def scheduler_errors(scheduler):
-    """Blame an ``OSError`` of a parallel study on ``--scheduler`` when one was given."""
+    """Check the form of ``--scheduler`` on entry (before any work) and blame an ``OSError`` of
+    a parallel study on it when one was given."""
+    if scheduler is not None:
+        try:
+            check_scheduler_address(scheduler)
+        except DrakeTailError as err:
+            raise CliError(error_message(err)) from None
     try:
         yield
     except OSError as err:
@@ -110,13 +129,53 @@ def add_param_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--rho", type=float, help="wheel radius [m] (0.25)")
 
 
+# Physical plausibility of a design (beyond the per-field ranges of TemplateParams.validate):
+# outside these the dynamics are so stiff or so large that an integration either cannot end in a
+# sensible time or overflows.
+_LARGEST = {"m0": (1e5, "kg"), "I0": (1e5, "kg m^2"), "m1": (1e5, "kg"), "I1": (1e5, "kg m^2"),
+            "r": (100.0, "m"), "l": (100.0, "m"), "rho": (100.0, "m")}
+MASS_RATIO = (1e-4, 1e3)     # accepted m1 / m0
+INERTIA_RATIO = (1e-6, 1e6)  # accepted (I1 + mu l^2) / I0: appendage about its hinge vs body
+
+
+def check_plausible(params: TemplateParams, given=()) -> TemplateParams:
+    """Refuse a design outside :data:`_LARGEST`, :data:`MASS_RATIO` or :data:`INERTIA_RATIO`
+    (e.g. a 1e-9 kg wheel, whose speed would need ~1e10 rad/s): raise :class:`CliError` naming
+    the flag (one of ``given`` when possible) and the accepted range."""
+    def flag(*names):
+        for name in names:
+            if name in given:
+                return FLAGS[name]
+        return FLAGS[names[0]]
+    for name, (largest, unit) in _LARGEST.items():
+        value = getattr(params, name)
+        if value > largest:
+            raise CliError(f"{FLAGS[name]} = {value:g}: accepted range <= {largest:g} {unit}")
+    ratio = params.m1 / params.m0
+    if not MASS_RATIO[0] <= ratio <= MASS_RATIO[1]:
+        raise CliError(f"{flag('m1', 'm0')}: m1 / m0 = {ratio:.3g}; accepted range "
+                       f"{MASS_RATIO[0]:g} to {MASS_RATIO[1]:g} (m1 = {params.m1:g} kg, "
+                       f"m0 = {params.m0:g} kg)")
+    hinge = params.I1 + params.mu * params.l ** 2
+    ratio = hinge / params.I0
+    if not INERTIA_RATIO[0] <= ratio <= INERTIA_RATIO[1]:
+        raise CliError(f"{flag('I1', 'rho', 'l', 'm1', 'I0')}: (I1 + mu l^2) / I0 = {ratio:.3g}; "
+                       f"accepted range {INERTIA_RATIO[0]:g} to {INERTIA_RATIO[1]:g} (the "
+                       "appendage's inertia about its hinge against the body's)")
+    return params
+
+
 def params_from_args(args, base: "TemplateParams | None" = None) -> TemplateParams:
     """The design the flags ask for, starting from ``base`` (e.g. a YAML scenario's design) or
-    the paper's preset for ``--appendage``. A wheel given ``--m1`` or ``--rho`` without ``--I1``
-    gets the rim inertia of :meth:`TemplateParams.wheel`. Bad values raise :class:`CliError`."""
+    the paper's preset for ``--appendage``. With a ``base`` of the other appendage type, the body
+    (m0, I0, r) stays the base's and the appendage is the paper's. A wheel given ``--m1`` or
+    ``--rho`` without ``--I1`` gets the rim inertia of :meth:`TemplateParams.wheel`. Bad or
+    implausible values (:func:`check_plausible`) raise :class:`CliError`."""
     appendage = args.appendage or (base.appendage if base is not None else "tail")
-    if base is None or base.appendage != appendage:
+    if base is None:
         base = paper_preset(appendage)
+    elif base.appendage != appendage:
+        base = paper_preset(appendage).replace(m0=base.m0, I0=base.I0, r=base.r)
     given = {key: getattr(args, key, None) for key in ("m0", "I0", "m1", "I1", "r", "l", "rho")}
     if appendage == "tail" and given["rho"] is not None:
         raise CliError("--rho: only for --appendage wheel (a tail uses --l and --I1)")
@@ -127,11 +186,13 @@ def params_from_args(args, base: "TemplateParams | None" = None) -> TemplatePara
     try:
         if appendage == "wheel" and given["I1"] is None and ("m1" in changes or "rho" in changes):
             design = base.replace(**changes)
-            return TemplateParams.wheel(m1=design.m1, rho=design.rho, r=design.r, m0=design.m0,
-                                        I0=design.I0)
-        return base.replace(**changes)
+            design = TemplateParams.wheel(m1=design.m1, rho=design.rho, r=design.r,
+                                          m0=design.m0, I0=design.I0)
+        else:
+            design = base.replace(**changes)
     except DrakeTailError as err:
         raise CliError(error_message(err)) from None
+    return check_plausible(design, given=changes)
 
 
 def finite(name: str, value, *, positive=False, nonnegative=False):
@@ -177,10 +238,16 @@ def check_output_path(flag: str, path, suffixes) -> Path:
     if path.is_dir():
         raise CliError(f"{flag} {path}: is a directory")
     folder = path.parent
+    if folder.exists() and not folder.is_dir():
+        raise CliError(f"{flag} {path}: {folder} is a file, not a folder")
     if not folder.is_dir():
         raise CliError(f"{flag} {path}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise CliError(f"{flag} {path}: folder {folder} is not writable")
+    try:  # a probe, not os.access: also right for root and on read-only file systems
+        fd, probe = tempfile.mkstemp(prefix=".drake-tail-probe-", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise CliError(f"{flag} {path}: cannot write in {folder}: {err.strerror or err}") from None
     if suffixes is not None and path.suffix[1:].lower() not in suffixes:
         raise CliError(f"{flag} {path}: unknown file type {path.suffix!r}; accepted: "
                        + ", ".join(f".{s}" for s in sorted(suffixes)))
@@ -218,3 +285,96 @@ def print_table(rows, *, title: "str | None" = None) -> None:
         if isinstance(value, float):
             value = f"{value:.6g}"
         print(f"  {str(name):<{width}}  {value} {unit}".rstrip())
+
+
+# ---------------------------------------------------------------- the user's robot
+#: Robot-file keys -> the flags that override them (:func:`robot_from_args`).
+ROBOT_FLAGS = {
+    "appendage.type": "--appendage", "body.m0": "--m0", "body.I0": "--I0",
+    "appendage.m1": "--m1", "appendage.I1": "--I1", "appendage.r": "--r",
+    "appendage.l": "--l", "appendage.rho": "--rho",
+    "motor.stall_torque": "--motor-stall-torque", "motor.free_speed": "--motor-free-speed",
+    "motor.gear_ratio": "--gear-ratio", "motor.rotor_inertia": "--rotor-inertia",
+    "hinge.q_min_deg": "--q-min-deg", "hinge.q_max_deg": "--q-max-deg",
+    "hinge.enforce": "--enforce-hinge-range",
+}
+
+
+def add_robot_flags(parser, *, hinge_range_flags: bool = True) -> None:
+    """``--robot FILE.yaml`` and the actuator flags that override it: ``--gear-ratio
+    --rotor-inertia --motor-stall-torque --motor-free-speed`` (at the motor shaft),
+    ``--enforce-hinge-range`` and (``hinge_range_flags``) ``--q-min-deg --q-max-deg``."""
+    group = parser.add_argument_group(
+        "robot file and actuator (each flag, like the design flags, overrides the file)")
+    group.add_argument("--robot", default=None, metavar="FILE.yaml",
+                       help="a robot file: body, appendage, hinge stops, motor (see "
+                            "drake_tail/data/robots/*.yaml)")
+    group.add_argument("--gear-ratio", type=float, default=None, metavar="N",
+                       help="gearbox ratio N: hinge torque = N x motor torque, hinge speed = "
+                            "motor speed / N (> 0)")
+    group.add_argument("--rotor-inertia", type=float, default=None, metavar="KG_M2",
+                       help="motor rotor inertia at the shaft [kg m^2] (>= 0); the hinge feels "
+                            "N^2 x it")
+    group.add_argument("--motor-stall-torque", type=float, default=None, metavar="NM",
+                       help="motor stall torque at the shaft [N m] (> 0)")
+    group.add_argument("--motor-free-speed", type=float, default=None, metavar="RAD_S",
+                       help="motor no-load speed at the shaft [rad/s] (> 0)")
+    if hinge_range_flags:
+        group.add_argument("--q-min-deg", type=float, default=None, metavar="DEG",
+                           help="hinge range lower stop [deg]")
+        group.add_argument("--q-max-deg", type=float, default=None, metavar="DEG",
+                           help="hinge range upper stop [deg]")
+    group.add_argument("--enforce-hinge-range", action="store_true", default=None,
+                       help="make the hinge range a joint limit of the plant (a discrete-time "
+                            "plant, 0.1 ms step); it is always checked and reported")
+
+
+def _robot_changes(args) -> dict:
+    """The robot-file keys the given flags set (``None`` where a flag is not given)."""
+    values = {"appendage.type": getattr(args, "appendage", None)}
+    for key, flag in ROBOT_FLAGS.items():
+        if key == "appendage.type":
+            continue
+        values[key] = getattr(args, flag[2:].replace("-", "_"), None)
+    for key, value in values.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise CliError(f"{ROBOT_FLAGS[key]} = {value}: must be a finite number")
+    return values
+
+
+def robot_from_args(args, *, hinge_flags_make_a_robot: bool = True) -> "Robot | None":
+    """The robot the flags describe: ``--robot`` (or the design flags' design) with every given
+    design, actuator and hinge flag overriding the file's entry; ``None`` when neither a robot
+    file nor an actuator or hinge flag is given (the paper's ideal actuator). With
+    ``hinge_flags_make_a_robot=False`` the hinge-range flags alone (``--q-min-deg``,
+    ``--q-max-deg``) do not make a robot (the command reads them itself).
+
+    Raises:
+        CliError: an unreadable or bad robot file (the message names the dotted key), or a bad
+            flag (naming it); exit code 2.
+    """
+    changes = _robot_changes(args)
+    actuator_keys = [k for k in changes if k.startswith(("motor.", "hinge."))
+                     and (hinge_flags_make_a_robot or k in ("hinge.enforce",)
+                          or k.startswith("motor."))]
+    if args.robot is None and all(changes[k] is None for k in actuator_keys):
+        return None
+    if args.robot is not None:
+        try:
+            robot = load_robot(args.robot)
+        except DrakeTailError as err:
+            raise CliError(f"--robot {args.robot}: {err}") from None
+    else:
+        robot = Robot.from_params(params_from_args(args))
+        changes = {k: v for k, v in changes.items() if not k.startswith(("body.", "appendage."))}
+    try:
+        return robot.override(changes)
+    except DrakeTailError as err:
+        flag = ROBOT_FLAGS.get(err.field or "")
+        message = str(err)
+        if flag is not None and (changes.get(err.field) is not None or args.robot is None):
+            if message.startswith(err.field):
+                raise CliError(flag + message[len(err.field):]) from None
+            raise CliError(f"{flag}: {message}") from None
+        where = f"--robot {args.robot}: " if args.robot is not None else ""
+        raise CliError(f"{where}{message}") from None

@@ -1,5 +1,6 @@
 """``drake-tail design``: the momentum-device design formulas of paper IV (eqs. 12-15) for one
-design, and optionally its sizing under constraints
+design, optionally its sizing under constraints (a robot file's motor gives them) and the gear
+ratio that minimizes the maneuver time (``--select-gear``)
 (:func:`drake_tail.apps.design.design_report`)."""
 
 import argparse
@@ -9,11 +10,15 @@ from drake_tail.apps.design import design_report
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
+    add_robot_flags,
+    check_output_path,
+    figure_suffixes,
     finite,
     limit_value,
     params_from_args,
     print_json,
     print_table,
+    robot_from_args,
 )
 
 __all__ = ["evaluate", "register", "run"]
@@ -29,7 +34,14 @@ angular momentum and, for the tail, I1 = 0 (docs/errata.md item 7); --r is used 
 quintic check at the design's hinge offset. With any of --torque-limit, --speed-limit,
 --mass-budget, --max-length the request is also sized (the lightest design that meets every
 limit, or the limits that make it infeasible) and the evaluated design is checked against the
-limits."""
+limits.
+
+With --robot FILE.yaml the design, the motor and the hinge range come from the robot file (the
+design and actuator flags override it); a motor sizes the request with its limits at the hinge
+(N x stall torque; its line at the required torque as the speed limit). --select-gear finds the
+gear ratio that minimizes the maneuver time under the motor's line with the reflected rotor
+inertia N^2 J_m (trajectory optimization at the design's hinge offset) and prints the time
+against the gear ratio (--gear-plot draws it)."""
 
 
 def register(subparsers) -> None:
@@ -54,6 +66,18 @@ def register(subparsers) -> None:
     group.add_argument("--max-length", type=limit_value, default=None, metavar="M",
                        help="largest tail length l or wheel radius rho [m] (default: the "
                             "design's l or rho)")
+    add_robot_flags(parser, hinge_range_flags=False)
+    group = parser.add_argument_group("gear ratio (needs a motor: --robot or the motor flags)")
+    group.add_argument("--select-gear", action="store_true",
+                       help="find the gear ratio of the fastest maneuver under the motor's line")
+    group.add_argument("--gear-ratios", type=str, default=None, metavar="N1,N2,...",
+                       help="the ratios to try (default 17 around the inertia match "
+                            "sqrt(I_load / J_m), then refined)")
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
+                       help="initial hinge angle of the gear study [deg] (default the middle "
+                            "of the hinge range, else 90)")
+    group.add_argument("--gear-plot", default=None, metavar="FILE.png",
+                       help="write the maneuver time against the gear ratio to a figure")
     out = parser.add_argument_group("output")
     out.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=run)
@@ -68,8 +92,37 @@ def _check_limits(args):
         raise CliError("--max-length = inf: give a finite largest size [m]")
 
 
+def _gear_ratios(text):
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise CliError(f"--gear-ratios {text!r}: give numbers > 0 separated by commas") from None
+    if not values or any(not (math.isfinite(v) and v > 0) for v in values):
+        raise CliError(f"--gear-ratios {text!r}: accepted finite numbers > 0")
+    return values
+
+
 def evaluate(args) -> dict:
     """The result of ``drake-tail design`` as a dict (what ``--json`` prints)."""
+    robot = robot_from_args(args)
+    motor = hinge = None
+    if robot is not None:
+        motor, hinge = robot.motor_model(), robot.hinge_range()
+        if args.appendage is None:
+            args.appendage = robot.appendage.type
+        if args.q_range_deg is None and robot.appendage.type == "tail" and hinge.limited:
+            args.q_range_deg = math.degrees(hinge.q_max - hinge.q_min)
+    if args.select_gear and motor is None:
+        raise CliError("--select-gear: needs a motor (a robot file with a motor entry, or "
+                       "--motor-stall-torque and --motor-free-speed)")
+    gear_ratios = _gear_ratios(args.gear_ratios)
+    q0 = None if args.q0_deg is None else math.radians(finite("--q0-deg", args.q0_deg))
+    gear_plot = None if args.gear_plot is None else check_output_path(
+        "--gear-plot", args.gear_plot, figure_suffixes())
+    if not args.select_gear and (gear_ratios is not None or gear_plot is not None):
+        raise CliError("--gear-ratios/--gear-plot: only with --select-gear")
     appendage = args.appendage or "tail"
     dtheta_deg = finite("--dtheta-deg", args.dtheta_deg)
     if dtheta_deg == 0:
@@ -81,7 +134,7 @@ def evaluate(args) -> dict:
     q_range_deg = 180.0 if args.q_range_deg is None else args.q_range_deg
     if appendage == "tail":
         finite("--q-range-deg", q_range_deg, positive=True)
-    m1_given = args.m1 is not None
+    m1_given = args.m1 is not None or robot is not None
     if appendage == "tail" and not m1_given and args.I1 not in (None, 0.0):
         raise CliError("--I1: eq. (14) sizes a point-mass tail (I1 = 0); give --m1 as well to "
                        "evaluate a tail with I1 > 0")
@@ -90,15 +143,61 @@ def evaluate(args) -> dict:
               "m1_given": m1_given, "torque_limit": args.torque_limit,
               "speed_limit": args.speed_limit, "mass_budget": args.mass_budget,
               "max_length": args.max_length}
+    params = robot.params() if robot is not None else params_from_args(args)
     result = design_report(
-        params_from_args(args), dtheta=math.radians(dtheta_deg), duration=duration,
+        params, dtheta=math.radians(dtheta_deg), duration=duration,
         q_range=math.radians(q_range_deg) if appendage == "tail" else None,
         size_tail_mass=not m1_given, torque_limit=args.torque_limit,
         speed_limit=args.speed_limit, mass_budget=args.mass_budget, max_length=args.max_length,
-        inputs=inputs)
+        inputs={**inputs, "robot": args.robot}, motor=motor, hinge=hinge,
+        select_gear=args.select_gear, gear_ratios=gear_ratios, q0=q0, gear_plot=gear_plot)
     if result.get("mass_source") == "given":
         result["mass_source"] = "--m1"
+    result["sources"] = _sources(args, result, robot is not None)
+    result["verdict"] = _verdict(result)
     return result
+
+
+_UNIT = {"m0": "kg", "I0": "kg m^2", "m1": "kg", "I1": "kg m^2", "r": "m", "l": "m", "rho": "m"}
+
+
+def _sources(args, result, from_robot) -> dict:
+    """Where each design number came from: ``"--m1"`` (a flag), ``"robot file"``, ``"eq. (14)"``
+    (a tail's sized mass), ``"m1 rho^2"`` (a rim wheel's inertia) or ``"paper default"``."""
+    names = ("m0", "I0", "m1", "I1", "r", "l" if result["appendage"] == "tail" else "rho")
+    sources = {}
+    for name in names:
+        if getattr(args, name, None) is not None:
+            sources[name] = f"--{name}"
+        elif from_robot:
+            sources[name] = "robot file"
+        else:
+            sources[name] = "paper default"
+    if result.get("mass_source") == "eq. (14)":
+        sources["m1"] = "eq. (14)"
+    if result["appendage"] == "wheel" and getattr(args, "I1", None) is None and not from_robot:
+        sources["I1"] = "m1 rho^2"
+    return sources
+
+
+def _verdict(result) -> str:
+    """One line: whether the request can be met (with limits) or what was evaluated."""
+    kind = result["appendage"]
+    if "sizing" not in result:
+        return (f"no limits given, nothing sized: the eq. (12)-(15) requirements of the {kind} "
+                "below (give --torque-limit, --speed-limit, --mass-budget or --max-length to "
+                "size one)")
+    s, check = result["sizing"], result["design_check"]
+    if not s["feasible"]:
+        return f"INFEASIBLE: no {kind} meets the limits: " + "; ".join(s["reasons"])
+    this = ("the evaluated design meets them" if check["feasible"] else
+            "the evaluated design does not (" + "; ".join(check["violates"]) + ")")
+    if s["best"]:
+        b = s["best"]
+        name = "l" if kind == "tail" else "rho"
+        return (f"feasible: the lightest {kind} that meets the limits has {name} = "
+                f"{b['length']:.4g} m, m1 = {b['m1']:.4g} kg; {this}")
+    return f"feasible: every {kind} of the sizing meets the limits; {this}"
 
 
 def run(args) -> int:
@@ -106,6 +205,19 @@ def run(args) -> int:
     if args.json:
         print_json(result)
         return 0
+    print(f"verdict: {result['verdict']}")
+    sources = result["sources"]
+    groups = {"given": [], "robot file": [], "paper defaults (not given)": [], "sized": [],
+              "derived": []}
+    for name, origin in sources.items():
+        value = f"{name} = {result['design'].get(name, 0.0):.4g} {_UNIT[name]}"
+        group = {"robot file": "robot file", "paper default": "paper defaults (not given)",
+                 "eq. (14)": "sized", "m1 rho^2": "derived"}.get(origin, "given")
+        groups[group].append(value if group in ("robot file", "paper defaults (not given)")
+                             else f"{value} ({origin})")
+    for group, values in groups.items():
+        if values:
+            print(f"{group}: {', '.join(values)}")
     d = result["design"]
     size = f"l = {d['l']:g} m" if "l" in d else f"rho = {d['rho']:g} m"
     rows = [("torque (eq. 12)", result["torque"], "N m"),
@@ -121,7 +233,7 @@ def run(args) -> int:
         rows.append((f"quintic at r = {q['r']:g} m / at r = 0: torque", q["torque_ratio"], ""))
         rows.append((f"quintic at r = {q['r']:g} m / at r = 0: speed", q["speed_ratio"], ""))
     print_table(rows, title=f"design: {result['appendage']}, m1 = {d['m1']:.4g} kg "
-                            f"({result.get('mass_source', 'given')}), {size}, "
+                            f"({sources['m1']}), {size}, "
                             f"dtheta = {result['inputs']['dtheta_deg']:g} deg in "
                             f"{result['inputs']['duration']:g} s")
     if "sizing" in result:
@@ -137,6 +249,16 @@ def run(args) -> int:
         print(f"this design: {'meets the limits' if c['feasible'] else 'violates:'}")
         for v in c["violates"]:
             print(f"  - {v}")
+    if "best_gear_ratio" in result:
+        print(f"gear ratio: best N = {result['best_gear_ratio']:.4g} (maneuver time "
+              f"{result['best_time']:.4g} s; inertia match N* = "
+              f"{result['gear_selection']['inertia_match_ratio']:.4g})")
+        rows = [(f"N = {row['gear_ratio']:.4g}",
+                 "infeasible" if not row["feasible"] else row["min_time"],
+                 "" if not row["feasible"] else "s") for row in result["gear_table"]]
+        print_table(rows, title="  minimum maneuver time vs gear ratio")
+        if result["outputs"]["gear_plot"] is not None:
+            print(f"wrote {result['outputs']['gear_plot']}")
     for line in result["assumptions"]:
         print(f"assumes: {line}")
     for line in result["notes"]:

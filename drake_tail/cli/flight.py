@@ -8,12 +8,14 @@ from drake_tail.apps.flight import run_flight
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
+    add_robot_flags,
     check_output_path,
     figure_suffixes,
     finite,
     params_from_args,
     print_json,
     print_table,
+    robot_from_args,
 )
 from drake_tail.model.flight_phase import PHASES
 
@@ -29,11 +31,20 @@ flight phase, the paper's tail, a perfect model, continuous-time control, no noi
 Measurement noise (--noise, rad) is Gaussian on the measured theta and q; the measured rates get
 --noise times --rate-noise-scale (default: the loop's natural frequency sqrt(kp), 1/s). It is drawn
 at the control rate (1 kHz under continuous control) from --seed. --model-error E makes the
-controller's model of m1, l (tail) or rho (wheel), I0 and r all (1 + E) times the plant's."""
+controller's model of m1, l (tail) or rho (wheel), I0 and r all (1 + E) times the plant's.
+
+Your robot: --robot FILE.yaml (design, motor, hinge range; the flags override it), the lift-off
+state --flight-time or --vz, --body-rate and --pitch-error-deg, and --maneuver-time for a
+correction shorter than the flight (the attitude is then held until touchdown). A flight succeeds
+when the pitch error and the body rate at touchdown are within --tolerance-deg and
+--rate-tolerance, the torque asked for never left the motor's envelope (nothing clipped) and the
+hinge stayed in its range; the output names each failure cause. Exit codes: 0 done (a failed
+flight is reported in success / failure_causes), 1 the hinge left its range or ran into an
+enforced stop, 2 bad flags."""
 
 
 def _rate(text):
-    if text.strip().lower() in ("continuous", "0", "0.0", "none"):
+    if text.strip().lower() in ("continuous", "none"):
         return None
     try:
         return float(text)
@@ -104,16 +115,38 @@ def register(subparsers) -> None:
     group.add_argument("--touchdown", choices=("exact", "witness"), default="exact",
                        help="touchdown from the parabola's closed form (default) or a Drake "
                             "witness function on the CoM height")
+    group.add_argument("--flight-time", type=float, default=None, metavar="S",
+                       help="flight time [s] (> 0): sets the lift-off vz (default: the phase's)")
+    group.add_argument("--vz", type=float, default=None, metavar="M_S",
+                       help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
+    group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
+                       help="lift-off pitch rate [rad/s] (default: the phase's omega)")
+    group.add_argument("--pitch-error-deg", type=float, default=None, metavar="DEG",
+                       help="lift-off pitch error [deg] to correct: the body leaves at this "
+                            "pitch and must land at --touchdown-pitch-deg (default 0)")
+    group.add_argument("--maneuver-time", type=float, default=None, metavar="S",
+                       help="the correction's duration [s], at most the flight time; the body "
+                            "then holds its attitude until touchdown (default: the whole flight)")
+    group = parser.add_argument_group("success")
+    group.add_argument("--tolerance-deg", type=float, default=1.0, metavar="DEG",
+                       help="|touchdown pitch error| tolerance [deg] (1)")
+    group.add_argument("--rate-tolerance", type=float, default=None, metavar="RAD_S",
+                       help="|touchdown body rate| tolerance [rad/s] (1)")
+    add_robot_flags(parser, hinge_range_flags=False)
     group = parser.add_argument_group("output")
     group.add_argument("--json", action="store_true", help="print the summary as JSON")
     group.add_argument("--plot", metavar="FILE.png", help="write a figure of the flight")
     group.add_argument("--html", metavar="FILE.html",
                        help="write a self-contained Meshcat replay of the flight")
+    group.add_argument("--csv", metavar="FILE.csv",
+                       help="write the time history (time, theta, q, rates, torque asked and "
+                            "applied, rotor speed, current) to a CSV file, SI units")
     parser.set_defaults(func=run)
 
 
 def run(args) -> int:
-    params = params_from_args(args)
+    robot = robot_from_args(args)
+    params = robot.params() if robot is not None else params_from_args(args)
     finite("--noise", args.noise, nonnegative=True)
     finite("--model-error", args.model_error)
     finite("--rate-error", args.rate_error)
@@ -127,26 +160,53 @@ def run(args) -> int:
             fields[key[:-4]] = math.radians(value)
     if args.vx is not None:
         fields["vx"] = finite("--vx", args.vx)
+    for flag, key, field, positive in (("--flight-time", "flight_time", "time_of_flight", True),
+                                       ("--vz", "vz", "vz", False),
+                                       ("--body-rate", "body_rate", "body_rate", False),
+                                       ("--maneuver-time", "maneuver_time", "maneuver_time",
+                                        True)):
+        value = getattr(args, key)
+        if value is not None:
+            fields[field] = finite(flag, value, positive=positive)
+    if args.pitch_error_deg is not None:
+        fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
+        fields.setdefault("touchdown_pitch", 0.0)
+    if robot is not None:
+        hinge = robot.hinge_range()
+        fields.setdefault("q_min", hinge.q_min)
+        fields.setdefault("q_max", hinge.q_max)
+        fields["hinge_enforce"] = hinge.enforce
+        fields["motor"] = robot.motor_model()
+    tolerance = math.radians(finite("--tolerance-deg", args.tolerance_deg, positive=True))
+    rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
     plot = None if args.plot is None else check_output_path("--plot", args.plot,
                                                             figure_suffixes())
     html = None if args.html is None else check_output_path("--html", args.html,
                                                             {"html", "htm"})
+    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    extra = {} if rate_tolerance is None else {"rate_tolerance": rate_tolerance}
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
-                         touchdown_detection=args.touchdown, plot=plot, html=html, **fields)
+                         touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
+                         tolerance=tolerance, **extra, **fields)
+    status = 0 if summary["hinge_in_range"] and not summary["hinge_stop_hit"] else 1
     if args.json:
         print_json(summary)
-    else:
-        rows = [(key, value, _UNITS.get(key, "")) for key, value in summary.items()]
-        print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage})")
-    return 0
+        return status
+    units = summary["units"]
+    rows = [(key, value, "" if units.get(key) == "1" else units.get(key, ""))
+            for key, value in summary.items()
+            if not isinstance(value, (dict, list)) and key != "units"]
+    print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage})")
+    if not summary["success"]:
+        print(f"FLIGHT FAILED: {', '.join(summary['failure_causes'])}")
+    if not summary["hinge_in_range"]:
+        print(f"HINGE RANGE EXCEEDED: q went {math.degrees(summary['hinge_min']):.4g} .. "
+              f"{math.degrees(summary['hinge_max']):.4g} deg")
+    elif summary["hinge_stop_hit"]:
+        print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
+    for path in summary["outputs"].values():
+        if path is not None:
+            print(f"wrote {path}")
+    return status
 
-
-_UNITS = {"flight_time": "s", "touchdown_time": "s", "touchdown_pitch_error": "rad",
-          "touchdown_pitch": "rad", "touchdown_body_rate": "rad/s",
-          "touchdown_hinge_angle": "rad", "touchdown_hinge_rate": "rad/s",
-          "touchdown_com_height": "m", "hinge_min": "rad", "hinge_max": "rad", "q_min": "rad",
-          "q_max": "rad", "peak_torque": "N m", "peak_commanded_torque": "N m",
-          "peak_motor_speed": "rad/s", "torque_limit": "N m", "initial_momentum": "kg m^2/s",
-          "momentum_drift": "kg m^2/s", "natural_rotation": "rad", "control_rate": "Hz",
-          "noise": "rad", "delay": "s", "wall_time": "s"}

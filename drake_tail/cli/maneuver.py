@@ -2,9 +2,13 @@
 
 Values come, in order of precedence, from the explicit flags, then the ``--scenario`` YAML file
 (a :class:`~drake_tail.io.scenarios.ManeuverScenario`), then the paper's defaults (the paper's
-tail at r = 0.4 m, a 10 deg body rotation in 0.2 s from rest with the tail straight down). The
-run and its files (``--plot``, ``--html``, written only after the simulation succeeded) are
-:func:`drake_tail.apps.maneuver.run_maneuver`.
+tail at r = 0.4 m, a 10 deg body rotation in 0.2 s from rest with the tail straight down). With
+``--robot`` the design, the motor and the hinge range come from the robot file (the design and
+actuator flags override it). The run and its files (``--plot``, ``--html``, ``--csv``, written
+only after the simulation succeeded) are :func:`drake_tail.apps.maneuver.run_maneuver`.
+
+Exit codes: 0 done, 1 the motion left the hinge range or ran into an enforced stop (said in the
+output), 2 bad flags.
 """
 
 import dataclasses
@@ -15,6 +19,7 @@ from drake_tail.apps.maneuver import run_maneuver
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
+    add_robot_flags,
     check_output_path,
     figure_suffixes,
     finite,
@@ -22,8 +27,10 @@ from drake_tail.cli.common import (
     params_from_args,
     print_json,
     print_table,
+    robot_from_args,
 )
 from drake_tail.drake.diagrams import CONTROLLERS
+from drake_tail.drake.maneuver import SUMMARY_UNITS
 from drake_tail.io.scenarios import ManeuverScenario, load_scenario
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
@@ -63,12 +70,16 @@ def register(subparsers) -> None:
                             "unlimited (default unlimited)")
     group.add_argument("--scenario", default=None, metavar="FILE.yaml",
                        help="a ManeuverScenario YAML file (design, controller, dtheta_deg, ...)")
+    add_robot_flags(parser)
     out = parser.add_argument_group("output")
     out.add_argument("--json", action="store_true", help="print the summary as JSON")
     out.add_argument("--plot", default=None, metavar="FILE.png",
                      help="write the time histories (angles, torque, motor speed) to a figure")
     out.add_argument("--html", default=None, metavar="FILE.html",
                      help="write a self-contained Meshcat replay of the maneuver")
+    out.add_argument("--csv", default=None, metavar="FILE.csv",
+                     help="write the time history (time, theta, q, rates, torque asked and "
+                          "applied, rotor speed, current) to a CSV file, SI units")
     parser.set_defaults(func=run)
 
 
@@ -99,46 +110,59 @@ def resolve(args) -> ManeuverScenario:
     def pick(flag_value, scenario_value):
         return scenario_value if flag_value is None else flag_value
 
+    def name(flag, key, flag_value):  # blame the flag only if it was given
+        return flag if flag_value is not None or args.scenario is None else \
+            f"{key} (--scenario {args.scenario})"
+
     torque_limit = pick(args.torque_limit, scenario.torque_limit)
     if torque_limit is not None and (math.isnan(torque_limit) or torque_limit <= 0):
-        raise CliError(f"--torque-limit = {torque_limit:g}: accepted range > 0 N m "
+        raise CliError(f"{name('--torque-limit', 'torque_limit', args.torque_limit)} = "
+                       f"{torque_limit:g}: accepted range > 0 N m "
                        "(or 'none' for unlimited)")
     return dataclasses.replace(
         scenario, design=params, controller=pick(args.controller, scenario.controller),
-        dtheta_deg=finite("--dtheta-deg", pick(args.dtheta_deg, scenario.dtheta_deg)),
-        duration=finite("--duration", pick(args.duration, scenario.duration), positive=True),
-        q0_deg=finite("--q0-deg", pick(args.q0_deg, scenario.q0_deg)),
-        body_rate=finite("--body-rate", pick(args.body_rate, scenario.body_rate)),
-        tail_sweep_deg=finite("--tail-sweep-deg",
+        dtheta_deg=finite(name("--dtheta-deg", "dtheta_deg", args.dtheta_deg),
+                          pick(args.dtheta_deg, scenario.dtheta_deg)),
+        duration=finite(name("--duration", "duration", args.duration),
+                        pick(args.duration, scenario.duration), positive=True),
+        q0_deg=finite(name("--q0-deg", "q0_deg", args.q0_deg),
+                      pick(args.q0_deg, scenario.q0_deg)),
+        body_rate=finite(name("--body-rate", "body_rate", args.body_rate),
+                         pick(args.body_rate, scenario.body_rate)),
+        tail_sweep_deg=finite(name("--tail-sweep-deg", "tail_sweep_deg", args.tail_sweep_deg),
                               pick(args.tail_sweep_deg, scenario.tail_sweep_deg)),
         torque_limit=None if torque_limit is None or math.isinf(torque_limit) else torque_limit)
 
 
-_UNITS = {
-    "duration": "s", "simulated_time": "s", "initial_momentum": "kg m^2/s",
-    "peak_torque": "N m", "peak_commanded_torque": "N m", "peak_motor_speed": "rad/s",
-    "peak_power": "W", "tail_sweep": "rad", "body_rotation": "rad",
-    "final_body_angle_error": "rad", "final_hinge_angle_error": "rad",
-    "final_body_rate": "rad/s", "final_hinge_rate": "rad/s", "tracking_error": "rad",
-    "momentum_drift": "kg m^2/s", "hinge_angle_min": "rad", "hinge_angle_max": "rad",
-    "torque_limit": "N m",
-}
-_TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "peak_motor_speed",
-               "peak_power", "body_rotation", "tail_sweep", "final_body_angle_error",
-               "final_hinge_angle_error", "tracking_error", "momentum_drift", "torque_limit",
-               "saturated", "singular")
+_UNITS = SUMMARY_UNITS
+_TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "peak_motor_torque",
+               "peak_hinge_rate", "peak_rotor_speed", "peak_motor_speed", "peak_power",
+               "body_rotation",
+               "hinge_sweep", "final_body_angle_error", "final_hinge_angle_error",
+               "tracking_error", "momentum_drift", "torque_limit", "saturated", "gear_ratio",
+               "reflected_inertia", "motor_envelope_exceeded", "peak_current", "energy",
+               "hinge_angle_min", "hinge_angle_max", "hinge_range_exceeded", "hinge_stop_hit",
+               "singular")
 
 
 def run(args) -> int:
     scenario = resolve(args)
+    robot = robot_from_args(args)
+    motor = hinge = None
+    if robot is not None:
+        scenario = dataclasses.replace(scenario, design=robot.params())
+        motor, hinge = robot.motor_model(), robot.hinge_range()
     plot = None if args.plot is None else check_output_path("--plot", args.plot,
                                                             figure_suffixes())
     html = None if args.html is None else check_output_path("--html", args.html,
                                                             {"html", "htm"})
-    summary = run_maneuver(scenario=scenario, plot=plot, html=html, scenario_file=args.scenario)
+    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, motor=motor,
+                           hinge=hinge, scenario_file=args.scenario, robot_file=args.robot)
+    status = 1 if summary["hinge_range_exceeded"] or summary["hinge_stop_hit"] else 0
     if args.json:
         print_json(summary)
-        return 0
+        return status
     p, inputs = scenario.design, summary["inputs"]
     title = (f"maneuver: {p.appendage} (m0 = {p.m0:g} kg, I0 = {p.I0:g} kg m^2, m1 = {p.m1:g} kg, "
              f"I1 = {p.I1:g} kg m^2, r = {p.r:g} m, l = {p.l:g} m), {inputs['controller']}, "
@@ -152,10 +176,18 @@ def run(args) -> int:
             value = "unlimited"
         if isinstance(value, bool):
             value = "yes" if value else "no"
-        rows.append((key, value, _UNITS.get(key, "") if not isinstance(value, str) else ""))
+        unit = _UNITS.get(key, "") if not isinstance(value, str) else ""
+        rows.append((key, value, "" if unit == "1" else unit))
     rows.append(("wall_time", summary["wall_time"], "s"))
     print_table(rows, title=title)
+    if summary["hinge_range_exceeded"]:
+        print(f"HINGE RANGE EXCEEDED: q went {math.degrees(summary['hinge_angle_min']):.4g} .. "
+              f"{math.degrees(summary['hinge_angle_max']):.4g} deg")
+    elif summary["hinge_stop_hit"]:
+        print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
+    if summary["motor_envelope_exceeded"]:
+        print("MOTOR ENVELOPE EXCEEDED: the torque asked for was clipped to the motor's line")
     for path in summary["outputs"].values():
         if path is not None:
             print(f"wrote {path}")
-    return 0
+    return status

@@ -6,22 +6,26 @@ import argparse
 import math
 import os
 
+from drake_tail.analysis.monte_carlo import DEFAULT_CHUNK_SIZE, ENGINES
 from drake_tail.apps.montecarlo import run_monte_carlo
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
+    add_robot_flags,
     finite,
     print_json,
     print_table,
+    robot_from_args,
     scheduler_errors,
 )
 from drake_tail.cli.flight import add_control_flags, control_fields
-from drake_tail.drake.flight import FlightScenario
+from drake_tail.drake.flight import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model.params import paper_preset
 
 __all__ = ["register", "run"]
 
 DEFAULT_RATE = 1000.0
+MAX_FLIGHTS = 100_000  # flights of one study
 
 DESCRIPTION = f"""\
 Monte Carlo robustness of the flight phase (see `drake-tail flight`): per sample, the controller's
@@ -30,9 +34,18 @@ m1, l (tail) or rho (wheel), I0 and r are each multiplied by (1 + e), e uniform 
 (--rate-error), and the measurements get Gaussian noise of each --noise-levels std [rad]. Every
 draw is made up front from --seed and shared by the appendages and noise levels, so the results do
 not depend on the scheduling. A flight succeeds when |touchdown pitch error| < --tolerance-deg and
-the hinge stayed in its range. Writes OUT/flights.csv (every input and output, one row per
-flight), OUT/statistics.csv, OUT/touchdown_error_histogram.png and OUT/success_rate.png.
-Control defaults to {DEFAULT_RATE:g} Hz sampled control."""
+the hinge stayed in its range, |touchdown body rate| < --rate-tolerance and the motor never
+left its envelope; the statistics count each failure cause. --rate-error-abs A adds an absolute
+lift-off rate error, uniform in [-A, A] rad/s (normal with std A).
+
+Engines: --engine batch (default) flies chunks of --chunk-size flights at once on the reduced
+model with the Diagram's loop (zero-order hold, pre-drawn noise, delay, motor envelope, exact
+touchdown); --engine drake flies each on the Drake Diagram. --verify K re-flies K batch samples
+(the worst touchdown pitch error and K - 1 seeded random ones) on the Diagram and reports the
+largest differences. Chunks (or flights) are the tasks of the local pool or the Dask cluster
+(--scheduler). Writes OUT/flights.csv (every input and output, one row per flight),
+OUT/statistics.csv, OUT/verification.csv (with --verify), OUT/touchdown_error_histogram.png and
+OUT/success_rate.png. Control defaults to {DEFAULT_RATE:g} Hz sampled control."""
 
 
 def _noise_levels(text):
@@ -41,8 +54,9 @@ def _noise_levels(text):
     except ValueError:
         raise argparse.ArgumentTypeError(
             f"{text!r}: give comma-separated noise stds in rad, e.g. 0,0.005,0.01") from None
-    if not levels or any(not (math.isfinite(v) and v >= 0) for v in levels):
-        raise argparse.ArgumentTypeError(f"{text!r}: each noise level must be a number >= 0 rad")
+    if not levels or any(not (math.isfinite(v) and 0 <= v <= 1) for v in levels):
+        raise argparse.ArgumentTypeError(f"{text!r}: each noise level must be a number in "
+                                         "0 .. 1 rad")
     return levels
 
 
@@ -64,48 +78,156 @@ def register(subparsers) -> None:
                        help="relative error level of the lift-off pitch rate (0.1)")
     group.add_argument("--distribution", choices=("uniform", "normal"), default="uniform",
                        help="error distribution (uniform in [-E, E], or normal with std E)")
+    group.add_argument("--rate-error-abs", type=float, default=0.0, metavar="RAD_S",
+                       help="absolute error level of the lift-off pitch rate [rad/s] (0)")
     group.add_argument("--tolerance-deg", type=float, default=1.0,
                        help="success tolerance on |touchdown pitch error| [deg] (1)")
+    group.add_argument("--rate-tolerance", type=float, default=DEFAULT_RATE_TOLERANCE,
+                       metavar="RAD_S",
+                       help="success tolerance on |touchdown body rate| [rad/s] "
+                            f"({DEFAULT_RATE_TOLERANCE:g})")
+    group = parser.add_argument_group("lift-off and maneuver (default: the phase's)")
+    group.add_argument("--flight-time", type=float, default=None, metavar="S",
+                       help="flight time [s] (> 0): sets the lift-off vz")
+    group.add_argument("--vz", type=float, default=None, metavar="M_S",
+                       help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
+    group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
+                       help="planned lift-off pitch rate [rad/s] (default: the phase's omega)")
+    group.add_argument("--pitch-error-deg", type=float, default=None, metavar="DEG",
+                       help="lift-off pitch error [deg] to correct (the body must land at 0)")
+    group.add_argument("--maneuver-time", type=float, default=None, metavar="S",
+                       help="the correction's duration [s], at most the flight time; the body "
+                            "then holds its attitude until touchdown (default: the whole flight)")
+    add_robot_flags(parser, hinge_range_flags=False)
+    group = parser.add_argument_group("engine")
+    group.add_argument("--engine", choices=ENGINES, default="batch",
+                       help="batch: many flights at once on the reduced model (default); "
+                            "drake: each flight on the Drake Diagram")
+    group.add_argument("--verify", type=int, default=0, metavar="K",
+                       help="re-fly K batch samples on the Drake Diagram and report the "
+                            "largest differences (0)")
+    group.add_argument("--chunk-size", type=int, default=DEFAULT_CHUNK_SIZE, metavar="N",
+                       help=f"flights per batch task ({DEFAULT_CHUNK_SIZE})")
     add_control_flags(parser, default_rate=DEFAULT_RATE)
     add_execution_flags(parser, default_out="montecarlo", json_help="print the statistics as JSON")
     parser.set_defaults(func=run)
 
 
+def _liftoff_fields(args) -> dict:
+    """FlightScenario fields of the lift-off and maneuver flags (CliError naming a bad one)."""
+    fields = {}
+    for flag, key, field, positive in (("--flight-time", "flight_time", "time_of_flight", True),
+                                       ("--vz", "vz", "vz", False),
+                                       ("--body-rate", "body_rate", "body_rate", False),
+                                       ("--maneuver-time", "maneuver_time", "maneuver_time",
+                                        True)):
+        value = getattr(args, key)
+        if value is not None:
+            fields[field] = finite(flag, value, positive=positive)
+    if args.pitch_error_deg is not None:
+        fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
+        fields["touchdown_pitch"] = 0.0
+    return fields
+
+
+def _designs(args, appendages, fields) -> tuple:
+    """``(appendages, designs, fields)``: the paper's presets, or the robot of ``--robot`` and
+    the actuator flags (each flag overriding the file, as in ``drake-tail flight``): its design,
+    motor and, from a robot file, its hinge range (the hinge flags overriding it)."""
+    robots = {}
+    for appendage in appendages:
+        flags = argparse.Namespace(**vars(args))
+        flags.appendage = None if args.robot is not None and args.appendage == "both" else (
+            appendage)
+        robot = robot_from_args(flags, hinge_flags_make_a_robot=False)
+        if robot is None:
+            return appendages, {a: paper_preset(a) for a in appendages}, fields
+        robots[robot.appendage.type] = robot
+        if args.robot is not None:
+            break
+    first = next(iter(robots.values()))
+    fields = dict(fields, motor=first.motor_model(), hinge_enforce=first.hinge_range().enforce)
+    if args.robot is not None:
+        hinge = first.hinge_range()
+        fields.setdefault("q_min", hinge.q_min)
+        fields.setdefault("q_max", hinge.q_max)
+    return tuple(robots), {a: r.params() for a, r in robots.items()}, fields
+
+
 def run(args) -> int:
     if args.samples < 1:
         raise CliError(f"--samples = {args.samples}: accepted range >= 1")
+    flights = args.samples * len(args.noise_levels) * (2 if args.appendage == "both" else 1)
+    if flights > MAX_FLIGHTS:  # every task is drawn up front: memory and time grow with them
+        raise CliError(f"--samples = {args.samples}: {flights} flights (samples x noise levels x "
+                       f"appendages); accepted at most {MAX_FLIGHTS}")
     if args.processes is not None and args.processes < 1:
         raise CliError(f"--processes = {args.processes}: accepted range >= 1")
     finite("--model-error", args.model_error, nonnegative=True)
     finite("--rate-error", args.rate_error, nonnegative=True)
+    finite("--rate-error-abs", args.rate_error_abs, nonnegative=True)
     finite("--tolerance-deg", args.tolerance_deg, positive=True)
+    finite("--rate-tolerance", args.rate_tolerance, positive=True)
+    if args.verify < 0:
+        raise CliError(f"--verify = {args.verify}: accepted range >= 0")
+    if args.verify and args.engine != "batch":
+        raise CliError("--verify: re-flying samples on the Drake Diagram checks the batch "
+                       "engine; use it with --engine batch")
+    if args.chunk_size < 1:
+        raise CliError(f"--chunk-size = {args.chunk_size}: accepted range >= 1")
     if not 0 <= args.seed < 2 ** 63:
         raise CliError(f"--seed = {args.seed}: accepted range >= 0")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise CliError(f"--out {args.out}: exists and is not a folder")
-    fields = control_fields(args, default_rate=DEFAULT_RATE)
+    fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **_liftoff_fields(args))
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
+    appendages, designs, fields = _designs(args, appendages, fields)
+    if args.engine == "batch" and fields.get("hinge_enforce"):
+        raise CliError("--enforce-hinge-range: enforced stops are a joint limit of the Drake "
+                       "plant, which the batch engine has not; use --engine drake")
     with scheduler_errors(args.scheduler):
         # Check the shared scenario once here, so a bad flag is an error and not N failed rows.
         for appendage in appendages:
-            FlightScenario(params=paper_preset(appendage), **fields).resolved()
+            FlightScenario(params=designs[appendage], **fields).resolved()
         result = run_monte_carlo(
             args.out, samples=args.samples, seed=args.seed, appendages=appendages,
+            designs=designs,
             noise_levels=args.noise_levels, model_error=args.model_error,
-            rate_error=args.rate_error, distribution=args.distribution,
-            tolerance=math.radians(args.tolerance_deg), scheduler=args.scheduler,
-            processes=args.processes, progress=not args.no_progress, **fields)
+            rate_error=args.rate_error, rate_error_abs=args.rate_error_abs,
+            distribution=args.distribution, tolerance=math.radians(args.tolerance_deg),
+            rate_tolerance=args.rate_tolerance, engine=args.engine, verify=args.verify,
+            chunk_size=args.chunk_size, scheduler=args.scheduler, processes=args.processes,
+            progress=not args.no_progress, **fields)
+    verification = None
+    if result.verification is not None:
+        verification = {key: value for key, value in result.verification.items()
+                        if key != "flights"}
     if args.json:
-        print_json({"statistics": result.statistics, "wall_time": result.wall_time,
-                    "files": {key: str(value) for key, value in result.files.items()}})
+        out = {"engine": result.engine, "statistics": result.statistics,
+               "wall_time": result.wall_time,
+               "files": {key: str(value) for key, value in result.files.items()}}
+        if verification is not None:
+            out["verification"] = verification
+        print_json(out)
         return 0
-    print(f"drake-tail montecarlo: {len(result.rows)} flights in {result.wall_time:.1f} s; "
-          f"tables and plots in {args.out}")
+    print(f"drake-tail montecarlo: {len(result.rows)} flights on the {result.engine} engine in "
+          f"{result.wall_time:.1f} s; tables and plots in {args.out}")
+    if verification is not None:
+        print_table([
+            ("samples", verification["samples"], ""),
+            ("max_pitch_difference", verification["max_pitch_difference"], "rad"),
+            ("max_hinge_difference", verification["max_hinge_difference"], "rad"),
+            ("max_peak_torque_difference", verification["max_peak_torque_difference"], "N m"),
+            ("verdict_mismatches", verification["verdict_mismatches"], "flights"),
+        ], title="verification against the Drake Diagram:")
     for group in result.statistics:
         print_table([
             ("samples", group["samples"], ""),
             ("success_rate", group["success_rate"], ""),
             ("hinge_out_of_range", group["hinge_out_of_range"], "flights"),
+            ("motor_envelope_exceeded", group["motor_envelope_exceeded"], "flights"),
+            ("pitch_out_of_tolerance", group["pitch_out_of_tolerance"], "flights"),
+            ("rate_out_of_tolerance", group["rate_out_of_tolerance"], "flights"),
             ("failed_flights", group["failed_flights"], "flights"),
             ("pitch_error_mean", group["pitch_error_mean"], "rad"),
             ("pitch_error_std", group["pitch_error_std"], "rad"),

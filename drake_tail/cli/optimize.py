@@ -6,6 +6,11 @@ hinge-speed limit, a DC-motor line and a hinge range; then the plan is tracked i
 the URDF MultibodyPlant with the torque limit active, and every limit is checked there
 (:func:`drake_tail.apps.optimize.run_optimize`).
 
+With ``--robot`` (or the actuator flags) the design, the motor and the hinge range are the
+robot's: the plan's model carries the reflected inertia N^2 J_m, its limits are the motor's line
+at its gear ratio (:meth:`~drake_tail.model.limits.ActuatorLimits.from_motor`, plus any
+``--torque-limit``/``--speed-limit``) and the closed-loop check runs with the motor's envelope.
+
 Exit codes: 0 a feasible plan (and, unless ``--no-check``, the closed-loop check ran), 1 the
 request is infeasible (the reason is printed; ``--json`` still prints the document), 2 bad flags.
 """
@@ -16,14 +21,17 @@ from drake_tail.apps.optimize import run_optimize
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
+    add_robot_flags,
     check_output_path,
     figure_suffixes,
     finite,
     params_from_args,
     print_json,
     print_table,
+    robot_from_args,
 )
 from drake_tail.model.limits import ActuatorLimits
+from drake_tail.model.robot import HingeRange
 
 __all__ = ["register", "resolve", "run"]
 
@@ -64,6 +72,7 @@ def register(subparsers) -> None:
                         help="hinge range lower stop [deg]")
     limits.add_argument("--q-max-deg", type=float, default=None, metavar="DEG",
                         help="hinge range upper stop [deg]")
+    add_robot_flags(parser, hinge_range_flags=False)
     solve = parser.add_argument_group("solver")
     solve.add_argument("--knots", type=int, default=41, help="knots of the first solve (41)")
     solve.add_argument("--refine-knots", type=int, default=61,
@@ -78,6 +87,9 @@ def register(subparsers) -> None:
                      help="write the plan (and the closed-loop run) to a figure")
     out.add_argument("--html", default=None, metavar="FILE.html",
                      help="write a self-contained Meshcat replay of the closed-loop run")
+    out.add_argument("--csv", default=None, metavar="FILE.csv",
+                     help="write the closed-loop run's time history (the plan's with "
+                          "--no-check) to a CSV file, SI units")
     parser.set_defaults(func=run)
 
 
@@ -103,8 +115,30 @@ def resolve(args) -> dict:
     Raises:
         CliError: naming the bad flag.
     """
-    params = params_from_args(args)
+    robot = robot_from_args(args, hinge_flags_make_a_robot=False)
+    params = robot.params() if robot is not None else params_from_args(args)
     limits = _limits_from_args(args)
+    motor = hinge = None
+    if robot is not None:
+        motor = robot.motor_model()
+        hinge = robot.hinge_range()
+        q_min = limits.q_min if limits.q_min is not None else hinge.q_min
+        q_max = limits.q_max if limits.q_max is not None else hinge.q_max
+        if motor is not None:
+            if limits.has_motor_line:
+                raise CliError("--stall-torque/--free-speed: the motor line comes from the "
+                               "robot's motor (its gear ratio, stall torque and free speed); "
+                               "drop them or the motor")
+            limits = ActuatorLimits.from_motor(motor, q_min=q_min, q_max=q_max,
+                                               torque_limit=limits.torque_limit,
+                                               speed_limit=limits.speed_limit)
+        else:
+            limits = ActuatorLimits(
+                torque_limit=limits.torque_limit, speed_limit=limits.speed_limit,
+                q_min=None if not math.isfinite(q_min) else q_min,
+                q_max=None if not math.isfinite(q_max) else q_max)
+        hinge = HingeRange(-math.inf if limits.q_min is None else limits.q_min,
+                           math.inf if limits.q_max is None else limits.q_max, hinge.enforce)
     dtheta_deg = finite("--dtheta-deg", args.dtheta_deg)
     q0_deg = finite("--q0-deg", args.q0_deg)
     body_rate = finite("--body-rate", args.body_rate)
@@ -127,7 +161,8 @@ def resolve(args) -> dict:
         raise CliError("--dtheta-deg = 0 from rest: nothing to optimize")
     return dict(params=params, objective=args.objective, dtheta=math.radians(dtheta_deg),
                 duration=duration, q0=math.radians(q0_deg), body_rate=body_rate, limits=limits,
-                num_knots=args.knots, refine_knots=args.refine_knots or None, solver=args.solver)
+                num_knots=args.knots, refine_knots=args.refine_knots or None, solver=args.solver,
+                motor=motor, hinge=hinge)
 
 
 def run(args) -> int:
@@ -136,7 +171,8 @@ def run(args) -> int:
                                                             figure_suffixes())
     html = None if args.html is None else check_output_path("--html", args.html,
                                                             {"html", "htm"})
-    summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html)
+    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html, csv=csv)
     if args.json:
         print_json(summary)
         return 0 if summary["feasible"] else 1
@@ -152,6 +188,8 @@ def run(args) -> int:
              ""),
             ("duration", summary["duration"], "s"), ("peak_torque", summary["peak_torque"], "N m"),
             ("peak_motor_speed", summary["peak_motor_speed"], "rad/s"),
+            ("peak_rotor_speed", summary["peak_rotor_speed"], "rad/s"),
+            ("gear_ratio", summary["gear_ratio"], ""),
             ("energy (int tau^2 dt)", summary["energy"], "N^2 m^2 s"),
             ("positive_work", summary["positive_work"], "J"),
             ("active_limits", ", ".join(summary["active_limits"]) or "none", ""),

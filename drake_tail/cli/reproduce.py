@@ -1,8 +1,9 @@
 """``drake-tail reproduce``: the paper's figures, tables, claims and replay into a folder
-(:func:`drake_tail.apps.reproduce.reproduce`)."""
+(:func:`drake_tail.apps.reproduce.reproduce`). The folder is replaced as a whole: after any
+interruption it holds the previous complete set or the new one (``MANIFEST.json`` names the
+run)."""
 
 from drake_tail.apps.reproduce import reproduce
-from drake_tail.cli.common import CliError
 
 __all__ = ["register", "run"]
 
@@ -13,17 +14,16 @@ def register(subparsers) -> None:
         description="Regenerate the paper's Fig. 3, Fig. 4, Table I, the design formulas "
                     "(eqs. 12-15), the holonomy classification (III.C), the conclusions of "
                     "section VI (computed) and a self-contained HTML replay.")
-    parser.add_argument("--out", default="results", help="output folder (default results/)")
+    parser.add_argument("--out", default="results",
+                        help="output folder, replaced as a whole by the new set (default "
+                             "results/)")
     parser.add_argument("--no-html", action="store_true", help="skip the Meshcat HTML replay")
     parser.add_argument("--quiet", action="store_true", help="no progress messages")
     parser.set_defaults(func=run)
 
 
 def run(args) -> int:
-    try:
-        summary = reproduce(args.out, quiet=args.quiet, html=not args.no_html)
-    except OSError as err:
-        raise CliError(f"--out {args.out}: {err}") from None
+    summary = reproduce(args.out, quiet=args.quiet, html=not args.no_html)
     confirmed = sum(c["confirmed"] for c in summary["claims"].values())
     print(f"wrote {args.out}/ ({summary['elapsed_s']:.1f} s): {confirmed} of "
           f"{len(summary['claims'])} conclusions of section VI confirmed; see {args.out}/REPORT.md")

@@ -18,8 +18,12 @@ from drake_tail.cli.common import (
     print_table,
     scheduler_errors,
 )
+from drake_tail.io.robot_file import load_robot
+from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["register", "run"]
+__all__ = ["MAX_DESIGNS", "register", "run"]
+
+MAX_DESIGNS = 100_000  # designs per appendage
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body
@@ -32,7 +36,13 @@ its hinge offset, ideal tracking, exact peaks) next to the r = 0 formulas of eqs
 diagram, in parallel (local 'spawn' pool, or --scheduler ADDRESS for Dask). Writes into --out:
 screening.csv, verification.csv (every input and output), sweep_torque_speed.png (torque and speed
 against mass and size, tail vs wheel, the side of --torque-limit / --speed-limit that meets them
-shaded), sweep_feasible.png, sweep_verification.png and summary.json."""
+shaded), sweep_feasible.png, sweep_verification.png and summary.json.
+
+With --robot FILE.yaml the body (m0, I0) is the robot's, its motor gives the limits at the hinge
+(torque limit N x stall torque, speed limit free speed / N: the box of the motor's line, so a
+design inside it may still need more than the line allows at its peak speed; check it with
+`drake-tail maneuver --robot`) and its hinge range the tails' largest sweep; the explicit flags
+override the file."""
 
 
 def _values(text):
@@ -46,7 +56,8 @@ def _values(text):
             start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
             if num < 1:
                 raise ValueError
-            values = [float(v) for v in np.linspace(start, stop, num)]
+            # 12 significant digits: the grid the user wrote (0.1, not 0.09999999999999999)
+            values = [float(f"{v:.12g}") for v in np.linspace(start, stop, num)]
         else:
             values = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
@@ -77,29 +88,60 @@ def register(subparsers) -> None:
     for key, flag, what in _GRID_FLAGS:
         group.add_argument(flag, type=_values, default=None, metavar="A,B,..|START:STOP:N",
                            dest=f"grid_{key}", help=f"grid of {what}")
-    group.add_argument("--m0", type=float, default=40.0, help="body mass [kg] (40)")
-    group.add_argument("--I0", type=float, default=2.0,
-                       help="body pitch inertia about its CoM [kg m^2] (2)")
+    group.add_argument("--m0", type=float, default=None,
+                       help="body mass [kg] (the robot's, else 40)")
+    group.add_argument("--I0", type=float, default=None,
+                       help="body pitch inertia about its CoM [kg m^2] (the robot's, else 2)")
+    group.add_argument("--robot", default=None, metavar="FILE.yaml",
+                       help="a robot file: its body, motor limits and hinge range")
     group.add_argument("--dtheta-deg", type=float, default=10.0, metavar="DEG",
                        help="body rotation [deg] (10)")
     group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
                        help="initial hinge angle [deg]; 0 straight back, +90 straight down (90)")
     group = parser.add_argument_group("limits (feasible region)")
-    group.add_argument("--torque-limit", type=limit_value, default=math.inf, metavar="NM",
-                       help="motor torque limit [N m] (default none)")
-    group.add_argument("--speed-limit", type=limit_value, default=math.inf, metavar="RAD_S",
-                       help="motor (hinge) speed limit [rad/s] (default none)")
+    group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
+                       help="motor torque limit [N m] (default: the robot's motor, else none)")
+    group.add_argument("--speed-limit", type=limit_value, default=None, metavar="RAD_S",
+                       help="motor (hinge) speed limit [rad/s] (default: the robot's motor, "
+                            "else none)")
     group.add_argument("--q-range-deg", type=limit_value, default=None, metavar="DEG",
                        help="tails: largest hinge sweep [deg] (default none)")
     group = parser.add_argument_group("verification")
     group.add_argument("--verify", type=int, default=0, metavar="N",
                        help="closed-loop Drake simulations of N screened designs (default 0)")
+    group.add_argument("--engine", choices=("drake", "batch"), default="drake",
+                       help="closed-loop checks on the Drake Diagram (default) or, for "
+                            "body-angle maneuvers, all at once on the batch engine")
     add_execution_flags(parser, default_out="sweep", json_help="print the summary as JSON")
     parser.set_defaults(func=run)
 
 
+def _apply_robot(args) -> None:
+    """Fill the unset body, limit and range flags from ``--robot`` (or the defaults)."""
+    robot = None
+    if args.robot is not None:
+        try:
+            robot = load_robot(args.robot)
+        except DrakeTailError as err:
+            raise CliError(f"--robot {args.robot}: {err}") from None
+    motor = None if robot is None else robot.motor_model()
+    if args.m0 is None:
+        args.m0 = 40.0 if robot is None else robot.body.m0
+    if args.I0 is None:
+        args.I0 = 2.0 if robot is None else robot.body.I0
+    if args.torque_limit is None:
+        args.torque_limit = math.inf if motor is None else motor.hinge_stall_torque
+    if args.speed_limit is None:
+        args.speed_limit = math.inf if motor is None else motor.hinge_free_speed
+    if args.q_range_deg is None and robot is not None and args.appendage != "wheel":
+        hinge = robot.hinge_range()
+        if math.isfinite(hinge.q_min) and math.isfinite(hinge.q_max):
+            args.q_range_deg = math.degrees(hinge.q_max - hinge.q_min)
+
+
 def _options(args) -> dict:
     """design_sweep keyword arguments from the flags (CliError naming a bad flag)."""
+    _apply_robot(args)
     grid = {key: getattr(args, f"grid_{key}") for key, _, _ in _GRID_FLAGS
             if getattr(args, f"grid_{key}") is not None}
     if grid and args.samples is not None:
@@ -107,6 +149,14 @@ def _options(args) -> dict:
                        + ", ".join(flag for _, flag, _ in _GRID_FLAGS) + "), not both")
     if args.samples is not None and args.samples < 1:
         raise CliError(f"--samples = {args.samples}: accepted range >= 1")
+    # memory and time grow with the designs (~3 kB and ~0.3 ms each): refuse what cannot end
+    if args.samples is not None and args.samples > MAX_DESIGNS:
+        raise CliError(f"--samples = {args.samples}: accepted range 1 .. {MAX_DESIGNS} per "
+                       "appendage (each design takes ~3 kB of memory)")
+    if grid and math.prod(len(v) for v in grid.values()) > MAX_DESIGNS:
+        raise CliError(f"{', '.join(flag for key, flag, _ in _GRID_FLAGS if key in grid)}: the "
+                       f"grid has {math.prod(len(v) for v in grid.values())} designs per "
+                       f"appendage; accepted at most {MAX_DESIGNS}")
     for key, flag, _ in _GRID_FLAGS:
         values = grid.get(key, ())
         if key == "r":
@@ -116,6 +166,9 @@ def _options(args) -> dict:
             raise CliError(f"{flag}: values must be > 0")
     if args.verify < 0:
         raise CliError(f"--verify = {args.verify}: accepted range >= 0")
+    if args.verify == 0 and args.scheduler is not None:
+        raise CliError("--scheduler: only the closed-loop verification runs on Dask; give "
+                       "--verify N > 0 (or drop --scheduler)")
     if args.processes is not None and args.processes < 1:
         raise CliError(f"--processes = {args.processes}: accepted range >= 1")
     if not 0 <= args.seed < 2 ** 63:
@@ -141,7 +194,8 @@ def _options(args) -> dict:
                 q0=math.radians(args.q0_deg), torque_limit=args.torque_limit,
                 speed_limit=args.speed_limit,
                 q_range=None if args.q_range_deg is None else math.radians(args.q_range_deg),
-                verify=args.verify, scheduler=args.scheduler, processes=args.processes,
+                verify=args.verify, engine=args.engine, scheduler=args.scheduler,
+                processes=args.processes,
                 progress=not args.no_progress, out=args.out)
 
 
@@ -151,7 +205,8 @@ def run(args) -> int:
         result = design_sweep(**options)
     summary = result.summary()
     if args.json:
-        print_json(summary)
+        print_json({**summary, "units": {"timing": "s", "designs_per_second": "1/s",
+                                         "worst_relative_difference": "1 (relative)"}})
         return 0
     t = summary["timing"]
     print(f"drake-tail sweep: {summary['designs']} designs screened in {t['screening']:.2f} s, "

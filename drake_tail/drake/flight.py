@@ -149,6 +149,8 @@ class FlightScenario:
         delay: measurement delay [s] (a whole number of control periods).
         torque_limit: hinge effort limit [N m] (``None``: unlimited).
         liftoff_rate_error: relative error of the true lift-off rate w.r.t. the planned one.
+        liftoff_rate_offset: absolute error of the true lift-off rate [rad/s]: the body leaves
+            at ``body_rate (1 + liftoff_rate_error) + liftoff_rate_offset``.
         seed: noise seed (uint32).
         gains: PD gains (default :func:`~drake_tail.drake.controllers.gains_for_duration` of the
             maneuver time).
@@ -183,6 +185,7 @@ class FlightScenario:
     delay: float = 0.0
     torque_limit: "float | None" = None
     liftoff_rate_error: float = 0.0
+    liftoff_rate_offset: float = 0.0
     seed: int = 0
     gains: "Gains | None" = None
     touchdown_detection: str = "exact"
@@ -238,15 +241,16 @@ class FlightScenario:
         if s.touchdown_height is None:
             s.touchdown_height = s.com_height
         if s.time_of_flight is not None:
-            if s.vz is not None:
-                raise FlightError("time_of_flight and vz: give one of the two (each sets the "
-                                  "other)", field="time_of_flight")
             t = s.time_of_flight
             if not (math.isfinite(t) and t > 0):
                 raise FlightError(f"time_of_flight = {t}: accepted range > 0 s",
                                   field="time_of_flight")
             # z_td = z0 + vz t - g t^2 / 2
-            s.vz = (float(s.touchdown_height) - float(s.com_height)) / t + GRAVITY * t / 2
+            vz = (float(s.touchdown_height) - float(s.com_height)) / t + GRAVITY * t / 2
+            if s.vz is not None and not math.isclose(s.vz, vz, rel_tol=1e-12, abs_tol=1e-12):
+                raise FlightError("time_of_flight and vz: give one of the two (each sets the "
+                                  "other)", field="time_of_flight")
+            s.vz = vz
         if s.vz is None:
             if phase is None:
                 raise FlightError("vz: required when no phase is given", field="vz")
@@ -260,7 +264,7 @@ class FlightScenario:
         s.q_min = default_range[0] if s.q_min is None else float(s.q_min)
         s.q_max = default_range[1] if s.q_max is None else float(s.q_max)
         for name in ("body_rate", "vx", "vz", "com_height", "touchdown_height", "theta0",
-                     "touchdown_pitch", "q0", "liftoff_rate_error"):
+                     "touchdown_pitch", "q0", "liftoff_rate_error", "liftoff_rate_offset"):
             value = getattr(s, name)
             if not math.isfinite(value):
                 raise FlightError(f"{name} = {value}: must be finite", field=name)
@@ -277,6 +281,17 @@ class FlightScenario:
                               "(or None for continuous-time control)", field="control_rate")
         if not (math.isfinite(s.noise) and s.noise >= 0):
             raise FlightError(f"noise = {s.noise}: accepted range >= 0 rad", field="noise")
+        # Plausibility bounds: beyond them the integration overflows (Drake then aborts the
+        # process) or takes hours; a gallop pitches at ~3 rad/s.
+        if s.noise > 1.0:
+            raise FlightError(f"noise = {s.noise:g}: accepted range 0 .. 1 rad (a std beyond a "
+                              "radian measures nothing)", field="noise")
+        if abs(s.body_rate) > 100.0:
+            raise FlightError(f"body_rate = {s.body_rate:g}: accepted range -100 .. 100 rad/s",
+                              field="body_rate")
+        if s.control_rate is not None and s.control_rate > 1e5:
+            raise FlightError(f"control_rate = {s.control_rate:g}: accepted range > 0 .. 1e5 Hz "
+                              "(or None for continuous-time control)", field="control_rate")
         if s.rate_noise_scale is not None and not (math.isfinite(s.rate_noise_scale)
                                                    and s.rate_noise_scale >= 0):
             raise FlightError(f"rate_noise_scale = {s.rate_noise_scale}: accepted range >= 0 1/s",
@@ -494,9 +509,8 @@ class FlightResult:
                    "com_x": self.com[:, 0], "com_z": self.com[:, 1]}
         motor = self.scenario.motor
         if motor is not None and motor.has_electrical and self.motor_state is not None:
-            columns["current"] = self.motor_state[:, MOTOR_STATE_NAMES.index("current")]
-            columns["electrical_power"] = self.motor_state[
-                :, MOTOR_STATE_NAMES.index("electrical_power")]
+            for name in ("current", "voltage", "electrical_power", "copper_loss"):
+                columns[name] = self.motor_state[:, MOTOR_STATE_NAMES.index(name)]
         return columns
 
     def summary(self, tolerance: float = DEFAULT_TOLERANCE,
@@ -537,7 +551,7 @@ class FlightResult:
             "peak_motor_speed": self.peak_motor_speed,
             "torque_limit": s.torque_limit,
             "saturated": self.saturated,
-            "motor": s.motor is not None,
+            "motor": None if s.motor is None else dataclasses.asdict(s.motor),
             "gear_ratio": self.gear_ratio,
             "reflected_inertia": float(s.params.Jr),
             "motor_envelope_exceeded": self.motor_envelope_exceeded,
@@ -547,7 +561,8 @@ class FlightResult:
                                        >= CONTROLLER_TORQUE_CLAMP * (1 - 1e-12)),
             "initial_momentum": self.h0,
             "momentum_drift": float(np.max(np.abs(self.momentum - self.momentum[0]))),
-            "natural_rotation": s.body_rate * (1 + s.liftoff_rate_error) * self.flight_time,
+            "natural_rotation": ((s.body_rate * (1 + s.liftoff_rate_error)
+                                  + s.liftoff_rate_offset) * self.flight_time),
             "control_rate": s.control_rate,
             "noise": s.noise,
             "delay": s.delay,
@@ -560,12 +575,32 @@ class FlightResult:
         }
 
     def as_row(self) -> dict:
-        """Inputs (:meth:`FlightScenario.as_row`) and outputs (:meth:`summary`) in one flat dict."""
+        """Inputs (:meth:`FlightScenario.as_row`) and outputs (:meth:`summary`, without its
+        ``units`` block and ``wall_time``, so that a seeded table is reproducible bit for bit;
+        ``failure_causes`` joined by ``+``) in one flat dict."""
         row = self.scenario.as_row()
         for key, value in self.summary().items():
-            if key not in row:
-                row[key] = value
+            if key in ("units", "wall_time") or key in row:
+                continue
+            row[key] = "+".join(value) if key == "failure_causes" else value
         return row
+
+
+def _integration_failure(err, s: FlightScenario, params: TemplateParams, t: float) -> FlightError:
+    """The error for a flight Drake could not integrate: with a D* singularity in the design
+    (I1 + mu l^2 < mu r l, docs/errata.md item 4) the body-angle controller's path crossed it
+    (``field="l"``); otherwise the inputs and Drake's message."""
+    inputs = (f"phase body rate {s.body_rate:.6g} rad/s, q0 = {s.q0:.6g} rad; {params.appendage} "
+              f"m1 = {params.m1:g} kg, r = {params.r:g} m, l = {params.l:g} m")
+    if params.has_body_angle_singularity:
+        angles = ", ".join(f"{q:.4g}" for q in params.singular_hinge_angles())
+        return FlightError(
+            f"l = {params.l:g}: the flight failed at t = {t:.6g} s: the hinge path crosses the "
+            f"body-angle controller's D* singularity (M12(q) = 0 at q = {angles} rad, "
+            f"docs/errata.md item 4; {inputs}); a tail with I1 + mu l^2 >= mu r l has none",
+            field="l")
+    first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    return FlightError(f"the flight could not be integrated at t = {t:.6g} s ({inputs}): {first}")
 
 
 def flight_measurement(s: FlightScenario) -> Measurement:
@@ -576,7 +611,8 @@ def flight_measurement(s: FlightScenario) -> Measurement:
     return Measurement(
         control_period=period,
         noise_std=(s.noise, s.noise, s.noise * rate_scale, s.noise * rate_scale),
-        delay_steps=int(round(s.delay * s.control_rate)) if s.delay > 0 else 0)
+        delay_steps=int(round(s.delay * s.control_rate)) if s.delay > 0 else 0,
+        noise_duration=flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height))
 
 
 def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot | None" = None,
@@ -619,7 +655,7 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
                          body_rate=s.body_rate, gains=gains, model_params=ctrl,
                          hold=max(t_td - s.maneuver_time, 0.0))
     hinge = s.hinge if s.hinge_enforce else None
-    true_rate = s.body_rate * (1.0 + s.liftoff_rate_error)
+    true_rate = s.body_rate * (1.0 + s.liftoff_rate_error) + s.liftoff_rate_offset
     h0 = float(params.M11(s.q0) * true_rate)
     witness = s.touchdown_detection == "witness"
     options = dict(controller="body-angle", torque_limit=s.torque_limit, gravity=True,
@@ -669,10 +705,11 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
         built.visualizer.StartRecording()
     simulator.Initialize()
     start = time.perf_counter()
-    if detector is None:
-        simulator.AdvanceTo(t_td)
-    else:
-        status = simulator.AdvanceTo(1.5 * t_td + 0.05)
+    try:
+        status = simulator.AdvanceTo(t_td if detector is None else 1.5 * t_td + 0.05)
+    except RuntimeError as err:  # Drake's integrator gave up (minimum step, non-finite state)
+        raise _integration_failure(err, s, params, simulator.get_context().get_time()) from None
+    if detector is not None:
         if detector.touchdown_time(detector.GetMyContextFromRoot(root)) is None:
             raise FlightError(f"the witness function did not detect touchdown "
                               f"({status.FormatMessage()})")

@@ -50,7 +50,7 @@ from drake_tail.model.robot import HingeRange, Robot
 from drake_tail.model.trajectories import quintic
 
 __all__ = ["HINGE_RANGE_TOL", "SUMMARY_UNITS", "ManeuverPlan", "plan_maneuver", "ManeuverResult",
-           "collect_result", "run_plan", "resolve_robot", "simulate"]
+           "collect_result", "run_plan", "resolve_robot", "maneuver_simulator_config", "simulate"]
 
 #: Slack [rad] of the hinge-range check (an enforced stop is a stiff constraint, not a rigid one:
 #: the discrete plant lets the hinge pass its limit by well under this).
@@ -115,8 +115,14 @@ def plan_maneuver(params: TemplateParams, *, controller: str = "body-angle", dth
                         ("body_rate", body_rate)):
         if not math.isfinite(value):
             raise ControllerConfigurationError(f"{name} = {value}: must be finite", field=name)
+    if abs(body_rate) > 100.0:  # beyond it the integration overflows and Drake aborts
+        raise ControllerConfigurationError(f"body_rate = {body_rate:g}: accepted range -100 .. "
+                                           "100 rad/s", field="body_rate")
     if not (math.isfinite(duration) and duration > 0):
         raise ControllerConfigurationError(f"duration = {duration}: accepted range > 0 s",
+                                           field="duration")
+    if duration < 1e-3:  # shorter is beyond Drake's minimum integration step for the loop
+        raise ControllerConfigurationError(f"duration = {duration:g}: accepted range >= 1e-3 s",
                                            field="duration")
     model_params = model_params or params
     h0 = float(params.M11(q0) * body_rate)
@@ -237,7 +243,8 @@ class ManeuverResult:
     def timeseries(self) -> dict:
         """The time history as columns for :func:`drake_tail.io.timeseries.write_timeseries`
         (SI units): time, theta, q, their rates, the plan, the torque asked for and applied, the
-        rotor speed and (with the motor's electrical keys) current and electrical power."""
+        rotor speed and (with the motor's electrical keys) current, voltage, electrical power
+        and copper loss."""
         columns = {"time": self.time, "theta": self.theta, "q": self.q,
                    "thetadot": self.thetadot, "qdot": self.qdot}
         if self.desired is not None:
@@ -246,9 +253,8 @@ class ManeuverResult:
         columns.update(torque_request=self.commanded_torque, torque_applied=self.applied_torque,
                        rotor_speed=self.rotor_speed)
         if self.current is not None:
-            columns["current"] = self.current
-            columns["electrical_power"] = self.motor_state[
-                :, MOTOR_STATE_NAMES.index("electrical_power")]
+            for name in ("current", "voltage", "electrical_power", "copper_loss"):
+                columns[name] = self.motor_state[:, MOTOR_STATE_NAMES.index(name)]
         return columns
 
     def summary(self) -> dict:
@@ -294,7 +300,7 @@ class ManeuverResult:
             "hinge_stop_hit": self.hinge_stop_hit,
             "torque_limit": self.torque_limit,
             "saturated": self.saturated,
-            "motor": self.motor is not None,
+            "motor": None if self.motor is None else dataclasses.asdict(self.motor),
             "gear_ratio": self.gear_ratio,
             "reflected_inertia": float(self.params.Jr),
             "motor_envelope_exceeded": self.motor_envelope_exceeded,
@@ -389,7 +395,11 @@ def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
         built.visualizer.StartRecording()
     simulator.Initialize()
     start = time.perf_counter()
-    simulator.AdvanceTo(t_final)
+    try:
+        simulator.AdvanceTo(t_final)
+    except RuntimeError as err:  # Drake's integrator gave up (minimum step, non-finite state)
+        raise simulation_failure(err, plan=plan, params=params,
+                                 t=simulator.get_context().get_time()) from None
     wall = time.perf_counter() - start
     if built.visualizer is not None:
         built.visualizer.StopRecording()
@@ -397,6 +407,29 @@ def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
     return collect_result(built.controlled, root, plan=plan, params=params,
                           torque_limit=torque_limit, wall_time=wall, model_params=model_params,
                           motor=motor, hinge=hinge)
+
+
+def simulation_failure(err, *, plan, params, t=None) -> ControllerConfigurationError:
+    """The error for a closed loop that Drake could not integrate, naming the inputs: when the
+    design has a D* singularity (docs/errata.md item 4) and the body-angle controller is flying,
+    the same refusal as :func:`~drake_tail.drake.controllers.check_body_angle_plan` gives with
+    h0 = 0 (``field="dtheta"``); otherwise the inputs and Drake's message."""
+    dtheta = (math.nan if plan.theta_target is None else plan.theta_target - plan.theta0)
+    inputs = (f"dtheta = {dtheta:.6g} rad, duration = {plan.duration:.6g} s, "
+              f"q0 = {plan.q0:.6g} rad, body rate = {plan.body_rate:.6g} rad/s, "
+              f"h0 = {plan.h0:.6g} kg m^2/s; {params.appendage} m1 = {params.m1:g} kg, "
+              f"r = {params.r:g} m, l = {params.l:g} m, rho = {params.rho:g} m")
+    at = "" if t is None else f" at t = {t:.6g} s"
+    if plan.controller == "body-angle" and params.has_body_angle_singularity:
+        angles = ", ".join(f"{q:.4g}" for q in params.singular_hinge_angles())
+        return ControllerConfigurationError(
+            f"dtheta = {dtheta:.6g} rad: the closed loop failed{at}: the planned path "
+            f"crosses the body-angle controller's D* singularity (M12(q) = 0 at q = {angles} "
+            f"rad, docs/errata.md item 4) ({inputs}); use a smaller rotation, another q0 or "
+            "tail-angle control", field="dtheta")
+    first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    return ControllerConfigurationError(
+        f"the closed-loop simulation failed{at} for these inputs ({inputs}): {first}")
 
 
 def resolve_robot(*, robot: "Robot | None" = None, params: "TemplateParams | None" = None,
@@ -413,6 +446,17 @@ def resolve_robot(*, robot: "Robot | None" = None, params: "TemplateParams | Non
     params = params if params is not None else default()
     params.validate()
     return params_with_motor(params, motor), motor, hinge if hinge is not None else HingeRange()
+
+
+def maneuver_simulator_config() -> SimulatorConfig:
+    """:func:`simulate`'s default: Drake's error-controlled RK5 at accuracy 3e-8, about the
+    least effort that keeps the body-angle tracking error within 1e-7 rad and the final error
+    of the paper's maneuver within 1e-8 rad with margin (measured: final 2.7e-9 rad, tracking
+    <= 3e-8 rad on 10-30 deg maneuvers of 0.1-0.2 s, momentum drift <= 1e-5 kg m^2/s; accuracy
+    1e-7 is 10 % cheaper but sits at 9.7e-9 rad). ``benchmarks/bench_maneuver.py`` times it
+    against scipy's DOP853 at the same error."""
+    return SimulatorConfig(integration_scheme="runge_kutta5", accuracy=3e-8,
+                           max_step_size=0.01, use_error_control=True)
 
 
 def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-angle",
@@ -447,11 +491,13 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         gains: PD gains (default :func:`~drake_tail.drake.controllers.gains_for_duration`).
         bang_bang_torque: first-half torque [N m] (default -4 I0 dtheta / T^2, eq. 12).
         settle_time: simulated time after the maneuver [s] (default T / 4).
-        simulator_config: Drake SimulatorConfig (default
-            :func:`~drake_tail.drake.diagrams.default_simulator_config`).
+        simulator_config: Drake SimulatorConfig (default :func:`maneuver_simulator_config`:
+            RK5 at accuracy 3e-8, tracking within 1e-7 rad; give
+            :func:`~drake_tail.drake.diagrams.default_simulator_config` for ~1e-10).
         gravity: Drake's gravity on (default off: it moves only the system CoM on a parabola).
-        log_period: logging period [s] (default min(1 ms, (T + settle) / 200); 0 logs every
-            integrator step). Periodic logging ends an integrator step at every sample.
+        log_period: logging period [s] (default 0: a sample after every integrator step, where
+            the accuracy control put them). A period > 0 ends an integrator step at every
+            sample.
         meshcat: a Meshcat instance: adds a MeshcatVisualizer and records the run, seen from the
             side (see :mod:`drake_tail.viz.replay`).
         reuse: run on this process's cached Diagram for the appendage and options (see
@@ -469,10 +515,11 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
                                            field="settle_time")
     t_final = duration + settle_time
     if log_period is None:
-        log_period = min(1e-3, t_final / 200)
+        log_period = 0.0
     if not (math.isfinite(log_period) and log_period >= 0):
         raise ControllerConfigurationError(f"log_period = {log_period}: accepted range >= 0 s "
                                            "(0 logs every integrator step)", field="log_period")
+    simulator_config = simulator_config or maneuver_simulator_config()
     plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration, q0=q0,
                          theta0=theta0, body_rate=body_rate, tail_sweep=tail_sweep, gains=gains,
                          bang_bang_torque=bang_bang_torque, model_params=model_params)

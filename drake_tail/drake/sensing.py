@@ -10,10 +10,16 @@ delay), Drake's read-out of the momentum and the CoM, and the touchdown witness.
   is sampled and held (ZeroOrderHold, first sample at t = 0): the torque applied in
   ``[t_k, t_k+1)`` is computed from the measurement at ``t_k``.
 * ``noise_std``: standard deviations [rad, rad, rad/s, rad/s] of Gaussian noise added to the
-  measured theta, q, thetadot, qdot, drawn by Drake's ``RandomSource`` every ``noise_period``
-  [s] from the seed set with :func:`initialize_measurement` (runs are bitwise reproducible).
-* ``delay_steps``: the measurement reaches the controller that many control periods later
-  (a DiscreteTimeDelay; before t = 0 the sensor read the initial state).
+  measured theta, q, thetadot, qdot. The noise is pre-drawn: :func:`noise_sequence` turns a seed
+  into the whole sequence of standard normals ``z_k`` up front, and a :class:`PreDrawnNoise`
+  system reads row k of ``noise_std * z`` (a parameter of its Context) on the k-th noise period
+  ``[t_k, t_k+1)``, ``t_k = k noise_period``. The batch engine
+  (:mod:`drake_tail.analysis.batch`) reads the same rows, so a flight of either engine can be
+  replayed on the other, noise included.
+* ``delay_steps``: the controller's torque held from ``t_k`` is computed from the measurement
+  taken at ``t_{k-d}`` (before t = 0 the sensor read the initial state). A DiscreteTimeDelay of
+  ``d - 1`` steps does it: its output is discrete state, which the hold samples at ``t_k``
+  *before* the delay's own update at ``t_k``, one more period.
 
 The read-outs hold a Context of the plant as an abstract parameter (a scratch copy carrying the
 design, see :meth:`MomentumMonitor.set_design`), so they follow a design set on a built Diagram.
@@ -23,7 +29,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     BasicVector,
@@ -32,23 +37,83 @@ from pydrake.systems.framework import (
     UnrestrictedUpdateEvent,
     WitnessFunctionDirection,
 )
-from pydrake.systems.primitives import (
-    Adder,
-    DiscreteTimeDelay,
-    MatrixGain,
-    RandomSource,
-    ZeroOrderHold,
-)
+from pydrake.systems.primitives import Adder, DiscreteTimeDelay, MatrixGain, ZeroOrderHold
 
 from drake_tail.drake.plant import TemplateModel, set_design
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
-__all__ = ["CONTINUOUS_NOISE_RATE", "Measurement", "MeasurementChain", "add_measurement_chain",
-           "add_torque_hold", "initialize_measurement", "MomentumMonitor", "TouchdownDetector"]
+__all__ = ["CONTINUOUS_NOISE_RATE", "noise_sequence", "noise_count", "PreDrawnNoise",
+           "Measurement", "MeasurementChain", "add_measurement_chain", "add_torque_hold",
+           "initialize_measurement", "MomentumMonitor", "TouchdownDetector"]
 
 #: Noise sampling rate under continuous-time control [Hz].
 CONTINUOUS_NOISE_RATE = 1000.0
+
+
+def noise_sequence(seed: int, count: int) -> np.ndarray:
+    """The ``(count, 4)`` standard normals of noise seed ``seed``: row k is the noise sample of
+    period k on (theta, q, thetadot, qdot), from ``numpy.random.default_rng(seed)`` (a longer
+    sequence extends a shorter one: row k does not depend on ``count``)."""
+    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise DrakeTailError(f"seed = {seed!r}: accepted an integer >= 0", field="seed")
+    return np.random.default_rng(int(seed)).standard_normal((int(count), 4))
+
+
+def noise_count(end_time: float, period: float) -> int:
+    """Rows of :func:`noise_sequence` a run to ``end_time`` [s] reads at ``period`` [s]: every
+    ``t_k = k period <= end_time`` and one more."""
+    return int(math.floor(end_time / period + 1e-9)) + 2
+
+
+class PreDrawnNoise(LeafSystem):
+    """Output ``noise`` (4) = row k of a pre-drawn table (numeric parameter ``table``, rows of
+    [theta, q, thetadot, qdot] noise in rad, rad, rad/s, rad/s) during noise period k.
+
+    The row index is discrete state, advanced by a periodic update every ``period`` [s]
+    (offset 0), which also ends an integrator step at every ``t_k``. With ``sampled=True`` (a
+    zero-order hold reads the measurement at the same instants) the update at ``t_k`` already
+    selects row k + 1: the hold samples before the updates at ``t_k``, so it reads row k; with
+    ``sampled=False`` (a continuous-time controller) the update at ``t_k`` selects row k for the
+    integration over ``[t_k, t_k+1]``. A run that outlives the table raises.
+    """
+
+    def __init__(self, *, period: float, rows: int, sampled: bool):
+        super().__init__()
+        self.set_name("measurement_noise")
+        self._period, self._rows, self._lead = float(period), int(rows), 1 if sampled else 0
+        self._table_index = self.DeclareNumericParameter(BasicVector(np.zeros(4 * self._rows)))
+        self._row_index = self.DeclareDiscreteState(1)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self.UpdateRow)
+        self.noise_output = self.DeclareVectorOutputPort(
+            "noise", 4, self.CalcNoise,
+            prerequisites_of_calc={self.xd_ticket(), self.all_parameters_ticket()})
+
+    @property
+    def rows(self) -> int:
+        return self._rows
+
+    def set_table(self, context, table) -> None:
+        """Write the ``(rows, 4)`` noise table into ``context`` (this system's context)."""
+        table = np.asarray(table, dtype=float)
+        if table.shape != (self._rows, 4):
+            raise DrakeTailError(f"noise table: shape {table.shape}, need ({self._rows}, 4)",
+                                 field="noise")
+        context.get_mutable_numeric_parameter(self._table_index).SetFromVector(table.ravel())
+        context.SetDiscreteState(self._row_index, [0.0])
+
+    def UpdateRow(self, context, discrete_state):  # noqa: N802 (Drake style)
+        row = int(round(context.get_time() / self._period)) + self._lead
+        if row >= self._rows:
+            raise DrakeTailError(f"measurement noise: the pre-drawn table has {self._rows} rows, "
+                                 f"the run needs row {row} at t = {context.get_time():g} s",
+                                 field="noise")
+        discrete_state.set_value(self._row_index, [float(row)])
+
+    def CalcNoise(self, context, output: BasicVector):  # noqa: N802
+        row = int(context.get_discrete_state(self._row_index).GetAtIndex(0))
+        table = context.get_numeric_parameter(self._table_index).get_value()
+        output.SetFromVector(table[4 * row:4 * row + 4])
 
 
 class _PlantReadout(LeafSystem):
@@ -138,12 +203,14 @@ class Measurement:
         noise_period: noise sampling period [s] (default: ``control_period``, or
             1 / :data:`CONTINUOUS_NOISE_RATE` under continuous control).
         delay_steps: measurement delay in control periods (needs ``control_period``).
+        noise_duration: the longest run the pre-drawn noise covers [s].
     """
 
     control_period: "float | None" = None
     noise_std: tuple = (0.0, 0.0, 0.0, 0.0)
     noise_period: "float | None" = None
     delay_steps: int = 0
+    noise_duration: float = 1.0
 
     def __post_init__(self):
         if self.control_period is not None and not (math.isfinite(self.control_period)
@@ -161,9 +228,19 @@ class Measurement:
             raise DrakeTailError("delay: a measurement delay needs a control rate (it is a whole "
                                  "number of control periods)", field="delay")
 
+        if not (math.isfinite(self.noise_duration) and self.noise_duration > 0):
+            raise DrakeTailError(f"noise_duration = {self.noise_duration}: accepted range > 0 s",
+                                 field="noise_duration")
+
     @property
     def noisy(self) -> bool:
         return any(v > 0 for v in self.noise_std)
+
+    @property
+    def noise_sample_period(self) -> float:
+        """The noise's sample period [s]: ``noise_period``, else the control period, else
+        1 / :data:`CONTINUOUS_NOISE_RATE`."""
+        return self.noise_period or self.control_period or 1.0 / CONTINUOUS_NOISE_RATE
 
 
 @dataclass
@@ -172,6 +249,7 @@ class MeasurementChain:
     (``None`` where the chain has no such stage)."""
 
     noise_source: object = None
+    noise_std: object = None
     delay: object = None
     hold: object = None
     state_size: int = 0
@@ -187,15 +265,15 @@ def add_measurement_chain(builder, state_port, measurement: Measurement, *, stat
     chain = MeasurementChain(state_size=state_size)
     measured = state_port
     if measurement.noisy:
-        period = measurement.noise_period or measurement.control_period or (
-            1.0 / CONTINUOUS_NOISE_RATE)
-        chain.noise_source = builder.AddSystem(
-            RandomSource(RandomDistribution.kGaussian, 4, period))
-        chain.noise_source.set_name("measurement_noise")
+        period = measurement.noise_sample_period
+        chain.noise_source = builder.AddSystem(PreDrawnNoise(
+            period=period, rows=noise_count(measurement.noise_duration, period),
+            sampled=measurement.control_period is not None))
+        chain.noise_std = np.asarray(measurement.noise_std, dtype=float)
         indices = np.asarray(state_indices, dtype=int)
         shaping = np.zeros((state_size, 4))
-        for column, (index, std) in enumerate(zip(indices[[2, 3, 6, 7]], measurement.noise_std)):
-            shaping[index, column] = std
+        for column, index in enumerate(indices[[2, 3, 6, 7]]):
+            shaping[index, column] = 1.0
         shaper = builder.AddSystem(MatrixGain(shaping))
         adder = builder.AddSystem(Adder(2, state_size))
         adder.set_name("noisy_measurement")
@@ -205,7 +283,7 @@ def add_measurement_chain(builder, state_port, measurement: Measurement, *, stat
         measured = adder.get_output_port(0)
     if measurement.delay_steps:
         chain.delay = builder.AddSystem(DiscreteTimeDelay(
-            measurement.control_period, int(measurement.delay_steps), state_size))
+            measurement.control_period, int(measurement.delay_steps) - 1, state_size))
         chain.delay.set_name("measurement_delay")
         builder.Connect(measured, chain.delay.get_input_port())
         measured = chain.delay.get_output_port()
@@ -225,12 +303,13 @@ def add_torque_hold(builder, torque_port, measurement: Measurement, chain: Measu
 
 def initialize_measurement(chain: MeasurementChain, root_context, *, seed: int, state,
                            torque_port=None, torque_system=None) -> None:
-    """Start the chain in ``root_context``: the noise generator at ``seed``, the delay buffer
-    full of the initial plant ``state``, and the hold at the controller's torque at t = 0
-    (``torque_port`` of ``torque_system``) so that the t = 0 log agrees."""
+    """Start the chain in ``root_context``: the noise table ``noise_std * noise_sequence(seed)``,
+    the delay buffer full of the initial plant ``state``, and the hold at the controller's torque
+    at t = 0 (``torque_port`` of ``torque_system``) so that the t = 0 log agrees."""
     if chain.noise_source is not None:
-        chain.noise_source.SetRandomContext(
-            chain.noise_source.GetMyMutableContextFromRoot(root_context), RandomGenerator(seed))
+        source = chain.noise_source
+        source.set_table(source.GetMyMutableContextFromRoot(root_context),
+                         noise_sequence(seed, source.rows) * chain.noise_std)
     if chain.delay is not None:
         buffer = chain.delay.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(0)
         buffer.SetFromVector(np.tile(np.asarray(state), buffer.size() // chain.state_size))

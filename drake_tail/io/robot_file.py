@@ -3,8 +3,8 @@
 The schema is :class:`drake_tail.model.robot.Robot` (its docstring lists the keys). Loading is
 strict: an unknown or repeated key, a value of the wrong type or out of range gives a
 :class:`~drake_tail.model.errors.DrakeTailError` whose ``field`` is the dotted key
-(``motor.gear_ratio``). The package ships the paper's tail and wheel and an example geared robot
-(:func:`shipped_robot`).
+(``motor.gear_ratio``). The package ships the paper's tail and wheel, an example geared robot and
+the 12 kg robot of the design example, a 1 kg tail behind a 15:1 motor (:func:`shipped_robot`).
 """
 
 from importlib import resources
@@ -15,7 +15,7 @@ from drake_tail.model.robot import Robot
 
 __all__ = ["load_robot", "shipped_robot", "SHIPPED_ROBOTS"]
 
-SHIPPED_ROBOTS = ("paper_tail", "paper_wheel", "geared_tail")
+SHIPPED_ROBOTS = ("paper_tail", "paper_wheel", "geared_tail", "tail_12kg")
 
 
 def load_robot(filename=None, *, data: "str | None" = None) -> Robot:

@@ -2,12 +2,13 @@
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
-from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
-from drake_tail.drake.diagrams import CONTROLLERS, default_simulator_config
-from drake_tail.drake.maneuver import ManeuverResult, simulate
+from drake_tail.drake.diagrams import CONTROLLERS
+from drake_tail.drake.maneuver import ManeuverResult, maneuver_simulator_config, simulate
+from drake_tail.io.yaml_typed import YamlError, load_typed
 from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
 
 __all__ = ["ManeuverScenario", "load_scenario"]
@@ -35,7 +36,7 @@ class ManeuverScenario:
     tail_sweep_deg: float = -180.0
     torque_limit: float | None = None
     settle_time: float | None = None
-    simulator_config: SimulatorConfig = field(default_factory=default_simulator_config)
+    simulator_config: SimulatorConfig = field(default_factory=maneuver_simulator_config)
 
     def simulate(self, **overrides) -> ManeuverResult:
         """Run this scenario through :func:`drake_tail.drake.maneuver.simulate`."""
@@ -51,15 +52,27 @@ class ManeuverScenario:
 
 def load_scenario(*, filename: "str | None" = None, data: "str | None" = None
                   ) -> ManeuverScenario:
-    """Load a :class:`ManeuverScenario` with Drake's ``yaml_load_typed`` (unknown keys are an
-    error; the design is validated)."""
+    """Load a :class:`ManeuverScenario` with :func:`drake_tail.io.yaml_typed.load_typed` (Drake's
+    ``yaml_load_typed`` after a strict read: unknown or duplicate keys are errors naming the
+    dotted key; the design and the simulator settings are validated)."""
+    if filename is not None and not Path(filename).is_file():
+        raise ParameterError(f"scenario file {filename!r} does not exist", field="scenario")
+    # load_typed: a key given twice, an unknown key or a non-number is an error naming its
+    # dotted key (then Drake's yaml_load_typed builds the object)
     try:
-        scenario = yaml_load_typed(schema=ManeuverScenario, filename=filename, data=data)
-    except FileNotFoundError:
-        raise ParameterError(f"scenario file {filename!r} does not exist",
-                             field="scenario") from None
-    except Exception as err:  # yaml syntax errors, schema errors (Drake raises several types)
-        raise ParameterError(f"bad scenario YAML: {err}", field="scenario") from None
+        scenario = load_typed(ManeuverScenario, filename=filename, data=data, what="scenario")
+    except YamlError as err:
+        raise ParameterError(f"bad scenario YAML: {err}", field=err.field or "scenario") from None
+    config = scenario.simulator_config
+    for key in ("accuracy", "max_step_size"):
+        value = getattr(config, key)
+        if not (math.isfinite(value) and value > 0):
+            raise ParameterError(f"simulator_config.{key} = {value:g}: accepted range > 0",
+                                 field=f"simulator_config.{key}")
+    if config.target_realtime_rate < 0 or not math.isfinite(config.target_realtime_rate):
+        raise ParameterError(f"simulator_config.target_realtime_rate = "
+                             f"{config.target_realtime_rate:g}: accepted range >= 0",
+                             field="simulator_config.target_realtime_rate")
     scenario.design.validate()
     if scenario.controller not in CONTROLLERS:
         raise ParameterError(f"controller: unknown controller {scenario.controller!r}; "

@@ -1,25 +1,27 @@
 """The paper's figures and Table I as matplotlib figures (paper Fig. 3, Fig. 4, Table I).
 
 Colors follow the paper: Fig. 3 red = reaction wheel, black = tail; Fig. 4 red = hinge at the
-body's CoM (r = 0), black = hinge at the edge (r = 0.4 m). Every axis carries its unit.
+body's CoM (r = 0), black = hinge at the edge (r = 0.4 m). Every axis carries its unit (the style
+of :mod:`drake_tail.viz.style`).
 """
 
 import math
 
 import numpy as np
-from matplotlib.figure import Figure
+
+from drake_tail.viz import style
 
 __all__ = ["figure3", "figure4", "table1_figure"]
 
-_PANELS = (("body angle", "theta [deg]", lambda r: np.degrees(r.theta)),
-          ("hinge angle", "q [deg]", lambda r: np.degrees(r.q)),
-          ("hinge torque", "tau [N m]", lambda r: r.applied_torque),
-          ("motor speed", "q-dot [rad/s]", lambda r: r.qdot))
+_PANELS = (("body angle", style.label(r"$\theta$", "deg"), lambda r: np.degrees(r.theta)),
+           ("hinge angle", style.label("$q$", "deg"), lambda r: np.degrees(r.q)),
+           ("hinge torque", style.label(r"$\tau$", "N m"), lambda r: r.applied_torque),
+           ("motor speed", style.label(r"$\dot q$", "rad/s"), lambda r: r.qdot))
 
 
 def _figure(rows, cols, width=12.0, height=3.0):
-    fig = Figure(figsize=(width, height * rows), dpi=100, layout="constrained")
-    axes = np.atleast_2d(fig.subplots(rows, cols, squeeze=False))
+    fig, axes = style.new_figure(rows, cols, panel=(width / cols, height))
+    fig.set_dpi(100)
     return fig, axes
 
 
@@ -28,10 +30,9 @@ def _draw_row(axes_row, curves, row_title=None):
         for result, label, color in curves:
             ax.plot(result.time, getter(result), color=color, label=label, lw=1.6)
         ax.set_title(f"{row_title}: {title}" if row_title else title, fontsize=10)
-        ax.set_xlabel("time [s]")
+        ax.set_xlabel(style.label("time", "s"))
         ax.set_ylabel(ylabel)
-        ax.grid(True, alpha=0.3)
-    axes_row[0].legend(fontsize=8, loc="best")
+    style.legend(axes_row[0])
 
 
 def figure3(tail, wheel):
@@ -74,11 +75,12 @@ def table1_figure(table, requirements=None):
     """
     rows, phases = table
     if requirements:
-        fig = Figure(figsize=(8.0, 6.4), dpi=100, layout="constrained")
-        ax, ax_table = fig.subplots(2, 1, height_ratios=[3, 2])
+        fig, axes = style.new_figure(2, 1, panel=(8.0, 3.2), height_ratios=[3, 2])
+        ax, ax_table = axes[0, 0], axes[1, 0]
     else:
-        fig = Figure(figsize=(8.0, 4.0), dpi=100, layout="constrained")
-        ax, ax_table = fig.subplots(1, 1), None
+        fig, axes = style.new_figure(1, 1, panel=(8.0, 4.0))
+        ax, ax_table = axes[0, 0], None
+    fig.set_dpi(100)
     for name, color in (("extended", "tab:blue"), ("gathered", "tab:green")):
         t = [r["time_s"] for r in rows if r["phase"] == name]
         y = [r["body_pitch_deg"] for r in rows if r["phase"] == name]
@@ -86,11 +88,10 @@ def table1_figure(table, requirements=None):
         ax.plot(t, y, "o-", color=color,
                 label=f"{name}: dt = {ph['dt']:.2f} s, dtheta = {math.degrees(ph['dtheta']):.1f} "
                       f"deg, omega = {ph['omega']:.2f} rad/s")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("body pitch [deg]")
+    ax.set_xlabel(style.label("time", "s"))
+    ax.set_ylabel(style.label("body pitch", "deg"))
     ax.set_title("Table I: cheetah body pitch during the flight phases")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    style.legend(ax)
     if requirements:
         cells = [[r["phase"], r["appendage"], f"{r['h0_kg_m2_s']:.2f}",
                   f"{r['peak_torque_N_m']:.0f}", f"{r['peak_motor_speed_rad_s']:.1f}",

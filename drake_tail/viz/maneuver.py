@@ -2,27 +2,26 @@
 
 Figures are built with :class:`matplotlib.figure.Figure` directly, never through ``pyplot``, so
 nothing is registered with pyplot's figure manager (no figure to leak or close) and any backend,
-including a headless ``Agg``, works. Files are written atomically: a temporary file in the target's
-folder, then :func:`os.replace`.
+including a headless ``Agg``, works; the style is :mod:`drake_tail.viz.style`. Files are written
+atomically: a temporary file in the target's folder, then :func:`os.replace`.
 """
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from drake_tail.io.files import save_figure
+from drake_tail.viz import actuation, style
 
 __all__ = ["plot_maneuver"]
 
 # (title, y label with units, function of a result -> array, function -> desired array or None)
 _PANELS = (
-    ("Body angle", r"$\theta$ [deg]", lambda r: np.degrees(r.theta),
+    ("Body angle", style.label(r"body angle $\theta$", "deg"), lambda r: np.degrees(r.theta),
      lambda r: (np.degrees(r.desired[:, 0])
                 if r.desired is not None and r.plan.controller == "body-angle" else None)),
-    ("Hinge angle", r"$q$ [deg]", lambda r: np.degrees(r.q),
+    ("Hinge angle", style.label("hinge angle $q$", "deg"), lambda r: np.degrees(r.q),
      lambda r: (np.degrees(r.desired[:, 0])
                 if r.desired is not None and r.plan.controller == "tail-angle" else None)),
-    ("Applied hinge torque", r"$\tau$ [N m]", lambda r: r.applied_torque, lambda r: None),
-    ("Motor speed", r"$\dot q$ [rad/s]", lambda r: r.qdot, lambda r: None),
+    ("Hinge torque: applied (solid)", style.label(r"hinge torque $\tau$", "N m"), None, None),
+    ("Motor speed", None, None, None),
 )
 
 
@@ -34,15 +33,20 @@ def _as_list(results):
 
 def _default_label(result) -> str:
     p = result.params
-    return f"{p.appendage}, r = {p.r:g} m, {result.plan.controller}"
+    return f"{p.appendage}, r = {style.number(p.r)} m, {result.plan.controller}"
 
 
-def plot_maneuver(results, labels=None, colors=None, path=None) -> Figure:
-    """Four panels over time [s]: body angle [deg], hinge angle [deg], applied torque [N m] and
-    motor (hinge) speed [rad/s]; several results are overlaid.
+def plot_maneuver(results, labels=None, colors=None, path=None):
+    """Four panels over time [s]: body angle [deg], hinge angle [deg], hinge torque [N m] and
+    motor speed [rad/s] (the rotor: gear ratio x hinge rate, the hinge rate itself without a
+    motor); several results are overlaid.
 
     The planned trajectory (body angle for body-angle control, hinge angle for tail-angle control)
-    is drawn dashed; when a torque limit clipped the command, the commanded torque is drawn dotted.
+    is drawn dashed, the hinge range (when the result has one) dotted. The torque panel shows the
+    applied torque (solid) and, when a limit clipped the command, the commanded torque (dotted),
+    the torque limit (dash-dot) and, for a result with a motor, its envelope at the logged hinge
+    rate; each has a legend entry (the runs' entries in the first panel's legend, the torque
+    details in the torque panel's).
 
     Args:
         results: one ManeuverResult or a sequence of them.
@@ -68,30 +72,38 @@ def plot_maneuver(results, labels=None, colors=None, path=None) -> Figure:
         colors = list(colors)
         if len(colors) != len(results):
             raise ValueError(f"colors: got {len(colors)} for {len(results)} results")
-    fig = Figure(figsize=(10.0, 6.5), layout="constrained")
-    axes = fig.subplots(2, 2, sharex=True).ravel()
+    fig, grid = style.new_figure(2, 2, panel=(5.0, 3.25), sharex=True)
+    axes = grid.ravel()
+    drawn = set()    # limits already drawn (overlaid runs often share them)
     for i, (result, label) in enumerate(zip(results, labels)):
         color = colors[i] if colors is not None else f"C{i % 10}"
         t = np.asarray(result.time)
-        for ax, (_, _, value, desired) in zip(axes, _PANELS):
+        for ax, (_, _, value, desired) in zip(axes[:2], _PANELS):
             ax.plot(t, value(result), color=color, lw=1.6, label=label)
             target = desired(result)
             if target is not None:
                 ax.plot(t, target, color=color, lw=1.0, ls="--", alpha=0.7,
                         label=f"{label} (plan)")
-        limit = result.torque_limit
-        if limit is not None and np.any(np.abs(result.commanded_torque) > limit * (1 + 1e-12)):
-            axes[2].plot(t, result.commanded_torque, color=color, lw=1.0, ls=":",
-                         label=f"{label} (commanded)")
-            for sign in (-1, 1):
-                axes[2].axhline(sign * limit, color=color, lw=0.8, ls="-.", alpha=0.5)
+        hinge_range = actuation.hinge_range_of(result)
+        if hinge_range not in drawn:
+            actuation.draw_hinge_range(axes[1], *hinge_range)
+            drawn.add(hinge_range)
+        limit = actuation.torque_limit_of(result)
+        actuation.draw_torque(axes[2], result, color=color, label=label,
+                              show_limit=("torque", limit) not in drawn)
+        drawn.add(("torque", limit))
+        actuation.draw_rotor_speed(axes[3], result, color=color, label=label)
+    speed_label = actuation.rotor_speed_label(results[0])
+    if len({actuation.gear_ratio_of(r) for r in results}) > 1:
+        speed_label = style.label("rotor speed = gear ratio x hinge rate", "rad/s")
     for ax, (title, ylabel, _, _) in zip(axes, _PANELS):
         ax.set_title(title)
-        ax.set_ylabel(ylabel)
-        ax.set_xlabel("time $t$ [s]")
+        ax.set_ylabel(ylabel or speed_label)
+        ax.set_xlabel(style.label("time $t$", "s"))
         ax.tick_params(labelbottom=True)
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize="small", loc="best")
-    if path is not None:
-        save_figure(fig, path)
+    first = style.legend(axes[0])
+    shown = {t.get_text() for t in first.get_texts()} if first is not None else set()
+    for ax in axes[1:]:   # the limits and details each panel adds
+        style.legend(ax, skip=shown)
+    style.save(fig, path, dpi=100)
     return fig

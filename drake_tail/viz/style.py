@@ -181,8 +181,8 @@ def shade_below(ax, limit, *, which: str = "y", label="meets the limit", color=F
         ax: the Axes.
         limit: the upper limit (data units); nothing is drawn for None or a non-finite value.
         which: ``"y"`` (a horizontal band) or ``"x"`` (a vertical band).
-        label: legend entry of the shading; line_label: of the line (default none: the shading
-            names it).
+        label: legend entry of the shading; line_label: of the limit line (then drawn dashed in
+            :data:`LIMIT_COLOR`; default none: the line is the shading's edge).
 
     Returns:
         The shading patch, or None.
@@ -201,7 +201,7 @@ def shade_below(ax, limit, *, which: str = "y", label="meets the limit", color=F
     if line_label is None:  # the edge of the labelled shading
         draw(limit, color=color, lw=1.0, gid=GUIDE)
     else:
-        draw(limit, color=color, lw=1.0, label=line_label)
+        draw(limit, color=LIMIT_COLOR, lw=1.0, ls="--", label=line_label)
     _freeze(ax)
     return patch
 
@@ -236,7 +236,7 @@ def shade_box(ax, x_max, y_max, *, label="feasible", color=FEASIBLE_COLOR, x_lab
             if text is None:
                 draw(value, color=color, lw=1.0, gid=GUIDE)
             else:
-                draw(value, color=color, lw=1.0, ls="--", label=text)
+                draw(value, color=LIMIT_COLOR, lw=1.0, ls="--", label=text)
     _freeze(ax)
     return shading
 

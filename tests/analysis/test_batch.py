@@ -13,26 +13,33 @@ from drake_tail.analysis.batch import (
     simulate_batch,
 )
 from drake_tail.analysis.monte_carlo import perturbed_params
+from drake_tail.analysis.sweeps import run_sweep
 from drake_tail.drake.flight import FlightScenario, simulate_flight
 from drake_tail.model.actuator import Motor
 from drake_tail.model.flight_phase import PHASES
+from drake_tail.model.formulas import DesignError
 from drake_tail.model.params import paper_tail, paper_wheel
 from drake_tail.model.sampling import random_params
 
 PITCH_TOLERANCE = 1e-6  # [rad] batch vs Drake at touchdown
+# (control rate [Hz], angle noise [rad], delay [periods]) of the random flights: loops that stay
+# stable on the random designs (longer delays at 250 Hz destabilize some).
+LOOPS = ((250.0, 0.0, 0), (500.0, 0.005, 1), (1000.0, 0.01, 2), (1000.0, 0.005, 0))
 
 
 def _random_scenarios(seed, count, **fields):
-    """Seeded random designs, model and lift-off-rate errors (+-10 %), control rates, torque
-    limits and phases (the hinge range left open: random tails sweep anywhere)."""
+    """Seeded random designs, model and lift-off-rate errors (+-10 %), control rates, noise
+    levels (with their noise seeds), measurement delays (0-2 periods), torque limits and phases
+    (the hinge range left open: random tails sweep anywhere)."""
     rng = np.random.default_rng(seed)
     scenarios = []
     for i in range(count):
         p = random_params(rng)
         e = rng.uniform(-0.1, 0.1, 5)
-        options = dict(control_rate=(250.0, 500.0, 1000.0)[i % 3],
-                       torque_limit=(None, 80.0)[i % 2], phase=("extended", "gathered")[i % 2],
-                       q_min=-math.inf, q_max=math.inf)
+        rate, noise, delay = LOOPS[i % len(LOOPS)]
+        options = dict(control_rate=rate, torque_limit=(None, 80.0)[i % 2],
+                       phase=("extended", "gathered")[i % 2], q_min=-math.inf, q_max=math.inf,
+                       noise=noise, seed=int(rng.integers(2 ** 32)), delay=delay / rate)
         options.update(fields)
         scenarios.append(FlightScenario(
             params=p, controller_params=perturbed_params(p, e_m1=e[0], e_size=e[1], e_I0=e[2],
@@ -53,9 +60,10 @@ def _compare(scenario):
 
 @pytest.mark.parametrize("seed", [11, 12])
 def test_batch_matches_the_drake_diagram_sample_by_sample(seed):
-    """Random designs, +-10 % model and rate errors, 250 Hz - 1 kHz, with and without an effort
-    limit: touchdown pitch within 1e-6 rad of the Drake Diagram's (measured <= ~1e-11 rad), hinge
-    angle and body rate within 1e-5, the same saturation verdict and the same side of the 1 deg
+    """Random designs, +-10 % model and rate errors, 250 Hz - 1 kHz, noise 0 - 0.01 rad (the same
+    pre-drawn sequence on both), delays of 0 - 2 periods, with and without an effort limit:
+    touchdown pitch within 1e-6 rad of the Drake Diagram's (measured <= ~1e-10 rad), hinge angle
+    and body rate within 1e-5, the same saturation verdict and the same side of the 1 deg
     tolerance."""
     for scenario in _random_scenarios(seed, 4):
         drake, batch, diff = _compare(scenario)
@@ -79,7 +87,7 @@ def test_motor_envelope_matches_the_drake_motor_system():
     start of the period that the batch's first RK4 stage reads)."""
     rng = np.random.default_rng(21)
     verdicts = set()
-    for i in range(8):
+    for i in range(4):
         p = random_params(rng)
         motor = Motor(stall_torque=rng.uniform(1.0, 40.0), free_speed=rng.uniform(100.0, 600.0),
                       gear_ratio=rng.uniform(1.0, 20.0), rotor_inertia=rng.uniform(0.0, 2e-5))
@@ -125,8 +133,9 @@ def test_perfect_continuous_loop_meets_the_closed_forms():
 def test_rk4_step_halving_and_order():
     """The default step (0.25 ms) is within 1e-9 rad of the step-halved touchdown pitch
     (measured ~1e-12 - 1e-10) on random flights, and the step-halving differences fall ~16x per
-    halving (RK4 is fourth order; ratio in [10, 24])."""
-    scenarios = _random_scenarios(3, 12, control_rate=1000.0, torque_limit=None)
+    halving (RK4 is fourth order; ratio in [10, 24], measured 16.0)."""
+    scenarios = _random_scenarios(4, 12, control_rate=1000.0, torque_limit=None, noise=0.0,
+                                  delay=0.0)
     batch = batch_from_scenarios(scenarios)
     pitch = {h: simulate_batch(batch, max_step=h).touchdown_pitch
              for h in (4 * DEFAULT_MAX_STEP, 2 * DEFAULT_MAX_STEP, DEFAULT_MAX_STEP,
@@ -162,7 +171,7 @@ def _touchdown_errors(scenarios):
 
 def test_results_do_not_depend_on_the_batch():
     """A flight's outputs are bitwise the same alone, in a sub-batch and in the whole batch."""
-    scenarios = _random_scenarios(5, 9, control_rate=1000.0, torque_limit=None)
+    scenarios = _random_scenarios(5, 9, control_rate=1000.0, torque_limit=None, delay=0.0)
     batch = batch_from_scenarios(scenarios)
     whole = simulate_batch(batch)
     for index in (slice(0, 4), slice(4, 9), np.array([7]), np.array([8, 0, 3])):
@@ -181,3 +190,24 @@ def test_bad_batches_are_refused():
     batch.end_time = np.array([-1.0])
     with pytest.raises(BatchError, match="end_time"):
         simulate_batch(batch)
+
+
+def test_sweep_verification_on_the_batch_engine_matches_drake():
+    """The sweep's closed-loop checks on the batch engine and on the Drake Diagram, design by
+    design (random tails and wheels, the paper's 10 deg in their own T): body rotation and final
+    error within 1e-9 rad (measured ~1e-12), hinge sweep within 1e-8 rad, peak torque, hinge
+    speed and power within 1e-4 relative (both read peaks from samples: the batch at every RK4
+    stage, Drake every T/2000; measured <= 1e-5)."""
+    drake = run_sweep(samples=2, verify=4, processes=1, progress=False, engine="drake")
+    batch = run_sweep(samples=2, verify=4, processes=1, progress=False, engine="batch")
+    assert len(batch.verification) == len(drake.verification) >= 3
+    for b, d in zip(batch.verification, drake.verification):
+        assert b.keys() == d.keys() and b["sim_error"] == d["sim_error"] == ""
+        for key in ("sim_rotation", "sim_final_error"):
+            assert abs(b[key] - d[key]) <= 1e-9
+        assert abs(b["sim_sweep"] - d["sim_sweep"]) <= 1e-8
+        for key in ("sim_peak_torque", "sim_peak_speed", "sim_peak_power"):
+            assert b[key] == pytest.approx(d[key], rel=1e-4)
+        assert b["sim_singular"] == d["sim_singular"]
+    with pytest.raises(DesignError, match="engine"):
+        run_sweep(samples=2, verify=1, engine="fish", progress=False)

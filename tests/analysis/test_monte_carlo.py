@@ -7,12 +7,15 @@ import pytest
 
 from drake_tail.analysis.monte_carlo import (
     ERROR_NAMES,
+    flight_verdict,
+    monte_carlo,
     monte_carlo_tasks,
     run_flight_task,
     sample_seeds,
     success_statistics,
 )
 from drake_tail.analysis.parallel import TaskError, run_tasks
+from drake_tail.model.actuator import Motor
 from drake_tail.model.params import paper_tail
 
 STUDY = dict(samples=2, seed=11, noise_levels=(0.0, 0.01), model_error=0.1, rate_error=0.1,
@@ -73,9 +76,13 @@ def test_monte_carlo_rows_statistics_and_success(serial_rows):
                     "phase", "q_min", "kp", "touchdown_pitch_error", "hinge_in_range",
                     "peak_torque", "peak_motor_speed", "success", "tolerance"):
             assert key in row
-        assert row["error"] == ""
-        assert row["success"] == (abs(row["touchdown_pitch_error"]) < row["tolerance"]
-                                  and row["hinge_in_range"])
+        assert row["error"] == "" and row["engine"] == "drake"
+        pitch = abs(row["touchdown_pitch_error"]) < row["tolerance"]
+        rate = abs(row["touchdown_body_rate"]) < row["rate_tolerance"]
+        motor = not row["motor_envelope_exceeded"]
+        assert row["success"] == (pitch and rate and motor and row["hinge_in_range"])
+        assert row["pitch_out_of_tolerance"] == (not pitch)
+        assert row["rate_out_of_tolerance"] == (not rate)
     # 10 % model/rate error without noise: within 1e-3 rad (measured <= 5e-4 rad).
     assert all(abs(r["touchdown_pitch_error"]) < 1e-3 for r in rows if r["noise"] == 0)
     stats = success_statistics(rows)
@@ -83,6 +90,12 @@ def test_monte_carlo_rows_statistics_and_success(serial_rows):
         ("tail", 0.0), ("tail", 0.01), ("wheel", 0.0), ("wheel", 0.01)]
     assert all(g["samples"] == 2 and g["failed_flights"] == 0 for g in stats)
     assert stats[0]["success_rate"] == 1.0
+    for group in stats:  # each cause counts the flights it failed
+        members = [r for r in rows if (r["appendage"], r["noise"]) == (group["appendage"],
+                                                                      group["noise"])]
+        for cause in ("hinge_out_of_range", "motor_envelope_exceeded", "pitch_out_of_tolerance",
+                      "rate_out_of_tolerance"):
+            assert group[cause] == sum(bool(r[cause]) for r in members)
     # Noise 0.01 rad spreads the touchdown error more than the model error alone.
     assert stats[1]["pitch_error_std"] > stats[0]["pitch_error_std"]
 
@@ -92,6 +105,35 @@ def test_failed_flight_is_a_row_not_a_crash():
                                 "noise_levels": (0.0,), "touchdown_height": 0.9})[0]
     row = run_flight_task(task)
     assert row["success"] is False and "apex" in row["error"]
+    assert row["failure_cause"] == "error"
+
+
+def test_verdict_names_every_failed_condition():
+    """Each condition fails on its own, at its bound (strict inequalities), and they combine."""
+    base = dict(touchdown_pitch_error=0.0, touchdown_body_rate=0.0, hinge_in_range=True,
+                motor_envelope_exceeded=False, tolerance=0.01, rate_tolerance=0.5)
+    assert flight_verdict(**base) == {
+        "success": True, "pitch_out_of_tolerance": False, "rate_out_of_tolerance": False,
+        "motor_envelope_exceeded": False, "hinge_out_of_range": False, "failure_cause": ""}
+    for change, cause in ((dict(touchdown_pitch_error=-0.01), "pitch"),
+                          (dict(touchdown_body_rate=0.5), "body_rate"),
+                          (dict(motor_envelope_exceeded=True), "motor"),
+                          (dict(hinge_in_range=False), "hinge"),
+                          (dict(touchdown_pitch_error=math.nan), "pitch"),
+                          (dict(touchdown_pitch_error=1.0, hinge_in_range=False), "pitch+hinge")):
+        verdict = flight_verdict(**{**base, **change})
+        assert verdict["success"] is False and verdict["failure_cause"] == cause
+
+
+def test_rate_error_abs_draw_leaves_the_other_draws():
+    """The absolute lift-off rate error is drawn last: the relative errors and the noise seed of
+    every sample are those of a study without it."""
+    plain = monte_carlo_tasks(**STUDY)
+    shifted = monte_carlo_tasks(**STUDY, rate_error_abs=0.2)
+    for a, b in zip(plain, shifted):
+        assert all(a[name] == b[name] for name in ERROR_NAMES)
+        assert a["scenario"].seed == b["scenario"].seed
+        assert a["e_rate_abs"] == 0.0 and 0 < abs(b["e_rate_abs"]) <= 0.2
 
 
 def test_same_seed_same_numbers_on_a_local_pool(serial_rows):
@@ -113,3 +155,73 @@ def test_same_seed_same_numbers_on_a_dask_cluster(serial_rows):
             _bitwise_equal(again, serial_rows[:3])
             with pytest.raises(TaskError, match="task 1 failed"):
                 run_tasks(math.sqrt, [1.0, -1.0], scheduler=client, progress=False)
+
+
+BATCH_STUDY = dict(samples=6, seed=5, appendages=("tail", "wheel"), noise_levels=(0.0, 0.01),
+                   model_error=0.1, rate_error=0.1, rate_error_abs=0.05, control_rate=1000.0,
+                   delay=0.001)
+
+
+@pytest.fixture(scope="module")
+def batch_serial():
+    return monte_carlo(engine="batch", chunk_size=5, processes=1, progress=False, **BATCH_STUDY)
+
+
+def test_batch_engine_rows_match_the_drake_engine(batch_serial):
+    """The same draws on both engines, sample by sample (noise, delay, model and rate errors):
+    the same columns, touchdown pitch within 1e-6 rad (measured ~1e-11), the same verdict and
+    cause; --verify's report agrees with a direct comparison."""
+    drake = monte_carlo(engine="drake", processes=1, progress=False,
+                        **{**BATCH_STUDY, "samples": 2})
+    batch_rows = [r for r in batch_serial.rows if r["sample"] < 2]
+    assert len(batch_rows) == len(drake.rows) == 8
+    for b, d in zip(batch_rows, drake.rows):
+        assert set(b) | {"wall_time"} == set(d) | {"wall_time"}
+        assert (b["sample"], b["appendage"], b["noise"]) == (d["sample"], d["appendage"],
+                                                              d["noise"])
+        assert abs(b["touchdown_pitch_error"] - d["touchdown_pitch_error"]) <= 1e-6
+        assert abs(b["touchdown_hinge_angle"] - d["touchdown_hinge_angle"]) <= 1e-5
+        assert (b["success"], b["failure_cause"]) == (d["success"], d["failure_cause"])
+    verified = monte_carlo(engine="batch", verify=3, processes=1, progress=False,
+                           **{**BATCH_STUDY, "samples": 2})
+    v = verified.verification
+    assert v["samples"] == 3 and v["verdict_mismatches"] == 0 and v["failed"] == 0
+    assert v["max_pitch_difference"] <= 1e-6 and v["max_hinge_difference"] <= 1e-5
+    worst = max(range(8), key=lambda i: abs(verified.rows[i]["touchdown_pitch_error"]))
+    assert v["flights"][0]["index"] == worst
+
+
+def test_batch_engine_is_bitwise_reproducible_on_a_pool_and_on_dask(batch_serial):
+    """Same seed, any chunk size, a local pool or a Dask LocalCluster: bitwise the same table."""
+    pooled = monte_carlo(engine="batch", chunk_size=7, processes=2, progress=False,
+                         **BATCH_STUDY)
+    _bitwise_equal(pooled.rows, batch_serial.rows)
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  protocol="tcp", host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            dask_rows = monte_carlo(engine="batch", chunk_size=24, scheduler=client,
+                                    progress=False, **BATCH_STUDY).rows
+    _bitwise_equal(dask_rows, batch_serial.rows)
+
+
+@pytest.mark.parametrize("free_speed, succeeds", [(800.0, False), (3000.0, True)])
+def test_a_wheel_on_too_slow_a_motor_fails_with_the_motor_as_the_cause(free_speed, succeeds):
+    """The paper's wheel needs ~90 rad/s at the hinge in the extended phase (h0 / M12 at the
+    end). Behind a 20:1 gearbox a motor of 800 rad/s free speed gives at most 40 rad/s: every
+    flight is clipped (cause "motor") and its hinge never passes the free speed; 3000 rad/s
+    (150 rad/s at the hinge) with the same 1000 N m at the hinge flies every sample. The batch
+    verdicts agree with the Drake Diagram's MotorSystem sample by sample (--verify)."""
+    motor = Motor(stall_torque=50.0, free_speed=free_speed, gear_ratio=20.0)
+    result = monte_carlo(engine="batch", verify=2, samples=4, seed=3, appendages=("wheel",),
+                         noise_levels=(0.0,), control_rate=1000.0, motor=motor, processes=1,
+                         progress=False)
+    group = result.statistics[0]
+    assert group["success_rate"] == (1.0 if succeeds else 0.0)
+    assert group["motor_envelope_exceeded"] == (0 if succeeds else 4)
+    for row in result.rows:
+        assert ("motor" in row["failure_cause"].split("+")) == (not succeeds)
+        assert row["peak_hinge_rate"] <= motor.hinge_free_speed * (1 + 1e-6) or succeeds
+    assert result.verification["verdict_mismatches"] == 0
+    assert result.verification["max_pitch_difference"] <= 1e-6

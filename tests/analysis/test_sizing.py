@@ -6,8 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from drake_tail.analysis.sizing import size_appendage
+from drake_tail.analysis.sizing import size_appendage, size_for_robot
 from drake_tail.model.formulas import DesignError, tail_mass, tail_speed, wheel_speed
+from drake_tail.model.robot import AppendageSpec, BodySpec, MotorSpec, Robot
 
 DEG = math.pi / 180.0
 
@@ -89,3 +90,26 @@ def test_size_wheel_each_constraint_named():
         size_appendage("tail", **SIZE, max_length=0.5)
     with pytest.raises(DesignError, match="dtheta"):
         size_appendage("tail", **{**SIZE, "dtheta": 0.0}, max_length=0.5, q_range=3.0)
+
+
+def test_motor_line_becomes_the_speed_limit_at_the_switch():
+    """With a motor the bang-bang torque tau = 4 I0 |dtheta| / t^2 (eq. 12) is at the hinge
+    stall N T_s at most, and the hinge speed at the switch at most the line's
+    (free / N) (1 - tau / (N T_s)): a wheel sized just inside that speed is feasible, the same
+    request with a motor 5 % slower is not."""
+    robot = Robot(body=BodySpec(12.0, 0.35),
+                  appendage=AppendageSpec(type="wheel", m1=0.5, rho=0.2, r=0.0),
+                  motor=MotorSpec(stall_torque=1.0, free_speed=600.0, rotor_inertia=1e-5,
+                                  gear_ratio=15.0)).validate()
+    dtheta, t = math.radians(15.0), 0.25
+    res = size_for_robot(robot, appendage="wheel", dtheta=dtheta, duration=t, max_length=0.5,
+                         mass_budget=1.0)
+    tau = 4 * 0.35 * dtheta / t ** 2
+    line = 40.0 * (1 - tau / 15.0)
+    assert res.request["torque_limit"] == pytest.approx(15.0, rel=1e-14)
+    assert res.request["speed_limit"] == pytest.approx(line, rel=1e-12)
+    assert res.feasible and res.best.speed <= line * (1 + 1e-9)
+    slow = robot.override({"motor.free_speed": 600.0 * 0.2})
+    res = size_for_robot(slow, appendage="wheel", dtheta=dtheta, duration=t, max_length=0.5,
+                         mass_budget=1.0)
+    assert not res.feasible and any("speed" in reason for reason in res.reasons)

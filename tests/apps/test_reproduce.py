@@ -101,27 +101,85 @@ def _chromium():
     return None
 
 
-def _screenshot(browser, html_path, png_path, budget_ms, profile):
-    cmd = [browser, "--headless", "--no-sandbox", "--use-angle=swiftshader",
-           "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           f"--user-data-dir={profile}", "--window-size=1000,700",
-           f"--virtual-time-budget={budget_ms}", f"--screenshot={png_path}",
-           html_path.as_uri()]
+def _network_namespace():
+    """``["unshare", "-n"]`` where this machine lets us start a process in a fresh network
+    namespace (no interface but a down loopback), else ``[]``."""
+    unshare = shutil.which("unshare")
+    if unshare is None:
+        return []
+    probe = subprocess.run([unshare, "-n", "true"], capture_output=True, timeout=30, check=False)
+    return [unshare, "-n"] if probe.returncode == 0 else []
+
+
+def _screenshot(browser, html_path, png_path, budget_ms, profile, net_log):
+    """Render ``html_path`` headless, sealed off the network: a fresh network namespace where
+    allowed, every host name resolving to nothing, background services off; Chromium's net log
+    (JSON) goes to ``net_log``."""
+    cmd = [*_network_namespace(), browser, "--headless", "--no-sandbox",
+           "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-quic",
+           "--no-first-run", "--disable-background-networking", "--disable-component-update",
+           "--disable-sync", "--disable-domain-reliability", "--no-pings",
+           "--host-resolver-rules=MAP * ~NOTFOUND", f"--log-net-log={net_log}",
+           "--net-log-capture-mode=Default", f"--user-data-dir={profile}",
+           "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
+           f"--screenshot={png_path}", html_path.as_uri()]
     subprocess.run(cmd, capture_output=True, timeout=120, check=False)
 
 
+def _page_requests(net_log):
+    """``(the number of requests logged, the URLs the page requested)`` from Chromium's net log
+    (URL_REQUEST_START_JOB events). Chromium's own services (component updater, network time)
+    log ``initiator: "not an origin"`` and the network isolation key ``"null null"``; a request
+    the page makes carries the page's origin (``"null"`` for a file: page) or its key. File: URLs
+    are read without a network request, so the page's own loads do not appear at all."""
+    text = net_log.read_text()
+    try:
+        log = json.loads(text)
+    except ValueError:  # a log cut short: close its event list
+        log = json.loads(text.rstrip().rstrip(",") + "]}")
+    start_job = log["constants"]["logEventTypes"]["URL_REQUEST_START_JOB"]
+    count, page = 0, []
+    for event in log.get("events", []):
+        params = event.get("params") or {}
+        if event.get("type") != start_job or "url" not in params:
+            continue
+        count += 1
+        internal = (params.get("initiator") == "not an origin"
+                    and params.get("network_isolation_key", "null null") == "null null")
+        if not internal:
+            page.append(params["url"])
+    return count, page
+
+
+def test_page_request_classifier(tmp_path):
+    """The net-log reading of the browser test tells the page's requests from Chromium's."""
+    types = {"URL_REQUEST_START_JOB": 7, "SOCKET_ALIVE": 3}
+    events = [
+        {"type": 7, "params": {"url": "https://update.googleapis.com/x",
+                               "initiator": "not an origin",
+                               "network_isolation_key": "null null"}},
+        {"type": 7, "params": {"url": "https://cdn.jsdelivr.net/three.js", "initiator": "null",
+                               "network_isolation_key": "file:// file://"}},
+        {"type": 3, "params": {}}]
+    path = tmp_path / "net_log.json"
+    path.write_text(json.dumps({"constants": {"logEventTypes": types}, "events": events})[:-2])
+    assert _page_requests(path) == (2, ["https://cdn.jsdelivr.net/three.js"])
+
+
 def test_replay_renders_in_headless_chromium(results, tmp_path):
-    """Offline (file://, background networking off): WebGL with SwiftShader draws the models:
-    the body grey, the wheel red and the tail black are all on screen."""
+    """Offline (file://, in a fresh network namespace where allowed, no name resolution,
+    background networking off): WebGL with SwiftShader draws the models: the body grey, the
+    wheel red and the tail black are all on screen; the net log shows that the page requested
+    nothing but file: and data: URLs."""
     import matplotlib.image as mpimg
     browser = _chromium()
     if browser is None:
         pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium)")
     out, summary = results
     _require_replay(summary)
-    png = tmp_path / "shot.png"
-    _screenshot(browser, out / "replay_tail_vs_wheel.html", png, 6000, tmp_path / "profile")
+    png, net_log = tmp_path / "shot.png", tmp_path / "net_log.json"
+    page = out / "replay_tail_vs_wheel.html"
+    _screenshot(browser, page, png, 6000, tmp_path / "profile", net_log)
     if not png.exists():
         pytest.skip("Chromium could not take a screenshot on this machine")
     rgb = mpimg.imread(png)[..., :3]
@@ -130,6 +188,9 @@ def test_replay_renders_in_headless_chromium(results, tmp_path):
     assert red.sum() > 500, "the red wheel is not drawn"
     assert dark.sum() > 100, "the black tail is not drawn"
     assert rgb.std() > 0.05
+    _, requests = _page_requests(net_log)
+    outside = [url for url in requests if not url.startswith(("file:", "data:", "blob:"))]
+    assert outside == [], f"the replay page requested outside URLs: {outside}"
 
 
 def test_a_perturbed_input_flips_a_claim():

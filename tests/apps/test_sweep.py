@@ -34,7 +34,7 @@ def test_sweep_on_local_pool_writes_tables_and_plots(local_sweep):
     result, out = local_sweep
     assert len(result.screening) == 4 and len(result.verification) == 2
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["screening.csv", "summary.json", "sweep_feasible.png",
+    assert names == ["MANIFEST.json", "screening.csv", "summary.json", "sweep_feasible.png",
                      "sweep_torque_speed.png", "sweep_verification.png", "verification.csv"]
     table = read_table(out / "verification.csv")
     for written, row in zip(table, result.verification):

@@ -49,7 +49,8 @@ def test_cli_flight_flags_plot_and_html(tmp_path, capsys):
     text = html.read_text()
     assert "<html" in text.lower() and "meshcat" in text.lower()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["flight.html", "flight.png"]
-    assert main(["flight", "--json", "--q-min-deg", "-60"]) == 0
+    # the hinge leaves the range: said in the output and in the exit code (issue 13)
+    assert main(["flight", "--json", "--q-min-deg", "-60"]) == 1
     assert json.loads(capsys.readouterr().out)["hinge_in_range"] is False
 
 

@@ -1,5 +1,7 @@
 """``drake-tail montecarlo``: tables and plots, errors (exit code 2)."""
 
+import math
+
 import pytest
 
 from drake_tail.cli import main
@@ -30,4 +32,112 @@ def test_cli_montecarlo_bad_flags_exit_2(argv, tmp_path, capsys):
     with pytest.raises(SystemExit) as info:
         raise SystemExit(main(argv + ["--out", str(tmp_path / "x"), "--no-progress"]))
     assert info.value.code == 2
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_montecarlo_batch_engine_verifies_against_drake(tmp_path, capsys):
+    import json
+    assert main(["montecarlo", "--samples", "3", "--appendage", "tail", "--noise-levels",
+                 "0.005", "--verify", "2", "--json", "--processes", "1", "--no-progress",
+                 "--out", str(tmp_path / "mc"), "--rate-error-abs", "0.1"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["engine"] == "batch"
+    v = data["verification"]
+    assert v["samples"] == 2 and v["max_pitch_difference"] <= 1e-6
+    assert v["max_hinge_difference"] <= 1e-5 and v["max_peak_torque_difference"] >= 0
+    group = data["statistics"][0]
+    for key in ("success_rate", "hinge_out_of_range", "motor_envelope_exceeded",
+                "pitch_out_of_tolerance", "rate_out_of_tolerance"):
+        assert key in group
+    assert group["samples"] == 3
+    assert (tmp_path / "mc" / "verification.csv").is_file()
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--engine", "fish"], "--engine"), (["--verify", "-1"], "--verify"),
+    (["--verify", "2", "--engine", "drake"], "--verify"), (["--chunk-size", "0"], "--chunk-size"),
+    (["--rate-error-abs", "-0.1"], "--rate-error-abs"),
+    (["--rate-tolerance", "0"], "--rate-tolerance"), (["--verify", "two"], "--verify"),
+])
+def test_cli_montecarlo_new_flags_exit_2_naming_the_flag(argv, flag, tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["montecarlo"] + argv + ["--out", str(tmp_path / "x"),
+                                                        "--no-progress"]))
+    assert info.value.code == 2
+    assert flag in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_montecarlo_robot_file(tmp_path, capsys):
+    """The shipped geared robot: its tail, motor (15:1) and hinge range in every flight; the
+    hinge flags override the file's range."""
+    import json
+
+    from drake_tail.io.robot_file import shipped_robot_path
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "--robot", str(shipped_robot_path("geared_tail")), "--samples",
+                 "2", "--noise-levels", "0", "--json", "--processes", "1", "--no-progress",
+                 "--out", str(out), "--q-max-deg", "120"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [g["appendage"] for g in data["statistics"]] == ["tail"]
+    table = read_table(out / "flights.csv")
+    assert {r["plant_m0"] for r in table} == {12.0} and {r["motor_gear_ratio"] for r in table} == {
+        15.0}
+    assert all(r["q_max"] == pytest.approx(math.radians(120.0)) for r in table)
+    assert all(r["reflected_inertia"] == pytest.approx(15 ** 2 * 1e-5) for r in table)
+
+
+ROBOT = "appendage: {type: tail, m1: 0.5, l: 0.5, r: 0.4}\n"
+
+
+@pytest.mark.parametrize("text, flag", [
+    (None, "--robot"), (ROBOT + "body: {m0: -1.0, I0: 2.0}\n", "body.m0"),
+    (ROBOT + "motor: {gear: 2}\n", "motor.gear")])
+def test_cli_montecarlo_bad_robot_exits_2(text, flag, tmp_path, capsys):
+    path = tmp_path / "robot.yaml"
+    if text is not None:
+        path.write_text(text)
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["montecarlo", "--robot", str(path), "--out", str(tmp_path / "x"),
+                               "--no-progress"]))
+    assert info.value.code == 2
+    assert flag in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_montecarlo_flight_flags(tmp_path, capsys):
+    """A 0.25 s flight with a 10 deg lift-off pitch error corrected in 0.2 s, the body held
+    after: every flight carries them; the batch engine agrees with the Diagram (--verify)."""
+    import json
+    out = tmp_path / "mc"
+    assert main(["montecarlo", "--samples", "2", "--appendage", "tail", "--noise-levels", "0",
+                 "--flight-time", "0.25", "--pitch-error-deg", "10", "--maneuver-time", "0.2",
+                 "--body-rate", "-2", "--rate-error-abs", "0.2", "--verify", "1", "--json",
+                 "--processes", "1", "--no-progress", "--out", str(out)]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["verification"]["max_pitch_difference"] <= 1e-6
+    table = read_table(out / "flights.csv")
+    for row in table:
+        assert row["flight_time"] == pytest.approx(0.25, rel=1e-12)
+        assert row["maneuver_time"] == 0.2 and row["theta0"] == pytest.approx(math.radians(10))
+        assert row["touchdown_pitch"] == 0.0 and row["body_rate"] == -2.0
+        assert abs(row["e_rate_abs"]) <= 0.2 and row["liftoff_rate_offset"] == row["e_rate_abs"]
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["--flight-time", "-1"], "--flight-time"), (["--maneuver-time", "0"], "--maneuver-time"),
+    (["--maneuver-time", "0.5"], "--maneuver-time"), (["--flight-time", "0.2", "--vz", "1"],
+                                                      "--flight-time"),
+    (["--pitch-error-deg", "nan"], "--pitch-error-deg"),
+    (["--gear-ratio", "-2", "--motor-stall-torque", "1", "--motor-free-speed", "600"],
+     "--gear-ratio"),
+    (["--motor-stall-torque", "1"], "--motor-free-speed"),
+    (["--enforce-hinge-range", "--appendage", "tail"], "--enforce-hinge-range"),
+])
+def test_cli_montecarlo_flight_and_robot_flags_exit_2(argv, flag, tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["montecarlo"] + argv + ["--out", str(tmp_path / "x"),
+                                                        "--no-progress"]))
+    assert info.value.code == 2
+    assert flag in capsys.readouterr().err
     assert not (tmp_path / "x").exists()

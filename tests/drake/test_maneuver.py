@@ -7,6 +7,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from scipy.integrate import solve_ivp
 
 from drake_tail.drake.controllers import ControllerConfigurationError
+from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.maneuver import simulate
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 from drake_tail.model.trajectories import rest_to_rest_profile
@@ -21,7 +22,8 @@ DTHETA = math.radians(10)
 def test_body_angle_control_tracks_the_quintic(params):
     """Exact model, no limit: the feedback-linearized error stays at integrator level. Final
     error <= 1e-6 rad (the issue's bound; measured ~1e-15), momentum drift <= 1e-9 kg m^2/s."""
-    result = simulate(params=params, dtheta=DTHETA, duration=0.2)
+    result = simulate(params=params, dtheta=DTHETA, duration=0.2,
+                      simulator_config=default_simulator_config())
     s = result.summary()
     assert abs(s["final_body_angle_error"]) <= 1e-6
     assert s["tracking_error"] <= 1e-6
@@ -96,6 +98,7 @@ def test_tail_angle_control_reaches_its_target():
 def test_tail_angle_control_with_momentum():
     """h0 != 0: the G(q, h0^2) term of eq. (16) is needed to track q."""
     result = simulate(params=paper_tail(), controller="tail-angle", tail_sweep=1.0,
+                      simulator_config=default_simulator_config(),
                       body_rate=2.0, duration=0.3)
     s = result.summary()
     assert abs(s["final_hinge_angle_error"]) <= 1e-6
@@ -107,6 +110,7 @@ def test_bang_bang_at_r0_rotates_by_eq12(params):
     """At r = 0, h0 = 0 the body obeys I0 thetaddot = -tau exactly, so tau = -4 I0 dtheta / T^2
     for T/2 and its opposite for T/2 rotate the body by exactly dtheta and leave it at rest."""
     result = simulate(params=params, controller="bang-bang", dtheta=DTHETA, duration=0.2,
+                      simulator_config=default_simulator_config(),
                       settle_time=0.05)
     s = result.summary()
     assert s["body_rotation"] == pytest.approx(DTHETA, abs=1e-9)
@@ -120,6 +124,7 @@ def test_nonzero_momentum_body_settles_and_tail_drifts():
     p = paper_tail()
     duration, settle = 0.2, 0.2
     result = simulate(params=p, dtheta=DTHETA, duration=duration, body_rate=1.0,
+                      simulator_config=default_simulator_config(),
                       settle_time=settle)
     h0 = result.plan.h0
     assert h0 == pytest.approx(p.M11(math.pi / 2) * 1.0)
@@ -154,7 +159,8 @@ def test_robust_to_ten_percent_model_error(sign):
     p = paper_tail()
     wrong = TemplateParams.tail(m1=p.m1 * sign, l=p.l * sign, r=p.r * sign, I0=p.I0 * sign,
                                 m0=p.m0 * sign)
-    result = simulate(params=p, model_params=wrong, dtheta=DTHETA, duration=0.2, settle_time=0.1)
+    result = simulate(params=p, model_params=wrong, dtheta=DTHETA, duration=0.2, settle_time=0.1,
+                      simulator_config=default_simulator_config())
     s = result.summary()
     assert abs(s["final_body_angle_error"]) < 2e-3
     assert s["momentum_drift"] < 1e-9  # the plant conserves momentum whatever the controller
@@ -192,8 +198,10 @@ def test_replay_is_a_side_view_of_a_robot_that_stays_in_frame():
         meshcat = start_meshcat()
     except MeshcatUnavailable as err:
         pytest.skip(f"Meshcat cannot start here: {err}")
-    result = simulate(params=paper_tail(), meshcat=meshcat)
+    result = simulate(params=paper_tail(), meshcat=meshcat, log_period=1e-3,
+                      simulator_config=default_simulator_config())
     assert np.max(np.abs(result.com - result.com[0])) < 1e-9
-    with_gravity = simulate(params=paper_tail(), gravity=True)
+    with_gravity = simulate(params=paper_tail(), gravity=True, log_period=1e-3,
+                            simulator_config=default_simulator_config())
     assert np.max(np.abs(with_gravity.theta - result.theta)) < 1e-9  # relative motion unchanged
     assert "OrthographicCamera" in meshcat.StaticHtml()

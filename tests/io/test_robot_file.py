@@ -116,3 +116,10 @@ def test_a_new_motor_needs_its_line():
     with pytest.raises(DrakeTailError) as err:
         shipped_robot("paper_wheel").override({"motor.gear_ratio": 3.0})
     assert err.value.field in ("motor.stall_torque", "motor.free_speed")
+
+
+def test_every_shipped_robot_carries_its_reflected_inertia():
+    for name in SHIPPED_ROBOTS:
+        robot = shipped_robot(name)
+        motor = robot.motor_model()
+        assert robot.params().Jr == (0.0 if motor is None else motor.reflected_inertia)

@@ -3,6 +3,7 @@ import math
 
 import pytest
 
+from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.io.scenarios import ManeuverScenario, load_scenario
 from drake_tail.model.params import ParameterError
 
@@ -16,7 +17,7 @@ def test_scenario_yaml(tmp_path):
         "controller: bang-bang\ndtheta_deg: 10.0\nduration: 0.2\n")
     scenario = load_scenario(filename=str(path))
     assert isinstance(scenario, ManeuverScenario) and scenario.design.appendage == "wheel"
-    s = scenario.simulate().summary()
+    s = scenario.simulate(simulator_config=default_simulator_config()).summary()
     assert s["body_rotation"] == pytest.approx(DTHETA, abs=1e-9)
     with pytest.raises(ParameterError, match="gains"):
         load_scenario(data="gains: 3\n")

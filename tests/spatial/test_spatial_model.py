@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
+from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.plant import make_plant
 from drake_tail.drake.spatial_plant import make_spatial_plant
@@ -143,7 +144,8 @@ def test_planar_embedding_closed_loop_maneuver():
     plant vs the planar eq. (19) controller on the planar plant, same torques to 1e-9."""
     spatial = paper_spatial_tail()
     planar = simulate(params=spatial.planar(), controller="body-angle", dtheta=math.radians(10),
-                      duration=0.2, q0=math.radians(90))
+                      duration=0.2, q0=math.radians(90), log_period=1e-3,
+                      simulator_config=default_simulator_config())
     result = simulate_spatial_maneuver(params=spatial, pitch=math.radians(10), duration=0.2,
                                        q0=math.radians(90))
     assert np.allclose(result.time, planar.time, rtol=0, atol=1e-12)

@@ -6,6 +6,7 @@ import pytest
 
 from drake_tail.analysis.comparison import formula_vs_simulation
 from drake_tail.viz.design import plot_formula_vs_simulation
+from tests.viz.figure_checks import check_figure
 
 R_VALUES = (0.0, 0.2, 0.4)
 
@@ -22,6 +23,7 @@ def test_plot_formula_vs_simulation(deviations, tmp_path):
     path = tmp_path / "deviation.png"
     figure = plot_formula_vs_simulation(deviations, path)
     assert len(figure.axes) == 3
+    check_figure(figure)
     image = matplotlib.image.imread(path)
     assert image.ndim == 3 and image.shape[0] > 200
-    plot_formula_vs_simulation(deviations["tail"])          # a plain list works too
+    check_figure(plot_formula_vs_simulation(deviations["tail"]))   # a plain list works too

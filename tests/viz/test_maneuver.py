@@ -59,7 +59,7 @@ def test_overlay_labels_and_colors(results):
     # The wheel's command saturated at 20 N m: the commanded torque is drawn too.
     assert results[1].summary()["saturated"]
     torque_labels = [line.get_label() for line in axes[2].get_lines()]
-    assert "wheel 20 N m (commanded)" in torque_labels
+    assert any(text.startswith("wheel 20 N m (commanded)") for text in torque_labels)
     assert max(abs(y) for y in axes[2].get_lines()[1].get_ydata()) <= 20.0 + 1e-9
 
 

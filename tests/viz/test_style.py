@@ -189,3 +189,22 @@ def test_checker_rejects(message, breaking):
     breaking(axes)
     with pytest.raises(AssertionError, match=message.replace("[", r"\[").replace("^", r"\^")):
         check_figure(fig)
+
+
+def test_every_package_figure_is_made_by_the_style():
+    """No module of the package builds a Figure or subplots itself: they all go through
+    style.new_figure (the one place that sets the layout and the panel style)."""
+    import re
+    from pathlib import Path
+
+    import drake_tail
+    root = Path(drake_tail.__file__).parent
+    pattern = re.compile(r"^[^#\n]*(\bFigure\(|\.subplots\(|\bplt\.|import pyplot)", re.M)
+    allowed = {root / "viz" / "style.py",
+               root / "cli" / "common.py"}   # Figure().canvas: the writable file formats only
+    offenders = [f"{path.relative_to(root)}: {match.group(0).strip()}"
+                 for path in sorted(root.rglob("*.py")) if path not in allowed
+                 for match in pattern.finditer(path.read_text())
+                 if not match.group(0).lstrip().startswith(("\"", "'", ":", "``"))
+                 and "`" not in match.group(0)]
+    assert not offenders, offenders

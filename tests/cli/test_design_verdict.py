@@ -1,0 +1,41 @@
+"""``drake-tail design`` says first whether the request can be met, then which numbers it was
+given, which it took from the paper's defaults and which it sized (issue 17 item 6)."""
+
+import json
+
+from drake_tail.cli import main
+
+
+def _run(capsys, *argv):
+    assert main(["design", *argv]) == 0
+    return capsys.readouterr().out.splitlines()
+
+
+def test_infeasible_wheel_says_so_first_and_names_the_defaults(capsys):
+    lines = _run(capsys, "--appendage", "wheel", "--torque-limit", "20", "--speed-limit", "30")
+    assert lines[0].startswith("verdict: INFEASIBLE: no wheel meets the limits: torque limit")
+    assert lines[1] == ("paper defaults (not given): m0 = 40 kg, I0 = 2 kg m^2, m1 = 2 kg, "
+                        "r = 0.4 m, rho = 0.25 m")
+    assert lines[2] == "derived: I1 = 0.125 kg m^2 (m1 rho^2)"
+    assert "(paper default)" in lines[3] and "(given)" not in "\n".join(lines)
+
+
+def test_given_and_sized_numbers(capsys):
+    lines = _run(capsys, "--appendage", "wheel", "--m1", "1", "--rho", "0.2",
+                 "--torque-limit", "60", "--speed-limit", "100")
+    assert lines[0].startswith("verdict: feasible: the lightest wheel that meets the limits")
+    assert lines[1] == "given: m1 = 1 kg (--m1), rho = 0.2 m (--rho)"
+    assert "m1 = 1 kg (--m1)" in lines[4]
+    lines = _run(capsys)                                   # the tail: eq. (14) sizes its mass
+    assert lines[0].startswith("verdict: no limits given, nothing sized")
+    assert "sized: m1 = 0.4762 kg (eq. (14))" in lines
+
+
+def test_json_carries_the_sources_and_the_verdict(capsys):
+    assert main(["design", "--appendage", "wheel", "--mass-budget", "0.5", "--speed-limit",
+                 "20", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["sources"] == {"m0": "paper default", "I0": "paper default",
+                                 "m1": "paper default", "I1": "m1 rho^2",
+                                 "r": "paper default", "rho": "paper default"}
+    assert result["verdict"].startswith("INFEASIBLE: no wheel meets the limits")
