@@ -28,12 +28,15 @@ from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 from pydrake.systems.primitives import LogVectorOutput  # noqa: E402
 
 from drake_tail.drake import controllers  # noqa: E402
-from drake_tail.drake import plant as models
+from drake_tail.drake import plant as models  # noqa: E402
 from drake_tail.model import trajectories  # noqa: E402
 from drake_tail.model.params import paper_tail  # noqa: E402
 
+DTHETA = math.radians(10.0)   # the paper's maneuver: 10 deg
+Q0 = math.radians(90.0)       # tail straight down
 
-def build_and_run(*, duration=0.2, dtheta=math.radians(10.0), q0=math.radians(90.0),
+
+def build_and_run(*, duration=0.2, dtheta=DTHETA, q0=Q0,
                   settle_time=0.05, log_period=1e-3):
     """Build the Diagram, simulate ``duration + settle_time`` seconds, return the logs."""
     params = paper_tail(r=0.4)

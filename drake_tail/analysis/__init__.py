@@ -1,1 +1,2 @@
-"""Studies built on the model and Drake layers: sizing, screening, comparisons, sweeps, Monte Carlo."""
+"""Studies built on the model and Drake layers: sizing, screening, comparisons, sweeps,
+Monte Carlo, the batch engine."""

@@ -1,1 +1,2 @@
-"""The numpy-only model layer: parameters, reduced dynamics, closed forms, section IV formulas, plans."""
+"""The numpy-only model layer: parameters, the robot and its motor, reduced dynamics, closed forms,
+section IV formulas, plans."""

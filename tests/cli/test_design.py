@@ -7,8 +7,8 @@ import math
 import matplotlib.image
 import pytest
 
-from drake_tail.io.tables import read_table
 from drake_tail.cli import main
+from drake_tail.io.tables import read_table
 from drake_tail.model import formulas
 
 TAU_PAPER = 4 * 2.0 * math.radians(10.0) / 0.2 ** 2        # eq. (12), 34.9066 N m

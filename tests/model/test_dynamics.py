@@ -8,9 +8,9 @@
 """
 import numpy as np
 import pytest
-from tests.conftest import random_params
 
 from drake_tail.model import dynamics
+from tests.conftest import random_params
 
 
 def test_routh_reduction_matches_direct_elimination(rng):
@@ -57,7 +57,8 @@ def test_mass_matrix_and_bias_from_the_lagrangian_by_finite_differences(rng):
     def L(p, theta, q, thetadot, qdot):
         mu, I0, I1, r, l = p.mu, p.I0, p.I1, p.r, p.l
         return (0.5 * mu * ((l ** 2 + r ** 2 + 2 * r * l * np.cos(q)) * thetadot ** 2
-                            + l ** 2 * qdot ** 2 + 2 * (l ** 2 + r * l * np.cos(q)) * qdot * thetadot)
+                            + l ** 2 * qdot ** 2
+                            + 2 * (l ** 2 + r * l * np.cos(q)) * qdot * thetadot)
                 + 0.5 * I0 * thetadot ** 2 + 0.5 * I1 * (thetadot ** 2 + qdot ** 2
                                                          + 2 * qdot * thetadot))
     h = 1e-4
@@ -70,7 +71,7 @@ def test_mass_matrix_and_bias_from_the_lagrangian_by_finite_differences(rng):
         M = np.zeros((2, 2))
         for i in range(2):
             for j in range(2):
-                def f(di, dj):
+                def f(di, dj, x=x, i=i, j=j, p=p):
                     y = x.copy()
                     y[2 + i] += di
                     y[2 + j] += dj
@@ -78,7 +79,7 @@ def test_mass_matrix_and_bias_from_the_lagrangian_by_finite_differences(rng):
                 M[i, j] = (f(h, h) - f(h, -h) - f(-h, h) + f(-h, -h)) / (4 * h * h)
         assert np.allclose(M, dynamics.mass_matrix(p, x[1]), rtol=1e-5, atol=1e-6)
         # Generalized forces: d/dt(dL/dv) - dL/dq along the motion.
-        def dL_dv(y):
+        def dL_dv(y, p=p):
             out = []
             for i in range(2):
                 e = np.zeros(4)
