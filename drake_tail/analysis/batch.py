@@ -21,7 +21,8 @@ flight with exact touchdown. The loop is the Drake flight's (:mod:`drake_tail.dr
   reads), so any sample can be replayed on the Diagram;
 * the motor (:func:`drake_tail.model.actuator.clip_torque`) clips the held request to its
   four-quadrant envelope at the true hinge rate, re-evaluated at every stage; then the effort
-  limit. ``motor_envelope_exceeded`` is set when a request lay outside the envelope at a stage.
+  limit. ``motor_envelope_exceeded`` is set when a request lay outside the envelope at a stage
+  (beyond the Drake flight's reporting slack, ``drake_tail.drake.motor.CLIP_REPORT_RTOL``).
 
 **Integration.** Classic RK4 with a fixed step: every control (or noise) period is cut into
 ``ceil(T / max_step)`` equal steps, so a step never straddles a torque or noise jump and the
@@ -41,11 +42,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_tail.analysis.batch_control import (
+    LAWS,
     DesignArrays,
     Plan,
     applied_torque,
     body_angle_torque,
     envelope_exceeded,
+    tail_angle_torque,
 )
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.flight import flight_measurement
@@ -99,6 +102,8 @@ class FlightBatch:
         motor: one :class:`~drake_tail.model.actuator.Motor` for every flight, or ``None``.
         q_min, q_max: hinge range [rad] (``-inf``/``inf``: none).
         singular_tolerance, singular_torque: the controller's clamp (as the Drake controller).
+        controller: ``"body-angle"`` (eq. 19; ``plan`` is the pitch's) or ``"tail-angle"``
+            (eqs. 16-17; ``plan`` is the hinge angle's).
     """
 
     plant: DesignArrays
@@ -121,6 +126,7 @@ class FlightBatch:
     q_max: np.ndarray
     singular_tolerance: float = 1e-3
     singular_torque: float = 1e3
+    controller: str = "body-angle"
 
     def __len__(self) -> int:
         return len(self.plant)
@@ -146,6 +152,9 @@ class FlightBatch:
         if not (math.isfinite(self.noise_period) and self.noise_period > 0):
             raise BatchError(f"noise_period = {self.noise_period}: accepted range > 0 s",
                              field="noise_period")
+        if self.controller not in LAWS:
+            raise BatchError(f"controller: {self.controller!r}; accepted: {', '.join(LAWS)}",
+                             field="controller")
         if self.delay_steps and self.period is None:
             raise BatchError("delay: a measurement delay needs a control rate", field="delay")
         self.noise_std = np.broadcast_to(np.asarray(self.noise_std, dtype=float), (n, 4))
@@ -166,7 +175,7 @@ class FlightBatch:
             period=self.period, noise_period=self.noise_period, delay_steps=self.delay_steps,
             noise=None if self.noise is None else self.noise[index], motor=self.motor,
             singular_tolerance=self.singular_tolerance, singular_torque=self.singular_torque,
-            **per_flight)
+            controller=self.controller, **per_flight)
 
     @property
     def grid_period(self) -> float:
@@ -184,7 +193,8 @@ class FlightBatchResult:
     effort limit), ``motor_envelope_exceeded``, ``controller_clamped`` (the law hit its clamp),
     ``hinge_in_range``, ``singular`` (the law met its D* singularity, or M12 of the
     controller's model changed sign between steps); ``peak_power`` the largest |tau qdot| [W],
-    ``tracking_error`` the largest |theta - theta_d| [rad] over the steps; ``energy`` the
+    ``tracking_error`` the largest |theta - theta_d| (tail-angle: |q - q_d|) [rad] over the
+    steps; ``energy`` the
     electrical energy drawn [J] (motor with electrical keys; regenerated energy not stored);
     ``h0`` and ``momentum_drift`` (|h(end) - h0|, an integration check).
     """
@@ -243,6 +253,8 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     periods = sample_count(float(np.max(b.end_time)), T)
     sampled = b.period is not None
     law = dict(singular_tolerance=b.singular_tolerance, singular_torque=b.singular_torque)
+    feedback = body_angle_torque if b.controller == "body-angle" else tail_angle_torque
+    tracked = 0 if b.controller == "body-angle" else 1  # theta or q against the plan
     motor, limit = b.motor, b.torque_limit
 
     theta, q, thetadot, qdot = (b.theta0.copy(), b.q0.copy(), b.true_rate.copy(), np.zeros(n))
@@ -258,7 +270,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     touched = np.zeros(n, dtype=bool)
     peak_power = np.zeros(n)
     energy = np.zeros(n) if motor is not None and motor.has_electrical else None
-    tracking = np.abs(theta - b.plan.desired(0.0)[0])
+    tracking = np.abs((theta, q)[tracked] - b.plan.desired(0.0)[0])
     m12_before = dynamics.m12(b.ctrl, q)
     history = []  # measurements for the delay line
 
@@ -280,7 +292,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                 seen = history.pop(0) if k >= b.delay_steps else liftoff
             else:
                 seen = measured
-            request, singular = body_angle_torque(b.ctrl, b.plan, t0, b.kp, b.kv, *seen, **law)
+            request, singular = feedback(b.ctrl, b.plan, t0, b.kp, b.kv, *seen, **law)
             peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
                                     peak_request)
             clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
@@ -294,7 +306,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                 m = (th, qq, thd, qd)
                 if offset is not None:
                     m = tuple(v + offset[:, j] for j, v in enumerate(m))
-                request, singular = body_angle_torque(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
+                request, singular = feedback(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
                 return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
                         singular)
 
@@ -331,11 +343,12 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                                             peak_request)
                     clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
                     saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
-            m12 = dynamics.m12(b.ctrl, q)
-            touched |= active & (np.sign(m12) != np.sign(m12_before))
-            m12_before = m12
+            if b.controller == "body-angle":
+                m12 = dynamics.m12(b.ctrl, q)
+                touched |= active & (np.sign(m12) != np.sign(m12_before))
+                m12_before = m12
             tracking = np.where(active, np.maximum(tracking, np.abs(
-                theta - b.plan.desired(t + h)[0])), tracking)
+                (theta, q)[tracked] - b.plan.desired(t + h)[0])), tracking)
             hinge_min = np.where(active, np.minimum(hinge_min, q), hinge_min)
             hinge_max = np.where(active, np.maximum(hinge_max, q), hinge_max)
             peak_rate = np.where(active, np.maximum(peak_rate, np.abs(qdot)), peak_rate)
@@ -418,18 +431,21 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
     return batch.check()
 
 
-def maneuver_batch(params_list, *, dtheta, duration, q0, theta0=0.0, body_rate=0.0,
-                   settle_time=0.0, model_params=None, intervals: int = 200) -> FlightBatch:
-    """N body-angle maneuvers under continuous-time control, as
-    :func:`drake_tail.drake.maneuver.simulate` flies them (no noise, delay or limit): from pitch
-    ``theta0`` at rate ``body_rate`` with the hinge at rest at ``q0``, the quintic to
-    ``theta0 + dtheta`` at rest in ``duration``, simulated to ``duration + settle_time``, gains
-    :func:`~drake_tail.drake.controllers.gains_for_duration` of the duration.
+def maneuver_batch(params_list, *, dtheta=0.0, duration, q0, theta0=0.0, body_rate=0.0,
+                   settle_time=0.0, model_params=None, controller: str = "body-angle",
+                   tail_sweep=-math.pi, intervals: int = 200) -> FlightBatch:
+    """N maneuvers under continuous-time control, as :func:`drake_tail.drake.maneuver.simulate`
+    flies them (no noise, delay or limit): from pitch ``theta0`` at rate ``body_rate`` with the
+    hinge at rest at ``q0``, the quintic to ``theta0 + dtheta`` (body-angle, eq. 19) or to
+    ``q0 + tail_sweep`` (tail-angle, eqs. 16-17) at rest in ``duration``, simulated to
+    ``duration + settle_time``, gains :func:`~drake_tail.drake.controllers.gains_for_duration`
+    of the duration.
 
     Args:
         params_list: the designs (:class:`~drake_tail.model.params.TemplateParams`).
-        dtheta, duration, q0, theta0, body_rate, settle_time: one value or one per design
-            [rad, s, rad, rad, rad/s, s].
+        dtheta, duration, q0, theta0, body_rate, settle_time, tail_sweep: one value or one per
+            design [rad, s, rad, rad, rad/s, s, rad].
+        controller: ``"body-angle"`` or ``"tail-angle"``.
         model_params: the controllers' models (default the designs).
         intervals: the integration grid: the shortest run is cut into this many intervals
             (each into RK4 steps of at most ``max_step``).
@@ -438,18 +454,22 @@ def maneuver_batch(params_list, *, dtheta, duration, q0, theta0=0.0, body_rate=0
     n = len(params_list)
     if n == 0:
         raise BatchError("params_list: no designs", field="params_list")
-    dtheta, duration, q0, theta0, body_rate, settle_time = (
+    dtheta, duration, q0, theta0, body_rate, settle_time, tail_sweep = (
         np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-        for v in (dtheta, duration, q0, theta0, body_rate, settle_time))
+        for v in (dtheta, duration, q0, theta0, body_rate, settle_time, tail_sweep))
+    if controller == "tail-angle":
+        plan = Plan(theta0=q0, target=q0 + tail_sweep, duration=duration, start_rate=0.0)
+    else:
+        plan = Plan(theta0=theta0, target=theta0 + dtheta, duration=duration,
+                    start_rate=body_rate)
     gains = [gains_for_duration(float(t)) for t in duration]
     end = duration + settle_time
     return FlightBatch(
         plant=DesignArrays.from_params(params_list),
         ctrl=DesignArrays.from_params(model_params or params_list),
         theta0=theta0, q0=q0, true_rate=body_rate,
-        plan=Plan(theta0=theta0, target=theta0 + dtheta, duration=duration,
-                  start_rate=body_rate),
-        kp=np.array([g.kp for g in gains]), kv=np.array([g.kv for g in gains]), end_time=end,
-        period=None, noise_period=float(np.min(end)) / intervals, delay_steps=0,
+        plan=plan, kp=np.array([g.kp for g in gains]), kv=np.array([g.kv for g in gains]),
+        end_time=end, period=None, noise_period=float(np.min(end)) / intervals, delay_steps=0,
         noise_std=np.zeros((n, 4)), noise=None, torque_limit=np.full(n, math.inf), motor=None,
-        q_min=np.full(n, -math.inf), q_max=np.full(n, math.inf)).check()
+        q_min=np.full(n, -math.inf), q_max=np.full(n, math.inf),
+        controller=controller).check()

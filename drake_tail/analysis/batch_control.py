@@ -10,6 +10,10 @@ same torque from the same measurement:
   controller's own parameters). Within ``|M12| < singular_tolerance M22`` (the D* singularity,
   docs/errata.md item 4) it is ``+-singular_torque`` with the sign the full law would have; a
   non-finite torque becomes 0 (NaN) or ``+-singular_torque`` (inf).
+* :func:`tail_angle_torque` - :class:`drake_tail.drake.controllers.TailAngleController`:
+  eqs. (16)-(17), ``D(q) command + C(q, qdot) qdot + G(q, h0^2)``
+  (:func:`drake_tail.model.dynamics.hinge_angle_inverse_dynamics`, h0 of eq. 3 on the measured
+  state), for maneuvers.
 * :func:`applied_torque` - the motor (:func:`drake_tail.model.actuator.clip_torque`, the
   four-quadrant envelope at the true hinge rate) then the plant's effort limit (Drake clamps the
   actuation at the URDF effort limit).
@@ -22,11 +26,16 @@ Units: SI, radians.
 
 import numpy as np
 
+from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor, clip_torque, exceeds_envelope
 from drake_tail.model.trajectories import quintic_coefficients
 
-__all__ = ["DesignArrays", "Plan", "body_angle_torque", "applied_torque", "envelope_exceeded"]
+__all__ = ["LAWS", "DesignArrays", "Plan", "body_angle_torque", "tail_angle_torque",
+           "applied_torque", "envelope_exceeded"]
+
+#: The feedback laws the batch engine evaluates (the Drake controllers' names).
+LAWS = ("body-angle", "tail-angle")
 
 
 class DesignArrays:
@@ -132,6 +141,18 @@ def body_angle_torque(ctrl: DesignArrays, plan: Plan, t, kp, kv, theta, q, theta
     return torque, singular
 
 
+def tail_angle_torque(ctrl: DesignArrays, plan: Plan, t, kp, kv, theta, q, thetadot, qdot, **_):
+    """Eqs. (16)-(17)'s torque [N m] on the controller's model ``ctrl``, as
+    :class:`drake_tail.drake.controllers.TailAngleController` computes it: the plan is the hinge
+    angle's, and h0 is eq. (3) on the measured state (``theta`` is not read). Returns
+    ``(torque, singular)`` with ``singular`` all False (the Routhian law has no singularity)."""
+    q_d, qdot_d, qddot_d = plan.desired(t)
+    command = qddot_d + kv * (qdot_d - qdot) + kp * (q_d - q)
+    h0 = dynamics.angular_momentum(ctrl, q, thetadot, qdot)
+    torque = dynamics.hinge_angle_inverse_dynamics(ctrl, q, qdot, command, h0)
+    return torque, np.zeros(np.shape(torque), dtype=bool)
+
+
 def applied_torque(request, hinge_rate, *, motor: "Motor | None", torque_limit):
     """The hinge torque [N m] the plant receives for ``request``: clipped to the motor's envelope
     at the true ``hinge_rate`` (when there is a motor), then to +-``torque_limit`` (inf: none)."""
@@ -140,7 +161,9 @@ def applied_torque(request, hinge_rate, *, motor: "Motor | None", torque_limit):
 
 
 def envelope_exceeded(request, hinge_rate, *, motor: "Motor | None"):
-    """True where the motor could not give ``request`` at ``hinge_rate`` (False without one)."""
+    """True where the motor could not give ``request`` at ``hinge_rate`` by more than
+    :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of its hinge stall torque, the Drake
+    flight's criterion (False without a motor)."""
     if motor is None:
         return np.zeros(np.shape(request), dtype=bool)
-    return exceeds_envelope(motor, request, hinge_rate)
+    return exceeds_envelope(motor, request, hinge_rate, rtol=CLIP_REPORT_RTOL)

@@ -11,6 +11,7 @@ the time-history CSV when asked, each atomically.
 from pathlib import Path
 
 from drake_tail.analysis.monte_carlo import perturbed_params
+from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.flight import DEFAULT_RATE_TOLERANCE, FlightScenario, simulate_flight
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.errors import DrakeTailError
@@ -18,7 +19,7 @@ from drake_tail.model.flight_phase import DEFAULT_TOLERANCE
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import Robot
 from drake_tail.viz.flight import plot_flight
-from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+from drake_tail.viz.replay import write_static_html
 
 __all__ = ["run_flight"]
 
@@ -63,29 +64,14 @@ def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" 
     e = model_error
     controller = perturbed_params(params, e_m1=e, e_size=e, e_I0=e, e_r=e)
     scenario = FlightScenario(params=params, controller_params=controller, **fields).resolved()
-    meshcat = None
-    if html is not None:
-        try:
-            meshcat = start_meshcat()
-        except MeshcatUnavailable as err:
-            raise DrakeTailError(str(err), field="html") from None
+    meshcat = start_replay(html)
     result = simulate_flight(scenario, meshcat=meshcat)
+    outputs = {"plot": None, "html": None, "csv": None}
     if plot is not None:
-        try:
-            plot_flight(result, Path(plot))
-        except (OSError, ValueError) as err:
-            raise DrakeTailError(str(err), field="plot") from None
+        write_output(outputs, "plot", plot, lambda: plot_flight(result, Path(plot)),
+                     errors=(OSError, ValueError))
     if html is not None:
-        try:
-            write_static_html(meshcat, html)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="html") from None
+        write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     if csv is not None:
-        try:
-            write_timeseries(result.timeseries(), csv)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="csv") from None
-    outputs = {"plot": None if plot is None else str(Path(plot)),
-               "html": None if html is None else str(Path(html)),
-               "csv": None if csv is None else str(Path(csv))}
+        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv))
     return {**result.summary(tolerance, rate_tolerance), "outputs": outputs}

@@ -8,16 +8,15 @@ atomically.
 """
 
 import math
-from pathlib import Path
 
+from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.maneuver import simulate
 from drake_tail.io.scenarios import ManeuverScenario
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.actuator import Motor
-from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import HingeRange
 from drake_tail.viz.maneuver import plot_maneuver
-from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+from drake_tail.viz.replay import write_static_html
 
 __all__ = ["run_maneuver"]
 
@@ -50,12 +49,7 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
     torque_limit = scenario.torque_limit
     if torque_limit is not None and math.isinf(torque_limit):
         torque_limit = None
-    meshcat = None
-    if html is not None:
-        try:
-            meshcat = start_meshcat()
-        except MeshcatUnavailable as err:  # no free port, sockets forbidden, ...
-            raise DrakeTailError(str(err), field="html") from None
+    meshcat = start_replay(html)
     result = simulate(params=scenario.design, controller=scenario.controller,
                       dtheta=math.radians(scenario.dtheta_deg), duration=scenario.duration,
                       q0=math.radians(scenario.q0_deg), body_rate=scenario.body_rate,
@@ -65,23 +59,12 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
                       hinge=hinge)
     outputs = {"plot": None, "html": None, "csv": None}
     if csv is not None:
-        try:
-            write_timeseries(result.timeseries(), csv)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="csv") from None
-        outputs["csv"] = str(Path(csv))
+        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv))
     if plot is not None:
-        try:
-            plot_maneuver(result, path=plot)
-        except (OSError, ValueError) as err:
-            raise DrakeTailError(str(err), field="plot") from None
-        outputs["plot"] = str(Path(plot))
+        write_output(outputs, "plot", plot, lambda: plot_maneuver(result, path=plot),
+                     errors=(OSError, ValueError))
     if html is not None:
-        try:
-            write_static_html(meshcat, html)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="html") from None
-        outputs["html"] = str(Path(html))
+        write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     inputs = {
         "controller": scenario.controller,
         "dtheta_deg": scenario.dtheta_deg,

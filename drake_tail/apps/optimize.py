@@ -8,8 +8,8 @@ paper's quintic and bang-bang plans under the same limits (:mod:`drake_tail.mode
 and writes the figure and the Meshcat replay of the closed-loop run when asked.
 """
 
-from pathlib import Path
 
+from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.tracking import track_optimal
 from drake_tail.drake.trajopt import optimize_maneuver
 from drake_tail.io.timeseries import write_timeseries
@@ -24,7 +24,7 @@ from drake_tail.model.paper_plans import (
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HingeRange
 from drake_tail.viz.optimal import plot_optimal
-from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+from drake_tail.viz.replay import write_static_html
 
 __all__ = ["OPTIMIZE_UNITS", "run_optimize"]
 
@@ -81,28 +81,18 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
     params = opt.params
     tracking, meshcat, check_failure = None, None, None
     if opt.feasible and check:
-        if html is not None:
-            try:
-                meshcat = start_meshcat()
-            except MeshcatUnavailable as err:
-                raise DrakeTailError(str(err), field="html") from None
+        meshcat = start_replay(html)
         try:
             tracking = track_optimal(opt, meshcat=meshcat)
         except DrakeTailError as err:  # the closed loop could not be integrated
             check_failure = f"the closed-loop check on the URDF plant failed: {err}"
     outputs = {"plot": None, "html": None, "csv": None}
     if opt.feasible and plot is not None:
-        try:
-            plot_optimal(opt, tracking=tracking, path=plot)
-        except (OSError, ValueError) as err:
-            raise DrakeTailError(str(err), field="plot") from None
-        outputs["plot"] = str(Path(plot))
+        write_output(outputs, "plot", plot,
+                     lambda: plot_optimal(opt, tracking=tracking, path=plot),
+                     errors=(OSError, ValueError))
     if meshcat is not None:
-        try:
-            write_static_html(meshcat, html)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="html") from None
-        outputs["html"] = str(Path(html))
+        write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     summary = opt.summary()
     if opt.feasible:
         summary.update(_paper_plans(params, objective=objective, dtheta=dtheta,
@@ -121,11 +111,7 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
                    {"time": opt.time, "theta": opt.theta, "q": opt.q, "thetadot": opt.thetadot,
                     "qdot": opt.qdot, "torque_request": opt.tau, "torque_applied": opt.tau,
                     "rotor_speed": gear * opt.qdot})
-        try:
-            write_timeseries(columns, csv)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="csv") from None
-        outputs["csv"] = str(Path(csv))
+        write_output(outputs, "csv", csv, lambda: write_timeseries(columns, csv))
     summary["parameters"] = params.as_dict()
     summary["outputs"] = outputs
     summary["units"] = dict(OPTIMIZE_UNITS)

@@ -10,38 +10,24 @@ and the optional 3D Meshcat replay, written atomically once the simulation has s
   (:func:`drake_tail.analysis.cone_planner.reorient_with_tail`).
 """
 
-from pathlib import Path
 
 from drake_tail.analysis.cone_planner import reorient_with_tail
+from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.spatial_sim import (
     simulate_cone,
     simulate_reorientation,
     simulate_spatial_maneuver,
 )
-from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.spatial_params import SpatialParams
-from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat, write_static_html
+from drake_tail.viz.replay import write_static_html
 
 __all__ = ["run_cone", "run_reorientation", "run_spatial_maneuver"]
-
-
-def _start(html):
-    if html is None:
-        return None
-    try:
-        return start_meshcat()
-    except MeshcatUnavailable as err:
-        raise DrakeTailError(str(err), field="html") from None
 
 
 def _finish(summary: dict, meshcat, html) -> dict:
     outputs = {"html": None}
     if html is not None:
-        try:
-            write_static_html(meshcat, html)
-        except OSError as err:
-            raise DrakeTailError(str(err), field="html") from None
-        outputs["html"] = str(Path(html))
+        write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     return {**summary, "outputs": outputs}
 
 
@@ -54,7 +40,7 @@ def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period:
         The :class:`~drake_tail.drake.spatial_sim.SpatialResult` summary plus ``outputs``
         (the replay written, or None).
     """
-    meshcat = _start(html)
+    meshcat = start_replay(html)
     result = simulate_cone(params=params, cone_angle=cone_angle, cycles=cycles, period=period,
                            meshcat=meshcat)
     return _finish(result.summary(), meshcat, html)
@@ -68,7 +54,7 @@ def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float
     Returns:
         The summary plus ``outputs``.
     """
-    meshcat = _start(html)
+    meshcat = start_replay(html)
     result = simulate_spatial_maneuver(params=params, pitch=pitch, duration=duration, q0=q0,
                                        meshcat=meshcat)
     return _finish(result.summary(), meshcat, html)
@@ -82,7 +68,7 @@ def run_reorientation(*, params: SpatialParams, target, duration: float,
     Returns:
         The summary plus ``outputs`` and, for the tail, ``plan`` (the cone-loop plan's fields).
     """
-    meshcat = _start(html)
+    meshcat = start_replay(html)
     plan = None
     if params.appendage == "wheels3":
         result = simulate_reorientation(params=params, target=target, duration=duration,

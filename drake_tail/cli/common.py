@@ -25,10 +25,11 @@ from drake_tail.model.params import TemplateParams, paper_preset
 from drake_tail.model.robot import Robot
 
 __all__ = ["FLAGS", "ROBOT_FLAGS", "add_robot_flags", "robot_from_args", "INERTIA_RATIO",
-           "MASS_RATIO", "CliError", "add_execution_flags",
+           "MASS_RATIO", "CSV_HELP", "CliError", "add_execution_flags", "add_output_flags",
            "add_param_flags", "check_output_path", "check_plausible",
            "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
-           "params_from_args", "print_json", "print_table", "scheduler_errors"]
+           "output_paths", "params_from_args", "print_json", "print_table", "print_written",
+           "scheduler_errors"]
 
 # The library's field names -> the flag that sets them. A field whose flag is its own name
 # ("m1" -> "--m1") has its name in the message replaced by the flag; the others (other units,
@@ -231,6 +232,21 @@ def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
     group.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
+CSV_HELP = ("write the time history (time, theta, q, rates, torque asked and applied, rotor "
+            "speed, current) to a CSV file, SI units")
+
+
+def add_output_flags(parser, *, json_help: str, plot_help: str, html_help: str,
+                     csv_help: str = CSV_HELP) -> None:
+    """The ``output`` group of a simulating command: ``--json --plot --html --csv`` (the files
+    checked by :func:`output_paths`)."""
+    group = parser.add_argument_group("output")
+    group.add_argument("--json", action="store_true", help=json_help)
+    group.add_argument("--plot", default=None, metavar="FILE.png", help=plot_help)
+    group.add_argument("--html", default=None, metavar="FILE.html", help=html_help)
+    group.add_argument("--csv", default=None, metavar="FILE.csv", help=csv_help)
+
+
 def check_output_path(flag: str, path, suffixes) -> Path:
     """Check an output file flag before any work: not a directory, an existing writable folder,
     a known suffix (``suffixes`` without dots, or None for any). Raises :class:`CliError`."""
@@ -259,6 +275,17 @@ def figure_suffixes():
     return set(Figure().canvas.get_supported_filetypes())
 
 
+def output_paths(args) -> tuple:
+    """``(plot, html, csv)``: the ``--plot``, ``--html`` and ``--csv`` files checked by
+    :func:`check_output_path` before any work (None where a flag is not given)."""
+    plot = None if args.plot is None else check_output_path("--plot", args.plot,
+                                                            figure_suffixes())
+    html = None if args.html is None else check_output_path("--html", args.html,
+                                                            {"html", "htm"})
+    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    return plot, html, csv
+
+
 def json_safe(value):
     """Replace non-finite floats (not valid JSON) by ``None``, recursively in dicts and lists."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -285,6 +312,13 @@ def print_table(rows, *, title: "str | None" = None) -> None:
         if isinstance(value, float):
             value = f"{value:.6g}"
         print(f"  {str(name):<{width}}  {value} {unit}".rstrip())
+
+
+def print_written(outputs: dict) -> None:
+    """Print ``wrote PATH`` for every file of a result's ``outputs`` that was written."""
+    for path in outputs.values():
+        if path is not None:
+            print(f"wrote {path}")
 
 
 # ---------------------------------------------------------------- the user's robot

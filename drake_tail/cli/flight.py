@@ -7,14 +7,15 @@ import math
 from drake_tail.apps.flight import run_flight
 from drake_tail.cli.common import (
     CliError,
+    add_output_flags,
     add_param_flags,
     add_robot_flags,
-    check_output_path,
-    figure_suffixes,
     finite,
+    output_paths,
     params_from_args,
     print_json,
     print_table,
+    print_written,
     robot_from_args,
 )
 from drake_tail.model.flight_phase import PHASES
@@ -133,14 +134,9 @@ def register(subparsers) -> None:
     group.add_argument("--rate-tolerance", type=float, default=None, metavar="RAD_S",
                        help="|touchdown body rate| tolerance [rad/s] (1)")
     add_robot_flags(parser, hinge_range_flags=False)
-    group = parser.add_argument_group("output")
-    group.add_argument("--json", action="store_true", help="print the summary as JSON")
-    group.add_argument("--plot", metavar="FILE.png", help="write a figure of the flight")
-    group.add_argument("--html", metavar="FILE.html",
-                       help="write a self-contained Meshcat replay of the flight")
-    group.add_argument("--csv", metavar="FILE.csv",
-                       help="write the time history (time, theta, q, rates, torque asked and "
-                            "applied, rotor speed, current) to a CSV file, SI units")
+    add_output_flags(parser, json_help="print the summary as JSON",
+                     plot_help="write a figure of the flight",
+                     html_help="write a self-contained Meshcat replay of the flight")
     parser.set_defaults(func=run)
 
 
@@ -179,11 +175,7 @@ def run(args) -> int:
         fields["motor"] = robot.motor_model()
     tolerance = math.radians(finite("--tolerance-deg", args.tolerance_deg, positive=True))
     rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
-    plot = None if args.plot is None else check_output_path("--plot", args.plot,
-                                                            figure_suffixes())
-    html = None if args.html is None else check_output_path("--html", args.html,
-                                                            {"html", "htm"})
-    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    plot, html, csv = output_paths(args)
     extra = {} if rate_tolerance is None else {"rate_tolerance": rate_tolerance}
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
@@ -205,8 +197,6 @@ def run(args) -> int:
               f"{math.degrees(summary['hinge_max']):.4g} deg")
     elif summary["hinge_stop_hit"]:
         print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
-    for path in summary["outputs"].values():
-        if path is not None:
-            print(f"wrote {path}")
+    print_written(summary["outputs"])
     return status
 

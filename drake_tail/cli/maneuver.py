@@ -18,15 +18,16 @@ from pathlib import Path
 from drake_tail.apps.maneuver import run_maneuver
 from drake_tail.cli.common import (
     CliError,
+    add_output_flags,
     add_param_flags,
     add_robot_flags,
-    check_output_path,
-    figure_suffixes,
     finite,
     limit_value,
+    output_paths,
     params_from_args,
     print_json,
     print_table,
+    print_written,
     robot_from_args,
 )
 from drake_tail.drake.diagrams import CONTROLLERS
@@ -71,15 +72,10 @@ def register(subparsers) -> None:
     group.add_argument("--scenario", default=None, metavar="FILE.yaml",
                        help="a ManeuverScenario YAML file (design, controller, dtheta_deg, ...)")
     add_robot_flags(parser)
-    out = parser.add_argument_group("output")
-    out.add_argument("--json", action="store_true", help="print the summary as JSON")
-    out.add_argument("--plot", default=None, metavar="FILE.png",
-                     help="write the time histories (angles, torque, motor speed) to a figure")
-    out.add_argument("--html", default=None, metavar="FILE.html",
-                     help="write a self-contained Meshcat replay of the maneuver")
-    out.add_argument("--csv", default=None, metavar="FILE.csv",
-                     help="write the time history (time, theta, q, rates, torque asked and "
-                          "applied, rotor speed, current) to a CSV file, SI units")
+    add_output_flags(parser, json_help="print the summary as JSON",
+                     plot_help="write the time histories (angles, torque, motor speed) to a "
+                               "figure",
+                     html_help="write a self-contained Meshcat replay of the maneuver")
     parser.set_defaults(func=run)
 
 
@@ -152,11 +148,7 @@ def run(args) -> int:
     if robot is not None:
         scenario = dataclasses.replace(scenario, design=robot.params())
         motor, hinge = robot.motor_model(), robot.hinge_range()
-    plot = None if args.plot is None else check_output_path("--plot", args.plot,
-                                                            figure_suffixes())
-    html = None if args.html is None else check_output_path("--html", args.html,
-                                                            {"html", "htm"})
-    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    plot, html, csv = output_paths(args)
     summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, motor=motor,
                            hinge=hinge, scenario_file=args.scenario, robot_file=args.robot)
     status = 1 if summary["hinge_range_exceeded"] or summary["hinge_stop_hit"] else 0
@@ -187,7 +179,5 @@ def run(args) -> int:
         print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
     if summary["motor_envelope_exceeded"]:
         print("MOTOR ENVELOPE EXCEEDED: the torque asked for was clipped to the motor's line")
-    for path in summary["outputs"].values():
-        if path is not None:
-            print(f"wrote {path}")
+    print_written(summary["outputs"])
     return status

@@ -20,14 +20,15 @@ import math
 from drake_tail.apps.optimize import run_optimize
 from drake_tail.cli.common import (
     CliError,
+    add_output_flags,
     add_param_flags,
     add_robot_flags,
-    check_output_path,
-    figure_suffixes,
     finite,
+    output_paths,
     params_from_args,
     print_json,
     print_table,
+    print_written,
     robot_from_args,
 )
 from drake_tail.model.limits import ActuatorLimits
@@ -81,15 +82,11 @@ def register(subparsers) -> None:
                        help="NLP solver (default SNOPT if this Drake ships it, else IPOPT)")
     solve.add_argument("--no-check", action="store_true",
                        help="skip the closed-loop simulation on the URDF plant")
-    out = parser.add_argument_group("output")
-    out.add_argument("--json", action="store_true", help="print the result as JSON")
-    out.add_argument("--plot", default=None, metavar="FILE.png",
-                     help="write the plan (and the closed-loop run) to a figure")
-    out.add_argument("--html", default=None, metavar="FILE.html",
-                     help="write a self-contained Meshcat replay of the closed-loop run")
-    out.add_argument("--csv", default=None, metavar="FILE.csv",
-                     help="write the closed-loop run's time history (the plan's with "
-                          "--no-check) to a CSV file, SI units")
+    add_output_flags(parser, json_help="print the result as JSON",
+                     plot_help="write the plan (and the closed-loop run) to a figure",
+                     html_help="write a self-contained Meshcat replay of the closed-loop run",
+                     csv_help="write the closed-loop run's time history (the plan's with "
+                              "--no-check) to a CSV file, SI units")
     parser.set_defaults(func=run)
 
 
@@ -167,11 +164,7 @@ def resolve(args) -> dict:
 
 def run(args) -> int:
     kwargs = resolve(args)
-    plot = None if args.plot is None else check_output_path("--plot", args.plot,
-                                                            figure_suffixes())
-    html = None if args.html is None else check_output_path("--html", args.html,
-                                                            {"html", "htm"})
-    csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    plot, html, csv = output_paths(args)
     summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html, csv=csv)
     if args.json:
         print_json(summary)
@@ -207,7 +200,5 @@ def run(args) -> int:
     print_table(rows, title=title)
     for warning in summary["warnings"]:
         print(f"  warning: {warning}")
-    for path in summary["outputs"].values():
-        if path is not None:
-            print(f"wrote {path}")
+    print_written(summary["outputs"])
     return 0

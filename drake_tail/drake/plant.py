@@ -45,8 +45,9 @@ from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HingeRange
 
 __all__ = ["PACKAGE_NAME", "URDF_FILES", "STATE_NAMES", "HINGE_STOP_TIME_STEP", "ModelError",
-           "urdf_directory", "package_url", "resolve_package_url", "urdf_text", "TemplateModel",
-           "add_template", "make_plant", "set_design", "params_with_motor"]
+           "urdf_directory", "package_url", "resolve_package_url", "read_urdf", "urdf_text",
+           "TemplateModel", "add_template", "add_urdf_model", "make_plant", "set_design",
+           "params_with_motor"]
 
 PACKAGE_NAME = "drake_tail"
 URDF_FILES = {"tail": "tail.urdf", "wheel": "reaction_wheel.urdf"}
@@ -85,6 +86,22 @@ def resolve_package_url(url: str) -> Path:
     if not url.startswith(prefix):
         raise ModelError(f"URL {url!r} is not in package://{PACKAGE_NAME}/")
     return Path(package_map.GetPath(PACKAGE_NAME)) / url[len(prefix):]
+
+
+def read_urdf(path) -> tuple:
+    """Parse the URDF file ``path``: ``(root, links, joints)``, the root element and its
+    ``<link>`` and ``<joint>`` elements by name (to edit in place).
+
+    Raises:
+        ModelError: the file cannot be read or is not XML.
+    """
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError) as err:
+        raise ModelError(f"cannot read URDF {path}: {err}") from None
+    links = {link.get("name"): link for link in root.findall("link")}
+    joints = {joint.get("name"): joint for joint in root.findall("joint")}
+    return root, links, joints
 
 
 def _fmt(value: float) -> str:
@@ -145,12 +162,7 @@ def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
         raise ModelError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)")
     path = (Path(source) if source is not None
             else resolve_package_url(package_url(params.appendage)))
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as err:
-        raise ModelError(f"cannot read URDF {path}: {err}") from None
-    links = {link.get("name"): link for link in root.findall("link")}
-    joints = {joint.get("name"): joint for joint in root.findall("joint")}
+    root, links, joints = read_urdf(path)
     appendage_link = "tail" if params.appendage == "tail" else "wheel"
     for name, table in (("body", links), (appendage_link, links), ("hinge", joints),
                         ("planar_base", joints)):
@@ -323,16 +335,7 @@ def add_template(plant, params: TemplateParams, *, torque_limit: "float | None" 
         source: optional URDF file to start from (default: the shipped model).
     """
     text = urdf_text(params, torque_limit=torque_limit, motor=motor, hinge=hinge, source=source)
-    if model_name is not None:
-        root = ET.fromstring(text)
-        root.set("name", model_name)
-        text = ET.tostring(root, encoding="unicode")
-    parser = Parser(plant)
-    parser.package_map().AddPackageXml(str(urdf_directory() / "package.xml"))
-    try:
-        (model,) = parser.AddModelsFromString(text, "urdf")
-    except RuntimeError as err:
-        raise ModelError(f"Drake could not parse the template URDF: {err}") from None
+    model = add_urdf_model(plant, text, model_name=model_name, what="template")
     appendage_link = "tail" if params.appendage == "tail" else "wheel"
     return TemplateModel(
         plant=plant, model_instance=model, params=params,
@@ -342,6 +345,35 @@ def add_template(plant, params: TemplateParams, *, torque_limit: "float | None" 
         appendage_body=plant.GetBodyByName(appendage_link, model),
         actuator=plant.GetJointActuatorByName("hinge_motor", model),
         torque_limit=torque_limit)
+
+
+def add_urdf_model(plant, text: str, *, model_name: "str | None" = None, what: str):
+    """Parse the URDF ``text`` (one model, its meshes in the package's ``package://`` folder)
+    into the not yet finalized ``plant``, renamed ``model_name`` when given.
+
+    Args:
+        plant: a MultibodyPlant, not finalized.
+        text: the URDF document.
+        model_name: model-instance name (to add several models to one plant), or None.
+        what: the model's kind in the error message (``"template"``, ``"spatial"``).
+
+    Returns:
+        The ModelInstanceIndex of the added model.
+
+    Raises:
+        ModelError: Drake cannot parse the document.
+    """
+    if model_name is not None:
+        root = ET.fromstring(text)
+        root.set("name", model_name)
+        text = ET.tostring(root, encoding="unicode")
+    parser = Parser(plant)
+    parser.package_map().AddPackageXml(str(urdf_directory() / "package.xml"))
+    try:
+        (model,) = parser.AddModelsFromString(text, "urdf")
+    except RuntimeError as err:
+        raise ModelError(f"Drake could not parse the {what} URDF: {err}") from None
+    return model
 
 
 def make_plant(params: TemplateParams, *, torque_limit: "float | None" = None,

@@ -19,10 +19,9 @@ import xml.etree.ElementTree as ET
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 
-from drake_tail.drake.plant import ModelError, resolve_package_url, urdf_directory
+from drake_tail.drake.plant import ModelError, add_urdf_model, read_urdf, resolve_package_url
 from drake_tail.model.spatial_params import SpatialParams
 
 __all__ = [
@@ -59,12 +58,7 @@ def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = N
     if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
         raise ModelError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)")
     path = resolve_package_url(f"package://drake_tail/{SPATIAL_URDF_FILES[params.appendage]}")
-    try:
-        root = ET.parse(path).getroot()
-    except (OSError, ET.ParseError) as err:
-        raise ModelError(f"cannot read URDF {path}: {err}") from None
-    links = {link.get("name"): link for link in root.findall("link")}
-    joints = {joint.get("name"): joint for joint in root.findall("joint")}
+    root, links, joints = read_urdf(path)
     p = params
     _set_inertial(links["body"], p.m0, p.Ix, p.Iy, p.Iz)
     if p.appendage == "tail2":
@@ -182,16 +176,7 @@ def add_spatial_template(plant, params: SpatialParams, *, torque_limit: "float |
                          model_name: "str | None" = None) -> SpatialModel:
     """Parse the spatial template with ``params`` into a not yet finalized ``plant``."""
     text = spatial_urdf_text(params, torque_limit=torque_limit)
-    if model_name is not None:
-        root = ET.fromstring(text)
-        root.set("name", model_name)
-        text = ET.tostring(root, encoding="unicode")
-    parser = Parser(plant)
-    parser.package_map().AddPackageXml(str(urdf_directory() / "package.xml"))
-    try:
-        (model,) = parser.AddModelsFromString(text, "urdf")
-    except RuntimeError as err:
-        raise ModelError(f"Drake could not parse the spatial URDF: {err}") from None
+    model = add_urdf_model(plant, text, model_name=model_name, what="spatial")
     names = SHAPE_JOINTS[params.appendage]
     return SpatialModel(
         plant=plant, model_instance=model, params=params,

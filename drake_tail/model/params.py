@@ -18,14 +18,33 @@ from dataclasses import dataclass
 from drake_tail.model import dynamics
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["APPENDAGES", "ParameterError", "TemplateParams", "paper_tail", "paper_wheel",
-           "paper_preset", "load_params_yaml"]
+__all__ = ["APPENDAGES", "ParameterError", "TemplateParams", "check_number", "paper_tail",
+           "paper_wheel", "paper_preset", "load_params_yaml"]
 
 APPENDAGES = ("tail", "wheel")
 
 
 class ParameterError(DrakeTailError):
     """A template parameter is outside its accepted range (the message names the field)."""
+
+
+def check_number(name: str, value, unit: str, *, zero_ok: bool) -> float:
+    """``value`` as a float if it is a finite number > 0 (>= 0 with ``zero_ok``) [``unit``].
+
+    Raises:
+        ParameterError: naming ``name`` (also its ``field``) and the accepted range.
+    """
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: {value!r} is not a number", field=name) from None
+    accepted = f">= 0 {unit}" if zero_ok else f"> 0 {unit}"
+    if not math.isfinite(value):
+        raise ParameterError(f"{name} = {value}: must be finite; accepted range {accepted}",
+                             field=name)
+    if value < 0 or (value == 0 and not zero_ok):
+        raise ParameterError(f"{name} = {value:g}: accepted range {accepted}", field=name)
+    return value
 
 
 @dataclass
@@ -70,18 +89,7 @@ class TemplateParams:
                  ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True), ("rho", "m", True),
                  ("Jr", "kg m^2", True))
         for name, unit, zero_ok in rules:
-            value = getattr(self, name)
-            try:
-                value = float(value)
-            except (TypeError, ValueError):
-                raise ParameterError(f"{name}: {value!r} is not a number", field=name) from None
-            accepted = f">= 0 {unit}" if zero_ok else f"> 0 {unit}"
-            if not math.isfinite(value):
-                raise ParameterError(f"{name} = {value}: must be finite; accepted range {accepted}",
-                                     field=name)
-            if value < 0 or (value == 0 and not zero_ok):
-                raise ParameterError(f"{name} = {value:g}: accepted range {accepted}", field=name)
-            setattr(self, name, value)
+            setattr(self, name, check_number(name, getattr(self, name), unit, zero_ok=zero_ok))
         if self.appendage == "wheel" and self.l != 0.0:
             raise ParameterError(
                 f"l = {self.l:g}: a wheel has its CoM on the hinge; accepted value l = 0 m "

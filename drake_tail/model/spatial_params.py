@@ -24,24 +24,11 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
-from drake_tail.model.params import ParameterError, TemplateParams
+from drake_tail.model.params import ParameterError, TemplateParams, check_number
 
 __all__ = ["APPENDAGES_3D", "SpatialParams", "paper_spatial_tail", "paper_spatial_wheels"]
 
 APPENDAGES_3D = ("tail2", "wheels3")
-
-
-def _check_number(name: str, value, unit: str, *, zero_ok: bool) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name}: {value!r} is not a number") from None
-    accepted = f">= 0 {unit}" if zero_ok else f"> 0 {unit}"
-    if not math.isfinite(value):
-        raise ParameterError(f"{name} = {value}: must be finite; accepted range {accepted}")
-    if value < 0 or (value == 0 and not zero_ok):
-        raise ParameterError(f"{name} = {value:g}: accepted range {accepted}")
-    return value
 
 
 @dataclass
@@ -94,7 +81,7 @@ class SpatialParams:
                  ("r", "m", True), ("l", "m", False), ("Iw", "kg m^2", False),
                  ("mw", "kg", False), ("link_mass", "kg", True))
         for name, unit, zero_ok in rules:
-            setattr(self, name, _check_number(name, getattr(self, name), unit, zero_ok=zero_ok))
+            setattr(self, name, check_number(name, getattr(self, name), unit, zero_ok=zero_ok))
         for name, a, b, c in (("Ix", self.Ix, self.Iy, self.Iz), ("Iy", self.Iy, self.Iz, self.Ix),
                               ("Iz", self.Iz, self.Ix, self.Iy)):
             if a > (b + c) * (1 + 1e-12):

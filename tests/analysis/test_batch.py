@@ -10,11 +10,14 @@ from drake_tail.analysis.batch import (
     DEFAULT_MAX_STEP,
     BatchError,
     batch_from_scenarios,
+    maneuver_batch,
     simulate_batch,
 )
 from drake_tail.analysis.monte_carlo import perturbed_params
 from drake_tail.analysis.sweeps import run_sweep
+from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.maneuver import simulate
 from drake_tail.model.actuator import Motor
 from drake_tail.model.flight_phase import PHASES
 from drake_tail.model.formulas import DesignError
@@ -106,6 +109,27 @@ def test_motor_envelope_matches_the_drake_motor_system():
     assert verdicts == {True, False}  # both kinds of motor were drawn
 
 
+@pytest.mark.parametrize("maneuver", [dict(tail_sweep=-math.pi, duration=0.2),
+                                      dict(tail_sweep=1.0, duration=0.3, body_rate=2.0)],
+                         ids=["h0=0", "h0!=0"])
+def test_tail_angle_maneuvers_match_drake(maneuver):
+    """The tail-angle law (eqs. 16-17) under continuous control, as simulate() flies it at its
+    tight accuracy: hinge sweep and body rotation within 1e-9 rad (measured <= 6e-11), peak
+    torque within 1e-4 relative (sampled peaks; measured <= 2e-5), tracking error below 1e-9."""
+    rng = np.random.default_rng(1)
+    designs = [paper_tail(), paper_wheel(), random_params(rng)]
+    batch = simulate_batch(maneuver_batch(designs, controller="tail-angle", q0=math.pi / 2,
+                                          **maneuver))
+    for i, p in enumerate(designs):
+        drake = simulate(params=p, controller="tail-angle", q0=math.pi / 2, settle_time=0.0,
+                         simulator_config=default_simulator_config(), log_period=1e-4,
+                         **maneuver).summary()
+        assert abs(batch.touchdown_hinge_angle[i] - math.pi / 2 - drake["tail_sweep"]) <= 1e-9
+        assert abs(batch.touchdown_pitch[i] - drake["body_rotation"]) <= 1e-9
+        assert batch.peak_torque[i] == pytest.approx(drake["peak_torque"], rel=1e-4)
+        assert batch.tracking_error[i] <= 1e-9 and not batch.singular[i]
+
+
 def test_perfect_continuous_loop_meets_the_closed_forms():
     """Continuous control on an exact model tracks the plan exactly: the body lands at the
     lift-off pitch at rest (1e-8 rad, 1e-6 rad/s; measured ~1e-12), the momentum
@@ -190,6 +214,10 @@ def test_bad_batches_are_refused():
     batch.end_time = np.array([-1.0])
     with pytest.raises(BatchError, match="end_time"):
         simulate_batch(batch)
+    with pytest.raises(BatchError, match="controller"):
+        maneuver_batch([paper_tail()], duration=0.2, q0=1.0, controller="pid")
+    with pytest.raises(BatchError, match="hinge_enforce"):
+        batch_from_scenarios([FlightScenario(control_rate=1000.0, hinge_enforce=True)])
 
 
 def test_sweep_verification_on_the_batch_engine_matches_drake():

@@ -8,12 +8,13 @@ import socket
 import subprocess
 import sys
 import textwrap
-import threading
 import time
 
 import pytest
 
 from drake_tail.analysis.parallel import SchedulerError, check_scheduler_address, run_tasks
+from tests.conftest import silent_scheduler
+from tests.processes import alive
 
 psutil = pytest.importorskip("psutil")
 
@@ -32,36 +33,17 @@ def test_well_formed_addresses_pass(address):
     assert check_scheduler_address(address) == address
 
 
-def _silent_server():
-    server = socket.socket()
-    server.bind(("127.0.0.1", 0))
-    server.listen(16)
-    accepted = []
-
-    def serve():
-        while True:
-            try:
-                accepted.append(server.accept()[0])
-            except OSError:
-                return
-    threading.Thread(target=serve, daemon=True).start()
-    return server, accepted
-
-
 def test_silent_scheduler_is_an_error_not_a_hang():
     """A port that accepts and never answers Dask's handshake (which Dask's own connect timeout
     does not cover): SchedulerError after timeout + 5 s at most."""
     pytest.importorskip("distributed")
-    server, accepted = _silent_server()
-    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    address, accepted, close = silent_scheduler()
     start = time.monotonic()
     try:
         with pytest.raises(SchedulerError, match="no answer within 2 s"):
             run_tasks(math.sqrt, [1.0, 4.0], scheduler=address, progress=False, timeout=2.0)
     finally:
-        for conn in accepted:
-            conn.close()
-        server.close()
+        close()
     assert time.monotonic() - start < 12.0
     assert accepted, "the client never connected: the test did not test the handshake"
 
@@ -128,22 +110,11 @@ def _pool_children(before):
     return [c for c in psutil.Process().children(recursive=True) if c.pid not in before]
 
 
-def _alive(processes):
-    alive = []
-    for process in processes:
-        try:
-            if process.is_running() and process.status() != psutil.STATUS_ZOMBIE:
-                alive.append(process)
-        except psutil.NoSuchProcess:
-            pass
-    return alive
-
-
 def _wait_gone(processes, seconds):
     deadline = time.monotonic() + seconds
-    while _alive(processes) and time.monotonic() < deadline:
+    while alive(processes) and time.monotonic() < deadline:
         time.sleep(0.1)
-    return _alive(processes)
+    return alive(processes)
 
 
 def test_interrupt_terminates_the_pool_workers():

@@ -26,6 +26,7 @@ from drake_tail.apps.reproduce import OUTPUT_FILES as REPRODUCE_FILES
 from drake_tail.apps.sweep import OUTPUT_FILES as SWEEP_FILES
 from drake_tail.io.files import MANIFEST, atomic_result_set, check_output_place, write_json
 from drake_tail.model.errors import DrakeTailError
+from tests.processes import alive
 
 psutil = pytest.importorskip("psutil")
 
@@ -71,17 +72,6 @@ def _descendants(pid):
         return []
 
 
-def _alive(processes):
-    alive = []
-    for process in processes:
-        try:
-            if process.is_running() and process.status() != psutil.STATUS_ZOMBIE:
-                alive.append(process)
-        except psutil.NoSuchProcess:
-            pass
-    return alive
-
-
 def interrupt(command, out, sig, *, when, bound=90.0):
     """Start ``drake-tail command``, send ``sig`` once ``when(stderr_so_far, children)`` is true,
     and return ``(exit code, stderr, the run's processes alive 5 s after it ended)``."""
@@ -111,9 +101,9 @@ def interrupt(command, out, sig, *, when, bound=90.0):
     reader.join(10)
     text = "".join(chunks)
     deadline = time.monotonic() + 5.0
-    while _alive(children) and time.monotonic() < deadline:
+    while alive(children) and time.monotonic() < deadline:
         time.sleep(0.2)
-    return proc.returncode, text, _alive(children)
+    return proc.returncode, text, alive(children)
 
 
 def _workers(count, *, started=False):

@@ -11,16 +11,15 @@ or YAML key named) or 1 (an honest infeasible answer). ``python -m tests.cli.tes
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import pytest
 
 from drake_tail.cli import main
+from tests.conftest import silent_scheduler
 
 PIPE = str(Path(sys.executable).with_name("drake-tail"))
 SCENARIOS = {
@@ -237,34 +236,10 @@ def test_stdout_closed_early_by_a_pipe():
     assert "Traceback" not in proc.stderr, proc.stderr
 
 
-def silent_scheduler():
-    """A socket on 127.0.0.1 that accepts connections and never answers: ``(address, close)``."""
-    server = socket.socket()
-    server.bind(("127.0.0.1", 0))
-    server.listen(16)
-    accepted = []
-
-    def serve():
-        while True:
-            try:
-                accepted.append(server.accept()[0])
-            except OSError:
-                return
-
-    threading.Thread(target=serve, daemon=True).start()
-
-    def close():
-        for conn in accepted:
-            conn.close()
-        server.close()
-
-    return f"tcp://127.0.0.1:{server.getsockname()[1]}", close
-
-
 def test_silent_scheduler_times_out(tmp_path):
     """A port that accepts and never speaks Dask: a clear error within the connect timeout
     (10 s + 5 s grace), not a hang; nothing written."""
-    address, close = silent_scheduler()
+    address, _, close = silent_scheduler()
     try:
         start = time.perf_counter()
         proc = _console("sweep", "--samples", "2", "--verify", "1", "--scheduler", address,
