@@ -98,6 +98,9 @@ def register(subparsers) -> None:
     group.add_argument("--maneuver-time", type=float, default=None, metavar="S",
                        help="the correction's duration [s], at most the flight time; the body "
                             "then holds its attitude until touchdown (default: the whole flight)")
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
+                       help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
+                            "-90 if up; wheel 0)")
     add_robot_flags(parser, hinge_range_flags=False)
     group = parser.add_argument_group("engine")
     group.add_argument("--engine", choices=ENGINES, default="batch",
@@ -127,6 +130,8 @@ def _liftoff_fields(args) -> dict:
     if args.pitch_error_deg is not None:
         fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
         fields["touchdown_pitch"] = 0.0
+    if args.q0_deg is not None:
+        fields["q0"] = math.radians(finite("--q0-deg", args.q0_deg))
     return fields
 
 

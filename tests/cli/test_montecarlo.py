@@ -1,10 +1,12 @@
 """``drake-tail montecarlo``: tables and plots, errors (exit code 2)."""
 
+import json
 import math
 
 import pytest
 
 from drake_tail.cli import main
+from drake_tail.io.robot_file import shipped_robot_path
 from drake_tail.io.tables import read_table
 
 
@@ -141,3 +143,27 @@ def test_cli_montecarlo_flight_and_robot_flags_exit_2(argv, flag, tmp_path, caps
     assert info.value.code == 2
     assert flag in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_cli_montecarlo_lift_off_hinge_angle(tmp_path, capsys):
+    """The shipped 12 kg robot's tail hits its +100 deg stop when it starts hanging straight down
+    (the phase's default q0 = +90 deg for a 10 deg nose-down error needs the tail to swing down
+    further); started at -30 deg every noise-free flight lands inside the range and within
+    tolerance. Checked on the hinge-range counts of the statistics rows."""
+    def stats(q0, out):
+        argv = ["montecarlo", "--robot", str(shipped_robot_path("tail_12kg")), "--flight-time",
+                "0.25", "--body-rate", "0", "--pitch-error-deg", "10", "--samples", "20",
+                "--noise-levels", "0", "--processes", "1", "--no-progress", "--json",
+                "--out", str(tmp_path / out)]
+        if q0 is not None:
+            argv += ["--q0-deg", str(q0)]
+        assert main(argv) == 0
+        return json.loads(capsys.readouterr().out)["statistics"][0]
+
+    default, started_back = stats(None, "a"), stats(-30, "b")
+    assert default["hinge_out_of_range"] == 20 and default["success_rate"] == 0.0
+    assert started_back["hinge_out_of_range"] == 0 and started_back["success_rate"] == 1.0
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["montecarlo", "--q0-deg", "nan", "--out", str(tmp_path / "c"),
+                               "--no-progress"]))
+    assert info.value.code == 2 and "--q0-deg" in capsys.readouterr().err
