@@ -28,7 +28,8 @@ __all__ = ["FLAGS", "ROBOT_FLAGS", "add_robot_flags", "robot_from_args", "INERTI
            "MASS_RATIO", "CSV_HELP", "CliError", "add_execution_flags", "add_output_flags",
            "add_param_flags", "check_output_path", "check_plausible",
            "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
-           "output_paths", "params_from_args", "print_json", "print_table", "print_written",
+           "output_paths", "params_from_args", "print_hinge_warning", "print_json",
+           "print_table", "print_written",
            "scheduler_errors"]
 
 # The library's field names -> the flag that sets them. A field whose flag is its own name
@@ -312,6 +313,16 @@ def print_table(rows, *, title: "str | None" = None) -> None:
         if isinstance(value, float):
             value = f"{value:.6g}"
         print(f"  {str(name):<{width}}  {value} {unit}".rstrip())
+
+
+def print_hinge_warning(*, exceeded: bool, q_min: float, q_max: float, stop_hit: bool) -> None:
+    """Say that the hinge left its range (it went ``q_min`` .. ``q_max`` [rad], printed in deg)
+    or, within it, ran into an enforced stop."""
+    if exceeded:
+        print(f"HINGE RANGE EXCEEDED: q went {math.degrees(q_min):.4g} .. "
+              f"{math.degrees(q_max):.4g} deg")
+    elif stop_hit:
+        print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
 
 
 def print_written(outputs: dict) -> None:

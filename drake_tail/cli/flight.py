@@ -13,6 +13,7 @@ from drake_tail.cli.common import (
     finite,
     output_paths,
     params_from_args,
+    print_hinge_warning,
     print_json,
     print_table,
     print_written,
@@ -192,11 +193,8 @@ def run(args) -> int:
     print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage})")
     if not summary["success"]:
         print(f"FLIGHT FAILED: {', '.join(summary['failure_causes'])}")
-    if not summary["hinge_in_range"]:
-        print(f"HINGE RANGE EXCEEDED: q went {math.degrees(summary['hinge_min']):.4g} .. "
-              f"{math.degrees(summary['hinge_max']):.4g} deg")
-    elif summary["hinge_stop_hit"]:
-        print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
+    print_hinge_warning(exceeded=not summary["hinge_in_range"], q_min=summary["hinge_min"],
+                        q_max=summary["hinge_max"], stop_hit=summary["hinge_stop_hit"])
     print_written(summary["outputs"])
     return status
 

@@ -25,6 +25,7 @@ from drake_tail.cli.common import (
     limit_value,
     output_paths,
     params_from_args,
+    print_hinge_warning,
     print_json,
     print_table,
     print_written,
@@ -172,11 +173,9 @@ def run(args) -> int:
         rows.append((key, value, "" if unit == "1" else unit))
     rows.append(("wall_time", summary["wall_time"], "s"))
     print_table(rows, title=title)
-    if summary["hinge_range_exceeded"]:
-        print(f"HINGE RANGE EXCEEDED: q went {math.degrees(summary['hinge_angle_min']):.4g} .. "
-              f"{math.degrees(summary['hinge_angle_max']):.4g} deg")
-    elif summary["hinge_stop_hit"]:
-        print("HINGE STOP HIT: the motion asked for goes past an enforced stop")
+    print_hinge_warning(exceeded=summary["hinge_range_exceeded"],
+                        q_min=summary["hinge_angle_min"], q_max=summary["hinge_angle_max"],
+                        stop_hit=summary["hinge_stop_hit"])
     if summary["motor_envelope_exceeded"]:
         print("MOTOR ENVELOPE EXCEEDED: the torque asked for was clipped to the motor's line")
     print_written(summary["outputs"])
