@@ -210,6 +210,45 @@ def finite(name: str, value, *, positive=False, nonnegative=False):
     return value
 
 
+def add_liftoff_flags(group) -> None:
+    """The lift-off state and maneuver window of a flight (``flight`` and ``montecarlo``):
+    ``--q0-deg --flight-time --vz --body-rate --pitch-error-deg --maneuver-time``."""
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
+                       help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
+                            "-90 if up; wheel 0)")
+    group.add_argument("--flight-time", type=float, default=None, metavar="S",
+                       help="flight time [s] (> 0): sets the lift-off vz (default: the phase's)")
+    group.add_argument("--vz", type=float, default=None, metavar="M_S",
+                       help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
+    group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
+                       help="planned lift-off pitch rate [rad/s] (default: the phase's omega)")
+    group.add_argument("--pitch-error-deg", type=float, default=None, metavar="DEG",
+                       help="lift-off pitch error [deg] to correct: the body leaves at this "
+                            "pitch and must land at the touchdown pitch (default 0)")
+    group.add_argument("--maneuver-time", type=float, default=None, metavar="S",
+                       help="the correction's duration [s], at most the flight time; the body "
+                            "then holds its attitude until touchdown (default: the whole flight)")
+
+
+def liftoff_fields(args, fields: dict) -> dict:
+    """Add the ``FlightScenario`` fields of :func:`add_liftoff_flags` to ``fields`` (a given
+    ``touchdown_pitch`` is kept); a bad value is a CliError naming its flag."""
+    if args.q0_deg is not None:
+        fields["q0"] = math.radians(finite("--q0-deg", args.q0_deg))
+    for flag, key, field, positive in (("--flight-time", "flight_time", "time_of_flight", True),
+                                       ("--vz", "vz", "vz", False),
+                                       ("--body-rate", "body_rate", "body_rate", False),
+                                       ("--maneuver-time", "maneuver_time", "maneuver_time",
+                                        True)):
+        value = getattr(args, key)
+        if value is not None:
+            fields[field] = finite(flag, value, positive=positive)
+    if args.pitch_error_deg is not None:
+        fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
+        fields.setdefault("touchdown_pitch", 0.0)
+    return fields
+
+
 def limit_value(text: str) -> float:
     """argparse type for a limit [> 0]; ``inf`` / ``none`` / ``unlimited`` means no limit."""
     if text.strip().lower() in ("none", "inf", "unlimited"):

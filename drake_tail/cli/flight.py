@@ -7,10 +7,12 @@ import math
 from drake_tail.apps.flight import run_flight
 from drake_tail.cli.common import (
     CliError,
+    add_liftoff_flags,
     add_output_flags,
     add_param_flags,
     add_robot_flags,
     finite,
+    liftoff_fields,
     output_paths,
     params_from_args,
     print_hinge_warning,
@@ -108,27 +110,13 @@ def register(subparsers) -> None:
                        help="relative error of the true lift-off pitch rate (0)")
     group.add_argument("--seed", type=int, default=0, help="noise seed (0)")
     group = parser.add_argument_group("lift-off and touchdown")
-    group.add_argument("--q0-deg", type=float, default=None,
-                       help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
-                            "-90 if up; wheel 0)")
+    add_liftoff_flags(group)
     group.add_argument("--touchdown-pitch-deg", type=float, default=None,
                        help="desired pitch at touchdown [deg] (default: the lift-off pitch, 0)")
     group.add_argument("--vx", type=float, default=None, help="lift-off forward speed [m/s] (5)")
     group.add_argument("--touchdown", choices=("exact", "witness"), default="exact",
                        help="touchdown from the parabola's closed form (default) or a Drake "
                             "witness function on the CoM height")
-    group.add_argument("--flight-time", type=float, default=None, metavar="S",
-                       help="flight time [s] (> 0): sets the lift-off vz (default: the phase's)")
-    group.add_argument("--vz", type=float, default=None, metavar="M_S",
-                       help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
-    group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
-                       help="lift-off pitch rate [rad/s] (default: the phase's omega)")
-    group.add_argument("--pitch-error-deg", type=float, default=None, metavar="DEG",
-                       help="lift-off pitch error [deg] to correct: the body leaves at this "
-                            "pitch and must land at --touchdown-pitch-deg (default 0)")
-    group.add_argument("--maneuver-time", type=float, default=None, metavar="S",
-                       help="the correction's duration [s], at most the flight time; the body "
-                            "then holds its attitude until touchdown (default: the whole flight)")
     group = parser.add_argument_group("success")
     group.add_argument("--tolerance-deg", type=float, default=1.0, metavar="DEG",
                        help="|touchdown pitch error| tolerance [deg] (1)")
@@ -150,24 +138,12 @@ def run(args) -> int:
     if args.model_error <= -1:
         raise CliError(f"--model-error = {args.model_error:g}: accepted range > -1")
     fields = control_fields(args)
-    for flag, key in (("--q0-deg", "q0_deg"), ("--touchdown-pitch-deg", "touchdown_pitch_deg")):
-        value = getattr(args, key)
-        if value is not None:
-            finite(flag, value)
-            fields[key[:-4]] = math.radians(value)
+    if args.touchdown_pitch_deg is not None:
+        fields["touchdown_pitch"] = math.radians(finite("--touchdown-pitch-deg",
+                                                        args.touchdown_pitch_deg))
     if args.vx is not None:
         fields["vx"] = finite("--vx", args.vx)
-    for flag, key, field, positive in (("--flight-time", "flight_time", "time_of_flight", True),
-                                       ("--vz", "vz", "vz", False),
-                                       ("--body-rate", "body_rate", "body_rate", False),
-                                       ("--maneuver-time", "maneuver_time", "maneuver_time",
-                                        True)):
-        value = getattr(args, key)
-        if value is not None:
-            fields[field] = finite(flag, value, positive=positive)
-    if args.pitch_error_deg is not None:
-        fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
-        fields.setdefault("touchdown_pitch", 0.0)
+    liftoff_fields(args, fields)
     if robot is not None:
         hinge = robot.hinge_range()
         fields.setdefault("q_min", hinge.q_min)

@@ -11,8 +11,10 @@ from drake_tail.apps.montecarlo import run_monte_carlo
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
+    add_liftoff_flags,
     add_robot_flags,
     finite,
+    liftoff_fields,
     print_json,
     print_table,
     robot_from_args,
@@ -87,20 +89,7 @@ def register(subparsers) -> None:
                        help="success tolerance on |touchdown body rate| [rad/s] "
                             f"({DEFAULT_RATE_TOLERANCE:g})")
     group = parser.add_argument_group("lift-off and maneuver (default: the phase's)")
-    group.add_argument("--flight-time", type=float, default=None, metavar="S",
-                       help="flight time [s] (> 0): sets the lift-off vz")
-    group.add_argument("--vz", type=float, default=None, metavar="M_S",
-                       help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
-    group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
-                       help="planned lift-off pitch rate [rad/s] (default: the phase's omega)")
-    group.add_argument("--pitch-error-deg", type=float, default=None, metavar="DEG",
-                       help="lift-off pitch error [deg] to correct (the body must land at 0)")
-    group.add_argument("--maneuver-time", type=float, default=None, metavar="S",
-                       help="the correction's duration [s], at most the flight time; the body "
-                            "then holds its attitude until touchdown (default: the whole flight)")
-    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
-                       help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
-                            "-90 if up; wheel 0)")
+    add_liftoff_flags(group)
     add_robot_flags(parser, hinge_range_flags=False)
     group = parser.add_argument_group("engine")
     group.add_argument("--engine", choices=ENGINES, default="batch",
@@ -114,25 +103,6 @@ def register(subparsers) -> None:
     add_control_flags(parser, default_rate=DEFAULT_RATE)
     add_execution_flags(parser, default_out="montecarlo", json_help="print the statistics as JSON")
     parser.set_defaults(func=run)
-
-
-def _liftoff_fields(args) -> dict:
-    """FlightScenario fields of the lift-off and maneuver flags (CliError naming a bad one)."""
-    fields = {}
-    for flag, key, field, positive in (("--flight-time", "flight_time", "time_of_flight", True),
-                                       ("--vz", "vz", "vz", False),
-                                       ("--body-rate", "body_rate", "body_rate", False),
-                                       ("--maneuver-time", "maneuver_time", "maneuver_time",
-                                        True)):
-        value = getattr(args, key)
-        if value is not None:
-            fields[field] = finite(flag, value, positive=positive)
-    if args.pitch_error_deg is not None:
-        fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
-        fields["touchdown_pitch"] = 0.0
-    if args.q0_deg is not None:
-        fields["q0"] = math.radians(finite("--q0-deg", args.q0_deg))
-    return fields
 
 
 def _designs(args, appendages, fields) -> tuple:
@@ -184,7 +154,7 @@ def run(args) -> int:
         raise CliError(f"--seed = {args.seed}: accepted range >= 0")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise CliError(f"--out {args.out}: exists and is not a folder")
-    fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **_liftoff_fields(args))
+    fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **liftoff_fields(args, {}))
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
     appendages, designs, fields = _designs(args, appendages, fields)
     if args.engine == "batch" and fields.get("hinge_enforce"):
