@@ -35,7 +35,7 @@ KNOWN = {"reproduce": REPRODUCE_FILES, "sweep": SWEEP_FILES, "montecarlo": MONTE
 ARGS = {
     "reproduce": ["--no-html"],
     "sweep": ["--samples", "4", "--verify", "8", "--processes", "2"],
-    "montecarlo": ["--samples", "4", "--appendage", "tail", "--noise-levels", "0,0.01",
+    "montecarlo": ["--samples", "20", "--appendage", "tail", "--noise-levels", "0,0.01",
                    "--engine", "drake", "--processes", "2"],
 }
 
