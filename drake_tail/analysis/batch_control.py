@@ -7,8 +7,8 @@ same torque from the same measurement:
 * :func:`body_angle_torque` - :class:`drake_tail.drake.controllers.BodyAngleController`:
   ``tau = D*(q) (thetaddot_d + kv (thetadot_d - thetadot) + kp (theta_d - theta)) + C*(q, qdot,
   thetadot)`` (eq. 19, D* and C* of eq. 18 from :mod:`drake_tail.model.dynamics`, on the
-  controller's own parameters). Within ``|M12| < singular_tolerance M22`` (the D* singularity,
-  docs/errata.md item 4) it is ``+-singular_torque`` with the sign the full law would have; a
+  controller's own parameters). Within ``|M12| < singular_tolerance (I1 + mu l^2)`` (the D*
+  singularity, docs/errata.md item 4) it is ``+-singular_torque`` with the sign the full law would have; a
   non-finite torque becomes 0 (NaN) or ``+-singular_torque`` (inf).
 * :func:`tail_angle_torque` - :class:`drake_tail.drake.controllers.TailAngleController`:
   eqs. (16)-(17), ``D(q) command + C(q, qdot) qdot + G(q, h0^2)``
@@ -127,7 +127,7 @@ def body_angle_torque(ctrl: DesignArrays, plan: Plan, t, kp, kv, theta, q, theta
     theta_d, thetadot_d, thetaddot_d = plan.desired(t)
     command = thetaddot_d + kv * (thetadot_d - thetadot) + kp * (theta_d - theta)
     m12 = dynamics.m12(ctrl, q)
-    singular = np.abs(m12) < singular_tolerance * dynamics.coefficients(ctrl).m22
+    singular = np.abs(m12) < singular_tolerance * dynamics.coefficients(ctrl).c
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         torque = (dynamics.body_D_star(ctrl, q) * command
                   + dynamics.body_C_star(ctrl, q, thetadot, qdot))

@@ -16,7 +16,13 @@ from typing import NamedTuple
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import (
+    AbstractParameterIndex,
+    BasicVector,
+    LeafSystem,
+    NumericParameterIndex,
+    ValueProducer,
+)
 
 from drake_tail.model import dynamics
 from drake_tail.model.closed_forms import body_angle_zero_momentum
@@ -68,13 +74,18 @@ def gains_for_duration(duration: float, *, bandwidth: float = 10.0) -> Gains:
 class PlanSource(LeafSystem):
     """The plan as a signal: output ``desired_state`` = ``[y(t), y'(t), y''(t)]`` of a scalar
     trajectory (a PiecewisePolynomial, e.g. the quintic). The trajectory is an abstract parameter
-    of the Context (:meth:`set_trajectory`), so a built Diagram can fly another plan."""
+    of the Context (:meth:`set_trajectory`), so a built Diagram can fly another plan. The output
+    depends on time and the trajectory only (its declared prerequisites), so a state change
+    alone does not recompute it."""
 
     def __init__(self, trajectory):
         super().__init__()
         self.set_name("plan")
         self._trajectory_index = self.DeclareAbstractParameter(AbstractValue.Make(trajectory))
-        self.desired_output = self.DeclareVectorOutputPort("desired_state", 3, self.CalcDesired)
+        self.desired_output = self.DeclareVectorOutputPort(
+            "desired_state", 3, self.CalcDesired,
+            {self.time_ticket(),
+             self.abstract_parameter_ticket(AbstractParameterIndex(self._trajectory_index))})
 
     def set_trajectory(self, context, trajectory) -> None:
         """Use ``trajectory`` in ``context`` (this system's context)."""
@@ -99,21 +110,44 @@ class _Model(NamedTuple):
     Jr: float
 
 
+class _Constants(NamedTuple):
+    """The per-design constants of the control laws: eq. (3)'s coefficients (``m22`` = M22 with
+    the reflected rotor inertia) and the gains, as Python floats."""
+
+    a: float
+    b: float
+    c: float
+    m22: float
+    kp: float
+    kv: float
+
+
 def _parameter_vector(params: TemplateParams, gains: Gains) -> list:
     return [params.m0, params.I0, params.m1, params.I1, params.r, params.l, params.Jr, gains.kp,
             gains.kv]
 
 
 class _TemplateController(LeafSystem):
-    """Shared ports (``plant_state``, ``desired_state`` in; ``hinge_torque`` out) and the model
-    parameter ``[m0, I0, m1, I1, r, l, Jr, kp, kv]``."""
+    """Shared ports (``plant_state``, ``desired_state`` in; ``hinge_torque`` out), the model
+    parameter ``[m0, I0, m1, I1, r, l, Jr, kp, kv]`` and its derived constants.
+
+    The constants (:class:`_Constants`) are a cache entry of the Context whose only prerequisite
+    is the numeric parameter: Drake recomputes them when the model or gains change
+    (:meth:`set_model`), not on every evaluation of the law, which then costs scalar ``math``
+    operations only.
+    """
 
     def __init__(self, model_params: TemplateParams, gains: Gains, state_size: int,
                  state_indices):
         super().__init__()
-        self._indices = np.asarray(state_indices, dtype=int)
+        self._indices = tuple(int(i) for i in state_indices)
         self._model_index = self.DeclareNumericParameter(
             BasicVector(_parameter_vector(model_params, gains)))
+        self._constants_cache = self.DeclareCacheEntry(
+            "model constants (a, b, c, m22, kp, kv)",
+            ValueProducer(allocate=AbstractValue.Make(_Constants(*[0.0] * 6)).Clone,
+                          calc=self.CalcConstants),
+            {self.numeric_parameter_ticket(NumericParameterIndex(self._model_index))})
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
         self.desired_input = self.DeclareVectorInputPort("desired_state", 3)
         self.torque_output = self.DeclareVectorOutputPort(
@@ -124,16 +158,23 @@ class _TemplateController(LeafSystem):
         context.get_mutable_numeric_parameter(self._model_index).SetFromVector(
             _parameter_vector(model_params, gains))
 
-    def _model(self, context):
-        """``(a, b, c, m22, kp, kv)``: eq. (3)'s coefficients (M22 = m22 with the reflected rotor
-        inertia) and the gains, from the Context."""
+    def CalcConstants(self, context, value):  # noqa: N802 (Drake style)
+        """The cache entry's value from the numeric parameter (eq. 3 via
+        :func:`dynamics.coefficients`)."""
         m0, I0, m1, I1, r, l, Jr, kp, kv = context.get_numeric_parameter(
             self._model_index).value()
         k = dynamics.coefficients(_Model(dynamics.effective_mass(m0, m1), I0, I1, r, l, Jr))
-        return float(k.a), float(k.b), float(k.c), float(k.m22), float(kp), float(kv)
+        value.set_value(_Constants(float(k.a), float(k.b), float(k.c), float(k.m22), float(kp),
+                                   float(kv)))
 
-    def _state(self, context):
-        return self.plant_state_input.Eval(context)[self._indices]
+    def _constants(self, context) -> _Constants:
+        return self._constants_cache.Eval(context)
+
+    def _angles(self, context) -> tuple:
+        """``(theta, q, thetadot, qdot)`` of the template as Python floats."""
+        x = self.plant_state_input.Eval(context).tolist()
+        i = self._indices
+        return x[i[2]], x[i[Q]], x[i[6]], x[i[7]]
 
     def CalcHingeTorque(self, context, output: BasicVector):  # noqa: N802 (Drake style)
         raise NotImplementedError
@@ -165,9 +206,9 @@ class BodyAngleController(_TemplateController):
         self.singular_output = self.DeclareVectorOutputPort("singular", 1, self.CalcSingular)
 
     def CalcHingeTorque(self, context, output):  # noqa: N802
-        _, _, theta, q, _, _, thetadot, qdot = self._state(context)
-        theta_d, thetadot_d, thetaddot_d = self.desired_input.Eval(context)
-        a, b, c, m22, kp, kv = self._model(context)
+        theta, q, thetadot, qdot = self._angles(context)
+        theta_d, thetadot_d, thetaddot_d = self.desired_input.Eval(context).tolist()
+        a, b, c, m22, kp, kv = self._constants(context)
         command = thetaddot_d + kv * (thetadot_d - thetadot) + kp * (theta_d - theta)
         cos_q = math.cos(q)
         m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q
@@ -190,8 +231,9 @@ class BodyAngleController(_TemplateController):
         output.SetAtIndex(0, torque)
 
     def CalcSingular(self, context, output):  # noqa: N802
-        q = self._state(context)[Q]
-        _, b, c, _, _, _ = self._model(context)
+        q = float(self.plant_state_input.Eval(context)[self._indices[Q]])
+        k = self._constants(context)
+        b, c = k.b, k.c
         singular = abs(c + b * math.cos(q)) < self.singular_tolerance * c
         output.SetAtIndex(0, 1.0 if singular else 0.0)
 
@@ -216,9 +258,9 @@ class TailAngleController(_TemplateController):
         self.h0 = h0
 
     def CalcHingeTorque(self, context, output):  # noqa: N802
-        _, _, _, q, _, _, thetadot, qdot = self._state(context)
-        q_d, qdot_d, qddot_d = self.desired_input.Eval(context)
-        a, b, c, m22, kp, kv = self._model(context)
+        _, q, thetadot, qdot = self._angles(context)
+        q_d, qdot_d, qddot_d = self.desired_input.Eval(context).tolist()
+        a, b, c, m22, kp, kv = self._constants(context)
         cos_q = math.cos(q)
         m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q
         h0 = self.h0 if self.h0 is not None else m11 * thetadot + m12 * qdot  # eq. (3)
