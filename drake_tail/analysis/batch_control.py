@@ -8,8 +8,8 @@ same torque from the same measurement:
   ``tau = D*(q) (thetaddot_d + kv (thetadot_d - thetadot) + kp (theta_d - theta)) + C*(q, qdot,
   thetadot)`` (eq. 19, D* and C* of eq. 18 from :mod:`drake_tail.model.dynamics`, on the
   controller's own parameters). Within ``|M12| < singular_tolerance (I1 + mu l^2)`` (the D*
-  singularity, docs/errata.md item 4) it is ``+-singular_torque`` with the sign the full law would have; a
-  non-finite torque becomes 0 (NaN) or ``+-singular_torque`` (inf).
+  singularity, docs/errata.md item 4) it is ``+-singular_torque`` with the sign the full law
+  would have; a non-finite torque becomes 0 (NaN) or ``+-singular_torque`` (inf).
 * :func:`tail_angle_torque` - :class:`drake_tail.drake.controllers.TailAngleController`:
   eqs. (16)-(17), ``D(q) command + C(q, qdot) qdot + G(q, h0^2)``
   (:func:`drake_tail.model.dynamics.hinge_angle_inverse_dynamics`, h0 of eq. 3 on the measured
