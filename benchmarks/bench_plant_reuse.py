@@ -27,7 +27,8 @@ import numpy as np
 from drake_tail.analysis.monte_carlo import perturbed_params
 from drake_tail.analysis.sweeps import SWEEP_LOG_FRACTION
 from drake_tail.drake.diagrams import build_template_diagram, cached_template_diagram, set_design
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.maneuver import plan_maneuver, simulate
 from drake_tail.model.params import paper_tail
 from drake_tail.model.sampling import random_params

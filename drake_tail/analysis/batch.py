@@ -375,10 +375,10 @@ def true_liftoff_rate(s) -> float:
 def batch_from_scenarios(scenarios, *, resolved: bool = False,
                          noise_draws=noise_sequence) -> FlightBatch:
     """The :class:`FlightBatch` of flight scenarios
-    (:class:`~drake_tail.drake.flight.FlightScenario`, resolved here) that share one control
-    rate, delay and motor: the same inputs the Drake flight reads, with each scenario's noise
-    drawn from its ``seed`` by ``noise_draws``. ``resolved=True`` says the scenarios already
-    are (:meth:`~drake_tail.drake.flight.FlightScenario.resolved`).
+    (:class:`~drake_tail.drake.flight_scenario.FlightScenario`, resolved here) that share one
+    control rate, delay and motor: the same inputs the Drake flight reads, with each scenario's
+    noise drawn from its ``seed`` by ``noise_draws``. ``resolved=True`` says the scenarios already
+    are (:meth:`~drake_tail.drake.flight_scenario.FlightScenario.resolved`).
 
     Raises:
         BatchError: the scenarios do not share control rate, delay and motor, or one asks for

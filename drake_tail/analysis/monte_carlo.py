@@ -43,12 +43,8 @@ from drake_tail.analysis.batch import (
 )
 from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
-from drake_tail.drake.flight import (
-    DEFAULT_RATE_TOLERANCE,
-    FAILURE_CAUSES,
-    FlightScenario,
-    simulate_flight,
-)
+from drake_tail.drake.flight import FAILURE_CAUSES, simulate_flight
+from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
 

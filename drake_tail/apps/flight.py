@@ -1,7 +1,7 @@
 """``drake-tail flight``: one flight phase with gravity and touchdown, its summary and its files.
 
-:func:`run_flight` builds the :class:`~drake_tail.drake.flight.FlightScenario` (the controller's
-model of the design off by a relative ``model_error``,
+:func:`run_flight` builds the :class:`~drake_tail.drake.flight_scenario.FlightScenario` (the
+controller's model of the design off by a relative ``model_error``,
 :func:`~drake_tail.analysis.monte_carlo.perturbed_params`), with the user's robot (design, motor,
 hinge range) when given, flies it on the URDF plant
 (:func:`~drake_tail.drake.flight.simulate_flight`) and writes the figure, the Meshcat replay and
@@ -12,7 +12,8 @@ from pathlib import Path
 
 from drake_tail.analysis.monte_carlo import perturbed_params
 from drake_tail.apps.outputs import start_replay, write_output
-from drake_tail.drake.flight import DEFAULT_RATE_TOLERANCE, FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE
@@ -33,7 +34,8 @@ def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" 
     Args:
         params: the plant's design (default the robot's).
         robot: the user's robot: its design, motor and hinge range
-            (:meth:`~drake_tail.drake.flight.FlightScenario.from_robot`; ``fields`` override).
+            (:meth:`~drake_tail.drake.flight_scenario.FlightScenario.from_robot`; ``fields``
+            override).
         model_error: the controller's model has m1, the size (l or rho), I0 and r each
             ``(1 + model_error)`` times the plant's (> -1).
         plot: figure path (PNG) of pitch, hinge angle, torque and CoM height, or None.
@@ -41,7 +43,7 @@ def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" 
         csv: time-history CSV path, or None.
         tolerance, rate_tolerance: success tolerances on |touchdown pitch error| [rad] and
             |touchdown body rate| [rad/s] (:meth:`~drake_tail.drake.flight.FlightResult.success`).
-        **fields: any other :class:`~drake_tail.drake.flight.FlightScenario` field (phase,
+        **fields: any other :class:`~drake_tail.drake.flight_scenario.FlightScenario` field (phase,
             control_rate, delay, noise, seed, q0, ...).
 
     Returns:

@@ -21,7 +21,7 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.cli.flight import add_control_flags, control_fields
-from drake_tail.drake.flight import DEFAULT_RATE_TOLERANCE, FlightScenario
+from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model.params import paper_preset
 
 __all__ = ["register", "run"]

@@ -16,7 +16,8 @@ from drake_tail.analysis.batch import (
 from drake_tail.analysis.monte_carlo import perturbed_params
 from drake_tail.analysis.sweeps import run_sweep
 from drake_tail.drake.diagrams import default_simulator_config
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.maneuver import simulate
 from drake_tail.model.actuator import Motor
 from drake_tail.model.flight_phase import PHASES

@@ -15,7 +15,8 @@ from drake_tail.drake.diagrams import (
     set_design,
     set_initial_state,
 )
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.maneuver import collect_result, plan_maneuver, run_plan
 from drake_tail.drake.plant import ModelError, make_plant
 from drake_tail.drake.plant import set_design as set_plant_design

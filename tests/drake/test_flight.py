@@ -10,7 +10,8 @@ from scipy.integrate import solve_ivp
 from drake_tail.analysis.monte_carlo import (
     perturbed_params,
 )
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.model.flight_phase import (
     GRAVITY,
     PHASES,

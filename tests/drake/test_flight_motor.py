@@ -10,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.io.robot_file import shipped_robot
 from drake_tail.model.actuator import Motor
 from drake_tail.model.flight_phase import FlightError

@@ -16,7 +16,8 @@ from scipy.stats import norm
 from drake_tail.analysis.monte_carlo import monte_carlo
 from drake_tail.analysis.sweeps import run_sweep
 from drake_tail.apps.reproduce import PaperSetup, cheetah_table, phase_requirements
-from drake_tail.drake.flight import FlightScenario, simulate_flight
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.tracking import track_optimal
 from drake_tail.drake.trajopt import optimize_maneuver
