@@ -2,7 +2,6 @@
 statistics, failures as rows, bitwise reproducibility on a pool and on Dask."""
 import math
 
-import numpy as np
 import pytest
 
 from drake_tail.analysis.monte_carlo import (
@@ -17,32 +16,9 @@ from drake_tail.analysis.monte_carlo import (
 from drake_tail.analysis.parallel import TaskError, run_tasks
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import paper_tail
+from tests.conftest import MC_STUDY, assert_rows_bitwise_equal
 
-STUDY = dict(samples=2, seed=11, noise_levels=(0.0, 0.01), model_error=0.1, rate_error=0.1,
-             control_rate=1000.0)
-
-
-NONDETERMINISTIC = {"wall_time"}
-
-
-def _comparable(rows):
-    return [{k: v for k, v in row.items() if k not in NONDETERMINISTIC} for row in rows]
-
-
-def _bitwise_equal(rows_a, rows_b):
-    assert len(rows_a) == len(rows_b)
-    for a, b in zip(_comparable(rows_a), _comparable(rows_b)):
-        assert a.keys() == b.keys()
-        for key in a:
-            if isinstance(a[key], float):
-                assert np.float64(a[key]).tobytes() == np.float64(b[key]).tobytes(), key
-            else:
-                assert a[key] == b[key], key
-
-
-@pytest.fixture(scope="module")
-def serial_rows():
-    return run_tasks(run_flight_task, monte_carlo_tasks(**STUDY), processes=1, progress=False)
+STUDY = MC_STUDY
 
 
 def test_tasks_are_seeded_up_front_and_share_draws():
@@ -138,7 +114,7 @@ def test_rate_error_abs_draw_leaves_the_other_draws():
 
 def test_same_seed_same_numbers_on_a_local_pool(serial_rows):
     rows = run_tasks(run_flight_task, monte_carlo_tasks(**STUDY), processes=2, progress=False)
-    _bitwise_equal(rows, serial_rows)
+    assert_rows_bitwise_equal(rows, serial_rows)
 
 
 def test_same_seed_same_numbers_on_a_dask_cluster(serial_rows):
@@ -148,11 +124,11 @@ def test_same_seed_same_numbers_on_a_dask_cluster(serial_rows):
         with distributed.Client(cluster) as client:
             rows = run_tasks(run_flight_task, monte_carlo_tasks(**STUDY), scheduler=client,
                              progress=False)
-            _bitwise_equal(rows, serial_rows)
+            assert_rows_bitwise_equal(rows, serial_rows)
             # By address too (run_tasks opens and closes its own client).
             again = run_tasks(run_flight_task, monte_carlo_tasks(**STUDY)[:3],
                               scheduler=cluster.scheduler_address, progress=False)
-            _bitwise_equal(again, serial_rows[:3])
+            assert_rows_bitwise_equal(again, serial_rows[:3])
             with pytest.raises(TaskError, match="task 1 failed"):
                 run_tasks(math.sqrt, [1.0, -1.0], scheduler=client, progress=False)
 
@@ -195,7 +171,7 @@ def test_batch_engine_is_bitwise_reproducible_on_a_pool_and_on_dask(batch_serial
     """Same seed, any chunk size, a local pool or a Dask LocalCluster: bitwise the same table."""
     pooled = monte_carlo(engine="batch", chunk_size=7, processes=2, progress=False,
                          **BATCH_STUDY)
-    _bitwise_equal(pooled.rows, batch_serial.rows)
+    assert_rows_bitwise_equal(pooled.rows, batch_serial.rows)
     distributed = pytest.importorskip("dask.distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
                                   protocol="tcp", host="127.0.0.1",
@@ -203,7 +179,7 @@ def test_batch_engine_is_bitwise_reproducible_on_a_pool_and_on_dask(batch_serial
         with distributed.Client(cluster) as client:
             dask_rows = monte_carlo(engine="batch", chunk_size=24, scheduler=client,
                                     progress=False, **BATCH_STUDY).rows
-    _bitwise_equal(dask_rows, batch_serial.rows)
+    assert_rows_bitwise_equal(dask_rows, batch_serial.rows)
 
 
 @pytest.mark.parametrize("free_speed, succeeds", [(800.0, False), (3000.0, True)])

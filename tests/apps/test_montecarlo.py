@@ -1,46 +1,16 @@
 """The Monte Carlo job (drake_tail.apps.montecarlo): the study and its tables and plots."""
 
-import numpy as np
-import pytest
 
-from drake_tail.analysis.monte_carlo import (
-    monte_carlo_tasks,
-    run_flight_task,
-)
-from drake_tail.analysis.parallel import run_tasks
 from drake_tail.apps.montecarlo import run_monte_carlo
 from drake_tail.io.tables import read_table
+from tests.conftest import MC_STUDY, assert_rows_bitwise_equal
 
-STUDY = dict(samples=2, seed=11, noise_levels=(0.0, 0.01), model_error=0.1, rate_error=0.1,
-             control_rate=1000.0)
-
-
-NONDETERMINISTIC = {"wall_time"}
-
-
-def _comparable(rows):
-    return [{k: v for k, v in row.items() if k not in NONDETERMINISTIC} for row in rows]
-
-
-def _bitwise_equal(rows_a, rows_b):
-    assert len(rows_a) == len(rows_b)
-    for a, b in zip(_comparable(rows_a), _comparable(rows_b)):
-        assert a.keys() == b.keys()
-        for key in a:
-            if isinstance(a[key], float):
-                assert np.float64(a[key]).tobytes() == np.float64(b[key]).tobytes(), key
-            else:
-                assert a[key] == b[key], key
-
-
-@pytest.fixture(scope="module")
-def serial_rows():
-    return run_tasks(run_flight_task, monte_carlo_tasks(**STUDY), processes=1, progress=False)
+STUDY = MC_STUDY
 
 
 def test_monte_carlo_writes_tables_and_plots(tmp_path, serial_rows):
     result = run_monte_carlo(tmp_path, engine="drake", processes=1, progress=False, **STUDY)
-    _bitwise_equal(result.rows, serial_rows)
+    assert_rows_bitwise_equal(result.rows, serial_rows)
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["MANIFEST.json", "flights.csv", "statistics.csv", "success_rate.png",
                      "touchdown_error_histogram.png"]
