@@ -60,22 +60,35 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised in the main thread so that the clean-up of an interruption runs."""
 
 
-def _raise_terminated(signum, frame):
-    raise Terminated
-
-
 @contextlib.contextmanager
-def _sigterm_as_interrupt():
-    """SIGTERM raises :class:`Terminated` while the command runs (main thread only)."""
+def _signals_as_interrupts(received: list):
+    """While the command runs (main thread only), SIGTERM raises :class:`Terminated` and SIGINT
+    KeyboardInterrupt, and each is recorded in ``received``: raised inside a compiled call
+    (pybind11 converting arguments) the interruption can surface as another exception, which
+    ``main`` then still reports as the interruption."""
+    def raise_terminated(signum, frame):
+        received.append(signum)
+        raise Terminated
+
+    def raise_interrupt(signum, frame):
+        received.append(signum)
+        raise KeyboardInterrupt
+
     try:
-        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+        previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, raise_terminated),
+                    signal.SIGINT: signal.signal(signal.SIGINT, raise_interrupt)}
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+def _as_interruption(received: list) -> KeyboardInterrupt:
+    return Terminated() if received[-1] == signal.SIGTERM else KeyboardInterrupt()
 
 
 class StdoutError(OSError):
@@ -115,6 +128,14 @@ def _silence_stdout() -> None:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
 
 
+def _interrupted(command: str, err: KeyboardInterrupt) -> int:
+    """One line on stderr for Ctrl-C or SIGTERM; the exit code 130 or 143."""
+    name = "SIGTERM" if isinstance(err, Terminated) else "SIGINT"
+    print(f"drake-tail {command}: interrupted ({name}); nothing half-written is left",
+          file=sys.stderr)
+    return 143 if isinstance(err, Terminated) else 130
+
+
 def main(argv=None) -> int:
     if sys.stdout is None:  # started with fd 1 closed (`drake-tail ... >&-`)
         print("drake-tail: error: stdout is closed", file=sys.stderr)
@@ -125,9 +146,10 @@ def main(argv=None) -> int:
         parser.print_help()
         return 0
     stdout = sys.stdout
+    received = []
     try:
         sys.stdout = _CheckedStdout(stdout)
-        with _sigterm_as_interrupt():
+        with _signals_as_interrupts(received):
             code = int(args.func(args) or 0)
             sys.stdout.flush()
             return code
@@ -142,6 +164,8 @@ def main(argv=None) -> int:
         _silence_stdout()
         message = f"cannot write to stdout: {err.strerror or err}"
     except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as err:
+        if received:
+            return _interrupted(args.command, _as_interruption(received))
         # A numerical failure the checks up front did not foresee (Drake's integrator, an
         # overflow, a singular matrix): one line naming the inputs instead of a traceback.
         given = " ".join(argv if argv is not None else sys.argv[1:]) or args.command
@@ -149,10 +173,11 @@ def main(argv=None) -> int:
         message = (f"the computation failed for these inputs ({given}): "
                    f"{type(err).__name__}{': ' + detail if detail else ''}")
     except KeyboardInterrupt as err:
-        name = "SIGTERM" if isinstance(err, Terminated) else "SIGINT"
-        print(f"drake-tail {args.command}: interrupted ({name}); nothing half-written is left",
-              file=sys.stderr)
-        return 143 if isinstance(err, Terminated) else 130
+        return _interrupted(args.command, err)
+    except Exception:
+        if not received:
+            raise
+        return _interrupted(args.command, _as_interruption(received))
     finally:
         sys.stdout = stdout
     print(f"drake-tail {args.command}: error: {message}", file=sys.stderr)
