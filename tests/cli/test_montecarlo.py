@@ -55,6 +55,16 @@ def test_cli_montecarlo_batch_engine_verifies_against_drake(tmp_path, capsys):
     assert (tmp_path / "mc" / "verification.csv").is_file()
 
 
+def _assert_exit_2_naming(argv, flag, tmp_path, capsys):
+    """``montecarlo argv`` exits 2, names ``flag`` and writes nothing."""
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["montecarlo"] + argv + ["--out", str(tmp_path / "x"),
+                                                        "--no-progress"]))
+    assert info.value.code == 2
+    assert flag in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
 @pytest.mark.parametrize("argv, flag", [
     (["--engine", "fish"], "--engine"), (["--verify", "-1"], "--verify"),
     (["--verify", "2", "--engine", "drake"], "--verify"), (["--chunk-size", "0"], "--chunk-size"),
@@ -62,12 +72,7 @@ def test_cli_montecarlo_batch_engine_verifies_against_drake(tmp_path, capsys):
     (["--rate-tolerance", "0"], "--rate-tolerance"), (["--verify", "two"], "--verify"),
 ])
 def test_cli_montecarlo_new_flags_exit_2_naming_the_flag(argv, flag, tmp_path, capsys):
-    with pytest.raises(SystemExit) as info:
-        raise SystemExit(main(["montecarlo"] + argv + ["--out", str(tmp_path / "x"),
-                                                        "--no-progress"]))
-    assert info.value.code == 2
-    assert flag in capsys.readouterr().err
-    assert not (tmp_path / "x").exists()
+    _assert_exit_2_naming(argv, flag, tmp_path, capsys)
 
 
 def test_cli_montecarlo_robot_file(tmp_path, capsys):
@@ -137,12 +142,7 @@ def test_cli_montecarlo_flight_flags(tmp_path, capsys):
     (["--enforce-hinge-range", "--appendage", "tail"], "--enforce-hinge-range"),
 ])
 def test_cli_montecarlo_flight_and_robot_flags_exit_2(argv, flag, tmp_path, capsys):
-    with pytest.raises(SystemExit) as info:
-        raise SystemExit(main(["montecarlo"] + argv + ["--out", str(tmp_path / "x"),
-                                                        "--no-progress"]))
-    assert info.value.code == 2
-    assert flag in capsys.readouterr().err
-    assert not (tmp_path / "x").exists()
+    _assert_exit_2_naming(argv, flag, tmp_path, capsys)
 
 
 def test_cli_montecarlo_lift_off_hinge_angle(tmp_path, capsys):
