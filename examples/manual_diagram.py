@@ -8,7 +8,8 @@ The paper's tail (r = 0.4 m) rotates its body by 10 deg in 0.2 s from rest, tail
           ^                                                                                 |
           +--------------------------------- actuation ------------------------------------+
 
-with LogVectorOutput loggers on the plant state, the commanded torque and the torque the plant
+the plan from a TrajectorySource (the quintic and its first two derivatives), and
+LogVectorOutput loggers on the plant state, the plan, the commanded torque and the torque the plant
 actually applied (its net_actuation output). The logs are plotted to a PNG.
 
     python examples/manual_diagram.py --output maneuver.png
@@ -25,7 +26,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from pydrake.systems.analysis import Simulator  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
-from pydrake.systems.primitives import LogVectorOutput  # noqa: E402
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource  # noqa: E402
 
 from drake_tail.drake import controllers  # noqa: E402
 from drake_tail.drake import plant as models  # noqa: E402
@@ -45,16 +46,18 @@ def build_and_run(*, duration=0.2, dtheta=DTHETA, q0=Q0,
 
     # Plan: theta from 0 to dtheta at rest in `duration` (quintic, paper V.B), PD gains from T.
     plan = trajectories.quintic(0.0, dtheta, duration)
-    source = builder.AddSystem(controllers.PlanSource(plan))
+    # Drake's TrajectorySource outputs [theta_d, theta_d', theta_d''], the controller's
+    # desired_state.
+    source = builder.AddSystem(TrajectorySource(plan, output_derivative_order=2))
     controller = builder.AddSystem(controllers.BodyAngleController(
         params, gains=controllers.gains_for_duration(duration),
         state_size=plant.num_multibody_states(), state_indices=model.state_indices()))
     builder.Connect(plant.get_state_output_port(), controller.GetInputPort("plant_state"))
-    builder.Connect(source.GetOutputPort("desired_state"), controller.GetInputPort("desired_state"))
+    builder.Connect(source.get_output_port(), controller.GetInputPort("desired_state"))
     builder.Connect(controller.GetOutputPort("hinge_torque"), plant.get_actuation_input_port())
 
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
-    plan_log = LogVectorOutput(source.GetOutputPort("desired_state"), builder, log_period)
+    plan_log = LogVectorOutput(source.get_output_port(), builder, log_period)
     command_log = LogVectorOutput(controller.GetOutputPort("hinge_torque"), builder, log_period)
     applied_log = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period)
     diagram = builder.Build()

@@ -3,10 +3,11 @@
 Every feedback controller has the input ports ``plant_state`` (the MultibodyPlant's full state
 vector; the template's coordinates are picked with ``state_indices``, default ``[x, z, theta, q,
 xdot, zdot, thetadot, qdot]`` = 0..7) and ``desired_state`` (the plan ``[y_d, ydot_d, yddot_d]``,
-from a :class:`PlanSource`), and the output port ``hinge_torque`` [N m]. The controller's model
-``[m0, I0, m1, I1, r, l, Jr]`` (Jr: the motor's reflected rotor inertia at the hinge) and gains
-``[kp, kv]`` are a numeric parameter in the Context
-(:meth:`set_model`), so one built Diagram runs any design; the model may differ from the plant's.
+e.g. from Drake's ``TrajectorySource(plan, output_derivative_order=2)``), and the output port
+``hinge_torque`` [N m]. The controller's model ``[m0, I0, m1, I1, r, l, Jr]`` (Jr: the motor's
+reflected rotor inertia at the hinge) and gains ``[kp, kv]`` are a numeric parameter in the
+Context (:meth:`set_model`), so one built Diagram runs any design; the model may differ from the
+plant's.
 The inertias are eq. (3)'s coefficients (:func:`drake_tail.model.dynamics.coefficients`).
 """
 
@@ -17,7 +18,6 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
-    AbstractParameterIndex,
     BasicVector,
     LeafSystem,
     NumericParameterIndex,
@@ -30,7 +30,7 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["DEFAULT_STATE_INDICES", "ControllerConfigurationError", "Gains", "gains_for_duration",
-           "PlanSource", "BodyAngleController", "TailAngleController", "BangBangController",
+           "BodyAngleController", "TailAngleController", "BangBangController",
            "check_body_angle_plan"]
 
 DEFAULT_STATE_INDICES = tuple(range(8))
@@ -69,34 +69,6 @@ def gains_for_duration(duration: float, *, bandwidth: float = 10.0) -> Gains:
                                            field="duration")
     wn = bandwidth / duration
     return Gains(kp=wn ** 2, kv=2 * wn)
-
-
-class PlanSource(LeafSystem):
-    """The plan as a signal: output ``desired_state`` = ``[y(t), y'(t), y''(t)]`` of a scalar
-    trajectory (a PiecewisePolynomial, e.g. the quintic). The trajectory is an abstract parameter
-    of the Context (:meth:`set_trajectory`), so a built Diagram can fly another plan. The output
-    depends on time and the trajectory only (its declared prerequisites), so a state change
-    alone does not recompute it."""
-
-    def __init__(self, trajectory):
-        super().__init__()
-        self.set_name("plan")
-        self._trajectory_index = self.DeclareAbstractParameter(AbstractValue.Make(trajectory))
-        self.desired_output = self.DeclareVectorOutputPort(
-            "desired_state", 3, self.CalcDesired,
-            {self.time_ticket(),
-             self.abstract_parameter_ticket(AbstractParameterIndex(self._trajectory_index))})
-
-    def set_trajectory(self, context, trajectory) -> None:
-        """Use ``trajectory`` in ``context`` (this system's context)."""
-        context.get_mutable_abstract_parameter(self._trajectory_index).set_value(trajectory)
-
-    def CalcDesired(self, context, output: BasicVector):  # noqa: N802 (Drake style)
-        trajectory = context.get_abstract_parameter(self._trajectory_index).get_value()
-        t = context.get_time()
-        output.SetFromVector([float(trajectory.value(t)[0, 0]),
-                              float(trajectory.EvalDerivative(t, 1)[0, 0]),
-                              float(trajectory.EvalDerivative(t, 2)[0, 0])])
 
 
 class _Model(NamedTuple):

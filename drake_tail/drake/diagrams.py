@@ -3,21 +3,25 @@ Drake Diagram (paper V-VI).
 
 :func:`add_controlled_template` wires one template already in a finalized MultibodyPlant::
 
-    PlanSource --desired_state--> controller <--(measurement chain)-- plant state
+    TrajectorySource --desired_state--> controller <--(measurement chain)-- plant state
     controller --hinge_torque--(torque hold)--(motor)--> plant actuation
 
-and logs (``LogVectorOutput``) the plant state, the plan, the torque asked for (after the hold),
-the torque the plant actually applied (its ``net_actuation`` port: after the motor's envelope,
-:class:`~drake_tail.drake.motor.MotorSystem`, and Drake's clamp at the URDF effort limit), the
-motor's state (rotor speed, current, power: with a motor), and the angular momentum about the
-system CoM with the CoM itself (a :class:`~drake_tail.drake.sensing.MomentumMonitor`).
+The plan is Drake's ``TrajectorySource`` with ``output_derivative_order=2`` (the controllers'
+``desired_state`` = ``[y_d, y_d', y_d'']``). It logs (``LogVectorOutput``) the plant state, the
+plan, the torque asked for (after the hold), the torque the plant actually applied (its
+``net_actuation`` port: after the motor's envelope, :class:`~drake_tail.drake.motor.MotorSystem`,
+and Drake's clamp at the URDF effort limit) and the motor's state (rotor speed, current, power:
+with a motor). The angular momentum about the system CoM and the CoM itself are Drake's
+read-outs of the logged states after the run
+(:meth:`~drake_tail.drake.plant.TemplateModel.readouts`), not a system in the loop.
 :func:`build_template_diagram` builds the Diagram of one template;
-:func:`cached_template_diagram` keeps one per process and set of structural options, and
+:func:`cached_template_diagram` keeps one per process, thread and set of structural options, and
 :func:`set_design` writes a design, a motor, a controller model and a plan into a fresh Context
 of it, so a study that runs many designs builds and parses once.
 """
 
 import functools
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,7 +29,7 @@ from pydrake.geometry import MeshcatVisualizer
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import SimulatorConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from drake_tail.drake import plant as plant_module
@@ -34,7 +38,6 @@ from drake_tail.drake.controllers import (
     BodyAngleController,
     ControllerConfigurationError,
     Gains,
-    PlanSource,
     TailAngleController,
 )
 from drake_tail.drake.motor import MotorSystem
@@ -42,7 +45,6 @@ from drake_tail.drake.plant import TemplateModel, make_plant, params_with_motor
 from drake_tail.drake.sensing import (
     Measurement,
     MeasurementChain,
-    MomentumMonitor,
     TouchdownDetector,
     add_measurement_chain,
     add_torque_hold,
@@ -72,12 +74,10 @@ class ControlledTemplate:
     model: TemplateModel
     controller_kind: str
     controller: object
-    monitor: MomentumMonitor
     state_logger: object
     commanded_torque_logger: object
     applied_torque_logger: object
-    momentum_logger: object
-    plan_source: "PlanSource | None" = None
+    plan_source: "TrajectorySource | None" = None
     desired_logger: object = None
     singular_logger: object = None
     chain: MeasurementChain = field(default_factory=MeasurementChain)
@@ -103,7 +103,7 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
             (eq. 12).
         gains: PD gains (feedback controllers).
         trajectory: the plan (a scalar PiecewisePolynomial: theta_d or q_d), fed to the controller
-            through a :class:`PlanSource` (feedback controllers).
+            through Drake's ``TrajectorySource`` (feedback controllers).
         bang_bang_torque, duration: the open-loop maneuver [N m], [s] (bang-bang).
         model_params: the controller's model (default ``model.params``).
         log_period: logging period [s] (0 logs every integrator step).
@@ -145,10 +145,10 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
                                                 measurement, state_indices=indices,
                                                 state_size=state_size)
         builder.Connect(measured, system.plant_state_input)
-        plan_source = builder.AddSystem(PlanSource(trajectory))
-        plan_source.set_name(plan_source.get_name() + suffix)
-        builder.Connect(plan_source.desired_output, system.desired_input)
-        desired_logger = LogVectorOutput(plan_source.desired_output, builder, log_period)
+        plan_source = builder.AddSystem(TrajectorySource(trajectory, output_derivative_order=2))
+        plan_source.set_name("plan" + suffix)
+        builder.Connect(plan_source.get_output_port(), system.desired_input)
+        desired_logger = LogVectorOutput(plan_source.get_output_port(), builder, log_period)
     torque = add_torque_hold(builder, system.torque_output, measurement, chain)
     requested = torque
     motor_system = None
@@ -163,16 +163,12 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         builder.Connect(torque, plant.get_actuation_input_port(model.model_instance))
     else:
         builder.Connect(torque, plant.get_actuation_input_port())
-    monitor = builder.AddSystem(MomentumMonitor(model))
-    monitor.set_name(monitor.get_name() + suffix)
-    builder.Connect(plant.get_state_output_port(), monitor.plant_state_input)
     controlled = ControlledTemplate(
-        model=model, controller_kind=controller, controller=system, monitor=monitor,
+        model=model, controller_kind=controller, controller=system,
         state_logger=LogVectorOutput(plant.get_state_output_port(), builder, log_period),
         commanded_torque_logger=LogVectorOutput(requested, builder, log_period),
         applied_torque_logger=LogVectorOutput(
             plant.get_net_actuation_output_port(model.model_instance), builder, log_period),
-        momentum_logger=LogVectorOutput(monitor.momentum_output, builder, log_period),
         plan_source=plan_source, desired_logger=desired_logger, chain=chain,
         motor_system=motor_system)
     if motor_system is not None:
@@ -197,10 +193,15 @@ def set_design(controlled: ControlledTemplate, root_context, *, params: Template
                model_params: "TemplateParams | None" = None, gains: "Gains | None" = None,
                trajectory=None, bang_bang_torque: "float | None" = None,
                duration: "float | None" = None, motor: "Motor | None" = None) -> None:
-    """Write the plant's design ``params`` (plant and read-outs; ``params.Jr`` = the motor's
+    """Write the plant's design ``params`` (``params.Jr`` = the motor's
     reflected inertia), the motor (its system and the plant's gear ratio and rotor inertia), the
     controller's model (default ``params``) with ``gains``, and the plan (``trajectory``, or the
     bang-bang ``bang_bang_torque`` and ``duration``) into ``root_context`` of a built Diagram.
+
+    Everything but the plan lives in the Context. Drake's ``TrajectorySource`` keeps its
+    trajectory in the System (``UpdateTrajectory``), so a Diagram flies one plan at a time: set
+    the design just before simulating that Context (as :func:`cached_template_diagram`'s users
+    do, one thread per Diagram).
 
     Raises:
         ControllerConfigurationError: a motor for a Diagram built without one, or the reverse.
@@ -215,16 +216,13 @@ def set_design(controlled: ControlledTemplate, root_context, *, params: Template
     if motor is not None:
         controlled.motor_system.set_motor(
             controlled.motor_system.GetMyMutableContextFromRoot(root_context), motor)
-    controlled.monitor.set_design(controlled.monitor.GetMyMutableContextFromRoot(root_context),
-                                  params)
     system = controlled.controller
     context = system.GetMyMutableContextFromRoot(root_context)
     if controlled.controller_kind == "bang-bang":
         system.set_maneuver(context, bang_bang_torque, duration)
         return
     system.set_model(context, model_params or params, gains)
-    controlled.plan_source.set_trajectory(
-        controlled.plan_source.GetMyMutableContextFromRoot(root_context), trajectory)
+    controlled.plan_source.UpdateTrajectory(trajectory)
 
 
 @dataclass
@@ -278,29 +276,36 @@ def build_template_diagram(params: TemplateParams, *, controller: str, gains=Non
                            detector=detector, visualizer=visualizer, motor=motor, hinge=hinge)
 
 
-@functools.lru_cache(maxsize=32)
 def cached_template_diagram(appendage: str, *, controller: str,
                             torque_limit: "float | None" = None, gravity: bool = True,
                             log_period: float = 1e-3, measurement: "Measurement | None" = None,
                             touchdown: bool = False, singular_torque: float = 1e3,
                             motor: bool = False, hinge: "HingeRange | None" = None,
                             name: str = "drake_tail_maneuver") -> TemplateDiagram:
-    """One :func:`build_template_diagram` per process and structural option (the appendage, the
-    controller kind, the URDF effort limit, gravity, the logging period, the measurement chain,
-    a touchdown witness, whether a motor system sits before the plant, enforced hinge stops):
-    every design, motor, controller model and plan is then written into a fresh Context with
-    :func:`set_design` (and the detector's height with ``TouchdownDetector.set_touchdown_height``).
-    The placeholder design is the paper's preset (with a placeholder motor when ``motor``)."""
-    params = paper_preset(appendage)
-    placeholder = Gains(kp=0.0, kv=0.0)
+    """One :func:`build_template_diagram` per process, thread and structural option (the
+    appendage, the controller kind, the URDF effort limit, gravity, the logging period, the
+    measurement chain, a touchdown witness, whether a motor system sits before the plant,
+    enforced hinge stops): every design, motor, controller model and plan is then written with
+    :func:`set_design` (and the detector's height with
+    ``TouchdownDetector.set_touchdown_height``). The placeholder design is the paper's preset
+    (with a placeholder motor when ``motor``). Per thread because the plan is the System's (see
+    :func:`set_design`): threads of one process (e.g. a Dask worker's) never share a Diagram."""
+    hinge = hinge if hinge is not None and hinge.enforce else None
+    return _cached_template_diagram(threading.get_ident(), appendage, controller, torque_limit,
+                                    gravity, log_period, measurement, touchdown,
+                                    singular_torque, motor, hinge, name)
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_template_diagram(thread, appendage, controller, torque_limit, gravity, log_period,
+                             measurement, touchdown, singular_torque, motor, hinge, name):
     return build_template_diagram(
-        params, controller=controller, gains=placeholder,
+        paper_preset(appendage), controller=controller, gains=Gains(kp=0.0, kv=0.0),
         trajectory=None if controller == "bang-bang" else PiecewisePolynomial(np.zeros((1, 1))),
         bang_bang_torque=0.0, duration=1.0, torque_limit=torque_limit, gravity=gravity,
         log_period=log_period, measurement=measurement,
         touchdown_height=0.0 if touchdown else None, singular_torque=singular_torque,
-        motor=Motor() if motor else None,
-        hinge=hinge if hinge is not None and hinge.enforce else None, name=name)
+        motor=Motor() if motor else None, hinge=hinge, name=name)
 
 
 def frame_side_view(meshcat, params: TemplateParams, *, center=(0.0, 0.0),

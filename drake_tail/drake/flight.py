@@ -470,7 +470,6 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
                               hinge=s.hinge)
     times = maneuver.time
     keep = np.concatenate([np.diff(times) > 0, [True]])  # drop a duplicate final sample
-    momentum_log = controlled.momentum_logger.FindLog(root).data().T[keep]
     td_state = model.state(plant_context)
     com_td, vcom_td = model.com_position(plant_context), model.com_velocity(plant_context)
     touchdown_state = {"theta": float(td_state[2]), "q": float(td_state[3]),
@@ -481,7 +480,7 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
         scenario=s, flight_time=t_td, touchdown_time=float(root.get_time()), h0=h0,
         time=times[keep], theta=maneuver.theta[keep], q=maneuver.q[keep],
         thetadot=maneuver.thetadot[keep], qdot=maneuver.qdot[keep],
-        com=momentum_log[:, 1:3], com_velocity=momentum_log[:, 3:5],
+        com=maneuver.com[keep], com_velocity=maneuver.com_velocity[keep],
         momentum=maneuver.momentum[keep], theta_desired=maneuver.desired[keep, 0],
         commanded_torque=maneuver.commanded_torque[keep],
         applied_torque=maneuver.applied_torque[keep],

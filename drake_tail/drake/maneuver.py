@@ -153,7 +153,9 @@ class ManeuverResult:
     """Time series (numpy arrays, SI units) and summary of one simulated maneuver.
 
     ``desired`` is the logged plan ``[y_d, ydot_d, yddot_d]`` (theta_d for body-angle control,
-    q_d for tail-angle control; ``None`` for bang-bang).
+    q_d for tail-angle control; ``None`` for bang-bang). ``momentum`` (about the system CoM,
+    [kg m^2/s]), ``com`` ([x, z], [m]) and ``com_velocity`` ([m/s]) are Drake's read-outs of the
+    logged states (:meth:`~drake_tail.drake.plant.TemplateModel.readouts`).
     """
 
     params: TemplateParams
@@ -170,6 +172,7 @@ class ManeuverResult:
     applied_torque: np.ndarray
     momentum: np.ndarray
     com: np.ndarray
+    com_velocity: "np.ndarray | None" = None
     desired: "np.ndarray | None" = None
     singular: "np.ndarray | None" = None
     wall_time: float = 0.0
@@ -330,8 +333,9 @@ def collect_result(controlled: ControlledTemplate, root_context, *, plan: Maneuv
     def log(logger):
         return logger.FindLog(root_context)
     state_log = log(controlled.state_logger)
-    states = state_log.data()[controlled.model.state_indices()].T
-    momentum = log(controlled.momentum_logger).data().T
+    model = controlled.model
+    states = state_log.data()[model.state_indices()].T
+    readouts = model.readouts(model.plant.GetMyContextFromRoot(root_context), state_log.data().T)
     desired = None
     if controlled.desired_logger is not None:
         desired = log(controlled.desired_logger).data().T.copy()
@@ -347,7 +351,8 @@ def collect_result(controlled: ControlledTemplate, root_context, *, plan: Maneuv
         theta=states[:, 2], q=states[:, 3], thetadot=states[:, 6], qdot=states[:, 7],
         commanded_torque=log(controlled.commanded_torque_logger).data()[0],
         applied_torque=log(controlled.applied_torque_logger).data()[0],
-        momentum=momentum[:, 0], com=momentum[:, 1:3], desired=desired, singular=singular,
+        momentum=readouts[:, 0], com=readouts[:, 1:3], com_velocity=readouts[:, 3:5],
+        desired=desired, singular=singular,
         wall_time=wall_time, model_params=model_params, motor=motor,
         hinge=hinge or HingeRange(), motor_state=motor_state)
 

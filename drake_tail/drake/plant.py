@@ -315,6 +315,28 @@ class TemplateModel:
             context, [self.model_instance], p_com)
         return -float(momentum.rotational()[1])
 
+    def readouts(self, context, states) -> np.ndarray:
+        """Drake's read-outs of logged states, one row per state: ``[h about the system CoM
+        (nose-up positive) [kg m^2/s], CoM x, CoM z [m], CoM xdot, CoM zdot [m/s]]``
+        (CalcSpatialMomentumInWorldAboutPoint, CalcCenterOfMassPositionInWorld,
+        CalcCenterOfMassTranslationalVelocityInWorld).
+
+        Args:
+            context: a Context of the plant carrying the design (its state is not changed).
+            states: (N, n) rows of the plant's full state vector (positions and velocities).
+        """
+        plant, instances = self.plant, [self.model_instance]
+        scratch = plant.CreateDefaultContext()
+        scratch.SetTimeStateAndParametersFrom(context)
+        out = np.empty((len(states), 5))
+        for k, x in enumerate(states):
+            plant.SetPositionsAndVelocities(scratch, x)
+            p_com = plant.CalcCenterOfMassPositionInWorld(scratch, instances)
+            h = plant.CalcSpatialMomentumInWorldAboutPoint(scratch, instances, p_com)
+            v_com = plant.CalcCenterOfMassTranslationalVelocityInWorld(scratch, instances)
+            out[k] = (-h.rotational()[1], p_com[0], p_com[2], v_com[0], v_com[2])
+        return out
+
     def applied_torque_limit(self) -> float:
         """The effort limit Drake clamps the hinge actuation to (inf when unlimited)."""
         return float(self.actuator.effort_limit())

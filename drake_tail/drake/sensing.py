@@ -1,5 +1,4 @@
-"""What the loop measures and what the logs read: the measurement chain (sampled control, noise,
-delay), Drake's read-out of the momentum and the CoM, and the touchdown witness.
+"""The measurement chain (sampled control, noise, delay) and the touchdown witness.
 
 **Measurement chain** (:class:`Measurement`, wired by :func:`add_measurement_chain` and
 :func:`add_torque_hold` inside :func:`drake_tail.drake.diagrams.add_controlled_template`)::
@@ -21,8 +20,9 @@ delay), Drake's read-out of the momentum and the CoM, and the touchdown witness.
   ``d - 1`` steps does it: its output is discrete state, which the hold samples at ``t_k``
   *before* the delay's own update at ``t_k``, one more period.
 
-The read-outs hold a Context of the plant as an abstract parameter (a scratch copy carrying the
-design, see :meth:`MomentumMonitor.set_design`), so they follow a design set on a built Diagram.
+The touchdown witness holds a Context of the plant as an abstract parameter (a scratch copy
+carrying the design, see :meth:`TouchdownDetector.set_design`), so it follows a design set on a
+built Diagram.
 """
 
 import math
@@ -45,7 +45,7 @@ from drake_tail.model.params import TemplateParams
 
 __all__ = ["CONTINUOUS_NOISE_RATE", "noise_sequence", "noise_count", "PreDrawnNoise",
            "Measurement", "MeasurementChain", "add_measurement_chain", "add_torque_hold",
-           "initialize_measurement", "MomentumMonitor", "TouchdownDetector"]
+           "initialize_measurement", "TouchdownDetector"]
 
 #: Noise sampling rate under continuous-time control [Hz].
 CONTINUOUS_NOISE_RATE = 1000.0
@@ -116,62 +116,33 @@ class PreDrawnNoise(LeafSystem):
         output.SetFromVector(table[4 * row:4 * row + 4])
 
 
-class _PlantReadout(LeafSystem):
-    """Input ``plant_state``; a scratch Context of the plant (with the design) as a parameter."""
+class TouchdownDetector(LeafSystem):
+    """Input ``plant_state``; a witness function (CoM z - touchdown height, positive then
+    non-positive) whose event records the touchdown time in the discrete state and ends the
+    simulation (the Simulator returns ``kReachedTerminationCondition``). The touchdown height
+    [m] is a numeric parameter; the CoM is Drake's (CalcCenterOfMassPositionInWorld) on a
+    scratch Context of the plant held as an abstract parameter, carrying the design
+    (:meth:`set_design`)."""
 
-    def __init__(self, model: TemplateModel):
+    def __init__(self, model: TemplateModel, touchdown_height: float):
         super().__init__()
+        self.set_name("touchdown_detector")
         self._model = model
         self._plant_context_index = self.DeclareAbstractParameter(
             AbstractValue.Make(model.plant.CreateDefaultContext()))
         self.plant_state_input = self.DeclareVectorInputPort(
             "plant_state", model.plant.num_multibody_states())
+        self._height_index = self.DeclareNumericParameter(BasicVector([float(touchdown_height)]))
+        self._time_index = self.DeclareDiscreteState([math.nan])
+        self._witness = self.MakeWitnessFunction(
+            "com_touchdown", WitnessFunctionDirection.kPositiveThenNonPositive,
+            self._height_above, UnrestrictedUpdateEvent(self._on_touchdown))
 
     def set_design(self, context, params: TemplateParams) -> None:
         """Read out the design ``params`` in ``context`` (this system's context)."""
         plant_context = context.get_mutable_abstract_parameter(
             self._plant_context_index).get_mutable_value()
         set_design(self._model, plant_context, params)
-
-    def _plant_context(self, context):
-        plant_context = context.get_abstract_parameter(self._plant_context_index).get_value()
-        self._model.plant.SetPositionsAndVelocities(plant_context,
-                                                    self.plant_state_input.Eval(context))
-        return plant_context
-
-
-class MomentumMonitor(_PlantReadout):
-    """Drake's read-out of one template: input ``plant_state``; output ``momentum`` =
-    [h about the system CoM (nose-up positive) [kg m^2/s], CoM x, CoM z [m], CoM xdot, zdot [m/s]]
-    (CalcSpatialMomentumInWorldAboutPoint, CalcCenterOfMassPositionInWorld)."""
-
-    def __init__(self, model: TemplateModel):
-        super().__init__(model)
-        self.set_name("momentum_monitor")
-        self.momentum_output = self.DeclareVectorOutputPort("momentum", 5, self.CalcMomentum)
-
-    def CalcMomentum(self, context, output: BasicVector):  # noqa: N802 (Drake style)
-        plant_context = self._plant_context(context)
-        m = self._model
-        output.SetFromVector(np.concatenate([[m.angular_momentum(plant_context)],
-                                             m.com_position(plant_context),
-                                             m.com_velocity(plant_context)]))
-
-
-class TouchdownDetector(_PlantReadout):
-    """Input ``plant_state``; a witness function (CoM z - touchdown height, positive then
-    non-positive) whose event records the touchdown time in the discrete state and ends the
-    simulation (the Simulator returns ``kReachedTerminationCondition``). The touchdown height
-    [m] is a numeric parameter."""
-
-    def __init__(self, model: TemplateModel, touchdown_height: float):
-        super().__init__(model)
-        self.set_name("touchdown_detector")
-        self._height_index = self.DeclareNumericParameter(BasicVector([float(touchdown_height)]))
-        self._time_index = self.DeclareDiscreteState([math.nan])
-        self._witness = self.MakeWitnessFunction(
-            "com_touchdown", WitnessFunctionDirection.kPositiveThenNonPositive,
-            self._height_above, UnrestrictedUpdateEvent(self._on_touchdown))
 
     def set_touchdown_height(self, context, height: float) -> None:
         context.get_mutable_numeric_parameter(self._height_index).SetAtIndex(0, float(height))
@@ -180,6 +151,12 @@ class TouchdownDetector(_PlantReadout):
         """The recorded touchdown time [s] (``None`` before touchdown)."""
         t = context.get_discrete_state(self._time_index).GetAtIndex(0)
         return None if math.isnan(t) else float(t)
+
+    def _plant_context(self, context):
+        plant_context = context.get_abstract_parameter(self._plant_context_index).get_value()
+        self._model.plant.SetPositionsAndVelocities(plant_context,
+                                                    self.plant_state_input.Eval(context))
+        return plant_context
 
     def _height_above(self, context):
         height = context.get_numeric_parameter(self._height_index).GetAtIndex(0)
