@@ -5,8 +5,9 @@ straight down, simulated to T + T/4 (simulate's default settle time). Both sides
 closed loop (eq. 19: the quintic plan + PD feedback, gains ``controllers.gains_for_duration``,
 torque from ``dynamics.body_angle_inverse_dynamics``):
 
-* Drake: the URDF MultibodyPlant + the BodyAngleController LeafSystem + loggers, error-controlled
-  RK5, through :func:`drake_tail.drake.maneuver.simulate`;
+* Drake: the URDF MultibodyPlant + the plan's TrajectorySource + the BodyAngleController
+  LeafSystem + loggers, error-controlled RK5, through :func:`drake_tail.drake.maneuver.simulate`
+  (the momentum and CoM are read out from the logged states after the run);
 * scipy: ``solve_ivp(method="DOP853")`` on the reduced model (``dynamics.accelerations``).
 
 With an exact model the closed loop tracks the plan exactly, so the final body-angle error
@@ -17,9 +18,11 @@ coarsest tolerance (Drake ``SimulatorConfig.accuracy``; scipy ``rtol = atol``) w
 Drake's periodic logging ends an integration step at every log sample, so the logging period bounds
 the step size; the table shows simulate's defaults (RK5 at accuracy 3e-8, a log sample after
 every integrator step), a dense period ((T + settle) / 2000) and coarser ones.
-Two "what-if" rows (not the package's code path) show where the remaining time goes: a Drake
-Diagram whose controller evaluates the same law with scalar ``math`` instead of numpy, and the same
-logging after every integrator step (LogVectorOutput with period 0) instead of periodically.
+Two "what-if" rows (not the package's code path) show the floor of a Python controller in a
+Drake Diagram: the same law in a LeafSystem that evaluates the plan itself by Horner's rule (no
+plan source, no singularity flag or plan logger), logged periodically or after every step. The
+remaining cost of the package's row over them is its plan source, plan and singularity loggers
+and the momentum read-out.
 
     python benchmarks/bench_maneuver.py [--repeats 7] [--target-error 1e-8]
 """

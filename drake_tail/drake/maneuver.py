@@ -455,11 +455,13 @@ def resolve_robot(*, robot: "Robot | None" = None, params: "TemplateParams | Non
 
 def maneuver_simulator_config() -> SimulatorConfig:
     """:func:`simulate`'s default: Drake's error-controlled RK5 at accuracy 3e-8, about the
-    least effort that keeps the body-angle tracking error within 1e-7 rad and the final error
-    of the paper's maneuver within 1e-8 rad with margin (measured: final 2.7e-9 rad, tracking
-    <= 3e-8 rad on 10-30 deg maneuvers of 0.1-0.2 s, momentum drift <= 1e-5 kg m^2/s; accuracy
-    1e-7 is 10 % cheaper but sits at 9.7e-9 rad). ``benchmarks/bench_maneuver.py`` times it
-    against scipy's DOP853 at the same error."""
+    least effort that keeps the body angle within 1e-7 rad of the plan (the stated accuracy;
+    ``tests/drake/test_maneuver.py`` checks it). Measured on the paper's and random designs,
+    10-30 deg in 0.1-0.2 s: tracking error <= 4.1e-8 rad, final error <= 1.1e-8 rad (2.7e-9 rad
+    on the paper's 10 deg maneuver), momentum drift <= 1.9e-5 kg m^2/s. Accuracy 1e-7 is 10 %
+    cheaper but leaves the paper's maneuver at 9.7e-9 rad, at the edge of 1e-8.
+    ``benchmarks/bench_maneuver.py`` times it against scipy's DOP853 at the same final error
+    (1.5x)."""
     return SimulatorConfig(integration_scheme="runge_kutta5", accuracy=3e-8,
                            max_step_size=0.01, use_error_control=True)
 

@@ -45,6 +45,25 @@ def test_body_angle_control_random_designs(rng):
         assert abs(result.summary()["final_body_angle_error"]) <= 1e-6
 
 
+def test_simulate_defaults_meet_their_stated_accuracy():
+    """simulate()'s default integration (maneuver_simulator_config) keeps the body angle within
+    1e-7 rad of the plan, as its docstring states, on the paper's designs and seeded random ones
+    (10-30 deg in 0.1-0.2 s). With an exact model the closed loop follows the plan exactly in
+    continuous time, so the tracking error is the integration error alone (measured <= 4.1e-8
+    rad, final errors <= 1.1e-8 rad); the momentum about the CoM, Drake's read-out, drifts by
+    <= 1e-4 kg m^2/s (measured <= 1.9e-5)."""
+    rng = np.random.default_rng(7)
+    designs = [paper_tail(), paper_wheel(), paper_tail(0.0), paper_wheel(0.0)]
+    designs += [p for p in (random_params(rng) for _ in range(8))
+                if not p.has_body_angle_singularity][:4]
+    for p in designs:
+        dtheta = math.radians(rng.uniform(10, 30)) * rng.choice([-1, 1])
+        s = simulate(params=p, dtheta=dtheta, duration=rng.uniform(0.1, 0.2)).summary()
+        assert s["tracking_error"] <= 1e-7
+        assert abs(s["final_body_angle_error"]) <= 1e-7
+        assert s["momentum_drift"] <= 1e-4
+
+
 def _planned_motion_torque(p, dtheta, T, q0, times):
     """The inverse dynamics of the planned motion, from the reduced model alone: theta follows
     the rest-to-rest quintic; with h0 = 0, q follows from eq. (3) (integrated with scipy at
