@@ -1,8 +1,10 @@
-"""One built Diagram, many designs (drake_tail.drake.diagrams): the design, the controller's model
-(a numeric parameter) and the plan (an abstract parameter) live in the Context, so a Diagram built
-once and run with other values in a fresh Context gives the numbers of a freshly parsed URDF."""
+"""One built Diagram, many designs (drake_tail.drake.diagrams): the design and the controller's
+model (a numeric parameter) live in the Context and the plan in Drake's TrajectorySource
+(UpdateTrajectory), so a Diagram built once and run with other values gives the numbers of a
+freshly parsed URDF; the cached Diagrams are per thread."""
 
 import math
+import threading
 
 import numpy as np
 import pytest
@@ -11,6 +13,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.diagrams import (
     build_template_diagram,
+    cached_template_diagram,
     default_simulator_config,
     set_design,
     set_initial_state,
@@ -125,3 +128,18 @@ def test_reused_flight_diagram_gives_the_numbers_of_a_fresh_one(rng):
                 assert np.allclose(getattr(reused, name), getattr(fresh, name), rtol=0,
                                    atol=1e-12), name
             assert reused.touchdown_state == pytest.approx(fresh.touchdown_state, abs=1e-12)
+
+
+def test_cached_diagrams_are_per_thread():
+    """A cached Diagram's plan is its TrajectorySource's, so two threads must never share one:
+    the same options give the same Diagram on one thread and another on a second thread."""
+    options = dict(controller="body-angle", gravity=False, log_period=0.0)
+    here = cached_template_diagram("tail", **options)
+    assert cached_template_diagram("tail", **options) is here
+    other = []
+    thread = threading.Thread(target=lambda: other.append(cached_template_diagram("tail",
+                                                                                  **options)))
+    thread.start()
+    thread.join()
+    assert other[0] is not here
+    assert other[0].plant is not here.plant
