@@ -6,18 +6,20 @@ from drake_tail.model import dynamics
 from drake_tail.model.closed_forms import body_angle_zero_momentum
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import HingeRange
 from drake_tail.symbolic.classification import classify
 
 __all__ = ["holonomy_report"]
 
 
 def holonomy_report(params: TemplateParams, h0: float = 0.0, q_from: "float | None" = None,
-                    q_to: "float | None" = None) -> dict:
+                    q_to: "float | None" = None, hinge: "HingeRange | None" = None) -> dict:
     """The ``drake-tail holonomy`` result as a JSON-ready dict.
 
     Args:
         params: the design. h0: initial angular momentum [kg m^2/s].
         q_from, q_to: optional hinge sweep [rad] (unwrapped; both or neither).
+        hinge: the robot's hinge range (default unlimited): a sweep that leaves it is reported.
 
     Returns:
         ``parameters`` (the design, mu [kg] and h0), ``condition`` (eq. 6, symbolic text),
@@ -26,7 +28,10 @@ def holonomy_report(params: TemplateParams, h0: float = 0.0, q_from: "float | No
         also ``q_from``/``q_to`` [rad], ``body_rotation`` [rad] (theta_end - theta_start by eq. 8
         when h0 = 0, else None) and, when None, ``body_rotation_note``; for h0 != 0 holonomic
         also ``body_rotation_shape_part`` [rad] (-M12 dq / M11) and ``body_drift_rate`` [rad/s]
-        (h0 / M11), whose sum over the elapsed time gives the rotation (eqs. 9-11).
+        (h0 / M11), whose sum over the elapsed time gives the rotation (eqs. 9-11); with a
+        sweep and a limited ``hinge`` also ``q_min``/``q_max`` [rad] and
+        ``hinge_range_exceeded`` (the sweep from q_from to q_to passes a stop: the robot cannot
+        make it).
     """
     if (q_from is None) != (q_to is None):
         raise DrakeTailError("q_from and q_to go together (both or neither)",
@@ -54,6 +59,9 @@ def holonomy_report(params: TemplateParams, h0: float = 0.0, q_from: "float | No
         return report
     q_from, q_to = float(q_from), float(q_to)
     report.update(q_from=q_from, q_to=q_to)
+    if hinge is not None and hinge.limited:
+        report.update(q_min=hinge.q_min, q_max=hinge.q_max,
+                      hinge_range_exceeded=not bool(hinge.contains([q_from, q_to]).all()))
     if cls.time_invariant:
         report["body_rotation"] = float(body_angle_zero_momentum(params, q_to, q0=q_from))
     elif cls.holonomic:

@@ -7,10 +7,12 @@ from drake_tail.analysis.holonomy_report import holonomy_report
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
+    add_robot_flags,
     finite,
     params_from_args,
     print_json,
     print_table,
+    robot_from_args,
 )
 
 __all__ = ["register", "run"]
@@ -24,8 +26,11 @@ def register(subparsers) -> None:
                     "(docs/errata.md item 6), for a design and an initial angular momentum h0, "
                     "classify the constraint (paper III.C-E) and, with --q-from-deg/--q-to-deg, "
                     "give the body rotation of the hinge sweep from the closed form eq. (8) where "
-                    "it exists.")
+                    "it exists. With --robot FILE.yaml the design and the hinge stops come from "
+                    "the robot file; a sweep past a stop is reported (the robot cannot make "
+                    "it).")
     add_param_flags(parser)
+    add_robot_flags(parser)
     parser.add_argument("--h0", type=float, default=0.0,
                         help="initial angular momentum about the system CoM [kg m^2/s] (0)")
     parser.add_argument("--q-from-deg", type=float, default=None,
@@ -37,7 +42,9 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    params = params_from_args(args)
+    robot = robot_from_args(args)
+    params = robot.params() if robot is not None else params_from_args(args)
+    hinge = robot.hinge_range() if robot is not None else None
     h0 = finite("--h0", args.h0)
     finite("--q-from-deg", args.q_from_deg)
     finite("--q-to-deg", args.q_to_deg)
@@ -46,7 +53,7 @@ def run(args) -> int:
         raise CliError(f"{given}: a sweep needs both --q-from-deg and --q-to-deg")
     sweep = args.q_from_deg is not None
     report = holonomy_report(params, h0, q_from=math.radians(args.q_from_deg) if sweep else None,
-                             q_to=math.radians(args.q_to_deg) if sweep else None)
+                             q_to=math.radians(args.q_to_deg) if sweep else None, hinge=hinge)
     if sweep:
         report["q_from_deg"] = float(args.q_from_deg)
         report["q_to_deg"] = float(args.q_to_deg)
@@ -71,4 +78,8 @@ def run(args) -> int:
             print(title)
             print("  body rotation: not determined by the end points; "
                   + report["body_rotation_note"])
+        if report.get("hinge_range_exceeded"):
+            print(f"HINGE RANGE EXCEEDED: the sweep leaves the hinge range "
+                  f"{math.degrees(report['q_min']):.4g} .. {math.degrees(report['q_max']):.4g} "
+                  "deg; the robot cannot make it")
     return 0

@@ -8,6 +8,7 @@ import sys
 import pytest
 
 from drake_tail.cli import main
+from drake_tail.io.robot_file import shipped_robot, shipped_robot_path
 from drake_tail.model.closed_forms import body_angle_zero_momentum
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 
@@ -83,6 +84,32 @@ def test_human_output(capsys):
     assert "nonholonomic" in out and "sin(q)" in out
     assert main(["holonomy", "--h0", "1", "--q-from-deg", "0", "--q-to-deg", "10"]) == 0
     assert "not determined by the end points" in capsys.readouterr().out
+
+
+def test_robot_file_gives_the_design_and_its_hinge_stops(capsys, tmp_path):
+    """--robot: the file's design (eq. 8 on it) and stops (+-100 deg for the shipped geared
+    tail): a sweep inside them is reported in range, two turns past them as exceeded; a design
+    flag overrides the file."""
+    geared = str(shipped_robot_path("geared_tail"))
+    params = shipped_robot("geared_tail").params()
+    data = run_json(capsys, "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "0")
+    assert data["parameters"]["r"] == params.r and data["parameters"]["m1"] == params.m1
+    assert data["body_rotation"] == pytest.approx(
+        body_angle_zero_momentum(params, 0.0, q0=math.pi / 2), rel=1e-14)
+    assert data["q_min"] == pytest.approx(-math.radians(100)) and not data["hinge_range_exceeded"]
+    data = run_json(capsys, "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "720")
+    assert data["hinge_range_exceeded"] is True
+    assert main(["holonomy", "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "720"]) == 0
+    assert "HINGE RANGE EXCEEDED" in capsys.readouterr().out
+    data = run_json(capsys, "--robot", geared, "--r", "0.2", "--q-from-deg", "0",
+                    "--q-to-deg", "10")
+    assert data["parameters"]["r"] == 0.2
+    assert "hinge_range_exceeded" not in run_json(capsys, "--q-from-deg", "0", "--q-to-deg",
+                                                  "720")  # no robot: no stops
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("appendage: {type: tail, m1: -1, l: 0.5, r: 0.4}\n")
+    assert main(["holonomy", "--robot", str(bad)]) == 2
+    assert "appendage.m1" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, message", [
