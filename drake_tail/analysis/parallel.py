@@ -45,7 +45,7 @@ except ImportError:  # optional: a plain progress line instead
     tqdm = None
 
 __all__ = ["MAIN_GUARD_MESSAGE", "SCHEDULER_TIMEOUT", "Progress", "SchedulerError", "TaskError",
-           "check_scheduler_address", "run_tasks"]
+           "check_scheduler_address", "max_processes", "check_processes", "run_tasks"]
 
 SCHEDULER_TIMEOUT = 10.0  # [s] connect + handshake with a Dask scheduler; also its lost-grace
 
@@ -152,6 +152,25 @@ def _default_processes() -> int:
         return os.cpu_count() or 1
 
 
+def max_processes() -> int:
+    """The largest local pool :func:`run_tasks` starts: 4 x the CPUs available to this process.
+    The tasks are CPU-bound, so more workers than CPUs only add start-up time and memory (each
+    worker is an interpreter that imports Drake)."""
+    return 4 * _default_processes()
+
+
+def check_processes(processes) -> None:
+    """Refuse a local pool size outside ``1 .. max_processes()``.
+
+    Raises:
+        ValueError: naming ``processes`` and the accepted range.
+    """
+    limit = max_processes()
+    if not (isinstance(processes, int) and 1 <= processes <= limit):
+        raise ValueError(f"processes = {processes!r}: accepted range 1 .. {limit} (an integer; "
+                         f"4 x the {_default_processes()} CPUs available)")
+
+
 def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None,
               progress: bool = True, start_method: str = "spawn", label: str = "tasks",
               timeout: float = SCHEDULER_TIMEOUT) -> list:
@@ -162,8 +181,9 @@ def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None
         tasks: an iterable of picklable arguments.
         scheduler: ``None`` for a local process pool; a Dask scheduler address (str), a
             ``dask.distributed.Client`` or a cluster object to run on Dask.
-        processes: local pool size (default: the CPUs available to this process, at most the
-            number of tasks); 1 runs in this process. Ignored with ``scheduler``.
+        processes: local pool size, 1 .. :func:`max_processes` (default: the CPUs available to
+            this process, at most the number of tasks); 1 runs in this process. Ignored with
+            ``scheduler``.
         progress: show a progress bar on stderr.
         start_method: multiprocessing start method of the local pool (``"spawn"`` or
             ``"forkserver"``; ``"fork"`` is unsafe with Drake's threads).
@@ -195,8 +215,7 @@ def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None
             return _run_dask(function, tasks, scheduler, bar, timeout)
         if processes is None:
             processes = _default_processes()
-        if not (isinstance(processes, int) and processes >= 1):
-            raise ValueError(f"processes = {processes!r}: accepted range >= 1 (an integer)")
+        check_processes(processes)
         processes = min(processes, len(tasks))
         if processes == 1:
             results = []

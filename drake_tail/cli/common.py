@@ -17,7 +17,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from drake_tail.analysis.parallel import check_scheduler_address
+from drake_tail.analysis.parallel import check_processes, check_scheduler_address
 from drake_tail.io.files import json_default
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
@@ -259,13 +259,29 @@ def limit_value(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r}: give a number > 0 (or 'none')") from None
 
 
+def processes_from_args(args) -> "int | None":
+    """``--processes`` checked: ``None`` (the default pool) or 1 .. 4 x the CPUs available.
+
+    Raises:
+        CliError: naming ``--processes`` and the accepted range (exit code 2).
+    """
+    if args.processes is None:
+        return None
+    try:
+        check_processes(args.processes)
+    except ValueError as err:
+        raise CliError("--processes" + str(err)[len("processes"):]) from None
+    return args.processes
+
+
 def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
     """``--scheduler --processes --out --json --no-progress`` of the parallel studies."""
     group = parser.add_argument_group("execution and output")
     group.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="Dask scheduler address (default: a local process pool)")
     group.add_argument("--processes", type=int, default=None,
-                       help="local pool size (default: the available CPUs; 1: in process)")
+                       help="local pool size, 1 .. 4 x the CPUs (default: the available CPUs; "
+                            "1: in process)")
     group.add_argument("--out", default=default_out, metavar="DIR",
                        help=f"output folder (default ./{default_out})")
     group.add_argument("--json", action="store_true", help=json_help)

@@ -17,6 +17,7 @@ from drake_tail.cli.common import (
     liftoff_fields,
     print_json,
     print_table,
+    processes_from_args,
     robot_from_args,
     scheduler_errors,
 )
@@ -136,8 +137,7 @@ def run(args) -> int:
     if flights > MAX_FLIGHTS:  # every task is drawn up front: memory and time grow with them
         raise CliError(f"--samples = {args.samples}: {flights} flights (samples x noise levels x "
                        f"appendages); accepted at most {MAX_FLIGHTS}")
-    if args.processes is not None and args.processes < 1:
-        raise CliError(f"--processes = {args.processes}: accepted range >= 1")
+    args.processes = processes_from_args(args)
     finite("--model-error", args.model_error, nonnegative=True)
     finite("--rate-error", args.rate_error, nonnegative=True)
     finite("--rate-error-abs", args.rate_error_abs, nonnegative=True)

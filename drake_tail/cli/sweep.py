@@ -16,6 +16,7 @@ from drake_tail.cli.common import (
     limit_value,
     print_json,
     print_table,
+    processes_from_args,
     scheduler_errors,
 )
 from drake_tail.io.robot_file import load_robot
@@ -169,8 +170,7 @@ def _options(args) -> dict:
     if args.verify == 0 and args.scheduler is not None:
         raise CliError("--scheduler: only the closed-loop verification runs on Dask; give "
                        "--verify N > 0 (or drop --scheduler)")
-    if args.processes is not None and args.processes < 1:
-        raise CliError(f"--processes = {args.processes}: accepted range >= 1")
+    args.processes = processes_from_args(args)
     if not 0 <= args.seed < 2 ** 63:
         raise CliError(f"--seed = {args.seed}: accepted range >= 0")
     finite("--m0", args.m0, positive=True)

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from drake_tail.analysis.parallel import Progress, TaskError, run_tasks
+from drake_tail.analysis.parallel import Progress, TaskError, max_processes, run_tasks
 
 
 def test_run_tasks_in_order_serial_and_on_a_pool():
@@ -34,3 +34,16 @@ def test_progress_bar_without_a_terminal():
     silent = io.StringIO()
     Progress(3, enabled=False, stream=silent).update()
     assert silent.getvalue() == ""
+
+
+@pytest.mark.parametrize("processes", [0, -1, 2.0, "2"])
+def test_bad_pool_sizes_are_refused(processes):
+    with pytest.raises(ValueError, match="processes"):
+        run_tasks(math.sqrt, [1.0, 4.0], processes=processes)
+
+
+def test_pool_size_is_capped_at_four_per_cpu():
+    """A pool beyond 4 x the CPUs is refused before any worker starts, naming the range."""
+    limit = max_processes()
+    with pytest.raises(ValueError, match=rf"accepted range 1 \.\. {limit}"):
+        run_tasks(math.sqrt, [1.0] * 3, processes=limit + 1)

@@ -110,6 +110,8 @@ CASES = [
     ("sweep-zero-processes", ["sweep", "--samples", "2", "--processes", "0", "--out",
                               "{tmp}/out"], 2, "--processes", 20),
     # montecarlo
+    ("montecarlo-a-million-processes", ["montecarlo", "--samples", "2", "--processes",
+                                        "1000000", "--out", "{tmp}/out"], 2, "--processes", 20),
     ("montecarlo-ten-billion", ["montecarlo", "--samples", "10000000000", "--out", "{tmp}/out"],
      2, "--samples", 20),
     ("montecarlo-garbage-scheduler", ["montecarlo", "--samples", "1", "--scheduler", "garbage",
