@@ -41,6 +41,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
 from drake_tail.model.actuator import Motor
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HingeRange
 
@@ -257,7 +258,17 @@ class TemplateModel:
     def set_state(self, context, *, theta=0.0, q=0.0, thetadot=0.0, qdot=0.0, x=0.0, z=0.0,
                   xdot=0.0, zdot=0.0) -> None:
         """Set this template's coordinates (body CoM position x, z [m]; pitch theta, hinge q
-        [rad])."""
+        [rad]) and rates.
+
+        Raises:
+            DrakeTailError: a non-finite value, named (Drake would abort the process on a
+                non-finite angle rather than raise).
+        """
+        for name, value in (("x", x), ("z", z), ("theta", theta), ("q", q), ("xdot", xdot),
+                            ("zdot", zdot), ("thetadot", thetadot), ("qdot", qdot)):
+            if not math.isfinite(float(value)):
+                raise DrakeTailError(f"{name} = {value}: the template's state must be finite",
+                                     field=name)
         self.base_joint.set_translation(context, [x, z])
         self.base_joint.set_rotation(context, theta)
         self.base_joint.set_translational_velocity(context, [xdot, zdot])

@@ -8,7 +8,8 @@ from scipy.integrate import solve_ivp
 
 from drake_tail.drake.controllers import ControllerConfigurationError
 from drake_tail.drake.diagrams import default_simulator_config
-from drake_tail.drake.maneuver import simulate
+from drake_tail.drake.maneuver import plan_maneuver, run_plan, simulate
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 from drake_tail.model.trajectories import rest_to_rest_profile
 from drake_tail.viz.replay import MeshcatUnavailable, start_meshcat
@@ -224,3 +225,13 @@ def test_replay_is_a_side_view_of_a_robot_that_stays_in_frame():
                             simulator_config=default_simulator_config())
     assert np.max(np.abs(with_gravity.theta - result.theta)) < 1e-9  # relative motion unchanged
     assert "OrthographicCamera" in meshcat.StaticHtml()
+
+
+@pytest.mark.parametrize("field", ["theta0", "q0", "h0"])
+def test_a_non_finite_initial_state_is_refused_by_name(field):
+    """A plan given straight to run_plan (no CLI or plan checks) with a non-finite start: a
+    named error, not Drake's process abort (MakeZRotation: isfinite(theta) failed)."""
+    plan = plan_maneuver(paper_tail(), dtheta=0.1, duration=0.2, q0=1.5)
+    setattr(plan, field, math.nan)
+    with pytest.raises(DrakeTailError, match=r"(theta|q|thetadot) = nan"):
+        run_plan(paper_tail(), plan, t_final=0.25)
