@@ -29,6 +29,7 @@ builds one plant (the drawn geometry and the URDF effort limit stay as built).
 """
 
 import dataclasses
+import functools
 import math
 import os
 import xml.etree.ElementTree as ET
@@ -62,9 +63,10 @@ class ModelError(RuntimeError):
     """The URDF model could not be found, read or parsed."""
 
 
+@functools.lru_cache(maxsize=1)
 def urdf_directory() -> Path:
     """The folder holding ``package.xml`` and the URDFs (inside the installed package, or the
-    top-level ``urdf/`` of a source checkout)."""
+    top-level ``urdf/`` of a source checkout); looked up once per process."""
     here = Path(__file__).resolve().parents[1]  # drake_tail/
     for candidate in (here / "urdf", here.parent / "urdf"):
         if (candidate / "package.xml").is_file():
@@ -79,8 +81,10 @@ def package_url(appendage: str) -> str:
     return f"package://{PACKAGE_NAME}/{URDF_FILES[appendage]}"
 
 
+@functools.lru_cache(maxsize=16)
 def resolve_package_url(url: str) -> Path:
-    """Resolve a ``package://drake_tail/...`` URL with Drake's PackageMap."""
+    """Resolve a ``package://drake_tail/...`` URL with Drake's PackageMap (once per URL and
+    process)."""
     package_map = PackageMap()
     package_map.AddPackageXml(str(urdf_directory() / "package.xml"))
     prefix = f"package://{PACKAGE_NAME}/"
