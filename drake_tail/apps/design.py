@@ -110,13 +110,14 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
     result["quintic_check"] = _quintic_check(params, dtheta, duration)
     limits = {"torque_limit": torque_limit, "speed_limit": speed_limit,
               "mass_budget": mass_budget, "max_length": max_length}
+    given = dict(limits)  # the sizing applies the motor itself (size_appendage(motor=...))
     if motor is not None:
         torque = motor.hinge_stall_torque
         line = motor.hinge_free_speed * max(0.0, 1.0 - result["torque"] / torque)
         limits["torque_limit"] = min(torque, torque_limit or math.inf)
         limits["speed_limit"] = min(line, speed_limit or math.inf)
     if any(v is not None for v in limits.values()):
-        result["sizing"] = _sizing(params, dtheta, duration, q_range, limits, length, motor)
+        result["sizing"] = _sizing(params, dtheta, duration, q_range, given, length, motor)
         result["design_check"] = _design_check(result, params, q_range, limits, length)
     if select_gear:
         result.update(_gear_selection(params, motor, dtheta=dtheta, hinge=hinge,
@@ -204,7 +205,7 @@ def _sizing(params, dtheta, duration, q_range, limits, length, motor=None) -> di
     try:
         res = size_appendage(params.appendage, motor=motor, **kwargs)
     except DesignError as err:
-        if err.field != "speed_limit":
+        if params.appendage != "wheel" or err.field != "speed_limit":
             raise
         # A wheel without a speed limit or mass budget: any mass works, there is no lightest.
         return {"feasible": True, "reasons": [], "best": None, "feasible_candidates": None,

@@ -117,6 +117,24 @@ def test_design_constraints_feasible_and_infeasible(capsys):
     assert short["sizing"]["feasible"] is False and "too short" in short["sizing"]["reasons"][0]
 
 
+@pytest.mark.parametrize("appendage", ["tail", "wheel"])
+def test_design_motor_too_weak_is_infeasible(capsys, tmp_path, appendage):
+    """A motor whose hinge stall torque (15 x 0.05 = 0.75 N m) is below eq. (12)'s 5.86 N m
+    gives no speed at that torque (its line): the sizing is infeasible and says why, for a tail
+    and for a wheel (it used to report a feasible 'wheel without a speed limit' for both)."""
+    shape = ("{type: tail, m1: 1.0, l: 0.5, I1: 0.0, r: 0.3}" if appendage == "tail"
+             else "{type: wheel, m1: 1.0, rho: 0.12, r: 0.3}")
+    robot = tmp_path / "weak.yaml"
+    robot.write_text(f"body: {{m0: 12.0, I0: 0.35}}\nappendage: {shape}\n"
+                     "motor: {stall_torque: 0.05, free_speed: 600.0, gear_ratio: 15.0}\n")
+    data = design_json(capsys, "--robot", str(robot), "--dtheta-deg", "-15", "--duration",
+                       "0.25")
+    sizing = data["sizing"]
+    assert sizing["feasible"] is False and sizing["best"] is None
+    assert any("torque limit 0.75 N m < required 5.864 N m" in r for r in sizing["reasons"])
+    assert data["design_check"]["feasible"] is False
+
+
 def test_design_human_output(capsys):
     code, out, err = run(capsys, "design", "--torque-limit", "5")
     assert code == 0, err
