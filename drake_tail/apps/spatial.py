@@ -8,6 +8,11 @@ and the optional 3D Meshcat replay, written atomically once the simulation has s
 * :func:`run_reorientation` - rest-to-rest reorientation: wheels3 on SO(3)
   (:func:`drake_tail.drake.spatial_sim.simulate_reorientation`), tail2 by planned cone loops
   (:func:`drake_tail.analysis.cone_planner.reorient_with_tail`).
+
+Each takes the user's actuator: ``motor`` (one :class:`~drake_tail.model.actuator.Motor` at every
+actuated joint: gearbox and rotor in the plant, its envelope before it) and ``torque_limit`` (the
+effort limit of every actuator [N m]); the summary says whether a request was clipped
+(``saturated``, ``motor_envelope_exceeded``, ``clipped``).
 """
 
 
@@ -18,6 +23,7 @@ from drake_tail.drake.spatial_sim import (
     simulate_reorientation,
     simulate_spatial_maneuver,
 )
+from drake_tail.model.actuator import Motor
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.viz.replay import write_static_html
 
@@ -32,9 +38,11 @@ def _finish(summary: dict, meshcat, html) -> dict:
 
 
 def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period: float,
+             motor: "Motor | None" = None, torque_limit: "float | None" = None,
              html=None) -> dict:
     """Tail loops around a cone of half-angle ``cone_angle`` [rad], ``cycles`` times of
-    ``period`` [s] each, from rest at zero momentum.
+    ``period`` [s] each, from rest at zero momentum, with ``motor`` at both tail joints and the
+    effort limit ``torque_limit`` [N m] (None: ideal, unlimited).
 
     Returns:
         The :class:`~drake_tail.drake.spatial_sim.SpatialResult` summary plus ``outputs``
@@ -42,28 +50,32 @@ def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period:
     """
     meshcat = start_replay(html)
     result = simulate_cone(params=params, cone_angle=cone_angle, cycles=cycles, period=period,
-                           meshcat=meshcat)
+                           motor=motor, torque_limit=torque_limit, meshcat=meshcat)
     return _finish(result.summary(), meshcat, html)
 
 
 def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float, q0: float,
+                         motor: "Motor | None" = None, torque_limit: "float | None" = None,
                          html=None) -> dict:
     """A rest-to-rest body pitch change ``pitch`` [rad] in ``duration`` [s] from the tail pitch
-    angle ``q0`` [rad] (eq. 19 on the 3D plant).
+    angle ``q0`` [rad] (eq. 19 on the 3D plant), with ``motor`` at both tail joints and the
+    effort limit ``torque_limit`` [N m].
 
     Returns:
         The summary plus ``outputs``.
     """
     meshcat = start_replay(html)
     result = simulate_spatial_maneuver(params=params, pitch=pitch, duration=duration, q0=q0,
-                                       meshcat=meshcat)
+                                       motor=motor, torque_limit=torque_limit, meshcat=meshcat)
     return _finish(result.summary(), meshcat, html)
 
 
 def run_reorientation(*, params: SpatialParams, target, duration: float,
-                      torque_limit: "float | None" = None, html=None) -> dict:
+                      torque_limit: "float | None" = None, motor: "Motor | None" = None,
+                      html=None) -> dict:
     """Reorient the body from level to ``target`` (roll, pitch, yaw [rad]) at zero momentum in
-    ``duration`` [s]: three wheels by the SO(3) controller, a 2-DOF tail by planned cone loops.
+    ``duration`` [s]: three wheels by the SO(3) controller, a 2-DOF tail by planned cone loops;
+    ``motor`` at every actuated joint, effort limit ``torque_limit`` [N m].
 
     Returns:
         The summary plus ``outputs`` and, for the tail, ``plan`` (the cone-loop plan's fields).
@@ -72,10 +84,11 @@ def run_reorientation(*, params: SpatialParams, target, duration: float,
     plan = None
     if params.appendage == "wheels3":
         result = simulate_reorientation(params=params, target=target, duration=duration,
-                                        torque_limit=torque_limit, meshcat=meshcat)
+                                        torque_limit=torque_limit, motor=motor, meshcat=meshcat)
     else:
         plan, result = reorient_with_tail(params=params, target=target, duration=duration,
-                                          torque_limit=torque_limit, meshcat=meshcat)
+                                          torque_limit=torque_limit, motor=motor,
+                                          meshcat=meshcat)
     out = _finish(result.summary(), meshcat, html)
     out["plan"] = None if plan is None else plan.as_dict()
     return out

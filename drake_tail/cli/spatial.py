@@ -11,6 +11,14 @@ Subcommands (each with ``--json`` and ``--html FILE``):
 Design flags omitted take the defaults of :class:`~drake_tail.model.spatial_params.SpatialParams`
 (the paper's 40 kg body, Iy = 2 kg m^2, Ix = 0.5, Iz = 2.2 kg m^2; the paper's tail). Each
 subcommand's run and replay is a function of :mod:`drake_tail.apps.spatial`.
+
+The user's robot and actuator: every subcommand takes ``--robot FILE.yaml`` and the motor flags
+of :func:`~drake_tail.cli.common.add_robot_flags` (``--gear-ratio --rotor-inertia
+--motor-stall-torque --motor-free-speed``) and ``--torque-limit``. A planar robot file maps onto
+the spatial template by :func:`~drake_tail.model.spatial_params.spatial_from_planar` (body m0,
+I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file's m1, l, I1, r
+for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
+override the file. Its hinge stops are not used in 3D (``--enforce-hinge-range`` is refused).
 """
 
 import argparse
@@ -20,14 +28,22 @@ from drake_tail.analysis.cone_planner import PlanningError
 from drake_tail.apps import spatial as jobs
 from drake_tail.cli.common import (
     CliError,
+    add_robot_flags,
     check_output_path,
     error_message,
     print_json,
     print_table,
+    robot_from_args,
 )
+from drake_tail.drake.spatial_sim import SUMMARY_UNITS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import ParameterError
-from drake_tail.model.spatial_params import SpatialParams
+from drake_tail.model.spatial_params import (
+    ROLL_TO_PITCH,
+    YAW_TO_PITCH,
+    SpatialParams,
+    spatial_from_planar,
+)
 
 __all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]
 
@@ -38,16 +54,23 @@ _TAIL_FLAGS = (("m1", "tail mass [kg] (0.5)"), ("I1", "tail inertia about its Co
                ("l", "hinge -> tail CoM [m] (0.5)"), ("r", "hinge behind the body CoM [m] (0.4)"))
 _WHEEL_FLAGS = (("Iw", "wheel spin inertia [kg m^2] (0.01)"), ("mw", "wheel mass [kg] (1.0)"))
 
-_UNITS = {
-    "net_rotation_vector": "rad (rotation vector of R_WB(end) R_WB(0)^T, world frame)",
-    "net_rotation_deg": "deg", "momentum_drift": "kg m^2/s", "initial_momentum": "kg m^2/s",
-    "peak_torque": "N m", "peak_torques": "N m (per actuator)", "peak_hinge_rate": "rad/s",
-    "peak_shape_rates": "rad/s (per joint)", "final_attitude_error": "rad",
-    "final_tail_direction_error": "rad", "simulated_time": "s", "wall_time": "s",
-    "cone_angle": "rad", "period": "s", "duration": "s", "pitch": "rad", "yaw": "rad",
-    "q0": "rad", "tilt_pitch": "rad", "tilt_yaw": "rad", "rotation_angle": "rad",
-    "torque_limit": "N m", "cycles": "loops", "parameters": "SI (kg, m, kg m^2)",
-}
+_UNITS = {**SUMMARY_UNITS, "parameters": "SI (kg, m, kg m^2)",
+          "target_rpy": "rad (roll, pitch, yaw)"}
+
+#: The actuator's fields of every subcommand's output (request and applied torque per actuator,
+#: every limit hit, motor speeds, the gearbox).
+_ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "torque_limit", "saturated",
+                  "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_motor_speeds",
+                  "gear_ratio", "reflected_inertia", "peak_currents", "energy", "motor")
+
+_ROBOT_EPILOG = (
+    f"--robot FILE.yaml (a planar robot file, drake_tail/data/robots/*.yaml): its body gives m0 "
+    f"and Iy = I0, with Ix = {ROLL_TO_PITCH:g} Iy and Iz = {YAW_TO_PITCH:g} Iy (the default "
+    "body's proportions) unless --Ix / --Iz are given; a tail file gives tail2 its m1, l, I1, r; "
+    "a wheel file on tail2, or any file on wheels3, gives only its body and motor (the appendage "
+    "keeps its defaults). Its motor drives every actuated joint (both tail joints, each wheel): "
+    "gearbox and rotor inertia in the plant, requests clipped to the motor's envelope. Its "
+    "hinge stops are not used in 3D. Design and motor flags override the file.")
 
 
 def parse_rpy(text: str):
@@ -70,6 +93,16 @@ def _add_design(parser, *, tail: bool, wheels: bool) -> None:
         group.add_argument(f"--{name}", type=float, default=None, help=text)
 
 
+def _add_actuator(parser, *, torque_limit: bool = True) -> None:
+    """``--robot`` and the motor flags (:func:`~drake_tail.cli.common.add_robot_flags`) and
+    ``--torque-limit``."""
+    add_robot_flags(parser, hinge_range_flags=False)
+    if torque_limit:
+        group = parser.add_argument_group("effort limit")
+        group.add_argument("--torque-limit", type=float, default=None, metavar="NM",
+                           help="effort limit of every actuator [N m], > 0 (default unlimited)")
+
+
 def _add_output(parser) -> None:
     group = parser.add_argument_group("output")
     group.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
@@ -88,8 +121,10 @@ def register(subparsers) -> None:
     cone = sub.add_parser("cone", help="tail loops around a cone at zero momentum",
                           description="Drive the tail's direction around the cone "
                                       "u = (-cos a, -sin a sin phi, -sin a cos phi) N times from "
-                                      "rest at zero momentum; report the body's net rotation.")
+                                      "rest at zero momentum; report the body's net rotation.",
+                          epilog=_ROBOT_EPILOG)
     _add_design(cone, tail=True, wheels=False)
+    _add_actuator(cone)
     group = cone.add_argument_group("loop")
     group.add_argument("--cone-deg", type=float, default=30.0, metavar="A",
                        help="cone half-angle [deg], 0 < A <= 88 (default 30)")
@@ -102,10 +137,12 @@ def register(subparsers) -> None:
 
     maneuver = sub.add_parser("maneuver", help="the planar pitch maneuver (eq. 19) in 3D",
                               description="A rest-to-rest quintic in body pitch by the tail's "
-                                          "pitch/yaw body-angle controller (eq. 19 generalized).")
+                                          "pitch/yaw body-angle controller (eq. 19 generalized).",
+                              epilog=_ROBOT_EPILOG)
     maneuver.add_argument("--appendage", choices=("tail2",), default="tail2",
                           help="appendage (tail2 only)")
     _add_design(maneuver, tail=True, wheels=False)
+    _add_actuator(maneuver)
     group = maneuver.add_argument_group("maneuver")
     group.add_argument("--pitch-deg", type=float, default=10.0, metavar="D",
                        help="body pitch change [deg], nose-up > 0 (default 10)")
@@ -121,17 +158,17 @@ def register(subparsers) -> None:
                               description="Reorient the body from level to --rpy-deg at zero "
                                           "momentum: wheels3 by an SO(3) controller tracking a "
                                           "quintic about a fixed axis, tail2 by planned cone "
-                                          "loops.")
+                                          "loops.",
+                              epilog=_ROBOT_EPILOG)
     reorient.add_argument("--appendage", choices=("wheels3", "tail2"), default="wheels3",
                           help="appendage (default wheels3)")
     _add_design(reorient, tail=True, wheels=True)
+    _add_actuator(reorient)
     group = reorient.add_argument_group("target")
     group.add_argument("--rpy-deg", type=parse_rpy, default=[20.0, 0.0, 0.0], metavar="R,P,Y",
                        help="target roll, pitch, yaw [deg] (R = Rz Ry Rx; default 20,0,0)")
     group.add_argument("--duration", type=float, default=None, metavar="T",
                        help="maneuver time [s], > 0 (default wheels3 0.5, tail2 1.0)")
-    group.add_argument("--torque-limit", type=float, default=None, metavar="NM",
-                       help="effort limit of every actuator [N m], > 0 (default unlimited)")
     _add_output(reorient)
     reorient.set_defaults(func=run_reorient)
 
@@ -143,13 +180,41 @@ def _positive(flag, value, unit=""):
     return value
 
 
-def _params(args, appendage):
+def _robot(args):
+    """The robot file (or None) with the motor flags applied: ``(robot, motor)``; ``robot`` only
+    with ``--robot``, ``motor`` None for an ideal actuator. Bad input raises CliError naming the
+    flag (or the file and its dotted key)."""
+    if args.enforce_hinge_range:
+        raise CliError("--enforce-hinge-range: the spatial templates have no hinge stops; "
+                       "accepted only by the planar commands")
+    for flag in ("gear_ratio", "rotor_inertia", "motor_stall_torque", "motor_free_speed",
+                 "torque_limit"):
+        value = getattr(args, flag, None)
+        if value is not None and not math.isfinite(value):
+            raise CliError(f"--{flag.replace('_', '-')} = {value}: must be a finite number")
+    if args.torque_limit is not None:
+        _positive("--torque-limit", args.torque_limit, "N m")
+    actuator_flags = argparse.Namespace(
+        robot=args.robot, appendage=None, gear_ratio=args.gear_ratio,
+        rotor_inertia=args.rotor_inertia, motor_stall_torque=args.motor_stall_torque,
+        motor_free_speed=args.motor_free_speed, enforce_hinge_range=None)
+    robot = robot_from_args(actuator_flags)  # the design flags are applied by _params
+    motor = None if robot is None else robot.motor_model()
+    return (robot if args.robot is not None else None), motor
+
+
+def _params(args, appendage, robot=None):
+    """The design: the robot file's mapped onto ``appendage``
+    (:func:`~drake_tail.model.spatial_params.spatial_from_planar`) or the defaults, with every
+    given design flag overriding it."""
     values = {}
     for name in ("m0", "Ix", "Iy", "Iz", "m1", "I1", "l", "r", "Iw", "mw"):
         value = getattr(args, name, None)
         if value is not None:
             values[name] = value
     try:
+        if robot is not None:
+            return spatial_from_planar(robot.params(), appendage, **values)
         return SpatialParams(appendage=appendage, **values)
     except ParameterError as err:
         raise _simulation_error(err) from None
@@ -160,11 +225,18 @@ def _html_path(args):
                                                             {"html", "htm"})
 
 
+def _fields(summary, keys):
+    """``keys`` of ``summary`` followed by the actuator's fields (:data:`_ACTUATOR_KEYS`)."""
+    keys = list(keys) + [k for k in _ACTUATOR_KEYS if k not in keys]
+    return {k: summary[k] for k in keys if k in summary}
+
+
 def _print(args, title, fields, params, outputs, extra=None):
+    extra = {"robot": args.robot, **(extra or {})}
     if args.json:
         out = dict(fields)
         out["parameters"] = params.as_dict()
-        out.update(extra or {})
+        out.update(extra)
         out["outputs"] = outputs
         out["units"] = {k: v for k, v in _UNITS.items() if k in out}
         print_json(out)
@@ -175,8 +247,17 @@ def _print(args, title, fields, params, outputs, extra=None):
             value = ", ".join(f"{v:.6g}" for v in value)
         elif isinstance(value, bool):
             value = "yes" if value else "no"
-        rows.append((key, value, _UNITS.get(key, "").split(" (")[0]))
+        elif isinstance(value, dict):
+            value = ", ".join(f"{k} {v:g}" for k, v in value.items() if v is not None)
+        elif value is None:
+            value = "-"
+        unit = _UNITS.get(key, "").split(" (")[0]
+        rows.append((key, value, "" if unit == "1" or key == "motor" else unit))
     print_table(rows, title=title)
+    if fields.get("motor_envelope_exceeded") and fields.get("motor") is not None:
+        print("MOTOR ENVELOPE EXCEEDED: the torque asked for was clipped to the motor's line")
+    if fields.get("saturated"):
+        print(f"TORQUE LIMIT HIT: the torque asked for was clamped to {args.torque_limit:g} N m")
     if outputs["html"] is not None:
         print(f"wrote {outputs['html']}")
     return 0
@@ -197,17 +278,18 @@ def run_cone(args) -> int:
     if not math.isfinite(args.cycles) or args.cycles == 0:
         raise CliError(f"--cycles = {args.cycles:g}: accepted: a finite non-zero number of loops")
     _positive("--period", args.period, "s")
-    params = _params(args, "tail2")
+    robot, motor = _robot(args)
+    params = _params(args, "tail2", robot)
     html = _html_path(args)
     try:
         s = jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
-                          cycles=args.cycles, period=args.period, html=html)
+                          cycles=args.cycles, period=args.period, motor=motor,
+                          torque_limit=args.torque_limit, html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
-    fields = {k: s[k] for k in ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
-                                "peak_torques", "peak_shape_rates",
-                                "final_tail_direction_error", "cone_angle", "cycles", "period",
-                                "simulated_time", "wall_time")}
+    fields = _fields(s, ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
+                         "peak_torques", "peak_shape_rates", "final_tail_direction_error",
+                         "cone_angle", "cycles", "period", "simulated_time", "wall_time"))
     title = (f"spatial cone: a = {args.cone_deg:g} deg, {args.cycles:g} loop(s) of "
              f"{args.period:g} s, zero momentum")
     return _print(args, title, fields, params, s["outputs"])
@@ -219,19 +301,20 @@ def run_maneuver(args) -> int:
     _positive("--duration", args.duration, "s")
     if not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180:
         raise CliError(f"--q0-deg = {args.q0_deg:g}: accepted range -180..180 deg")
-    params = _params(args, "tail2")
+    robot, motor = _robot(args)
+    params = _params(args, "tail2", robot)
     html = _html_path(args)
     try:
         s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
                                       duration=args.duration, q0=math.radians(args.q0_deg),
-                                      html=html)
+                                      motor=motor, torque_limit=args.torque_limit, html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
     except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
         raise CliError(f"the maneuver failed: {err}") from None
-    fields = {k: s[k] for k in ("peak_torque", "peak_torques", "peak_hinge_rate",
-                                "final_attitude_error", "momentum_drift", "pitch", "duration",
-                                "q0", "simulated_time", "wall_time")}
+    fields = _fields(s, ("peak_torque", "peak_torques", "peak_hinge_rate",
+                         "final_attitude_error", "feasible", "momentum_drift", "pitch",
+                         "duration", "q0", "simulated_time", "wall_time"))
     title = (f"spatial maneuver: tail2, pitch {args.pitch_deg:g} deg in {args.duration:g} s, "
              f"q0 = {args.q0_deg:g} deg")
     return _print(args, title, fields, params, s["outputs"])
@@ -242,17 +325,16 @@ def run_reorient(args) -> int:
     if duration is None:
         duration = 0.5 if args.appendage == "wheels3" else 1.0
     _positive("--duration", duration, "s")
-    if args.torque_limit is not None:
-        _positive("--torque-limit", args.torque_limit, "N m")
     for flag in ("m1", "I1", "l", "r") if args.appendage == "wheels3" else ("Iw", "mw"):
         if getattr(args, flag, None) is not None:
             raise CliError(f"--{flag}: not a parameter of --appendage {args.appendage}")
-    params = _params(args, args.appendage)
+    robot, motor = _robot(args)
+    params = _params(args, args.appendage, robot)
     rpy = [math.radians(v) for v in args.rpy_deg]
     html = _html_path(args)
     try:
         s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
-                                   torque_limit=args.torque_limit, html=html)
+                                   torque_limit=args.torque_limit, motor=motor, html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
     except PlanningError as err:  # nothing to plan
@@ -264,7 +346,7 @@ def run_reorient(args) -> int:
             "simulated_time", "wall_time"]
     if args.appendage == "tail2":
         keys.insert(3, "final_tail_direction_error")
-    fields = {k: s[k] for k in keys}
+    fields = _fields(s, keys)
     title = (f"spatial reorient: {args.appendage} to roll, pitch, yaw = "
              f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s")
     if args.appendage == "tail2" and not extra["plan"]["feasible"]:

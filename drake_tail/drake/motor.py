@@ -13,6 +13,12 @@ state) in; ``hinge_torque`` [N m, applied] and ``motor_state`` out, the latter
 (N m, N m, rad/s, N m, A, V, W, W; the electrical entries are NaN without the motor's
 ``torque_constant`` and ``resistance``). The motor's numbers are a numeric parameter of the
 Context (:meth:`MotorSystem.set_motor`), so one built Diagram runs any motor.
+
+Several joints (the spatial templates: two tail joints, three wheels): with ``rate_indices`` the
+system drives n joints with the same motor and gearbox, each clipped at its own rate (the
+envelope is vectorized). The ports are then n wide and ``motor_state`` holds the eight
+quantities above for every joint, quantity by quantity: entry ``k n + j`` is quantity ``k`` of
+joint ``j`` (:func:`motor_state_column`). With one joint this is the planar layout.
 """
 
 import math
@@ -23,7 +29,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from drake_tail.model import actuator
 from drake_tail.model.actuator import Motor
 
-__all__ = ["MOTOR_STATE_NAMES", "CLIP_REPORT_RTOL", "MotorSystem", "electrical_energy"]
+__all__ = ["MOTOR_STATE_NAMES", "CLIP_REPORT_RTOL", "MotorSystem", "electrical_energy",
+           "motor_state_column"]
 
 #: A request beyond the envelope by more than this fraction of the hinge stall torque counts as
 #: clipped in the results (``motor_envelope_exceeded``); smaller excesses are the tracking noise
@@ -49,19 +56,30 @@ class MotorSystem(LeafSystem):
         motor: the motor and gearbox (:class:`~drake_tail.model.actuator.Motor`).
         state_size: size of the plant's state vector.
         state_indices: where the template's ``[x, z, theta, q, xdot, zdot, thetadot, qdot]``
-            sit in it.
+            sit in it (the planar template; the hinge rate is its entry 7).
+        rate_indices: instead, the indices in the plant's state of the rates [rad/s] of the n
+            joints this motor drives (one motor and gearbox per joint); the ports are n wide.
     """
 
-    def __init__(self, motor: Motor, *, state_size: int = 8, state_indices=tuple(range(8))):
+    def __init__(self, motor: Motor, *, state_size: int = 8, state_indices=tuple(range(8)),
+                 rate_indices=None):
         super().__init__()
         self.set_name("hinge_motor")
-        self._qdot_index = int(np.asarray(state_indices, dtype=int)[_QDOT])
+        if rate_indices is None:
+            rate_indices = [np.asarray(state_indices, dtype=int)[_QDOT]]
+        self._rate_indices = np.asarray(rate_indices, dtype=int).reshape(-1)
+        n = self.num_joints
         self._motor_index = self.DeclareNumericParameter(BasicVector(_vector(motor)))
-        self.torque_request_input = self.DeclareVectorInputPort("torque_request", 1)
+        self.torque_request_input = self.DeclareVectorInputPort("torque_request", n)
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
-        self.torque_output = self.DeclareVectorOutputPort("hinge_torque", 1, self.CalcHingeTorque)
+        self.torque_output = self.DeclareVectorOutputPort("hinge_torque", n, self.CalcHingeTorque)
         self.motor_state_output = self.DeclareVectorOutputPort(
-            "motor_state", len(MOTOR_STATE_NAMES), self.CalcMotorState)
+            "motor_state", len(MOTOR_STATE_NAMES) * n, self.CalcMotorState)
+
+    @property
+    def num_joints(self) -> int:
+        """The number of joints this motor model drives."""
+        return len(self._rate_indices)
 
     def set_motor(self, context, motor: Motor) -> None:
         """Use ``motor`` in ``context`` (this system's context)."""
@@ -75,22 +93,28 @@ class MotorSystem(LeafSystem):
 
     def _applied(self, context):
         motor = self.motor(context)
-        request = float(self.torque_request_input.Eval(context)[0])
-        qdot = float(self.plant_state_input.Eval(context)[self._qdot_index])
-        return motor, request, qdot, float(actuator.clip_torque(motor, request, qdot))
+        request = np.array(self.torque_request_input.Eval(context), dtype=float)
+        qdot = np.array(self.plant_state_input.Eval(context), dtype=float)[self._rate_indices]
+        return motor, request, qdot, np.asarray(actuator.clip_torque(motor, request, qdot))
 
     def CalcHingeTorque(self, context, output: BasicVector):  # noqa: N802 (Drake style)
-        output.SetAtIndex(0, self._applied(context)[3])
+        output.SetFromVector(self._applied(context)[3])
 
     def CalcMotorState(self, context, output: BasicVector):  # noqa: N802
         motor, request, qdot, applied = self._applied(context)
-        values = [request, applied, float(actuator.rotor_speed(motor, qdot)),
-                  applied / motor.gear_ratio] + [math.nan] * 4
+        nan = np.full(self.num_joints, math.nan)
+        values = [request, applied, actuator.rotor_speed(motor, qdot),
+                  applied / motor.gear_ratio, nan, nan, nan, nan]
         if motor.has_electrical:
             e = actuator.electrical(motor, applied, qdot)
-            values[4:] = [float(e[key]) for key in ("current", "voltage", "power",
-                                                     "copper_loss")]
-        output.SetFromVector(values)
+            values[4:] = [e[key] for key in ("current", "voltage", "power", "copper_loss")]
+        output.SetFromVector(np.concatenate(values))
+
+
+def motor_state_column(motor_state, name: str, joint: int = 0, num_joints: int = 1):
+    """Quantity ``name`` (one of :data:`MOTOR_STATE_NAMES`) of joint ``joint`` from logged
+    ``motor_state`` rows (N, 8 num_joints) of a :class:`MotorSystem` driving ``num_joints``."""
+    return np.asarray(motor_state)[:, MOTOR_STATE_NAMES.index(name) * num_joints + joint]
 
 
 def electrical_energy(time, power) -> float:

@@ -10,6 +10,16 @@ template). The body has no joint to the world, so Drake gives it a quaternion fl
 
 The angular momentum is Drake's ``CalcSpatialMomentumInWorldAboutPoint`` about the system CoM
 (``CalcCenterOfMassPositionInWorld``), in the world frame.
+
+**Actuator.** With a :class:`~drake_tail.model.actuator.Motor` every transmission's
+``<actuator>`` gets its ``drake:gear_ratio`` (N) and ``drake:rotor_inertia`` (J_m), as the planar
+:func:`drake_tail.drake.plant.urdf_text` writes the hinge's: the same motor and gearbox at every
+actuated joint. Drake then adds the reflected inertia N^2 J_m to each actuated joint's diagonal
+entry of the mass matrix (``CalcMassMatrix`` includes it, so the model-based controllers, which
+evaluate the plant's own M, know it). The rotor is not a body: it adds nothing to the momentum
+read-outs, and since it enters only the joint rows of M vdot + c = B u, the body's rows (the
+momentum balance) are unchanged: with no external torque Drake's momentum about the system CoM
+stays conserved. The actuation input stays the joint torque (Drake does not scale it by N).
 """
 
 import dataclasses
@@ -22,6 +32,7 @@ from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 
 from drake_tail.drake.plant import ModelError, add_urdf_model, read_urdf, resolve_package_url
+from drake_tail.model.actuator import Motor
 from drake_tail.model.spatial_params import SpatialParams
 
 __all__ = [
@@ -51,10 +62,44 @@ def _set_inertial(link, mass, ixx, iyy, izz, xyz=(0.0, 0.0, 0.0)):
         inertia.set(key, _fmt(value))
 
 
-def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = None) -> str:
-    """The URDF of ``params`` as text (masses, inertias, hinge / wheel mount, drawn lengths;
-    optional effort limit [N m] on every actuated joint, which Drake clamps to)."""
+def _write_transmissions(root, joints, motor: "Motor | None", path) -> None:
+    """Put ``motor``'s gear ratio and rotor inertia into the ``<actuator>`` of every transmission
+    of ``joints`` (and remove any there before; nothing without a motor: unit reduction, no
+    rotor)."""
+    for name in joints:
+        transmission = next((t for t in root.findall("transmission")
+                             if t.find("joint") is not None
+                             and t.find("joint").get("name") == name), None)
+        if transmission is None or transmission.find("actuator") is None:
+            raise ModelError(f"URDF {path} has no transmission with an actuator for {name!r}")
+        element = transmission.find("actuator")
+        for tag in ("drake:gear_ratio", "drake:rotor_inertia"):
+            for old in element.findall(tag):
+                element.remove(old)
+        if motor is not None:
+            ET.SubElement(element, "drake:gear_ratio", value=_fmt(motor.gear_ratio))
+            ET.SubElement(element, "drake:rotor_inertia", value=_fmt(motor.rotor_inertia))
+
+
+def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = None,
+                      motor: "Motor | None" = None) -> str:
+    """The URDF of ``params`` as text.
+
+    Args:
+        params: the design (validated again here): masses, inertias, hinge / wheel mount, drawn
+            lengths.
+        torque_limit: effort limit [N m] on every actuated joint (Drake clamps the actuation
+            input to it); ``None``: unlimited.
+        motor: the motor and gearbox of every actuated joint: ``drake:gear_ratio`` and
+            ``drake:rotor_inertia`` in each transmission's ``<actuator>`` (reflected inertia
+            N^2 J_m on each joint); ``None``: an ideal actuator.
+
+    Raises:
+        ModelError: a bad ``torque_limit``, or the shipped URDF lacks a transmission.
+    """
     params.validate()
+    if motor is not None:
+        motor.validate()
     if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
         raise ModelError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)")
     path = resolve_package_url(f"package://drake_tail/{SPATIAL_URDF_FILES[params.appendage]}")
@@ -81,6 +126,7 @@ def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = N
             joints[name].remove(old)
         if torque_limit is not None:
             ET.SubElement(joints[name], "limit", effort=_fmt(torque_limit), velocity="1e6")
+    _write_transmissions(root, SHAPE_JOINTS[p.appendage], motor, path)
     return ET.tostring(root, encoding="unicode")
 
 
@@ -94,6 +140,7 @@ class SpatialModel:
     body: object
     shape_joints: tuple
     actuators: tuple
+    motor: "Motor | None" = None
 
     # ------------------------------------------------------------------ indices
     @property
@@ -105,6 +152,22 @@ class SpatialModel:
 
     def shape_velocity_indices(self) -> np.ndarray:
         return np.array([j.velocity_start() for j in self.shape_joints])
+
+    def shape_rate_state_indices(self) -> np.ndarray:
+        """Indices of the shape rates in the plant's full state [positions, velocities]."""
+        return self.plant.num_positions() + self.shape_velocity_indices()
+
+    def actuated_rate_state_indices(self) -> np.ndarray:
+        """For each entry of the plant's actuation vector, the index of its joint's rate in the
+        plant's full state (the actuators' order: the URDF transmissions')."""
+        nq = self.plant.num_positions()
+        by_input = sorted(self.actuators, key=lambda a: a.input_start())
+        return np.array([nq + a.joint().velocity_start() for a in by_input])
+
+    @property
+    def reflected_inertia(self) -> float:
+        """N^2 J_m [kg m^2] the motor adds to each actuated joint (0 without a motor)."""
+        return 0.0 if self.motor is None else self.motor.reflected_inertia
 
     # ------------------------------------------------------------------ state
     def set_state(self, context, *, R_WB=None, shape=None, shape_rates=None,
@@ -173,25 +236,30 @@ def _spatial_velocity(v):
 
 
 def add_spatial_template(plant, params: SpatialParams, *, torque_limit: "float | None" = None,
+                         motor: "Motor | None" = None,
                          model_name: "str | None" = None) -> SpatialModel:
-    """Parse the spatial template with ``params`` into a not yet finalized ``plant``."""
-    text = spatial_urdf_text(params, torque_limit=torque_limit)
+    """Parse the spatial template with ``params`` (and ``motor`` at every actuated joint, see
+    :func:`spatial_urdf_text`) into a not yet finalized ``plant``."""
+    text = spatial_urdf_text(params, torque_limit=torque_limit, motor=motor)
     model = add_urdf_model(plant, text, model_name=model_name, what="spatial")
     names = SHAPE_JOINTS[params.appendage]
     return SpatialModel(
         plant=plant, model_instance=model, params=params,
         body=plant.GetBodyByName("body", model),
         shape_joints=tuple(plant.GetJointByName(n, model) for n in names),
-        actuators=tuple(plant.GetJointActuatorByName(f"{n}_motor", model) for n in names))
+        actuators=tuple(plant.GetJointActuatorByName(f"{n}_motor", model) for n in names),
+        motor=motor)
 
 
 def make_spatial_plant(params: SpatialParams, *, torque_limit: "float | None" = None,
-                       gravity: bool = False, builder=None):
+                       motor: "Motor | None" = None, gravity: bool = False, builder=None):
     """A finalized continuous-time MultibodyPlant holding one spatial template.
 
     Args:
         params: the design.
         torque_limit: effort limit [N m] of every actuator (``None``: unlimited).
+        motor: the motor and gearbox of every actuated joint (gear ratio and rotor inertia in
+            the URDF transmissions; ``None``: an ideal actuator).
         gravity: keep Drake's default gravity (it only moves the CoM on a parabola; default off).
         builder: a DiagramBuilder to add the plant and a SceneGraph to; ``None`` for a bare plant.
 
@@ -202,7 +270,7 @@ def make_spatial_plant(params: SpatialParams, *, torque_limit: "float | None" = 
         plant, scene_graph = MultibodyPlant(0.0), None
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    model = add_spatial_template(plant, params, torque_limit=torque_limit)
+    model = add_spatial_template(plant, params, torque_limit=torque_limit, motor=motor)
     if not gravity:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
     plant.Finalize()

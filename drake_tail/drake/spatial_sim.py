@@ -13,6 +13,18 @@
 
 Every result carries numpy logs (SI units) and a ``summary()`` dict. The integrator is Drake's
 error-controlled RK5 at accuracy 1e-10 unless a SimulatorConfig is given.
+
+**The user's actuator** (``motor=``, one :class:`~drake_tail.model.actuator.Motor` for every
+actuated joint): its gearbox and rotor go into the plant (``drake:gear_ratio``,
+``drake:rotor_inertia``: reflected inertia N^2 J_m on each joint,
+:mod:`drake_tail.drake.spatial_plant`), and a :class:`~drake_tail.drake.motor.MotorSystem` between
+the controller and the plant clips each joint's request to the motor's four-quadrant envelope at
+that joint's rate (:func:`drake_tail.model.actuator.clip_torque`). Every run logs the request
+(the controller's output) and the applied torque (the plant's ``net_actuation``: after the
+envelope and Drake's clamp at ``torque_limit``); the summary reports both peaks per actuator,
+``saturated`` (a request beyond ``torque_limit``), ``motor_envelope_exceeded`` (a request beyond
+the envelope by more than :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of the joint stall
+torque) and ``clipped`` (either), and no run that was clipped reports ``feasible``.
 """
 
 import dataclasses
@@ -27,6 +39,12 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator, SimulatorC
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 
+from drake_tail.drake.motor import (
+    CLIP_REPORT_RTOL,
+    MotorSystem,
+    electrical_energy,
+    motor_state_column,
+)
 from drake_tail.drake.spatial_plant import make_spatial_plant
 from drake_tail.drake.spatial_systems import (
     ConeDrive,
@@ -36,12 +54,15 @@ from drake_tail.drake.spatial_systems import (
     SpatialMomentumMonitor,
 )
 from drake_tail.model import spatial_kinematics as sk
+from drake_tail.model.actuator import Motor, exceeds_envelope
 from drake_tail.model.params import ParameterError
 from drake_tail.model.spatial_params import SpatialParams, paper_spatial_tail, paper_spatial_wheels
 from drake_tail.model.trajectories import quintic
 
 __all__ = [
+    "FEASIBLE_ATTITUDE_ERROR",
     "GIMBAL_LIMIT",
+    "SUMMARY_UNITS",
     "ConeLoop",
     "SpatialResult",
     "default_spatial_simulator_config",
@@ -50,6 +71,28 @@ __all__ = [
     "simulate_reorientation",
     "simulate_spatial_maneuver",
 ]
+
+
+#: A run is ``feasible`` when its final attitude is within this angle [rad] of the target and no
+#: request was clipped.
+FEASIBLE_ATTITUDE_ERROR = 1e-4
+
+#: The units of :meth:`SpatialResult.summary`'s numeric fields (its ``units`` block).
+SUMMARY_UNITS = {
+    "net_rotation_vector": "rad (rotation vector of R_WB(end) R_WB(0)^T, world frame)",
+    "net_rotation_deg": "deg", "momentum_drift": "kg m^2/s", "initial_momentum": "kg m^2/s",
+    "peak_torque": "N m", "peak_torques": "N m (applied, per actuator)",
+    "peak_commanded_torque": "N m", "peak_commanded_torques": "N m (requested, per actuator)",
+    "peak_hinge_rate": "rad/s", "peak_shape_rates": "rad/s (per joint)",
+    "peak_motor_speed": "rad/s", "peak_motor_speeds": "rad/s (at the motor shaft, per joint)",
+    "peak_currents": "A (per motor)", "energy": "J (all motors)",
+    "final_attitude_error": "rad", "final_tail_direction_error": "rad", "simulated_time": "s",
+    "wall_time": "s", "cone_angle": "rad", "period": "s", "duration": "s", "pitch": "rad",
+    "yaw": "rad", "q0": "rad", "tilt_pitch": "rad", "tilt_yaw": "rad", "rotation_angle": "rad",
+    "torque_limit": "N m", "cycles": "loops", "gear_ratio": "1",
+    "reflected_inertia": "kg m^2 (per joint)",
+    "motor": "SI at the motor shaft (N m, rad/s, kg m^2, N m/A, ohm, V, A)",
+}
 
 
 def default_spatial_simulator_config() -> SimulatorConfig:
@@ -93,8 +136,17 @@ class SpatialResult:
             the appendage's joint angles [rad] and rates [rad/s]; torque: the applied actuation
             (the plant's net_actuation) [N m]; momentum: angular momentum about the system CoM in W
             [kg m^2/s]; com: system CoM [m].
+        commanded_torque: the controller's request per actuator [N m] (before the motor's
+            envelope and the effort limit).
         target: R_WB asked for at the end (None for a cone).
         wall_time: simulation wall time [s].
+        torque_limit: the effort limit of every actuator [N m] (None: unlimited).
+        motor: the motor and gearbox of every actuated joint (None: an ideal actuator).
+        motor_state: the MotorSystem's log (N, 8 n), layout of
+            :func:`~drake_tail.drake.motor.motor_state_column` (None without a motor).
+
+    Columns of ``torque``, ``commanded_torque``, ``shape`` and ``shape_rate`` follow the
+    actuators (tail2: yaw, pitch; wheels3: x, y, z).
     """
 
     kind: str
@@ -109,6 +161,53 @@ class SpatialResult:
     target: "np.ndarray | None" = None
     info: dict = dataclasses.field(default_factory=dict)
     wall_time: float = 0.0
+    commanded_torque: "np.ndarray | None" = None
+    torque_limit: "float | None" = None
+    motor: "Motor | None" = None
+    motor_state: "np.ndarray | None" = None
+
+    @property
+    def gear_ratio(self) -> float:
+        return 1.0 if self.motor is None else self.motor.gear_ratio
+
+    @property
+    def motor_speed(self) -> np.ndarray:
+        """Shaft speeds = gear_ratio x joint rates [rad/s] (the joint rates without a motor)."""
+        return self.gear_ratio * self.shape_rate
+
+    @property
+    def saturated(self) -> bool:
+        """Some request exceeded the effort limit ``torque_limit`` (so Drake clamped it)."""
+        return bool(self.torque_limit is not None and np.any(
+            np.abs(self.commanded_torque) > self.torque_limit * (1 + 1e-12)))
+
+    @property
+    def motor_envelope_exceeded(self) -> bool:
+        """Some request left the motor's envelope at its joint's logged rate by more than
+        :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of the joint stall torque (so the
+        applied torque was clipped); without a motor, as in the planar
+        :class:`~drake_tail.drake.maneuver.ManeuverResult`, :attr:`saturated`."""
+        if self.motor is None:
+            return self.saturated
+        return bool(np.any(exceeds_envelope(self.motor, self.commanded_torque, self.shape_rate,
+                                            rtol=CLIP_REPORT_RTOL)))
+
+    @property
+    def clipped(self) -> bool:
+        """The applied torque was not what the controller asked for (:attr:`saturated` or
+        :attr:`motor_envelope_exceeded`): the run is not the planned one."""
+        return self.saturated or self.motor_envelope_exceeded
+
+    def _electrical(self):
+        """``(peak current per motor [A], energy drawn by all motors [J])``, or None each without
+        the motor's electrical keys."""
+        if self.motor is None or not self.motor.has_electrical or self.motor_state is None:
+            return None, None
+        n = self.torque.shape[1]
+        current = [motor_state_column(self.motor_state, "current", j, n) for j in range(n)]
+        energy = sum(electrical_energy(self.time, motor_state_column(
+            self.motor_state, "electrical_power", j, n)) for j in range(n))
+        return [float(np.max(np.abs(c))) for c in current], float(energy)
 
     def rotation(self, k: int) -> np.ndarray:
         """R_WB at sample ``k``."""
@@ -141,9 +240,21 @@ class SpatialResult:
             "initial_momentum": float(np.linalg.norm(self.momentum[0])),
             "peak_torques": np.max(np.abs(self.torque), axis=0).tolist(),
             "peak_torque": float(np.max(np.abs(self.torque))),
+            "peak_commanded_torques": np.max(np.abs(self.commanded_torque), axis=0).tolist(),
+            "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
             "peak_shape_rates": np.max(np.abs(self.shape_rate), axis=0).tolist(),
+            "peak_motor_speeds": np.max(np.abs(self.motor_speed), axis=0).tolist(),
+            "peak_motor_speed": float(np.max(np.abs(self.motor_speed))),
+            "torque_limit": self.torque_limit,
+            "saturated": self.saturated,
+            "motor_envelope_exceeded": self.motor_envelope_exceeded,
+            "clipped": self.clipped,
+            "motor": None if self.motor is None else dataclasses.asdict(self.motor),
+            "gear_ratio": self.gear_ratio,
+            "reflected_inertia": 0.0 if self.motor is None else self.motor.reflected_inertia,
             "wall_time": self.wall_time,
         }
+        out["peak_currents"], out["energy"] = self._electrical()
         if self.target is not None:
             err = rotation_vector(self.target.T @ self.rotation(-1))
             out["final_attitude_error"] = float(np.linalg.norm(err))
@@ -154,6 +265,7 @@ class SpatialResult:
                 math.atan2(np.linalg.norm(np.cross(u0, u1)), float(u0 @ u1)))
             out["peak_hinge_rate"] = float(np.max(np.abs(self.shape_rate[:, 1])))
         out.update(self.info)
+        out["units"] = {k: v for k, v in SUMMARY_UNITS.items() if k in out}
         return out
 
 
@@ -164,13 +276,42 @@ def _check_positive(name, value, unit):
     return float(value)
 
 
+def _check_torque_limit(torque_limit):
+    if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
+        raise ParameterError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)",
+                             field="torque_limit")
+    return torque_limit
+
+
+def _check_motor(motor):
+    if motor is not None and not isinstance(motor, Motor):
+        raise ParameterError(f"motor: {motor!r} is not a drake_tail.model.actuator.Motor",
+                             field="motor")
+    return None if motor is None else motor.validate()
+
+
 def _run(builder, plant, model, controller_torque, *, t_final, set_state, simulator_config,
          meshcat, scene_graph, log_period, kind, params, target=None, info=None,
-         camera=None):
+         camera=None, torque_limit=None):
+    """Wire controller -> (MotorSystem, with ``model.motor``) -> plant, log the state, the request,
+    the applied torque, the momentum (and the motor's state), simulate to ``t_final`` [s] and
+    return the :class:`SpatialResult`."""
     monitor = builder.AddSystem(SpatialMomentumMonitor(model))
     builder.Connect(plant.get_state_output_port(), monitor.plant_state_input)
-    builder.Connect(controller_torque, plant.get_actuation_input_port())
+    torque = controller_torque
+    motor_log = None
+    if model.motor is not None:
+        motor_system = builder.AddSystem(MotorSystem(
+            model.motor, state_size=plant.num_multibody_states(),
+            rate_indices=model.actuated_rate_state_indices()))
+        motor_system.set_name("joint_motors")
+        builder.Connect(controller_torque, motor_system.torque_request_input)
+        builder.Connect(plant.get_state_output_port(), motor_system.plant_state_input)
+        torque = motor_system.torque_output
+        motor_log = LogVectorOutput(motor_system.motor_state_output, builder, log_period)
+    builder.Connect(torque, plant.get_actuation_input_port())
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
+    request_log = LogVectorOutput(controller_torque, builder, log_period)
     torque_log = LogVectorOutput(plant.get_net_actuation_output_port(), builder, log_period)
     momentum_log = LogVectorOutput(monitor.momentum_output, builder, log_period)
     visualizer = None
@@ -201,7 +342,10 @@ def _run(builder, plant, model, controller_torque, *, t_final, set_state, simula
         kind=kind, params=params, time=state_log.FindLog(root).sample_times().copy(),
         quaternion=states[:, :4], shape=states[:, qi], shape_rate=states[:, nq + vi],
         torque=torque_log.FindLog(root).data().T, momentum=momentum[:, :3], com=momentum[:, 3:],
-        target=target, info=info or {}, wall_time=wall)
+        target=target, info=info or {}, wall_time=wall,
+        commanded_torque=request_log.FindLog(root).data().T, torque_limit=torque_limit,
+        motor=model.motor,
+        motor_state=None if motor_log is None else motor_log.FindLog(root).data().T.copy())
 
 
 # the tail stays >= 2 deg away from the psi = +-90 deg singularity
@@ -228,7 +372,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
                   tilt_yaw: float = 0.0, phi_trajectory=None, settle_time: "float | None" = None,
                   torque_limit: "float | None" = None, simulator_config=None,
                   log_period: "float | None" = None, meshcat=None, target=None,
-                  kind: str = "cone") -> SpatialResult:
+                  kind: str = "cone", motor: "Motor | None" = None) -> SpatialResult:
     """Drive the tail around a cone ``cycles`` times starting at rest, zero momentum, body level.
 
     Args:
@@ -245,6 +389,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
             0 at rest); the net rotation depends on its path only.
         settle_time: simulated time after phi stops [s] (default 0.1 period).
         torque_limit: effort limit of both tail motors [N m] (None: unlimited).
+        motor: the motor and gearbox of both tail joints (module docstring; None: ideal).
         target: optional R_WB to report ``final_attitude_error`` against.
         meshcat: record the run into this Meshcat.
         kind: the label of the result (``"cone"``; ``"reorientation"`` when a plan is tracked).
@@ -254,6 +399,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
     """
     params = params or paper_spatial_tail()
     params.validate()
+    torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     if params.appendage != "tail2":
         raise ParameterError("appendage: cone loops need appendage 'tail2'")
     if not (math.isfinite(cone_angle) and 0 < cone_angle <= GIMBAL_LIMIT):
@@ -281,7 +427,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
     settle_time = 0.1 * period if settle_time is None else settle_time
     builder = DiagramBuilder()
     plant, model, scene_graph = make_spatial_plant(params, torque_limit=torque_limit,
-                                                   builder=builder)
+                                                   motor=motor, builder=builder)
     wn = 20.0 / period
     controller = _add_cone(builder, plant, model, loop, phi_trajectory=phi_trajectory,
                            kp=wn ** 2, kv=2 * wn)
@@ -292,6 +438,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
                 simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
                 log_period=log_period if log_period is not None else t_final / 500,
                 kind=kind, params=params, target=target, camera=DEFAULT_CAMERA,
+                torque_limit=torque_limit,
                 info={"cone_angle": cone_angle, "cycles": cycles, "period": period,
                       "tilt_pitch": tilt_pitch, "tilt_yaw": tilt_yaw})
 
@@ -316,7 +463,7 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
                            settle_time: "float | None" = None,
                            torque_limit: "float | None" = None, bandwidth: float = 10.0,
                            simulator_config=None, log_period: "float | None" = None,
-                           meshcat=None) -> SpatialResult:
+                           meshcat=None, motor: "Motor | None" = None) -> SpatialResult:
     """Rest-to-rest reorientation from level to ``target`` at zero momentum.
 
     Args:
@@ -327,16 +474,21 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
         cone_plan: tail2 only, the loops that reach ``target``
             (:func:`drake_tail.analysis.cone_planner.plan_cone_reorientation`).
         settle_time: simulated time after the plan [s] (default T / 4).
-        torque_limit: effort limit of every actuator [N m]; ``feasible`` in the summary says
-            whether the unlimited plan stays within it.
+        torque_limit: effort limit of every actuator [N m] (Drake clamps to it).
         bandwidth: wn T of the feedback (wheels3: kR = wn^2, kw = 2 wn).
+        motor: the motor and gearbox of every actuated joint (module docstring; None: ideal).
+            The wheel controller's model gets its reflected inertia.
 
     Returns:
         :class:`SpatialResult`; summary has ``final_attitude_error`` [rad], ``peak_torques``,
-        ``feasible`` (and for tail2 ``final_tail_direction_error``).
+        ``feasible`` (and for tail2 ``final_tail_direction_error``): the target reached within
+        :data:`FEASIBLE_ATTITUDE_ERROR` (the tail back at its start direction within it) and no
+        request clipped (``clipped``: beyond ``torque_limit`` or the motor's envelope), so the
+        run is the plan as asked, not a clipped one that happened to end close.
     """
     params = params or paper_spatial_wheels()
     params.validate()
+    torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     duration = _check_positive("duration", duration, "s")
     R_target = _target_rotation(target)
     settle_time = duration / 4 if settle_time is None else settle_time
@@ -349,13 +501,14 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
                                tilt_pitch=cone_plan.tilt_pitch, tilt_yaw=cone_plan.tilt_yaw,
                                settle_time=settle_time, torque_limit=torque_limit,
                                simulator_config=simulator_config, log_period=log_period,
-                               meshcat=meshcat, target=R_target, kind="reorientation")
+                               meshcat=meshcat, target=R_target, kind="reorientation",
+                               motor=motor)
     else:
         angle_axis = RotationMatrix(R_target).ToAngleAxis()
         angle, axis = angle_axis.angle(), np.asarray(angle_axis.axis())
         builder = DiagramBuilder()
         plant, model, scene_graph = make_spatial_plant(params, torque_limit=torque_limit,
-                                                       builder=builder)
+                                                       motor=motor, builder=builder)
         source = builder.AddSystem(TrajectorySource(quintic(0.0, angle, duration),
                                                     output_derivative_order=2))
         source.set_name("rotation_angle_plan")
@@ -364,7 +517,8 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
             state_size=plant.num_multibody_states(),
             wheel_velocity_indices=model.shape_velocity_indices(),
             num_positions=plant.num_positions(), locked_inertia=sk.wheels_locked_inertia(params),
-            Iw=params.Iw, axis=axis, kR=wn ** 2, kw=2 * wn))
+            Iw=params.Iw, axis=axis, kR=wn ** 2, kw=2 * wn,
+            reflected_inertia=model.reflected_inertia))
         builder.Connect(source.get_output_port(), controller.plan_input)
         builder.Connect(plant.get_state_output_port(), controller.plant_state_input)
         t_final = duration + settle_time
@@ -374,17 +528,14 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
                       scene_graph=scene_graph,
                       log_period=log_period if log_period is not None else t_final / 500,
                       kind="reorientation", params=params, target=R_target,
-                      camera=DEFAULT_CAMERA,
+                      camera=DEFAULT_CAMERA, torque_limit=torque_limit,
                       info={"rotation_angle": angle, "rotation_axis": axis.tolist(),
                             "duration": duration})
     summary = result.summary()
-    feasible = summary["final_attitude_error"] < 1e-4
-    if torque_limit is not None:
-        feasible = feasible and summary["peak_torque"] <= torque_limit * (1 + 1e-9)
+    feasible = summary["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR and not result.clipped
     if params.appendage == "tail2":
-        feasible = feasible and summary["final_tail_direction_error"] < 1e-4
+        feasible = feasible and summary["final_tail_direction_error"] < FEASIBLE_ATTITUDE_ERROR
     result.info["feasible"] = bool(feasible)
-    result.info["torque_limit"] = torque_limit
     return result
 
 
@@ -394,18 +545,26 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
                               duration: float = 0.2, q0: float = math.radians(90.0),
                               settle_time: "float | None" = None, bandwidth: float = 10.0,
                               torque_limit: "float | None" = None, simulator_config=None,
-                              log_period: "float | None" = None, meshcat=None) -> SpatialResult:
+                              log_period: "float | None" = None, meshcat=None,
+                              motor: "Motor | None" = None) -> SpatialResult:
     """The planar body-angle maneuver in 3D: a rest-to-rest quintic in body pitch (and yaw) in
     ``duration`` [s] from level, tail at rest at (psi, q) = (0, q0), by the
     :class:`~drake_tail.drake.spatial_systems.PitchYawController` (eq. 19 generalized; gains
     kp = wn^2, kv = 2 wn, wn = bandwidth / T as in the planar package).
 
+    Args:
+        torque_limit: effort limit of both tail joints [N m] (None: unlimited).
+        motor: the motor and gearbox of both tail joints (module docstring; None: ideal). The
+            controller evaluates the plant's mass matrix, which carries the reflected inertia.
+
     Returns:
         :class:`SpatialResult` with ``peak_torque``, ``peak_hinge_rate`` (tail_pitch),
-        ``final_attitude_error`` in its summary.
+        ``final_attitude_error`` and ``feasible`` (within :data:`FEASIBLE_ATTITUDE_ERROR` of the
+        target and not ``clipped``) in its summary.
     """
     params = params or paper_spatial_tail()
     params.validate()
+    torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     if params.appendage != "tail2":
         raise ParameterError("appendage: the pitch/yaw maneuver needs appendage 'tail2'")
     duration = _check_positive("duration", duration, "s")
@@ -415,7 +574,7 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
     settle_time = duration / 4 if settle_time is None else settle_time
     builder = DiagramBuilder()
     plant, model, scene_graph = make_spatial_plant(params, torque_limit=torque_limit,
-                                                   builder=builder)
+                                                   motor=motor, builder=builder)
     wn = bandwidth / duration
     controller = builder.AddSystem(PitchYawController(plant, kp=wn ** 2, kv=2 * wn))
     for value, port, name in ((pitch, controller.pitch_plan_input, "pitch_plan"),
@@ -427,9 +586,13 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
     builder.Connect(plant.get_state_output_port(), controller.plant_state_input)
     R_target = sk.rot_z(yaw) @ sk.rot_y(-pitch)
     t_final = duration + settle_time
-    return _run(builder, plant, model, controller.torque_output, t_final=t_final,
-                set_state=lambda ctx: model.set_state(ctx, shape=(0.0, q0)),
-                simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
-                log_period=log_period if log_period is not None else min(1e-3, t_final / 200),
-                kind="maneuver", params=params, target=R_target, camera=DEFAULT_CAMERA,
-                info={"pitch": pitch, "yaw": yaw, "duration": duration, "q0": q0})
+    result = _run(builder, plant, model, controller.torque_output, t_final=t_final,
+                  set_state=lambda ctx: model.set_state(ctx, shape=(0.0, q0)),
+                  simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
+                  log_period=log_period if log_period is not None else min(1e-3, t_final / 200),
+                  kind="maneuver", params=params, target=R_target, camera=DEFAULT_CAMERA,
+                  torque_limit=torque_limit,
+                  info={"pitch": pitch, "yaw": yaw, "duration": duration, "q0": q0})
+    error = result.summary()["final_attitude_error"]
+    result.info["feasible"] = bool(error < FEASIBLE_ATTITUDE_ERROR and not result.clipped)
+    return result

@@ -7,6 +7,13 @@ R_WB^T w_WB. Model-based systems evaluate the plant's mass matrix M and bias c (
 gravity) in a scratch plant Context that is overwritten from the ``plant_state`` input at every
 evaluation (it carries nothing from one evaluation to the next); gains and plan geometry live in
 the system's Context as numeric parameters.
+
+Geared motors: Drake's ``CalcMassMatrix`` includes each actuator's reflected inertia N^2 J_m
+(``drake:rotor_inertia`` x ``drake:gear_ratio``^2, on the joint's diagonal), so
+:class:`ShapeTrackingController` and :class:`PitchYawController`, which evaluate the plant's M,
+know it with nothing more to do; :class:`So3WheelController`'s written-out model takes it as
+``reflected_inertia``. The motor's envelope is :class:`drake_tail.drake.motor.MotorSystem`
+between these controllers and the plant.
 """
 
 import numpy as np
@@ -138,18 +145,24 @@ class So3WheelController(LeafSystem):
     Errors e_R = vee(R_d^T R - R^T R_d) / 2, e_w = omega - R^T R_d omega_d; commanded body
     acceleration omegadot = -kR e_R - kw e_w - [omega]x R^T R_d omega_d + R^T R_d alpha_d.
     Body + wheels (zero or any momentum H_B = I_lock omega + Iw w, w the wheel rates):
-    I_lock omegadot + Iw wdot + omega x H_B = 0 and Iw (omegadot + wdot) = tau give
+    I_lock omegadot + Iw wdot + omega x H_B = 0 and, with a geared motor's reflected inertia
+    Jr = N^2 J_m on each wheel joint (Drake's rotor model: Jr on the joint's diagonal of M only),
+    Iw (omegadot + wdot) + Jr wdot = tau give
 
-        tau = -(I_lock - Iw 1) omegadot - omega x H_B.
+        tau = -(I_lock - Iw 1) omegadot - omega x H_B - (Jr / Iw) (I_lock omegadot + omega x H_B)
+
+    (Jr = 0: the ideal actuator). This model is written out, not the plant's mass matrix, so it
+    must be given Jr (``reflected_inertia``); the rotor adds nothing to H_B.
 
     Ports: ``plant_state``, ``plan`` (in: [theta, thetadot, thetaddot], e.g. a TrajectorySource of
     :func:`drake_tail.model.trajectories.quintic`), ``wheel_torque`` (out, [N m], wheels x, y, z).
     Numeric parameters: 0 [kR, kw]; 1 the axis k (unit, world); 2 R_0 as [qw, qx, qy, qz];
-    3 the model [I_lock (row-major 9), Iw].
+    3 the model [I_lock (row-major 9), Iw, Jr].
     """
 
     def __init__(self, *, state_size: int, wheel_velocity_indices, num_positions: int,
-                 locked_inertia, Iw: float, axis, R0=None, kR: float, kw: float):
+                 locked_inertia, Iw: float, axis, R0=None, kR: float, kw: float,
+                 reflected_inertia: float = 0.0):
         super().__init__()
         self.set_name("so3_wheel_controller")
         self._wv = num_positions + np.asarray(wheel_velocity_indices, dtype=int)
@@ -164,7 +177,8 @@ class So3WheelController(LeafSystem):
         self.start_index = self.DeclareNumericParameter(
             BasicVector([q0.w(), q0.x(), q0.y(), q0.z()]))
         self.model_index = self.DeclareNumericParameter(
-            BasicVector(np.concatenate([np.asarray(locked_inertia, float).ravel(), [Iw]])))
+            BasicVector(np.concatenate([np.asarray(locked_inertia, float).ravel(),
+                                        [Iw, reflected_inertia]])))
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
         self.plan_input = self.DeclareVectorInputPort("plan", 3)
         self.torque_output = self.DeclareVectorOutputPort("wheel_torque", 3, self.CalcTorque)
@@ -193,7 +207,7 @@ class So3WheelController(LeafSystem):
         w = x[self._wv]
         kR, kw = context.get_numeric_parameter(self.gains_index).value()
         model = context.get_numeric_parameter(self.model_index).value()
-        I_lock, Iw = model[:9].reshape(3, 3), model[9]
+        I_lock, Iw, Jr = model[:9].reshape(3, 3), model[9], model[10]
         Rd, omega_d, alpha_d = self._desired(context)
         E = Rd.T @ R
         e_R = 0.5 * np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
@@ -202,7 +216,8 @@ class So3WheelController(LeafSystem):
         e_w = omega - omega_d_body
         omegadot = (-kR * e_R - kw * e_w - np.cross(omega, omega_d_body) + Rt_Rd @ alpha_d)
         H = I_lock @ omega + Iw * w
-        output.SetFromVector(-(I_lock - Iw * np.eye(3)) @ omegadot - np.cross(omega, H))
+        body = I_lock @ omegadot + np.cross(omega, H)  # = -Iw wdot
+        output.SetFromVector(Iw * omegadot - (1.0 + Jr / Iw) * body)
 
 
 def desired_pitch_yaw(pitch, pitchdot, pitchddot, yaw, yawdot, yawddot):

@@ -26,9 +26,14 @@ from dataclasses import dataclass, field
 
 from drake_tail.model.params import ParameterError, TemplateParams, check_number
 
-__all__ = ["APPENDAGES_3D", "SpatialParams", "paper_spatial_tail", "paper_spatial_wheels"]
+__all__ = ["APPENDAGES_3D", "ROLL_TO_PITCH", "YAW_TO_PITCH", "SpatialParams",
+           "paper_spatial_tail", "paper_spatial_wheels", "spatial_from_planar"]
 
 APPENDAGES_3D = ("tail2", "wheels3")
+#: Ix / Iy and Iz / Iy of the default body (0.5 / 2.0, 2.2 / 2.0): the shape a planar design's
+#: body (pitch inertia I0 only) is given in 3D unless Ix, Iz are set.
+ROLL_TO_PITCH = 0.25
+YAW_TO_PITCH = 1.1
 
 
 @dataclass
@@ -142,3 +147,29 @@ def paper_spatial_wheels(**changes) -> SpatialParams:
     """The paper's body with three reaction wheels at its CoM (Iw = 0.01 kg m^2, mw = 1 kg:
     a 1 kg disc of radius ~0.14 m)."""
     return SpatialParams(appendage="wheels3", **changes)
+
+
+def spatial_from_planar(planar: TemplateParams, appendage: str = "tail2",
+                        **changes) -> SpatialParams:
+    """The spatial template of a planar design (e.g. a robot file's,
+    :meth:`drake_tail.model.robot.Robot.params`), then ``changes`` applied.
+
+    The body: m0, and Iy = I0; the planar design has no roll and yaw inertias, so Ix and Iz keep
+    the default body's proportions, Ix = :data:`ROLL_TO_PITCH` I0 and Iz = :data:`YAW_TO_PITCH`
+    I0 (a body about four times longer than wide; a 0.35 kg m^2 pitch inertia with the defaults'
+    absolute 0.5 / 2.2 kg m^2 would break the triangle inequality). A planar *tail* on ``tail2``
+    gives its m1, l, I1 and r; any other pairing (a planar wheel on ``tail2``, a planar tail or
+    wheel on ``wheels3``) keeps only the body, and the appendage is the default one.
+
+    Raises:
+        ParameterError: ``appendage`` unknown, or the result invalid (naming the field).
+    """
+    if appendage not in APPENDAGES_3D:
+        raise ParameterError(f"appendage: unknown appendage {appendage!r}; accepted: "
+                             "'tail2' or 'wheels3'", field="appendage")
+    values = {"m0": planar.m0, "Iy": planar.I0, "Ix": ROLL_TO_PITCH * planar.I0,
+              "Iz": YAW_TO_PITCH * planar.I0}
+    if appendage == "tail2" and planar.appendage == "tail":
+        values.update(m1=planar.m1, l=planar.l, I1=planar.I1, r=planar.r)
+    values.update(changes)
+    return SpatialParams(appendage=appendage, **values)

@@ -23,8 +23,9 @@ DEFAULT_TARGET = (math.radians(20.0), 0.0, 0.0)  # a 20 deg roll [rad]
 def record_cone(path, *, params=None, cone_angle: float = math.radians(45.0),
                 cycles: float = 2.0, period: float = 1.0, meshcat=None, **kwargs):
     """Simulate a cone loop (:func:`~drake_tail.drake.spatial_sim.simulate_cone`) into Meshcat and
-    write the replay to ``path`` (HTML). Raises :class:`MeshcatUnavailable` if Meshcat cannot
-    start.
+    write the replay to ``path`` (HTML). ``kwargs`` go to the simulation (e.g. ``motor``,
+    ``torque_limit``: the user's actuator at both tail joints). Raises
+    :class:`MeshcatUnavailable` if Meshcat cannot start.
 
     Returns:
         ``(Path, SpatialResult)``.
@@ -39,7 +40,8 @@ def record_reorientation(path, *, params=None, target=DEFAULT_TARGET,
                          duration: float = 1.0, meshcat=None, **kwargs):
     """Simulate a reorientation into Meshcat and write the replay to ``path``: ``wheels3``
     (default) by :func:`~drake_tail.drake.spatial_sim.simulate_reorientation`, ``tail2`` by
-    planned cone loops (:func:`~drake_tail.analysis.cone_planner.reorient_with_tail`).
+    planned cone loops (:func:`~drake_tail.analysis.cone_planner.reorient_with_tail`);
+    ``kwargs`` (e.g. ``motor``, ``torque_limit``) go to the simulation.
 
     Returns:
         ``(Path, SpatialResult)``.

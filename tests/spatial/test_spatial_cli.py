@@ -3,7 +3,9 @@ bad flags exit 2 naming the flag."""
 
 import json
 import math
+from importlib.resources import files
 
+import numpy as np
 import pytest
 
 from drake_tail.cli import main
@@ -73,3 +75,88 @@ def test_bad_flags_exit_2_naming_the_flag(capsys, argv, flag):
         code = exit_.code
     assert code == 2
     assert flag in capsys.readouterr().err
+
+
+ROBOTS = files("drake_tail.data").joinpath("robots")
+GEARED = str(ROBOTS.joinpath("geared_tail.yaml"))
+ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "saturated",
+                 "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_motor_speeds",
+                 "gear_ratio", "reflected_inertia", "torque_limit", "motor")
+
+
+@pytest.mark.parametrize("argv, joints", [
+    (["cone", "--period", "1"], 2),
+    (["maneuver"], 2),
+    (["reorient", "--appendage", "wheels3"], 3),
+    (["reorient", "--appendage", "tail2", "--rpy-deg", "10,0,0"], 2),
+])
+def test_robot_file_on_every_subcommand(capsys, argv, joints):
+    """geared_tail.yaml: the 12 kg body (Iy = I0 = 0.35, Ix and Iz in the default proportions),
+    the tail on tail2, its 15:1 motor at every joint (reflected inertia 15^2 x 1e-5)."""
+    data = run_json(capsys, *argv, "--robot", GEARED)
+    for key in ACTUATOR_KEYS:
+        assert key in data, key
+        assert isinstance(data[key], bool) or key in data["units"], key  # flags have no unit
+    assert data["robot"] == GEARED
+    assert data["gear_ratio"] == 15.0
+    assert data["reflected_inertia"] == pytest.approx(15 ** 2 * 1e-5, rel=1e-12)
+    assert data["motor"]["stall_torque"] == 1.0 and data["motor"]["free_speed"] == 600.0
+    assert data["parameters"]["m0"] == 12.0 and data["parameters"]["Iy"] == 0.35
+    assert data["parameters"]["Ix"] == pytest.approx(0.0875, rel=1e-12)
+    if data["parameters"]["appendage"] == "tail2":
+        assert (data["parameters"]["m1"], data["parameters"]["r"]) == (0.13, 0.3)
+    else:  # a tail file on wheels3: its body and motor only
+        assert data["parameters"]["Iw"] == 0.01
+    assert len(data["peak_commanded_torques"]) == len(data["peak_torques"]) == joints
+    np.testing.assert_allclose(data["peak_motor_speeds"],
+                               15.0 * np.array(data["peak_shape_rates"]), rtol=1e-12)
+    assert data["clipped"] is False and data["peak_torques"] == data["peak_commanded_torques"]
+    if "feasible" in data:
+        assert data["feasible"] is True
+
+
+def test_flags_override_the_robot_file(capsys):
+    data = run_json(capsys, "maneuver", "--robot", GEARED, "--gear-ratio", "10", "--m0", "20",
+                    "--Ix", "0.1")
+    assert data["gear_ratio"] == 10.0
+    assert data["reflected_inertia"] == pytest.approx(1e-3, rel=1e-12)
+    assert (data["parameters"]["m0"], data["parameters"]["Ix"]) == (20.0, 0.1)
+    # motor flags alone (no file) make a motor on the default design
+    data = run_json(capsys, "maneuver", "--gear-ratio", "20", "--motor-stall-torque", "5",
+                    "--motor-free-speed", "2000")
+    assert data["robot"] is None and data["parameters"]["m0"] == 40.0
+    assert data["gear_ratio"] == 20.0 and data["motor"]["stall_torque"] == 5.0
+
+
+def test_clipped_maneuver_says_so(capsys):
+    """A 20 deg pitch with geared_tail.yaml asks 27 N m of a 15 N m motor line: the summary and
+    the table say it was clipped and the maneuver is not feasible."""
+    data = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "20")
+    assert data["motor_envelope_exceeded"] is True and data["clipped"] is True
+    assert data["feasible"] is False and data["saturated"] is False
+    assert data["peak_commanded_torques"][1] > data["peak_torques"][1]
+    assert main(["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "20",
+                 "--torque-limit", "12"]) == 0
+    out = capsys.readouterr().out
+    assert "MOTOR ENVELOPE EXCEEDED" in out and "TORQUE LIMIT HIT" in out
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["cone", "--robot", GEARED, "--gear-ratio", "0"], "--gear-ratio"),
+    (["maneuver", "--robot", GEARED, "--rotor-inertia", "-1"], "--rotor-inertia"),
+    (["reorient", "--robot", GEARED, "--motor-stall-torque", "0"], "--motor-stall-torque"),
+    (["cone", "--robot", GEARED, "--motor-free-speed", "nan"], "--motor-free-speed"),
+    (["maneuver", "--gear-ratio", "5", "--motor-stall-torque", "1"], "--motor-free-speed"),
+    (["maneuver", "--robot", "/nonexistent/robot.yaml"], "--robot"),
+    (["cone", "--enforce-hinge-range"], "--enforce-hinge-range"),
+    (["maneuver", "--torque-limit", "0"], "--torque-limit"),
+    (["cone", "--robot", GEARED, "--Iz", "9"], "--Iz"),
+])
+def test_bad_actuator_flags_exit_2_and_write_nothing(capsys, tmp_path, argv, flag):
+    html = tmp_path / "replay.html"
+    assert main(["spatial", *argv, "--html", str(html)]) == 2
+    err = capsys.readouterr().err
+    assert flag in err
+    # the accepted range (or what is missing / unreadable) is said
+    assert any(word in err for word in ("accepted", "finite", "cannot read", "needs"))
+    assert not html.exists() and list(tmp_path.iterdir()) == []
