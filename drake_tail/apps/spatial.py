@@ -12,7 +12,8 @@ and the optional 3D Meshcat replay, written atomically once the simulation has s
 Each takes the user's actuator: ``motor`` (one :class:`~drake_tail.model.actuator.Motor` at every
 actuated joint: gearbox and rotor in the plant, its envelope before it) and ``torque_limit`` (the
 effort limit of every actuator [N m]); the summary says whether a request was clipped
-(``saturated``, ``motor_envelope_exceeded``, ``clipped``).
+(``saturated``, ``motor_envelope_exceeded``, ``clipped``). With a 2-DOF tail, ``hinge`` (the
+robot's hinge range) is checked on the tail's pitch joint (``hinge_range_exceeded``).
 """
 
 
@@ -24,6 +25,7 @@ from drake_tail.drake.spatial_sim import (
     simulate_spatial_maneuver,
 )
 from drake_tail.model.actuator import Motor
+from drake_tail.model.robot import HingeRange
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.viz.replay import write_static_html
 
@@ -39,7 +41,7 @@ def _finish(summary: dict, meshcat, html) -> dict:
 
 def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period: float,
              motor: "Motor | None" = None, torque_limit: "float | None" = None,
-             html=None) -> dict:
+             hinge: "HingeRange | None" = None, html=None) -> dict:
     """Tail loops around a cone of half-angle ``cone_angle`` [rad], ``cycles`` times of
     ``period`` [s] each, from rest at zero momentum, with ``motor`` at both tail joints and the
     effort limit ``torque_limit`` [N m] (None: ideal, unlimited).
@@ -50,13 +52,14 @@ def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period:
     """
     meshcat = start_replay(html)
     result = simulate_cone(params=params, cone_angle=cone_angle, cycles=cycles, period=period,
-                           motor=motor, torque_limit=torque_limit, meshcat=meshcat)
+                           motor=motor, torque_limit=torque_limit, hinge=hinge,
+                           meshcat=meshcat)
     return _finish(result.summary(), meshcat, html)
 
 
 def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float, q0: float,
                          motor: "Motor | None" = None, torque_limit: "float | None" = None,
-                         html=None) -> dict:
+                         hinge: "HingeRange | None" = None, html=None) -> dict:
     """A rest-to-rest body pitch change ``pitch`` [rad] in ``duration`` [s] from the tail pitch
     angle ``q0`` [rad] (eq. 19 on the 3D plant), with ``motor`` at both tail joints and the
     effort limit ``torque_limit`` [N m].
@@ -66,13 +69,14 @@ def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float
     """
     meshcat = start_replay(html)
     result = simulate_spatial_maneuver(params=params, pitch=pitch, duration=duration, q0=q0,
-                                       motor=motor, torque_limit=torque_limit, meshcat=meshcat)
+                                       motor=motor, torque_limit=torque_limit, hinge=hinge,
+                                       meshcat=meshcat)
     return _finish(result.summary(), meshcat, html)
 
 
 def run_reorientation(*, params: SpatialParams, target, duration: float,
                       torque_limit: "float | None" = None, motor: "Motor | None" = None,
-                      html=None) -> dict:
+                      hinge: "HingeRange | None" = None, html=None) -> dict:
     """Reorient the body from level to ``target`` (roll, pitch, yaw [rad]) at zero momentum in
     ``duration`` [s]: three wheels by the SO(3) controller, a 2-DOF tail by planned cone loops;
     ``motor`` at every actuated joint, effort limit ``torque_limit`` [N m].
@@ -87,7 +91,7 @@ def run_reorientation(*, params: SpatialParams, target, duration: float,
                                         torque_limit=torque_limit, motor=motor, meshcat=meshcat)
     else:
         plan, result = reorient_with_tail(params=params, target=target, duration=duration,
-                                          torque_limit=torque_limit, motor=motor,
+                                          torque_limit=torque_limit, motor=motor, hinge=hinge,
                                           meshcat=meshcat)
     out = _finish(result.summary(), meshcat, html)
     out["plan"] = None if plan is None else plan.as_dict()

@@ -18,7 +18,8 @@ of :func:`~drake_tail.cli.common.add_robot_flags` (``--gear-ratio --rotor-inerti
 the spatial template by :func:`~drake_tail.model.spatial_params.spatial_from_planar` (body m0,
 I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file's m1, l, I1, r
 for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
-override the file. Its hinge stops are not used in 3D (``--enforce-hinge-range`` is refused).
+override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
+(``hinge_range_exceeded``), not enforced (``--enforce-hinge-range`` is refused).
 """
 
 import argparse
@@ -38,6 +39,7 @@ from drake_tail.cli.common import (
 from drake_tail.drake.spatial_sim import SUMMARY_UNITS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import ParameterError
+from drake_tail.model.robot import HingeRange
 from drake_tail.model.spatial_params import (
     ROLL_TO_PITCH,
     YAW_TO_PITCH,
@@ -61,7 +63,9 @@ _UNITS = {**SUMMARY_UNITS, "parameters": "SI (kg, m, kg m^2)",
 #: every limit hit, motor speeds, the gearbox).
 _ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "torque_limit", "saturated",
                   "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_motor_speeds",
-                  "gear_ratio", "reflected_inertia", "peak_currents", "energy", "motor")
+                  "gear_ratio", "reflected_inertia", "peak_currents", "energy", "motor",
+                  "hinge_angle_min", "hinge_angle_max", "q_min", "q_max",
+                  "hinge_range_exceeded")
 
 _ROBOT_EPILOG = (
     f"--robot FILE.yaml (a planar robot file, drake_tail/data/robots/*.yaml): its body gives m0 "
@@ -69,8 +73,9 @@ _ROBOT_EPILOG = (
     "body's proportions) unless --Ix / --Iz are given; a tail file gives tail2 its m1, l, I1, r; "
     "a wheel file on tail2, or any file on wheels3, gives only its body and motor (the appendage "
     "keeps its defaults). Its motor drives every actuated joint (both tail joints, each wheel): "
-    "gearbox and rotor inertia in the plant, requests clipped to the motor's envelope. Its "
-    "hinge stops are not used in 3D. Design and motor flags override the file.")
+    "gearbox and rotor inertia in the plant, requests clipped to the motor's envelope. A tail "
+    "file's hinge range is checked on tail2's pitch joint (hinge_range_exceeded), not enforced. "
+    "Design and motor flags override the file.")
 
 
 def parse_rpy(text: str):
@@ -203,6 +208,15 @@ def _robot(args):
     return (robot if args.robot is not None else None), motor
 
 
+def _hinge(robot, appendage):
+    """The robot file's hinge range for tail2's pitch joint (checked, not enforced), or None (no
+    file, a wheel file, or wheels3)."""
+    if robot is None or appendage != "tail2" or robot.appendage.type != "tail":
+        return None
+    hinge = robot.hinge_range()
+    return HingeRange(q_min=hinge.q_min, q_max=hinge.q_max) if hinge.limited else None
+
+
 def _params(args, appendage, robot=None):
     """The design: the robot file's mapped onto ``appendage``
     (:func:`~drake_tail.model.spatial_params.spatial_from_planar`) or the defaults, with every
@@ -258,6 +272,10 @@ def _print(args, title, fields, params, outputs, extra=None):
         print("MOTOR ENVELOPE EXCEEDED: the torque asked for was clipped to the motor's line")
     if fields.get("saturated"):
         print(f"TORQUE LIMIT HIT: the torque asked for was clamped to {args.torque_limit:g} N m")
+    if fields.get("hinge_range_exceeded"):
+        print(f"HINGE RANGE EXCEEDED: the tail's pitch joint went "
+              f"{math.degrees(fields['hinge_angle_min']):.4g} .. "
+              f"{math.degrees(fields['hinge_angle_max']):.4g} deg")
     if outputs["html"] is not None:
         print(f"wrote {outputs['html']}")
     return 0
@@ -284,7 +302,8 @@ def run_cone(args) -> int:
     try:
         s = jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
                           cycles=args.cycles, period=args.period, motor=motor,
-                          torque_limit=args.torque_limit, html=html)
+                          torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
+                          html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
     fields = _fields(s, ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
@@ -307,7 +326,8 @@ def run_maneuver(args) -> int:
     try:
         s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
                                       duration=args.duration, q0=math.radians(args.q0_deg),
-                                      motor=motor, torque_limit=args.torque_limit, html=html)
+                                      motor=motor, torque_limit=args.torque_limit,
+                                      hinge=_hinge(robot, "tail2"), html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
     except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
@@ -334,7 +354,8 @@ def run_reorient(args) -> int:
     html = _html_path(args)
     try:
         s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
-                                   torque_limit=args.torque_limit, motor=motor, html=html)
+                                   torque_limit=args.torque_limit, motor=motor,
+                                   hinge=_hinge(robot, args.appendage), html=html)
     except ParameterError as err:
         raise _simulation_error(err) from None
     except PlanningError as err:  # nothing to plan

@@ -80,7 +80,7 @@ from drake_tail.drake.flight_scenario import (
     DEFAULT_RATE_TOLERANCE,
     FlightScenario,
 )
-from drake_tail.drake.maneuver import HINGE_RANGE_TOL, collect_result, plan_maneuver
+from drake_tail.drake.maneuver import collect_result, plan_maneuver
 from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electrical_energy
 from drake_tail.drake.sensing import Measurement, initialize_measurement
 from drake_tail.model.actuator import exceeds_envelope
@@ -91,7 +91,7 @@ from drake_tail.model.flight_phase import (
     flight_time,
 )
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import Robot
+from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
 __all__ = ["FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "flight_measurement",
            "simulate_flight"]

@@ -15,7 +15,7 @@ rotor are in the plant (reflected inertia N^2 J_m, also in the controllers' mode
 ``Jr``) and its envelope is a :class:`~drake_tail.drake.motor.MotorSystem` before the plant; the
 summary reports whether the request ever left the envelope (``motor_envelope_exceeded``: the
 applied torque was clipped) and whether the hinge left its range (``hinge_range_exceeded``, with
-:data:`HINGE_RANGE_TOL`), enforced as a joint limit or not.
+:data:`~drake_tail.model.robot.HINGE_RANGE_TOL`), enforced as a joint limit or not.
 """
 
 import dataclasses
@@ -46,15 +46,11 @@ from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electric
 from drake_tail.drake.plant import params_with_motor
 from drake_tail.model.actuator import Motor, exceeds_envelope
 from drake_tail.model.params import TemplateParams, paper_tail
-from drake_tail.model.robot import HingeRange, Robot
+from drake_tail.model.robot import HINGE_RANGE_TOL, HingeRange, Robot
 from drake_tail.model.trajectories import quintic
 
-__all__ = ["HINGE_RANGE_TOL", "SUMMARY_UNITS", "ManeuverPlan", "plan_maneuver", "ManeuverResult",
+__all__ = ["SUMMARY_UNITS", "ManeuverPlan", "plan_maneuver", "ManeuverResult",
            "collect_result", "run_plan", "resolve_robot", "maneuver_simulator_config", "simulate"]
-
-#: Slack [rad] of the hinge-range check (an enforced stop is a stiff constraint, not a rigid one:
-#: the discrete plant lets the hinge pass its limit by well under this).
-HINGE_RANGE_TOL = 1e-3
 
 #: The units of :meth:`ManeuverResult.summary`'s numeric fields (the ``units`` block of
 #: ``--json``).
@@ -222,13 +218,15 @@ class ManeuverResult:
 
     @property
     def hinge_range_exceeded(self) -> bool:
-        """The hinge left its range by more than :data:`HINGE_RANGE_TOL` [rad]."""
+        """The hinge left its range by more than
+        :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` [rad]."""
         return not bool(np.all(self.hinge.contains(self.q, tol=HINGE_RANGE_TOL)))
 
     @property
     def hinge_stop_hit(self) -> bool:
-        """An enforced hinge stop was reached (the hinge came within :data:`HINGE_RANGE_TOL`
-        [rad] of a limit of an enforced range): the motion asked for went past it."""
+        """An enforced hinge stop was reached (the hinge came within
+        :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` [rad] of a limit of an enforced range):
+        the motion asked for went past it."""
         h = self.hinge
         if not (h.enforce and h.limited):
             return False

@@ -56,6 +56,7 @@ from drake_tail.drake.spatial_systems import (
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor, exceeds_envelope
 from drake_tail.model.params import ParameterError
+from drake_tail.model.robot import HINGE_RANGE_TOL, HingeRange
 from drake_tail.model.spatial_params import SpatialParams, paper_spatial_tail, paper_spatial_wheels
 from drake_tail.model.trajectories import quintic
 
@@ -90,7 +91,8 @@ SUMMARY_UNITS = {
     "wall_time": "s", "cone_angle": "rad", "period": "s", "duration": "s", "pitch": "rad",
     "yaw": "rad", "q0": "rad", "tilt_pitch": "rad", "tilt_yaw": "rad", "rotation_angle": "rad",
     "torque_limit": "N m", "cycles": "loops", "gear_ratio": "1",
-    "reflected_inertia": "kg m^2 (per joint)",
+    "reflected_inertia": "kg m^2 (per joint)", "hinge_angle_min": "rad (tail pitch joint)",
+    "hinge_angle_max": "rad (tail pitch joint)", "q_min": "rad", "q_max": "rad",
     "motor": "SI at the motor shaft (N m, rad/s, kg m^2, N m/A, ohm, V, A)",
 }
 
@@ -165,6 +167,16 @@ class SpatialResult:
     torque_limit: "float | None" = None
     motor: "Motor | None" = None
     motor_state: "np.ndarray | None" = None
+    hinge: "HingeRange | None" = None
+
+    @property
+    def hinge_range_exceeded(self) -> bool:
+        """tail2: the tail's pitch joint (the planar hinge angle q) left :attr:`hinge`, the
+        robot's hinge range, by more than :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` [rad]
+        (checked, not enforced: the plant has no stops); False without a range."""
+        if self.hinge is None or self.params.appendage != "tail2":
+            return False
+        return not bool(np.all(self.hinge.contains(self.shape[:, 1], tol=HINGE_RANGE_TOL)))
 
     @property
     def gear_ratio(self) -> float:
@@ -264,6 +276,12 @@ class SpatialResult:
             out["final_tail_direction_error"] = float(
                 math.atan2(np.linalg.norm(np.cross(u0, u1)), float(u0 @ u1)))
             out["peak_hinge_rate"] = float(np.max(np.abs(self.shape_rate[:, 1])))
+            hinge = self.hinge or HingeRange()
+            out.update(hinge_angle_min=float(np.min(self.shape[:, 1])),
+                       hinge_angle_max=float(np.max(self.shape[:, 1])),
+                       q_min=hinge.q_min if math.isfinite(hinge.q_min) else None,
+                       q_max=hinge.q_max if math.isfinite(hinge.q_max) else None,
+                       hinge_range_exceeded=self.hinge_range_exceeded)
         out.update(self.info)
         out["units"] = {k: v for k, v in SUMMARY_UNITS.items() if k in out}
         return out
@@ -281,6 +299,21 @@ def _check_torque_limit(torque_limit):
         raise ParameterError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)",
                              field="torque_limit")
     return torque_limit
+
+
+def _check_hinge(hinge, params):
+    if hinge is None:
+        return None
+    if not isinstance(hinge, HingeRange):
+        raise ParameterError(f"hinge: {hinge!r} is not a drake_tail.model.robot.HingeRange",
+                             field="hinge")
+    if params.appendage != "tail2":
+        raise ParameterError("hinge: the wheels turn freely (a hinge range is the tail's)",
+                             field="hinge")
+    if hinge.enforce:
+        raise ParameterError("hinge.enforce: the spatial plant has no hinge stops; the range is "
+                             "checked and reported, not enforced", field="hinge")
+    return hinge
 
 
 def _check_motor(motor):
@@ -372,7 +405,8 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
                   tilt_yaw: float = 0.0, phi_trajectory=None, settle_time: "float | None" = None,
                   torque_limit: "float | None" = None, simulator_config=None,
                   log_period: "float | None" = None, meshcat=None, target=None,
-                  kind: str = "cone", motor: "Motor | None" = None) -> SpatialResult:
+                  kind: str = "cone", motor: "Motor | None" = None,
+                  hinge: "HingeRange | None" = None) -> SpatialResult:
     """Drive the tail around a cone ``cycles`` times starting at rest, zero momentum, body level.
 
     Args:
@@ -390,6 +424,8 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
         settle_time: simulated time after phi stops [s] (default 0.1 period).
         torque_limit: effort limit of both tail motors [N m] (None: unlimited).
         motor: the motor and gearbox of both tail joints (module docstring; None: ideal).
+        hinge: the robot's hinge range for the tail's pitch joint, checked and reported
+            (``hinge_range_exceeded``), not enforced (None: unlimited).
         target: optional R_WB to report ``final_attitude_error`` against.
         meshcat: record the run into this Meshcat.
         kind: the label of the result (``"cone"``; ``"reorientation"`` when a plan is tracked).
@@ -402,6 +438,7 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
     torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     if params.appendage != "tail2":
         raise ParameterError("appendage: cone loops need appendage 'tail2'")
+    hinge = _check_hinge(hinge, params)
     if not (math.isfinite(cone_angle) and 0 < cone_angle <= GIMBAL_LIMIT):
         raise ParameterError(f"cone_angle = {cone_angle}: accepted range 0 < a <= "
                              f"{GIMBAL_LIMIT:.4f} rad (88 deg)")
@@ -433,14 +470,16 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
                            kp=wn ** 2, kv=2 * wn)
     start = loop.start_shape()
     t_final = t_move + settle_time
-    return _run(builder, plant, model, controller.torque_output, t_final=t_final,
-                set_state=lambda ctx: model.set_state(ctx, shape=start),
-                simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
-                log_period=log_period if log_period is not None else t_final / 500,
-                kind=kind, params=params, target=target, camera=DEFAULT_CAMERA,
-                torque_limit=torque_limit,
-                info={"cone_angle": cone_angle, "cycles": cycles, "period": period,
-                      "tilt_pitch": tilt_pitch, "tilt_yaw": tilt_yaw})
+    result = _run(builder, plant, model, controller.torque_output, t_final=t_final,
+                  set_state=lambda ctx: model.set_state(ctx, shape=start),
+                  simulator_config=simulator_config, meshcat=meshcat, scene_graph=scene_graph,
+                  log_period=log_period if log_period is not None else t_final / 500,
+                  kind=kind, params=params, target=target, camera=DEFAULT_CAMERA,
+                  torque_limit=torque_limit,
+                  info={"cone_angle": cone_angle, "cycles": cycles, "period": period,
+                        "tilt_pitch": tilt_pitch, "tilt_yaw": tilt_yaw})
+    result.hinge = hinge
+    return result
 
 
 # ----------------------------------------------------------------------------- reorientation
@@ -463,7 +502,8 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
                            settle_time: "float | None" = None,
                            torque_limit: "float | None" = None, bandwidth: float = 10.0,
                            simulator_config=None, log_period: "float | None" = None,
-                           meshcat=None, motor: "Motor | None" = None) -> SpatialResult:
+                           meshcat=None, motor: "Motor | None" = None,
+                           hinge: "HingeRange | None" = None) -> SpatialResult:
     """Rest-to-rest reorientation from level to ``target`` at zero momentum.
 
     Args:
@@ -478,17 +518,21 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
         bandwidth: wn T of the feedback (wheels3: kR = wn^2, kw = 2 wn).
         motor: the motor and gearbox of every actuated joint (module docstring; None: ideal).
             The wheel controller's model gets its reflected inertia.
+        hinge: tail2 only: the robot's hinge range for the tail's pitch joint, checked and
+            reported, not enforced (None: unlimited).
 
     Returns:
         :class:`SpatialResult`; summary has ``final_attitude_error`` [rad], ``peak_torques``,
         ``feasible`` (and for tail2 ``final_tail_direction_error``): the target reached within
         :data:`FEASIBLE_ATTITUDE_ERROR` (the tail back at its start direction within it) and no
-        request clipped (``clipped``: beyond ``torque_limit`` or the motor's envelope), so the
-        run is the plan as asked, not a clipped one that happened to end close.
+        request clipped (``clipped``: beyond ``torque_limit`` or the motor's envelope) and the
+        hinge in its range, so the run is the plan as asked, not a clipped one that happened to
+        end close.
     """
     params = params or paper_spatial_wheels()
     params.validate()
     torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
+    hinge = _check_hinge(hinge, params)
     duration = _check_positive("duration", duration, "s")
     R_target = _target_rotation(target)
     settle_time = duration / 4 if settle_time is None else settle_time
@@ -502,7 +546,7 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
                                settle_time=settle_time, torque_limit=torque_limit,
                                simulator_config=simulator_config, log_period=log_period,
                                meshcat=meshcat, target=R_target, kind="reorientation",
-                               motor=motor)
+                               motor=motor, hinge=hinge)
     else:
         angle_axis = RotationMatrix(R_target).ToAngleAxis()
         angle, axis = angle_axis.angle(), np.asarray(angle_axis.axis())
@@ -532,7 +576,8 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
                       info={"rotation_angle": angle, "rotation_axis": axis.tolist(),
                             "duration": duration})
     summary = result.summary()
-    feasible = summary["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR and not result.clipped
+    feasible = (summary["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR
+                and not (result.clipped or result.hinge_range_exceeded))
     if params.appendage == "tail2":
         feasible = feasible and summary["final_tail_direction_error"] < FEASIBLE_ATTITUDE_ERROR
     result.info["feasible"] = bool(feasible)
@@ -546,7 +591,8 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
                               settle_time: "float | None" = None, bandwidth: float = 10.0,
                               torque_limit: "float | None" = None, simulator_config=None,
                               log_period: "float | None" = None, meshcat=None,
-                              motor: "Motor | None" = None) -> SpatialResult:
+                              motor: "Motor | None" = None,
+                              hinge: "HingeRange | None" = None) -> SpatialResult:
     """The planar body-angle maneuver in 3D: a rest-to-rest quintic in body pitch (and yaw) in
     ``duration`` [s] from level, tail at rest at (psi, q) = (0, q0), by the
     :class:`~drake_tail.drake.spatial_systems.PitchYawController` (eq. 19 generalized; gains
@@ -556,17 +602,20 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
         torque_limit: effort limit of both tail joints [N m] (None: unlimited).
         motor: the motor and gearbox of both tail joints (module docstring; None: ideal). The
             controller evaluates the plant's mass matrix, which carries the reflected inertia.
+        hinge: the robot's hinge range for the tail's pitch joint, checked and reported
+            (``hinge_range_exceeded``), not enforced (None: unlimited).
 
     Returns:
         :class:`SpatialResult` with ``peak_torque``, ``peak_hinge_rate`` (tail_pitch),
         ``final_attitude_error`` and ``feasible`` (within :data:`FEASIBLE_ATTITUDE_ERROR` of the
-        target and not ``clipped``) in its summary.
+        target, not ``clipped``, the hinge in its range) in its summary.
     """
     params = params or paper_spatial_tail()
     params.validate()
     torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     if params.appendage != "tail2":
         raise ParameterError("appendage: the pitch/yaw maneuver needs appendage 'tail2'")
+    hinge = _check_hinge(hinge, params)
     duration = _check_positive("duration", duration, "s")
     for name, value in (("pitch", pitch), ("yaw", yaw), ("q0", q0)):
         if not math.isfinite(value):
@@ -594,5 +643,7 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
                   torque_limit=torque_limit,
                   info={"pitch": pitch, "yaw": yaw, "duration": duration, "q0": q0})
     error = result.summary()["final_attitude_error"]
-    result.info["feasible"] = bool(error < FEASIBLE_ATTITUDE_ERROR and not result.clipped)
+    result.hinge = hinge
+    result.info["feasible"] = bool(error < FEASIBLE_ATTITUDE_ERROR
+                                   and not (result.clipped or result.hinge_range_exceeded))
     return result

@@ -26,8 +26,8 @@ from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
-__all__ = ["RobotError", "BodySpec", "AppendageSpec", "HingeRange", "HingeSpec", "MotorSpec",
-           "Robot", "APPENDAGE_TYPES"]
+__all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
+           "HingeSpec", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
 
@@ -68,6 +68,11 @@ class AppendageSpec:
     l: Optional[float] = None
     I1: Optional[float] = None
     rho: Optional[float] = None
+
+
+#: Slack [rad] of every hinge-range check (an enforced stop is a stiff constraint, not a rigid
+#: one: the discrete plant lets the hinge pass its limit by well under this).
+HINGE_RANGE_TOL = 1e-3
 
 
 @dataclass(frozen=True)

@@ -141,6 +141,24 @@ def test_clipped_maneuver_says_so(capsys):
     assert "MOTOR ENVELOPE EXCEEDED" in out and "TORQUE LIMIT HIT" in out
 
 
+def test_robot_hinge_range_is_checked_on_the_tail_pitch_joint(capsys):
+    """geared_tail.yaml's -100 .. 100 deg: a 10 deg pitch keeps the tail inside, a 30 deg pitch
+    in 0.2 s winds it past the stop; the JSON and the table say so, and wheels3 has no range."""
+    inside = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "10")
+    assert inside["hinge_range_exceeded"] is False
+    assert inside["q_max"] == pytest.approx(math.radians(100), rel=1e-12)
+    assert math.radians(-100) <= inside["hinge_angle_min"] <= inside["hinge_angle_max"]
+    past = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "30")
+    assert past["hinge_range_exceeded"] is True and past["feasible"] is False
+    assert past["hinge_angle_min"] < math.radians(-100)
+    assert main(["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "30"]) == 0
+    assert "HINGE RANGE EXCEEDED" in capsys.readouterr().out
+    wheels = run_json(capsys, "reorient", "--appendage", "wheels3", "--robot", GEARED)
+    assert "hinge_range_exceeded" not in wheels
+    free = run_json(capsys, "maneuver", "--pitch-deg", "30")  # no robot file: no range
+    assert free["hinge_range_exceeded"] is False and free["q_min"] is None
+
+
 @pytest.mark.parametrize("argv, flag", [
     (["cone", "--robot", GEARED, "--gear-ratio", "0"], "--gear-ratio"),
     (["maneuver", "--robot", GEARED, "--rotor-inertia", "-1"], "--rotor-inertia"),

@@ -23,6 +23,7 @@ from drake_tail.io.robot_file import shipped_robot
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError
+from drake_tail.model.robot import HingeRange
 from drake_tail.model.spatial_params import (
     SpatialParams,
     paper_spatial_tail,
@@ -258,3 +259,37 @@ def test_bad_actuator_arguments_name_the_field(kwargs, field):
         with pytest.raises(ParameterError) as info:
             run(**kwargs)
         assert info.value.field == field and str(info.value).startswith(field)
+
+
+@pytest.mark.parametrize("pitch_deg", [10.0, 30.0])
+def test_hinge_range_check_equals_the_planar_one(pitch_deg):
+    """The robot's hinge range (geared_tail.yaml: -100 .. 100 deg) checked on tail2's pitch
+    joint in pure pitch, against the planar maneuver of the same robot: the same hinge extremes
+    (within 1e-7 rad, as the histories above) and the same verdict; 10 deg stays inside, 30 deg
+    in 0.2 s winds the tail past its stop (and clips the motor), so neither is feasible then."""
+    hinge = GEARED.hinge_range()
+    spatial = simulate_spatial_maneuver(params=GEARED_3D, pitch=math.radians(pitch_deg),
+                                        duration=0.2, q0=math.radians(90),
+                                        motor=GEARED.motor_model(), hinge=hinge).summary()
+    planar = simulate(robot=GEARED, dtheta=math.radians(pitch_deg), duration=0.2,
+                      q0=math.radians(90), log_period=1e-3,
+                      simulator_config=default_simulator_config()).summary()
+    for key in ("hinge_angle_min", "hinge_angle_max"):
+        assert spatial[key] == pytest.approx(planar[key], abs=1e-7)
+    assert spatial["q_min"] == planar["q_min"] and spatial["q_max"] == planar["q_max"]
+    assert spatial["hinge_range_exceeded"] is planar["hinge_range_exceeded"] is (pitch_deg > 20)
+    if spatial["hinge_range_exceeded"]:
+        assert spatial["feasible"] is False
+
+
+@pytest.mark.parametrize("appendage, hinge, field", [
+    ("wheels3", HingeRange(-1.0, 1.0), "hinge"),
+    ("tail2", HingeRange(-1.0, 1.0, enforce=True), "hinge"),
+    ("tail2", (-1.0, 1.0), "hinge"),
+])
+def test_bad_hinge_ranges_name_the_field(appendage, hinge, field):
+    params = paper_spatial_tail() if appendage == "tail2" else paper_spatial_wheels()
+    with pytest.raises(ParameterError) as err:
+        simulate_reorientation(params=params, target=(0.1, 0.0, 0.0), duration=0.5,
+                               hinge=hinge)
+    assert err.value.field == field
