@@ -59,8 +59,9 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
         select_gear: add the gear-ratio selection (needs ``motor``): ``best_gear_ratio``,
             ``best_time`` [s], ``gear_table`` and ``gear_selection`` (its request, N*, ...).
         gear_ratios: the ratios to try (default the selection's grid around N*).
-        q0: the gear selection's initial hinge angle [rad] (default the middle of a limited
-            hinge range, else pi/2).
+        q0: the initial hinge angle [rad] of the quintic check (default pi/2, the tail
+            straight down) and of the gear selection (default the middle of a limited hinge
+            range, else pi/2).
         gear_plot: figure path of time (and rotor speed) against the gear ratio, or None.
 
     Returns:
@@ -107,7 +108,8 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
         "inputs": dict(inputs or {}),
     })
     result["assumptions"] = _assumptions(params, size_tail_mass, q_range)
-    result["quintic_check"] = _quintic_check(params, dtheta, duration)
+    result["quintic_check"] = _quintic_check(params, dtheta, duration,
+                                             math.pi / 2 if q0 is None else q0)
     limits = {"torque_limit": torque_limit, "speed_limit": speed_limit,
               "mass_budget": mass_budget, "max_length": max_length}
     given = dict(limits)  # the sizing applies the motor itself (size_appendage(motor=...))
@@ -174,12 +176,14 @@ def _assumptions(params, size_tail_mass, q_range) -> list:
     return assumptions
 
 
-def _quintic_check(params, dtheta, duration) -> dict:
-    """The quintic body-angle maneuver at the design's r and at r = 0 (screen_designs)."""
-    out = {"maneuver": "quintic body-angle plan, ideal tracking (screen_designs)", "r": params.r}
+def _quintic_check(params, dtheta, duration, q0) -> dict:
+    """The quintic body-angle maneuver from hinge angle ``q0`` [rad] at the design's r and at
+    r = 0 (screen_designs)."""
+    out = {"maneuver": "quintic body-angle plan, ideal tracking (screen_designs)", "r": params.r,
+           "q0": q0}
     for label, r in (("at_r", params.r), ("at_r0", 0.0)):
         res = screen_designs(m0=params.m0, I0=params.I0, m1=params.m1, I1=params.I1, r=r,
-                             l=params.l, dtheta=dtheta, duration=duration)
+                             l=params.l, dtheta=dtheta, duration=duration, q0=q0)
         if bool(res.singular):
             out[label] = None
             out.setdefault("notes", []).append(

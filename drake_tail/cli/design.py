@@ -56,6 +56,10 @@ def register(subparsers) -> None:
                        help="maneuver time t [s] (default 0.2)")
     group.add_argument("--q-range-deg", type=float, default=None, metavar="DEG",
                        help="tail only: allowed hinge sweep magnitude [deg] (default 180)")
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
+                       help="initial hinge angle [deg] of the quintic check (default 90, tail "
+                            "straight down) and of the gear study (default the middle of the "
+                            "hinge range, else 90)")
     group = parser.add_argument_group("constraints (sizing when any is given)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="motor torque limit [N m]")
@@ -73,9 +77,6 @@ def register(subparsers) -> None:
     group.add_argument("--gear-ratios", type=str, default=None, metavar="N1,N2,...",
                        help="the ratios to try (default 17 around the inertia match "
                             "sqrt(I_load / J_m), then refined)")
-    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
-                       help="initial hinge angle of the gear study [deg] (default the middle "
-                            "of the hinge range, else 90)")
     group.add_argument("--gear-plot", default=None, metavar="FILE.png",
                        help="write the maneuver time against the gear ratio to a figure")
     out = parser.add_argument_group("output")
@@ -230,8 +231,11 @@ def run(args) -> int:
                         is not None else "none", "kg" if result["tail_mass"] is not None else ""))
     q = result["quintic_check"]
     if q.get("torque_ratio") is not None:
-        rows.append((f"quintic at r = {q['r']:g} m / at r = 0: torque", q["torque_ratio"], ""))
-        rows.append((f"quintic at r = {q['r']:g} m / at r = 0: speed", q["speed_ratio"], ""))
+        start = f"from q0 = {math.degrees(q['q0']):g} deg"
+        rows.append((f"quintic at r = {q['r']:g} m / at r = 0 {start}: torque",
+                     q["torque_ratio"], ""))
+        rows.append((f"quintic at r = {q['r']:g} m / at r = 0 {start}: speed",
+                     q["speed_ratio"], ""))
     print_table(rows, title=f"design: {result['appendage']}, m1 = {d['m1']:.4g} kg "
                             f"({sources['m1']}), {size}, "
                             f"dtheta = {result['inputs']['dtheta_deg']:g} deg in "
