@@ -24,7 +24,8 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams, paper_preset
 from drake_tail.model.robot import Robot
 
-__all__ = ["FLAGS", "ROBOT_FLAGS", "add_robot_flags", "robot_from_args", "INERTIA_RATIO",
+__all__ = ["FLAGS", "ROBOT_FLAGS", "DURATION_RANGE", "add_robot_flags", "robot_from_args",
+           "INERTIA_RATIO", "check_duration", "processes_from_args",
            "MASS_RATIO", "CSV_HELP", "CliError", "add_execution_flags", "add_output_flags",
            "add_param_flags", "check_output_path", "check_plausible",
            "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
@@ -210,6 +211,24 @@ def finite(name: str, value, *, positive=False, nonnegative=False):
     return value
 
 
+#: The maneuver and flight durations the commands accept [s]: shorter is below Drake's minimum
+#: integration step for the closed loop, longer is beyond the template's use (a flight phase
+#: lasts well under 1 s) and would integrate for hours.
+DURATION_RANGE = (1e-3, 100.0)
+
+
+def check_duration(name: str, value):
+    """Check a duration flag [s] against :data:`DURATION_RANGE`; raise CliError naming ``name``
+    and the accepted range (``None`` passes through)."""
+    if value is None:
+        return None
+    finite(name, value)
+    low, high = DURATION_RANGE
+    if not low <= value <= high:
+        raise CliError(f"{name} = {value:g}: accepted range {low:g} .. {high:g} s")
+    return value
+
+
 def add_liftoff_flags(group) -> None:
     """The lift-off state and maneuver window of a flight (``flight`` and ``montecarlo``):
     ``--q0-deg --flight-time --vz --body-rate --pitch-error-deg --maneuver-time``."""
@@ -235,14 +254,17 @@ def liftoff_fields(args, fields: dict) -> dict:
     ``touchdown_pitch`` is kept); a bad value is a CliError naming its flag."""
     if args.q0_deg is not None:
         fields["q0"] = math.radians(finite("--q0-deg", args.q0_deg))
-    for flag, key, field, positive in (("--flight-time", "flight_time", "time_of_flight", True),
-                                       ("--vz", "vz", "vz", False),
-                                       ("--body-rate", "body_rate", "body_rate", False),
-                                       ("--maneuver-time", "maneuver_time", "maneuver_time",
-                                        True)):
-        value = getattr(args, key)
-        if value is not None:
-            fields[field] = finite(flag, value, positive=positive)
+    for flag, key, field in (("--flight-time", "flight_time", "time_of_flight"),
+                             ("--maneuver-time", "maneuver_time", "maneuver_time")):
+        if getattr(args, key) is not None:
+            fields[field] = check_duration(flag, getattr(args, key))
+    for flag, key in (("--vz", "vz"), ("--body-rate", "body_rate")):
+        if getattr(args, key) is not None:
+            fields[key] = finite(flag, getattr(args, key))
+    if args.vz is not None and 2.0 * args.vz / 9.81 > DURATION_RANGE[1]:
+        raise CliError(f"--vz = {args.vz:g}: the flight would last 2 vz / g = "
+                       f"{2.0 * args.vz / 9.81:g} s; accepted flight times "
+                       f"{DURATION_RANGE[0]:g} .. {DURATION_RANGE[1]:g} s")
     if args.pitch_error_deg is not None:
         fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))
         fields.setdefault("touchdown_pitch", 0.0)

@@ -23,6 +23,7 @@ from drake_tail.cli.common import (
     add_output_flags,
     add_param_flags,
     add_robot_flags,
+    check_duration,
     finite,
     output_paths,
     params_from_args,
@@ -139,7 +140,7 @@ def resolve(args) -> dict:
     dtheta_deg = finite("--dtheta-deg", args.dtheta_deg)
     q0_deg = finite("--q0-deg", args.q0_deg)
     body_rate = finite("--body-rate", args.body_rate)
-    duration = finite("--duration", args.duration, positive=True)
+    duration = check_duration("--duration", args.duration)
     if args.objective == "min-time":
         if limits.torque_bound is None:
             raise CliError("--objective min-time needs --torque-limit or --stall-torque/"

@@ -28,8 +28,12 @@ import math
 from drake_tail.analysis.cone_planner import PlanningError
 from drake_tail.apps import spatial as jobs
 from drake_tail.cli.common import (
+    DURATION_RANGE,
+    INERTIA_RATIO,
+    MASS_RATIO,
     CliError,
     add_robot_flags,
+    check_duration,
     check_output_path,
     error_message,
     print_json,
@@ -217,10 +221,43 @@ def _hinge(robot, appendage):
     return HingeRange(q_min=hinge.q_min, q_max=hinge.q_max) if hinge.limited else None
 
 
+# The largest plausible design values (as the planar commands' check_plausible): beyond them the
+# dynamics are so stiff or so large that an integration cannot end in a sensible time.
+_LARGEST = {"m0": (1e5, "kg"), "m1": (1e5, "kg"), "mw": (1e5, "kg"), "Ix": (1e5, "kg m^2"),
+            "Iy": (1e5, "kg m^2"), "Iz": (1e5, "kg m^2"), "I1": (1e5, "kg m^2"),
+            "Iw": (1e5, "kg m^2"), "r": (100.0, "m"), "l": (100.0, "m")}
+
+
+def _check_plausible(params: SpatialParams) -> SpatialParams:
+    """Refuse a design outside :data:`_LARGEST`, the planar :data:`MASS_RATIO` (appendage mass /
+    m0) or :data:`INERTIA_RATIO` (tail2: (I1 + mu l^2) / Iy; wheels3: Iw / the smallest body
+    inertia), naming the flag and the accepted range."""
+    for name, (largest, unit) in _LARGEST.items():
+        if getattr(params, name) > largest:
+            raise CliError(f"--{name} = {getattr(params, name):g}: accepted range <= "
+                           f"{largest:g} {unit}")
+    tail = params.appendage == "tail2"
+    mass = params.m1 if tail else params.mw
+    ratio = mass / params.m0
+    if not MASS_RATIO[0] <= ratio <= MASS_RATIO[1]:
+        raise CliError(f"--{'m1' if tail else 'mw'}: {'m1' if tail else 'mw'} / m0 = "
+                       f"{ratio:.3g}; accepted range {MASS_RATIO[0]:g} to {MASS_RATIO[1]:g}")
+    if tail:
+        mu = params.m0 * params.m1 / (params.m0 + params.m1)
+        ratio, what = (params.I1 + mu * params.l ** 2) / params.Iy, "(I1 + mu l^2) / Iy"
+    else:
+        ratio, what = params.Iw / min(params.Ix, params.Iy, params.Iz), "Iw / min(Ix, Iy, Iz)"
+    if not INERTIA_RATIO[0] <= ratio <= INERTIA_RATIO[1]:
+        raise CliError(f"--{'I1' if tail else 'Iw'}: {what} = {ratio:.3g}; accepted range "
+                       f"{INERTIA_RATIO[0]:g} to {INERTIA_RATIO[1]:g} (the appendage's inertia "
+                       "against the body's)")
+    return params
+
+
 def _params(args, appendage, robot=None):
     """The design: the robot file's mapped onto ``appendage``
     (:func:`~drake_tail.model.spatial_params.spatial_from_planar`) or the defaults, with every
-    given design flag overriding it."""
+    given design flag overriding it; refused when implausible (:func:`_check_plausible`)."""
     values = {}
     for name in ("m0", "Ix", "Iy", "Iz", "m1", "I1", "l", "r", "Iw", "mw"):
         value = getattr(args, name, None)
@@ -228,10 +265,12 @@ def _params(args, appendage, robot=None):
             values[name] = value
     try:
         if robot is not None:
-            return spatial_from_planar(robot.params(), appendage, **values)
-        return SpatialParams(appendage=appendage, **values)
+            params = spatial_from_planar(robot.params(), appendage, **values)
+        else:
+            params = SpatialParams(appendage=appendage, **values)
     except ParameterError as err:
         raise _simulation_error(err) from None
+    return _check_plausible(params)
 
 
 def _html_path(args):
@@ -295,7 +334,12 @@ def run_cone(args) -> int:
                        "(the tail must stay off the gimbal singularity at 90 deg)")
     if not math.isfinite(args.cycles) or args.cycles == 0:
         raise CliError(f"--cycles = {args.cycles:g}: accepted: a finite non-zero number of loops")
-    _positive("--period", args.period, "s")
+    check_duration("--period", args.period)
+    total, (low, high) = abs(args.cycles) * args.period, DURATION_RANGE
+    if not low <= total <= high:
+        raise CliError(f"--cycles = {args.cycles:g}: {abs(args.cycles):g} loops of "
+                       f"{args.period:g} s last {total:g} s; accepted total {low:g} .. "
+                       f"{high:g} s")
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
     html = _html_path(args)
@@ -317,7 +361,7 @@ def run_cone(args) -> int:
 def run_maneuver(args) -> int:
     if not math.isfinite(args.pitch_deg) or abs(args.pitch_deg) >= 90:
         raise CliError(f"--pitch-deg = {args.pitch_deg:g}: accepted range -90 < D < 90 deg")
-    _positive("--duration", args.duration, "s")
+    check_duration("--duration", args.duration)
     if not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180:
         raise CliError(f"--q0-deg = {args.q0_deg:g}: accepted range -180..180 deg")
     robot, motor = _robot(args)
@@ -344,7 +388,7 @@ def run_reorient(args) -> int:
     duration = args.duration
     if duration is None:
         duration = 0.5 if args.appendage == "wheels3" else 1.0
-    _positive("--duration", duration, "s")
+    check_duration("--duration", duration)
     for flag in ("m1", "I1", "l", "r") if args.appendage == "wheels3" else ("Iw", "mw"):
         if getattr(args, flag, None) is not None:
             raise CliError(f"--{flag}: not a parameter of --appendage {args.appendage}")

@@ -133,6 +133,23 @@ CASES = [
     ("reproduce-out-holds-other-files", ["reproduce", "--out", "{tmp}/own"], 2, "--out", 20),
     # spatial
     ("spatial-negative-inertia", ["spatial", "maneuver", "--Ix", "-1"], 2, "--Ix", 20),
+    ("spatial-heavy-body", ["spatial", "maneuver", "--m0", "1e30"], 2, "--m0", 20),
+    ("spatial-weightless-tail", ["spatial", "maneuver", "--m1", "1e-30"], 2, "--m1", 20),
+    ("spatial-kilometre-tail", ["spatial", "maneuver", "--l", "1e6"], 2, "--l", 20),
+    ("spatial-massless-wheels", ["spatial", "reorient", "--Iw", "1e-30"], 2, "--Iw", 20),
+    ("spatial-billion-second-maneuver", ["spatial", "maneuver", "--duration", "1e9"], 2,
+     "--duration", 20),
+    ("spatial-nanosecond-reorientation", ["spatial", "reorient", "--duration", "1e-9"], 2,
+     "--duration", 20),
+    ("spatial-nanosecond-loop", ["spatial", "cone", "--period", "1e-9"], 2, "--period", 20),
+    ("spatial-billion-loops", ["spatial", "cone", "--cycles", "1e9"], 2, "--cycles", 20),
+    # durations beyond the template's use (they integrated for hours)
+    ("maneuver-billion-seconds", ["maneuver", "--duration", "1e9"], 2, "--duration", 20),
+    ("flight-million-second-flight", ["flight", "--flight-time", "1e6"], 2, "--flight-time",
+     20),
+    ("flight-escape-speed", ["flight", "--vz", "1e6"], 2, "--vz", 20),
+    ("optimize-ten-thousand-seconds", ["optimize", "--objective", "min-energy", "--duration",
+                                       "1e4"], 2, "--duration", 20),
 ]
 
 
