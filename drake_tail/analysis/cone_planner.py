@@ -23,7 +23,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import least_squares
 
-from drake_tail.drake.spatial_sim import ConeLoop, rotation_vector, simulate_reorientation
+from drake_tail.drake.spatial_result import rotation_vector
+from drake_tail.drake.spatial_sim import ConeLoop, simulate_reorientation
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.params import ParameterError
 from drake_tail.model.spatial_params import SpatialParams, paper_spatial_tail

@@ -47,7 +47,7 @@ def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period:
     effort limit ``torque_limit`` [N m] (None: ideal, unlimited).
 
     Returns:
-        The :class:`~drake_tail.drake.spatial_sim.SpatialResult` summary plus ``outputs``
+        The :class:`~drake_tail.drake.spatial_result.SpatialResult` summary plus ``outputs``
         (the replay written, or None).
     """
     meshcat = start_replay(html)

@@ -40,7 +40,7 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
-from drake_tail.drake.spatial_sim import SUMMARY_UNITS
+from drake_tail.drake.spatial_result import SUMMARY_UNITS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import ParameterError
 from drake_tail.model.robot import HingeRange

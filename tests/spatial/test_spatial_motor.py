@@ -13,8 +13,8 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.spatial_plant import make_spatial_plant, spatial_urdf_text
+from drake_tail.drake.spatial_result import FEASIBLE_ATTITUDE_ERROR
 from drake_tail.drake.spatial_sim import (
-    FEASIBLE_ATTITUDE_ERROR,
     simulate_cone,
     simulate_reorientation,
     simulate_spatial_maneuver,
