@@ -38,7 +38,7 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
             ``inputs``.
 
     Returns:
-        The maneuver's :meth:`~drake_tail.drake.maneuver.ManeuverResult.summary` plus
+        The maneuver's :meth:`~drake_tail.drake.maneuver_result.ManeuverResult.summary` plus
         ``parameters`` (the design), ``inputs`` (the scenario's values in its units),
         ``outputs`` (the written files, or None) and ``wall_time`` [s].
 

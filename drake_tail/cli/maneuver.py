@@ -33,7 +33,7 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.drake.diagrams import CONTROLLERS
-from drake_tail.drake.maneuver import SUMMARY_UNITS
+from drake_tail.drake.maneuver_result import SUMMARY_UNITS
 from drake_tail.io.scenarios import ManeuverScenario, load_scenario
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams

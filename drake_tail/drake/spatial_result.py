@@ -119,7 +119,7 @@ class SpatialResult:
         """Some request left the motor's envelope at its joint's logged rate by more than
         :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of the joint stall torque (so the
         applied torque was clipped); without a motor, as in the planar
-        :class:`~drake_tail.drake.maneuver.ManeuverResult`, :attr:`saturated`."""
+        :class:`~drake_tail.drake.maneuver_result.ManeuverResult`, :attr:`saturated`."""
         if self.motor is None:
             return self.saturated
         return bool(np.any(exceeds_envelope(self.motor, self.commanded_torque, self.shape_rate,

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_tail.drake.controllers import gains_for_duration
-from drake_tail.drake.maneuver import ManeuverPlan, run_plan
+from drake_tail.drake.maneuver import run_plan
+from drake_tail.drake.maneuver_result import ManeuverPlan
 from drake_tail.drake.trajopt import OptimalManeuver
 from drake_tail.model.limits import OptimalControlError
 
@@ -58,11 +59,12 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
     """Run ``opt`` in closed loop on the URDF MultibodyPlant with the torque limit active.
 
     The run is :func:`drake_tail.drake.maneuver.run_plan` with a body-angle controller (eq. 19,
-    feedback linearization) whose :class:`~drake_tail.drake.maneuver.ManeuverPlan` trajectory is
-    :attr:`~drake_tail.drake.trajopt.OptimalManeuver.theta_trajectory` (C2 quintic Hermite through
-    the knots): with an exact model the feedforward ``D* thetaddot_d + C*`` reproduces the optimal
-    torque, and the PD part (default :func:`~drake_tail.drake.controllers.gains_for_duration`)
-    only removes interpolation and integration errors. The plant's effort limit is
+    feedback linearization) whose :class:`~drake_tail.drake.maneuver_result.ManeuverPlan`
+    trajectory is :attr:`~drake_tail.drake.trajopt.OptimalManeuver.theta_trajectory` (C2
+    quintic Hermite through the knots): with an exact model the feedforward
+    ``D* thetaddot_d + C*`` reproduces the optimal torque, and the PD part (default
+    :func:`~drake_tail.drake.controllers.gains_for_duration`) only removes interpolation and
+    integration errors. The plant's effort limit is
     :attr:`drake_tail.model.limits.ActuatorLimits.torque_bound` (Drake clamps there); a plan
     made for a motor (``opt.motor``) runs with that motor's gearbox and rotor in the plant and
     its envelope before it (:class:`~drake_tail.drake.motor.MotorSystem`), and with its hinge

@@ -7,7 +7,8 @@ from pathlib import Path
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_tail.drake.diagrams import CONTROLLERS
-from drake_tail.drake.maneuver import ManeuverResult, maneuver_simulator_config, simulate
+from drake_tail.drake.maneuver import maneuver_simulator_config, simulate
+from drake_tail.drake.maneuver_result import ManeuverResult
 from drake_tail.io.yaml_typed import YamlError, load_typed
 from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
 

@@ -39,7 +39,8 @@ def figure3(tail, wheel):
     """Fig. 3: tail (black) vs reaction wheel (red) of equal MoI, both at r = 0.4 m.
 
     Args:
-        tail, wheel: :class:`~drake_tail.drake.maneuver.ManeuverResult` of the 10 deg maneuver.
+        tail, wheel: :class:`~drake_tail.drake.maneuver_result.ManeuverResult` of the 10 deg
+            maneuver.
     Returns:
         a matplotlib Figure (not attached to pyplot; nothing to close).
     """

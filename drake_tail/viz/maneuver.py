@@ -1,4 +1,5 @@
-"""Matplotlib figures from :class:`~drake_tail.drake.maneuver.ManeuverResult` (paper Figs. 3-4).
+"""Matplotlib figures from :class:`~drake_tail.drake.maneuver_result.ManeuverResult` (paper
+Figs. 3-4).
 
 Figures are built with :class:`matplotlib.figure.Figure` directly, never through ``pyplot``, so
 nothing is registered with pyplot's figure manager (no figure to leak or close) and any backend,
