@@ -67,6 +67,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
 
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.diagrams import (
@@ -93,8 +94,14 @@ from drake_tail.model.flight_phase import (
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
-__all__ = ["FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "flight_measurement",
+__all__ = ["DIVERGED_RATE", "FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "flight_measurement",
            "simulate_flight"]
+
+#: A body or hinge rate [rad/s] beyond which a flight's closed loop has diverged (100 x the
+#: largest lift-off body rate accepted, far beyond any tail or wheel motor): the Drake flight
+#: stops there with a :class:`FlightError` instead of integrating a runaway loop with ever
+#: smaller steps (an unstable 250 Hz loop with 8 ms delay ran for minutes).
+DIVERGED_RATE = 1e4
 
 #: The failure causes :meth:`FlightResult.failure_causes` reports.
 FAILURE_CAUSES = ("pitch", "body_rate", "motor", "hinge")
@@ -332,6 +339,22 @@ class FlightResult:
         return row
 
 
+def _divergence_monitor(diagram, plant, model, record: dict):
+    """A Simulator monitor ending the flight (``EventStatus.Failed``) once the body or hinge
+    rate exceeds :data:`DIVERGED_RATE`; ``record`` receives the rate and its name."""
+    indices = model.state_indices()
+
+    def monitor(root):
+        state = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root))
+        for name, index in (("thetadot", indices[6]), ("qdot", indices[7])):
+            rate = abs(float(state[index]))
+            if not rate <= DIVERGED_RATE:  # NaN too
+                record.update(name=name, rate=rate)
+                return EventStatus.Failed(diagram, "diverged")
+        return EventStatus.Succeeded()
+    return monitor
+
+
 def _integration_failure(err, s: FlightScenario, params: TemplateParams, t: float) -> FlightError:
     """The error for a flight Drake could not integrate: with a D* singularity in the design
     (I1 + mu l^2 < mu r l, docs/errata.md item 4) the body-angle controller's path crossed it
@@ -449,12 +472,22 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
 
     if built.visualizer is not None:
         built.visualizer.StartRecording()
+    diverged = {}
+    simulator.set_monitor(_divergence_monitor(built.diagram, plant, model, diverged))
     simulator.Initialize()
     start = time.perf_counter()
     try:
         status = simulator.AdvanceTo(t_td if detector is None else 1.5 * t_td + 0.05)
     except RuntimeError as err:  # Drake's integrator gave up (minimum step, non-finite state)
-        raise _integration_failure(err, s, params, simulator.get_context().get_time()) from None
+        t = simulator.get_context().get_time()
+        if diverged:
+            raise FlightError(
+                f"the closed loop diverged: |{diverged['name']}| = {diverged['rate']:.6g} rad/s "
+                f"> {DIVERGED_RATE:g} rad/s at t = {t:.6g} s (phase body rate "
+                f"{s.body_rate:.6g} rad/s, control rate {s.control_rate} Hz, delay {s.delay:g} "
+                f"s, noise {s.noise:g} rad; {params.appendage} m1 = {params.m1:g} kg, "
+                f"r = {params.r:g} m, l = {params.l:g} m)") from None
+        raise _integration_failure(err, s, params, t) from None
     if detector is not None:
         if detector.touchdown_time(detector.GetMyContextFromRoot(root)) is None:
             raise FlightError(f"the witness function did not detect touchdown "

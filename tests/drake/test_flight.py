@@ -1,6 +1,7 @@
 """The flight phase with gravity and touchdown (drake_tail.drake.flight) against independent truths:
 the parabola, conservation of angular momentum (eqs. 3, 20), the reduced model integrated with
 scipy, and the sampled loop's convergence with the control rate."""
+import dataclasses
 import math
 
 import numpy as np
@@ -10,7 +11,7 @@ from scipy.integrate import solve_ivp
 from drake_tail.analysis.monte_carlo import (
     perturbed_params,
 )
-from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight import DIVERGED_RATE, simulate_flight
 from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.model.flight_phase import (
     GRAVITY,
@@ -19,7 +20,7 @@ from drake_tail.model.flight_phase import (
     ballistic_com,
     flight_time,
 )
-from drake_tail.model.params import paper_tail, paper_wheel
+from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 from drake_tail.model.trajectories import quintic_coefficients
 
 APPENDAGES = {"tail": paper_tail(), "wheel": paper_wheel()}
@@ -213,3 +214,16 @@ def test_bad_scenarios_are_refused():
     for kwargs, match in cases:
         with pytest.raises(FlightError, match=match):
             FlightScenario(**kwargs).resolved()
+
+
+def test_a_diverging_loop_ends_with_a_named_error():
+    """An unstable sampled loop (a light tail at 250 Hz with 8 ms of delay and 0.02 rad of noise)
+    runs away: its hinge rate passes DIVERGED_RATE within 0.05 s. The flight stops there with a
+    FlightError saying so (it used to integrate for minutes with ever smaller steps)."""
+    p = TemplateParams(appendage="tail", m0=7.975, I0=1.603, m1=0.6075, I1=0.0, r=0.1564,
+                       l=0.2497)
+    scenario = FlightScenario(params=p, control_rate=250.0, delay=0.008, noise=0.02, seed=11)
+    with pytest.raises(FlightError, match=r"diverged: \|(qdot|thetadot)\| = .* > 10000 rad/s"):
+        simulate_flight(scenario)
+    stable = simulate_flight(dataclasses.replace(scenario, noise=0.0, delay=0.0))
+    assert np.max(np.abs(stable.qdot)) < DIVERGED_RATE
