@@ -480,7 +480,7 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
         status = simulator.AdvanceTo(t_td if detector is None else 1.5 * t_td + 0.05)
     except RuntimeError as err:  # Drake's integrator gave up (minimum step, non-finite state)
         t = simulator.get_context().get_time()
-        if diverged:
+        if diverged and not params.has_body_angle_singularity:  # else: the D* crossing, below
             raise FlightError(
                 f"the closed loop diverged: |{diverged['name']}| = {diverged['rate']:.6g} rad/s "
                 f"> {DIVERGED_RATE:g} rad/s at t = {t:.6g} s (phase body rate "
