@@ -24,8 +24,8 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams, paper_preset
 from drake_tail.model.robot import Robot
 
-__all__ = ["FLAGS", "ROBOT_FLAGS", "DURATION_RANGE", "add_robot_flags", "robot_from_args",
-           "INERTIA_RATIO", "check_duration", "processes_from_args",
+__all__ = ["FLAGS", "ROBOT_FLAGS", "DURATION_RANGE", "GEAR_RATIO_MAX", "add_robot_flags",
+           "robot_from_args", "INERTIA_RATIO", "check_duration", "processes_from_args",
            "MASS_RATIO", "CSV_HELP", "CliError", "add_execution_flags", "add_output_flags",
            "add_param_flags", "check_output_path", "check_plausible",
            "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
@@ -410,6 +410,10 @@ def print_written(outputs: dict) -> None:
 
 
 # ---------------------------------------------------------------- the user's robot
+#: The largest gear ratio the commands accept (a plausibility bound, like check_plausible's:
+#: beyond it the hinge's free speed is so small that the motor's envelope is numerically void).
+GEAR_RATIO_MAX = 1e4
+
 #: Robot-file keys -> the flags that override them (:func:`robot_from_args`).
 ROBOT_FLAGS = {
     "appendage.type": "--appendage", "body.m0": "--m0", "body.I0": "--I0",
@@ -490,7 +494,7 @@ def robot_from_args(args, *, hinge_flags_make_a_robot: bool = True) -> "Robot | 
         robot = Robot.from_params(params_from_args(args))
         changes = {k: v for k, v in changes.items() if not k.startswith(("body.", "appendage."))}
     try:
-        return robot.override(changes)
+        robot = robot.override(changes)
     except DrakeTailError as err:
         flag = ROBOT_FLAGS.get(err.field or "")
         message = str(err)
@@ -500,3 +504,11 @@ def robot_from_args(args, *, hinge_flags_make_a_robot: bool = True) -> "Robot | 
             raise CliError(f"{flag}: {message}") from None
         where = f"--robot {args.robot}: " if args.robot is not None else ""
         raise CliError(f"{where}{message}") from None
+    motor = robot.motor_model()
+    if motor is not None and motor.gear_ratio > GEAR_RATIO_MAX:
+        where = ("--gear-ratio" if changes.get("motor.gear_ratio") is not None
+                 else f"--robot {args.robot}: motor.gear_ratio")
+        raise CliError(f"{where} = {motor.gear_ratio:g}: accepted range 0 < N <= "
+                       f"{GEAR_RATIO_MAX:g} (beyond any gearbox; the hinge's free speed "
+                       f"{motor.hinge_free_speed:.3g} rad/s)")
+    return robot

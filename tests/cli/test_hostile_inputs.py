@@ -143,6 +143,12 @@ CASES = [
      "--duration", 20),
     ("spatial-nanosecond-loop", ["spatial", "cone", "--period", "1e-9"], 2, "--period", 20),
     ("spatial-billion-loops", ["spatial", "cone", "--cycles", "1e9"], 2, "--cycles", 20),
+    ("spatial-trillion-to-one-gearbox", ["spatial", "maneuver", "--gear-ratio", "1e12",
+                                         "--motor-stall-torque", "1", "--motor-free-speed", "1"],
+     2, "--gear-ratio", 20),
+    ("maneuver-trillion-to-one-gearbox", ["maneuver", "--gear-ratio", "1e12",
+                                          "--motor-stall-torque", "1", "--motor-free-speed", "1"],
+     2, "--gear-ratio", 20),
     # durations beyond the template's use (they integrated for hours)
     ("maneuver-billion-seconds", ["maneuver", "--duration", "1e9"], 2, "--duration", 20),
     ("flight-million-second-flight", ["flight", "--flight-time", "1e6"], 2, "--flight-time",
