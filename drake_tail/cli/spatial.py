@@ -140,7 +140,7 @@ def register(subparsers) -> None:
     group.add_argument("--cycles", type=float, default=1.0, metavar="N",
                        help="number of loops, non-zero; negative runs backwards (default 1)")
     group.add_argument("--period", type=float, default=1.0, metavar="T",
-                       help="time per loop [s], > 0 (default 1)")
+                       help="time per loop [s], 0.001 .. 100 (default 1)")
     _add_output(cone)
     cone.set_defaults(func=run_cone)
 
@@ -156,7 +156,7 @@ def register(subparsers) -> None:
     group.add_argument("--pitch-deg", type=float, default=10.0, metavar="D",
                        help="body pitch change [deg], nose-up > 0 (default 10)")
     group.add_argument("--duration", type=float, default=0.2, metavar="T",
-                       help="maneuver time [s], > 0 (default 0.2)")
+                       help="maneuver time [s], 0.001 .. 100 (default 0.2)")
     group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
                        help="initial tail pitch angle [deg], -180..180; 0 straight back, 90 "
                             "straight down (default 90)")
@@ -177,7 +177,7 @@ def register(subparsers) -> None:
     group.add_argument("--rpy-deg", type=parse_rpy, default=[20.0, 0.0, 0.0], metavar="R,P,Y",
                        help="target roll, pitch, yaw [deg] (R = Rz Ry Rx; default 20,0,0)")
     group.add_argument("--duration", type=float, default=None, metavar="T",
-                       help="maneuver time [s], > 0 (default wheels3 0.5, tail2 1.0)")
+                       help="maneuver time [s], 0.001 .. 100 (default wheels3 0.5, tail2 1.0)")
     _add_output(reorient)
     reorient.set_defaults(func=run_reorient)
 
