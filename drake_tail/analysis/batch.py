@@ -51,7 +51,7 @@ from drake_tail.analysis.batch_control import (
     tail_angle_torque,
 )
 from drake_tail.drake.controllers import gains_for_duration
-from drake_tail.drake.flight import flight_measurement
+from drake_tail.drake.flight import DIVERGED_RATE, flight_measurement
 from drake_tail.drake.sensing import noise_sequence
 from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor, electrical
@@ -196,7 +196,10 @@ class FlightBatchResult:
     ``tracking_error`` the largest |theta - theta_d| (tail-angle: |q - q_d|) [rad] over the
     steps; ``energy`` the
     electrical energy drawn [J] (motor with electrical keys; regenerated energy not stored);
-    ``h0`` and ``momentum_drift`` (|h(end) - h0|, an integration check).
+    ``h0`` and ``momentum_drift`` (|h(end) - h0|, an integration check); ``diverged_time`` the
+    time [s] a body or hinge rate passed :data:`~drake_tail.drake.flight.DIVERGED_RATE` (NaN
+    when it never did): that flight stops there, as the Drake flight does, and its outputs are
+    not a landing.
     """
 
     touchdown_pitch: np.ndarray
@@ -218,6 +221,7 @@ class FlightBatchResult:
     energy: "np.ndarray | None"
     h0: np.ndarray
     momentum_drift: np.ndarray
+    diverged_time: "np.ndarray | None" = None
     steps: int = 0
 
 
@@ -273,85 +277,95 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     tracking = np.abs((theta, q)[tracked] - b.plan.desired(0.0)[0])
     m12_before = dynamics.m12(b.ctrl, q)
     history = []  # measurements for the delay line
+    diverged_time = np.full(n, np.nan)
 
-    for k in range(periods):
-        t0 = k * T
-        span = np.clip(b.end_time - t0, 0.0, T)
-        span = np.where(span > _TINY * T, span, 0.0)
-        active = span > 0.0
-        if b.noise is not None:
-            offset = b.noise_std * b.noise[:, k, :]
-        else:
-            offset = None
-        if sampled:
-            measured = (theta, q, thetadot, qdot)
-            if offset is not None:
-                measured = tuple(v + offset[:, j] for j, v in enumerate(measured))
-            if b.delay_steps:
-                history.append(measured)
-                seen = history.pop(0) if k >= b.delay_steps else liftoff
+    # A diverging flight overflows (inf, NaN) before its rate test stops it: no warnings.
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(periods):
+            t0 = k * T
+            span = np.clip(b.end_time - t0, 0.0, T)
+            span = np.where((span > _TINY * T) & np.isnan(diverged_time), span, 0.0)
+            active = span > 0.0
+            if b.noise is not None:
+                offset = b.noise_std * b.noise[:, k, :]
             else:
-                seen = measured
-            request, singular = feedback(b.ctrl, b.plan, t0, b.kp, b.kv, *seen, **law)
-            peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
-                                    peak_request)
-            clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
-            saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
-
-            def torque(t, th, qq, thd, qd, request=request, singular=singular):
-                return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
-                        singular)
-        else:
-            def torque(t, th, qq, thd, qd, offset=offset):
-                m = (th, qq, thd, qd)
+                offset = None
+            if sampled:
+                measured = (theta, q, thetadot, qdot)
                 if offset is not None:
-                    m = tuple(v + offset[:, j] for j, v in enumerate(m))
-                request, singular = feedback(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
-                return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
-                        singular)
+                    measured = tuple(v + offset[:, j] for j, v in enumerate(measured))
+                if b.delay_steps:
+                    history.append(measured)
+                    seen = history.pop(0) if k >= b.delay_steps else liftoff
+                else:
+                    seen = measured
+                request, singular = feedback(b.ctrl, b.plan, t0, b.kp, b.kv, *seen, **law)
+                peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
+                                        peak_request)
+                clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
+                saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
 
-        h = span / substeps
-        for j in range(substeps):
-            t = t0 + j * h
-            x = (theta, q, thetadot, qdot)
-            stages = []
-            k1 = _derivative(b.plant, torque, t, x, stages)
-            half = 0.5 * h
-            k2 = _derivative(b.plant, torque, t + half,
-                             tuple(v + half * d for v, d in zip(x, k1)), stages)
-            k3 = _derivative(b.plant, torque, t + half,
-                             tuple(v + half * d for v, d in zip(x, k2)), stages)
-            k4 = _derivative(b.plant, torque, t + h, tuple(v + h * d for v, d in zip(x, k3)),
-                             stages)
-            sixth = h / 6.0
-            theta, q, thetadot, qdot = (v + sixth * (d1 + 2.0 * d2 + 2.0 * d3 + d4)
-                                        for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
-            if energy is not None:  # Simpson's weights of the RK4 stages: drawn power only
-                drawn = [np.maximum(electrical(motor, tau, qd)["power"], 0.0)
-                         for _, tau, qd, _ in stages]
-                energy += np.where(active, sixth * (drawn[0] + 2.0 * drawn[1] + 2.0 * drawn[2]
-                                                    + drawn[3]), 0.0)
-            for request, tau, qd, singular in stages:
-                peak_torque = np.where(active, np.maximum(peak_torque, np.abs(tau)), peak_torque)
-                peak_power = np.where(active, np.maximum(peak_power, np.abs(tau * qd)),
-                                      peak_power)
-                touched |= active & singular
-                if motor is not None:
-                    exceeded |= active & envelope_exceeded(request, qd, motor=motor)
-                if not sampled:
-                    peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
-                                            peak_request)
-                    clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
-                    saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
-            if b.controller == "body-angle":
-                m12 = dynamics.m12(b.ctrl, q)
-                touched |= active & (np.sign(m12) != np.sign(m12_before))
-                m12_before = m12
-            tracking = np.where(active, np.maximum(tracking, np.abs(
-                (theta, q)[tracked] - b.plan.desired(t + h)[0])), tracking)
-            hinge_min = np.where(active, np.minimum(hinge_min, q), hinge_min)
-            hinge_max = np.where(active, np.maximum(hinge_max, q), hinge_max)
-            peak_rate = np.where(active, np.maximum(peak_rate, np.abs(qdot)), peak_rate)
+                def torque(t, th, qq, thd, qd, request=request, singular=singular):
+                    return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
+                            singular)
+            else:
+                def torque(t, th, qq, thd, qd, offset=offset):
+                    m = (th, qq, thd, qd)
+                    if offset is not None:
+                        m = tuple(v + offset[:, j] for j, v in enumerate(m))
+                    request, singular = feedback(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
+                    return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
+                            singular)
+
+            h = span / substeps
+            for j in range(substeps):
+                t = t0 + j * h
+                x = (theta, q, thetadot, qdot)
+                stages = []
+                k1 = _derivative(b.plant, torque, t, x, stages)
+                half = 0.5 * h
+                k2 = _derivative(b.plant, torque, t + half,
+                                 tuple(v + half * d for v, d in zip(x, k1)), stages)
+                k3 = _derivative(b.plant, torque, t + half,
+                                 tuple(v + half * d for v, d in zip(x, k2)), stages)
+                k4 = _derivative(b.plant, torque, t + h, tuple(v + h * d for v, d in zip(x, k3)),
+                                 stages)
+                sixth = h / 6.0
+                theta, q, thetadot, qdot = (np.where(active, v + sixth * (d1 + 2.0 * d2 + 2.0 * d3
+                                                                          + d4), v)
+                                            for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
+                if energy is not None:  # Simpson's weights of the RK4 stages: drawn power only
+                    drawn = [np.maximum(electrical(motor, tau, qd)["power"], 0.0)
+                             for _, tau, qd, _ in stages]
+                    energy += np.where(active, sixth * (drawn[0] + 2.0 * drawn[1] + 2.0 * drawn[2]
+                                                        + drawn[3]), 0.0)
+                for request, tau, qd, singular in stages:
+                    peak_torque = np.where(active, np.maximum(peak_torque, np.abs(tau)),
+                                           peak_torque)
+                    peak_power = np.where(active, np.maximum(peak_power, np.abs(tau * qd)),
+                                          peak_power)
+                    touched |= active & singular
+                    if motor is not None:
+                        exceeded |= active & envelope_exceeded(request, qd, motor=motor)
+                    if not sampled:
+                        peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
+                                                peak_request)
+                        clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
+                        saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
+                if b.controller == "body-angle":
+                    m12 = dynamics.m12(b.ctrl, q)
+                    touched |= active & (np.sign(m12) != np.sign(m12_before))
+                    m12_before = m12
+                tracking = np.where(active, np.maximum(tracking, np.abs(
+                    (theta, q)[tracked] - b.plan.desired(t + h)[0])), tracking)
+                hinge_min = np.where(active, np.minimum(hinge_min, q), hinge_min)
+                hinge_max = np.where(active, np.maximum(hinge_max, q), hinge_max)
+                peak_rate = np.where(active, np.maximum(peak_rate, np.abs(qdot)), peak_rate)
+                runaway = active & ~((np.abs(thetadot) <= DIVERGED_RATE)
+                                     & (np.abs(qdot) <= DIVERGED_RATE))
+                diverged_time = np.where(runaway, t + h, diverged_time)
+                active = active & ~runaway
+                h = np.where(active, h, 0.0)
 
     hinge = HingeRange(q_min=b.q_min, q_max=b.q_max)
     drift = np.abs(dynamics.angular_momentum(b.plant, q, thetadot, qdot) - h0)
@@ -362,7 +376,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
         peak_torque=peak_torque, peak_commanded_torque=peak_request, peak_hinge_rate=peak_rate,
         saturated=saturated, motor_envelope_exceeded=exceeded, controller_clamped=clamped,
         singular=touched, peak_power=peak_power, tracking_error=tracking, energy=energy, h0=h0,
-        momentum_drift=drift, steps=periods * substeps)
+        momentum_drift=drift, diverged_time=diverged_time, steps=periods * substeps)
 
 
 def true_liftoff_rate(s) -> float:

@@ -43,7 +43,7 @@ from drake_tail.analysis.batch import (
 )
 from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
-from drake_tail.drake.flight import FAILURE_CAUSES, simulate_flight
+from drake_tail.drake.flight import DIVERGED_RATE, FAILURE_CAUSES, simulate_flight
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
@@ -251,7 +251,8 @@ def run_batch_task(chunk: dict) -> list:
     (:func:`drake_tail.analysis.batch.simulate_batch`, RK4 step ``chunk["max_step"]``) and
     return their rows, with the same columns as :func:`run_flight_task`'s (no wall time: a
     row does not depend on the chunk it ran in). A flight whose plan the controller refuses is a
-    failed row, as on the Diagram."""
+    failed row, as on the Diagram, and so is one whose loop diverges
+    (:data:`~drake_tail.drake.flight.DIVERGED_RATE`)."""
     tasks = chunk["flights"]
     rows, flying, scenarios = [], [], []
     for task in tasks:
@@ -273,6 +274,11 @@ def run_batch_task(chunk: dict) -> list:
     batch = batch_from_scenarios(scenarios, resolved=True)
     result = simulate_batch(batch, max_step=chunk["max_step"])
     for j, (index, s) in enumerate(zip(flying, scenarios)):
+        if np.isfinite(result.diverged_time[j]):  # as the Drake flight: an error, no landing
+            _failed_row(rows[index], tasks[index]["scenario"], FlightError(
+                f"the closed loop diverged: a body or hinge rate passed {DIVERGED_RATE:g} rad/s "
+                f"at t = {result.diverged_time[j]:.6g} s (batch engine)"))
+            continue
         _finish_row(rows[index], _scenario_row(s, batch.kp[j], batch.kv[j]),
                     _batch_summary(s, result, j, tasks[index]), tasks[index])
     return rows

@@ -2,6 +2,7 @@
 Diagram sample by sample, the closed forms of a perfect continuous loop (eqs. 3, 20), RK4's
 order under step halving, and the sampled loop's first-order convergence in the control period."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,17 +14,18 @@ from drake_tail.analysis.batch import (
     maneuver_batch,
     simulate_batch,
 )
-from drake_tail.analysis.monte_carlo import perturbed_params
+from drake_tail.analysis.monte_carlo import monte_carlo, perturbed_params
 from drake_tail.analysis.sweeps import run_sweep
 from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.flight import simulate_flight
 from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.maneuver import simulate
 from drake_tail.model.actuator import Motor
-from drake_tail.model.flight_phase import PHASES
+from drake_tail.model.flight_phase import PHASES, FlightError
 from drake_tail.model.formulas import DesignError
-from drake_tail.model.params import paper_tail, paper_wheel
+from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 from drake_tail.model.sampling import random_params
+from drake_tail.viz.flight import plot_monte_carlo
 
 PITCH_TOLERANCE = 1e-6  # [rad] batch vs Drake at touchdown
 # (control rate [Hz], angle noise [rad], delay [periods]) of the random flights: loops that stay
@@ -240,3 +242,32 @@ def test_sweep_verification_on_the_batch_engine_matches_drake():
         assert b["sim_singular"] == d["sim_singular"]
     with pytest.raises(DesignError, match="engine"):
         run_sweep(samples=2, verify=1, engine="fish", progress=False)
+
+
+def test_a_diverging_flight_stops_in_both_engines_and_fails_its_row(tmp_path):
+    """A light tail at 250 Hz with 8 ms delay and 0.02 rad noise runs away. The batch engine
+    stops that sample when a rate passes DIVERGED_RATE (finite outputs, no overflow; it used to
+    return NaN, which crashed the study's histogram) while its stable neighbour flies on,
+    bitwise as alone; the Drake flight stops too (FlightError). In a study both engines make it
+    a failed row naming the divergence, and the plots are written."""
+    unstable = TemplateParams(appendage="tail", m0=7.975, I0=1.603, m1=0.6075, I1=0.0,
+                              r=0.1564, l=0.2497)
+    runaway = FlightScenario(params=unstable, control_rate=250.0, delay=0.008, noise=0.02,
+                             seed=11)
+    calm = FlightScenario(params=paper_tail(), control_rate=250.0, delay=0.008, noise=0.0,
+                          seed=3)
+    both = simulate_batch(batch_from_scenarios([runaway, calm]))
+    alone = simulate_batch(batch_from_scenarios([calm]))
+    assert 0.0 < both.diverged_time[0] < 0.08 and np.isnan(both.diverged_time[1])
+    assert np.isfinite(both.touchdown_pitch[0]) and np.isfinite(both.peak_torque[0])
+    assert both.touchdown_pitch[1] == alone.touchdown_pitch[0]  # bitwise
+    with pytest.raises(FlightError, match="diverged"):
+        simulate_flight(runaway)
+    study = monte_carlo(samples=12, seed=5, appendages=("tail",), designs={"tail": unstable},
+                        noise_levels=(0.02,), model_error=0.0, rate_error=0.0,
+                        control_rate=250.0, delay=0.008, processes=1, progress=False)
+    failed = [r for r in study.rows if r["error"]]
+    assert failed and all("diverged" in r["error"] and r["success"] is False for r in failed)
+    assert all(np.isfinite(r["touchdown_pitch_error"]) for r in study.rows if not r["error"])
+    written = plot_monte_carlo(study.rows, tmp_path)
+    assert all(Path(path).stat().st_size > 0 for path in written.values())
