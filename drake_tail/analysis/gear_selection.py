@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from drake_tail.drake.trajopt import OptimalManeuver, optimize_maneuver
+from drake_tail.drake.trajopt import optimize_maneuver
+from drake_tail.drake.trajopt_result import OptimalManeuver
 from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
@@ -66,7 +67,7 @@ class GearSelection:
             ``reflected_inertia``, ``feasible``, ``min_time``, ``peak_torque`` (hinge),
             ``peak_motor_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
             ``active_limits``, ``stage`` (``"grid"`` or ``"refine"``).
-        best: the :class:`~drake_tail.drake.trajopt.OptimalManeuver` at the best ratio.
+        best: the :class:`~drake_tail.drake.trajopt_result.OptimalManeuver` at the best ratio.
         motor: the motor at the best ratio.
     """
 

@@ -63,9 +63,10 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
         hinge: the hinge range of the closed-loop run (a joint limit with ``enforce``).
 
     Returns:
-        :meth:`~drake_tail.drake.trajopt.OptimalManeuver.summary`; for a feasible plan also the
-        paper's plans under the same limits (min-time: ``quintic_time``, ``bang_bang_time`` [s]
-        (None with an initial body rate) and ``bang_bang_exact`` (r = 0); min-energy:
+        :meth:`~drake_tail.drake.trajopt_result.OptimalManeuver.summary`; for a feasible plan
+        also the paper's plans under the same limits (min-time: ``quintic_time``,
+        ``bang_bang_time`` [s] (None with an initial body rate) and ``bang_bang_exact``
+        (r = 0); min-energy:
         ``quintic_energy`` [N^2 m^2 s], ``quintic_peak_torque``, ``quintic_within_limits``, or
         ``quintic_note``); ``simulation`` (the closed-loop check's summary, or None),
         ``parameters`` and ``outputs`` (the written files, or None). ``feasible`` False (with

@@ -8,7 +8,7 @@ import numpy as np
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.maneuver import run_plan
 from drake_tail.drake.maneuver_result import ManeuverPlan
-from drake_tail.drake.trajopt import OptimalManeuver
+from drake_tail.drake.trajopt_result import OptimalManeuver
 from drake_tail.model.limits import OptimalControlError
 
 __all__ = ["TrackingCheck", "track_optimal"]
@@ -60,7 +60,7 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
 
     The run is :func:`drake_tail.drake.maneuver.run_plan` with a body-angle controller (eq. 19,
     feedback linearization) whose :class:`~drake_tail.drake.maneuver_result.ManeuverPlan`
-    trajectory is :attr:`~drake_tail.drake.trajopt.OptimalManeuver.theta_trajectory` (C2
+    trajectory is :attr:`~drake_tail.drake.trajopt_result.OptimalManeuver.theta_trajectory` (C2
     quintic Hermite through the knots): with an exact model the feedforward
     ``D* thetaddot_d + C*`` reproduces the optimal torque, and the PD part (default
     :func:`~drake_tail.drake.controllers.gains_for_duration`) only removes interpolation and
@@ -71,7 +71,7 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
     range (``opt.hinge``; a joint limit when enforced).
 
     Args:
-        opt: a feasible :class:`~drake_tail.drake.trajopt.OptimalManeuver`.
+        opt: a feasible :class:`~drake_tail.drake.trajopt_result.OptimalManeuver`.
         gains: PD gains; settle_time: simulated time after the maneuver [s] (default T / 4).
         rtol: relative tolerance of the limit checks (torque, speed, motor line; hinge range in
             rad).

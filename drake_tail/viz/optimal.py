@@ -7,7 +7,7 @@ saved atomically through :func:`drake_tail.io.files.save_figure`."""
 import numpy as np
 
 from drake_tail.drake.tracking import TrackingCheck
-from drake_tail.drake.trajopt import OptimalManeuver
+from drake_tail.drake.trajopt_result import OptimalManeuver
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.limits import OptimalControlError
 from drake_tail.viz import style
