@@ -99,8 +99,8 @@ __all__ = ["DIVERGED_RATE", "FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "f
 
 #: A body or hinge rate [rad/s] beyond which a flight's closed loop has diverged (100 x the
 #: largest lift-off body rate accepted, far beyond any tail or wheel motor): the Drake flight
-#: stops there with a :class:`FlightError` instead of integrating a runaway loop with ever
-#: smaller steps (an unstable 250 Hz loop with 8 ms delay ran for minutes).
+#: stops there with a :class:`FlightError`, where Drake's error control would take ever smaller
+#: steps through the runaway (minutes for an unstable 250 Hz loop with 8 ms delay).
 DIVERGED_RATE = 1e4
 
 #: The failure causes :meth:`FlightResult.failure_causes` reports.
