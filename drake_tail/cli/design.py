@@ -189,10 +189,12 @@ def _verdict(result) -> str:
                 "below (give --torque-limit, --speed-limit, --mass-budget or --max-length to "
                 "size one)")
     s, check = result["sizing"], result["design_check"]
-    if not s["feasible"]:
-        return f"INFEASIBLE: no {kind} meets the limits: " + "; ".join(s["reasons"])
     this = ("the evaluated design meets them" if check["feasible"] else
             "the evaluated design does not (" + "; ".join(check["violates"]) + ")")
+    if not s["feasible"]:
+        return (f"INFEASIBLE: no {kind} meets the limits: " + "; ".join(s["reasons"])
+                + ("; the evaluated design (its own eq. 12-15 sweep) meets them"
+                   if check["feasible"] else ""))
     if s["best"]:
         b = s["best"]
         name = "l" if kind == "tail" else "rho"

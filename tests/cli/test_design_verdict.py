@@ -4,6 +4,7 @@ given, which it took from the paper's defaults and which it sized (issue 17 item
 import json
 
 from drake_tail.cli import main
+from drake_tail.io.robot_file import shipped_robot_path
 
 
 def _run(capsys, *argv):
@@ -39,3 +40,15 @@ def test_json_carries_the_sources_and_the_verdict(capsys):
                                  "m1": "paper default", "I1": "m1 rho^2",
                                  "r": "paper default", "rho": "paper default"}
     assert result["verdict"].startswith("INFEASIBLE: no wheel meets the limits")
+
+
+def test_infeasible_sizing_says_when_the_evaluated_design_meets_the_limits(capsys):
+    """The 12 kg robot's motor cannot give the speed of a full 200 deg sweep (the sizing's
+    request), but its own tail needs a 38 deg sweep and meets the limits: the verdict says both,
+    and it says nothing of the kind for a design that fails too."""
+    robot = str(shipped_robot_path("tail_12kg"))
+    lines = _run(capsys, "--robot", robot, "--dtheta-deg", "-15", "--duration", "0.25")
+    assert lines[0].startswith("verdict: INFEASIBLE: no tail meets the limits: speed limit")
+    assert lines[0].endswith("the evaluated design (its own eq. 12-15 sweep) meets them")
+    lines = _run(capsys, "--appendage", "wheel", "--torque-limit", "20", "--speed-limit", "30")
+    assert "the evaluated design" not in lines[0]
