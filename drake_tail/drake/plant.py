@@ -48,6 +48,7 @@ from drake_tail.model.robot import HingeRange
 
 __all__ = ["PACKAGE_NAME", "URDF_FILES", "STATE_NAMES", "HINGE_STOP_TIME_STEP", "ModelError",
            "urdf_directory", "package_url", "resolve_package_url", "read_urdf", "urdf_text",
+           "write_transmission",
            "TemplateModel", "add_template", "add_urdf_model", "make_plant", "set_design",
            "params_with_motor"]
 
@@ -111,6 +112,30 @@ def read_urdf(path) -> tuple:
 
 def _fmt(value: float) -> str:
     return repr(float(value))
+
+
+def write_transmission(root, joint: str, gear_ratio: float, rotor_inertia: float,
+                       path) -> None:
+    """Write ``drake:gear_ratio`` and ``drake:rotor_inertia`` [kg m^2, at the motor shaft] into
+    the ``<actuator>`` of ``joint``'s transmission in the URDF tree ``root`` (replacing any
+    there; none at all for a unit reduction without rotor). Drake then adds the reflected
+    inertia gear_ratio^2 x rotor_inertia to the joint's diagonal of the mass matrix.
+
+    Raises:
+        ModelError: the URDF ``path`` has no transmission with an actuator for ``joint``.
+    """
+    transmission = next((t for t in root.findall("transmission")
+                         if t.find("joint") is not None
+                         and t.find("joint").get("name") == joint), None)
+    if transmission is None or transmission.find("actuator") is None:
+        raise ModelError(f"URDF {path} has no transmission with an actuator for {joint!r}")
+    element = transmission.find("actuator")
+    for tag in ("drake:gear_ratio", "drake:rotor_inertia"):
+        for old in element.findall(tag):
+            element.remove(old)
+    if gear_ratio != 1.0 or rotor_inertia != 0.0:
+        ET.SubElement(element, "drake:gear_ratio", value=_fmt(gear_ratio))
+        ET.SubElement(element, "drake:rotor_inertia", value=_fmt(rotor_inertia))
 
 
 def params_with_motor(params: TemplateParams, motor: "Motor | None") -> TemplateParams:
@@ -202,18 +227,7 @@ def urdf_text(params: TemplateParams, *, torque_limit: "float | None" = None,
         limit.update(lower=_fmt(stops.q_min), upper=_fmt(stops.q_max))
     if limit:
         ET.SubElement(hinge, "limit", **limit)
-    transmission = next((t for t in root.findall("transmission")
-                         if t.find("joint") is not None
-                         and t.find("joint").get("name") == "hinge"), None)
-    if transmission is None or transmission.find("actuator") is None:
-        raise ModelError(f"URDF {path} has no transmission with an actuator for the hinge")
-    actuator_element = transmission.find("actuator")
-    for tag in ("drake:gear_ratio", "drake:rotor_inertia"):
-        for old in actuator_element.findall(tag):
-            actuator_element.remove(old)
-    if gear_ratio != 1.0 or rotor_inertia != 0.0:
-        ET.SubElement(actuator_element, "drake:gear_ratio", value=_fmt(gear_ratio))
-        ET.SubElement(actuator_element, "drake:rotor_inertia", value=_fmt(rotor_inertia))
+    write_transmission(root, "hinge", gear_ratio, rotor_inertia, path)
     link = links[appendage_link]
     if p.appendage == "tail":
         set_inertial(link, p.m1, p.I1, p.I1, p.I1, -p.l)

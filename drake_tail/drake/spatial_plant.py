@@ -31,7 +31,13 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 
-from drake_tail.drake.plant import ModelError, add_urdf_model, read_urdf, resolve_package_url
+from drake_tail.drake.plant import (
+    ModelError,
+    add_urdf_model,
+    read_urdf,
+    resolve_package_url,
+    write_transmission,
+)
 from drake_tail.model.actuator import Motor
 from drake_tail.model.spatial_params import SpatialParams
 
@@ -60,25 +66,6 @@ def _set_inertial(link, mass, ixx, iyy, izz, xyz=(0.0, 0.0, 0.0)):
     inertia = inertial.find("inertia")
     for key, value in (("ixx", ixx), ("iyy", iyy), ("izz", izz)):
         inertia.set(key, _fmt(value))
-
-
-def _write_transmissions(root, joints, motor: "Motor | None", path) -> None:
-    """Put ``motor``'s gear ratio and rotor inertia into the ``<actuator>`` of every transmission
-    of ``joints`` (and remove any there before; nothing without a motor: unit reduction, no
-    rotor)."""
-    for name in joints:
-        transmission = next((t for t in root.findall("transmission")
-                             if t.find("joint") is not None
-                             and t.find("joint").get("name") == name), None)
-        if transmission is None or transmission.find("actuator") is None:
-            raise ModelError(f"URDF {path} has no transmission with an actuator for {name!r}")
-        element = transmission.find("actuator")
-        for tag in ("drake:gear_ratio", "drake:rotor_inertia"):
-            for old in element.findall(tag):
-                element.remove(old)
-        if motor is not None:
-            ET.SubElement(element, "drake:gear_ratio", value=_fmt(motor.gear_ratio))
-            ET.SubElement(element, "drake:rotor_inertia", value=_fmt(motor.rotor_inertia))
 
 
 def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = None,
@@ -126,7 +113,10 @@ def spatial_urdf_text(params: SpatialParams, *, torque_limit: "float | None" = N
             joints[name].remove(old)
         if torque_limit is not None:
             ET.SubElement(joints[name], "limit", effort=_fmt(torque_limit), velocity="1e6")
-    _write_transmissions(root, SHAPE_JOINTS[p.appendage], motor, path)
+    for name in SHAPE_JOINTS[p.appendage]:  # the same motor and gearbox at every joint
+        gear_ratio, rotor = (1.0, 0.0) if motor is None else (motor.gear_ratio,
+                                                              motor.rotor_inertia)
+        write_transmission(root, name, gear_ratio, rotor, path)
     return ET.tostring(root, encoding="unicode")
 
 
