@@ -21,6 +21,7 @@ from drake_tail.analysis.parallel import check_processes, check_scheduler_addres
 from drake_tail.io.files import json_default
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
 from drake_tail.model.robot import Robot
 
@@ -236,7 +237,8 @@ def add_liftoff_flags(group) -> None:
                        help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
                             "-90 if up; wheel 0)")
     group.add_argument("--flight-time", type=float, default=None, metavar="S",
-                       help="flight time [s] (> 0): sets the lift-off vz (default: the phase's)")
+                       help="flight time [s], 0.001 .. 100: sets the lift-off vz (default: the "
+                            "phase's)")
     group.add_argument("--vz", type=float, default=None, metavar="M_S",
                        help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
     group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
@@ -261,9 +263,9 @@ def liftoff_fields(args, fields: dict) -> dict:
     for flag, key in (("--vz", "vz"), ("--body-rate", "body_rate")):
         if getattr(args, key) is not None:
             fields[key] = finite(flag, getattr(args, key))
-    if args.vz is not None and 2.0 * args.vz / 9.81 > DURATION_RANGE[1]:
+    if args.vz is not None and args.vz > 0 and flight_time(args.vz) > DURATION_RANGE[1]:
         raise CliError(f"--vz = {args.vz:g}: the flight would last 2 vz / g = "
-                       f"{2.0 * args.vz / 9.81:g} s; accepted flight times "
+                       f"{flight_time(args.vz):g} s; accepted flight times "
                        f"{DURATION_RANGE[0]:g} .. {DURATION_RANGE[1]:g} s")
     if args.pitch_error_deg is not None:
         fields["theta0"] = math.radians(finite("--pitch-error-deg", args.pitch_error_deg))

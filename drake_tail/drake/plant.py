@@ -354,16 +354,13 @@ class TemplateModel:
             context: a Context of the plant carrying the design (its state is not changed).
             states: (N, n) rows of the plant's full state vector (positions and velocities).
         """
-        plant, instances = self.plant, [self.model_instance]
-        scratch = plant.CreateDefaultContext()
+        scratch = self.plant.CreateDefaultContext()
         scratch.SetTimeStateAndParametersFrom(context)
         out = np.empty((len(states), 5))
         for k, x in enumerate(states):
-            plant.SetPositionsAndVelocities(scratch, x)
-            p_com = plant.CalcCenterOfMassPositionInWorld(scratch, instances)
-            h = plant.CalcSpatialMomentumInWorldAboutPoint(scratch, instances, p_com)
-            v_com = plant.CalcCenterOfMassTranslationalVelocityInWorld(scratch, instances)
-            out[k] = (-h.rotational()[1], p_com[0], p_com[2], v_com[0], v_com[2])
+            self.plant.SetPositionsAndVelocities(scratch, x)
+            out[k] = (self.angular_momentum(scratch), *self.com_position(scratch),
+                      *self.com_velocity(scratch))
         return out
 
     def applied_torque_limit(self) -> float:
