@@ -37,15 +37,13 @@ from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecu
 from concurrent.futures import process as _process_module
 from concurrent.futures.process import BrokenProcessPool
 
+from tqdm import tqdm
+
 from drake_tail.model.errors import DrakeTailError
 
-try:
-    from tqdm import tqdm
-except ImportError:  # optional: a plain progress line instead
-    tqdm = None
-
-__all__ = ["MAIN_GUARD_MESSAGE", "SCHEDULER_TIMEOUT", "Progress", "SchedulerError", "TaskError",
-           "check_scheduler_address", "max_processes", "check_processes", "run_tasks"]
+__all__ = ["MAIN_GUARD_MESSAGE", "SCHEDULER_TIMEOUT", "SchedulerError", "TaskError",
+           "progress_bar", "check_scheduler_address", "max_processes", "check_processes",
+           "run_tasks"]
 
 SCHEDULER_TIMEOUT = 10.0  # [s] connect + handshake with a Dask scheduler; also its lost-grace
 
@@ -77,51 +75,43 @@ class TaskError(RuntimeError):
         self.index, self.task = index, task
 
 
-class Progress:
-    """A minimal progress bar on stderr (``tqdm`` when it is installed).
+class _SparseLines:
+    """A text stream for tqdm off a terminal: each refresh becomes one line (tqdm's carriage
+    returns and padding dropped), so a log file gets a readable line per refresh."""
 
-    On a terminal it redraws one line; otherwise it prints a line every 10 %.
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text: str) -> None:
+        line = text.replace("\r", "").rstrip()
+        if line:
+            self.stream.write(line + "\n")
+
+    def flush(self) -> None:
+        getattr(self.stream, "flush", lambda: None)()
+
+
+def progress_bar(total: int, *, enabled: bool = True, label: str = "tasks", stream=None) -> tqdm:
+    """A ``tqdm`` progress bar on ``stream`` (default stderr) for ``total`` tasks.
+
+    On a terminal it redraws one line; elsewhere (a pipe, a log file) it prints a line every
+    10 % of the tasks and at the end.
+
+    Args:
+        total: the number of tasks.
+        enabled: ``False`` (``--no-progress``) prints nothing (tqdm's ``disable``).
+        label: the bar's description.
+        stream: a text stream; default ``sys.stderr``.
+
+    Returns:
+        The bar; call ``update(n)`` per finished task and ``close()`` at the end.
     """
-
-    def __init__(self, total: int, *, enabled: bool = True, label: str = "tasks",
-                 stream=None):
-        self.total, self.count, self.enabled, self.label = int(total), 0, enabled, label
-        self.stream = stream or sys.stderr
-        self._start = time.perf_counter()
-        self._last_decile = -1
-        self._tqdm = None
-        if enabled and tqdm is not None:
-            self._tqdm = tqdm(total=self.total, desc=label, file=self.stream)
-
-    def update(self, n: int = 1) -> None:
-        self.count += n
-        if not self.enabled:
-            return
-        if self._tqdm is not None:
-            self._tqdm.update(n)
-            return
-        elapsed = time.perf_counter() - self._start
-        fraction = self.count / self.total if self.total else 1.0
-        tty = getattr(self.stream, "isatty", lambda: False)()
-        if tty:
-            width = 30
-            filled = int(round(width * fraction))
-            self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (width - filled)}] "
-                              f"{self.count}/{self.total} {elapsed:.1f} s")
-            if self.count >= self.total:
-                self.stream.write("\n")
-            self.stream.flush()
-        else:
-            decile = int(math.floor(10 * fraction))
-            if decile != self._last_decile or self.count >= self.total:
-                self._last_decile = decile
-                self.stream.write(f"{self.label}: {self.count}/{self.total} "
-                                  f"({100 * fraction:.0f} %) {elapsed:.1f} s\n")
-                self.stream.flush()
-
-    def close(self) -> None:
-        if self._tqdm is not None:
-            self._tqdm.close()
+    stream = stream or sys.stderr
+    if getattr(stream, "isatty", lambda: False)():
+        return tqdm(total=int(total), desc=label, file=stream, disable=not enabled)
+    return tqdm(total=int(total), desc=label, file=_SparseLines(stream), disable=not enabled,
+                miniters=max(1, math.ceil(int(total) / 10)), mininterval=0.0,
+                maxinterval=math.inf, ascii=True)
 
 
 def check_scheduler_address(address: str) -> str:
@@ -209,7 +199,7 @@ def run_tasks(function, tasks, *, scheduler=None, processes: "int | None" = None
     if getattr(multiprocessing.current_process(), "_inheriting", False):
         # A spawned worker is importing an unguarded script that starts a pool again.
         raise DrakeTailError(MAIN_GUARD_MESSAGE, field="__main__")
-    bar = Progress(len(tasks), enabled=progress, label=label)
+    bar = progress_bar(len(tasks), enabled=progress, label=label)
     try:
         if scheduler is not None:
             return _run_dask(function, tasks, scheduler, bar, timeout)

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from drake_tail.analysis.parallel import Progress, TaskError, max_processes, run_tasks
+from drake_tail.analysis.parallel import TaskError, max_processes, progress_bar, run_tasks
 
 
 def test_run_tasks_in_order_serial_and_on_a_pool():
@@ -25,15 +25,38 @@ def test_run_tasks_reports_the_failing_task():
 
 
 def test_progress_bar_without_a_terminal():
+    """Off a terminal tqdm prints one line per tenth of the tasks (and the start), no carriage
+    returns; disabled (--no-progress) it prints nothing."""
     stream = io.StringIO()
-    bar = Progress(20, label="demo", stream=stream)
+    bar = progress_bar(20, label="demo", stream=stream)
     for _ in range(20):
         bar.update()
-    lines = stream.getvalue().splitlines()
-    assert lines[-1].startswith("demo: 20/20 (100 %)") and 10 <= len(lines) <= 11
+    bar.close()
+    text = stream.getvalue()
+    lines = text.splitlines()
+    assert "\r" not in text
+    assert lines[-1].startswith("demo: 100%") and "20/20" in lines[-1]
+    assert 10 <= len(lines) <= 12
     silent = io.StringIO()
-    Progress(3, enabled=False, stream=silent).update()
+    bar = progress_bar(3, enabled=False, stream=silent)
+    bar.update()
+    bar.close()
     assert silent.getvalue() == ""
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_bar_on_a_terminal_redraws_one_line():
+    stream = _Terminal()
+    bar = progress_bar(5, label="demo", stream=stream)
+    for _ in range(5):
+        bar.update()
+    bar.close()
+    text = stream.getvalue()
+    assert text.count("\n") == 1 and "\r" in text and "5/5" in text.rsplit("\r", 1)[-1]
 
 
 @pytest.mark.parametrize("processes", [0, -1, 2.0, "2"])
