@@ -166,7 +166,8 @@ def size_appendage(appendage, *, m0, I0, dtheta, duration, max_length, q_range=N
 
     Assumptions (docs/errata.md item 7): hinge at the body CoM (r = 0), h0 = 0, point-mass tail
     (I1 = 0) or rim wheel (I1 = m1 rho^2), bang-bang torque. With these the torque (eq. 12) is
-    the same for every appendage; check a chosen design at r > 0 with :func:`screen_designs`.
+    the same for every appendage; check a chosen design at r > 0 with
+    :func:`~drake_tail.analysis.screening.screen_designs`.
 
     Tail: for lengths ``l`` in (0, max_length] (``n_candidates`` values) the mass follows from
     eq. (14) with ``dq = -q_range sign(dtheta)`` (the full allowed sweep, which gives the lightest

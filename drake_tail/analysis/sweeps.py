@@ -364,7 +364,8 @@ def run_sweep(*, samples=None, grid=None, seed=0, appendages=SWEEP_APPENDAGES,
     subset.
 
     1. Designs from :func:`sweep_designs` (``samples`` random per appendage, default 100, or a
-       ``grid``); 2. :func:`screen_table` for all of them (vectorized, seconds for 10^4);
+       ``grid``);
+    2. :func:`screen_table` for all of them (vectorized, seconds for 10^4);
     3. ``verify`` of them (:func:`select_for_verification`) simulated on the Drake diagram by
        :func:`verify_design_task` through :func:`drake_tail.analysis.parallel.run_tasks` (a local
        ``spawn`` pool, ``processes`` workers, or the Dask cluster ``scheduler``; progress bar on

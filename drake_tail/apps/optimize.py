@@ -50,8 +50,9 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
     """Optimize, check in closed loop and write the requested files.
 
     Args:
-        params, objective, dtheta [rad], duration [s], q0 [rad], body_rate [rad/s], limits,
-            num_knots, refine_knots, solver: as :func:`~drake_tail.drake.trajopt.optimize_maneuver`.
+        params, objective, dtheta, duration, q0, body_rate, limits, num_knots, refine_knots, solver:
+            as :func:`~drake_tail.drake.trajopt.optimize_maneuver` (dtheta [rad], duration [s],
+            q0 [rad], body_rate [rad/s]).
         check: run the feasible plan in closed loop on the URDF plant (needed for ``html``).
         plot: figure path of the plan (and of the closed-loop run), or None.
         html: Meshcat replay path of the closed-loop run, or None.

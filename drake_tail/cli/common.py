@@ -143,7 +143,7 @@ INERTIA_RATIO = (1e-6, 1e6)  # accepted (I1 + mu l^2) / I0: appendage about its 
 
 
 def check_plausible(params: TemplateParams, given=()) -> TemplateParams:
-    """Refuse a design outside :data:`_LARGEST`, :data:`MASS_RATIO` or :data:`INERTIA_RATIO`
+    """Refuse a design outside ``_LARGEST``, :data:`MASS_RATIO` or :data:`INERTIA_RATIO`
     (e.g. a 1e-9 kg wheel, whose speed would need ~1e10 rad/s): raise :class:`CliError` naming
     the flag (one of ``given`` when possible) and the accepted range."""
     def flag(*names):

@@ -6,7 +6,7 @@ xdot, zdot, thetadot, qdot]`` = 0..7) and ``desired_state`` (the plan ``[y_d, yd
 e.g. from Drake's ``TrajectorySource(plan, output_derivative_order=2)``), and the output port
 ``hinge_torque`` [N m]. The controller's model ``[m0, I0, m1, I1, r, l, Jr]`` (Jr: the motor's
 reflected rotor inertia at the hinge) and gains ``[kp, kv]`` are a numeric parameter in the
-Context (:meth:`set_model`), so one built Diagram runs any design; the model may differ from the
+Context (``set_model``), so one built Diagram runs any design; the model may differ from the
 plant's.
 The inertias are eq. (3)'s coefficients (:func:`drake_tail.model.dynamics.coefficients`).
 """

@@ -42,7 +42,8 @@ class FlightScenario:
     Attributes:
         params: the plant's design (default: the paper's tail, r = 0.4 m).
         controller_params: the controller's model (default ``params``: a perfect model).
-        phase: a :data:`PHASES` name giving flight time and lift-off rate, or ``None`` (then
+        phase: a :data:`~drake_tail.model.flight_phase.PHASES` name giving flight time and
+            lift-off rate, or ``None`` (then
             ``body_rate`` and ``vz`` are required).
         body_rate: lift-off pitch rate [rad/s] (default: the phase's omega).
         vx: lift-off CoM forward speed [m/s].

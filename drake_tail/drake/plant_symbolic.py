@@ -95,7 +95,8 @@ def urdf_mass_matrix(params: "TemplateParams | None" = None):
 def compare_urdf_mass_matrix(params: "TemplateParams | None" = None, *, samples: int = 20,
                              seed: int = 0) -> float:
     """Max relative difference between :func:`urdf_mass_matrix` and the Lagrangian's mass matrix
-    (eq. 1, :attr:`Derivation.mass_matrix`), evaluated with ``pydrake.symbolic.Evaluate`` at
+    (eq. 1, ``mass_matrix`` of :class:`~drake_tail.symbolic.derivation.Derivation`), evaluated
+    with ``pydrake.symbolic.Evaluate`` at
     ``samples`` seeded random points.
 
     Drake's simplifier cannot prove the trigonometric identities involved (and the plant's

@@ -17,7 +17,8 @@ __all__ = ["OptimalManeuver"]
 
 @dataclass
 class OptimalManeuver:
-    """The result of :func:`optimize_maneuver` (SI units; arrays at the knots).
+    """The result of :func:`~drake_tail.drake.trajopt.optimize_maneuver` (SI units; arrays at
+    the knots).
 
     ``energy`` is ``integral tau^2 dt`` [N^2 m^2 s] (exact for the first-order-hold torque);
     ``positive_work`` is ``integral max(tau qdot, 0) dt`` [J] (the work the motor puts in, on a

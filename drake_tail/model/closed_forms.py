@@ -41,7 +41,8 @@ def eq8_coefficients(params):
     = sqrt(B (a + 2 b)), with a, b, c of :func:`drake_tail.model.dynamics.coefficients`.
     C >= B > 0 with C = B exactly when r l = 0 (then eq. 8 is linear in q).
 
-    ``params`` is any object with attributes ``mu, I0, I1, r, l`` (a :class:`TemplateParams`,
+    ``params`` is any object with attributes ``mu, I0, I1, r, l`` (a
+    :class:`~drake_tail.model.params.TemplateParams`,
     or numpy arrays of many designs, which broadcast: e.g. a ``types.SimpleNamespace``)."""
     k = dynamics.coefficients(params)
     A = 2 * k.c - k.a

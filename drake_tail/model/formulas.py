@@ -174,8 +174,8 @@ def tail_mass(dtheta, dq, l, I0, m0):
 
     Raises:
         DesignError: when eq. (14) has no positive finite solution, saying why: no rotation
-        requested, a sweep in the same sense as the body, a sweep not larger than the body
-        rotation, or a tail too short (the effective mass mu would have to reach m0).
+            requested, a sweep in the same sense as the body, a sweep not larger than the body
+            rotation, or a tail too short (the effective mass mu would have to reach m0).
 
     Example (docs/errata.md item 8): ``tail_mass(radians(10), -pi, 0.5, 2.0, 40.0) = 0.476 kg``.
     """

@@ -85,7 +85,7 @@ def random_designs(n, *, seed=0, appendage="tail", ranges=None) -> dict:
 
     Raises:
         DesignError: ``n < 1``, an unknown appendage, or a spec with an unknown quantity, a
-        missing one or an empty range (``field`` names it).
+            missing one or an empty range (``field`` names it).
     """
     n = int(n)
     if n < 1:
