@@ -72,15 +72,17 @@ napoleon_use_ivar = True  # Attributes sections as fields: the dataclass fields 
 # Math: MathJax 2 from a local copy (the jupyter-server-mathjax package, copied into
 # _generated/static/mathjax by the extension), never from a CDN.
 mathjax_path = "mathjax/MathJax.js"
-mathjax2_config = {"config": ["TeX-AMS-MML_HTMLorMML-full.js"], "menuSettings": {"zoom": "None"},
-                   "showMathMenu": False}
+# myst-nb marks a notebook's section tex2jax_ignore and its math "math": process only those.
+mathjax2_config = {"config": ["TeX-AMS-MML_HTMLorMML-full.js"], "showMathMenu": False,
+                   "tex2jax": {"processClass": "math|output_area|tex2jax_process",
+                               "ignoreClass": "tex2jax_ignore|mathjax_ignore"}}
 mathjax3_config = None
 
 # MyST / myst-nb.
 myst_enable_extensions = ["colon_fence", "dollarmath", "amsmath"]
 myst_heading_anchors = 3
 nb_execution_mode = "force"  # per notebook "off" when the tests' executed copy is current
-nb_execution_in_temp = True
+nb_execution_in_temp = False  # files a notebook writes land beside it (then in the site)
 nb_execution_timeout = 300
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
@@ -96,3 +98,4 @@ html_theme_options = {
 }
 html_show_sourcelink = False
 html_copy_source = False
+smartquotes = False  # flags stay as --help prints them (no en dashes)

@@ -16,6 +16,7 @@ changed). Set DRAKE_TAIL_NOTEBOOK_SHORT=0 to run the full-length notebooks inste
 import ast
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -35,6 +36,7 @@ PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
 CELL_TIMEOUT = 180  # s, per cell (short runs: a few seconds per notebook; full ones < 1 min)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
 PARAMETERS_SWITCH = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
+EXECUTED_SWITCH = "DRAKE_TAIL_EXECUTED_NOTEBOOKS"
 
 # A user's own numbers that used to crash a notebook or that a reader must have explained:
 # (notebook, case, parameter overrides, words the outputs must contain).
@@ -223,7 +225,27 @@ def _text(nb) -> str:
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=_ids(NOTEBOOKS))
 def test_notebook_runs(path, tmp_path):
-    _run(path, tmp_path)
+    nb = _run(path, tmp_path)
+    _keep_executed(nb, path, tmp_path / "work")
+
+
+def _keep_executed(nb, path, work) -> None:
+    """With DRAKE_TAIL_EXECUTED_NOTEBOOKS set (CI), save the executed notebook (without the
+    probe cell) there, and the files it wrote into a folder named after it: the documentation
+    build shows these outputs instead of executing the notebooks a second time
+    (docs/_ext/drake_tail_docs.py checks that the code is the same)."""
+    folder = os.environ.get(EXECUTED_SWITCH)
+    if not folder:
+        return
+    nb.cells = nb.cells[:-1]
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = [p for p in work.iterdir() if p.is_file()]
+    if written:
+        (folder / path.stem).mkdir(exist_ok=True)
+        for file in written:
+            shutil.copy2(file, folder / path.stem / file.name)
+    nbformat.write(nb, folder / path.name)
 
 
 @pytest.mark.parametrize("stem, case, parameters, words", EDGE_CASES,

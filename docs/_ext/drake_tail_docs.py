@@ -6,10 +6,11 @@ Before Sphinx reads the sources it writes, into ``docs/_generated/`` (not commit
   with an ``automodule`` for the layer package and for every module below it, found by walking
   the installed package with :mod:`pkgutil` (a module or subpackage added to a layer appears
   without editing the docs; autodoc then documents every name of its ``__all__``);
-* ``tutorials/<notebook>.ipynb``: the notebooks of ``notebooks/``. A notebook that the tests
-  already executed (``DRAKE_TAIL_EXECUTED_NOTEBOOKS``, a folder of executed copies written by
-  ``tests/test_notebooks.py``) is used with its outputs when its code cells equal the committed
-  ones; any other notebook is executed by myst-nb during the build (short runs,
+* ``tutorials/<notebook>.ipynb``: the notebooks of ``notebooks/`` (executed in that folder, so
+  the files they write, e.g. a replay shown in an iframe, are copied into the site). A notebook
+  that the tests already executed (``DRAKE_TAIL_EXECUTED_NOTEBOOKS``, a folder of executed
+  copies written by ``tests/test_notebooks.py``) is used with its outputs when its code cells
+  equal the committed ones; any other notebook is executed by myst-nb during the build (short runs,
   ``DRAKE_TAIL_NOTEBOOK_SHORT=1``);
 * ``gallery/``: ``drake-tail reproduce`` run into ``gallery/results/``, and the page showing its
   figures.
@@ -131,7 +132,7 @@ def _api_pages(out: Path) -> None:
 
 
 def _code_sources(nb) -> list:
-    return [cell["source"] for cell in nb["cells"] if cell["cell_type"] == "code"]
+    return ["".join(cell["source"]) for cell in nb["cells"] if cell["cell_type"] == "code"]
 
 
 def _tutorials(notebooks: Path, out: Path) -> list:
@@ -146,6 +147,9 @@ def _tutorials(notebooks: Path, out: Path) -> list:
             if _code_sources(done) == _code_sources(nb):
                 nb = done
                 nb["metadata"]["mystnb"] = {"execution_mode": "off"}
+                written = executed.with_suffix("")  # the files the notebook wrote (a replay)
+                if written.is_dir():
+                    shutil.copytree(written, out, dirs_exist_ok=True)
         if nb["metadata"].get("mystnb", {}).get("execution_mode") != "off":
             to_execute.append(path.name)
         nb["metadata"].pop("widgets", None)  # widget state needs a widget manager from a CDN
@@ -335,8 +339,22 @@ def _plain_argparse_help() -> None:
     sphinxarg.ext.render_list = render_list
 
 
+def _copy_written_files(app, exception) -> None:
+    """The files the notebooks wrote beside themselves (a replay their output shows in an
+    iframe) go to the site beside the notebook's page."""
+    if exception is not None or app.builder.format != "html":
+        return
+    source = Path(app.srcdir) / "_generated" / "tutorials"
+    target = Path(app.outdir) / "_generated" / "tutorials"
+    for path in source.glob("*"):
+        if path.is_file() and path.suffix != ".ipynb":
+            target.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(path, target / path.name)
+
+
 def setup(app):
     _prose_napoleon()
+    app.connect("build-finished", _copy_written_files)
     _plain_argparse_help()
     app.connect("builder-inited", generate)
     app.connect("autodoc-process-docstring", _escape_bars, priority=400)

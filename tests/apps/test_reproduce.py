@@ -4,13 +4,12 @@ import base64
 import json
 import math
 import re
-import shutil
-import subprocess
 
 import pytest
 
 from drake_tail.apps.reproduce import OUTPUT_FILES, PaperSetup, evaluate_claims, reproduce
 from drake_tail.drake.maneuver import simulate
+from tests.browser import chromium, headless, page_requests
 
 
 @pytest.fixture(scope="module")
@@ -93,62 +92,10 @@ def test_html_contains_the_recorded_animation(results):
     assert "cdn.jsdelivr" not in html.split("<script")[0]  # nothing fetched before the viewer
 
 
-def _chromium():
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
-
-
-def _network_namespace():
-    """``["unshare", "-n"]`` where this machine lets us start a process in a fresh network
-    namespace (no interface but a down loopback), else ``[]``."""
-    unshare = shutil.which("unshare")
-    if unshare is None:
-        return []
-    probe = subprocess.run([unshare, "-n", "true"], capture_output=True, timeout=30, check=False)
-    return [unshare, "-n"] if probe.returncode == 0 else []
-
-
 def _screenshot(browser, html_path, png_path, budget_ms, profile, net_log):
-    """Render ``html_path`` headless, sealed off the network: a fresh network namespace where
-    allowed, every host name resolving to nothing, background services off; Chromium's net log
-    (JSON) goes to ``net_log``."""
-    cmd = [*_network_namespace(), browser, "--headless", "--no-sandbox",
-           "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-quic",
-           "--no-first-run", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", "--disable-domain-reliability", "--no-pings",
-           "--host-resolver-rules=MAP * ~NOTFOUND", f"--log-net-log={net_log}",
-           "--net-log-capture-mode=Default", f"--user-data-dir={profile}",
-           "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
-           f"--screenshot={png_path}", html_path.as_uri()]
-    subprocess.run(cmd, capture_output=True, timeout=120, check=False)
-
-
-def _page_requests(net_log):
-    """``(the number of requests logged, the URLs the page requested)`` from Chromium's net log
-    (URL_REQUEST_START_JOB events). Chromium's own services (component updater, network time)
-    log ``initiator: "not an origin"`` and the network isolation key ``"null null"``; a request
-    the page makes carries the page's origin (``"null"`` for a file: page) or its key. File: URLs
-    are read without a network request, so the page's own loads do not appear at all."""
-    text = net_log.read_text()
-    try:
-        log = json.loads(text)
-    except ValueError:  # a log cut short: close its event list
-        log = json.loads(text.rstrip().rstrip(",") + "]}")
-    start_job = log["constants"]["logEventTypes"]["URL_REQUEST_START_JOB"]
-    count, page = 0, []
-    for event in log.get("events", []):
-        params = event.get("params") or {}
-        if event.get("type") != start_job or "url" not in params:
-            continue
-        count += 1
-        internal = (params.get("initiator") == "not an origin"
-                    and params.get("network_isolation_key", "null null") == "null null")
-        if not internal:
-            page.append(params["url"])
-    return count, page
+    """Render ``html_path`` headless, sealed off the network (:func:`tests.browser.headless`)."""
+    headless(browser, html_path.as_uri(), profile=profile, net_log=net_log, budget_ms=budget_ms,
+             args=[f"--screenshot={png_path}"])
 
 
 def test_page_request_classifier(tmp_path):
@@ -163,7 +110,7 @@ def test_page_request_classifier(tmp_path):
         {"type": 3, "params": {}}]
     path = tmp_path / "net_log.json"
     path.write_text(json.dumps({"constants": {"logEventTypes": types}, "events": events})[:-2])
-    assert _page_requests(path) == (2, ["https://cdn.jsdelivr.net/three.js"])
+    assert page_requests(path) == (2, ["https://cdn.jsdelivr.net/three.js"])
 
 
 def test_replay_renders_in_headless_chromium(results, tmp_path):
@@ -172,7 +119,7 @@ def test_replay_renders_in_headless_chromium(results, tmp_path):
     wheel red and the tail black are all on screen; the net log shows that the page requested
     nothing but file: and data: URLs."""
     import matplotlib.image as mpimg
-    browser = _chromium()
+    browser = chromium()
     if browser is None:
         pytest.skip("Chromium is not installed (.ci/run installs Debian's chromium)")
     out, summary = results
@@ -188,7 +135,7 @@ def test_replay_renders_in_headless_chromium(results, tmp_path):
     assert red.sum() > 500, "the red wheel is not drawn"
     assert dark.sum() > 100, "the black tail is not drawn"
     assert rgb.std() > 0.05
-    _, requests = _page_requests(net_log)
+    _, requests = page_requests(net_log)
     outside = [url for url in requests if not url.startswith(("file:", "data:", "blob:"))]
     assert outside == [], f"the replay page requested outside URLs: {outside}"
 
