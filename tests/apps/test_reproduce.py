@@ -128,10 +128,12 @@ def _screenshot(browser, html_path, png_path, budget_ms, profile, net_log):
 
 def _page_requests(net_log):
     """``(the number of requests logged, the URLs the page requested)`` from Chromium's net log
-    (URL_REQUEST_START_JOB events). Chromium's own services (component updater, network time)
-    log ``initiator: "not an origin"`` and the network isolation key ``"null null"``; a request
-    the page makes carries the page's origin (``"null"`` for a file: page) or its key. File: URLs
-    are read without a network request, so the page's own loads do not appear at all."""
+    (URL_REQUEST_START_JOB events). Chromium's own services (component updater, network time,
+    the new-tab page's prefetches, device check-in) log ``initiator: "not an origin"`` with a
+    network isolation key of ``"null null"`` or of their own site (``https://google.com``); a
+    request the page makes carries the page's origin as initiator (``"null"`` for a file: page)
+    or the page's key (``file://``). File: URLs are read without a network request, so the
+    page's own loads do not appear at all."""
     text = net_log.read_text()
     try:
         log = json.loads(text)
@@ -144,8 +146,9 @@ def _page_requests(net_log):
         if event.get("type") != start_job or "url" not in params:
             continue
         count += 1
+        key = params.get("network_isolation_key", "null null")
         internal = (params.get("initiator") == "not an origin"
-                    and params.get("network_isolation_key", "null null") == "null null")
+                    and not key.startswith(("file:", "data:", "blob:")))
         if not internal:
             page.append(params["url"])
     return count, page
@@ -158,12 +161,19 @@ def test_page_request_classifier(tmp_path):
         {"type": 7, "params": {"url": "https://update.googleapis.com/x",
                                "initiator": "not an origin",
                                "network_isolation_key": "null null"}},
+        {"type": 7, "params": {"url": "https://www.google.com/async/folae",
+                               "initiator": "not an origin",
+                               "network_isolation_key": "https://google.com https://google.com"}},
         {"type": 7, "params": {"url": "https://cdn.jsdelivr.net/three.js", "initiator": "null",
+                               "network_isolation_key": "file:// file://"}},
+        {"type": 7, "params": {"url": "https://example.org/frame.js",
+                               "initiator": "not an origin",
                                "network_isolation_key": "file:// file://"}},
         {"type": 3, "params": {}}]
     path = tmp_path / "net_log.json"
     path.write_text(json.dumps({"constants": {"logEventTypes": types}, "events": events})[:-2])
-    assert _page_requests(path) == (2, ["https://cdn.jsdelivr.net/three.js"])
+    assert _page_requests(path) == (4, ["https://cdn.jsdelivr.net/three.js",
+                                        "https://example.org/frame.js"])
 
 
 def test_replay_renders_in_headless_chromium(results, tmp_path):
