@@ -46,10 +46,11 @@ def headless(browser, url, *, profile, net_log, budget_ms, args=(), timeout=120)
 def page_requests(net_log):
     """``(the number of requests logged, the URLs the page requested)`` from Chromium's net log
     (URL_REQUEST_START_JOB events). Chromium's own services (component updater, network time,
-    the search provider's prefetch under a ``google.com`` isolation key) log ``initiator: "not an
-    origin"``; a request the page makes carries the page's origin (``"null"`` for a file: page).
-    File: URLs are read without a network request, so the page's own loads do not appear at
-    all."""
+    the new-tab page's prefetches, device check-in) log ``initiator: "not an origin"`` with a
+    network isolation key of ``"null null"`` or of their own site (``https://google.com``); a
+    request the page makes carries the page's origin as initiator (``"null"`` for a file: page)
+    or the page's key (``file://``). File: URLs are read without a network request, so the
+    page's own loads do not appear at all."""
     text = net_log.read_text()
     try:
         log = json.loads(text)
@@ -62,7 +63,9 @@ def page_requests(net_log):
         if event.get("type") != start_job or "url" not in params:
             continue
         count += 1
-        internal = params.get("initiator") == "not an origin"
+        key = params.get("network_isolation_key", "null null")
+        internal = (params.get("initiator") == "not an origin"
+                    and not key.startswith(OFFLINE_SCHEMES))
         if not internal:
             page.append(params["url"])
     return count, page

@@ -105,12 +105,19 @@ def test_page_request_classifier(tmp_path):
         {"type": 7, "params": {"url": "https://update.googleapis.com/x",
                                "initiator": "not an origin",
                                "network_isolation_key": "null null"}},
+        {"type": 7, "params": {"url": "https://www.google.com/async/folae",
+                               "initiator": "not an origin",
+                               "network_isolation_key": "https://google.com https://google.com"}},
         {"type": 7, "params": {"url": "https://cdn.jsdelivr.net/three.js", "initiator": "null",
+                               "network_isolation_key": "file:// file://"}},
+        {"type": 7, "params": {"url": "https://example.org/frame.js",
+                               "initiator": "not an origin",
                                "network_isolation_key": "file:// file://"}},
         {"type": 3, "params": {}}]
     path = tmp_path / "net_log.json"
     path.write_text(json.dumps({"constants": {"logEventTypes": types}, "events": events})[:-2])
-    assert page_requests(path) == (2, ["https://cdn.jsdelivr.net/three.js"])
+    assert page_requests(path) == (4, ["https://cdn.jsdelivr.net/three.js",
+                                       "https://example.org/frame.js"])
 
 
 def test_replay_renders_in_headless_chromium(results, tmp_path):
