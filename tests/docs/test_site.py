@@ -225,19 +225,17 @@ def test_pages_load_offline_in_headless_chromium(site, tmp_path):
 
 
 def test_a_planted_external_url_is_caught(site, tmp_path):
-    """The same check on a copy of the home page with an image and a script from outside."""
+    """The same check on a copy of the home page (beside the site, so that the shared tree is
+    left alone) with an image and a script from outside: both are caught."""
     browser = _browser()
-    planted = site / "index.html"
-    html_text = planted.read_text(encoding="utf-8").replace(
+    html_text = (site / "index.html").read_text(encoding="utf-8").replace(
         "</body>", '<img src="https://example.org/planted.png">'
         '<script src="https://cdn.example.org/planted.js"></script></body>')
-    copy = planted.with_name(f"planted-{os.getpid()}.html")
+    copy = tmp_path / "planted.html"
     copy.write_text(html_text, encoding="utf-8")
-    try:
-        _, outside = _load(browser, copy.as_uri(), tmp_path, "planted")
-    finally:
-        copy.unlink()
-    assert any("example.org/planted" in url for url in outside), outside
+    _, outside = _load(browser, copy.as_uri(), tmp_path, "planted")
+    assert "https://example.org/planted.png" in outside, outside
+    assert "https://cdn.example.org/planted.js" in outside, outside
 
 
 @pytest.mark.parametrize("query, expected", [
