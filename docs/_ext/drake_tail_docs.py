@@ -198,7 +198,6 @@ def generate(app) -> None:
     srcdir = Path(app.srcdir)
     generated = srcdir / "_generated"
     _api_pages(generated / "api")
-    _mathjax(generated / "static")
     to_execute = _tutorials(srcdir.parent / "notebooks", generated / "tutorials")
     logger.info("drake-tail docs: notebooks executed by this build: %s; with the tests' "
                 "outputs: the others", ", ".join(to_execute) or "none")
@@ -352,8 +351,14 @@ def _copy_written_files(app, exception) -> None:
             shutil.copy2(path, target / path.name)
 
 
+def _static(app, config) -> None:
+    """Before the HTML builder looks at ``html_static_path``: the local MathJax."""
+    _mathjax(Path(app.srcdir) / "_generated" / "static")
+
+
 def setup(app):
     _prose_napoleon()
+    app.connect("config-inited", _static)
     app.connect("build-finished", _copy_written_files)
     _plain_argparse_help()
     app.connect("builder-inited", generate)
