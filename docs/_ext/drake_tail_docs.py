@@ -123,8 +123,7 @@ def _api_pages(out: Path) -> None:
         package = importlib.import_module(modules[0])
         head = (_module_directives(modules[0]) if hasattr(package, "__all__")
                 else [f".. automodule:: {modules[0]}", "   :no-members:", ""])
-        lines = [_heading(LAYER_TITLES[layer], "="), "", *head,
-                 ".. contents:: Modules", "   :local:", "   :depth: 1", ""]
+        lines = [_heading(LAYER_TITLES[layer], "="), "", *head]
         for name in modules[1:]:
             lines += [_heading(name, "-"), *_module_directives(name)]
         _write(out / f"{layer}.rst", "\n".join(lines))
@@ -163,12 +162,14 @@ def _gallery(out: Path) -> None:
 
     results = out / "results"
     summary = reproduce(results, quiet=True)
-    figures = [("figure3.png", "Fig. 3 reproduced: body angle, hinge angle and torque of the "
-                "tail (black) and the reaction wheel (red) of equal moment of inertia, hinge at "
-                "the body's edge and at its CoM."),
-               ("figure4.png", "Fig. 4 reproduced: the same maneuvers' hinge speed and torque."),
-               ("table1.png", "Table I: the cheetah's gallop and what the appendage must do in "
-                "each flight phase.")]
+    figures = [("figure3.png", "Fig. 3 reproduced: the 10 deg body-angle maneuver in 0.2 s with a "
+                "tail (black) and a reaction wheel (red) of equal moment of inertia hinged at the "
+                "body's edge: body angle, hinge angle, hinge torque and motor speed."),
+               ("figure4.png", "Fig. 4 reproduced: the same maneuver with the hinge at the "
+                "body's CoM (r = 0) and at its edge (r = 0.4 m), for the tail (top row) and the "
+                "wheel (bottom row)."),
+               ("table1.png", "Table I reproduced: the cheetah's body pitch during the flight "
+                "phases of its gallop.")]
     lines = ["# Gallery", "",
              "The figures `drake-tail reproduce` makes, generated when this site was built "
              "(never committed images that could go stale). `drake-tail reproduce --out "

@@ -183,6 +183,17 @@ def test_every_internal_link_resolves(site):
     assert broken == []
 
 
+def test_no_page_shows_an_error_message(site):
+    """No docutils system message rendered into a page, and no local table of contents (furo
+    shows its own and paints an error over a ``contents`` directive; neither warns)."""
+    for path in site.rglob("*.html"):
+        if "_static" in path.parts or "_downloads" in path.parts:
+            continue
+        text = path.read_text(encoding="utf-8")
+        assert 'class="system-message"' not in text, path
+        assert '<nav class="contents' not in text, path
+
+
 def test_the_link_check_finds_a_broken_link(tmp_path):
     (tmp_path / "a.html").write_text('<p id="here"><a href="b.html#nowhere">b</a>'
                                      '<a href="missing.html">m</a><a href="#here">h</a>'
