@@ -98,7 +98,7 @@ def plot_logs(logs, path):
     ax[1].set_ylabel("hinge torque [N m]")
     ax[1].legend()
     ax[2].plot(logs["time"], logs["qdot"])
-    ax[2].set_ylabel(r"motor speed $\dot q$ [rad/s]")
+    ax[2].set_ylabel(r"hinge rate $\dot q$ [rad/s]")
     ax[2].set_xlabel("time [s]")
     for a in ax:
         a.grid(True, alpha=0.3)

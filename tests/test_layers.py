@@ -7,6 +7,11 @@ import its own layer or a lower one. The top-level ``drake_tail/__init__.py`` is
 re-exports the main entry points and may import any layer; no layer may import it), and
 ``drake_tail.data`` / ``drake_tail.urdf`` are resource packages anyone may use. The checks read
 each module's source with :mod:`ast`, so they see every import statement, executed or not.
+
+The one lazy form: the command line (``drake_tail.cli``, so that ``--help`` loads no pydrake) names
+what a command runs with ``lazy("drake_tail.X", "name")`` (:mod:`drake_tail.cli.lazy`) instead of a
+module-level import. The checks read each such call as a module-level import of ``drake_tail.X``
+(so the layer rules hold for it) and refuse it outside ``drake_tail.cli``.
 """
 
 import ast
@@ -21,6 +26,8 @@ import drake_tail
 LAYERS = ("model", "symbolic", "drake", "io", "analysis", "viz", "apps", "cli")
 RESOURCES = ("drake_tail.data", "drake_tail.urdf")
 FACADE = "drake_tail"
+#: The package whose modules may name their imports with ``lazy(...)`` (drake_tail.cli.lazy).
+LAZY_PACKAGE = "drake_tail.cli"
 
 
 def _module_names() -> list:
@@ -61,9 +68,20 @@ def _imports(name: str) -> list:
     return _imports_in(source, name if is_package else name.rpartition(".")[0])
 
 
+def _lazy_target(node) -> "str | None":
+    """The module a ``lazy("module", ...)`` call names, or None for any other node."""
+    if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "lazy"
+            and node.args and isinstance(node.args[0], ast.Constant)
+            and isinstance(node.args[0].value, str)):
+        return node.args[0].value
+    return None
+
+
 def _imports_in(source: str, package: str) -> list:
     """The drake_tail imports of ``source`` (a module of ``package``), resolving relative ones;
-    ``from X import y`` counts as importing ``X.y`` when that is a module, else ``X``."""
+    ``from X import y`` counts as importing ``X.y`` when that is a module, else ``X``; a
+    ``lazy("X", ...)`` call counts as a module-level import of ``X`` (see :func:`_lazy_imports`
+    for where it is allowed)."""
     found = []
 
     def visit(node, in_function):
@@ -84,6 +102,8 @@ def _imports_in(source: str, package: str) -> list:
                     candidate = f"{module}.{alias.name}"
                     target = candidate if candidate in MODULES else module
                     found.append((target, child.lineno, in_function))
+            elif _lazy_target(child) is not None:
+                found.append((_lazy_target(child), child.lineno, False))
             visit(child, nested)
 
     visit(ast.parse(source), False)
@@ -104,6 +124,52 @@ def test_import_parser_on_a_planted_module():
     assert _imports_in(source, "drake_tail.cli") == [
         ("drake_tail.model.params", 2, False), ("drake_tail.cli.common", 3, False),
         ("drake_tail.drake.plant", 5, True)]
+
+
+def test_import_parser_reads_a_lazy_name_as_a_module_level_import():
+    source = ("from drake_tail.cli.lazy import lazy\n"
+              "run = lazy(\"drake_tail.apps.maneuver\", \"run_maneuver\")\n"
+              "def f():\n"
+              "    return lazy(\"drake_tail.drake.plant\")\n")
+    assert _imports_in(source, "drake_tail.cli") == [
+        ("drake_tail.cli.lazy", 1, False), ("drake_tail.apps.maneuver", 2, False),
+        ("drake_tail.drake.plant", 4, False)]
+    # a lazy upward import is still an upward import
+    assert _problems("drake_tail.model.params", [("drake_tail.apps.maneuver", 2, False)]) == [
+        "line 2: model imports the higher layer apps (drake_tail.apps.maneuver)"]
+
+
+def _lazy_imports(source: str) -> list:
+    """The lines of ``source`` that call ``lazy(...)`` or ``importlib.import_module``."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        if _lazy_target(node) is not None:
+            lines.append(node.lineno)
+        elif (isinstance(node, ast.Call) and isinstance(node.func, (ast.Attribute, ast.Name))
+              and (node.func.attr if isinstance(node.func, ast.Attribute)
+                   else node.func.id) in ("import_module", "__import__")):
+            lines.append(node.lineno)
+    return sorted(lines)
+
+
+def test_lazy_finder_on_a_planted_module():
+    source = ("import importlib\n"
+              "x = lazy(\"drake_tail.drake.plant\", \"make_plant\")\n"
+              "y = importlib.import_module(\"drake_tail.drake.plant\")\n"
+              "z = len([1])\n")
+    assert _lazy_imports(source) == [2, 3]
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m != FACADE])
+def test_lazy_imports_only_in_the_command_line(name):
+    """Outside drake_tail.cli every import is a statement (the facade's PEP 562 ``__getattr__``
+    and :mod:`drake_tail.cli.lazy` itself are the two lazy loaders)."""
+    if name == LAZY_PACKAGE or name.startswith(LAZY_PACKAGE + "."):
+        return
+    path, _ = _source(name)
+    with open(path, encoding="utf-8") as file:
+        lines = _lazy_imports(file.read())
+    assert not lines, f"{name}: lazy import at lines {lines} (only {LAZY_PACKAGE} may)"
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -447,17 +447,17 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
 
 def maneuver_batch(params_list, *, dtheta=0.0, duration, q0, theta0=0.0, body_rate=0.0,
                    settle_time=0.0, model_params=None, controller: str = "body-angle",
-                   tail_sweep=-math.pi, intervals: int = 200) -> FlightBatch:
+                   hinge_sweep=-math.pi, intervals: int = 200) -> FlightBatch:
     """N maneuvers under continuous-time control, as :func:`drake_tail.drake.maneuver.simulate`
     flies them (no noise, delay or limit): from pitch ``theta0`` at rate ``body_rate`` with the
     hinge at rest at ``q0``, the quintic to ``theta0 + dtheta`` (body-angle, eq. 19) or to
-    ``q0 + tail_sweep`` (tail-angle, eqs. 16-17) at rest in ``duration``, simulated to
+    ``q0 + hinge_sweep`` (tail-angle, eqs. 16-17) at rest in ``duration``, simulated to
     ``duration + settle_time``, gains :func:`~drake_tail.drake.controllers.gains_for_duration`
     of the duration.
 
     Args:
         params_list: the designs (:class:`~drake_tail.model.params.TemplateParams`).
-        dtheta, duration, q0, theta0, body_rate, settle_time, tail_sweep: one value or one per
+        dtheta, duration, q0, theta0, body_rate, settle_time, hinge_sweep: one value or one per
             design [rad, s, rad, rad, rad/s, s, rad].
         controller: ``"body-angle"`` or ``"tail-angle"``.
         model_params: the controllers' models (default the designs).
@@ -468,11 +468,11 @@ def maneuver_batch(params_list, *, dtheta=0.0, duration, q0, theta0=0.0, body_ra
     n = len(params_list)
     if n == 0:
         raise BatchError("params_list: no designs", field="params_list")
-    dtheta, duration, q0, theta0, body_rate, settle_time, tail_sweep = (
+    dtheta, duration, q0, theta0, body_rate, settle_time, hinge_sweep = (
         np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-        for v in (dtheta, duration, q0, theta0, body_rate, settle_time, tail_sweep))
+        for v in (dtheta, duration, q0, theta0, body_rate, settle_time, hinge_sweep))
     if controller == "tail-angle":
-        plan = Plan(theta0=q0, target=q0 + tail_sweep, duration=duration, start_rate=0.0)
+        plan = Plan(theta0=q0, target=q0 + hinge_sweep, duration=duration, start_rate=0.0)
     else:
         plan = Plan(theta0=theta0, target=theta0 + dtheta, duration=duration,
                     start_rate=body_rate)

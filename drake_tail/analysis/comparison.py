@@ -134,20 +134,20 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=PAPER_DTHETA, duration=
                    quintic_speed=formula["quintic_speed"])
         bb = _maneuver_summary(params, "bang-bang", dtheta=dtheta,
                                torque=formula["torque_signed"], **kw)
-        row.update(bb_peak_torque=bb["peak_torque"], bb_peak_speed=bb["peak_motor_speed"],
-                   bb_rotation=bb["body_rotation"], bb_sweep=bb["tail_sweep"],
+        row.update(bb_peak_torque=bb["peak_torque"], bb_peak_speed=bb["peak_hinge_rate"],
+                   bb_rotation=bb["body_rotation"], bb_sweep=bb["hinge_sweep"],
                    bb_final_body_rate=bb["final_body_rate"],
                    bb_rotation_dev=bb["body_rotation"] / dtheta - 1.0,
-                   bb_speed_dev=bb["peak_motor_speed"] / formula["speed"] - 1.0)
+                   bb_speed_dev=bb["peak_hinge_rate"] / formula["speed"] - 1.0)
         if calibrate:
             k, bbc, sims, ok = _calibrate_bang_bang(params, formula["torque_signed"], bb,
                                                     dtheta=dtheta, tol=calibrate_tol,
                                                     max_iter=max_iter, **kw)
-            row.update(bbc_torque=bbc["peak_torque"], bbc_peak_speed=bbc["peak_motor_speed"],
-                       bbc_rotation=bbc["body_rotation"], bbc_sweep=bbc["tail_sweep"],
+            row.update(bbc_torque=bbc["peak_torque"], bbc_peak_speed=bbc["peak_hinge_rate"],
+                       bbc_rotation=bbc["body_rotation"], bbc_sweep=bbc["hinge_sweep"],
                        bbc_final_body_rate=bbc["final_body_rate"],
                        bbc_torque_dev=bbc["peak_torque"] / formula["torque"] - 1.0,
-                       bbc_speed_dev=bbc["peak_motor_speed"] / formula["speed"] - 1.0,
+                       bbc_speed_dev=bbc["peak_hinge_rate"] / formula["speed"] - 1.0,
                        bbc_simulations=sims, bbc_converged=ok)
         try:
             ba = _maneuver_summary(params, "body-angle", dtheta=dtheta, **kw)
@@ -157,13 +157,13 @@ def formula_vs_simulation(appendage, r_values, *, dtheta=PAPER_DTHETA, duration=
                        ba_tracking_error=nan, ba_torque_dev=nan, ba_speed_dev=nan,
                        ba_torque_dev_r0=nan, ba_speed_dev_r0=nan, ba_error=str(err))
         else:
-            row.update(ba_peak_torque=ba["peak_torque"], ba_peak_speed=ba["peak_motor_speed"],
-                       ba_rotation=ba["body_rotation"], ba_sweep=ba["tail_sweep"],
+            row.update(ba_peak_torque=ba["peak_torque"], ba_peak_speed=ba["peak_hinge_rate"],
+                       ba_rotation=ba["body_rotation"], ba_sweep=ba["hinge_sweep"],
                        ba_tracking_error=ba["tracking_error"],
                        ba_torque_dev=ba["peak_torque"] / formula["torque"] - 1.0,
-                       ba_speed_dev=ba["peak_motor_speed"] / formula["speed"] - 1.0,
+                       ba_speed_dev=ba["peak_hinge_rate"] / formula["speed"] - 1.0,
                        ba_torque_dev_r0=ba["peak_torque"] / formula["quintic_torque"] - 1.0,
-                       ba_speed_dev_r0=ba["peak_motor_speed"] / formula["quintic_speed"] - 1.0,
+                       ba_speed_dev_r0=ba["peak_hinge_rate"] / formula["quintic_speed"] - 1.0,
                        ba_error="")
         rows.append(row)
     return rows

@@ -36,7 +36,7 @@ __all__ = ["GearSelection", "inertia_match_ratio", "select_gear_ratio", "GEAR_UN
 #: Units of :meth:`GearSelection.summary`'s fields and table columns.
 GEAR_UNITS = {"best_gear_ratio": "1", "best_time": "s", "inertia_match_ratio": "1",
               "load_inertia": "kg m^2", "gear_ratio": "1", "reflected_inertia": "kg m^2",
-              "min_time": "s", "peak_torque": "N m", "peak_motor_torque": "N m",
+              "min_time": "s", "peak_torque": "N m", "peak_shaft_torque": "N m",
               "peak_hinge_rate": "rad/s", "peak_rotor_speed": "rad/s", "dtheta": "rad",
               "q0": "rad"}
 
@@ -65,7 +65,7 @@ class GearSelection:
         load_inertia: I_load [kg m^2].
         table: one row per ratio tried (grid and refinement), sorted by ratio: ``gear_ratio``,
             ``reflected_inertia``, ``feasible``, ``min_time``, ``peak_torque`` (hinge),
-            ``peak_motor_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
+            ``peak_shaft_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
             ``active_limits``, ``stage`` (``"grid"`` or ``"refine"``).
         best: the :class:`~drake_tail.drake.trajopt_result.OptimalManeuver` at the best ratio.
         motor: the motor at the best ratio.
@@ -91,13 +91,13 @@ class GearSelection:
 def _row(N, motor, opt, stage):
     row = {"gear_ratio": float(N), "reflected_inertia": N * N * motor.rotor_inertia,
            "feasible": bool(opt.feasible), "min_time": None, "peak_torque": None,
-           "peak_motor_torque": None, "peak_hinge_rate": None, "peak_rotor_speed": None,
+           "peak_shaft_torque": None, "peak_hinge_rate": None, "peak_rotor_speed": None,
            "active_limits": ",".join(opt.active_limits), "stage": stage}
     if opt.feasible:
         row.update(min_time=float(opt.duration), peak_torque=float(opt.peak_torque),
-                   peak_motor_torque=float(opt.peak_torque) / N,
-                   peak_hinge_rate=float(opt.peak_motor_speed),
-                   peak_rotor_speed=N * float(opt.peak_motor_speed))
+                   peak_shaft_torque=float(opt.peak_torque) / N,
+                   peak_hinge_rate=float(opt.peak_hinge_rate),
+                   peak_rotor_speed=N * float(opt.peak_hinge_rate))
     return row
 
 

@@ -38,7 +38,7 @@ def compare_maneuver_times(torque_limits, *, designs=None, dtheta: float = math.
     Returns:
         A list of dicts (one per design and limit): ``design, appendage, r, torque_limit,
         speed_limit, optimal_time, quintic_time, bang_bang_time, optimal_vs_quintic,
-        optimal_vs_bang_bang, bang_bang_exact (r == 0), peak_motor_speed, active_limits,
+        optimal_vs_bang_bang, bang_bang_exact (r == 0), peak_hinge_rate, active_limits,
         status, solve_time``.
     """
     designs = designs if designs is not None else default_study_designs()
@@ -59,7 +59,7 @@ def compare_maneuver_times(torque_limits, *, designs=None, dtheta: float = math.
                 "optimal_vs_quintic": t_opt / t_quintic if t_quintic else math.nan,
                 "optimal_vs_bang_bang": t_opt / t_bang if t_bang else math.nan,
                 "bang_bang_exact": params.r == 0.0,
-                "peak_motor_speed": opt.peak_motor_speed if opt.feasible else math.nan,
+                "peak_hinge_rate": opt.peak_hinge_rate if opt.feasible else math.nan,
                 "active_limits": list(opt.active_limits), "status": opt.status,
                 "solve_time": opt.solve_time})
     return rows

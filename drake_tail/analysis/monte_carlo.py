@@ -45,6 +45,7 @@ from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
 from drake_tail.drake.flight import DIVERGED_RATE, FAILURE_CAUSES, simulate_flight
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
+from drake_tail.model.constants import DEFAULT_CHUNK_SIZE, ENGINES
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
 
@@ -55,10 +56,6 @@ __all__ = ["DISTRIBUTIONS", "ERROR_NAMES", "ENGINES", "DEFAULT_CHUNK_SIZE",
            "success_statistics", "monte_carlo"]
 DISTRIBUTIONS = ("uniform", "normal")
 ERROR_NAMES = ("e_m1", "e_size", "e_I0", "e_r", "e_rate")
-ENGINES = ("batch", "drake")
-
-#: Flights per batch task (a chunk is one task on the pool or the cluster).
-DEFAULT_CHUNK_SIZE = 2500
 
 
 def perturbed_params(params: TemplateParams, *, e_m1: float = 0.0, e_size: float = 0.0,
@@ -327,8 +324,8 @@ def _batch_summary(s, r, j, task) -> dict:
         "q_min": s.q_min, "q_max": s.q_max,
         "peak_torque": peak_torque,
         "peak_commanded_torque": float(r.peak_commanded_torque[j]),
-        "peak_motor_torque": peak_torque / gear, "peak_hinge_rate": peak_rate,
-        "peak_rotor_speed": gear * peak_rate, "peak_motor_speed": gear * peak_rate,
+        "peak_shaft_torque": peak_torque / gear, "peak_hinge_rate": peak_rate,
+        "peak_rotor_speed": gear * peak_rate,
         "torque_limit": s.torque_limit, "saturated": bool(r.saturated[j]),
         "motor": motor is not None, "gear_ratio": gear,
         "reflected_inertia": float(getattr(s.params, "Jr", 0.0)),

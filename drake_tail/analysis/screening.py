@@ -35,7 +35,7 @@ class ScreeningResult:
 
     Attributes:
         peak_torque: max |tau| [N m] over the maneuver.
-        peak_speed: max |qdot| [rad/s] (hinge speed relative to the body = motor speed).
+        peak_speed: max |qdot| [rad/s] (hinge rate relative to the body; the paper's "motor speed").
         peak_power: max |tau qdot| [W] (motor mechanical power).
         sweep: q(T) - q(0) [rad] (signed).
         singular: True where the path needs M12(q) = 0 (docs/errata.md item 4): the requested

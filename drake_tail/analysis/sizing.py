@@ -241,8 +241,8 @@ def size_appendage(appendage, *, m0, I0, dtheta, duration, max_length, q_range=N
         line_speed = free * max(0.0, 1.0 - torque / stall)
         speed_limit = min(speed_limit, line_speed)
         request.update(torque_limit=torque_limit, speed_limit=speed_limit,
-                       gear_ratio=motor.gear_ratio, motor_stall_torque=stall,
-                       motor_free_speed=free)
+                       gear_ratio=motor.gear_ratio, hinge_stall_torque=stall,
+                       hinge_free_speed=free)
         notes.append(f"motor at gear ratio {motor.gear_ratio:g}: hinge stall {stall:.4g} N m, "
                      f"free speed {free:.4g} rad/s; at the required {torque:.4g} N m its line "
                      f"allows {line_speed:.4g} rad/s; the reflected inertia "

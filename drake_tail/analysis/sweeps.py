@@ -238,8 +238,8 @@ def verify_design_task(task: dict) -> dict:
         s = None
     else:
         s = result.summary()
-        row.update(sim_peak_torque=s["peak_torque"], sim_peak_speed=s["peak_motor_speed"],
-                   sim_peak_power=s["peak_power"], sim_sweep=s["tail_sweep"],
+        row.update(sim_peak_torque=s["peak_torque"], sim_peak_speed=s["peak_hinge_rate"],
+                   sim_peak_power=s["peak_power"], sim_sweep=s["hinge_sweep"],
                    sim_rotation=s["body_rotation"], sim_final_error=s["final_body_angle_error"],
                    sim_tracking_error=s["tracking_error"], sim_momentum_drift=s["momentum_drift"],
                    sim_singular=s["singular"], sim_error="")

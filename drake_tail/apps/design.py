@@ -27,7 +27,7 @@ from drake_tail.viz.gear_selection import plot_gear_selection
 
 __all__ = ["design_report"]
 
-_UNITS = {"torque": "N m", "max_motor_speed": "rad/s", "tail_mass": "kg", "peak_power": "W",
+_UNITS = {"torque": "N m", "max_hinge_rate": "rad/s", "tail_mass": "kg", "peak_power": "W",
           "hinge_sweep": "rad"}
 
 
@@ -67,7 +67,7 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
     Returns:
         ``appendage``; for a tail ``tail_mass`` [kg] (None when eq. 14 has no solution) and
         ``mass_source`` (``"eq. (14)"`` or ``"given"``); ``torque``, ``torque_signed`` [N m],
-        ``max_motor_speed`` [rad/s], ``peak_power`` [W], ``hinge_sweep`` [rad] and
+        ``max_hinge_rate`` [rad/s], ``peak_power`` [W], ``hinge_sweep`` [rad] and
         ``hinge_sweep_deg``; ``design``; ``units``; ``inputs``; ``assumptions``;
         ``quintic_check``; with limits ``sizing`` and ``design_check``; ``notes``; with
         ``select_gear`` the gear selection and ``outputs``.
@@ -97,7 +97,7 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
     result.update({
         "torque": formula["torque"],
         "torque_signed": formula["torque_signed"],
-        "max_motor_speed": formula["speed"],
+        "max_hinge_rate": formula["speed"],
         "peak_power": formula["torque"] * formula["speed"],
         "hinge_sweep": formula["sweep"],
         "hinge_sweep_deg": math.degrees(formula["sweep"]),
@@ -232,8 +232,8 @@ def _design_check(result, params, q_range, limits, length) -> dict:
     mass_budget, max_length = limits["mass_budget"], limits["max_length"]
     if torque_limit is not None and result["torque"] > torque_limit:
         violates.append(f"torque limit: {result['torque']:.4g} N m > {torque_limit:g} N m")
-    if speed_limit is not None and result["max_motor_speed"] > speed_limit:
-        violates.append(f"speed limit: {result['max_motor_speed']:.4g} rad/s > "
+    if speed_limit is not None and result["max_hinge_rate"] > speed_limit:
+        violates.append(f"speed limit: {result['max_hinge_rate']:.4g} rad/s > "
                         f"{speed_limit:g} rad/s")
     if mass_budget is not None and params.m1 > mass_budget:
         violates.append(f"mass budget: m1 = {params.m1:.4g} kg > {mass_budget:g} kg")

@@ -32,7 +32,7 @@ __all__ = ["OPTIMIZE_UNITS", "run_optimize"]
 OPTIMIZE_UNITS = {
     "dtheta": "rad", "theta0": "rad", "q0": "rad", "body_rate": "rad/s",
     "initial_momentum": "kg m^2/s", "duration": "s", "peak_torque": "N m",
-    "peak_motor_speed": "rad/s", "peak_hinge_rate": "rad/s", "peak_rotor_speed": "rad/s",
+    "peak_hinge_rate": "rad/s", "peak_rotor_speed": "rad/s",
     "energy": "N^2 m^2 s", "positive_work": "J", "final_hinge_angle": "rad",
     "final_hinge_rate": "rad/s", "hinge_angle_min": "rad", "hinge_angle_max": "rad",
     "momentum_error": "kg m^2/s", "max_hinge_step": "rad", "solve_time": "s",

@@ -62,7 +62,7 @@ class PaperSetup:
     dtheta_deg: float = 10.0
     duration: float = 0.2
     q0_deg: float = 90.0
-    tail_sweep_deg: float = -180.0  # the half-turn sweep of eq. (14) (docs/errata.md item 8)
+    hinge_sweep_deg: float = -180.0  # the half-turn sweep of eq. (14) (docs/errata.md item 8)
 
     def tail(self, r: float) -> TemplateParams:
         return TemplateParams.tail(m1=self.tail_m1, l=self.tail_l, I1=0.0, r=r, m0=self.m0,
@@ -102,8 +102,8 @@ def phase_requirements(setup: PaperSetup, phases):
                 "phase": phase, "dt_s": ph["dt"], "dtheta_rad": ph["dtheta"], "q0_rad": q0,
                 "omega_rad_s": ph["omega"], "appendage": appendage,
                 "h0_kg_m2_s": s["initial_momentum"], "peak_torque_N_m": s["peak_torque"],
-                "peak_motor_speed_rad_s": s["peak_motor_speed"],
-                "peak_power_W": s["peak_power"], "hinge_sweep_rad": s["tail_sweep"],
+                "peak_hinge_rate_rad_s": s["peak_hinge_rate"],
+                "peak_power_W": s["peak_power"], "hinge_sweep_rad": s["hinge_sweep"],
                 "final_hinge_rate_rad_s": s["final_hinge_rate"],
                 "final_body_angle_error_rad": s["final_body_angle_error"]})
     return rows
@@ -157,31 +157,31 @@ def evaluate_claims(fig3, fig4, *, duration):
                     "wheel_peak_torque": wheel["peak_torque"],
                     "ratio_tail_over_wheel": _ratio(tail["peak_torque"], wheel["peak_torque"])},
         "confirmed": bool(tail["peak_torque"] < wheel["peak_torque"])}
-    speed_ratio = _ratio(wheel["peak_motor_speed"], tail["peak_motor_speed"])
+    speed_ratio = _ratio(wheel["peak_hinge_rate"], tail["peak_hinge_rate"])
     claims["VI.A.c"] = {
         "wording": "The motor needs to run at a much higher speed in the wheel case; that is for "
                    "the same result, more power is requested from the motor.",
-        "criterion": "wheel/tail peak motor speed >= 1.25 (\"much higher\") and wheel peak power "
-                     "> tail peak power",
-        "numbers": {"wheel_peak_motor_speed": wheel["peak_motor_speed"],
-                    "tail_peak_motor_speed": tail["peak_motor_speed"],
+        "criterion": "wheel/tail peak hinge rate (the paper's motor speed) >= 1.25 "
+                     "(\"much higher\") and wheel peak power > tail peak power",
+        "numbers": {"wheel_peak_hinge_rate": wheel["peak_hinge_rate"],
+                    "tail_peak_hinge_rate": tail["peak_hinge_rate"],
                     "speed_ratio_wheel_over_tail": speed_ratio,
                     "wheel_peak_power": wheel["peak_power"], "tail_peak_power": tail["peak_power"]},
         "confirmed": bool(speed_ratio >= 1.25 and wheel["peak_power"] > tail["peak_power"])}
-    tq, sp = _ratio(t0["peak_torque"], t4["peak_torque"]), _ratio(t0["peak_motor_speed"],
-                                                                   t4["peak_motor_speed"])
+    tq, sp = _ratio(t0["peak_torque"], t4["peak_torque"]), _ratio(t0["peak_hinge_rate"],
+                                                                   t4["peak_hinge_rate"])
     claims["VI.B.a"] = {
         "wording": "For the tail case, much greater torque and motor speed are needed if the tail "
                    "is hinged at the body's CoM.",
         "criterion": "tail r = 0 over r = 0.4: torque ratio >= 1.1 and speed ratio >= 1.1",
         "numbers": {"tail_r0_peak_torque": t0["peak_torque"],
                     "tail_r0.4_peak_torque": t4["peak_torque"],
-                    "tail_r0_peak_motor_speed": t0["peak_motor_speed"],
-                    "tail_r0.4_peak_motor_speed": t4["peak_motor_speed"],
+                    "tail_r0_peak_hinge_rate": t0["peak_hinge_rate"],
+                    "tail_r0.4_peak_hinge_rate": t4["peak_hinge_rate"],
                     "torque_ratio": tq, "speed_ratio": sp},
         "confirmed": bool(tq >= 1.1 and sp >= 1.1)}
-    tq, sp = _ratio(w4["peak_torque"], w0["peak_torque"]), _ratio(w4["peak_motor_speed"],
-                                                                   w0["peak_motor_speed"])
+    tq, sp = _ratio(w4["peak_torque"], w0["peak_torque"]), _ratio(w4["peak_hinge_rate"],
+                                                                   w0["peak_hinge_rate"])
     claims["VI.B.b"] = {
         "wording": "For the wheel case, slightly greater torque and speed are needed if the "
                    "reaction wheel is hinged at the edge.",
@@ -189,8 +189,8 @@ def evaluate_claims(fig3, fig4, *, duration):
                      "(\"slightly\")",
         "numbers": {"wheel_r0.4_peak_torque": w4["peak_torque"],
                     "wheel_r0_peak_torque": w0["peak_torque"],
-                    "wheel_r0.4_peak_motor_speed": w4["peak_motor_speed"],
-                    "wheel_r0_peak_motor_speed": w0["peak_motor_speed"],
+                    "wheel_r0.4_peak_hinge_rate": w4["peak_hinge_rate"],
+                    "wheel_r0_peak_hinge_rate": w0["peak_hinge_rate"],
                     "torque_ratio": tq, "speed_ratio": sp},
         "confirmed": bool(1 < tq < 1.5 and 1 < sp < 1.5)}
     return claims
@@ -220,13 +220,13 @@ def design_numbers(setup: PaperSetup):
     T = setup.duration
     tau = formulas.bang_bang_torque(setup.I0, dtheta, T)
     wheel_I1 = setup.wheel(0.0).I1
-    m1_sized = formulas.tail_mass(dtheta, math.radians(setup.tail_sweep_deg), setup.tail_l,
+    m1_sized = formulas.tail_mass(dtheta, math.radians(setup.hinge_sweep_deg), setup.tail_l,
                                   setup.I0, setup.m0)
     return {
         "inputs": {"m0": setup.m0, "I0": setup.I0, "dtheta_rad": dtheta, "duration_s": T,
                    "wheel_m1": setup.wheel_m1, "wheel_rho": setup.wheel_rho,
                    "wheel_I1": wheel_I1, "tail_l": setup.tail_l,
-                   "tail_sweep_rad": math.radians(setup.tail_sweep_deg),
+                   "hinge_sweep_rad": math.radians(setup.hinge_sweep_deg),
                    "tail_m1_paper": setup.tail_m1},
         "assumptions": "eqs. (12)-(15) assume the hinge at the body CoM (r = 0), h0 = 0 and, for "
                        "the tail, I1 = 0 (docs/errata.md item 7)",
@@ -246,17 +246,17 @@ def _report_markdown(summary, design_json, table_rows, elapsed, replay_note):
              f"Generated by `drake-tail reproduce` in {elapsed:.1f} s.", "",
              "## Fig. 3: tail vs reaction wheel (equal MoI, r = 0.4 m)", "",
              "![Figure 3](figure3.png)", "",
-             "| case | peak torque [N m] | peak motor speed [rad/s] | peak power [W] | tail sweep "
+             "| case | peak torque [N m] | peak hinge rate [rad/s] | peak power [W] | hinge sweep "
              "[deg] | final error [rad] |", "|---|---|---|---|---|---|"]
     for fig in ("figure3", "figure4"):
         if fig == "figure4":
             lines += ["", "## Fig. 4: hinge at the body CoM (r = 0) vs at the edge (r = 0.4 m)",
                       "", "![Figure 4](figure4.png)", "",
-                      "| case | peak torque [N m] | peak motor speed [rad/s] | peak power [W] | "
-                      "tail sweep [deg] | final error [rad] |", "|---|---|---|---|---|---|"]
+                      "| case | peak torque [N m] | peak hinge rate [rad/s] | peak power [W] | "
+                      "hinge sweep [deg] | final error [rad] |", "|---|---|---|---|---|---|"]
         for key, s in summary[fig].items():
-            lines.append(f"| {key} | {s['peak_torque']:.2f} | {s['peak_motor_speed']:.2f} | "
-                         f"{s['peak_power']:.1f} | {math.degrees(s['tail_sweep']):.1f} | "
+            lines.append(f"| {key} | {s['peak_torque']:.2f} | {s['peak_hinge_rate']:.2f} | "
+                         f"{s['peak_power']:.1f} | {math.degrees(s['hinge_sweep']):.1f} | "
                          f"{s['final_body_angle_error']:.1e} |")
     lines += ["", "## Conclusions of section VI", ""]
     for cid, c in summary["claims"].items():
@@ -280,7 +280,7 @@ def _report_markdown(summary, design_json, table_rows, elapsed, replay_note):
     for r in table_rows:
         lines.append(f"| {r['phase']} | {r['appendage']} | {r['omega_rad_s']:.2f} | "
                      f"{r['h0_kg_m2_s']:.3f} | {r['peak_torque_N_m']:.2f} | "
-                     f"{r['peak_motor_speed_rad_s']:.2f} | "
+                     f"{r['peak_hinge_rate_rad_s']:.2f} | "
                      f"{math.degrees(r['hinge_sweep_rad']):.1f} | "
                      f"{r['final_hinge_rate_rad_s']:.2f} |")
     h = summary["holonomy"]

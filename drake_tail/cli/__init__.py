@@ -18,11 +18,7 @@ import contextlib
 import os
 import signal
 import sys
-from importlib.metadata import version
 
-import numpy as np
-
-from drake_tail.analysis.parallel import TaskError
 from drake_tail.cli import (
     design,
     flight,
@@ -35,7 +31,12 @@ from drake_tail.cli import (
     sweep,
 )
 from drake_tail.cli.common import CliError, error_message
+from drake_tail.cli.lazy import lazy
 from drake_tail.model.errors import DrakeTailError
+
+# Read only when an error arrives (the except clauses of main).
+np = lazy("numpy")
+parallel = lazy("drake_tail.analysis.parallel")
 
 __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
@@ -43,13 +44,22 @@ __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed distribution's version, read (by importlib.metadata, slow to
+    import) only when asked for."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib.metadata import version
+        parser.exit(message=f"drake-tail {version('drake-tail')}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="drake-tail",
         description="Attitude dynamics and control of a body with a tail or a reaction wheel "
                     "(planar two-body template on Drake).")
-    parser.add_argument("--version", action="version",
-                        version=f"drake-tail {version('drake-tail')}")
+    parser.add_argument("--version", action=_Version, nargs=0,
+                        help="show the program's version number and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in SUBCOMMANDS:
         module.register(subparsers)
@@ -153,7 +163,7 @@ def main(argv=None) -> int:
             code = int(args.func(args) or 0)
             sys.stdout.flush()
             return code
-    except (CliError, TaskError) as err:
+    except (CliError, parallel.TaskError) as err:
         message = str(err)
     except DrakeTailError as err:
         message = error_message(err)

@@ -15,15 +15,18 @@ import sys
 import tempfile
 from pathlib import Path
 
-from matplotlib.figure import Figure
-
-from drake_tail.analysis.parallel import check_processes, check_scheduler_address
-from drake_tail.io.files import json_default
-from drake_tail.io.robot_file import load_robot
+from drake_tail.cli.lazy import lazy
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.flight_phase import flight_time
-from drake_tail.model.params import TemplateParams, paper_preset
-from drake_tail.model.robot import Robot
+
+Figure = lazy("matplotlib.figure", "Figure")
+check_processes = lazy("drake_tail.analysis.parallel", "check_processes")
+check_scheduler_address = lazy("drake_tail.analysis.parallel", "check_scheduler_address")
+load_robot = lazy("drake_tail.io.robot_file", "load_robot")
+json_default = lazy("drake_tail.io.files", "json_default")
+flight_time = lazy("drake_tail.model.flight_phase", "flight_time")
+TemplateParams = lazy("drake_tail.model.params", "TemplateParams")
+paper_preset = lazy("drake_tail.model.params", "paper_preset")
+Robot = lazy("drake_tail.model.robot", "Robot")
 
 __all__ = ["FLAGS", "ROBOT_FLAGS", "DURATION_RANGE", "GEAR_RATIO_MAX", "add_robot_flags",
            "robot_from_args", "INERTIA_RATIO", "check_duration", "processes_from_args",
@@ -43,11 +46,11 @@ FLAGS = {
     "r": "--r", "l": "--l", "rho": "--rho",
     # the maneuver
     "controller": "--controller", "dtheta": "--dtheta-deg", "duration": "--duration",
-    "q0": "--q0-deg", "body_rate": "--body-rate", "tail_sweep": "--tail-sweep-deg",
+    "q0": "--q0-deg", "body_rate": "--body-rate", "hinge_sweep": "--hinge-sweep-deg",
     "settle_time": "settle_time (scenario)", "objective": "--objective",
     # actuator limits and sizing
     "torque_limit": "--torque-limit", "speed_limit": "--speed-limit",
-    "stall_torque": "--stall-torque", "free_speed": "--free-speed",
+    "hinge_stall_torque": "--hinge-stall-torque", "hinge_free_speed": "--hinge-free-speed",
     "q_min": "--q-min-deg", "q_max": "--q-max-deg", "hinge_range": "--q-min-deg/--q-max-deg",
     "mass_budget": "--mass-budget", "max_length": "--max-length", "q_range": "--q-range-deg",
     "dq": "--q-range-deg",
@@ -438,8 +441,8 @@ def add_robot_flags(parser, *, hinge_range_flags: bool = True) -> None:
                        help="a robot file: body, appendage, hinge stops, motor (see "
                             "drake_tail/data/robots/*.yaml)")
     group.add_argument("--gear-ratio", type=float, default=None, metavar="N",
-                       help="gearbox ratio N: hinge torque = N x motor torque, hinge speed = "
-                            "motor speed / N (> 0)")
+                       help="gearbox ratio N: hinge torque = N x shaft torque, hinge rate = "
+                            "rotor speed / N (> 0)")
     group.add_argument("--rotor-inertia", type=float, default=None, metavar="KG_M2",
                        help="motor rotor inertia at the shaft [kg m^2] (>= 0); the hinge feels "
                             "N^2 x it")

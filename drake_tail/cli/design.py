@@ -6,7 +6,6 @@ ratio that minimizes the maneuver time (``--select-gear``)
 import argparse
 import math
 
-from drake_tail.apps.design import design_report
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
@@ -20,6 +19,9 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
+from drake_tail.cli.lazy import lazy
+
+design_report = lazy("drake_tail.apps.design", "design_report")
 
 __all__ = ["evaluate", "register", "run"]
 
@@ -224,8 +226,8 @@ def run(args) -> int:
     d = result["design"]
     size = f"l = {d['l']:g} m" if "l" in d else f"rho = {d['rho']:g} m"
     rows = [("torque (eq. 12)", result["torque"], "N m"),
-            ("max_motor_speed (eq. 13)" if result["appendage"] == "wheel"
-             else "max_motor_speed (eq. 15)", result["max_motor_speed"], "rad/s"),
+            ("max_hinge_rate (eq. 13)" if result["appendage"] == "wheel"
+             else "max_hinge_rate (eq. 15)", result["max_hinge_rate"], "rad/s"),
             ("peak_power", result["peak_power"], "W"),
             ("hinge_sweep", result["hinge_sweep_deg"], "deg")]
     if result["appendage"] == "tail":

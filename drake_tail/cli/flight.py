@@ -4,7 +4,6 @@
 import argparse
 import math
 
-from drake_tail.apps.flight import run_flight
 from drake_tail.cli.common import (
     CliError,
     add_liftoff_flags,
@@ -21,7 +20,10 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
-from drake_tail.model.flight_phase import PHASES
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.cheetah import PHASE_NAMES
+
+run_flight = lazy("drake_tail.apps.flight", "run_flight")
 
 __all__ = ["add_control_flags", "control_fields", "register", "run"]
 
@@ -59,7 +61,7 @@ def _rate(text):
 def add_control_flags(parser, *, default_rate=None):
     """The control-loop flags shared by ``flight`` and ``montecarlo``."""
     group = parser.add_argument_group("flight and control loop")
-    group.add_argument("--phase", choices=sorted(PHASES), default="extended",
+    group.add_argument("--phase", choices=sorted(PHASE_NAMES), default="extended",
                        help="Table I flight phase (default extended: dt 0.08 s, omega -3.05 rad/s)")
     default = "continuous" if default_rate is None else f"{default_rate:g} Hz"
     group.add_argument("--control-rate", type=str, default=None, metavar="HZ",

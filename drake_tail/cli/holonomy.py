@@ -3,7 +3,6 @@
 
 import math
 
-from drake_tail.analysis.holonomy_report import holonomy_report
 from drake_tail.cli.common import (
     CliError,
     add_param_flags,
@@ -14,6 +13,9 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
+from drake_tail.cli.lazy import lazy
+
+holonomy_report = lazy("drake_tail.analysis.holonomy_report", "holonomy_report")
 
 __all__ = ["register", "run"]
 

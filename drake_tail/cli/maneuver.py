@@ -15,7 +15,6 @@ import dataclasses
 import math
 from pathlib import Path
 
-from drake_tail.apps.maneuver import run_maneuver
 from drake_tail.cli.common import (
     CliError,
     add_output_flags,
@@ -32,15 +31,17 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
-from drake_tail.drake.diagrams import CONTROLLERS
-from drake_tail.drake.maneuver_result import SUMMARY_UNITS
-from drake_tail.io.scenarios import ManeuverScenario, load_scenario
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import CONTROLLERS
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.params import TemplateParams
+
+run_maneuver = lazy("drake_tail.apps.maneuver", "run_maneuver")
+SUMMARY_UNITS = lazy("drake_tail.drake.maneuver_result", "SUMMARY_UNITS")
+ManeuverScenario = lazy("drake_tail.io.scenarios", "ManeuverScenario")
+load_scenario = lazy("drake_tail.io.scenarios", "load_scenario")
+TemplateParams = lazy("drake_tail.model.params", "TemplateParams")
 
 __all__ = ["register", "resolve", "run"]
-
-_DESIGN_FIELDS = tuple(f.name for f in dataclasses.fields(TemplateParams))
 
 
 def register(subparsers) -> None:
@@ -48,7 +49,7 @@ def register(subparsers) -> None:
         "maneuver",
         help="simulate one closed-loop maneuver (body-angle, tail-angle or bang-bang control)",
         description="Simulate one maneuver of the body + tail/wheel template on Drake's "
-                    "MultibodyPlant in closed loop and report peak torque, motor speed and power "
+                    "MultibodyPlant in closed loop and report peak torque, hinge rate and power "
                     "(paper VI). Explicit flags override --scenario, which overrides the paper's "
                     "defaults.")
     add_param_flags(parser)
@@ -66,7 +67,7 @@ def register(subparsers) -> None:
     group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
                        help="initial body pitch rate [rad/s], hinge at rest; sets h0 "
                             "(default 0)")
-    group.add_argument("--tail-sweep-deg", type=float, default=None, metavar="DEG",
+    group.add_argument("--hinge-sweep-deg", type=float, default=None, metavar="DEG",
                        help="hinge sweep for --controller tail-angle [deg] (default -180)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="hinge effort limit [N m], Drake clamps the command to it; 'none' for "
@@ -75,7 +76,7 @@ def register(subparsers) -> None:
                        help="a ManeuverScenario YAML file (design, controller, dtheta_deg, ...)")
     add_robot_flags(parser)
     add_output_flags(parser, json_help="print the summary as JSON",
-                     plot_help="write the time histories (angles, torque, motor speed) to a "
+                     plot_help="write the time histories (angles, torque, rotor speed) to a "
                                "figure",
                      html_help="write a self-contained Meshcat replay of the maneuver")
     parser.set_defaults(func=run)
@@ -90,7 +91,8 @@ def _load_scenario(path) -> ManeuverScenario:
         return load_scenario(filename=str(path))
     except DrakeTailError as err:
         message = str(err)
-        if err.field in _DESIGN_FIELDS:  # a design field failed validation
+        design_fields = {f.name for f in dataclasses.fields(TemplateParams)}
+        if err.field in design_fields:  # a design field failed validation
             message = f"design.{message}"
         raise CliError(f"--scenario {path}: {message}") from None
 
@@ -127,14 +129,14 @@ def resolve(args) -> ManeuverScenario:
                       pick(args.q0_deg, scenario.q0_deg)),
         body_rate=finite(name("--body-rate", "body_rate", args.body_rate),
                          pick(args.body_rate, scenario.body_rate)),
-        tail_sweep_deg=finite(name("--tail-sweep-deg", "tail_sweep_deg", args.tail_sweep_deg),
-                              pick(args.tail_sweep_deg, scenario.tail_sweep_deg)),
+        hinge_sweep_deg=finite(name("--hinge-sweep-deg", "hinge_sweep_deg", args.hinge_sweep_deg),
+                               pick(args.hinge_sweep_deg, scenario.hinge_sweep_deg)),
         torque_limit=None if torque_limit is None or math.isinf(torque_limit) else torque_limit)
 
 
 _UNITS = SUMMARY_UNITS
-_TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "peak_motor_torque",
-               "peak_hinge_rate", "peak_rotor_speed", "peak_motor_speed", "peak_power",
+_TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "peak_shaft_torque",
+               "peak_hinge_rate", "peak_rotor_speed", "peak_power",
                "body_rotation",
                "hinge_sweep", "final_body_angle_error", "final_hinge_angle_error",
                "tracking_error", "momentum_drift", "torque_limit", "saturated", "gear_ratio",

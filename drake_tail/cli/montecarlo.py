@@ -6,8 +6,6 @@ import argparse
 import math
 import os
 
-from drake_tail.analysis.monte_carlo import DEFAULT_CHUNK_SIZE, ENGINES
-from drake_tail.apps.montecarlo import run_monte_carlo
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
@@ -22,8 +20,12 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.cli.flight import add_control_flags, control_fields
-from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
-from drake_tail.model.params import paper_preset
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import DEFAULT_CHUNK_SIZE, DEFAULT_RATE_TOLERANCE, ENGINES
+
+run_monte_carlo = lazy("drake_tail.apps.montecarlo", "run_monte_carlo")
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
+paper_preset = lazy("drake_tail.model.params", "paper_preset")
 
 __all__ = ["register", "run"]
 

@@ -17,7 +17,6 @@ request is infeasible (the reason is printed; ``--json`` still prints the docume
 
 import math
 
-from drake_tail.apps.optimize import run_optimize
 from drake_tail.cli.common import (
     CliError,
     add_output_flags,
@@ -32,8 +31,11 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
-from drake_tail.model.limits import ActuatorLimits
-from drake_tail.model.robot import HingeRange
+from drake_tail.cli.lazy import lazy
+
+run_optimize = lazy("drake_tail.apps.optimize", "run_optimize")
+ActuatorLimits = lazy("drake_tail.model.limits", "ActuatorLimits")
+HingeRange = lazy("drake_tail.model.robot", "HingeRange")
 
 __all__ = ["register", "resolve", "run"]
 
@@ -50,8 +52,9 @@ def register(subparsers) -> None:
     add_param_flags(parser)
     group = parser.add_argument_group("maneuver")
     group.add_argument("--objective", choices=("min-time", "min-energy"), default="min-time",
-                       help="min-time (needs --torque-limit or --stall-torque/--free-speed) or "
-                            "min-energy (integral tau^2 dt over --duration) (default min-time)")
+                       help="min-time (needs --torque-limit or --hinge-stall-torque/"
+                            "--hinge-free-speed) or min-energy (integral tau^2 dt over --duration) "
+                            "(default min-time)")
     group.add_argument("--dtheta-deg", type=float, default=10.0, metavar="DEG",
                        help="body rotation [deg] (default 10)")
     group.add_argument("--duration", type=float, default=None, metavar="S",
@@ -63,13 +66,16 @@ def register(subparsers) -> None:
                        help="initial body pitch rate [rad/s], hinge at rest; sets h0 (default 0)")
     limits = parser.add_argument_group("actuator limits (unlimited when omitted)")
     limits.add_argument("--torque-limit", type=float, default=None, metavar="NM",
-                        help="|tau| <= NM [N m]; also the URDF effort limit of the closed-loop run")
+                        help="hinge torque |tau| <= NM [N m]; also the URDF effort limit of "
+                             "the closed-loop run")
     limits.add_argument("--speed-limit", type=float, default=None, metavar="RAD_S",
-                        help="|qdot| <= RAD_S [rad/s]")
-    limits.add_argument("--stall-torque", type=float, default=None, metavar="NM",
-                        help="motor line: stall torque [N m] (with --free-speed)")
-    limits.add_argument("--free-speed", type=float, default=None, metavar="RAD_S",
-                        help="motor line: no-load speed [rad/s] (with --stall-torque)")
+                        help="hinge rate |qdot| <= RAD_S [rad/s]")
+    limits.add_argument("--hinge-stall-torque", type=float, default=None, metavar="NM",
+                        help="motor line at the hinge: stall torque [N m] (with "
+                             "--hinge-free-speed)")
+    limits.add_argument("--hinge-free-speed", type=float, default=None, metavar="RAD_S",
+                        help="motor line at the hinge: no-load hinge rate [rad/s] (with "
+                             "--hinge-stall-torque)")
     limits.add_argument("--q-min-deg", type=float, default=None, metavar="DEG",
                         help="hinge range lower stop [deg]")
     limits.add_argument("--q-max-deg", type=float, default=None, metavar="DEG",
@@ -94,16 +100,17 @@ def register(subparsers) -> None:
 def _limits_from_args(args):
     torque = finite("--torque-limit", args.torque_limit, positive=True)
     speed = finite("--speed-limit", args.speed_limit, positive=True)
-    stall = finite("--stall-torque", args.stall_torque, positive=True)
-    free = finite("--free-speed", args.free_speed, positive=True)
+    stall = finite("--hinge-stall-torque", args.hinge_stall_torque, positive=True)
+    free = finite("--hinge-free-speed", args.hinge_free_speed, positive=True)
     if (stall is None) != (free is None):
-        raise CliError("--stall-torque/--free-speed: the motor line needs both")
+        raise CliError("--hinge-stall-torque/--hinge-free-speed: the motor line needs both")
     q_min = finite("--q-min-deg", args.q_min_deg)
     q_max = finite("--q-max-deg", args.q_max_deg)
     if q_min is not None and q_max is not None and not q_min < q_max:
         raise CliError(f"--q-min-deg = {q_min:g}, --q-max-deg = {q_max:g}: need q-min < q-max")
-    return ActuatorLimits(torque_limit=torque, speed_limit=speed, stall_torque=stall,
-                          free_speed=free, q_min=None if q_min is None else math.radians(q_min),
+    return ActuatorLimits(torque_limit=torque, speed_limit=speed, hinge_stall_torque=stall,
+                          hinge_free_speed=free,
+                          q_min=None if q_min is None else math.radians(q_min),
                           q_max=None if q_max is None else math.radians(q_max))
 
 
@@ -124,7 +131,8 @@ def resolve(args) -> dict:
         q_max = limits.q_max if limits.q_max is not None else hinge.q_max
         if motor is not None:
             if limits.has_motor_line:
-                raise CliError("--stall-torque/--free-speed: the motor line comes from the "
+                raise CliError("--hinge-stall-torque/--hinge-free-speed: the motor line comes "
+                               "from the "
                                "robot's motor (its gear ratio, stall torque and free speed); "
                                "drop them or the motor")
             limits = ActuatorLimits.from_motor(motor, q_min=q_min, q_max=q_max,
@@ -143,8 +151,9 @@ def resolve(args) -> dict:
     duration = check_duration("--duration", args.duration)
     if args.objective == "min-time":
         if limits.torque_bound is None:
-            raise CliError("--objective min-time needs --torque-limit or --stall-torque/"
-                           "--free-speed: without a torque bound the maneuver is instantaneous")
+            raise CliError("--objective min-time needs --torque-limit or --hinge-stall-torque/"
+                           "--hinge-free-speed: without a torque bound the maneuver is "
+                           "instantaneous")
         if duration is not None:
             raise CliError("--duration: only for --objective min-energy (min-time finds it)")
     elif duration is None:
@@ -181,7 +190,7 @@ def run(args) -> int:
     rows = [("solver", f"{summary['solver']} ({summary['status']}, {summary['num_knots']} knots)",
              ""),
             ("duration", summary["duration"], "s"), ("peak_torque", summary["peak_torque"], "N m"),
-            ("peak_motor_speed", summary["peak_motor_speed"], "rad/s"),
+            ("peak_hinge_rate", summary["peak_hinge_rate"], "rad/s"),
             ("peak_rotor_speed", summary["peak_rotor_speed"], "rad/s"),
             ("gear_ratio", summary["gear_ratio"], ""),
             ("energy (int tau^2 dt)", summary["energy"], "N^2 m^2 s"),

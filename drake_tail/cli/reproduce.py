@@ -3,7 +3,9 @@
 interruption it holds the previous complete set or the new one (``MANIFEST.json`` names the
 run)."""
 
-from drake_tail.apps.reproduce import reproduce
+from drake_tail.cli.lazy import lazy
+
+reproduce = lazy("drake_tail.apps.reproduce", "reproduce")
 
 __all__ = ["register", "run"]
 

@@ -25,8 +25,6 @@ override the file. A tail file's hinge range is checked on tail2's pitch joint a
 import argparse
 import math
 
-from drake_tail.analysis.cone_planner import PlanningError
-from drake_tail.apps import spatial as jobs
 from drake_tail.cli.common import (
     DURATION_RANGE,
     INERTIA_RATIO,
@@ -40,16 +38,17 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
-from drake_tail.drake.spatial_result import SUMMARY_UNITS
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import ROLL_TO_PITCH, YAW_TO_PITCH
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.params import ParameterError
-from drake_tail.model.robot import HingeRange
-from drake_tail.model.spatial_params import (
-    ROLL_TO_PITCH,
-    YAW_TO_PITCH,
-    SpatialParams,
-    spatial_from_planar,
-)
+
+jobs = lazy("drake_tail.apps.spatial")
+cone_planner = lazy("drake_tail.analysis.cone_planner")
+SUMMARY_UNITS = lazy("drake_tail.drake.spatial_result", "SUMMARY_UNITS")
+params_module = lazy("drake_tail.model.params")  # its ParameterError, read at the except clauses
+HingeRange = lazy("drake_tail.model.robot", "HingeRange")
+SpatialParams = lazy("drake_tail.model.spatial_params", "SpatialParams")
+spatial_from_planar = lazy("drake_tail.model.spatial_params", "spatial_from_planar")
 
 __all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]
 
@@ -60,13 +59,17 @@ _TAIL_FLAGS = (("m1", "tail mass [kg] (0.5)"), ("I1", "tail inertia about its Co
                ("l", "hinge -> tail CoM [m] (0.5)"), ("r", "hinge behind the body CoM [m] (0.4)"))
 _WHEEL_FLAGS = (("Iw", "wheel spin inertia [kg m^2] (0.01)"), ("mw", "wheel mass [kg] (1.0)"))
 
-_UNITS = {**SUMMARY_UNITS, "parameters": "SI (kg, m, kg m^2)",
-          "target_rpy": "rad (roll, pitch, yaw)"}
+#: The units the subcommands add to :data:`drake_tail.drake.spatial_result.SUMMARY_UNITS`.
+_MORE_UNITS = {"parameters": "SI (kg, m, kg m^2)", "target_rpy": "rad (roll, pitch, yaw)"}
+
+
+def _units() -> dict:
+    return {**SUMMARY_UNITS, **_MORE_UNITS}
 
 #: The actuator's fields of every subcommand's output (request and applied torque per actuator,
-#: every limit hit, motor speeds, the gearbox).
+#: every limit hit, rotor speeds, the gearbox).
 _ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "torque_limit", "saturated",
-                  "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_motor_speeds",
+                  "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_rotor_speeds",
                   "gear_ratio", "reflected_inertia", "peak_currents", "energy", "motor",
                   "hinge_angle_min", "hinge_angle_max", "q_min", "q_max",
                   "hinge_range_exceeded")
@@ -268,7 +271,7 @@ def _params(args, appendage, robot=None):
             params = spatial_from_planar(robot.params(), appendage, **values)
         else:
             params = SpatialParams(appendage=appendage, **values)
-    except ParameterError as err:
+    except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     return _check_plausible(params)
 
@@ -291,7 +294,7 @@ def _print(args, title, fields, params, outputs, extra=None):
         out["parameters"] = params.as_dict()
         out.update(extra)
         out["outputs"] = outputs
-        out["units"] = {k: v for k, v in _UNITS.items() if k in out}
+        out["units"] = {k: v for k, v in _units().items() if k in out}
         print_json(out)
         return 0
     rows = []
@@ -304,7 +307,7 @@ def _print(args, title, fields, params, outputs, extra=None):
             value = ", ".join(f"{k} {v:g}" for k, v in value.items() if v is not None)
         elif value is None:
             value = "-"
-        unit = _UNITS.get(key, "").split(" (")[0]
+        unit = _units().get(key, "").split(" (")[0]
         rows.append((key, value, "" if unit == "1" or key == "motor" else unit))
     print_table(rows, title=title)
     if fields.get("motor_envelope_exceeded") and fields.get("motor") is not None:
@@ -348,7 +351,7 @@ def run_cone(args) -> int:
                           cycles=args.cycles, period=args.period, motor=motor,
                           torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
                           html=html)
-    except ParameterError as err:
+    except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     fields = _fields(s, ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
                          "peak_torques", "peak_shape_rates", "final_tail_direction_error",
@@ -372,7 +375,7 @@ def run_maneuver(args) -> int:
                                       duration=args.duration, q0=math.radians(args.q0_deg),
                                       motor=motor, torque_limit=args.torque_limit,
                                       hinge=_hinge(robot, "tail2"), html=html)
-    except ParameterError as err:
+    except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
         raise CliError(f"the maneuver failed: {err}") from None
@@ -400,9 +403,9 @@ def run_reorient(args) -> int:
         s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
                                    torque_limit=args.torque_limit, motor=motor,
                                    hinge=_hinge(robot, args.appendage), html=html)
-    except ParameterError as err:
+    except params_module.ParameterError as err:
         raise _simulation_error(err) from None
-    except PlanningError as err:  # nothing to plan
+    except cone_planner.PlanningError as err:  # nothing to plan
         raise CliError(f"--rpy-deg: {err}") from None
     extra = {"target_rpy": rpy}
     if args.appendage == "tail2":

@@ -6,9 +6,6 @@ import argparse
 import math
 import os
 
-import numpy as np
-
-from drake_tail.apps.sweep import design_sweep
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
@@ -19,8 +16,12 @@ from drake_tail.cli.common import (
     processes_from_args,
     scheduler_errors,
 )
-from drake_tail.io.robot_file import load_robot
+from drake_tail.cli.lazy import lazy
 from drake_tail.model.errors import DrakeTailError
+
+design_sweep = lazy("drake_tail.apps.sweep", "design_sweep")
+load_robot = lazy("drake_tail.io.robot_file", "load_robot")
+np = lazy("numpy")
 
 __all__ = ["MAX_DESIGNS", "register", "run"]
 

@@ -50,14 +50,13 @@ from drake_tail.drake.sensing import (
     add_torque_hold,
 )
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import CONTROLLERS
 from drake_tail.model.params import TemplateParams, paper_preset
 from drake_tail.model.robot import HingeRange
 
 __all__ = ["CONTROLLERS", "default_simulator_config", "ControlledTemplate",
            "add_controlled_template", "set_initial_state", "set_design", "TemplateDiagram",
            "build_template_diagram", "cached_template_diagram", "frame_side_view"]
-
-CONTROLLERS = ("body-angle", "tail-angle", "bang-bang")
 
 
 def default_simulator_config() -> SimulatorConfig:

@@ -112,8 +112,8 @@ FLIGHT_UNITS = {
     "touchdown_pitch_error": "rad", "touchdown_pitch": "rad", "touchdown_body_rate": "rad/s",
     "touchdown_hinge_angle": "rad", "touchdown_hinge_rate": "rad/s", "touchdown_com_height": "m",
     "hinge_min": "rad", "hinge_max": "rad", "q_min": "rad", "q_max": "rad", "peak_torque": "N m",
-    "peak_commanded_torque": "N m", "peak_motor_torque": "N m", "peak_hinge_rate": "rad/s",
-    "peak_rotor_speed": "rad/s", "peak_motor_speed": "rad/s", "torque_limit": "N m",
+    "peak_commanded_torque": "N m", "peak_shaft_torque": "N m", "peak_hinge_rate": "rad/s",
+    "peak_rotor_speed": "rad/s", "torque_limit": "N m",
     "initial_momentum": "kg m^2/s", "momentum_drift": "kg m^2/s", "natural_rotation": "rad",
     "control_rate": "Hz", "noise": "rad", "delay": "s", "wall_time": "s", "gear_ratio": "1",
     "reflected_inertia": "kg m^2", "peak_current": "A", "energy": "J", "tolerance": "rad",
@@ -197,11 +197,6 @@ class FlightResult:
     def peak_rotor_speed(self) -> float:
         """Largest motor shaft speed gear_ratio x |qdot| [rad/s]."""
         return self.gear_ratio * self.peak_hinge_rate
-
-    @property
-    def peak_motor_speed(self) -> float:
-        """The motor shaft's peak speed [rad/s] (:attr:`peak_rotor_speed`)."""
-        return self.peak_rotor_speed
 
     @property
     def saturated(self) -> bool:
@@ -298,10 +293,9 @@ class FlightResult:
             "q_max": s.q_max,
             "peak_torque": self.peak_torque,
             "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
-            "peak_motor_torque": self.peak_torque / self.gear_ratio,
+            "peak_shaft_torque": self.peak_torque / self.gear_ratio,
             "peak_hinge_rate": self.peak_hinge_rate,
             "peak_rotor_speed": self.peak_rotor_speed,
-            "peak_motor_speed": self.peak_motor_speed,
             "torque_limit": s.torque_limit,
             "saturated": self.saturated,
             "motor": None if s.motor is None else dataclasses.asdict(s.motor),

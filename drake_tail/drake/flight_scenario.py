@@ -13,6 +13,7 @@ from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.plant import params_with_motor
 from drake_tail.model.actuator import Motor
 from drake_tail.model.cheetah import default_hinge_start
+from drake_tail.model.constants import DEFAULT_RATE_TOLERANCE
 from drake_tail.model.flight_phase import (
     DEFAULT_COM_HEIGHT,
     DEFAULT_FORWARD_SPEED,
@@ -29,10 +30,6 @@ __all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FlightScenario"
 
 #: The body-angle controller's own torque clamp (its ``singular_torque`` default) [N m].
 CONTROLLER_TORQUE_CLAMP = 1e3
-
-#: Success tolerance on |body rate| at touchdown [rad/s]: 1 rad/s turns the body by under 3 deg
-#: during a 50 ms stance.
-DEFAULT_RATE_TOLERANCE = 1.0
 
 
 @dataclass

@@ -53,7 +53,7 @@ __all__ = ["plan_maneuver", "collect_result", "run_plan", "resolve_robot",
 
 def plan_maneuver(params: TemplateParams, *, controller: str = "body-angle", dtheta: float,
                   duration: float, q0: float, theta0: float = 0.0, body_rate: float = 0.0,
-                  tail_sweep: "float | None" = None, gains: "Gains | None" = None,
+                  hinge_sweep: "float | None" = None, gains: "Gains | None" = None,
                   bang_bang_torque: "float | None" = None, hold: float = 0.0,
                   model_params: "TemplateParams | None" = None) -> ManeuverPlan:
     """Resolve a maneuver request into a :class:`ManeuverPlan` (checks it; no simulation).
@@ -61,11 +61,11 @@ def plan_maneuver(params: TemplateParams, *, controller: str = "body-angle", dth
     Args:
         params: the plant's design (sets h0 = M11(q0) body_rate with the hinge at rest).
         controller: ``"body-angle"`` (target theta0 + dtheta at rest in ``duration``),
-            ``"tail-angle"`` (target q0 + tail_sweep) or ``"bang-bang"`` (eq. 12, torque from
+            ``"tail-angle"`` (target q0 + hinge_sweep) or ``"bang-bang"`` (eq. 12, torque from
             ``bang_bang_torque`` or -4 I0 dtheta / T^2).
         dtheta: body rotation [rad]; duration: maneuver time [s]; q0: initial hinge angle [rad];
         theta0: initial pitch [rad]; body_rate: initial pitch rate [rad/s].
-        tail_sweep: hinge sweep for tail-angle control [rad] (required there).
+        hinge_sweep: hinge sweep for tail-angle control [rad] (required there).
         gains: override :func:`~drake_tail.drake.controllers.gains_for_duration`.
         hold: time the plan holds its target after ``duration`` [s].
         model_params: the controller's model (default ``params``).
@@ -98,12 +98,12 @@ def plan_maneuver(params: TemplateParams, *, controller: str = "body-angle", dth
         plan.trajectory = quintic(theta0, theta0 + dtheta, duration, start_rate=body_rate,
                                   hold=hold)
     elif controller == "tail-angle":
-        if tail_sweep is None or not math.isfinite(tail_sweep):
+        if hinge_sweep is None or not math.isfinite(hinge_sweep):
             raise ControllerConfigurationError(
-                "tail_sweep: tail-angle control needs a finite hinge sweep [rad]",
-                field="tail_sweep")
-        plan.q_target = q0 + tail_sweep
-        plan.trajectory = quintic(q0, q0 + tail_sweep, duration, hold=hold)
+                "hinge_sweep: tail-angle control needs a finite hinge sweep [rad]",
+                field="hinge_sweep")
+        plan.q_target = q0 + hinge_sweep
+        plan.trajectory = quintic(q0, q0 + hinge_sweep, duration, hold=hold)
     else:
         plan.theta_target = theta0 + dtheta
         plan.bang_bang_torque = (bang_bang_torque if bang_bang_torque is not None
@@ -256,7 +256,7 @@ def maneuver_simulator_config() -> SimulatorConfig:
 def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-angle",
              dtheta: float = math.radians(10.0), duration: float = 0.2,
              q0: float = math.radians(90.0), theta0: float = 0.0, body_rate: float = 0.0,
-             tail_sweep: "float | None" = None, torque_limit: "float | None" = None,
+             hinge_sweep: "float | None" = None, torque_limit: "float | None" = None,
              model_params: "TemplateParams | None" = None, gains: "Gains | None" = None,
              bang_bang_torque: "float | None" = None, settle_time: "float | None" = None,
              simulator_config: "SimulatorConfig | None" = None, gravity: bool = False,
@@ -278,7 +278,7 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         q0: initial hinge angle [rad], default +90 deg (tail straight down, docs/errata.md
             item 8).
         theta0: initial pitch [rad]. body_rate: initial pitch rate [rad/s] (sets h0).
-        tail_sweep: hinge sweep [rad] for tail-angle control (default -pi).
+        hinge_sweep: hinge sweep [rad] for tail-angle control (default -pi).
         torque_limit: hinge effort limit [N m] written into the URDF (Drake clamps to it).
         model_params: the controllers' model (default ``params``; give a wrong one to test
             robustness).
@@ -301,8 +301,8 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         :class:`ManeuverResult`.
     """
     params, motor, hinge = resolve_robot(robot=robot, params=params, motor=motor, hinge=hinge)
-    if controller == "tail-angle" and tail_sweep is None:
-        tail_sweep = -math.pi
+    if controller == "tail-angle" and hinge_sweep is None:
+        hinge_sweep = -math.pi
     settle_time = duration / 4 if settle_time is None else settle_time
     if not (math.isfinite(settle_time) and settle_time >= 0):
         raise ControllerConfigurationError(f"settle_time = {settle_time}: accepted range >= 0 s",
@@ -315,7 +315,7 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
                                            "(0 logs every integrator step)", field="log_period")
     simulator_config = simulator_config or maneuver_simulator_config()
     plan = plan_maneuver(params, controller=controller, dtheta=dtheta, duration=duration, q0=q0,
-                         theta0=theta0, body_rate=body_rate, tail_sweep=tail_sweep, gains=gains,
+                         theta0=theta0, body_rate=body_rate, hinge_sweep=hinge_sweep, gains=gains,
                          bang_bang_torque=bang_bang_torque, model_params=model_params)
     return run_plan(params, plan, torque_limit=torque_limit, model_params=model_params,
                     gravity=gravity, log_period=log_period, t_final=t_final,

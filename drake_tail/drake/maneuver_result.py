@@ -21,9 +21,9 @@ __all__ = ["SUMMARY_UNITS", "ManeuverPlan", "ManeuverResult"]
 #: ``--json``).
 SUMMARY_UNITS = {
     "duration": "s", "simulated_time": "s", "initial_momentum": "kg m^2/s", "peak_torque": "N m",
-    "peak_commanded_torque": "N m", "peak_motor_torque": "N m", "peak_hinge_rate": "rad/s",
-    "peak_rotor_speed": "rad/s", "peak_motor_speed": "rad/s", "peak_power": "W",
-    "hinge_sweep": "rad", "tail_sweep": "rad", "body_rotation": "rad",
+    "peak_commanded_torque": "N m", "peak_shaft_torque": "N m", "peak_hinge_rate": "rad/s",
+    "peak_rotor_speed": "rad/s", "peak_power": "W",
+    "hinge_sweep": "rad", "body_rotation": "rad",
     "final_body_angle_error": "rad", "final_hinge_angle_error": "rad", "final_body_rate": "rad/s",
     "final_hinge_rate": "rad/s", "tracking_error": "rad", "momentum_drift": "kg m^2/s",
     "hinge_angle_min": "rad", "hinge_angle_max": "rad", "q_min": "rad", "q_max": "rad",
@@ -181,13 +181,11 @@ class ManeuverResult:
             "initial_momentum": plan.h0,
             "peak_torque": float(np.max(np.abs(self.applied_torque))),
             "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
-            "peak_motor_torque": float(np.max(np.abs(self.applied_torque))) / self.gear_ratio,
+            "peak_shaft_torque": float(np.max(np.abs(self.applied_torque))) / self.gear_ratio,
             "peak_hinge_rate": float(np.max(np.abs(self.qdot))),
             "peak_rotor_speed": float(np.max(np.abs(self.rotor_speed))),
-            "peak_motor_speed": float(np.max(np.abs(self.rotor_speed))),
             "peak_power": float(np.max(np.abs(self.power))),
             "hinge_sweep": hinge_sweep,
-            "tail_sweep": hinge_sweep,
             "body_rotation": float(self.theta[-1] - self.theta[0]),
             "final_body_angle_error": (None if plan.theta_target is None
                                        else float(self.theta[-1] - plan.theta_target)),

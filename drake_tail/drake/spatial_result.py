@@ -30,7 +30,7 @@ SUMMARY_UNITS = {
     "peak_torque": "N m", "peak_torques": "N m (applied, per actuator)",
     "peak_commanded_torque": "N m", "peak_commanded_torques": "N m (requested, per actuator)",
     "peak_hinge_rate": "rad/s", "peak_shape_rates": "rad/s (per joint)",
-    "peak_motor_speed": "rad/s", "peak_motor_speeds": "rad/s (at the motor shaft, per joint)",
+    "peak_rotor_speed": "rad/s", "peak_rotor_speeds": "rad/s (at the motor shaft, per joint)",
     "peak_currents": "A (per motor)", "energy": "J (all motors)",
     "final_attitude_error": "rad", "final_tail_direction_error": "rad", "simulated_time": "s",
     "wall_time": "s", "cone_angle": "rad", "period": "s", "duration": "s", "pitch": "rad",
@@ -104,7 +104,7 @@ class SpatialResult:
         return 1.0 if self.motor is None else self.motor.gear_ratio
 
     @property
-    def motor_speed(self) -> np.ndarray:
+    def rotor_speed(self) -> np.ndarray:
         """Shaft speeds = gear_ratio x joint rates [rad/s] (the joint rates without a motor)."""
         return self.gear_ratio * self.shape_rate
 
@@ -176,8 +176,8 @@ class SpatialResult:
             "peak_commanded_torques": np.max(np.abs(self.commanded_torque), axis=0).tolist(),
             "peak_commanded_torque": float(np.max(np.abs(self.commanded_torque))),
             "peak_shape_rates": np.max(np.abs(self.shape_rate), axis=0).tolist(),
-            "peak_motor_speeds": np.max(np.abs(self.motor_speed), axis=0).tolist(),
-            "peak_motor_speed": float(np.max(np.abs(self.motor_speed))),
+            "peak_rotor_speeds": np.max(np.abs(self.rotor_speed), axis=0).tolist(),
+            "peak_rotor_speed": float(np.max(np.abs(self.rotor_speed))),
             "torque_limit": self.torque_limit,
             "saturated": self.saturated,
             "motor_envelope_exceeded": self.motor_envelope_exceeded,

@@ -30,7 +30,7 @@ class TrackingCheck:
     checks: dict
     commanded_torque_peak: float
     applied_torque_peak: float
-    peak_motor_speed: float
+    peak_hinge_rate: float
     final_body_angle_error: float
     final_body_rate: float
     tracking_error: float
@@ -43,7 +43,7 @@ class TrackingCheck:
             "checks": self.checks,
             "commanded_torque_peak": self.commanded_torque_peak,
             "applied_torque_peak": self.applied_torque_peak,
-            "peak_motor_speed": self.peak_motor_speed,
+            "peak_hinge_rate": self.peak_hinge_rate,
             "final_body_angle_error": self.final_body_angle_error,
             "final_body_rate": self.final_body_rate,
             "tracking_error": self.tracking_error,
@@ -110,8 +110,9 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
     for name in limits.present():
         excess, scale = (margins_cmd if name == "torque" else margins_app)[name]
         if name == "motor_line":
-            line = np.abs(applied) + limits.stall_torque / limits.free_speed * np.abs(run.qdot)
-            peak, bound = float(np.max(line)), limits.stall_torque
+            slope = limits.hinge_stall_torque / limits.hinge_free_speed
+            line = np.abs(applied) + slope * np.abs(run.qdot)
+            peak, bound = float(np.max(line)), limits.hinge_stall_torque
         else:
             peak = peaks[name]
             bound = {"torque": limits.torque_limit, "speed": limits.speed_limit,
@@ -129,7 +130,7 @@ def track_optimal(opt: OptimalManeuver, *, gains=None, settle_time: "float | Non
         limits_held=all(c["held"] for c in checks.values()), checks=checks,
         commanded_torque_peak=float(np.max(np.abs(commanded))),
         applied_torque_peak=float(np.max(np.abs(applied))),
-        peak_motor_speed=float(np.max(np.abs(run.qdot))),
+        peak_hinge_rate=float(np.max(np.abs(run.qdot))),
         final_body_angle_error=float(run.theta[-1] - opt.theta_target),
         final_body_rate=float(run.thetadot[-1]),
         tracking_error=float(np.max(np.abs(run.theta - run.desired[:, 0]))),

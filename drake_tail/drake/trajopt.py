@@ -225,7 +225,8 @@ def _add_midpoint_limits(dc, params, limits, num_knots):
             prog.AddConstraint(qdot_c <= limits.speed_limit)
             prog.AddConstraint(-qdot_c <= limits.speed_limit)
         if limits.has_motor_line:
-            slope, S = limits.stall_torque / limits.free_speed, limits.stall_torque
+            S = limits.hinge_stall_torque
+            slope = S / limits.hinge_free_speed
             for su in (1.0, -1.0):
                 for sq in (1.0, -1.0):
                     prog.AddConstraint(su * u_c + sq * slope * qdot_c <= S)
@@ -257,7 +258,7 @@ def _solve_stage(system, context, params, *, objective, num_knots, duration_boun
         dc.AddConstraintToAllKnotPoints(x[3] <= limits.speed_limit)
         dc.AddConstraintToAllKnotPoints(-x[3] <= limits.speed_limit)
     if limits.has_motor_line:
-        k, S = limits.stall_torque / limits.free_speed, limits.stall_torque
+        k, S = limits.hinge_stall_torque / limits.hinge_free_speed, limits.hinge_stall_torque
         for su in (1.0, -1.0):
             for sq in (1.0, -1.0):
                 dc.AddConstraintToAllKnotPoints(su * u + sq * k * x[3] <= S)
@@ -444,8 +445,8 @@ def _collect(dc, result, *, base, stages, status, solve_time, active_tolerance):
     if limits.speed_limit is not None:
         active["speed"] = int(np.sum(np.abs(X[3]) >= limits.speed_limit * (1 - tol)))
     if limits.has_motor_line:
-        line = np.abs(U) + limits.stall_torque / limits.free_speed * np.abs(X[3])
-        active["motor_line"] = int(np.sum(line >= limits.stall_torque * (1 - tol)))
+        line = np.abs(U) + limits.hinge_stall_torque / limits.hinge_free_speed * np.abs(X[3])
+        active["motor_line"] = int(np.sum(line >= limits.hinge_stall_torque * (1 - tol)))
     if limits.q_min is not None:
         active["q_min"] = int(np.sum(X[1] <= limits.q_min + tol))
     if limits.q_max is not None:
@@ -469,7 +470,7 @@ def _collect(dc, result, *, base, stages, status, solve_time, active_tolerance):
         duration=float(t[-1]), time=t, theta=X[0], q=X[1], thetadot=X[2], qdot=X[3], tau=U,
         theta_trajectory=theta_trajectory(t, X, U, params), torque_trajectory=torque_traj,
         state_trajectory=state_traj, peak_torque=float(np.max(np.abs(U))),
-        peak_motor_speed=float(np.max(np.abs(Xd[3]))), energy=energy,
+        peak_hinge_rate=float(np.max(np.abs(Xd[3]))), energy=energy,
         positive_work=positive_work, active_limits=[n for n in LIMIT_NAMES if active.get(n, 0)],
         active_knots=active, plan_check=plan_check, num_knots=len(t), solve_time=solve_time,
         stages=stages, momentum_error=momentum_error, max_hinge_step=max_hinge_step,

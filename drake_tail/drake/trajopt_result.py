@@ -54,7 +54,7 @@ class OptimalManeuver:
     torque_trajectory: object = None
     state_trajectory: object = None
     peak_torque: float = math.nan
-    peak_motor_speed: float = math.nan
+    peak_hinge_rate: float = math.nan
     energy: float = math.nan
     positive_work: float = math.nan
     active_limits: list = field(default_factory=list)
@@ -93,7 +93,6 @@ class OptimalManeuver:
             "initial_momentum": self.h0,
             "duration": None if not self.feasible else self.duration,
             "peak_torque": None if not self.feasible else self.peak_torque,
-            "peak_motor_speed": None if not self.feasible else self.peak_motor_speed,
             "energy": None if not self.feasible else self.energy,
             "positive_work": None if not self.feasible else self.positive_work,
             "final_hinge_angle": float(self.q[-1]) if self.feasible else None,
@@ -107,8 +106,8 @@ class OptimalManeuver:
             "limits": self.limits.as_dict(),
             "gear_ratio": 1.0 if self.motor is None else self.motor.gear_ratio,
             "reflected_inertia": float(self.params.Jr),
-            "peak_hinge_rate": None if not self.feasible else self.peak_motor_speed,
-            "peak_rotor_speed": (None if not self.feasible else self.peak_motor_speed
+            "peak_hinge_rate": None if not self.feasible else self.peak_hinge_rate,
+            "peak_rotor_speed": (None if not self.feasible else self.peak_hinge_rate
                                  * (1.0 if self.motor is None else self.motor.gear_ratio)),
             "num_knots": self.num_knots,
             "momentum_error": None if not self.feasible else self.momentum_error,

@@ -34,7 +34,7 @@ class ManeuverScenario:
     duration: float = 0.2
     q0_deg: float = 90.0
     body_rate: float = 0.0
-    tail_sweep_deg: float = -180.0
+    hinge_sweep_deg: float = -180.0
     torque_limit: float | None = None
     settle_time: float | None = None
     simulator_config: SimulatorConfig = field(default_factory=maneuver_simulator_config)
@@ -44,7 +44,7 @@ class ManeuverScenario:
         kwargs = dict(params=self.design, controller=self.controller,
                       dtheta=math.radians(self.dtheta_deg), duration=self.duration,
                       q0=math.radians(self.q0_deg), body_rate=self.body_rate,
-                      tail_sweep=math.radians(self.tail_sweep_deg),
+                      hinge_sweep=math.radians(self.hinge_sweep_deg),
                       torque_limit=self.torque_limit, settle_time=self.settle_time,
                       simulator_config=self.simulator_config)
         kwargs.update(overrides)

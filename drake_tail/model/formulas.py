@@ -120,8 +120,8 @@ def wheel_speed(tau, duration, I0, I1):
         I1: wheel inertia about its axis [kg m^2], > 0 (``m1 rho^2`` for a rim wheel).
 
     Returns:
-        The peak speed magnitude [rad/s] of the wheel relative to the body (the motor speed);
-        the signed peak has the sign of ``tau``.
+        The peak speed magnitude [rad/s] of the wheel relative to the body (the hinge rate,
+        the paper's "motor speed"); the signed peak has the sign of ``tau``.
 
     Assumptions (docs/errata.md item 7): r = 0, h0 = 0, the wheel's CoM on its axis (l = 0).
     """

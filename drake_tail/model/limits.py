@@ -2,7 +2,8 @@
 line and the hinge range.
 
 ``|tau| <= torque_limit``, ``|qdot| <= speed_limit``, the motor line
-``|tau| <= stall_torque (1 - |qdot| / free_speed)`` and ``q_min <= q <= q_max``, all at the hinge
+``|tau| <= hinge_stall_torque (1 - |qdot| / hinge_free_speed)`` and ``q_min <= q <= q_max``, all
+at the hinge
 (SI units: N m, rad/s, rad). :meth:`ActuatorLimits.from_motor` derives them from a
 :class:`~drake_tail.model.actuator.Motor` at its gear ratio (the one source of the motor's
 numbers). :class:`ActuatorLimits` validates them and checks sampled plans against them;
@@ -37,15 +38,16 @@ class ActuatorLimits:
     Attributes:
         torque_limit: ``|tau| <= torque_limit`` [N m].
         speed_limit: ``|qdot| <= speed_limit`` [rad/s].
-        stall_torque, free_speed: the motor line ``|tau| <= stall_torque (1 - |qdot| / free_speed)``
-            [N m], [rad/s]; give both or neither.
+        hinge_stall_torque, hinge_free_speed: the motor line at the hinge
+            ``|tau| <= hinge_stall_torque (1 - |qdot| / hinge_free_speed)`` [N m], [rad/s]; give
+            both or neither.
         q_min, q_max: hinge range [rad] (a tail's mechanical stops).
     """
 
     torque_limit: "float | None" = None
     speed_limit: "float | None" = None
-    stall_torque: "float | None" = None
-    free_speed: "float | None" = None
+    hinge_stall_torque: "float | None" = None
+    hinge_free_speed: "float | None" = None
     q_min: "float | None" = None
     q_max: "float | None" = None
 
@@ -58,10 +60,10 @@ class ActuatorLimits:
                    torque_limit: "float | None" = None,
                    speed_limit: "float | None" = None) -> "ActuatorLimits":
         """The hinge limits of ``motor`` at ``gear_ratio`` (default the motor's own): the motor
-        line at the hinge, stall ``N stall_torque`` and free speed ``free_speed / N``, and a
-        torque limit ``N torque_constant peak_current`` where the drive's current limit is below
-        the stall torque (the smaller of that and ``torque_limit``); ``q_min``, ``q_max`` the
-        hinge range [rad] (``None`` or infinite: unlimited).
+        line at the hinge, stall ``N motor.stall_torque`` and free speed ``motor.free_speed / N``,
+        and a torque limit ``N torque_constant peak_current`` where the drive's current limit is
+        below the stall torque (the smaller of that and ``torque_limit``); ``q_min``, ``q_max``
+        the hinge range [rad] (``None`` or infinite: unlimited).
 
         The planner's motor line is the motoring quadrant's, imposed in all four quadrants: a
         convex subset of the envelope of :mod:`drake_tail.model.actuator`, which also lets the
@@ -77,7 +79,7 @@ class ActuatorLimits:
             cap = torque_limit if cap is None else min(cap, float(torque_limit))
         finite = [None if v is None or not math.isfinite(v) else v for v in (q_min, q_max)]
         return cls(torque_limit=cap, speed_limit=speed_limit,
-                   stall_torque=N * motor.stall_torque, free_speed=motor.free_speed / N,
+                   hinge_stall_torque=N * motor.stall_torque, hinge_free_speed=motor.free_speed / N,
                    q_min=finite[0], q_max=finite[1])
 
     def validate(self) -> "ActuatorLimits":
@@ -87,7 +89,7 @@ class ActuatorLimits:
             OptimalControlError: a bound that is not > 0, a motor line with only one of its two
                 numbers, a non-finite or empty hinge range (``field`` names the input).
         """
-        for name in ("torque_limit", "speed_limit", "stall_torque", "free_speed"):
+        for name in ("torque_limit", "speed_limit", "hinge_stall_torque", "hinge_free_speed"):
             value = getattr(self, name)
             if value is None:
                 continue
@@ -96,10 +98,10 @@ class ActuatorLimits:
                 raise OptimalControlError(f"{name} = {value:g}: accepted range > 0 (or None)",
                                           field=name)
             setattr(self, name, value)
-        if (self.stall_torque is None) != (self.free_speed is None):
+        if (self.hinge_stall_torque is None) != (self.hinge_free_speed is None):
             raise OptimalControlError(
-                "stall_torque and free_speed: the motor line needs both (or neither)",
-                field="free_speed" if self.free_speed is None else "stall_torque")
+                "hinge_stall_torque and hinge_free_speed: the motor line needs both (or neither)",
+                field="hinge_free_speed" if self.hinge_free_speed is None else "hinge_stall_torque")
         for name in ("q_min", "q_max"):
             value = getattr(self, name)
             if value is not None:
@@ -116,13 +118,14 @@ class ActuatorLimits:
 
     @property
     def has_motor_line(self) -> bool:
-        return self.stall_torque is not None
+        return self.hinge_stall_torque is not None
 
     @property
     def torque_bound(self) -> "float | None":
-        """The largest torque any limit allows (min of torque_limit and stall_torque), or None.
+        """The largest torque any limit allows (min of torque_limit and hinge_stall_torque), or
+        None.
         This is the effort limit written into the URDF for the closed-loop check."""
-        bounds = [b for b in (self.torque_limit, self.stall_torque) if b is not None]
+        bounds = [b for b in (self.torque_limit, self.hinge_stall_torque) if b is not None]
         return min(bounds) if bounds else None
 
     def present(self) -> tuple:
@@ -155,8 +158,9 @@ class ActuatorLimits:
         if self.speed_limit is not None:
             out["speed"] = (float(np.max(qdot) - self.speed_limit), self.speed_limit)
         if self.has_motor_line:
-            line = tau + self.stall_torque / self.free_speed * qdot - self.stall_torque
-            out["motor_line"] = (float(np.max(line)), self.stall_torque)
+            S = self.hinge_stall_torque
+            line = tau + S / self.hinge_free_speed * qdot - S
+            out["motor_line"] = (float(np.max(line)), self.hinge_stall_torque)
         if self.q_min is not None:
             out["q_min"] = (float(self.q_min - np.min(q)), 1.0)
         if self.q_max is not None:

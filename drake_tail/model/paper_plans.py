@@ -41,7 +41,7 @@ class IdealTracking:
         return float(np.max(np.abs(self.tau)))
 
     @property
-    def peak_motor_speed(self) -> float:
+    def peak_hinge_rate(self) -> float:
         return float(np.max(np.abs(self.qdot)))
 
     @property
@@ -125,7 +125,7 @@ def quintic_min_duration(params: TemplateParams, *, dtheta: float, q0: float,
         except OptimalControlError:
             return math.inf
         range_only = dataclasses.replace(limits, torque_limit=None, speed_limit=None,
-                                         stall_torque=None, free_speed=None)
+                                         hinge_stall_torque=None, hinge_free_speed=None)
         if not _within(range_only, ref.tau, ref.qdot, ref.q):
             return math.inf
         A, B = np.abs(ref.tau), np.abs(ref.qdot)  # torque ~ A / T^2, speed ~ B / T
@@ -136,7 +136,7 @@ def quintic_min_duration(params: TemplateParams, *, dtheta: float, q0: float,
             T = max(T, B.max() / limits.speed_limit)
         if limits.has_motor_line:
             # A s^2 + k B s <= stall with s = 1/T: s <= the positive root, per sample.
-            k, S = limits.stall_torque / limits.free_speed, limits.stall_torque
+            k, S = limits.hinge_stall_torque / limits.hinge_free_speed, limits.hinge_stall_torque
             with np.errstate(divide="ignore", invalid="ignore"):
                 s_max = np.where(A > 0, (-k * B + np.sqrt((k * B) ** 2 + 4 * A * S)) / (2 * A),
                                  np.where(B > 0, S / (k * B), np.inf))
@@ -204,8 +204,8 @@ def bang_bang_min_duration(params: TemplateParams, *, dtheta: float, limits: Act
         T = max(T, 2.0 * I0 * d * c / limits.speed_limit)
     if limits.has_motor_line:
         # s = 1/T: 4 I0 d s^2 + k 2 I0 d c s - stall <= 0.
-        a, b, S = 4 * I0 * d, limits.stall_torque / limits.free_speed * 2 * I0 * d * c, \
-            limits.stall_torque
+        S = limits.hinge_stall_torque
+        a, b = 4 * I0 * d, S / limits.hinge_free_speed * 2 * I0 * d * c
         if a > 0:
             s = (-b + math.sqrt(b * b + 4 * a * S)) / (2 * a)
             T = max(T, 1.0 / s)

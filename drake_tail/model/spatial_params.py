@@ -24,16 +24,13 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from drake_tail.model.constants import ROLL_TO_PITCH, YAW_TO_PITCH
 from drake_tail.model.params import ParameterError, TemplateParams, check_number
 
 __all__ = ["APPENDAGES_3D", "ROLL_TO_PITCH", "YAW_TO_PITCH", "SpatialParams",
            "paper_spatial_tail", "paper_spatial_wheels", "spatial_from_planar"]
 
 APPENDAGES_3D = ("tail2", "wheels3")
-#: Ix / Iy and Iz / Iy of the default body (0.5 / 2.0, 2.2 / 2.0): the shape a planar design's
-#: body (pitch inertia I0 only) is given in 3D unless Ix, Iz are set.
-ROLL_TO_PITCH = 0.25
-YAW_TO_PITCH = 1.1
 
 
 @dataclass

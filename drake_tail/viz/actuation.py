@@ -143,7 +143,7 @@ def draw_rotor_speed(ax, result, *, color="C0", label="", show_limits=True):
     t = np.asarray(result.time, dtype=float)
     motor = motor_of(result)
     ax.plot(t, rotor_speed_of(result), color=color, lw=1.6,
-            label=label or ("motor speed" if motor is None else "rotor speed"))
+            label=label or ("hinge rate" if motor is None else "rotor speed"))
     if show_limits and motor is not None:
         text = f"motor free speed ±{style.number(motor.free_speed)} rad/s"
         style.limit_line(ax, motor.free_speed, label=text, color=_ENVELOPE)
@@ -154,7 +154,7 @@ def rotor_speed_label(result) -> str:
     """The y label of the rotor-speed panel: the gear ratio it was computed with."""
     gear = gear_ratio_of(result)
     if motor_of(result) is None:
-        return style.label("motor speed (= hinge rate)", "rad/s")
+        return style.label("hinge rate (no gearbox)", "rad/s")
     return style.label(f"rotor speed = {style.number(gear)} x hinge rate", "rad/s")
 
 

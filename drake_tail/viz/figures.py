@@ -16,7 +16,7 @@ __all__ = ["figure3", "figure4", "table1_figure"]
 _PANELS = (("body angle", style.label(r"$\theta$", "deg"), lambda r: np.degrees(r.theta)),
            ("hinge angle", style.label("$q$", "deg"), lambda r: np.degrees(r.q)),
            ("hinge torque", style.label(r"$\tau$", "N m"), lambda r: r.applied_torque),
-           ("motor speed", style.label(r"$\dot q$", "rad/s"), lambda r: r.qdot))
+           ("hinge rate", style.label(r"$\dot q$", "rad/s"), lambda r: r.qdot))
 
 
 def _figure(rows, cols, width=12.0, height=3.0):
@@ -95,7 +95,7 @@ def table1_figure(table, requirements=None):
     style.legend(ax)
     if requirements:
         cells = [[r["phase"], r["appendage"], f"{r['h0_kg_m2_s']:.2f}",
-                  f"{r['peak_torque_N_m']:.0f}", f"{r['peak_motor_speed_rad_s']:.1f}",
+                  f"{r['peak_torque_N_m']:.0f}", f"{r['peak_hinge_rate_rad_s']:.1f}",
                   f"{math.degrees(r['hinge_sweep_rad']):.0f}", f"{r['final_hinge_rate_rad_s']:.1f}"]
                  for r in requirements]
         ax_table.axis("off")

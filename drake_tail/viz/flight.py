@@ -58,7 +58,7 @@ def plot_flight(result: FlightResult, path=None):
     ax = axes[1, 1]
     actuation.draw_rotor_speed(ax, result)
     ax.set_ylabel(actuation.rotor_speed_label(result))
-    ax.set_title("motor speed")
+    ax.set_title("rotor speed")
     actuation.draw_torque_speed(axes[2, 0], result)
     axes[2, 0].set_title("torque-speed plane at the hinge")
     ax = axes[2, 1]

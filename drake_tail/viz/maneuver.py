@@ -39,8 +39,8 @@ def _default_label(result) -> str:
 
 def plot_maneuver(results, labels=None, colors=None, path=None):
     """Four panels over time [s]: body angle [deg], hinge angle [deg], hinge torque [N m] and
-    motor speed [rad/s] (the rotor: gear ratio x hinge rate, the hinge rate itself without a
-    motor); several results are overlaid.
+    rotor speed [rad/s] (gear ratio x hinge rate; the hinge rate itself without a motor);
+    several results are overlaid.
 
     The planned trajectory (body angle for body-angle control, hinge angle for tail-angle control)
     is drawn dashed, the hinge range (when the result has one) dotted. The torque panel shows the

@@ -107,10 +107,10 @@ def _draw_limits(axes, lim, time, qdot):
         text = f"torque limit ±{style.number(lim.torque_limit)} N m"
         for sign in (1, -1):
             style.limit_line(axes[3], sign * lim.torque_limit, ls=":", label=text)
-    if lim.stall_torque is not None:
-        line = lim.stall_torque * (1.0 - np.abs(qdot) / lim.free_speed)
-        text = (f"motor line (stall {style.number(lim.stall_torque)} N m, free "
-                f"{style.number(lim.free_speed)} rad/s)")
+    if lim.hinge_stall_torque is not None:
+        line = lim.hinge_stall_torque * (1.0 - np.abs(qdot) / lim.hinge_free_speed)
+        text = (f"motor line (stall {style.number(lim.hinge_stall_torque)} N m, free "
+                f"{style.number(lim.hinge_free_speed)} rad/s)")
         for sign in (1, -1):
             axes[3].plot(time, sign * line, color=style.LIMIT_COLOR, lw=0.9, ls="-.",
                          label=text)

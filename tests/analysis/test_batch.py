@@ -112,8 +112,8 @@ def test_motor_envelope_matches_the_drake_motor_system():
     assert verdicts == {True, False}  # both kinds of motor were drawn
 
 
-@pytest.mark.parametrize("maneuver", [dict(tail_sweep=-math.pi, duration=0.2),
-                                      dict(tail_sweep=1.0, duration=0.3, body_rate=2.0)],
+@pytest.mark.parametrize("maneuver", [dict(hinge_sweep=-math.pi, duration=0.2),
+                                      dict(hinge_sweep=1.0, duration=0.3, body_rate=2.0)],
                          ids=["h0=0", "h0!=0"])
 def test_tail_angle_maneuvers_match_drake(maneuver):
     """The tail-angle law (eqs. 16-17) under continuous control, as simulate() flies it at its
@@ -127,7 +127,7 @@ def test_tail_angle_maneuvers_match_drake(maneuver):
         drake = simulate(params=p, controller="tail-angle", q0=math.pi / 2, settle_time=0.0,
                          simulator_config=default_simulator_config(), log_period=1e-4,
                          **maneuver).summary()
-        assert abs(batch.touchdown_hinge_angle[i] - math.pi / 2 - drake["tail_sweep"]) <= 1e-9
+        assert abs(batch.touchdown_hinge_angle[i] - math.pi / 2 - drake["hinge_sweep"]) <= 1e-9
         assert abs(batch.touchdown_pitch[i] - drake["body_rotation"]) <= 1e-9
         assert batch.peak_torque[i] == pytest.approx(drake["peak_torque"], rel=1e-4)
         assert batch.tracking_error[i] <= 1e-9 and not batch.singular[i]

@@ -66,5 +66,5 @@ def test_motor_plan_tracked_inside_the_envelope():
     check = track_optimal(opt)
     run = check.maneuver
     assert not run.summary()["motor_envelope_exceeded"]
-    assert run.summary()["peak_motor_torque"] <= 1.0 * (1 + 1e-9)
+    assert run.summary()["peak_shaft_torque"] <= 1.0 * (1 + 1e-9)
     assert abs(check.final_body_angle_error) < 1e-3

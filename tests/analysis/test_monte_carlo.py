@@ -50,7 +50,7 @@ def test_monte_carlo_rows_statistics_and_success(serial_rows):
         for key in ("plant_m1", "ctrl_m1", "ctrl_l", "ctrl_rho", "ctrl_I0", "ctrl_r", "e_rate",
                     "liftoff_rate_error", "noise", "seed", "sample_seed", "control_rate",
                     "phase", "q_min", "kp", "touchdown_pitch_error", "hinge_in_range",
-                    "peak_torque", "peak_motor_speed", "success", "tolerance"):
+                    "peak_torque", "peak_rotor_speed", "success", "tolerance"):
             assert key in row
         assert row["error"] == "" and row["engine"] == "drake"
         pitch = abs(row["touchdown_pitch_error"]) < row["tolerance"]

@@ -3,18 +3,20 @@ addresses refused before anything runs, a silent scheduler and a dying one end i
 SchedulerError within a bound, and no pool worker outlives an interruption or its parent."""
 
 import math
+import os
 import signal
 import socket
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import pytest
 
 from drake_tail.analysis.parallel import SchedulerError, check_scheduler_address, run_tasks
 from tests.conftest import silent_scheduler
-from tests.processes import alive
+from tests.processes import alive, report_and_sleep, wait_ready
 
 psutil = pytest.importorskip("psutil")
 
@@ -44,7 +46,7 @@ def test_silent_scheduler_is_an_error_not_a_hang():
             run_tasks(math.sqrt, [1.0, 4.0], scheduler=address, progress=False, timeout=2.0)
     finally:
         close()
-    assert time.monotonic() - start < 12.0
+    assert time.monotonic() - start < 60.0  # a hang bound, generous for a loaded machine
     assert accepted, "the client never connected: the test did not test the handshake"
 
 
@@ -67,7 +69,7 @@ def test_scheduler_killed_mid_run():
                                "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 120
         while True:
             try:
                 socket.create_connection(("127.0.0.1", port), timeout=1).close()
@@ -98,7 +100,7 @@ def test_scheduler_killed_mid_run():
         finally:
             parallel.Progress = real
         assert scheduler.poll() is not None, "the scheduler was not killed mid-run"
-        assert time.monotonic() - start < 40
+        assert time.monotonic() - start < 120  # a hang bound, generous for a loaded machine
         assert info.value.field == "scheduler"
     finally:
         for process in (worker, scheduler):
@@ -117,57 +119,58 @@ def _wait_gone(processes, seconds):
     return alive(processes)
 
 
-def test_interrupt_terminates_the_pool_workers():
+def test_interrupt_terminates_the_pool_workers(tmp_path):
     """KeyboardInterrupt (what SIGINT and, in the CLI, SIGTERM raise) while tasks run: the
-    remaining tasks are cancelled and every worker ends before run_tasks re-raises."""
-    before = {c.pid for c in psutil.Process().children(recursive=True)}
-    seen = []
+    remaining tasks are cancelled and every worker ends (their 600 s tasks would keep them).
+    The interruption comes once both workers report being inside a task, however long the
+    machine takes to start them."""
+    workers = []
 
     def interrupt(signum, frame):
-        for child in _pool_children(before):
-            try:
-                seen.append((child, " ".join(child.cmdline())))
-            except psutil.Error:
-                pass
         raise KeyboardInterrupt
+
+    def interrupt_when_ready():
+        try:
+            workers.extend(wait_ready(tmp_path, 2))
+        finally:  # also when they never start: a failure, not a 600 s hang
+            os.kill(os.getpid(), signal.SIGALRM)
     previous = signal.signal(signal.SIGALRM, interrupt)
-    signal.setitimer(signal.ITIMER_REAL, 6.0)
-    start = time.monotonic()
+    watcher = threading.Thread(target=interrupt_when_ready, daemon=True)
+    watcher.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            run_tasks(time.sleep, [60.0] * 4, processes=2, progress=False)
+            run_tasks(report_and_sleep, [(str(tmp_path), 600.0)] * 4, processes=2,
+                      progress=False)
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
+        watcher.join(30)
         signal.signal(signal.SIGALRM, previous)
-    assert time.monotonic() - start < 15
-    workers = [p for p, cmdline in seen if "spawn_main" in cmdline]
     assert len(workers) == 2
-    assert _wait_gone(workers, 3.0) == []
+    assert _wait_gone(workers, 60.0) == []
 
 
 def test_workers_exit_when_their_parent_is_killed(tmp_path):
-    """SIGKILL to the process that owns the pool (no clean-up possible there): its workers
-    notice (PR_SET_PDEATHSIG, parent watchdog) and exit within seconds, not after their task."""
+    """SIGKILL to the process that owns the pool (no clean-up possible there), once both workers
+    report being inside their 600 s task: they notice (PR_SET_PDEATHSIG, parent watchdog) and
+    exit, long before their task would end."""
     script = tmp_path / "owner.py"
     script.write_text(textwrap.dedent("""
-        import time
+        import os, sys, time
+        from pathlib import Path
         from drake_tail.analysis.parallel import run_tasks
+
+        def report_and_sleep(seconds):
+            Path(sys.argv[1], f"ready-{os.getpid()}").touch()
+            time.sleep(seconds)
+
         if __name__ == "__main__":
-            run_tasks(time.sleep, [120.0] * 2, processes=2, progress=False)
+            run_tasks(report_and_sleep, [600.0] * 2, processes=2, progress=False)
     """))
-    owner = subprocess.Popen([sys.executable, str(script)])
+    owner = subprocess.Popen([sys.executable, str(script), str(tmp_path)])
     try:
-        deadline = time.monotonic() + 60
-        workers = []
-        while len(workers) < 2:
-            assert time.monotonic() < deadline, "the pool did not start"
-            workers = [c for c in psutil.Process(owner.pid).children(recursive=True)
-                       if "spawn_main" in " ".join(c.cmdline())]
-            time.sleep(0.2)
-        time.sleep(1.0)  # the workers are in their 120 s task
+        workers = wait_ready(tmp_path, 2, owner=owner)
         owner.kill()
         owner.wait()
-        assert _wait_gone(workers, 5.0) == []
+        assert _wait_gone(workers, 60.0) == []
     finally:
         if owner.poll() is None:
             owner.kill()

@@ -245,8 +245,8 @@ def test_screening_matches_simulate():
                      settle_time=0.0, log_period=T / 2000).summary()
         assert not s["singular"]
         assert s["body_rotation"] == pytest.approx(dth, rel=1e-8)
-        for key, sim_key in (("peak_torque", "peak_torque"), ("peak_speed", "peak_motor_speed"),
-                             ("peak_power", "peak_power"), ("sweep", "tail_sweep")):
+        for key, sim_key in (("peak_torque", "peak_torque"), ("peak_speed", "peak_hinge_rate"),
+                             ("peak_power", "peak_power"), ("sweep", "hinge_sweep")):
             err = abs(s[sim_key] / screened[key] - 1.0)
             worst = max(worst, err)
             assert err < 5e-3, (params, key, s[sim_key], screened[key])

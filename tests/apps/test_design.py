@@ -22,7 +22,7 @@ def test_tail_sized_by_eq14_matches_the_formulas():
                                                 rel=1e-15)
     assert result["design"]["m1"] == result["tail_mass"]
     assert result["torque"] == pytest.approx(abs(bang_bang_torque(2.0, DTHETA, T)), rel=1e-15)
-    assert result["max_motor_speed"] == pytest.approx(2 * math.pi / T, rel=1e-12)
+    assert result["max_hinge_rate"] == pytest.approx(2 * math.pi / T, rel=1e-12)
     assert "sizing" not in result and result["notes"] == []
 
 
@@ -30,7 +30,7 @@ def test_given_wheel_and_limits():
     wheel = paper_wheel()
     result = design_report(wheel, dtheta=DTHETA, duration=T, torque_limit=30.0)
     tau = bang_bang_torque(2.0, DTHETA, T)
-    assert result["max_motor_speed"] == pytest.approx(wheel_speed(tau, T, 2.0, wheel.I1),
+    assert result["max_hinge_rate"] == pytest.approx(wheel_speed(tau, T, 2.0, wheel.I1),
                                                       rel=1e-12)
     assert "mass_source" not in result
     # 34.9 N m > 30 N m: no wheel meets the limit, and this one violates it

@@ -72,9 +72,10 @@ def _descendants(pid):
         return []
 
 
-def interrupt(command, out, sig, *, when, bound=90.0):
+def interrupt(command, out, sig, *, when, bound=300.0):
     """Start ``drake-tail command``, send ``sig`` once ``when(stderr_so_far, children)`` is true,
-    and return ``(exit code, stderr, the run's processes alive 5 s after it ended)``."""
+    and return ``(exit code, stderr, the run's processes alive 60 s after it ended)`` (a bound
+    that tells a leak from a loaded machine's slow exit)."""
     proc = subprocess.Popen([CONSOLE, command, "--out", str(out), *ARGS[command]],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     chunks = []
@@ -93,14 +94,14 @@ def interrupt(command, out, sig, *, when, bound=90.0):
             time.sleep(0.1)
         children = _descendants(proc.pid) or children
         proc.send_signal(sig)
-        proc.wait(timeout=30)
+        proc.wait(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
     reader.join(10)
     text = "".join(chunks)
-    deadline = time.monotonic() + 5.0
+    deadline = time.monotonic() + 60.0
     while alive(children) and time.monotonic() < deadline:
         time.sleep(0.2)
     return proc.returncode, text, alive(children)

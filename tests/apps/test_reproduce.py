@@ -34,13 +34,22 @@ def test_every_file_is_written(results):
     assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no staging left
 
 
+def test_no_key_named_tail_sweep_or_motor_speed(results):
+    """One meaning per word (tests/cli/test_words.py covers the --json of the other commands)."""
+    from tests.cli.test_words import _bad_keys
+    out, _ = results
+    for name in ("summary.json", "design.json", "holonomy.json"):
+        assert _bad_keys(json.loads((out / name).read_text())) == [], name
+    assert "motor_speed" not in (out / "table1.csv").read_text().splitlines()[0]
+
+
 def test_json_and_claims(results):
     out, _ = results
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["figure3"]) == {"tail_r0.4", "wheel_r0.4"}
     assert set(summary["figure4"]) == {"tail_r0.4", "wheel_r0.4", "tail_r0", "wheel_r0"}
     for case in summary["figure4"].values():
-        for key in ("peak_torque", "peak_motor_speed", "peak_power", "tail_sweep",
+        for key in ("peak_torque", "peak_hinge_rate", "peak_power", "hinge_sweep",
                     "body_rotation", "final_body_angle_error", "momentum_drift", "saturated"):
             assert key in case
         assert abs(case["final_body_angle_error"]) < 1e-6

@@ -43,7 +43,7 @@ def test_design_tail_paper_case(capsys):
     assert data["design"]["m1"] == data["tail_mass"]
     assert data["torque"] == pytest.approx(TAU_PAPER, rel=1e-14)
     assert data["torque_signed"] == pytest.approx(-TAU_PAPER, rel=1e-14)   # nose-up: negative
-    assert data["max_motor_speed"] == pytest.approx(2 * math.pi / 0.2, rel=1e-12)
+    assert data["max_hinge_rate"] == pytest.approx(2 * math.pi / 0.2, rel=1e-12)
     assert data["hinge_sweep_deg"] == pytest.approx(180.0, rel=1e-12)
     assert any("r = 0" in a for a in data["assumptions"])
     assert any("I1 = 0" in a for a in data["assumptions"])
@@ -60,7 +60,7 @@ def test_design_tail_with_given_mass(capsys):
     dtheta = math.radians(-15)
     tau = formulas.bang_bang_torque(2.0, dtheta, 0.3)
     assert data["torque_signed"] == pytest.approx(tau, rel=1e-14) and tau > 0
-    assert data["max_motor_speed"] == pytest.approx(
+    assert data["max_hinge_rate"] == pytest.approx(
         formulas.tail_speed(tau, 0.3, 2.0, 40.0, 1.0, 0.4), rel=1e-14)
     assert data["tail_mass"] == pytest.approx(formulas.tail_mass(dtheta, math.pi, 0.4, 2.0, 40.0),
                                               rel=1e-14)
@@ -70,9 +70,9 @@ def test_design_wheel(capsys):
     data = design_json(capsys, "--appendage", "wheel")
     assert "tail_mass" not in data
     assert data["torque"] == pytest.approx(TAU_PAPER, rel=1e-14)      # eq. (12), any appendage
-    assert data["max_motor_speed"] == pytest.approx(
+    assert data["max_hinge_rate"] == pytest.approx(
         formulas.wheel_speed(TAU_PAPER, 0.2, 2.0, 2.0 * 0.25 ** 2), rel=1e-14)   # 29.67 rad/s
-    assert data["max_motor_speed"] == pytest.approx(29.6706, rel=1e-5)
+    assert data["max_hinge_rate"] == pytest.approx(29.6706, rel=1e-5)
     assert data["design"]["I1"] == 0.125 and data["design"]["rho"] == 0.25
     assert any("I1 = m1 rho^2" in a for a in data["assumptions"])
     # a wheel at r = 0.4 needs (I0 + mu r^2)/I0 = 1.152 times the r = 0 torque
@@ -80,7 +80,7 @@ def test_design_wheel(capsys):
         1 + (40 * 2 / 42) * 0.16 / 2.0, rel=1e-9)
     data = design_json(capsys, "--appendage", "wheel", "--m1", "1.0", "--rho", "0.2")
     assert data["design"]["I1"] == pytest.approx(0.04, rel=1e-14)
-    assert data["max_motor_speed"] == pytest.approx(
+    assert data["max_hinge_rate"] == pytest.approx(
         formulas.wheel_speed(TAU_PAPER, 0.2, 2.0, 0.04), rel=1e-14)
 
 

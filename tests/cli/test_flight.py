@@ -15,7 +15,7 @@ def perfect():
 
 
 FIELDS = ("flight_time", "touchdown_pitch_error", "touchdown_hinge_angle",
-          "touchdown_hinge_rate", "hinge_in_range", "peak_torque", "peak_motor_speed")
+          "touchdown_hinge_rate", "hinge_in_range", "peak_torque", "peak_rotor_speed")
 
 
 def test_cli_flight_json_defaults(capsys, perfect):

@@ -14,7 +14,7 @@ from drake_tail.cli import main
 from drake_tail.drake.maneuver import simulate
 from drake_tail.model.params import paper_tail, paper_wheel
 
-SUMMARY_FIELDS = ("peak_torque", "peak_motor_speed", "peak_power", "tail_sweep", "body_rotation",
+SUMMARY_FIELDS = ("peak_torque", "peak_rotor_speed", "peak_power", "hinge_sweep", "body_rotation",
                   "final_body_angle_error", "momentum_drift", "saturated")
 
 
@@ -58,14 +58,14 @@ def test_human_table(capsys):
     code, out, err = run(capsys, "--controller", "bang-bang", "--duration", "0.1")
     assert code == 0, err
     assert "bang-bang" in out
-    for name, unit in (("peak_torque", "N m"), ("peak_motor_speed", "rad/s"), ("peak_power", "W"),
+    for name, unit in (("peak_torque", "N m"), ("peak_rotor_speed", "rad/s"), ("peak_power", "W"),
                        ("momentum_drift", "kg m^2/s")):
         assert re.search(rf"{name}\s+\S+ {re.escape(unit)}", out), (name, out)
 
 
 def test_flags_reach_the_simulation(capsys):
     data = run_json(capsys, "--appendage", "wheel", "--controller", "tail-angle",
-                    "--tail-sweep-deg", "-90", "--duration", "0.1", "--q0-deg", "30",
+                    "--hinge-sweep-deg", "-90", "--duration", "0.1", "--q0-deg", "30",
                     "--torque-limit", "5", "--body-rate", "0.5")
     assert data["parameters"] == paper_wheel(0.4).as_dict()
     assert data["controller"] == "tail-angle" and data["duration"] == 0.1
@@ -73,7 +73,7 @@ def test_flags_reach_the_simulation(capsys):
     assert data["peak_torque"] <= 5.0 * (1 + 1e-9)
     assert data["initial_momentum"] == pytest.approx(
         float(paper_wheel(0.4).M11(math.radians(30.0))) * 0.5)
-    assert data["inputs"]["tail_sweep_deg"] == -90.0 and data["inputs"]["q0_deg"] == 30.0
+    assert data["inputs"]["hinge_sweep_deg"] == -90.0 and data["inputs"]["q0_deg"] == 30.0
 
 
 # ----------------------------------------------------------------------------- scenarios

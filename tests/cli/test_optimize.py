@@ -21,7 +21,7 @@ def test_cli_json_fields_and_closed_loop_check(capsys, tmp_path):
                         "--refine-knots", "0", "--json", "--plot", str(plot))
     assert code == 0
     data = json.loads(out)
-    for key in ("feasible", "duration", "peak_torque", "peak_motor_speed", "energy",
+    for key in ("feasible", "duration", "peak_torque", "peak_hinge_rate", "energy",
                 "active_limits", "limits", "simulation", "quintic_time", "bang_bang_time"):
         assert key in data, key
     assert data["feasible"] is True and data["active_limits"] == ["torque"]
@@ -47,7 +47,7 @@ def test_cli_infeasible_exit_1_with_reason(capsys):
     ([], "min-time needs --torque-limit"),
     (["--speed-limit", "10"], "min-time needs --torque-limit"),
     (["--torque-limit", "-1"], "--torque-limit = -1"),
-    (["--torque-limit", "5", "--stall-torque", "5"], "motor line needs both"),
+    (["--torque-limit", "5", "--hinge-stall-torque", "5"], "motor line needs both"),
     (["--torque-limit", "5", "--q-min-deg", "10", "--q-max-deg", "0"], "need q-min < q-max"),
     (["--torque-limit", "5", "--knots", "3"], "--knots = 3"),
     (["--torque-limit", "5", "--duration", "0.3"], "only for --objective min-energy"),

@@ -54,7 +54,7 @@ def test_maneuver_robot_file_and_overrides(capsys, tmp_path):
     assert data["parameters"]["m0"] == 12.0 and data["parameters"]["m1"] == 0.2
     assert data["gear_ratio"] == 20.0 and data["motor"]["rotor_inertia"] == 1e-5
     assert data["reflected_inertia"] == pytest.approx(20.0 ** 2 * 1e-5, rel=1e-14)
-    assert data["units"]["peak_rotor_speed"] == "rad/s" and data["tail_sweep"] == \
+    assert data["units"]["peak_rotor_speed"] == "rad/s" and data["hinge_sweep"] == \
         data["hinge_sweep"]
     columns = read_timeseries(csv)
     assert data["peak_rotor_speed"] == pytest.approx(np.max(np.abs(columns["rotor_speed"])))
@@ -65,7 +65,7 @@ def test_maneuver_robot_file_and_overrides(capsys, tmp_path):
 
 def test_maneuver_past_the_stop_exits_1(capsys):
     argv = ("maneuver", "--robot", GEARED, "--controller", "tail-angle", "--q0-deg", "90",
-            "--tail-sweep-deg", "-250", "--duration", "0.3")
+            "--hinge-sweep-deg", "-250", "--duration", "0.3")
     code, out, err = run(capsys, *argv)
     assert code == 1 and "HINGE RANGE EXCEEDED" in out
     data = run_json(capsys, *argv, "--enforce-hinge-range", expect=1)
@@ -126,7 +126,8 @@ def test_optimize_and_design_with_the_robot(capsys, heavy_tail):
     data = run_json(capsys, "optimize", "--robot", heavy_tail, "--dtheta-deg", "15",
                     "--q0-deg", "-30", "--knots", "21", "--refine-knots", "0")
     assert data["feasible"] and data["gear_ratio"] == 15.0
-    assert data["limits"]["stall_torque"] == 15.0 and data["limits"]["free_speed"] == 40.0
+    assert data["limits"]["hinge_stall_torque"] == 15.0
+    assert data["limits"]["hinge_free_speed"] == 40.0
     assert data["simulation"]["limits_held"]
     data = run_json(capsys, "design", "--robot", heavy_tail, "--dtheta-deg", "15",
                     "--duration", "0.25", "--select-gear", "--gear-ratios", "10,20,40,80")

@@ -106,7 +106,7 @@ def test_reused_maneuver_diagram_gives_the_numbers_of_a_fresh_one(rng, controlle
         for _ in range(2):
             p = _random(rng, appendage)
             plan = plan_maneuver(p, controller=controller, dtheta=math.radians(5.0),
-                                 duration=0.2, q0=0.3, tail_sweep=-1.0)
+                                 duration=0.2, q0=0.3, hinge_sweep=-1.0)
             kwargs = dict(t_final=0.25, log_period=1e-3, torque_limit=50.0)
             _assert_same(run_plan(p, plan, reuse=True, **kwargs), run_plan(p, plan, **kwargs))
 

@@ -103,11 +103,11 @@ def test_torque_equals_inverse_dynamics_of_the_plan(params):
 
 def test_tail_angle_control_reaches_its_target():
     p = paper_tail()
-    result = simulate(params=p, controller="tail-angle", tail_sweep=-math.pi, duration=0.2)
+    result = simulate(params=p, controller="tail-angle", hinge_sweep=-math.pi, duration=0.2)
     s = result.summary()
     assert abs(s["final_hinge_angle_error"]) <= 1e-6
     assert s["tracking_error"] <= 1e-6
-    assert s["tail_sweep"] == pytest.approx(-math.pi, abs=1e-6)
+    assert s["hinge_sweep"] == pytest.approx(-math.pi, abs=1e-6)
     # h0 = 0: the body rotation is the holonomic one of eq. (8), here by quadrature of eq. (3).
     grid = np.linspace(math.pi / 2, -math.pi / 2, 20001)
     f = -p.M12(grid) / p.M11(grid)
@@ -117,7 +117,7 @@ def test_tail_angle_control_reaches_its_target():
 
 def test_tail_angle_control_with_momentum():
     """h0 != 0: the G(q, h0^2) term of eq. (16) is needed to track q."""
-    result = simulate(params=paper_tail(), controller="tail-angle", tail_sweep=1.0,
+    result = simulate(params=paper_tail(), controller="tail-angle", hinge_sweep=1.0,
                       simulator_config=default_simulator_config(),
                       body_rate=2.0, duration=0.3)
     s = result.summary()

@@ -76,7 +76,7 @@ def test_wheel_quintic_peak_torque_with_reflected_inertia():
     expected = I_eff * 10.0 * dtheta / (math.sqrt(3.0) * T ** 2)
     summary = result.summary()
     assert summary["peak_torque"] == pytest.approx(expected, rel=1e-5)
-    assert summary["peak_motor_torque"] == pytest.approx(expected / 20.0, rel=1e-5)
+    assert summary["peak_shaft_torque"] == pytest.approx(expected / 20.0, rel=1e-5)
     assert summary["reflected_inertia"] == pytest.approx(Jr, rel=1e-14)
     assert not summary["motor_envelope_exceeded"]
     assert abs(summary["final_body_angle_error"]) < 1e-7
@@ -107,7 +107,7 @@ def test_applied_torque_never_leaves_the_envelope():
     assert np.any(np.abs(result.commanded_torque - result.applied_torque) > 1.0)
     summary = result.summary()
     assert summary["motor_envelope_exceeded"]
-    assert summary["peak_motor_torque"] <= 0.5 * (1 + 1e-9)
+    assert summary["peak_shaft_torque"] <= 0.5 * (1 + 1e-9)
     assert summary["peak_rotor_speed"] == pytest.approx(10.0 * np.max(np.abs(result.qdot)))
 
 
@@ -136,7 +136,7 @@ def test_tail_commanded_past_its_stop(enforce):
     hinge = HingeRange(math.radians(-100.0), math.radians(100.0), enforce)
     p = TemplateParams.tail(m1=0.13, l=0.5, r=0.3, m0=12.0, I0=0.35)
     result = simulate(params=p, hinge=hinge, controller="tail-angle", q0=math.radians(90.0),
-                      tail_sweep=math.radians(-250.0), duration=0.3)
+                      hinge_sweep=math.radians(-250.0), duration=0.3)
     summary = result.summary()
     if enforce:
         assert np.min(result.q) >= math.radians(-100.0) - HINGE_RANGE_TOL

@@ -21,12 +21,13 @@ def test_every_limit_holds_on_the_plan_and_in_closed_loop():
     torque limit in the URDF: commanded torque, hinge speed and motor line within 1 % (measured
     3e-5, 2e-4, 3e-5), applied torque within the effort limit, the hinge range to 1e-2 rad, final
     body angle within 1e-6 rad of the target (measured 6e-9)."""
-    limits = ActuatorLimits(torque_limit=5.0, speed_limit=8.0, stall_torque=8.0, free_speed=15.0,
+    limits = ActuatorLimits(torque_limit=5.0, speed_limit=8.0, hinge_stall_torque=8.0,
+                            hinge_free_speed=15.0,
                             q_min=-math.pi / 2, q_max=math.pi / 2)
     p = paper_tail(0.4)
     opt = optimize_maneuver(p, dtheta=DTHETA, q0=Q0, limits=limits, **FAST)
     assert opt.feasible, opt.reason
-    k = limits.stall_torque / limits.free_speed
+    k = limits.hinge_stall_torque / limits.hinge_free_speed
     assert np.all(np.abs(opt.tau) <= 5.0 * (1 + 1e-6))
     assert np.all(np.abs(opt.qdot) <= 8.0 * (1 + 1e-6))
     assert np.all(np.abs(opt.tau) + k * np.abs(opt.qdot) <= 8.0 * (1 + 1e-6))

@@ -112,7 +112,7 @@ def test_min_time_tail_at_r04_matches_phase_plane_solution():
     (paper_wheel(0.0), ActuatorLimits(torque_limit=5.0, speed_limit=9.0)),
     (paper_wheel(0.4), ActuatorLimits(torque_limit=5.0, speed_limit=9.0)),
     (paper_tail(0.4), ActuatorLimits(torque_limit=3.0)),
-    (paper_tail(0.4), ActuatorLimits(stall_torque=8.0, free_speed=15.0)),
+    (paper_tail(0.4), ActuatorLimits(hinge_stall_torque=8.0, hinge_free_speed=15.0)),
 ])
 def test_min_time_never_exceeds_the_papers_plans(design, limits):
     """The quintic (ideal tracking) at its shortest admissible duration is a feasible plan, so
@@ -211,8 +211,8 @@ def test_bad_requests_raise():
         optimize_maneuver(p, limits=ActuatorLimits(speed_limit=10.0))
     with pytest.raises(OptimalControlError, match="min-energy needs a duration"):
         optimize_maneuver(p, objective="min-energy")
-    with pytest.raises(OptimalControlError, match="stall_torque and free_speed"):
-        ActuatorLimits(stall_torque=5.0)
+    with pytest.raises(OptimalControlError, match="hinge_stall_torque and hinge_free_speed"):
+        ActuatorLimits(hinge_stall_torque=5.0)
     with pytest.raises(OptimalControlError, match="torque_limit = -1"):
         ActuatorLimits(torque_limit=-1.0)
     with pytest.raises(OptimalControlError, match="q_min < q_max"):

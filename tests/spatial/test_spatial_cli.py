@@ -80,7 +80,7 @@ def test_bad_flags_exit_2_naming_the_flag(capsys, argv, flag):
 ROBOTS = files("drake_tail.data").joinpath("robots")
 GEARED = str(ROBOTS.joinpath("geared_tail.yaml"))
 ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "saturated",
-                 "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_motor_speeds",
+                 "motor_envelope_exceeded", "clipped", "peak_shape_rates", "peak_rotor_speeds",
                  "gear_ratio", "reflected_inertia", "torque_limit", "motor")
 
 
@@ -108,7 +108,7 @@ def test_robot_file_on_every_subcommand(capsys, argv, joints):
     else:  # a tail file on wheels3: its body and motor only
         assert data["parameters"]["Iw"] == 0.01
     assert len(data["peak_commanded_torques"]) == len(data["peak_torques"]) == joints
-    np.testing.assert_allclose(data["peak_motor_speeds"],
+    np.testing.assert_allclose(data["peak_rotor_speeds"],
                                15.0 * np.array(data["peak_shape_rates"]), rtol=1e-12)
     assert data["clipped"] is False and data["peak_torques"] == data["peak_commanded_torques"]
     if "feasible" in data:

@@ -112,7 +112,7 @@ def test_pure_pitch_with_a_motor_equals_the_planar_maneuver(motor, clipped):
     assert s["clipped"] is clipped and s["feasible"] is (not clipped)
     assert s["peak_torques"][1] == pytest.approx(p["peak_torque"], abs=tol)
     assert s["peak_commanded_torques"][1] == pytest.approx(p["peak_commanded_torque"], abs=tol)
-    assert s["peak_motor_speeds"][1] == pytest.approx(p["peak_motor_speed"], rel=1e-6)
+    assert s["peak_rotor_speeds"][1] == pytest.approx(p["peak_rotor_speed"], rel=1e-6)
     assert s["gear_ratio"] == p["gear_ratio"] == 15.0
     assert s["reflected_inertia"] == pytest.approx(p["reflected_inertia"], rel=1e-12)
     assert s["peak_currents"][1] == pytest.approx(p["peak_current"], rel=1e-6)
@@ -208,7 +208,7 @@ def test_weak_motor_clips_every_joint_to_its_envelope():
     assert not s["saturated"]  # no torque limit was given
     assert max(s["peak_commanded_torques"]) > 10 * weak.hinge_stall_torque
     assert max(s["peak_torques"]) <= weak.hinge_stall_torque * (1 + 1e-9)
-    np.testing.assert_allclose(s["peak_motor_speeds"],
+    np.testing.assert_allclose(s["peak_rotor_speeds"],
                                weak.gear_ratio * np.array(s["peak_shape_rates"]), rtol=1e-12)
 
     strong = Motor(stall_torque=50.0, free_speed=1e5, gear_ratio=10.0, rotor_inertia=1e-5)

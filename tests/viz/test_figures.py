@@ -111,7 +111,7 @@ def test_flight_figures(flights, tmp_path):
         check_figure(fig)
         assert len(fig.axes) == 6
         titles = [ax.get_title() for ax in fig.axes]
-        assert "motor speed" in titles and "torque-speed plane at the hinge" in titles
+        assert "rotor speed" in titles and "torque-speed plane at the hinge" in titles
     assert (tmp_path / "flight.png").read_bytes()[:4] == b"\x89PNG"
     wheel = flight.plot_flight(flights[1])
     assert "torque limit hit" in wheel._suptitle.get_text()
@@ -133,7 +133,7 @@ def test_flight_motor_envelope():
     low, high = hinge_torque_bounds(GEARED, applied.get_xdata())
     assert np.all(applied.get_ydata() <= high + 1e-6)
     assert np.all(applied.get_ydata() >= low - 1e-6)
-    speed = next(ax for ax in fig.axes if ax.get_title() == "motor speed")
+    speed = next(ax for ax in fig.axes if ax.get_title() == "rotor speed")
     np.testing.assert_allclose(speed.get_lines()[0].get_ydata(), 10.0 * result.qdot)
     np.testing.assert_allclose(actuation.rotor_speed_of(result), 10.0 * result.qdot)
 
@@ -235,7 +235,7 @@ def test_optimal_figures():
     limits = ActuatorLimits(torque_limit=60.0, speed_limit=40.0, q_min=-math.pi, q_max=math.pi)
     opt = optimize_maneuver(paper_tail(0.4), limits=limits, num_knots=21, refine_knots=None)
     check_figure(optimal.plot_optimal(opt, tracking=track_optimal(opt)))
-    motor_line = ActuatorLimits(stall_torque=80.0, free_speed=60.0)
+    motor_line = ActuatorLimits(hinge_stall_torque=80.0, hinge_free_speed=60.0)
     opt = optimize_maneuver(paper_wheel(0.0), limits=motor_line, num_knots=21, refine_knots=None)
     fig = optimal.plot_optimal(opt)
     check_figure(fig)
