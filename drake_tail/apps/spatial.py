@@ -28,38 +28,44 @@ from drake_tail.model.actuator import Motor
 from drake_tail.model.robot import HingeRange
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.viz.replay import write_static_html
+from drake_tail.viz.spatial import plot_spatial
 
 __all__ = ["run_cone", "run_reorientation", "run_spatial_maneuver"]
 
 
-def _finish(summary: dict, meshcat, html) -> dict:
-    outputs = {"html": None}
+def _finish(result, meshcat, html, plot) -> dict:
+    outputs = {"html": None, "plot": None}
     if html is not None:
         write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
-    return {**summary, "outputs": outputs}
+    if plot is not None:
+        write_output(outputs, "plot", plot, lambda: plot_spatial(result, plot))
+    return {**result.summary(), "outputs": outputs}
 
 
 def run_cone(*, params: SpatialParams, cone_angle: float, cycles: float, period: float,
              motor: "Motor | None" = None, torque_limit: "float | None" = None,
-             hinge: "HingeRange | None" = None, html=None) -> dict:
+             hinge: "HingeRange | None" = None, html=None,
+             plot=None) -> dict:
     """Tail loops around a cone of half-angle ``cone_angle`` [rad], ``cycles`` times of
     ``period`` [s] each, from rest at zero momentum, with ``motor`` at both tail joints and the
     effort limit ``torque_limit`` [N m] (None: ideal, unlimited).
 
     Returns:
         The :class:`~drake_tail.drake.spatial_result.SpatialResult` summary plus ``outputs``
-        (the replay written, or None).
+        (the replay and the figure (``plot``, :func:`drake_tail.viz.spatial.plot_spatial`)
+        written, or None).
     """
     meshcat = start_replay(html)
     result = simulate_cone(params=params, cone_angle=cone_angle, cycles=cycles, period=period,
                            motor=motor, torque_limit=torque_limit, hinge=hinge,
                            meshcat=meshcat)
-    return _finish(result.summary(), meshcat, html)
+    return _finish(result, meshcat, html, plot)
 
 
 def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float, q0: float,
                          motor: "Motor | None" = None, torque_limit: "float | None" = None,
-                         hinge: "HingeRange | None" = None, html=None) -> dict:
+                         hinge: "HingeRange | None" = None, html=None,
+                         plot=None) -> dict:
     """A rest-to-rest body pitch change ``pitch`` [rad] in ``duration`` [s] from the tail pitch
     angle ``q0`` [rad] (eq. 19 on the 3D plant), with ``motor`` at both tail joints and the
     effort limit ``torque_limit`` [N m].
@@ -71,12 +77,13 @@ def run_spatial_maneuver(*, params: SpatialParams, pitch: float, duration: float
     result = simulate_spatial_maneuver(params=params, pitch=pitch, duration=duration, q0=q0,
                                        motor=motor, torque_limit=torque_limit, hinge=hinge,
                                        meshcat=meshcat)
-    return _finish(result.summary(), meshcat, html)
+    return _finish(result, meshcat, html, plot)
 
 
 def run_reorientation(*, params: SpatialParams, target, duration: float,
                       torque_limit: "float | None" = None, motor: "Motor | None" = None,
-                      hinge: "HingeRange | None" = None, html=None) -> dict:
+                      hinge: "HingeRange | None" = None, html=None,
+                      plot=None) -> dict:
     """Reorient the body from level to ``target`` (roll, pitch, yaw [rad]) at zero momentum in
     ``duration`` [s]: three wheels by the SO(3) controller, a 2-DOF tail by planned cone loops;
     ``motor`` at every actuated joint, effort limit ``torque_limit`` [N m].
@@ -93,6 +100,6 @@ def run_reorientation(*, params: SpatialParams, target, duration: float,
         plan, result = reorient_with_tail(params=params, target=target, duration=duration,
                                           torque_limit=torque_limit, motor=motor, hinge=hinge,
                                           meshcat=meshcat)
-    out = _finish(result.summary(), meshcat, html)
+    out = _finish(result, meshcat, html, plot)
     out["plan"] = None if plan is None else plan.as_dict()
     return out

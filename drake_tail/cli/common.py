@@ -431,10 +431,11 @@ ROBOT_FLAGS = {
 }
 
 
-def add_robot_flags(parser, *, hinge_range_flags: bool = True) -> None:
+def add_robot_flags(parser, *, hinge_range_flags: bool = True, enforce_flag: bool = True) -> None:
     """``--robot FILE.yaml`` and the actuator flags that override it: ``--gear-ratio
     --rotor-inertia --motor-stall-torque --motor-free-speed`` (at the motor shaft),
-    ``--enforce-hinge-range`` and (``hinge_range_flags``) ``--q-min-deg --q-max-deg``."""
+    (``enforce_flag``) ``--enforce-hinge-range`` and (``hinge_range_flags``) ``--q-min-deg
+    --q-max-deg``: a command lists only the flags it accepts."""
     group = parser.add_argument_group(
         "robot file and actuator (each flag, like the design flags, overrides the file)")
     group.add_argument("--robot", default=None, metavar="FILE.yaml",
@@ -455,6 +456,8 @@ def add_robot_flags(parser, *, hinge_range_flags: bool = True) -> None:
                            help="hinge range lower stop [deg]")
         group.add_argument("--q-max-deg", type=float, default=None, metavar="DEG",
                            help="hinge range upper stop [deg]")
+    if not enforce_flag:
+        return
     group.add_argument("--enforce-hinge-range", action="store_true", default=None,
                        help="make the hinge range a joint limit of the plant (a discrete-time "
                             "plant, 0.1 ms step); it is always checked and reported")

@@ -19,7 +19,7 @@ the spatial template by :func:`~drake_tail.model.spatial_params.spatial_from_pla
 I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file's m1, l, I1, r
 for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
 override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
-(``hinge_range_exceeded``), not enforced (``--enforce-hinge-range`` is refused).
+(``hinge_range_exceeded``), not enforced (the spatial commands have no ``--enforce-hinge-range``).
 """
 
 import argparse
@@ -34,6 +34,7 @@ from drake_tail.cli.common import (
     check_duration,
     check_output_path,
     error_message,
+    figure_suffixes,
     print_json,
     print_table,
     robot_from_args,
@@ -108,7 +109,7 @@ def _add_design(parser, *, tail: bool, wheels: bool) -> None:
 def _add_actuator(parser, *, torque_limit: bool = True) -> None:
     """``--robot`` and the motor flags (:func:`~drake_tail.cli.common.add_robot_flags`) and
     ``--torque-limit``."""
-    add_robot_flags(parser, hinge_range_flags=False)
+    add_robot_flags(parser, hinge_range_flags=False, enforce_flag=False)
     if torque_limit:
         group = parser.add_argument_group("effort limit")
         group.add_argument("--torque-limit", type=float, default=None, metavar="NM",
@@ -120,6 +121,9 @@ def _add_output(parser) -> None:
     group.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
     group.add_argument("--html", default=None, metavar="FILE.html",
                        help="write a self-contained 3D Meshcat replay")
+    group.add_argument("--plot", default=None, metavar="FILE.png",
+                       help="write the time histories (body roll-pitch-yaw, joint angles, "
+                            "torques, rotor speeds) to a figure")
 
 
 def register(subparsers) -> None:
@@ -157,7 +161,9 @@ def register(subparsers) -> None:
     _add_actuator(maneuver)
     group = maneuver.add_argument_group("maneuver")
     group.add_argument("--pitch-deg", type=float, default=10.0, metavar="D",
-                       help="body pitch change [deg], nose-up > 0 (default 10)")
+                       help="body pitch change [deg], nose-up > 0 as the planar theta (about "
+                            "the body's -y axis: Drake's roll-pitch-yaw pitch, about +y = left, "
+                            "changes by -D) (default 10)")
     group.add_argument("--duration", type=float, default=0.2, metavar="T",
                        help="maneuver time [s], 0.001 .. 100 (default 0.2)")
     group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
@@ -178,7 +184,9 @@ def register(subparsers) -> None:
     _add_actuator(reorient)
     group = reorient.add_argument_group("target")
     group.add_argument("--rpy-deg", type=parse_rpy, default=[20.0, 0.0, 0.0], metavar="R,P,Y",
-                       help="target roll, pitch, yaw [deg] (R = Rz Ry Rx; default 20,0,0)")
+                       help="target roll, pitch, yaw [deg]: Drake's RollPitchYaw of R_WB, R = "
+                            "Rz(Y) Ry(P) Rx(R) about the body's x forward, y left, z up, so a "
+                            "nose-up pitch is P < 0 (default 20,0,0)")
     group.add_argument("--duration", type=float, default=None, metavar="T",
                        help="maneuver time [s], 0.001 .. 100 (default wheels3 0.5, tail2 1.0)")
     _add_output(reorient)
@@ -196,9 +204,6 @@ def _robot(args):
     """The robot file (or None) with the motor flags applied: ``(robot, motor)``; ``robot`` only
     with ``--robot``, ``motor`` None for an ideal actuator. Bad input raises CliError naming the
     flag (or the file and its dotted key)."""
-    if args.enforce_hinge_range:
-        raise CliError("--enforce-hinge-range: the spatial templates have no hinge stops; "
-                       "accepted only by the planar commands")
     for flag in ("gear_ratio", "rotor_inertia", "motor_stall_torque", "motor_free_speed",
                  "torque_limit"):
         value = getattr(args, flag, None)
@@ -281,6 +286,11 @@ def _html_path(args):
                                                             {"html", "htm"})
 
 
+def _plot_path(args):
+    return None if args.plot is None else check_output_path("--plot", args.plot,
+                                                            figure_suffixes())
+
+
 def _fields(summary, keys):
     """``keys`` of ``summary`` followed by the actuator's fields (:data:`_ACTUATOR_KEYS`)."""
     keys = list(keys) + [k for k in _ACTUATOR_KEYS if k not in keys]
@@ -318,8 +328,9 @@ def _print(args, title, fields, params, outputs, extra=None):
         print(f"HINGE RANGE EXCEEDED: the tail's pitch joint went "
               f"{math.degrees(fields['hinge_angle_min']):.4g} .. "
               f"{math.degrees(fields['hinge_angle_max']):.4g} deg")
-    if outputs["html"] is not None:
-        print(f"wrote {outputs['html']}")
+    for path in (outputs["html"], outputs.get("plot")):
+        if path is not None:
+            print(f"wrote {path}")
     return 0
 
 
@@ -345,12 +356,12 @@ def run_cone(args) -> int:
                        f"{high:g} s")
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
-    html = _html_path(args)
+    html, plot = _html_path(args), _plot_path(args)
     try:
         s = jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
                           cycles=args.cycles, period=args.period, motor=motor,
                           torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
-                          html=html)
+                          html=html, plot=plot)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     fields = _fields(s, ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
@@ -369,12 +380,13 @@ def run_maneuver(args) -> int:
         raise CliError(f"--q0-deg = {args.q0_deg:g}: accepted range -180..180 deg")
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
-    html = _html_path(args)
+    html, plot = _html_path(args), _plot_path(args)
     try:
         s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
                                       duration=args.duration, q0=math.radians(args.q0_deg),
                                       motor=motor, torque_limit=args.torque_limit,
-                                      hinge=_hinge(robot, "tail2"), html=html)
+                                      hinge=_hinge(robot, "tail2"), html=html,
+                                      plot=plot)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
@@ -398,11 +410,12 @@ def run_reorient(args) -> int:
     robot, motor = _robot(args)
     params = _params(args, args.appendage, robot)
     rpy = [math.radians(v) for v in args.rpy_deg]
-    html = _html_path(args)
+    html, plot = _html_path(args), _plot_path(args)
     try:
         s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
                                    torque_limit=args.torque_limit, motor=motor,
-                                   hinge=_hinge(robot, args.appendage), html=html)
+                                   hinge=_hinge(robot, args.appendage), html=html,
+                                   plot=plot)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     except cone_planner.PlanningError as err:  # nothing to plan

@@ -1,9 +1,12 @@
 """Meshcat recordings -> self-contained HTML replays (``Meshcat.StaticHtml``).
 
 The HTML embeds Meshcat's viewer and the recorded animation; it plays offline in a browser.
-Meshcat is always started on a free port (``MeshcatParams(port=0)``) on localhost.
+Meshcat is always started on a free port (``MeshcatParams(port=0)``) on localhost, without its
+``Meshcat listening for connections at http://localhost:PORT`` line (Drake's INFO log): a replay
+is a file, nobody connects to the server.
 """
 
+import logging
 import math
 from pathlib import Path
 
@@ -34,10 +37,15 @@ def start_meshcat():
     params = MeshcatParams()
     params.port = 0
     params.host = "localhost"
+    drake_log = logging.getLogger("drake")  # pydrake forwards Drake's log here
+    level = drake_log.level
+    drake_log.setLevel(max(level, logging.WARNING))
     try:
         return Meshcat(params)
     except RuntimeError as err:
         raise MeshcatUnavailable(f"Meshcat could not start: {err}") from None
+    finally:
+        drake_log.setLevel(level)
 
 
 def write_static_html(meshcat, path) -> Path:

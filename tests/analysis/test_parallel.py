@@ -24,7 +24,10 @@ def test_run_tasks_reports_the_failing_task():
         run_tasks(math.sqrt, [1.0], processes=0, progress=False)
 
 
-def test_progress_bar_without_a_terminal():
+def test_progress_bar_without_a_terminal(monkeypatch):
+    """The plain bar (the one without tqdm, whether or not tqdm is installed here)."""
+    import drake_tail.analysis.parallel as parallel
+    monkeypatch.setattr(parallel, "tqdm", None)
     stream = io.StringIO()
     bar = Progress(20, label="demo", stream=stream)
     for _ in range(20):

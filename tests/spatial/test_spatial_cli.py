@@ -166,7 +166,6 @@ def test_robot_hinge_range_is_checked_on_the_tail_pitch_joint(capsys):
     (["cone", "--robot", GEARED, "--motor-free-speed", "nan"], "--motor-free-speed"),
     (["maneuver", "--gear-ratio", "5", "--motor-stall-torque", "1"], "--motor-free-speed"),
     (["maneuver", "--robot", "/nonexistent/robot.yaml"], "--robot"),
-    (["cone", "--enforce-hinge-range"], "--enforce-hinge-range"),
     (["maneuver", "--torque-limit", "0"], "--torque-limit"),
     (["cone", "--robot", GEARED, "--Iz", "9"], "--Iz"),
 ])
@@ -178,3 +177,44 @@ def test_bad_actuator_flags_exit_2_and_write_nothing(capsys, tmp_path, argv, fla
     # the accepted range (or what is missing / unreadable) is said
     assert any(word in err for word in ("accepted", "finite", "cannot read", "needs"))
     assert not html.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_spatial_plot_states_the_rpy_sign(tmp_path):
+    """``plot_spatial``: a nose-up pitch of 10 deg (the planar theta, what ``--pitch-deg`` asks
+    for) ends at a Drake roll-pitch-yaw pitch of -10 deg (docs/spatial.md's convention: R_WB
+    about the body's +y = left), roll and yaw stay 0; every panel has units and a legend."""
+    from drake_tail.drake.spatial_sim import simulate_spatial_maneuver
+    from drake_tail.viz.spatial import attitude_rpy, plot_spatial
+    result = simulate_spatial_maneuver(pitch=math.radians(10.0), duration=0.2)
+    rpy = np.degrees(attitude_rpy(result))
+    assert rpy[-1, 1] == pytest.approx(-10.0, abs=1e-4)  # final attitude error ~1e-9 rad
+    assert np.max(np.abs(rpy[:, [0, 2]])) < 1e-6
+    path = tmp_path / "spatial.png"
+    figure = plot_spatial(result, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for ax in figure.axes:
+        assert "[" in ax.get_ylabel() and "[s]" in ax.get_xlabel()
+        assert ax.get_legend() is not None
+
+
+@pytest.mark.parametrize("sub", ["cone", "maneuver", "reorient"])
+def test_spatial_commands_list_only_flags_they_accept(sub, capsys):
+    """The spatial plant has no hinge stops: ``--enforce-hinge-range`` is not offered (argparse
+    refuses it, exit 2) rather than listed and then refused; ``--plot`` is offered."""
+    with pytest.raises(SystemExit) as info:
+        main(["spatial", sub, "--help"])
+    assert info.value.code == 0
+    text = capsys.readouterr().out
+    assert "--enforce-hinge-range" not in text and "--plot FILE.png" in text
+    with pytest.raises(SystemExit) as info:
+        main(["spatial", sub, "--enforce-hinge-range"])
+    assert info.value.code == 2
+
+
+def test_spatial_cone_plot_flag(tmp_path, capsys):
+    bad = tmp_path / "figure.txt"
+    assert main(["spatial", "cone", "--cycles", "1", "--period", "0.8", "--plot", str(bad)]) == 2
+    assert "--plot" in capsys.readouterr().err and not bad.exists()
+    png = tmp_path / "cone.png"
+    assert main(["spatial", "cone", "--cycles", "1", "--period", "0.8", "--plot", str(png)]) == 0
+    assert png.is_file() and f"wrote {png}" in capsys.readouterr().out
