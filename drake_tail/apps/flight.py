@@ -26,7 +26,7 @@ __all__ = ["run_flight"]
 
 
 def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" = None,
-               model_error: float = 0.0, plot=None, html=None, csv=None,
+               model_error: float = 0.0, plot=None, html=None, csv=None, csv_dt=None,
                tolerance: float = DEFAULT_TOLERANCE,
                rate_tolerance: float = DEFAULT_RATE_TOLERANCE, **fields) -> dict:
     """Fly one flight phase and write the requested files.
@@ -41,6 +41,8 @@ def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" 
         plot: figure path (PNG) of pitch, hinge angle, torque and CoM height, or None.
         html: Meshcat replay path (``.html``), or None.
         csv: time-history CSV path, or None.
+        csv_dt: its uniform time step [s] (None: the logs' median spacing; 0: the logged
+            samples; :func:`drake_tail.io.timeseries.uniform_grid`).
         tolerance, rate_tolerance: success tolerances on |touchdown pitch error| [rad] and
             |touchdown body rate| [rad/s] (:meth:`~drake_tail.drake.flight.FlightResult.success`).
         **fields: any other :class:`~drake_tail.drake.flight_scenario.FlightScenario` field (phase,
@@ -75,5 +77,6 @@ def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" 
     if html is not None:
         write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     if csv is not None:
-        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv))
+        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv,
+                                                                   dt=csv_dt))
     return {**result.summary(tolerance, rate_tolerance), "outputs": outputs}

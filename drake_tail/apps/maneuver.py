@@ -21,7 +21,7 @@ from drake_tail.viz.replay import write_static_html
 __all__ = ["run_maneuver"]
 
 
-def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
+def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None, csv_dt=None,
                  motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
                  scenario_file: "str | None" = None, robot_file: "str | None" = None) -> dict:
     """Simulate ``scenario`` and write the requested files.
@@ -32,6 +32,8 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
         plot: figure path (format from the suffix), or None.
         html: Meshcat replay path (``.html``), or None.
         csv: time-history CSV path (:func:`drake_tail.io.timeseries.write_timeseries`), or None.
+        csv_dt: its uniform time step [s] (None: the logs' median spacing; 0: the logged
+            samples; :func:`drake_tail.io.timeseries.uniform_grid`).
         motor: the hinge motor and gearbox (``None``: an ideal actuator).
         hinge: the hinge range, checked and reported (enforced with ``hinge.enforce``).
         scenario_file, robot_file: where the scenario and the robot came from, echoed in
@@ -59,7 +61,8 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
                       hinge=hinge)
     outputs = {"plot": None, "html": None, "csv": None}
     if csv is not None:
-        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv))
+        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv,
+                                                                   dt=csv_dt))
     if plot is not None:
         write_output(outputs, "plot", plot, lambda: plot_maneuver(result, path=plot),
                      errors=(OSError, ValueError))

@@ -45,7 +45,7 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
                  duration: "float | None", q0: float, body_rate: float, limits: ActuatorLimits,
                  num_knots: int = 41, refine_knots: "int | None" = 61,
                  solver: "str | None" = None, check: bool = True, plot=None,
-                 html=None, csv=None, motor: "Motor | None" = None,
+                 html=None, csv=None, csv_dt=None, motor: "Motor | None" = None,
                  hinge: "HingeRange | None" = None) -> dict:
     """Optimize, check in closed loop and write the requested files.
 
@@ -57,6 +57,8 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
         html: Meshcat replay path of the closed-loop run, or None.
         csv: time-history CSV path: the closed-loop run (or, without ``check``, the plan at its
             knots), or None.
+        csv_dt: its uniform time step [s] (None: the logs' median spacing; 0: the logged
+            samples; :func:`drake_tail.io.timeseries.uniform_grid`).
         motor: the hinge motor: the plan's model has its reflected inertia (``Jr``) and the
             closed-loop run its gearbox, rotor and envelope; ``limits`` are then the caller's
             (e.g. :meth:`~drake_tail.model.limits.ActuatorLimits.from_motor`).
@@ -112,7 +114,7 @@ def run_optimize(*, params: TemplateParams, objective: str, dtheta: float,
                    {"time": opt.time, "theta": opt.theta, "q": opt.q, "thetadot": opt.thetadot,
                     "qdot": opt.qdot, "torque_request": opt.tau, "torque_applied": opt.tau,
                     "rotor_speed": gear * opt.qdot})
-        write_output(outputs, "csv", csv, lambda: write_timeseries(columns, csv))
+        write_output(outputs, "csv", csv, lambda: write_timeseries(columns, csv, dt=csv_dt))
     summary["parameters"] = params.as_dict()
     summary["outputs"] = outputs
     summary["units"] = dict(OPTIMIZE_UNITS)

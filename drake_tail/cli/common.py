@@ -80,6 +80,7 @@ FLAGS = {
     "Jr": "--rotor-inertia", "hinge_enforce": "--enforce-hinge-range", "csv": "--csv",
     "time_of_flight": "--flight-time", "vz": "--vz", "maneuver_time": "--maneuver-time",
     "theta0": "--pitch-error-deg", "gear_ratios": "--gear-ratios", "gear_plot": "--gear-plot",
+    "csv_dt": "--csv-dt",
 }
 
 
@@ -316,7 +317,7 @@ def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
 
 
 CSV_HELP = ("write the time history (time, theta, q, rates, torque asked and applied, rotor "
-            "speed, current) to a CSV file, SI units")
+            "speed, current) to a CSV file, SI units, on a uniform time grid (--csv-dt)")
 
 
 def add_output_flags(parser, *, json_help: str, plot_help: str, html_help: str,
@@ -328,6 +329,10 @@ def add_output_flags(parser, *, json_help: str, plot_help: str, html_help: str,
     group.add_argument("--plot", default=None, metavar="FILE.png", help=plot_help)
     group.add_argument("--html", default=None, metavar="FILE.html", help=html_help)
     group.add_argument("--csv", default=None, metavar="FILE.csv", help=csv_help)
+    group.add_argument("--csv-dt", type=float, default=None, metavar="S",
+                       help="the CSV's time step [s]: every signal linearly interpolated "
+                            "between the logged samples onto t0, t0 + S, ... (default: the "
+                            "logs' median sample spacing; 0: the logged samples as they are)")
 
 
 def check_output_path(flag: str, path, suffixes) -> Path:
@@ -366,6 +371,7 @@ def output_paths(args) -> tuple:
     html = None if args.html is None else check_output_path("--html", args.html,
                                                             {"html", "htm"})
     csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    finite("--csv-dt", getattr(args, "csv_dt", None), nonnegative=True)
     return plot, html, csv
 
 

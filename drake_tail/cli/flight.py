@@ -159,6 +159,7 @@ def run(args) -> int:
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
                          touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
+                         csv_dt=args.csv_dt,
                          tolerance=tolerance, **extra, **fields)
     status = 0 if summary["hinge_in_range"] and not summary["hinge_stop_hit"] else 1
     if args.json:

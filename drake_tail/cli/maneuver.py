@@ -153,7 +153,8 @@ def run(args) -> int:
         scenario = dataclasses.replace(scenario, design=robot.params())
         motor, hinge = robot.motor_model(), robot.hinge_range()
     plot, html, csv = output_paths(args)
-    summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, motor=motor,
+    summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, csv_dt=args.csv_dt,
+                           motor=motor,
                            hinge=hinge, scenario_file=args.scenario, robot_file=args.robot)
     status = 1 if summary["hinge_range_exceeded"] or summary["hinge_stop_hit"] else 0
     if args.json:

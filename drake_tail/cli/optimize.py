@@ -175,7 +175,8 @@ def resolve(args) -> dict:
 def run(args) -> int:
     kwargs = resolve(args)
     plot, html, csv = output_paths(args)
-    summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html, csv=csv)
+    summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html, csv=csv,
+                           csv_dt=args.csv_dt)
     if args.json:
         print_json(summary)
         return 0 if summary["feasible"] else 1

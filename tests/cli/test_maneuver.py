@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import matplotlib.image
+import numpy as np
 import pytest
 
 from drake_tail.cli import main
@@ -195,3 +196,18 @@ def test_html_replay_contains_recording(capsys, tmp_path):
     assert len(animations) == 1, "the recording is embedded"
     assert b"tail" in animations[0] and b"body" in animations[0]
     assert os.listdir(tmp_path) == ["replay.html"]
+
+
+def test_csv_is_on_a_uniform_grid(tmp_path, capsys):
+    """--csv rows every --csv-dt (default: the log's own spacing), each signal interpolated;
+    a negative --csv-dt exits 2 before anything runs."""
+    from drake_tail.io.timeseries import read_timeseries
+    path = tmp_path / "run.csv"
+    code, _, err = run(capsys, "--duration", "0.1", "--csv", str(path), "--csv-dt", "0.002")
+    assert code == 0, err
+    data = read_timeseries(path)
+    assert np.allclose(np.diff(data["time"]), 0.002, rtol=0, atol=1e-12)
+    assert len(data["time"]) >= 50  # 0.1 s and the settling after it
+    code, _, err = run(capsys, "--duration", "0.1", "--csv", str(tmp_path / "x.csv"),
+                       "--csv-dt", "-1")
+    assert code == 2 and "--csv-dt" in err and not (tmp_path / "x.csv").exists()
