@@ -66,7 +66,8 @@ def plot_formula_vs_simulation(rows, path=None):
     return figure
 
 
-_MARKERS = {"tail": "o", "wheel": "s"}
+#: Tail circles, wheel triangles: shapes that stay apart at the small sizes of a large sweep.
+_MARKERS = {"tail": "o", "wheel": "^"}
 
 
 def hinge_groups(r_values, max_levels: int = 6):
@@ -99,8 +100,13 @@ def hinge_groups(r_values, max_levels: int = 6):
 
 def _scatter_designs(ax, rows, xkey, ykey, size, alpha, groups):
     """Scatter ``ykey`` against ``xkey``: colour by hinge group, marker by appendage, filled
-    when feasible, hollow when not (both under one legend label)."""
+    when feasible, hollow when not (both under one legend label). The legend gets one grey entry
+    per appendage present naming its marker (``tail: o``), then one per group and appendage."""
     index, labels, colors = groups
+    for appendage in ("tail", "wheel"):
+        if any(row["appendage"] == appendage for row in rows):
+            ax.scatter([], [], s=36, color="0.45", marker=_MARKERS[appendage],
+                       label=f"{appendage} ({'circles' if appendage == 'tail' else 'triangles'})")
     for appendage in ("tail", "wheel"):
         for g, (text, color) in enumerate(zip(labels, colors)):
             sel = [row for row, k in zip(rows, index) if k == g and row["appendage"] == appendage]
@@ -132,8 +138,8 @@ def plot_sweep(rows, out_dir=None, *, torque_limit=math.inf, speed_limit=math.in
     * ``sweep_torque_speed.png``: screened peak torque and peak hinge speed (quintic maneuver at
       the design's r) against appendage mass and size (tail l, wheel rho); colour: the hinge
       offset r (each grid value, or bins of a random sweep), marker: tail (circle) or wheel
-      (square), filled when the design meets every limit, hollow when not; the side of each
-      limit that meets it shaded, inside the axes;
+      (triangle; the legend's first two entries say so), filled when the design meets every
+      limit, hollow when not; the side of each limit that meets it shaded, inside the axes;
     * ``sweep_feasible.png``: peak speed against peak torque with the feasible rectangle shaded;
     * ``sweep_verification.png`` (with ``verification`` rows): simulated / screened - 1 per
       verified design.
@@ -146,7 +152,7 @@ def plot_sweep(rows, out_dir=None, *, torque_limit=math.inf, speed_limit=math.in
         ``{"torque_speed": Figure, "feasible": Figure, ...}``.
     """
     ok = [r for r in rows if not r["singular"]]
-    size, alpha = (14, 1.0) if len(ok) <= 500 else (3, 0.4)    # large sweeps: small, faint dots
+    size, alpha = (16, 1.0) if len(ok) <= 500 else (9, 0.5)    # large sweeps: smaller, fainter
     groups_all = hinge_groups([r["r"] for r in ok]) if ok else (np.zeros(0, int), [], [])
     figures = {}
     fig, axes = style.new_figure(2, 2, panel=(5.0, 3.4))

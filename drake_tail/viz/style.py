@@ -6,8 +6,9 @@
   dimensionless quantity);
 * :func:`number`: a value with sensible precision for titles and legends (``0.1``, never
   ``0.09999999999999999``);
-* :func:`log_axis`: a logarithmic axis whose tick labels are plain numbers (``60``, ``0.02``),
-  not ``6x10^1``;
+* :func:`log_axis`: a logarithmic axis whose tick labels are plain numbers in one format per
+  axis: decimals (``60``, ``0.02``) when the view lies within 0.001 .. 10000, else every label
+  in the short exponent form (``1e-5``, ``2e3``, ``1e6``), never ``6x10^1`` or ``1000000``;
 * :func:`limit_line`, :func:`shade_below`, :func:`shade_box`: actuator limits and the feasible
   region drawn so that they always lie inside the axes (the limits are widened to include them,
   the shading is clipped to the final view);
@@ -32,7 +33,8 @@ from matplotlib.ticker import LogFormatter
 
 from drake_tail.io.files import save_figure
 
-__all__ = ["GUIDE", "LIMIT_COLOR", "FEASIBLE_COLOR", "number", "label", "new_figure",
+__all__ = ["GUIDE", "LIMIT_COLOR", "FEASIBLE_COLOR", "DECIMAL_RANGE", "number", "label",
+           "new_figure",
            "PlainLogFormatter", "log_axis", "limit_line", "shade_below", "shade_box",
            "guide_line", "sequential_colors", "legend", "figure_legend", "save"]
 
@@ -104,20 +106,31 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, panel=(5.0, 3.2), **subplots_k
     return figure, axes
 
 
+#: A log axis whose view lies within this range is labelled in decimals, any other in the short
+#: exponent form (one format per axis, so that ``10000`` and ``1e5`` never stand side by side).
+DECIMAL_RANGE = (1e-3, 1e4)
+
+
 class PlainLogFormatter(LogFormatter):
-    """Log-axis tick labels as plain numbers (``60``, ``200``, ``0.005``) instead of
-    ``6x10^1``; which ticks are labelled follows :class:`matplotlib.ticker.LogFormatter` (the
-    decades, and the minor ticks too when the axis spans less than a decade or so)."""
+    """Log-axis tick labels as plain numbers in one format per axis (:data:`DECIMAL_RANGE`):
+    ``60``, ``200``, ``0.005``, or ``1e-5``, ``3e2``, ``1e6``, instead of ``6x10^1``; which
+    ticks are labelled follows :class:`matplotlib.ticker.LogFormatter` (the decades, and the
+    minor ticks too when the axis spans less than a decade or so)."""
 
     def _num_to_string(self, x, vmin, vmax):
-        return _plain(x)
+        low, high = sorted((abs(vmin), abs(vmax)))
+        decimal = DECIMAL_RANGE[0] * (1 - 1e-9) <= low and high <= DECIMAL_RANGE[1] * (1 + 1e-9)
+        return _plain(x) if decimal else _exponent(x)
 
 
 def _plain(x: float) -> str:
-    if 1e-4 <= abs(x) < 1e7:
-        return np.format_float_positional(x, precision=3, unique=True, fractional=False,
-                                          trim="-")
-    return f"{x:.3g}"
+    return np.format_float_positional(x, precision=3, unique=True, fractional=False, trim="-")
+
+
+def _exponent(x: float) -> str:
+    """``x`` as ``Me`` + exponent with no ``+`` or leading zeros: ``1e6``, ``2.5e-5``."""
+    mantissa, exponent = f"{x:.2e}".split("e")
+    return f"{float(mantissa):g}e{int(exponent)}"
 
 
 def log_axis(ax, which: str = "y"):

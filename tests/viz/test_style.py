@@ -56,6 +56,21 @@ def test_log_ticks_are_plain_numbers(low, high):
     assert min(values) >= low * 0.9 and max(values) <= high * 1.1
 
 
+@pytest.mark.parametrize("low, high, exponent", [(50.5, 58.0, False), (2.0, 3000.0, False),
+                                                (10.0, 2e6, True), (3e-6, 0.5, True)])
+def test_log_ticks_have_one_format_per_axis(low, high, exponent):
+    """Decimals inside 0.001 .. 10000, else every label in the short exponent form: never
+    ``10000`` next to ``1e5`` or ``1000000`` spelled out."""
+    fig, axes = style.new_figure()
+    ax = axes[0, 0]
+    ax.plot([0, 1], [low, high], label="data")
+    style.log_axis(ax, "y")
+    _draw(fig)
+    labels = tick_texts(ax.yaxis)
+    assert labels and all(("e" in text) is exponent for text in labels), labels
+    assert all(len(text) <= 6 for text in labels), labels
+
+
 def test_log_axis_argument():
     fig, axes = style.new_figure()
     with pytest.raises(ValueError, match="which"):
