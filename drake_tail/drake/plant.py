@@ -8,10 +8,13 @@ design.
 
 **Actuator.** The hinge motor's gearbox and rotor go into the URDF transmission's ``<actuator>``
 as ``drake:gear_ratio`` (N) and ``drake:rotor_inertia`` (J_m), so Drake adds the reflected inertia
-N^2 J_m to the hinge's diagonal entry of the mass matrix (M22 of eq. 3 with ``params.Jr``). The
-plant's actuation input stays the *hinge* torque (Drake does not scale it by the gear ratio; the
-URDF effort limit also bounds the hinge torque); the shaft torque is hinge torque / N
-(:mod:`drake_tail.drake.motor` limits it to the motor's envelope).
+N^2 J_m to the hinge's diagonal entry of the mass matrix (M22 of eq. 3 with ``params.Jr``); it
+leaves out the rotor's coupling of body and hinge, N J_m on M12 (1/N of the reflected inertia,
+0.3 .. 0.75 % of an open-loop rotation on the shipped geared robot; see
+:mod:`drake_tail.model.actuator`) and J_m on M11. The plant's actuation input stays the *hinge*
+torque (Drake does not scale it by the gear ratio; the URDF effort limit also bounds the hinge
+torque); the shaft torque is hinge torque / N (:mod:`drake_tail.drake.motor` limits it to the
+motor's envelope).
 
 **Hinge stops.** A :class:`~drake_tail.model.robot.HingeRange` with ``enforce`` turns the
 continuous hinge into a revolute joint with position limits ``[q_min, q_max]``. Drake enforces

@@ -4,8 +4,19 @@ batch engine alike, so both clip torque the same way).
 Shaft and hinge. ``stall_torque`` [N m], ``free_speed`` [rad/s] and ``rotor_inertia`` [kg m^2]
 are at the motor shaft. A gearbox of ratio N gives the hinge N times the shaft torque and 1/N of
 its speed, and the rotor's inertia appears at the hinge as the reflected inertia N^2 J_m (Drake's
-``drake:gear_ratio``/``drake:rotor_inertia`` model; it neglects the rotor's own rotation with the
-body, a term 1/N^2 smaller).
+``drake:gear_ratio``/``drake:rotor_inertia`` model).
+
+What that model leaves out. The rotor (on the body, its axis along the hinge's) turns at
+thetadot + N qdot, so its kinetic energy is J_m (thetadot + N qdot)^2 / 2 = N^2 J_m qdot^2 / 2
+(the reflected inertia, in the model) + N J_m thetadot qdot (left out: it couples body and hinge,
+adding N J_m to M12 of eq. 3, 1/N of the reflected inertia) + J_m thetadot^2 / 2 (left out: J_m
+on the body's M11, 1/N^2 of it). The coupling is the larger part. Its size on the shipped
+``geared_tail`` robot (N = 15, J_m = 1e-5 kg m^2): N J_m = 1.5e-4 kg m^2 against M12 = 0.029 ..
+0.051 kg m^2 over the hinge range (0.29 .. 0.52 % of it), so a 10 deg open-loop rotation at
+zero momentum (dtheta/dq = -M12/M11) comes out 0.3 .. 0.75 % larger with it (0.49 % for the
+sweep from q0 = -30 deg; ``tests/model/test_actuator.py`` integrates it); a reversing gear train
+(thetadot - N qdot) flips its sign. Closed-loop control absorbs it; open-loop predictions carry it
+as an error of that size.
 
 Envelope. The torque-speed line of a DC motor at its supply voltage, in all four quadrants, at
 shaft speed w (signed) and shaft torque t (signed):

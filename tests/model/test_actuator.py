@@ -83,3 +83,39 @@ def test_bad_motor_values_name_the_field(field, value):
     with pytest.raises(ActuatorError, match=f"motor.{field}") as err:
         Motor(**{field: value})
     assert err.value.field == f"motor.{field}"
+
+
+def test_the_rotor_coupling_drake_leaves_out_has_the_documented_size():
+    """model/actuator.py's docstring: on geared_tail the rotor's body-hinge coupling N J_m
+    (absent from Drake's reflected-inertia model) is 1/N of N^2 J_m and makes a 10 deg open-loop
+    rotation at zero momentum 0.3 .. 0.75 % larger (0.49 % from q0 = -30 deg). Integrated here
+    from the reduced model's M11, M12 (eq. 3), d theta = -M12/M11 dq, with M12 + N J_m and
+    M11 + J_m, the sweep found by root finding; quad's tolerance 1e-10 is far below the 0.01 %
+    printed."""
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+
+    from drake_tail.io.robot_file import shipped_robot
+    from drake_tail.model import dynamics
+    robot = shipped_robot("geared_tail")
+    p, motor = robot.params(), robot.motor_model()
+    N, J = motor.gear_ratio, motor.rotor_inertia
+    assert N * J == pytest.approx(N ** 2 * J / N)
+
+    def rotation(q0, q1, d11=0.0, d12=0.0):
+        return -quad(lambda q: (dynamics.m12(p, q) + d12) / (dynamics.m11(p, q) + d11), q0, q1,
+                     epsabs=1e-12, epsrel=1e-10)[0]
+
+    q = np.radians(np.linspace(-100.0, 100.0, 201))
+    m12 = dynamics.m12(p, q)
+    assert 0.0029 < N * J / np.max(m12) and N * J / np.min(m12) < 0.0053  # 0.29 .. 0.52 %
+    changes = {}
+    for q0_deg, sign in ((-30.0, -1), (-30.0, 1), (0.0, 1), (90.0, -1), (90.0, 1)):
+        q0 = math.radians(q0_deg)
+        sweep = brentq(lambda s, q0=q0, sign=sign: abs(rotation(q0, q0 + sign * s))
+                       - math.radians(10.0), 1e-3, 2 * math.pi)
+        plain = rotation(q0, q0 + sign * sweep)
+        coupled = rotation(q0, q0 + sign * sweep, J, N * J)
+        changes[(q0_deg, sign)] = 100.0 * (coupled / plain - 1.0)
+    assert all(0.3 <= c <= 0.75 for c in changes.values()), changes
+    assert changes[(-30.0, -1)] == pytest.approx(0.49, abs=0.005)
