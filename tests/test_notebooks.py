@@ -51,8 +51,7 @@ EDGE_CASES = [
     ("01_template_and_momentum", "singular_tail",
      {"tail_design": {"m1": 0.5, "l": 0.2, "r": 0.4}, "body_rate": 0.5},
      ["cannot do this maneuver"]),
-    ("02_holonomy", "zero_momentum", {"h0": 0.0},
-     ["h0 = 0", "same final body angle"]),
+    # 02_holonomy with h0 = 0 runs in test_runs_from_the_command_line
     ("03_tail_vs_wheel", "singular_and_light_tails",
      {"interactive": False, "settings": [[0.6, 0.2], [0.0, 0.15]]},
      ["cannot do this maneuver", "swings"]),
@@ -255,4 +254,4 @@ def test_runs_from_the_command_line(tmp_path):
     assert run.returncode == 0, run.stderr[-3000:]
     executed = nbformat.read(copy, as_version=4)
     assert "parameters from DRAKE_TAIL_NOTEBOOK_PARAMETERS" in _text(executed)
-    assert "same final body angle" in _text(executed)
+    assert "same final body angle" in _text(executed) and "h0 = 0" in _text(executed)

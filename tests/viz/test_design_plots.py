@@ -3,6 +3,7 @@ by tests/apps/test_sweep.py, which writes them)."""
 
 import matplotlib.image
 import pytest
+from pydrake.systems.analysis import SimulatorConfig
 
 from drake_tail.analysis.comparison import formula_vs_simulation
 from drake_tail.viz.design import plot_formula_vs_simulation
@@ -14,8 +15,13 @@ R_VALUES = (0.0, 0.2, 0.4)
 @pytest.fixture(scope="module")
 def deviations():
     """formula_vs_simulation for the paper's tail (eq. 14 mass, 0.476 kg) and wheel, r = 0, 0.2,
-    0.4 m, with the calibrated bang-bang."""
-    return {appendage: formula_vs_simulation(appendage, R_VALUES)
+    0.4 m, with the calibrated bang-bang. Sized for the figure (tests/analysis/test_comparison.py
+    checks the numbers): RK3 at 1e-6, 1 ms logs, the calibration to 1e-4 in at most 5 steps."""
+    config = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-6,
+                             max_step_size=1e-3, use_error_control=True)
+    return {appendage: formula_vs_simulation(appendage, R_VALUES, calibrate_tol=1e-4,
+                                             max_iter=5, log_period=1e-3,
+                                             simulator_config=config)
             for appendage in ("tail", "wheel")}
 
 
