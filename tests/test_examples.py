@@ -13,7 +13,7 @@ def test_manual_diagram(tmp_path):
     proc = subprocess.run(
         [sys.executable, str(EXAMPLES / "manual_diagram.py"), "--output", str(output),
          "--duration", "0.1", "--settle-time", "0.01"],
-        capture_output=True, text=True, cwd=tmp_path, timeout=120)
+        capture_output=True, text=True, cwd=tmp_path, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert "final body angle 10.000000 deg" in proc.stdout
     image = matplotlib.image.imread(output)

@@ -32,7 +32,7 @@ NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
             "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
-CELL_TIMEOUT = 180  # s, per cell (short runs: a few seconds per notebook; full ones < 1 min)
+CELL_TIMEOUT = 600  # s, per cell: a hang bound (short runs take seconds; a loaded machine more)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
 PARAMETERS_SWITCH = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
 

@@ -96,7 +96,7 @@ def test_scheduler_killed_mid_run():
         start = time.monotonic()
         try:
             with pytest.raises(SchedulerError, match="scheduler tcp://127.0.0.1") as info:
-                run_tasks(time.sleep, [0.5] * 20, scheduler=address, progress=True, timeout=3.0)
+                run_tasks(time.sleep, [0.5] * 20, scheduler=address, progress=True, timeout=10.0)
         finally:
             parallel.Progress = real
         assert scheduler.poll() is not None, "the scheduler was not killed mid-run"

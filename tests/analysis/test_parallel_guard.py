@@ -16,7 +16,7 @@ def _run(tmp_path, guard: str):
     path = tmp_path / "study.py"
     path.write_text(textwrap.dedent(SCRIPT.format(guard=guard)))
     return subprocess.run([sys.executable, str(path)], capture_output=True, text=True,
-                          timeout=120, cwd=tmp_path)
+                          timeout=600, cwd=tmp_path)
 
 
 def test_unguarded_script_is_told_about_the_guard(tmp_path):

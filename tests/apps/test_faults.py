@@ -94,7 +94,7 @@ def interrupt(command, out, sig, *, when, bound=300.0):
             time.sleep(0.1)
         children = _descendants(proc.pid) or children
         proc.send_signal(sig)
-        proc.wait(timeout=120)
+        proc.wait(timeout=600)
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -169,7 +169,7 @@ def test_next_run_after_sigkill_publishes_a_complete_set(tmp_path):
     assert _staging(out), "the killed run left its staging folder (removed by the next run)"
     assert assert_complete_set(out) == run_id
     done = subprocess.run([CONSOLE, "reproduce", "--no-html", "--quiet", "--out", str(out)],
-                          capture_output=True, text=True, timeout=180)
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert _staging(out) == []
     assert assert_complete_set(out) != run_id

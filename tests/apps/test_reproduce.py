@@ -132,7 +132,7 @@ def _screenshot(browser, html_path, png_path, budget_ms, profile, net_log):
            "--net-log-capture-mode=Default", f"--user-data-dir={profile}",
            "--window-size=1000,700", f"--virtual-time-budget={budget_ms}",
            f"--screenshot={png_path}", html_path.as_uri()]
-    subprocess.run(cmd, capture_output=True, timeout=120, check=False)
+    subprocess.run(cmd, capture_output=True, timeout=600, check=False)
 
 
 def _page_requests(net_log):

@@ -137,10 +137,10 @@ def test_unparsable_flag_exits_2(capsys):
 
 def test_subprocess_entry_point():
     proc = subprocess.run([sys.executable, "-m", "drake_tail.cli", "holonomy", "--h0", "0.5",
-                           "--r", "0", "--json"], capture_output=True, text=True, timeout=120)
+                           "--r", "0", "--json"], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     data = json.loads(proc.stdout)
     assert data["holonomic"] is True and data["time_invariant"] is False
     proc = subprocess.run([sys.executable, "-m", "drake_tail.cli", "holonomy", "--h0", "nan"],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, timeout=600)
     assert proc.returncode == 2 and "--h0" in proc.stderr

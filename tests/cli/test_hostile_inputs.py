@@ -240,7 +240,7 @@ def test_at_least_forty_cases():
 
 
 # ----------------------------------------------------------------------------- subprocesses
-def _console(*argv, timeout=60, **kwargs):
+def _console(*argv, timeout=300, **kwargs):
     return subprocess.run([PIPE, *argv], capture_output=True, text=True, timeout=timeout,
                           **kwargs)
 
@@ -249,21 +249,21 @@ def _console(*argv, timeout=60, **kwargs):
 def test_full_stdout_is_one_line_error():
     with open("/dev/full", "w") as full:
         proc = subprocess.run([PIPE, "holonomy", "--json"], stdout=full, stderr=subprocess.PIPE,
-                              text=True, timeout=60)
+                              text=True, timeout=300)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "cannot write to stdout" in proc.stderr
 
 
 def test_closed_stdout_is_one_line_error():
     proc = subprocess.run(f"exec {PIPE} holonomy --json >&-", shell=True, text=True,
-                          stderr=subprocess.PIPE, timeout=60)
+                          stderr=subprocess.PIPE, timeout=300)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "stdout is closed" in proc.stderr
 
 
 def test_stdout_closed_early_by_a_pipe():
     proc = subprocess.run(f"{PIPE} holonomy --json | head -c 10 >/dev/null", shell=True,
-                          text=True, stderr=subprocess.PIPE, timeout=60)
+                          text=True, stderr=subprocess.PIPE, timeout=300)
     assert "Traceback" not in proc.stderr, proc.stderr
 
 

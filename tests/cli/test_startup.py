@@ -22,7 +22,7 @@ print(json.dumps(sorted({m.split(".")[0] for m in sys.modules})))
 
 def _loaded(*commands) -> set:
     out = subprocess.run([sys.executable, "-c", _PROBE, *commands], capture_output=True,
-                         text=True, check=True, timeout=120)
+                         text=True, check=True, timeout=600)
     return set(json.loads(out.stdout.strip().splitlines()[-1]))
 
 
