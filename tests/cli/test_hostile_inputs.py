@@ -108,7 +108,7 @@ CASES = [
                             "0.1:1:10000", "--out", "{tmp}/out"], 2, "--m1-values", 20),
     ("sweep-out-under-a-file", ["sweep", "--samples", "2", "--out", "{tmp}/afile/sub"], 2,
      "--out", 20),
-    ("sweep-out-read-only", ["sweep", "--samples", "2", "--out", "/sys/drake_hinge_sweep"], 2,
+    ("sweep-out-read-only", ["sweep", "--samples", "2", "--out", "/sys/drake_tail_sweep"], 2,
      "--out", 20),
     ("sweep-out-holds-other-files", ["sweep", "--samples", "2", "--out", "{tmp}/own"], 2,
      "--out", 20),

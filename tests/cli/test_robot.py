@@ -50,12 +50,12 @@ def heavy_tail(tmp_path):
 def test_maneuver_robot_file_and_overrides(capsys, tmp_path):
     csv = tmp_path / "run.csv"
     data = run_json(capsys, "maneuver", "--robot", GEARED, "--m1", "0.2", "--gear-ratio", "20",
-                    "--csv", str(csv))
+                    "--csv", str(csv), "--csv-dt", "0")  # the logged samples
     assert data["parameters"]["m0"] == 12.0 and data["parameters"]["m1"] == 0.2
     assert data["gear_ratio"] == 20.0 and data["motor"]["rotor_inertia"] == 1e-5
     assert data["reflected_inertia"] == pytest.approx(20.0 ** 2 * 1e-5, rel=1e-14)
-    assert data["units"]["peak_rotor_speed"] == "rad/s" and data["hinge_sweep"] == \
-        data["hinge_sweep"]
+    assert data["units"]["peak_rotor_speed"] == "rad/s" and "tail_sweep" not in data
+    assert "peak_motor_speed" not in data  # one key per meaning: peak_rotor_speed
     columns = read_timeseries(csv)
     assert data["peak_rotor_speed"] == pytest.approx(np.max(np.abs(columns["rotor_speed"])))
     assert np.allclose(columns["rotor_speed"], 20.0 * columns["qdot"], rtol=1e-12)
