@@ -61,14 +61,16 @@ def test_cone_net_rotation_matches_independent_integration(cone_deg):
 
 
 def test_net_rotation_depends_on_the_path_only():
-    """Two loops with a 1 s quintic vs a 2-segment time scaling (0 -> 1.3 rad in 0.4 s, then on
-    to 4 pi in 2.9 s, each rest-to-rest): the same net rotation to 1e-8 rad."""
+    """Two loops with a 0.5 s quintic each vs a 2-segment time scaling (0 -> 1.3 rad in 0.2 s,
+    then on to 4 pi in 1.45 s, each rest-to-rest): the same net rotation to 1e-8 rad (the
+    geometric phase does not depend on the timing, so short loops check it as well as long
+    ones)."""
     a = math.radians(40)
-    first = simulate_cone(params=PARAMS, cone_angle=a, cycles=2, period=1.0)
-    polys = [Polynomial(quintic_coefficients(0.0, 1.3, 0.4)),
-             Polynomial(quintic_coefficients(1.3, 4 * math.pi, 2.9))]
-    scaling = PiecewisePolynomial(polys, [0.0, 0.4, 3.3])
-    second = simulate_cone(params=PARAMS, cone_angle=a, cycles=2, period=1.65,
+    first = simulate_cone(params=PARAMS, cone_angle=a, cycles=2, period=0.5)
+    polys = [Polynomial(quintic_coefficients(0.0, 1.3, 0.2)),
+             Polynomial(quintic_coefficients(1.3, 4 * math.pi, 1.45))]
+    scaling = PiecewisePolynomial(polys, [0.0, 0.2, 1.65])
+    second = simulate_cone(params=PARAMS, cone_angle=a, cycles=2, period=0.825,
                            phi_trajectory=scaling)
     diff = np.subtract(first.summary()["net_rotation_vector"],
                        second.summary()["net_rotation_vector"])

@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
+from pydrake.systems.analysis import SimulatorConfig
 
 from drake_tail.drake.diagrams import default_simulator_config
 from drake_tail.drake.maneuver import simulate
@@ -33,6 +34,10 @@ from drake_tail.model.spatial_params import (
 from drake_tail.model.trajectories import quintic, rest_to_rest_profile
 
 GEARED = shipped_robot("geared_tail")
+#: For the clipping checks, which hold sample by sample whatever the integration error: RK3 at
+#: 1e-6 (twice as fast as the default RK5 at 1e-10; the final attitude moves by ~3e-9 rad).
+CLIPPING_CONFIG = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-6,
+                                  max_step_size=0.01, use_error_control=True)
 #: 12 kg body, 0.13 kg tail; the file's motor: 15:1, 1 N m / 600 rad/s at the shaft.
 GEARED_3D = spatial_from_planar(GEARED.params(), "tail2")
 #: 50:1 behind a 1e-4 kg m^2 rotor: reflected inertia 0.25 kg m^2, twice the paper tail's
@@ -200,7 +205,8 @@ def test_weak_motor_clips_every_joint_to_its_envelope():
     target = RotationMatrix(RollPitchYaw(rng.uniform(-1.0, 1.0, 3)))
     params = paper_spatial_wheels()
     weak = Motor(stall_torque=0.5, free_speed=5000.0, gear_ratio=10.0, rotor_inertia=1e-5)
-    result = simulate_reorientation(params=params, target=target, duration=0.5, motor=weak)
+    result = simulate_reorientation(params=params, target=target, duration=0.5, motor=weak,
+                                    simulator_config=CLIPPING_CONFIG)
     motoring, braking = _assert_inside_envelope(weak, result.torque, result.shape_rate)
     assert motoring > 0.1 and braking > 0.05  # measured 0.68, 0.27 of the 1503 samples
     s = result.summary()
@@ -212,7 +218,8 @@ def test_weak_motor_clips_every_joint_to_its_envelope():
                                weak.gear_ratio * np.array(s["peak_shape_rates"]), rtol=1e-12)
 
     strong = Motor(stall_torque=50.0, free_speed=1e5, gear_ratio=10.0, rotor_inertia=1e-5)
-    result = simulate_reorientation(params=params, target=target, duration=0.5, motor=strong)
+    result = simulate_reorientation(params=params, target=target, duration=0.5, motor=strong,
+                                    simulator_config=CLIPPING_CONFIG)
     _assert_inside_envelope(strong, result.torque, result.shape_rate)
     s = result.summary()
     assert not s["motor_envelope_exceeded"] and not s["clipped"] and s["feasible"]
@@ -236,11 +243,12 @@ def test_torque_limit_clipping_is_reported_even_when_the_attitude_ends_close():
     ``saturated``/``clipped`` and not ``feasible``; the applied peak is the limit."""
     params = paper_spatial_wheels()
     target = (math.radians(20.0), 0.0, 0.0)
-    free = simulate_reorientation(params=params, target=target, duration=0.5).summary()
+    free = simulate_reorientation(params=params, target=target, duration=0.5,
+                                  simulator_config=CLIPPING_CONFIG).summary()
     assert free["feasible"] and not free["clipped"] and free["torque_limit"] is None
     limit = 0.98 * free["peak_torque"]
-    s = simulate_reorientation(params=params, target=target, duration=0.5,
-                               torque_limit=limit).summary()
+    s = simulate_reorientation(params=params, target=target, duration=0.5, torque_limit=limit,
+                               simulator_config=CLIPPING_CONFIG).summary()
     assert s["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR
     assert s["saturated"] and s["clipped"] and not s["feasible"]
     assert s["motor_envelope_exceeded"]  # no motor: the effort limit is the envelope (planar)
