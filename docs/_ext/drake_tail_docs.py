@@ -238,7 +238,7 @@ def _resolve_like_python(app, env, node, contnode):
         first = 0
         if isinstance(scope, tuple):
             scope, first = scope
-        obj = getattr(scope, parts[first], None)
+        obj = _unlazy(getattr(scope, parts[first], None))
         if obj is None:
             continue
         rest = parts[first + 1:]
@@ -258,6 +258,33 @@ def _resolve_like_python(app, env, node, contnode):
         if found is not None:
             return found
     return None
+
+
+def _unlazy(obj):
+    """The object behind a :func:`drake_tail.cli.lazy.lazy` stand-in (the command line names
+    the library's classes and functions lazily); anything else as it is."""
+    return obj._resolve() if type(obj).__name__ == "_Lazy" else obj
+
+
+def _resolve_lazy_annotations(app, obj, bound_method) -> None:
+    """Signatures annotated with a lazy stand-in show (and link) the real class."""
+    annotations = getattr(obj, "__annotations__", None)
+    if not isinstance(annotations, dict):
+        return
+    namespace = None
+    for key, value in list(annotations.items()):
+        if type(value).__name__ == "_Lazy":
+            annotations[key] = _unlazy(value)
+        elif isinstance(value, str):  # "TemplateParams | None" with TemplateParams lazy
+            if namespace is None:
+                namespace = {name: _unlazy(item)
+                             for name, item in getattr(obj, "__globals__", {}).items()}
+            if any(type(item).__name__ == "_Lazy"
+                   for item in getattr(obj, "__globals__", {}).values()):
+                try:
+                    annotations[key] = eval(value, namespace)  # noqa: S307 (our own source)
+                except Exception:  # left to autodoc as it is
+                    pass
 
 
 def _same_object(dotted: str, obj) -> bool:
@@ -365,4 +392,5 @@ def setup(app):
     app.connect("builder-inited", generate)
     app.connect("autodoc-process-docstring", _escape_bars, priority=400)
     app.connect("missing-reference", _resolve_like_python)
+    app.connect("autodoc-before-process-signature", _resolve_lazy_annotations)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
