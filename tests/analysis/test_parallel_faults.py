@@ -4,6 +4,7 @@ SchedulerError within a bound, and no pool worker outlives an interruption or it
 
 import math
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -79,9 +80,10 @@ def test_scheduler_killed_mid_run():
                 time.sleep(0.2)
 
         class KillAfterFirst:
-            """A progress stream that kills the scheduler when the first task is done."""
+            """A progress stream that kills the scheduler at the first line counting a finished
+            task (off a terminal the bar prints every tenth of the tasks: "2/20")."""
             def write(self, text):
-                if scheduler.poll() is None and "1/" in text:
+                if scheduler.poll() is None and re.search(r"\b[1-9][0-9]*/20\b", text):
                     scheduler.kill()
 
             def flush(self):
