@@ -94,7 +94,8 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
                             measurement: "Measurement | None" = None,
                             per_instance: bool = False,
                             singular_torque: float = 1e3,
-                            motor: "Motor | None" = None) -> ControlledTemplate:
+                            motor: "Motor | None" = None,
+                            torque_filter=None) -> ControlledTemplate:
     """Wire a controller to ``model`` (already in the finalized ``plant`` inside ``builder``)
     and add loggers.
 
@@ -114,6 +115,9 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         motor: the hinge motor: a :class:`~drake_tail.drake.motor.MotorSystem` between the
             torque hold and the plant limits the torque to its envelope (``None``: an ideal
             actuator).
+        torque_filter: ``None``, or ``torque_filter(builder, port) -> port``: a stage between
+            the torque hold and the motor (the landing's stance policy takes over the hinge
+            there); the logged request is its output.
 
     The applied torque is read from the plant's ``net_actuation`` output (after Drake's clamping
     to the effort limit) restricted to this template's actuator.
@@ -150,6 +154,8 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         builder.Connect(plan_source.get_output_port(), system.desired_input)
         desired_logger = LogVectorOutput(plan_source.get_output_port(), builder, log_period)
     torque = add_torque_hold(builder, system.torque_output, measurement, chain)
+    if torque_filter is not None:
+        torque = torque_filter(builder, torque)
     requested = torque
     motor_system = None
     if motor is not None:

@@ -24,6 +24,7 @@ import numpy as np
 
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.legs import Legs, LegsSpec
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
@@ -130,6 +131,7 @@ class Robot:
     appendage: AppendageSpec = field(default_factory=AppendageSpec)
     hinge: Optional[HingeSpec] = None
     motor: Optional[MotorSpec] = None
+    legs: Optional[LegsSpec] = None  # the landing's legs (drake_tail.model.legs)
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -163,6 +165,7 @@ class Robot:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
         self.motor_model()
+        self.legs_model()
         return self
 
     # ------------------------------------------------------------------ model objects
@@ -188,6 +191,12 @@ class Robot:
         if self.motor is None:
             return None
         return Motor(**dataclasses.asdict(self.motor))
+
+    def legs_model(self) -> Legs:
+        """The resolved :class:`~drake_tail.model.legs.Legs` (the documented light default legs
+        when the file has no ``legs`` entry)."""
+        params = self.params()
+        return (self.legs or LegsSpec()).resolve(m0=params.m0, r=params.r, m_appendage=params.m1)
 
     def hinge_range(self) -> HingeRange:
         """The hinge range in radians (unlimited when the file has no ``hinge`` entry)."""
@@ -234,7 +243,7 @@ class Robot:
                 values["appendage"] = dataclasses.replace(a, l=None, I1=None)
             elif a.type == "tail":
                 values["appendage"] = dataclasses.replace(a, rho=None)
-        return Robot(**values).validate()
+        return dataclasses.replace(self, **values).validate()
 
     @classmethod
     def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,

@@ -1,0 +1,297 @@
+"""One landing's logs and its verdict: :class:`LandingResult`.
+
+**The verdict** (:meth:`LandingResult.failure_causes`, every cause in :data:`LANDING_CAUSES`;
+success needs none):
+
+* ``no_touchdown``: nothing touched the ground;
+* ``body_strike``: the body's box touched the ground at any time;
+* ``tail_strike`` / ``wheel_strike``: the appendage (tail tip, wheel rim) touched the ground;
+* ``bounce``: a foot that touched lost contact again later than ``bounce_grace`` (50 ms) after
+  its own first contact;
+* ``pitch`` / ``pitch_rate``: ``settle_time`` (0.5 s) after the first contact, |pitch| or |pitch
+  rate| beyond its tolerance (10 deg, 0.5 rad/s; the ground is level, so upright is pitch 0);
+* ``height``: the body frame (its CoM) below ``height_fraction`` (0.5) of its standing height at
+  any time after the first contact;
+* ``foot_slip``: a foot's material point slid farther than ``slip_tolerance`` (5 cm) while in
+  contact;
+* ``foot_force``: a foot's normal force beyond ``max_foot_force`` robot weights;
+* ``joint_torque``: a leg joint's PD asked for more than its effort limit (Drake clamped it:
+  the landing needed stronger legs);
+* ``motor`` / ``hinge``: the appendage's motor left its envelope (a request was clipped) or the
+  hinge left its range.
+
+Forces are Drake's ``ContactResults`` (summarized each step by
+:class:`~drake_tail.drake.legged.systems.LandingSupervisor`); torques the plant's
+``net_actuation`` (after Drake's clamp at the effort limit).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from drake_tail.drake.legged.scenario import LandingScenario
+from drake_tail.drake.legged.systems import CONTACT_COLUMNS
+from drake_tail.model.legs import LEG_JOINTS
+
+__all__ = ["LANDING_CAUSES", "LANDING_UNITS", "LandingResult"]
+
+LANDING_CAUSES = ("no_touchdown", "body_strike", "tail_strike", "wheel_strike", "bounce",
+                  "pitch", "pitch_rate", "height", "foot_slip", "foot_force", "joint_torque",
+                  "motor", "hinge")
+
+#: Units of the numeric fields of :meth:`LandingResult.summary`.
+LANDING_UNITS = {
+    "first_contact_time": "s", "flight_time": "s", "settle_time": "s",
+    "touchdown.pitch": "rad", "touchdown.pitch_rate": "rad/s", "touchdown.hinge": "rad",
+    "touchdown.hinge_rate": "rad/s", "touchdown.com_height": "m",
+    "peak_foot_force": "N", "peak_foot_force_weights": "robot weights",
+    "peak_joint_torque": "N m", "joint_torque_limits": "N m", "final_normal_force": "N",
+    "weight": "N", "mass": "kg", "final_pitch": "rad", "final_pitch_rate": "rad/s",
+    "final_height": "m", "min_height_after_contact": "m", "standing_height": "m",
+    "foot_slip": "m", "peak_hinge_torque": "N m", "max_penetration": "m",
+    "momentum_drift_flight": "kg m^2/s", "energy_excess": "J", "wall_time": "s",
+    "time_step": "s", "mu": "1", "pitch_tolerance": "rad", "rate_tolerance": "rad/s",
+    "slip_tolerance": "m", "max_foot_force": "robot weights",
+}
+
+
+def _col(name: str) -> int:
+    return CONTACT_COLUMNS.index(name)
+
+
+@dataclass
+class LandingResult:
+    """Time series (one row per plant step, SI) and read-outs of one landing.
+
+    ``contact`` has the columns :data:`~drake_tail.drake.legged.systems.CONTACT_COLUMNS`;
+    ``leg_torque`` (N, 4) and ``leg_desired`` (N, 8) follow
+    :data:`~drake_tail.model.legs.LEG_JOINTS`; ``hinge_torque`` is the torque the plant applied
+    at the hinge (zeros without an appendage); ``energy`` the mechanical energy [J] and
+    ``actuator_work`` the actuators' cumulative work [J] since lift-off.
+    """
+
+    scenario: LandingScenario
+    appendage: str
+    robot_mass: float
+    standing_height: float
+    flight_time: float
+    first_contact_time: "float | None"
+    time: np.ndarray
+    x: np.ndarray
+    z: np.ndarray
+    theta: np.ndarray
+    thetadot: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    leg_q: np.ndarray
+    leg_v: np.ndarray
+    com: np.ndarray
+    momentum: np.ndarray
+    energy: np.ndarray
+    actuator_work: np.ndarray
+    contact: np.ndarray
+    leg_torque: np.ndarray
+    leg_desired: np.ndarray
+    hinge_request: np.ndarray
+    hinge_torque: np.ndarray
+    foot_slip: tuple
+    torque_limits: tuple
+    motor_envelope_exceeded: bool = False
+    hinge_in_range: bool = True
+    wall_time: float = 0.0
+
+    # ---------------------------------------------------------------- read-outs
+    @property
+    def weight(self) -> float:
+        """The robot's weight [N]."""
+        return self.robot_mass * 9.81
+
+    def _after_contact(self) -> np.ndarray:
+        if self.first_contact_time is None:
+            return np.zeros(len(self.time), dtype=bool)
+        return self.time >= self.first_contact_time - 1e-12
+
+    def contact_index(self) -> "int | None":
+        """The first log row at or after the first contact."""
+        if self.first_contact_time is None:
+            return None
+        return int(np.argmax(self._after_contact()))
+
+    def contact_order(self) -> list:
+        """The roles (``front_foot``, ``hind_foot``, ``body``, ``appendage``) in the order of
+        their first contact (ties in the order of that list)."""
+        firsts = []
+        for role in ("front_foot", "hind_foot", "body", "appendage"):
+            touching = np.nonzero(self.contact[:, _col(f"{role}_contacts")] > 0)[0]
+            if touching.size:
+                firsts.append((touching[0], role))
+        return [role for _, role in sorted(firsts, key=lambda item: item[0])]
+
+    def touched(self, role: str) -> bool:
+        return bool(np.any(self.contact[:, _col(f"{role}_contacts")] > 0))
+
+    def bounced(self) -> bool:
+        """A foot that touched lost contact later than ``bounce_grace`` after its own first
+        contact."""
+        grace = self.scenario.bounce_grace
+        for role in ("front_foot", "hind_foot"):
+            touching = self.contact[:, _col(f"{role}_contacts")] > 0
+            if not touching.any():
+                continue
+            first = self.time[np.argmax(touching)]
+            late = self.time > first + grace
+            if np.any(late & ~touching):
+                return True
+        return False
+
+    @property
+    def peak_foot_force(self) -> float:
+        """Largest normal force of one foot [N]."""
+        return float(np.max(self.contact[:, [_col("front_foot_normal"),
+                                             _col("hind_foot_normal")]], initial=0.0))
+
+    @property
+    def peak_joint_torque(self) -> float:
+        """Largest |leg joint torque| the plant applied [N m]."""
+        return float(np.max(np.abs(self.leg_torque), initial=0.0))
+
+    def clipped_joints(self) -> list:
+        """The leg joints whose applied torque reached its effort limit (Drake's clamp)."""
+        return [name for k, name in enumerate(LEG_JOINTS)
+                if np.any(np.abs(self.leg_torque[:, k]) >= self.torque_limits[k] * (1 - 1e-9))]
+
+    @property
+    def final_normal_force(self) -> float:
+        """The feet's summed normal force at the end [N]."""
+        return float(self.contact[-1, _col("front_foot_normal")]
+                     + self.contact[-1, _col("hind_foot_normal")])
+
+    @property
+    def momentum_drift_flight(self) -> float:
+        """Largest change of the angular momentum about the CoM before the first contact
+        [kg m^2/s]."""
+        k = self.contact_index()
+        end = len(self.time) if k is None else max(k, 1)
+        return float(np.max(np.abs(self.momentum[:end] - self.momentum[0])))
+
+    def energy_excess(self) -> float:
+        """Largest ``E(t) - E(t_c) - W(t_c -> t)`` after the first contact ``t_c`` [J]: the
+        energy the plant created beyond the actuators' work (<= 0 for a sound step)."""
+        k = self.contact_index()
+        if k is None:
+            return 0.0
+        gain = (self.energy[k:] - self.energy[k]) - (self.actuator_work[k:]
+                                                     - self.actuator_work[k])
+        return float(np.max(gain))
+
+    def touchdown(self) -> dict:
+        """Pitch, pitch rate, hinge angle and rate and CoM height at the first contact."""
+        k = self.contact_index()
+        if k is None:
+            return {"pitch": None, "pitch_rate": None, "hinge": None, "hinge_rate": None,
+                    "com_height": None}
+        return {"pitch": float(self.theta[k]), "pitch_rate": float(self.thetadot[k]),
+                "hinge": float(self.q[k]), "hinge_rate": float(self.qdot[k]),
+                "com_height": float(self.com[k, 1])}
+
+    # ---------------------------------------------------------------- verdict
+    def failure_causes(self) -> tuple:
+        """The :data:`LANDING_CAUSES` this landing fails (module docstring)."""
+        s = self.scenario
+        if self.first_contact_time is None:
+            return ("no_touchdown",)
+        causes = []
+        if self.touched("body"):
+            causes.append("body_strike")
+        if self.touched("appendage"):
+            causes.append("wheel_strike" if self.appendage == "wheel" else "tail_strike")
+        if self.bounced():
+            causes.append("bounce")
+        if not abs(self.theta[-1]) <= math.radians(s.pitch_tolerance_deg):
+            causes.append("pitch")
+        if not abs(self.thetadot[-1]) <= s.rate_tolerance:
+            causes.append("pitch_rate")
+        after = self._after_contact()
+        if np.any(self.z[after] < s.height_fraction * self.standing_height):
+            causes.append("height")
+        if max(self.foot_slip) > s.slip_tolerance:
+            causes.append("foot_slip")
+        if self.peak_foot_force > s.max_foot_force * self.weight:
+            causes.append("foot_force")
+        if self.clipped_joints():
+            causes.append("joint_torque")
+        if self.motor_envelope_exceeded:
+            causes.append("motor")
+        if not self.hinge_in_range:
+            causes.append("hinge")
+        return tuple(causes)
+
+    def success(self) -> bool:
+        return not self.failure_causes()
+
+    def summary(self) -> dict:
+        """The outputs of ``drake-tail land --json`` (SI; ``units`` names each)."""
+        s = self.scenario
+        causes = self.failure_causes()
+        after = self._after_contact()
+        return {
+            "success": not causes,
+            "failure_causes": list(causes),
+            "appendage": self.appendage,
+            "flight_time": self.flight_time,
+            "first_contact_time": self.first_contact_time,
+            "contact_order": self.contact_order(),
+            "touchdown": self.touchdown(),
+            "peak_foot_force": self.peak_foot_force,
+            "peak_foot_force_weights": self.peak_foot_force / self.weight,
+            "peak_joint_torque": self.peak_joint_torque,
+            "joint_torque_limits": dict(zip(LEG_JOINTS, self.torque_limits)),
+            "clipped_joints": self.clipped_joints(),
+            "final_normal_force": self.final_normal_force,
+            "weight": self.weight,
+            "mass": self.robot_mass,
+            "final_pitch": float(self.theta[-1]),
+            "final_pitch_rate": float(self.thetadot[-1]),
+            "final_height": float(self.z[-1]),
+            "min_height_after_contact": (float(np.min(self.z[after])) if after.any()
+                                         else None),
+            "standing_height": self.standing_height,
+            "foot_slip": {"front_foot": self.foot_slip[0], "hind_foot": self.foot_slip[1]},
+            "body_strike": self.touched("body"),
+            "appendage_strike": self.touched("appendage"),
+            "bounce": self.bounced(),
+            "peak_hinge_torque": float(np.max(np.abs(self.hinge_torque), initial=0.0)),
+            "motor_envelope_exceeded": self.motor_envelope_exceeded,
+            "hinge_in_range": self.hinge_in_range,
+            "max_penetration": float(np.max(self.contact[:, _col("max_depth")], initial=0.0)),
+            "momentum_drift_flight": self.momentum_drift_flight,
+            "energy_excess": self.energy_excess(),
+            "settle_time": s.settle_time,
+            "time_step": s.plant.time_step,
+            "contact_model": s.plant.contact_model,
+            "discrete_contact_approximation": s.plant.discrete_contact_approximation,
+            "mu": s.contact.mu,
+            "leg_policy": s.leg_policy,
+            "stance_policy": s.stance_policy,
+            "pitch_tolerance": math.radians(s.pitch_tolerance_deg),
+            "rate_tolerance": s.rate_tolerance,
+            "slip_tolerance": s.slip_tolerance,
+            "max_foot_force": s.max_foot_force,
+            "wall_time": self.wall_time,
+            "units": dict(LANDING_UNITS),
+        }
+
+    def timeseries(self) -> dict:
+        """Columns for :func:`drake_tail.io.timeseries.write_timeseries` (SI)."""
+        columns = {"time": self.time, "x": self.x, "z": self.z, "theta": self.theta,
+                   "thetadot": self.thetadot, "q": self.q, "qdot": self.qdot,
+                   "com_x": self.com[:, 0], "com_z": self.com[:, 1],
+                   "momentum": self.momentum, "energy": self.energy,
+                   "actuator_work": self.actuator_work, "hinge_torque": self.hinge_torque}
+        for k, name in enumerate(LEG_JOINTS):
+            columns[f"{name}_angle"] = self.leg_q[:, k]
+            columns[f"{name}_torque"] = self.leg_torque[:, k]
+        for k, name in enumerate(CONTACT_COLUMNS):
+            columns[name] = self.contact[:, k]
+        return columns

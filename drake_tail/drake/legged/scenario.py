@@ -1,0 +1,121 @@
+"""The landing's settings as one typed record, read with Drake's ``yaml_load_typed``
+(:func:`drake_tail.io.yaml_typed.load_typed`): the discrete plant (``MultibodyPlantConfig``),
+the simulator (``SimulatorConfig``), the contact material, the policies and the verdict's
+tolerances.
+
+Example (every key optional)::
+
+    plant: {time_step: 0.001, contact_model: point, discrete_contact_approximation: lagged}
+    contact: {mu: 0.8, point_stiffness: 1.0e6, dissipation: 50.0}
+    settle_time: 0.5
+    leg_policy: body
+    pitch_tolerance_deg: 10.0
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+
+from drake_tail.drake.legged.plant import ContactSettings
+from drake_tail.drake.legged.systems import LEG_POLICIES, STANCE_POLICIES
+from drake_tail.model.errors import DrakeTailError
+
+__all__ = ["CONTACT_MODELS", "DEFAULT_TIME_STEP", "LandingScenario", "default_plant_config"]
+
+#: The contact models offered (Drake's names): point contact, or hydroelastic with point
+#: contact where a geometry has no hydroelastic representation.
+CONTACT_MODELS = ("point", "hydroelastic_with_fallback")
+
+#: The plant's default time step [s]: SAP's usual 1 ms; the verdicts agree with a quarter of it
+#: (tests/drake/legged/test_landing.py).
+DEFAULT_TIME_STEP = 1e-3
+
+
+def default_plant_config() -> MultibodyPlantConfig:
+    """A discrete plant at :data:`DEFAULT_TIME_STEP` with point contact solved by SAP (the
+    ``lagged`` approximation: SAP's convex solver with Hunt-Crossley dissipation)."""
+    return MultibodyPlantConfig(time_step=DEFAULT_TIME_STEP, contact_model="point",
+                                discrete_contact_approximation="lagged")
+
+
+@dataclass
+class LandingScenario:
+    """The landing's settings (SI; angles in degrees where the key says so).
+
+    Attributes:
+        plant: Drake's MultibodyPlantConfig (time step > 0; contact model in
+            :data:`CONTACT_MODELS`; a SAP approximation: ``lagged``, ``similar`` or ``sap``).
+        simulator: Drake's SimulatorConfig (the discrete plant steps at its own time step; the
+            integrator settings only matter for continuous states, of which there are none).
+        contact: the ground's friction ``mu`` and the contact stiffness.
+        settle_time: time after the first contact at which the settled state is judged [s].
+        leg_policy: ``body`` (pose held in the body frame) or ``world`` (hips turned by the
+            measured pitch).
+        stance_policy: ``hold`` (the hinge held at its first-contact angle).
+        leg_transition: time [s] the legs take from the flight pose to the landing pose
+            (default: half the flight time, at most 0.1 s).
+        pitch_tolerance_deg, rate_tolerance: |pitch| [deg] and |pitch rate| [rad/s] allowed
+            after settling.
+        height_fraction: the body must stay above this fraction of its standing height.
+        slip_tolerance: largest foot slip [m] (the foot's material point sliding on the
+            ground while in contact).
+        max_foot_force: largest foot normal force [robot weights].
+        bounce_grace: a foot may lose contact only within this time after its first contact
+            [s]; later, any loss of contact is a bounce.
+    """
+
+    plant: MultibodyPlantConfig = field(default_factory=default_plant_config)
+    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    contact: ContactSettings = field(default_factory=ContactSettings)
+    settle_time: float = 0.5
+    leg_policy: str = "body"
+    stance_policy: str = "hold"
+    leg_transition: "float | None" = None
+    pitch_tolerance_deg: float = 10.0
+    rate_tolerance: float = 0.5
+    height_fraction: float = 0.5
+    slip_tolerance: float = 0.05
+    max_foot_force: float = 6.0
+    bounce_grace: float = 0.05
+
+    def replace(self, **changes) -> "LandingScenario":
+        return dataclasses.replace(self, **changes)
+
+    def validate(self) -> "LandingScenario":
+        """Raise :class:`DrakeTailError` naming the first bad setting."""
+        p = self.plant
+        if not (math.isfinite(p.time_step) and 1e-5 <= p.time_step <= 1e-2):
+            raise DrakeTailError(f"plant.time_step = {p.time_step}: accepted range 1e-5 .. 1e-2 "
+                                 "s (a discrete plant)", field="plant.time_step")
+        if p.contact_model not in CONTACT_MODELS:
+            raise DrakeTailError(f"plant.contact_model: {p.contact_model!r}; accepted: "
+                                 f"{', '.join(CONTACT_MODELS)}", field="plant.contact_model")
+        if p.discrete_contact_approximation not in ("lagged", "similar", "sap"):
+            raise DrakeTailError(f"plant.discrete_contact_approximation: "
+                                 f"{p.discrete_contact_approximation!r}; accepted: lagged, "
+                                 "similar, sap (SAP's)",
+                                 field="plant.discrete_contact_approximation")
+        self.contact.validate()
+        if self.leg_policy not in LEG_POLICIES:
+            raise DrakeTailError(f"leg_policy: {self.leg_policy!r}; accepted: "
+                                 f"{', '.join(LEG_POLICIES)}", field="leg_policy")
+        if self.stance_policy not in STANCE_POLICIES:
+            raise DrakeTailError(f"stance_policy: {self.stance_policy!r}; accepted: "
+                                 f"{', '.join(STANCE_POLICIES)}", field="stance_policy")
+        for name, low, high in (("settle_time", 0.01, 10.0), ("pitch_tolerance_deg", 0.0, 90.0),
+                                ("rate_tolerance", 0.0, 100.0), ("height_fraction", 0.0, 1.0),
+                                ("slip_tolerance", 0.0, 10.0), ("max_foot_force", 0.0, 1e3),
+                                ("bounce_grace", 0.0, 1.0)):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and low <= value <= high) or (
+                    value == 0 and name not in ("bounce_grace", "height_fraction")):
+                raise DrakeTailError(f"{name} = {value}: accepted range {low:g} .. {high:g}"
+                                     + (" (> 0)" if low == 0 else ""), field=name)
+        if self.leg_transition is not None and not (math.isfinite(self.leg_transition)
+                                                    and 0 < self.leg_transition <= 10.0):
+            raise DrakeTailError(f"leg_transition = {self.leg_transition}: accepted range "
+                                 "0 < t <= 10 s", field="leg_transition")
+        return self

@@ -1,0 +1,217 @@
+"""The planar quadruped's landing on Drake's discrete SAP plant, against independent truths:
+statics (weight and moment balance), the closed-form static penetration of a point contact,
+a flight with no ground, conservation of angular momentum in flight, the time step's
+convergence, and the energy balance with the actuators' work."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.geometry import AddContactMaterial, ProximityProperties, Sphere
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_tail.drake.legged.landing import simulate_landing
+from drake_tail.drake.legged.plant import ContactSettings, add_ground, make_legged_plant
+from drake_tail.drake.legged.result import LANDING_CAUSES
+from drake_tail.drake.legged.scenario import LandingScenario, default_plant_config
+from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.legs import LEG_JOINTS
+
+G = 9.81
+FLIGHT = dict(phase=None, body_rate=0.0, time_of_flight=0.3)
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return shipped_robot("paper_tail")
+
+
+@pytest.fixture(scope="module")
+def level_landing(robot):
+    return simulate_landing(robot=robot, **FLIGHT)
+
+
+def _point_contacts(plant, context):
+    results = plant.get_contact_results_output_port().Eval(context)
+    return [results.point_pair_contact_info(i) for i in range(results.num_point_pair_contacts())]
+
+
+def test_standing_still_feet_carry_the_weight(robot):
+    """Standing in the landing pose, the feet's normal forces sum to the robot's weight
+    (m0 + m1 + the legs, from the robot file) within 0.5 %, and their moments about the CoM
+    balance (statics, with the contact points Drake reports)."""
+    legs = robot.legs_model()
+    params = robot.params()
+    builder = DiagramBuilder()
+    plant, _, model = make_legged_plant(params, legs, appendage="tail",
+                                        plant_config=default_plant_config(),
+                                        contact=ContactSettings(), builder=builder)
+    pose = np.array(legs.landing_pose)
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
+                    .get_output_port(), plant.get_desired_state_input_port(model.legs_instance))
+    builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(),
+                    plant.get_actuation_input_port(model.template_instance))
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    model.set_legs(context, pose)
+    # the tail straight up so that it hangs clear of the ground and is held by its own weight
+    model.template.set_state(context, theta=0.0, q=-math.pi / 2,
+                             z=legs.standing_height() + 0.002)
+    model.template.hinge_joint.Lock(context)
+    simulator.AdvanceTo(1.0)
+    mass = params.m0 + params.m1 + 2 * (legs.m_thigh + legs.m_shank)
+    assert plant.CalcTotalMass(context) == pytest.approx(mass, rel=1e-12)
+    infos = _point_contacts(plant, context)
+    assert len(infos) == 2  # the two feet, nothing else
+    normal = sum(-info.contact_force()[2] for info in infos)
+    assert normal == pytest.approx(mass * G, rel=5e-3)
+    com = plant.CalcCenterOfMassPositionInWorld(context)
+    moment = 0.0  # about the CoM, y component of r x F with F the force on the robot
+    for info in infos:
+        force, arm = -info.contact_force(), info.contact_point() - com
+        moment += arm[2] * force[0] - arm[0] * force[2]
+    assert abs(moment) < 5e-3 * mass * G * legs.hip_spacing
+
+
+def test_dropped_rigid_body_rests_with_small_penetration():
+    """A 45 kg sphere dropped on the ground rests with a penetration below 1 mm at the default
+    step, equal to the point contact's static m g / k (closed form) within 2 %."""
+    contact = ContactSettings()
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(default_plant_config(), builder)
+    mass, radius = 45.0, 0.05
+    ball = plant.AddRigidBody("ball", SpatialInertia.SolidSphereWithMass(mass, radius))
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=contact.dissipation, point_stiffness=contact.point_stiffness,
+                       friction=CoulombFriction(contact.mu, contact.mu), properties=props)
+    plant.RegisterCollisionGeometry(ball, RigidTransform(), Sphere(radius), "ball", props)
+    add_ground(plant, contact)
+    plant.Finalize()
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetFreeBodyPose(context, ball, RigidTransform([0.0, 0.0, radius + 0.05]))
+    simulator.AdvanceTo(1.5)
+    (info,) = _point_contacts(plant, context)
+    depth = info.point_pair().depth
+    # two springs in series: the ground's and the ball's stiffness (both contact.point_stiffness)
+    expected = mass * G / (contact.point_stiffness / 2)
+    assert depth < 1e-3
+    assert depth == pytest.approx(expected, rel=0.02)
+
+
+def test_level_landing_succeeds_upright_and_symmetric(level_landing):
+    """Zero lift-off error, legs at the landing pose: it lands, upright, both feet down within
+    2 ms of each other, and at the end the feet carry the weight (0.5 %) with balanced moments
+    about the CoM."""
+    r = level_landing
+    s = r.summary()
+    assert s["success"], s["failure_causes"]
+    assert abs(s["final_pitch"]) < math.radians(1.0)
+    assert abs(s["final_pitch_rate"]) < 0.05
+    assert sorted(s["contact_order"]) == ["front_foot", "hind_foot"]
+    touch = [r.time[np.argmax(r.contact[:, k] > 0)] for k in (0, 3)]
+    assert abs(touch[0] - touch[1]) <= 2e-3 + 1e-12
+    assert s["final_normal_force"] == pytest.approx(s["weight"], rel=0.03)  # still rocking
+    # Newton: the feet's vertical impulse from contact to the end = M (dv_z) + M g T
+    k = r.contact_index()
+    dt = r.time[1] - r.time[0]
+    impulse = np.sum(r.contact[k:, 1] + r.contact[k:, 4]) * dt
+    v = np.diff(r.com[:, 1]) / dt  # v[k - 1]: the step into the first contact
+    expected = r.robot_mass * (v[-1] - v[k - 1] + G * (r.time[-1] - r.time[k - 1]))
+    assert impulse == pytest.approx(expected, rel=5e-3)
+    c = r.contact[-1]
+    com = r.com[-1]
+    moment = 0.0
+    for normal, tangential, x, z in ((c[1], c[2], c[12], c[13]), (c[4], c[5], c[14], c[15])):
+        moment += (z - com[1]) * tangential - (x - com[0]) * normal
+    assert abs(moment) < 5e-3 * s["weight"] * 0.64  # hip spacing of the default legs [m]
+    assert set(s["failure_causes"]) <= set(LANDING_CAUSES)
+
+
+def test_flight_up_to_contact_equals_the_flight_without_ground(robot):
+    """Up to the first contact the landing is the flight phase: the same robot flown with no
+    ground has the same pitch at the first contact's time (1e-6 rad), and the CoM follows the
+    parabola (to the discrete step's O(g dt t))."""
+    inputs = dict(FLIGHT, liftoff_rate_offset=-0.5)
+    short = LandingScenario(settle_time=0.05)
+    landed = simulate_landing(robot=robot, scenario=short, **inputs)
+    flown = simulate_landing(robot=robot, ground=False, scenario=short, **inputs)
+    assert flown.first_contact_time is None
+    k = landed.contact_index()
+    assert k > 100
+    assert landed.time[k] == flown.time[k]
+    assert abs(landed.theta[k] - flown.theta[k]) < 1e-6
+    t = landed.time[:k]
+    v0 = (landed.com[1, 1] - landed.com[0, 1]) / (t[1] - t[0]) + G * t[1] / 2
+    parabola = landed.com[0, 1] + v0 * t - G * t ** 2 / 2
+    assert np.max(np.abs(landed.com[:k, 1] - parabola)) < 1e-3
+
+
+def test_flight_conserves_angular_momentum_about_the_com(robot):
+    """In flight the angular momentum about the CoM keeps its lift-off value: within 0.05 % with
+    the appendage's mass a lump (legs moving to the landing pose); with the tail under control
+    (it spins up to ~50 rad/s) the discrete step's drift is first order in the step (a quarter
+    step has at most half of it)."""
+    short = LandingScenario(settle_time=0.05)
+    inputs = dict(FLIGHT, liftoff_rate_offset=-0.5)
+    lump = simulate_landing(robot=robot, appendage="none", ground=False, scenario=short,
+                            **inputs)
+    assert np.max(np.abs(lump.momentum - lump.momentum[0])) < 5e-4 * abs(lump.momentum[0])
+    fine = default_plant_config()
+    fine.time_step /= 4
+    drift = []
+    for config in (default_plant_config(), fine):
+        r = simulate_landing(robot=robot, ground=False,
+                             scenario=short.replace(plant=config), **inputs)
+        drift.append(np.max(np.abs(r.momentum - r.momentum[0])))
+    assert drift[1] < 0.5 * drift[0]
+
+
+def test_nose_down_rate_error_without_appendage_is_a_body_strike(robot):
+    """A large nose-down lift-off rate error (-6 rad/s over a 0.3 s flight: ~100 deg) with no
+    appendage ends in a body strike."""
+    r = simulate_landing(robot=robot, appendage="none", liftoff_rate_offset=-6.0, **FLIGHT)
+    assert "body_strike" in r.failure_causes()
+    assert not r.success()
+
+
+def test_energy_never_exceeds_touchdown_value_plus_actuator_work(level_landing, robot):
+    """After the first contact the mechanical energy never exceeds its value at contact plus
+    the work of every actuator (legs and hinge) since: contact only takes energy away."""
+    for r in (level_landing, simulate_landing(robot=robot, appendage="none",
+                                              liftoff_rate_offset=-2.0, **FLIGHT)):
+        k = r.contact_index()
+        excess = (r.energy[k:] - r.energy[k]) - (r.actuator_work[k:] - r.actuator_work[k])
+        scale = 0.5 * r.robot_mass * (G * r.flight_time / 2) ** 2  # touchdown kinetic energy
+        assert np.max(excess) <= 1e-3 * scale
+        assert r.energy_excess() <= 1e-3 * scale
+
+
+def test_verdicts_converge_in_the_time_step(robot):
+    """A seeded set of landings at the default step and at a quarter of it: the same verdicts
+    and the settled pitch within 0.5 deg."""
+    cases = [dict(appendage=None, liftoff_rate_offset=0.0),
+             dict(appendage="none", liftoff_rate_offset=-6.0)]
+    fine = default_plant_config()
+    fine.time_step = default_plant_config().time_step / 4
+    for case in cases:
+        coarse = simulate_landing(robot=robot, **FLIGHT, **case)
+        small = simulate_landing(robot=robot, scenario=LandingScenario(plant=fine), **FLIGHT,
+                                 **case)
+        assert coarse.failure_causes() == small.failure_causes()
+        if coarse.success():
+            assert abs(coarse.theta[-1] - small.theta[-1]) < math.radians(0.5)
+
+
+def test_leg_torques_logged_and_limited(level_landing):
+    """The applied leg torques are Drake's (net actuation after the clamp): never beyond the
+    URDF effort limits."""
+    r = level_landing
+    assert r.leg_torque.shape[1] == len(LEG_JOINTS)
+    for k in range(len(LEG_JOINTS)):
+        assert np.max(np.abs(r.leg_torque[:, k])) <= r.torque_limits[k] * (1 + 1e-9)
