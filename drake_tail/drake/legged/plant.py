@@ -240,15 +240,17 @@ def legged_template_urdf_text(params: TemplateParams, legs: Legs, contact: Conta
     return ET.tostring(root, encoding="unicode")
 
 
-def add_ground(plant, contact: ContactSettings):
+def add_ground(plant, contact: ContactSettings, *, hydroelastic: bool = False):
     """Register the ground, the half-space ``z <= 0`` with friction ``contact.mu`` (rigid
-    hydroelastic), on the world body, and a drawn slab; returns its GeometryId."""
+    hydroelastic with ``hydroelastic``), on the world body, and a drawn slab; returns its
+    GeometryId."""
     props = ProximityProperties()
     AddContactMaterial(dissipation=contact.dissipation,
                        point_stiffness=contact.point_stiffness,
                        friction=CoulombFriction(contact.mu, contact.mu), properties=props)
     props.AddProperty("material", "relaxation_time", contact.relaxation_time)
-    AddRigidHydroelasticProperties(properties=props)
+    if hydroelastic:
+        AddRigidHydroelasticProperties(properties=props)
     X = HalfSpace.MakePose(np.array([0.0, 0.0, 1.0]), np.zeros(3))
     ground = plant.RegisterCollisionGeometry(plant.world_body(), X, HalfSpace(), "ground", props)
     plant.RegisterVisualGeometry(plant.world_body(), RigidTransform([0.0, 0.0, -0.01]),
@@ -406,7 +408,8 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
                       for name in LEG_JOINTS)
     for actuator in actuators:
         actuator.set_controller_gains(PdControllerGains(p=legs.kp, d=legs.kd))
-    ground_id = add_ground(plant, contact) if ground else None
+    hydroelastic = plant_config.contact_model != "point"
+    ground_id = add_ground(plant, contact, hydroelastic=hydroelastic) if ground else None
     template = None
     if appendage != "none":
         link = "tail" if params.appendage == "tail" else "wheel"

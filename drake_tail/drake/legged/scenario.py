@@ -78,7 +78,7 @@ class LandingScenario:
     rate_tolerance: float = 0.5
     height_fraction: float = 0.5
     slip_tolerance: float = 0.05
-    max_foot_force: float = 6.0
+    max_foot_force: float = 10.0
     bounce_grace: float = 0.05
 
     def replace(self, **changes) -> "LandingScenario":

@@ -1,0 +1,171 @@
+"""``drake-tail land``: one landing of the planar quadruped on Drake's SAP contact
+(:func:`drake_tail.apps.land.run_land`)."""
+
+import argparse
+import math
+
+from drake_tail.apps.land import landing_flight_fields, run_land
+from drake_tail.cli.common import (
+    CliError,
+    add_liftoff_flags,
+    add_output_flags,
+    add_robot_flags,
+    finite,
+    liftoff_fields,
+    output_paths,
+    print_json,
+    print_table,
+    print_written,
+    robot_from_args,
+)
+from drake_tail.drake.legged.plant import APPENDAGE_MODES, ContactSettings
+from drake_tail.drake.legged.scenario import (
+    CONTACT_MODELS,
+    DEFAULT_TIME_STEP,
+    LandingScenario,
+    default_plant_config,
+)
+from drake_tail.drake.legged.systems import LEG_POLICIES
+from drake_tail.io.robot_file import shipped_robot
+
+__all__ = ["add_landing_flags", "landing_scenario", "register", "run"]
+
+DESCRIPTION = """\
+Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
+wheel at the rear) on Drake's discrete plant with SAP contact. The legs move from the flight pose
+to the landing pose under the plant's implicit PD; the appendage's body-angle controller of the
+flight phase runs until the first contact, then the stance policy holds the hinge. The landing
+succeeds with no body or appendage strike, no bounce, the pitch and pitch rate within tolerance
+0.5 s after the first contact, the body above half its standing height, no foot slip, foot forces
+and leg torques within their limits.
+
+With --robot the robot file's legs (or light default legs) and no default from the paper's
+cheetah: the body leaves at rest (--body-rate 0) for a 0.3 s flight unless flags say otherwise.
+Without --robot: the paper's tail on default legs, the extended phase's -3.05 rad/s for 0.08 s.
+--appendage none keeps the appendage's mass as a lump on the hinge (the comparison "legs alone").
+
+Exit codes: 0 the robot landed, 1 the landing failed (failure_causes names why), 2 bad input."""
+
+
+def add_landing_flags(parser) -> None:
+    """The landing's settings: contact, time step, settle time, leg policy."""
+    group = parser.add_argument_group("landing")
+    group.add_argument("--mu", type=float, default=None,
+                       help=f"ground friction coefficient (default {ContactSettings().mu:g})")
+    group.add_argument("--time-step", type=float, default=None, metavar="S",
+                       help=f"the discrete plant's step [s] (default {DEFAULT_TIME_STEP:g})")
+    group.add_argument("--contact-model", choices=CONTACT_MODELS, default=None,
+                       help="point contact (default) or hydroelastic with point fallback")
+    group.add_argument("--settle-time", type=float, default=None, metavar="S",
+                       help="verdict time after the first contact [s] (default 0.5)")
+    group.add_argument("--leg-policy", choices=LEG_POLICIES, default=None,
+                       help="legs hold the landing pose in the body frame (body, default) or "
+                            "turn the hips by the measured pitch (world)")
+
+
+def landing_scenario(args) -> "tuple[LandingScenario, set]":
+    """The :class:`LandingScenario` of the flags and the names they set."""
+    given = set()
+    config = default_plant_config()
+    contact = ContactSettings()
+    changes = {}
+    if args.mu is not None:
+        contact.mu = finite("--mu", args.mu, positive=True)
+        given.add("mu")
+    if args.time_step is not None:
+        config.time_step = finite("--time-step", args.time_step, positive=True)
+        given.add("time_step")
+    if args.contact_model is not None:
+        config.contact_model = args.contact_model
+        given.add("contact_model")
+    if args.settle_time is not None:
+        changes["settle_time"] = finite("--settle-time", args.settle_time, positive=True)
+        given.add("settle_time")
+    if args.leg_policy is not None:
+        changes["leg_policy"] = args.leg_policy
+        given.add("leg_policy")
+    return LandingScenario(plant=config, contact=contact, **changes), given
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "land", help="fly and land the planar quadruped on Drake's SAP contact",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--appendage", choices=APPENDAGE_MODES, default=None,
+                        help="the robot's appendage (default) or none (its mass a lump)")
+    group = parser.add_argument_group("lift-off and flight")
+    add_liftoff_flags(group)
+    group.add_argument("--rate-error", type=float, default=None, metavar="RAD_S",
+                       help="lift-off pitch-rate error [rad/s]: the body leaves at the planned "
+                            "rate plus this (0)")
+    group.add_argument("--noise", type=float, default=None,
+                       help="std of the angle measurement noise [rad] (0)")
+    group.add_argument("--seed", type=int, default=None, help="noise seed (0)")
+    add_landing_flags(parser)
+    add_robot_flags(parser, hinge_range_flags=False)
+    add_output_flags(parser, json_help="print the summary as JSON",
+                     plot_help="write a figure: pitch, body height, foot forces, leg torques, "
+                               "hinge",
+                     html_help="write a self-contained Meshcat replay with the ground and the "
+                               "contact forces")
+    parser.set_defaults(func=run)
+
+
+_FIELD_OF_FLAG = {"q0_deg": "q0", "flight_time": "time_of_flight", "vz": "vz",
+                  "body_rate": "body_rate", "pitch_error_deg": "theta0",
+                  "maneuver_time": "maneuver_time"}
+
+
+def run(args) -> int:
+    robot = robot_from_args(args)
+    robot_given = robot is not None
+    if robot is None:
+        robot = shipped_robot("paper_tail")
+    if args.appendage not in (None, "none") and args.appendage != robot.params().appendage:
+        raise CliError(f"--appendage {args.appendage}: the robot's appendage is a "
+                       f"{robot.params().appendage} (give that, or none)")
+    fields = liftoff_fields(args, {})
+    given = {field for flag, field in _FIELD_OF_FLAG.items() if getattr(args, flag) is not None}
+    if "theta0" in given:
+        given.add("touchdown_pitch")
+    if args.rate_error is not None:
+        fields["liftoff_rate_offset"] = finite("--rate-error", args.rate_error)
+        given.add("liftoff_rate_offset")
+    if args.noise is not None:
+        fields["noise"] = finite("--noise", args.noise, nonnegative=True)
+        given.add("noise")
+    if args.seed is not None:
+        fields["seed"] = args.seed
+        given.add("seed")
+    if args.appendage is not None:
+        given.add("appendage")
+    from_robot_fields = landing_flight_fields(robot_given, fields)
+    scenario, landing_given = landing_scenario(args)
+    plot, html, csv = output_paths(args)
+    summary = run_land(robot=robot, appendage=args.appendage, scenario=scenario,
+                       robot_source="robot file" if args.robot else "default",
+                       given=given | landing_given, plot=plot, html=html, csv=csv,
+                       **from_robot_fields)
+    status = 0 if summary["success"] else 1
+    if args.json:
+        print_json(summary)
+        return status
+    td = summary["touchdown"]
+    rows = [("success", summary["success"], ""),
+            ("first contact", summary["first_contact_time"], "s"),
+            ("contact order", " > ".join(summary["contact_order"]), ""),
+            ("touchdown pitch", None if td["pitch"] is None else math.degrees(td["pitch"]),
+             "deg"),
+            ("touchdown pitch rate", td["pitch_rate"], "rad/s"),
+            ("final pitch", math.degrees(summary["final_pitch"]), "deg"),
+            ("peak foot force", summary["peak_foot_force"], "N"),
+            ("peak joint torque", summary["peak_joint_torque"], "N m"),
+            ("final normal force", summary["final_normal_force"], "N"),
+            ("weight", summary["weight"], "N")]
+    print_table(rows, title=f"drake-tail land ({summary['appendage']})")
+    if not summary["success"]:
+        print(f"LANDING FAILED: {', '.join(summary['failure_causes'])}")
+    for warning in summary["warnings"]:
+        print(f"warning: {warning}")
+    print_written(summary["outputs"])
+    return status
