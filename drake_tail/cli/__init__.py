@@ -28,6 +28,7 @@ from drake_tail.cli import (
     flight,
     holonomy,
     land,
+    landing_study,
     maneuver,
     montecarlo,
     optimize,
@@ -42,7 +43,7 @@ __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
 SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial,
-               land)
+               land, landing_study)
 
 
 def build_parser() -> argparse.ArgumentParser:

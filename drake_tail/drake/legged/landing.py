@@ -106,7 +106,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
             hinge); default the robot's appendage.
         scenario: the landing's settings (default :class:`LandingScenario`).
         ground: ``False`` flies the same robot with no ground (the flight phase alone).
-        controller_params: the appendage controller's model (default :func:`controller_model`).
+        controller_params: the appendage controller's model (default :func:`controller_model`),
+            or a callable mapping that default to the model (e.g. a perturbed one).
         meshcat: a Meshcat instance: records the landing (and Drake's contact forces).
         **flight: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields (lift-off
             state, flight time, control loop, noise, seed, rate errors).
@@ -150,7 +151,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     controlled = plan = None
     if mode != "none":
         lumped = controller_model(model, scratch, fs.params)
-        ctrl = controller_params or lumped
+        ctrl = (controller_params(lumped) if callable(controller_params)
+                else controller_params or lumped)
         gains = fs.gains or gains_for_duration(fs.maneuver_time)
         plan = plan_maneuver(lumped, controller="body-angle",
                              dtheta=fs.touchdown_pitch - fs.theta0, duration=fs.maneuver_time,

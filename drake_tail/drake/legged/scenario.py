@@ -15,6 +15,7 @@ Example (every key optional)::
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Optional
 
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
@@ -73,7 +74,7 @@ class LandingScenario:
     settle_time: float = 0.5
     leg_policy: str = "body"
     stance_policy: str = "hold"
-    leg_transition: "float | None" = None
+    leg_transition: Optional[float] = None
     pitch_tolerance_deg: float = 10.0
     rate_tolerance: float = 0.5
     height_fraction: float = 0.5
