@@ -135,7 +135,8 @@ def run_landing_task(task: dict) -> dict:
         result = simulate_landing(
             robot=robot, appendage=task["appendage"],
             scenario=yaml_load_typed(schema=LandingScenario, data=task["scenario"]),
-            controller_params=controller if task["appendage"] != "none" else None, noise=task["noise"], seed=task["seed"],
+            controller_params=controller if task["appendage"] != "none" else None,
+            noise=task["noise"], seed=task["seed"],
             liftoff_rate_offset=task["rate_error"] + e["e_rate_abs"], **task["flight"])
     except DrakeTailError as err:
         return {**row, "success": False, "failure_causes": "error", "error": str(err)}

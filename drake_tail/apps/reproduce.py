@@ -25,14 +25,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_tail.analysis.holonomy_report import holonomy_report
+from drake_tail.analysis.landing_study import landing_study
+from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.maneuver import simulate
 from drake_tail.io.files import MANIFEST, atomic_result_set, save_figure, write_json
+from drake_tail.io.robot_file import shipped_robot
 from drake_tail.io.tables import write_table
 from drake_tail.model import cheetah, formulas
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 from drake_tail.symbolic.classification import integrability_condition
 from drake_tail.symbolic.derivation import verify_derivation
 from drake_tail.viz import figures
+from drake_tail.viz.landing import plot_landing_study
 from drake_tail.viz.replay import MeshcatUnavailable, record_side_by_side, write_static_html
 
 __all__ = ["OUTPUT_FILES", "REPLAY", "PaperSetup", "cheetah_table", "design_numbers",
@@ -40,7 +44,7 @@ __all__ = ["OUTPUT_FILES", "REPLAY", "PaperSetup", "cheetah_table", "design_numb
 
 OUTPUT_FILES = ("figure3.png", "figure4.png", "table1.csv", "table1_data.csv", "table1.png",
                 "design.json", "holonomy.json", "replay_tail_vs_wheel.html", "summary.json",
-                "REPORT.md", MANIFEST)
+                "REPORT.md", "landing_study.json", "landing_success.png", MANIFEST)
 REPLAY = "replay_tail_vs_wheel.html"
 
 
@@ -362,6 +366,21 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
             "cases": holonomy_cases(setup, h0)}
         write_json(stage / "holonomy.json", holonomy_json)
 
+        _progress("landing: tail, wheel and none on the paper's body with default legs", quiet)
+        # the paper's body (40 kg, 2 kg m^2) on the default legs of drake_tail.model.legs (two
+        # 0.24 m + 0.24 m legs, 3 kg in all), a 0.3 s flight from rest; one landing per point
+        # keeps this step to a few seconds (drake-tail landing-study samples more)
+        landing = landing_study(robot=shipped_robot("paper_tail"), rate_errors=(-0.5, 0.0, 0.5),
+                                samples=1, processes=1, phase=None, body_rate=0.0,
+                                time_of_flight=0.3, q0=0.0,
+                                scenario=LandingScenario(settle_time=0.3))
+        landing_json = {"rows": landing["rows"], "surviving_range": landing["surviving_range"],
+                        "robot": "paper_tail with the default legs", "samples": 1,
+                        "units": {"rate_error": "rad/s", "surviving_range": "rad/s"}}
+        write_json(stage / "landing_study.json", landing_json)
+        plot_landing_study(landing["rows"], landing["surviving_range"],
+                           stage / "landing_success.png")
+
         replay_note = "not requested (--no-html)" if not html else None
         if html:
             _progress("recording the Meshcat replay (tail and wheel side by side)", quiet)
@@ -383,6 +402,10 @@ def reproduce(out="results", *, setup: "PaperSetup | None" = None, quiet: bool =
                          "cases": [{k: c[k] for k in ("case_label", "holonomic", "time_invariant",
                                                        "closed_form")}
                                    for c in holonomy_json["cases"]]},
+            "landing": {"surviving_range": landing["surviving_range"],
+                        "rows": [{k: row[k] for k in ("appendage", "rate_error",
+                                                      "success_rate")}
+                                 for row in landing["rows"]]},
             "setup": dataclasses.asdict(setup),
             "replay": None if replay_note else REPLAY,
             "replay_note": replay_note,

@@ -122,6 +122,6 @@ def run(args) -> int:
     for name, span in study["surviving_range"].items():
         print(f"surviving range {name}: "
               + ("none at >= 90 %" if span is None else f"{span[0]:g} .. {span[1]:g} rad/s"))
-    for key, path in study["files"].items():
+    for path in study["files"].values():
         print(f"wrote {path}")
     return 0

@@ -1,0 +1,50 @@
+"""Landing speed: one planar landing (0.3 s flight + 0.5 s stance) and a small landing study,
+printed as a table (targets: one landing <= 0.25 s wall; a 1,000-landing study <= 3 min on 2
+cores; the full 12-joint quadruped is not built yet).
+
+Run: ``python benchmarks/bench_landing.py [--samples N]``.
+"""
+
+import argparse
+import time
+
+from drake_tail.analysis.landing_study import landing_study
+from drake_tail.drake.legged.landing import simulate_landing
+from drake_tail.io.robot_file import shipped_robot
+
+FLIGHT = dict(phase=None, body_rate=0.0, time_of_flight=0.3)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--samples", type=int, default=2, help="landings per study point")
+    args = parser.parse_args()
+    robot = shipped_robot("paper_tail")
+    rows = []
+    for appendage in ("tail", "wheel", "none"):
+        member = robot if appendage != "wheel" else shipped_robot("paper_wheel")
+        simulate_landing(robot=member, appendage=appendage, **FLIGHT)  # warm-up
+        start = time.perf_counter()
+        result = simulate_landing(robot=member, appendage=appendage, **FLIGHT)
+        wall = time.perf_counter() - start
+        rows.append((f"one planar landing ({appendage})", f"{wall:.3f} s",
+                     f"simulated {result.time[-1]:.2f} s; AdvanceTo {result.wall_time:.3f} s",
+                     "<= 0.25 s"))
+    errors = (-1.0, -0.5, 0.0, 0.5, 1.0)
+    n = 3 * len(errors) * args.samples
+    start = time.perf_counter()
+    landing_study(robot=robot, rate_errors=errors, samples=args.samples, processes=2, **FLIGHT)
+    wall = time.perf_counter() - start
+    rows.append((f"landing study, {n} landings, 2 processes", f"{wall:.1f} s",
+                 f"{wall / n:.3f} s per landing; 1,000 -> {1000 * wall / n / 60:.1f} min",
+                 "1,000 <= 3 min"))
+    rows.append(("full 12-joint quadruped landing", "not built", "needs the imported model",
+                 "<= 1.5 s"))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    print("  ".join(h.ljust(w) for h, w in zip(("case", "wall", "detail", "target"), widths)))
+    for row in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(row, widths)))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,56 @@
+"""The landing study: its pairing of tail and wheel, the Wilson interval, the surviving range and
+bitwise reproducibility by seed."""
+
+import math
+
+import pytest
+
+from drake_tail.analysis.landing_study import (
+    counterpart,
+    landing_study,
+    surviving_range,
+    wilson_interval,
+)
+from drake_tail.drake.legged.scenario import LandingScenario
+from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.robot import AppendageSpec
+
+
+def test_counterpart_is_the_papers_equal_inertia_pairing():
+    """The paper's 0.5 kg tail at 0.5 m pairs with its 2 kg wheel of radius 0.25 m (equal
+    inertia about the hinge, 0.125 kg m^2), and back."""
+    wheel = counterpart(AppendageSpec(type="tail", m1=0.5, r=0.4, l=0.5, I1=0.0))
+    assert (wheel.type, wheel.m1, wheel.rho) == ("wheel", pytest.approx(2.0), 0.25)
+    tail = counterpart(wheel)
+    assert (tail.type, tail.m1, tail.l) == ("tail", pytest.approx(0.5), 0.5)
+
+
+def test_wilson_interval_closed_form():
+    """Wilson's score interval, written out: (p + z^2/2n +- z sqrt(p(1-p)/n + z^2/4n^2)) /
+    (1 + z^2/n)."""
+    z = 1.959963984540054
+    for k, n in ((0, 4), (3, 4), (7, 10)):
+        p = k / n
+        centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+        half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+        low, high = wilson_interval(k, n)
+        assert low == pytest.approx(centre - half, abs=1e-12)
+        assert high == pytest.approx(centre + half, abs=1e-12)
+
+
+def test_surviving_range_around_zero():
+    points = [(-2, 0.5), (-1, 0.9), (0, 1.0), (1, 0.95), (2, 0.2)]
+    assert surviving_range(points) == [-1, 1]
+    assert surviving_range([(-1, 1.0), (0, 0.8), (1, 1.0)]) is None
+
+
+def test_study_is_reproducible_by_seed():
+    """Two runs of a small seeded study give the same rows, bit for bit."""
+    kwargs = dict(robot=shipped_robot("paper_tail"), appendages=("wheel", "none"),
+                  rate_errors=(0.0,), samples=1, seed=3, processes=1, phase=None,
+                  body_rate=0.0, time_of_flight=0.2,
+                  scenario=LandingScenario(settle_time=0.1))
+    first, second = landing_study(**kwargs), landing_study(**kwargs)
+    assert first["landings"] == second["landings"]
+    assert [row["landings"] for row in first["rows"]] == [1, 1]
+    assert set(first["surviving_range"]) == {"wheel", "none"}

@@ -1,0 +1,46 @@
+"""``drake-tail land`` and ``landing-study``: the exit-code contract and the JSON keys."""
+
+import json
+
+from drake_tail.cli import main
+
+KEYS = ("success", "failure_causes", "first_contact_time", "contact_order", "touchdown",
+        "peak_foot_force", "peak_joint_torque", "final_normal_force", "weight", "units",
+        "inputs", "warnings")
+
+
+def test_land_json_keys_and_exit_code(capsys, tmp_path):
+    code = main(["land", "--json", "--flight-time", "0.2", "--settle-time", "0.1",
+                 "--csv", str(tmp_path / "land.csv")])
+    out = json.loads(capsys.readouterr().out)
+    for key in KEYS:
+        assert key in out
+    assert code == (0 if out["success"] else 1)
+    assert set(out["touchdown"]) >= {"pitch", "pitch_rate", "hinge"}
+    assert out["inputs"]["time_of_flight"]["source"] == "flag"
+    assert (tmp_path / "land.csv").is_file()
+
+
+def test_land_failed_landing_exits_1(capsys):
+    code = main(["land", "--appendage", "none", "--rate-error=-6", "--flight-time", "0.3",
+                 "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 1 and "body_strike" in out["failure_causes"]
+
+
+def test_land_bad_input_exits_2(capsys):
+    assert main(["land", "--mu", "-1"]) == 2
+    assert "--mu" in capsys.readouterr().err
+
+
+def test_landing_study_json_keys(capsys, tmp_path):
+    code = main(["landing-study", "--samples", "1", "--rate-errors=0", "--appendages", "none",
+                 "--flight-time", "0.2", "--settle-time", "0.1", "--processes", "1",
+                 "--out", str(tmp_path / "study"), "--json", "--no-progress"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    (row,) = out["rows"]
+    assert set(row) >= {"appendage", "rate_error", "landings", "success_rate", "ci_low",
+                        "ci_high"}
+    assert "none" in out["surviving_range"]
+    assert {"inputs", "units", "warnings"} <= set(out)
