@@ -95,7 +95,8 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
                             per_instance: bool = False,
                             singular_torque: float = 1e3,
                             motor: "Motor | None" = None,
-                            torque_filter=None) -> ControlledTemplate:
+                            torque_filter=None,
+                            diagnostic_logs: bool = True) -> ControlledTemplate:
     """Wire a controller to ``model`` (already in the finalized ``plant`` inside ``builder``)
     and add loggers.
 
@@ -118,6 +119,9 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         torque_filter: ``None``, or ``torque_filter(builder, port) -> port``: a stage between
             the torque hold and the motor (the landing's stance policy takes over the hinge
             there); the logged request is its output.
+        diagnostic_logs: log the plan and the body-angle controller's singularity flag too
+            (``False``: only the state, the torque asked for, the applied torque and the motor;
+            each logged Python output costs a call per step).
 
     The applied torque is read from the plant's ``net_actuation`` output (after Drake's clamping
     to the effort limit) restricted to this template's actuator.
@@ -152,7 +156,8 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         plan_source = builder.AddSystem(TrajectorySource(trajectory, output_derivative_order=2))
         plan_source.set_name("plan" + suffix)
         builder.Connect(plan_source.get_output_port(), system.desired_input)
-        desired_logger = LogVectorOutput(plan_source.get_output_port(), builder, log_period)
+        if diagnostic_logs:
+            desired_logger = LogVectorOutput(plan_source.get_output_port(), builder, log_period)
     torque = add_torque_hold(builder, system.torque_output, measurement, chain)
     if torque_filter is not None:
         torque = torque_filter(builder, torque)
@@ -180,7 +185,7 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
     if motor_system is not None:
         controlled.motor_logger = LogVectorOutput(motor_system.motor_state_output, builder,
                                                   log_period)
-    if controller == "body-angle":
+    if controller == "body-angle" and diagnostic_logs:
         controlled.singular_logger = LogVectorOutput(system.singular_output, builder, log_period)
     return controlled
 

@@ -168,22 +168,27 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
             builder, plant, model.template, controller="body-angle", gains=gains,
             trajectory=plan.trajectory, model_params=ctrl, log_period=dt,
             measurement=measurement, per_instance=True, singular_torque=CONTROLLER_TORQUE_CLAMP,
-            motor=fs.motor, torque_filter=through_supervisor)
+            motor=fs.motor, torque_filter=through_supervisor, diagnostic_logs=False)
     nominal = builder.AddSystem(TrajectorySource(_leg_trajectory(legs, transition),
                                                  output_derivative_order=1))
-    targets = builder.AddSystem(LegTargets(state_size=state_size, pitch_index=int(indices[2]),
-                                           pitch_rate_index=int(indices[6]),
-                                           policy=s.leg_policy))
-    builder.Connect(nominal.get_output_port(), targets.nominal_input)
-    builder.Connect(plant.get_state_output_port(), targets.plant_state_input)
-    builder.Connect(targets.desired_output, plant.get_desired_state_input_port(model.legs_instance))
+    desired = nominal.get_output_port()
+    if s.leg_policy != "body":  # the body policy's targets are the nominal itself
+        targets = builder.AddSystem(LegTargets(state_size=state_size,
+                                               pitch_index=int(indices[2]),
+                                               pitch_rate_index=int(indices[6]),
+                                               policy=s.leg_policy))
+        builder.Connect(nominal.get_output_port(), targets.nominal_input)
+        builder.Connect(plant.get_state_output_port(), targets.plant_state_input)
+        desired = targets.desired_output
+    builder.Connect(desired, plant.get_desired_state_input_port(model.legs_instance))
     builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(4))).get_output_port(),
                     plant.get_actuation_input_port(model.legs_instance))
-    state_logger = LogVectorOutput(plant.get_state_output_port(), builder, dt)
+    state_logger = (controlled.state_logger if controlled is not None else
+                    LogVectorOutput(plant.get_state_output_port(), builder, dt))
     contact_logger = LogVectorOutput(supervisor.summary_output, builder, dt)
     leg_logger = LogVectorOutput(plant.get_net_actuation_output_port(model.legs_instance),
                                  builder, dt)
-    desired_logger = LogVectorOutput(targets.desired_output, builder, dt)
+    desired_logger = LogVectorOutput(desired, builder, dt)
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)

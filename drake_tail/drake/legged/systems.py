@@ -87,6 +87,7 @@ class LandingSupervisor(LeafSystem):
                  hinge_indices: "tuple | None" = None, hold_gains=(0.0, 0.0)):
         super().__init__()
         self._roles = {int(gid.get_value()): ROLES.index(role) for gid, role in roles.items()}
+        self._empty = np.zeros(len(CONTACT_COLUMNS))
         self.contact_input = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
@@ -105,63 +106,72 @@ class LandingSupervisor(LeafSystem):
     # ------------------------------------------------------------------ contact
     def _summary(self, context) -> np.ndarray:
         results = self.contact_input.Eval(context)
-        out = np.zeros(len(CONTACT_COLUMNS))
+        points = results.num_point_pair_contacts()
+        surfaces = results.num_hydroelastic_contacts()
+        if points == 0 and surfaces == 0:
+            return self._empty  # in flight: nothing to add up
+        out = [0.0] * len(CONTACT_COLUMNS)
+        roles = self._roles
         depth = 0.0
 
-        def add(role, force, point):
-            out[3 * role] += 1
-            out[3 * role + 1] += force[2]
-            out[3 * role + 2] += force[0]
+        def add(role, sign, force, point):
+            out[3 * role] += 1.0
+            out[3 * role + 1] += sign * force[2]
+            out[3 * role + 2] += sign * force[0]
             if role < 2:
                 out[12 + 2 * role] = point[0]
                 out[13 + 2 * role] = point[2]
 
-        for i in range(results.num_point_pair_contacts()):
+        for i in range(points):
             info = results.point_pair_contact_info(i)
             pair = info.point_pair()
-            a = self._roles.get(int(pair.id_A.get_value()))
-            b = self._roles.get(int(pair.id_B.get_value()))
-            force = np.asarray(info.contact_force())  # on B
+            a = roles.get(pair.id_A.get_value())
+            b = roles.get(pair.id_B.get_value())
+            force = info.contact_force()  # on B
             if b is not None and a is None:
-                add(b, force, info.contact_point())
+                add(b, 1.0, force, info.contact_point())
             elif a is not None and b is None:
-                add(a, -force, info.contact_point())
-            depth = max(depth, float(pair.depth))
-        for i in range(results.num_hydroelastic_contacts()):
+                add(a, -1.0, force, info.contact_point())
+            depth = max(depth, pair.depth)
+        for i in range(surfaces):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
-            m = self._roles.get(int(surface.id_M().get_value()))
-            n = self._roles.get(int(surface.id_N().get_value()))
-            force = np.asarray(info.F_Ac_W().translational())  # on M's body
+            m = roles.get(surface.id_M().get_value())
+            n = roles.get(surface.id_N().get_value())
+            force = info.F_Ac_W().translational()  # on M's body
             if m is not None and n is None:
-                add(m, force, surface.centroid())
+                add(m, 1.0, force, surface.centroid())
             elif n is not None and m is None:
-                add(n, -force, surface.centroid())
+                add(n, -1.0, force, surface.centroid())
         out[16] = depth
-        return out
+        return np.array(out)
 
     def CalcSummary(self, context, output: BasicVector):  # noqa: N802 (Drake style)
         output.SetFromVector(self._summary(context))
 
     def Latch(self, context, discrete_state):  # noqa: N802 (Drake style)
-        state = context.get_discrete_state_vector().CopyToVector()
-        if state[0] == 0.0:
-            summary = self._summary(context)
-            if summary[0:12:3].sum() > 0:
-                x = self.plant_state_input.Eval(context)
-                hinge = float(x[self._hinge[0]]) if self._hinge is not None else 0.0
-                state = np.array([1.0, context.get_time(), hinge])
-        discrete_state.get_mutable_vector().SetFromVector(state)
+        # Drake hands the update the current state: after the first contact there is nothing
+        # to change, and before it a contact is any reported pair (all are robot-ground).
+        if context.get_discrete_state_vector().GetAtIndex(0) != 0.0:
+            return
+        results = self.contact_input.Eval(context)
+        if results.num_point_pair_contacts() == 0 and results.num_hydroelastic_contacts() == 0:
+            return
+        hinge = 0.0
+        if self._hinge is not None:
+            hinge = float(self.plant_state_input.Eval(context)[self._hinge[0]])
+        discrete_state.get_mutable_vector().SetFromVector([1.0, context.get_time(), hinge])
 
     # ------------------------------------------------------------------ hinge
     def CalcHingeTorque(self, context, output: BasicVector):  # noqa: N802 (Drake style)
-        touched, _, hold = context.get_discrete_state_vector().CopyToVector()
-        if touched == 0.0:
-            output.SetFromVector(self.flight_torque_input.Eval(context))
+        state = context.get_discrete_state_vector()
+        if state.GetAtIndex(0) == 0.0:
+            output.SetAtIndex(0, self.flight_torque_input.Eval(context)[0])
             return
         x = self.plant_state_input.Eval(context)
         kp, kd = self._gains
-        output.SetAtIndex(0, kp * (hold - x[self._hinge[0]]) - kd * x[self._hinge[1]])
+        output.SetAtIndex(0, kp * (state.GetAtIndex(2) - x[self._hinge[0]])
+                          - kd * x[self._hinge[1]])
 
     def first_contact(self, context) -> "float | None":
         """The first contact's time [s] (``None`` before it), from this system's context."""
