@@ -12,7 +12,7 @@ from pathlib import Path
 
 from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.flight_scenario import FlightScenario
-from drake_tail.drake.legged.landing import simulate_landing
+from drake_tail.drake.legged.landing import MOMENTUM_DRIFT_WARNING, simulate_landing
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.robot import Robot
@@ -116,6 +116,12 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
     if robot.legs is None:
         warnings.append(f"no legs in the robot file: the default light legs "
                         f"({robot.legs_model().mass:g} kg) were added")
+    if summary["momentum_drift_flight"] > MOMENTUM_DRIFT_WARNING * summary["momentum_scale"]:
+        warnings.append(
+            f"angular momentum drifted {summary['momentum_drift_flight']:.3g} kg m^2/s in flight "
+            f"({100 * summary['momentum_drift_flight'] / summary['momentum_scale']:.1f} % of "
+            f"{summary['momentum_scale']:.3g}): Drake's discrete step with a fast-spinning "
+            "appendage; a smaller --time-step reduces it in proportion")
     if summary["first_contact_time"] is None:
         warnings.append("nothing touched the ground")
     outputs = {"plot": None, "html": None, "csv": None}

@@ -19,6 +19,7 @@ from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import ContactSettings, add_ground, make_legged_plant
 from drake_tail.drake.legged.result import LANDING_CAUSES
 from drake_tail.drake.legged.scenario import LandingScenario, default_plant_config
+from drake_tail.drake.legged.systems import LegTargets
 from drake_tail.io.robot_file import shipped_robot
 from drake_tail.model.legs import LEG_JOINTS
 
@@ -152,11 +153,51 @@ def test_flight_up_to_contact_equals_the_flight_without_ground(robot):
     assert np.max(np.abs(landed.com[:k, 1] - parabola)) < 1e-3
 
 
+def _spin_drift(robot, time_step, torque):
+    """Angular-momentum drift about the CoM of the quadruped in free flight on Drake's discrete
+    plant, with no controller: a constant hinge torque [N m], the legs held by their PD."""
+    legs, params = robot.legs_model(), robot.params()
+    config = default_plant_config()
+    config.time_step = time_step
+    builder = DiagramBuilder()
+    plant, _, model = make_legged_plant(params, legs, appendage="tail", plant_config=config,
+                                        contact=ContactSettings(), builder=builder, ground=False)
+    pose = np.array(legs.flight_pose)
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
+                    .get_output_port(), plant.get_desired_state_input_port(model.legs_instance))
+    builder.Connect(builder.AddSystem(ConstantVectorSource([torque])).get_output_port(),
+                    plant.get_actuation_input_port(model.template_instance))
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    model.set_legs(context, pose)
+    model.base_joint.set_angular_velocity(context, -0.5)
+    h0 = model.angular_momentum(context)
+    drift = 0.0
+    while context.get_time() < 0.3 - 1e-9:
+        simulator.AdvanceTo(context.get_time() + 0.01)
+        drift = max(drift, abs(model.angular_momentum(context) - h0))
+    qdot = model.template.hinge_joint.get_angular_rate(context)
+    return drift, qdot, params.I1 + params.m1 * params.l ** 2
+
+
+def test_discrete_plant_drift_is_first_order_without_controller(robot):
+    """The cause of the flight's momentum drift is Drake's discrete step itself: with no
+    controller (a constant 20 N m at the hinge, the tail spun up to ~52 rad/s in 0.3 s) the drift
+    halves with the step (first order: ratio 2 within 10 %) and stays within the stated bound
+    0.5 (I1 + m1 l^2) qdot^2 dt."""
+    coarse, qdot, inertia = _spin_drift(robot, 1e-3, 20.0)
+    fine, _, _ = _spin_drift(robot, 5e-4, 20.0)
+    assert abs(qdot) > 40.0
+    assert coarse / fine == pytest.approx(2.0, rel=0.1)
+    assert coarse <= 0.5 * inertia * qdot ** 2 * 1e-3
+    assert coarse > 0.05 * inertia * qdot ** 2 * 1e-3  # not conserved: a drift to bound
+
+
 def test_flight_conserves_angular_momentum_about_the_com(robot):
     """In flight the angular momentum about the CoM keeps its lift-off value: within 0.05 % with
     the appendage's mass a lump (legs moving to the landing pose); with the tail under control
-    (it spins up to ~50 rad/s) the discrete step's drift is first order in the step (a quarter
-    step has at most half of it)."""
+    (it spins up to ~50 rad/s) within the stated bound of the discrete step's first-order drift,
+    0.5 (I1 + m1 l^2) max|qdot|^2 dt, which a quarter step cuts by 4 (within 25 %)."""
     short = LandingScenario(settle_time=0.05)
     inputs = dict(FLIGHT, liftoff_rate_offset=-0.5)
     lump = simulate_landing(robot=robot, appendage="none", ground=False, scenario=short,
@@ -166,10 +207,13 @@ def test_flight_conserves_angular_momentum_about_the_com(robot):
     fine.time_step /= 4
     drift = []
     for config in (default_plant_config(), fine):
-        r = simulate_landing(robot=robot, ground=False,
-                             scenario=short.replace(plant=config), **inputs)
-        drift.append(np.max(np.abs(r.momentum - r.momentum[0])))
-    assert drift[1] < 0.5 * drift[0]
+        r = simulate_landing(robot=robot, scenario=short.replace(plant=config), **inputs)
+        assert r.first_contact_time is not None
+        assert np.max(np.abs(r.qdot[:r.contact_index()])) > 40.0
+        assert r.momentum_drift_flight <= r.momentum_drift_bound
+        drift.append(r.momentum_drift_flight)
+    assert drift[0] / drift[1] == pytest.approx(4.0, rel=0.25)
+    assert drift[0] < 0.03 * r.momentum_scale
 
 
 def test_nose_down_rate_error_without_appendage_is_a_body_strike(robot):
@@ -215,3 +259,23 @@ def test_leg_torques_logged_and_limited(level_landing):
     assert r.leg_torque.shape[1] == len(LEG_JOINTS)
     for k in range(len(LEG_JOINTS)):
         assert np.max(np.abs(r.leg_torque[:, k])) <= r.torque_limits[k] * (1 + 1e-9)
+
+
+def test_world_leg_policy_turns_the_hips_by_the_measured_pitch():
+    """The ``world`` leg policy's targets are the nominal's with the hips turned by minus the
+    body's pitch and rate (knees unchanged); the ``body`` policy's are the nominal itself."""
+    state_size, pitch, rate = 10, 2, 7
+    nominal = np.arange(1.0, 9.0)
+    x = np.zeros(state_size)
+    x[pitch], x[rate] = 0.3, -2.0
+    for policy, hips, rates in (("world", (0.7, 2.7), (7.0, 9.0)),
+                                ("body", (1.0, 3.0), (5.0, 7.0))):
+        system = LegTargets(state_size=state_size, pitch_index=pitch, pitch_rate_index=rate,
+                            policy=policy)
+        context = system.CreateDefaultContext()
+        system.nominal_input.FixValue(context, nominal)
+        system.plant_state_input.FixValue(context, x)
+        desired = system.desired_output.Eval(context)
+        assert desired[[0, 2]] == pytest.approx(hips)
+        assert desired[[1, 3]] == pytest.approx((2.0, 4.0))
+        assert desired[[4, 6]] == pytest.approx(rates)

@@ -25,7 +25,11 @@ the verdict (:meth:`LandingResult.failure_causes`) is taken.
 
 Up to the first contact nothing but gravity and the robot's own joints acts on it: the run
 equals the same robot's flight without a ground (``ground=False``) to the bit, and the angular
-momentum about the CoM stays at its lift-off value (to the discrete step's error).
+momentum about the CoM stays at its lift-off value to the discrete step's error: Drake's
+discrete step is first order and drifts with a fast-spinning appendage by up to
+:attr:`~drake_tail.drake.legged.result.LandingResult.momentum_drift_bound` (``0.5 (I1 + m1 l^2)
+max|qdot|^2 dt``; ~1.4 % of the paper's tail's peak momentum at 1 ms), which ``land`` reports and
+warns about beyond :data:`MOMENTUM_DRIFT_WARNING` of the flight's momentum scale.
 """
 
 import dataclasses
@@ -56,7 +60,10 @@ from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
-__all__ = ["LandingError", "controller_model", "simulate_landing"]
+__all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "simulate_landing"]
+
+#: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns.
+MOMENTUM_DRIFT_WARNING = 0.02
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
@@ -313,4 +320,6 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, root, state_logger,
         actuator_work=work, contact=contact, leg_torque=leg_torque, leg_desired=leg_desired,
         hinge_request=hinge_request, hinge_torque=hinge_torque, foot_slip=slip,
         torque_limits=model.legs.torque_limits, motor_envelope_exceeded=envelope,
-        hinge_in_range=in_range, wall_time=wall)
+        hinge_in_range=in_range, wall_time=wall,
+        hinge_inertia=(fs.params.I1 + fs.params.m1 * fs.params.l ** 2
+                       if controlled is not None else 0.0))

@@ -50,7 +50,8 @@ LANDING_UNITS = {
     "weight": "N", "mass": "kg", "final_pitch": "rad", "final_pitch_rate": "rad/s",
     "final_height": "m", "min_height_after_contact": "m", "standing_height": "m",
     "foot_slip": "m", "peak_hinge_torque": "N m", "max_penetration": "m",
-    "momentum_drift_flight": "kg m^2/s", "energy_excess": "J", "wall_time": "s",
+    "momentum_drift_flight": "kg m^2/s", "momentum_drift_bound": "kg m^2/s",
+    "momentum_scale": "kg m^2/s", "energy_excess": "J", "wall_time": "s",
     "time_step": "s", "mu": "1", "pitch_tolerance": "rad", "rate_tolerance": "rad/s",
     "slip_tolerance": "m", "max_foot_force": "robot weights",
 }
@@ -68,7 +69,8 @@ class LandingResult:
     ``leg_torque`` (N, 4) and ``leg_desired`` (N, 8) follow
     :data:`~drake_tail.model.legs.LEG_JOINTS`; ``hinge_torque`` is the torque the plant applied
     at the hinge (zeros without an appendage); ``energy`` the mechanical energy [J] and
-    ``actuator_work`` the actuators' cumulative work [J] since lift-off.
+    ``actuator_work`` the actuators' cumulative work [J] since lift-off; ``hinge_inertia`` the
+    appendage's inertia about the hinge ``I1 + m1 l^2`` [kg m^2] (0 without an appendage).
     """
 
     scenario: LandingScenario
@@ -100,6 +102,7 @@ class LandingResult:
     motor_envelope_exceeded: bool = False
     hinge_in_range: bool = True
     wall_time: float = 0.0
+    hinge_inertia: float = 0.0
 
     # ---------------------------------------------------------------- read-outs
     @property
@@ -171,9 +174,36 @@ class LandingResult:
     def momentum_drift_flight(self) -> float:
         """Largest change of the angular momentum about the CoM before the first contact
         [kg m^2/s]."""
+        flight = self.momentum[self._flight_rows()]
+        return float(np.max(np.abs(flight - self.momentum[0])))
+
+    def _flight_rows(self) -> slice:
         k = self.contact_index()
-        end = len(self.time) if k is None else max(k, 1)
-        return float(np.max(np.abs(self.momentum[:end] - self.momentum[0])))
+        return slice(0, len(self.time) if k is None else max(k, 1))
+
+    @property
+    def momentum_drift_bound(self) -> float:
+        """The stated bound of :attr:`momentum_drift_flight` [kg m^2/s]: ``0.5 (I1 + m1 l^2)
+        max|qdot|^2 dt`` over the flight.
+
+        Drake's discrete step (the plant's state at the step's start sets the mass matrix and
+        the Coriolis terms, the new velocities set the new positions) does not conserve the
+        angular momentum of a spinning appendage: the drift is first order in the step ``dt``
+        and grows with the hinge rate squared, with no controller (a constant hinge torque drifts
+        alike; tests/drake/test_landing.py). At the 1 ms step the measured drift is 0.27-0.42 of
+        ``(I1 + m1 l^2) max|qdot|^2 dt``: 0.09 kg m^2/s (1.4 % of the tail's peak momentum)
+        with the paper's tail at 51 rad/s."""
+        qdot = self.qdot[self._flight_rows()]
+        peak = float(np.max(np.abs(qdot), initial=0.0))
+        return 0.5 * self.hinge_inertia * peak ** 2 * self.scenario.plant.time_step
+
+    @property
+    def momentum_scale(self) -> float:
+        """The flight's momentum scale [kg m^2/s]: the larger of the lift-off momentum about
+        the CoM and the appendage's peak momentum about the hinge ``(I1 + m1 l^2) max|qdot|``."""
+        qdot = self.qdot[self._flight_rows()]
+        return max(abs(float(self.momentum[0])),
+                   self.hinge_inertia * float(np.max(np.abs(qdot), initial=0.0)))
 
     def energy_excess(self) -> float:
         """Largest ``E(t) - E(t_c) - W(t_c -> t)`` after the first contact ``t_c`` [J]: the
@@ -266,6 +296,8 @@ class LandingResult:
             "hinge_in_range": self.hinge_in_range,
             "max_penetration": float(np.max(self.contact[:, _col("max_depth")], initial=0.0)),
             "momentum_drift_flight": self.momentum_drift_flight,
+            "momentum_drift_bound": self.momentum_drift_bound,
+            "momentum_scale": self.momentum_scale,
             "energy_excess": self.energy_excess(),
             "settle_time": s.settle_time,
             "time_step": s.plant.time_step,
