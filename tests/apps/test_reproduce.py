@@ -9,7 +9,13 @@ import subprocess
 
 import pytest
 
-from drake_tail.apps.reproduce import OUTPUT_FILES, PaperSetup, evaluate_claims, reproduce
+from drake_tail.apps.reproduce import (
+    OUTPUT_FILES,
+    PaperSetup,
+    evaluate_claims,
+    landing_conclusion,
+    reproduce,
+)
 from drake_tail.drake.maneuver import simulate
 
 
@@ -59,6 +65,18 @@ def test_json_and_claims(results):
                                                                 None]
     table = (out / "table1.csv").read_text().splitlines()
     assert len(table) == 1 + 4 and table[0].startswith("phase,")
+    land = summary["landing"]
+    assert {row["appendage"] for row in land["rows"]} == {"tail", "wheel", "none"}
+    assert land["conclusion"] == landing_conclusion(land["surviving_range"])
+    assert "Does the tail help it land?" in (out / "REPORT.md").read_text()
+
+
+def test_landing_conclusion_from_surviving_ranges():
+    """The landing step's conclusion is the comparison of the surviving ranges' widths."""
+    out = landing_conclusion({"tail": [0.0, 0.0], "wheel": [-0.5, 1.0], "none": [-0.5, 0.0]})
+    assert out == {"width": {"tail": 0.0, "wheel": 1.5, "none": 0.5},
+                   "tail_widens_range": False, "wheel_widens_range": True}
+    assert landing_conclusion({"tail": [-1.0, 0.0], "none": None})["tail_widens_range"]
 
 
 def test_pngs_are_real_images(results):
