@@ -19,7 +19,8 @@ from drake_tail.model.robot import Robot
 from drake_tail.viz.landing import plot_landing
 from drake_tail.viz.replay import write_static_html
 
-__all__ = ["DEFAULT_FLIGHT_TIME", "INPUT_UNITS", "landing_flight_fields", "inputs_block",
+__all__ = ["DEFAULT_FLIGHT_TIME", "INPUT_UNITS", "landing_flight_fields", "input_entry",
+           "inputs_block",
            "run_land"]
 
 #: Flight time [s] of a landing from a robot file when neither --flight-time nor --vz is given
@@ -33,7 +34,10 @@ INPUT_UNITS = {"appendage": "-", "body_rate": "rad/s", "time_of_flight": "s", "v
                "seed": "-", "control_rate": "Hz", "delay": "s", "mu": "1", "time_step": "s",
                "contact_model": "-", "settle_time": "s", "leg_policy": "-",
                "stance_policy": "-", "m0": "kg", "I0": "kg m^2", "m1": "kg",
-               "leg_mass": "kg", "robot": "-"}
+               "leg_mass": "kg", "robot": "-", "gear_ratio": "1", "rotor_inertia": "kg m^2",
+               "motor_stall_torque": "N m", "motor_free_speed": "rad/s", "samples": "1",
+               "rate_errors": "rad/s", "appendages": "-", "model_error": "1",
+               "rate_jitter": "rad/s"}
 
 
 def landing_flight_fields(robot_given: bool, fields: dict) -> dict:
@@ -48,21 +52,34 @@ def landing_flight_fields(robot_given: bool, fields: dict) -> dict:
     return fields
 
 
+def input_entry(name: str, value, *, given, robot_source: str, from_robot: bool = False) -> dict:
+    """One ``inputs`` entry ``{value, unit, source}``: ``flag`` when ``name`` is in ``given``,
+    ``robot file`` for a robot entry (``from_robot``) when the robot came from a file, else
+    ``default``."""
+    source = ("flag" if name in given else
+              "robot file" if from_robot and robot_source == "robot file" else "default")
+    return {"value": value, "unit": INPUT_UNITS.get(name, "-"), "source": source}
+
+
 def inputs_block(*, robot: Robot, robot_source: str, appendage: str, flight: FlightScenario,
                  scenario: LandingScenario, given: set) -> dict:
     """Every resolved input ``{name: {value, unit, source}}``; ``source`` is ``flag`` for the
     names in ``given``, ``robot file`` for the robot's own entries when a file was given, else
     ``default``."""
     def entry(name, value, from_robot=False):
-        source = ("flag" if name in given else
-                  "robot file" if from_robot and robot_source == "robot file" else "default")
-        return {"value": value, "unit": INPUT_UNITS.get(name, "-"), "source": source}
+        return input_entry(name, value, given=given, robot_source=robot_source,
+                           from_robot=from_robot)
 
     params, legs = robot.params(), robot.legs_model()
     block = {"appendage": entry("appendage", appendage, from_robot=True),
              "m0": entry("m0", params.m0, True), "I0": entry("I0", params.I0, True),
              "m1": entry("m1", params.m1, True),
              "leg_mass": entry("leg_mass", legs.mass, robot.legs is not None)}
+    if robot.motor is not None:
+        for name, key in (("gear_ratio", "gear_ratio"), ("rotor_inertia", "rotor_inertia"),
+                          ("motor_stall_torque", "stall_torque"),
+                          ("motor_free_speed", "free_speed")):
+            block[name] = entry(name, getattr(robot.motor, key), True)
     for name in ("body_rate", "vz", "vx", "theta0", "touchdown_pitch", "q0",
                  "liftoff_rate_offset", "liftoff_rate_error", "noise", "seed", "control_rate",
                  "delay"):

@@ -2,6 +2,7 @@
 (:func:`drake_tail.apps.land.run_land`)."""
 
 import argparse
+import dataclasses
 import math
 
 from drake_tail.apps.land import landing_flight_fields, run_land
@@ -27,8 +28,9 @@ from drake_tail.drake.legged.scenario import (
 )
 from drake_tail.drake.legged.systems import LEG_POLICIES
 from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.robot import Robot
 
-__all__ = ["add_landing_flags", "landing_scenario", "register", "run"]
+__all__ = ["add_landing_flags", "landing_scenario", "landing_robot", "register", "run"]
 
 DESCRIPTION = """\
 Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
@@ -116,11 +118,21 @@ _FIELD_OF_FLAG = {"q0_deg": "q0", "flight_time": "time_of_flight", "vz": "vz",
                   "maneuver_time": "maneuver_time"}
 
 
-def run(args) -> int:
+def landing_robot(args) -> "tuple[Robot, bool]":
+    """The robot of the flags and whether a robot file was given: ``--robot``'s with every flag
+    over it, else the shipped paper tail (its hinge range, default legs) with the actuator flags
+    (``--gear-ratio`` and the motor's) over it."""
     robot = robot_from_args(args)
-    robot_given = robot is not None
+    paper = shipped_robot("paper_tail")
+    if args.robot is not None:
+        return robot, True
     if robot is None:
-        robot = shipped_robot("paper_tail")
+        return paper, False
+    return dataclasses.replace(paper, motor=robot.motor), False
+
+
+def run(args) -> int:
+    robot, robot_given = landing_robot(args)
     if args.appendage not in (None, "none") and args.appendage != robot.params().appendage:
         raise CliError(f"--appendage {args.appendage}: the robot's appendage is a "
                        f"{robot.params().appendage} (give that, or none)")
@@ -139,6 +151,8 @@ def run(args) -> int:
         given.add("seed")
     if args.appendage is not None:
         given.add("appendage")
+    given |= {name for name in ("gear_ratio", "rotor_inertia", "motor_stall_torque",
+                                "motor_free_speed") if getattr(args, name) is not None}
     from_robot_fields = landing_flight_fields(robot_given, fields)
     scenario, landing_given = landing_scenario(args)
     plot, html, csv = output_paths(args)

@@ -34,13 +34,36 @@ def test_land_bad_input_exits_2(capsys):
 
 
 def test_landing_study_json_keys(capsys, tmp_path):
-    code = main(["landing-study", "--samples", "1", "--rate-errors=0", "--appendages", "none",
-                 "--flight-time", "0.2", "--settle-time", "0.1", "--processes", "1",
+    code = main(["landing-study", "--samples", "1", "--rate-errors", "-0.5,0", "--appendages",
+                 "none", "--flight-time", "0.2", "--settle-time", "0.1", "--processes", "1",
                  "--out", str(tmp_path / "study"), "--json", "--no-progress"])
     out = json.loads(capsys.readouterr().out)
     assert code == 0
-    (row,) = out["rows"]
-    assert set(row) >= {"appendage", "rate_error", "landings", "success_rate", "ci_low",
-                        "ci_high"}
+    assert [row["rate_error"] for row in out["rows"]] == [-0.5, 0.0]  # no "=" needed
+    for row in out["rows"]:
+        assert set(row) >= {"appendage", "rate_error", "landings", "success_rate", "ci_low",
+                            "ci_high"}
     assert "none" in out["surviving_range"]
     assert {"inputs", "units", "warnings"} <= set(out)
+    inputs = out["inputs"]
+    for name in ("samples", "rate_errors", "appendages", "time_of_flight", "settle_time"):
+        assert inputs[name]["source"] == "flag", name
+    for name in ("seed", "model_error", "rate_jitter", "noise", "mu", "time_step", "m0",
+                 "leg_mass", "robot"):
+        assert inputs[name]["source"] == "default", name
+    assert inputs["seed"]["value"] == 0 and inputs["rate_errors"]["value"] == [-0.5, 0.0]
+
+
+def test_land_gear_ratio_without_robot(capsys):
+    """--gear-ratio without --robot: a new motor needs its stall torque and free speed (exit 2
+    naming them); with them, the paper's tail lands on that motor and the inputs say so."""
+    assert main(["land", "--gear-ratio", "20"]) == 2
+    assert "--motor-" in capsys.readouterr().err
+    code = main(["land", "--gear-ratio", "20", "--motor-stall-torque", "2",
+                 "--motor-free-speed", "600", "--flight-time", "0.2", "--settle-time", "0.1",
+                 "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == (0 if out["success"] else 1)
+    assert out["inputs"]["gear_ratio"] == {"value": 20.0, "unit": "1", "source": "flag"}
+    assert out["inputs"]["motor_stall_torque"]["source"] == "flag"
+    assert out["inputs"]["m0"]["source"] == "default"
