@@ -1,7 +1,7 @@
 """The teaching notebooks in notebooks/: each one runs top to bottom without an error in a fresh
 Jupyter kernel of *this* interpreter (the venv the tests run in), with the short-horizon switch
 DRAKE_TAIL_NOTEBOOK_SHORT=1 and a headless matplotlib, in a temporary working folder; notebooks
-01-05 and 07 also run with a user's own infeasible or edge-case numbers (their parameters cell
+01-05, 07 and 09 also run with a user's own infeasible or edge-case numbers (their parameters cell
 overridden through DRAKE_TAIL_NOTEBOOK_PARAMETERS, a JSON object) and then say why in words; one
 notebook runs from the command line (``jupyter execute``); and the committed notebooks carry no
 outputs.
@@ -30,7 +30,8 @@ pytest.importorskip("ipykernel")
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
-            "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb")
+            "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb",
+            "09_does_the_tail_help_it_land.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
 CELL_TIMEOUT = 180  # s, per cell (short runs: a few seconds per notebook; full ones < 1 min)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
