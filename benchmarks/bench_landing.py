@@ -1,11 +1,14 @@
 """Landing speed: one planar landing (0.3 s flight + 0.5 s stance) and a small landing study,
 printed as a table (targets: one landing <= 0.25 s wall; a 1,000-landing study <= 3 min on 2
-cores; the full 12-joint quadruped is not built yet).
+cores; the full 12-joint quadruped is not built yet). One landing is timed as the best of a few
+runs, with its CPU time beside the wall time: on a loaded machine the CPU time is the figure a
+quiet machine's wall time approaches.
 
 Run: ``python benchmarks/bench_landing.py [--samples N]``.
 """
 
 import argparse
+import resource
 import time
 
 from drake_tail.analysis.landing_study import landing_study
@@ -15,29 +18,41 @@ from drake_tail.io.robot_file import shipped_robot
 FLIGHT = dict(phase=None, body_rate=0.0, time_of_flight=0.3)
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its finished children (the pool's workers)."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--samples", type=int, default=2, help="landings per study point")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs of one landing")
     args = parser.parse_args()
     robot = shipped_robot("paper_tail")
     rows = []
     for appendage in ("tail", "wheel", "none"):
         member = robot if appendage != "wheel" else shipped_robot("paper_wheel")
         simulate_landing(robot=member, appendage=appendage, **FLIGHT)  # warm-up
-        start = time.perf_counter()
-        result = simulate_landing(robot=member, appendage=appendage, **FLIGHT)
-        wall = time.perf_counter() - start
-        rows.append((f"one planar landing ({appendage})", f"{wall:.3f} s",
-                     f"simulated {result.time[-1]:.2f} s; AdvanceTo {result.wall_time:.3f} s",
-                     "<= 0.25 s"))
+        walls, cpus = [], []
+        for _ in range(args.repeats):
+            start, cpu = time.perf_counter(), time.process_time()
+            result = simulate_landing(robot=member, appendage=appendage, **FLIGHT)
+            walls.append(time.perf_counter() - start)
+            cpus.append(time.process_time() - cpu)
+        rows.append((f"one planar landing ({appendage})", f"{min(walls):.3f} s",
+                     f"best of {args.repeats}; CPU {min(cpus):.3f} s; simulated "
+                     f"{result.time[-1]:.2f} s", "<= 0.25 s"))
     errors = (-1.0, -0.5, 0.0, 0.5, 1.0)
     n = 3 * len(errors) * args.samples
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _cpu()
     landing_study(robot=robot, rate_errors=errors, samples=args.samples, processes=2, **FLIGHT)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, _cpu() - cpu
     rows.append((f"landing study, {n} landings, 2 processes", f"{wall:.1f} s",
-                 f"{wall / n:.3f} s per landing; 1,000 -> {1000 * wall / n / 60:.1f} min",
-                 "1,000 <= 3 min"))
+                 f"{wall / n:.3f} s per landing; 1,000 -> {1000 * wall / n / 60:.1f} min; CPU "
+                 f"{cpu / n:.3f} s per landing (with the workers' start): 1,000 on 2 cores -> "
+                 f"{1000 * cpu / n / 2 / 60:.1f} min", "1,000 <= 3 min"))
     rows.append(("full 12-joint quadruped landing", "not built", "needs the imported model",
                  "<= 1.5 s"))
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
