@@ -138,7 +138,8 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
             f"angular momentum drifted {summary['momentum_drift_flight']:.3g} kg m^2/s in flight "
             f"({100 * summary['momentum_drift_flight'] / summary['momentum_scale']:.1f} % of "
             f"{summary['momentum_scale']:.3g}): Drake's discrete step with a fast-spinning "
-            "appendage; a smaller --time-step reduces it in proportion")
+            "tail (its inertia changes with the hinge angle); a smaller --time-step reduces it in "
+            "proportion")
     if summary["first_contact_time"] is None:
         warnings.append("nothing touched the ground")
     outputs = {"plot": None, "html": None, "csv": None}

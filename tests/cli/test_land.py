@@ -67,3 +67,18 @@ def test_land_gear_ratio_without_robot(capsys):
     assert out["inputs"]["gear_ratio"] == {"value": 20.0, "unit": "1", "source": "flag"}
     assert out["inputs"]["motor_stall_torque"]["source"] == "flag"
     assert out["inputs"]["m0"]["source"] == "default"
+
+
+def test_land_warns_of_the_discrete_steps_momentum_drift(capsys):
+    """A 1 rad/s nose-down error from rest spins the paper's tail to ~100 rad/s: the flight's
+    momentum drift (Drake's first-order step, ~3.7 % of the momentum scale at 1 ms) exceeds 2 %
+    and is a warning, within its stated bound; a level landing from rest has no such warning."""
+    main(["land", "--body-rate", "0", "--rate-error=-1", "--flight-time", "0.3",
+          "--settle-time", "0.05", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["momentum_drift_flight"] > 0.02 * out["momentum_scale"]
+    assert out["momentum_drift_flight"] <= out["momentum_drift_bound"]
+    assert any("angular momentum drifted" in w for w in out["warnings"])
+    main(["land", "--body-rate", "0", "--flight-time", "0.2", "--settle-time", "0.05", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert not any("angular momentum drifted" in w for w in out["warnings"])

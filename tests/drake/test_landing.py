@@ -15,6 +15,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_tail.analysis.landing_study import robot_with
 from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import ContactSettings, add_ground, make_legged_plant
 from drake_tail.drake.legged.result import LANDING_CAUSES
@@ -184,12 +185,12 @@ def test_discrete_plant_drift_is_first_order_without_controller(robot):
     """The cause of the flight's momentum drift is Drake's discrete step itself: with no
     controller (a constant 20 N m at the hinge, the tail spun up to ~52 rad/s in 0.3 s) the drift
     halves with the step (first order: ratio 2 within 10 %) and stays within the stated bound
-    0.5 (I1 + m1 l^2) qdot^2 dt."""
+    (I1 + m1 l^2) qdot^2 dt."""
     coarse, qdot, inertia = _spin_drift(robot, 1e-3, 20.0)
     fine, _, _ = _spin_drift(robot, 5e-4, 20.0)
     assert abs(qdot) > 40.0
     assert coarse / fine == pytest.approx(2.0, rel=0.1)
-    assert coarse <= 0.5 * inertia * qdot ** 2 * 1e-3
+    assert coarse <= inertia * qdot ** 2 * 1e-3
     assert coarse > 0.05 * inertia * qdot ** 2 * 1e-3  # not conserved: a drift to bound
 
 
@@ -197,7 +198,8 @@ def test_flight_conserves_angular_momentum_about_the_com(robot):
     """In flight the angular momentum about the CoM keeps its lift-off value: within 0.05 % with
     the appendage's mass a lump (legs moving to the landing pose); with the tail under control
     (it spins up to ~50 rad/s) within the stated bound of the discrete step's first-order drift,
-    0.5 (I1 + m1 l^2) max|qdot|^2 dt, which a quarter step cuts by 4 (within 25 %)."""
+    (I1 + m1 l^2) max|qdot|^2 dt, which a quarter step cuts by 4 (within 25 %); the wheel of the
+    same inertia, whose inertia does not change with the hinge angle, within 1e-3."""
     short = LandingScenario(settle_time=0.05)
     inputs = dict(FLIGHT, liftoff_rate_offset=-0.5)
     lump = simulate_landing(robot=robot, appendage="none", ground=False, scenario=short,
@@ -214,6 +216,10 @@ def test_flight_conserves_angular_momentum_about_the_com(robot):
         drift.append(r.momentum_drift_flight)
     assert drift[0] / drift[1] == pytest.approx(4.0, rel=0.25)
     assert drift[0] < 0.03 * r.momentum_scale
+    wheel = simulate_landing(robot=robot_with(robot, "wheel"), appendage="wheel", scenario=short,
+                             **inputs)
+    assert np.max(np.abs(wheel.qdot[:wheel.contact_index()])) > 10.0
+    assert wheel.momentum_drift_flight < 1e-3 * wheel.momentum_scale
 
 
 def test_nose_down_rate_error_without_appendage_is_a_body_strike(robot):

@@ -26,10 +26,11 @@ the verdict (:meth:`LandingResult.failure_causes`) is taken.
 Up to the first contact nothing but gravity and the robot's own joints acts on it: the run
 equals the same robot's flight without a ground (``ground=False``) to the bit, and the angular
 momentum about the CoM stays at its lift-off value to the discrete step's error: Drake's
-discrete step is first order and drifts with a fast-spinning appendage by up to
-:attr:`~drake_tail.drake.legged.result.LandingResult.momentum_drift_bound` (``0.5 (I1 + m1 l^2)
-max|qdot|^2 dt``; ~1.4 % of the paper's tail's peak momentum at 1 ms), which ``land`` reports and
-warns about beyond :data:`MOMENTUM_DRIFT_WARNING` of the flight's momentum scale.
+discrete step is first order and drifts with a fast-swinging tail (whose inertia changes with
+the hinge angle; a wheel's does not) by up to
+:attr:`~drake_tail.drake.legged.result.LandingResult.momentum_drift_bound` (``(I1 + m1 l^2)
+max|qdot|^2 dt``; 1.4 % of the paper's tail's peak momentum at 51 rad/s and 1 ms), which ``land``
+reports and warns about beyond :data:`MOMENTUM_DRIFT_WARNING` of the flight's momentum scale.
 """
 
 import dataclasses

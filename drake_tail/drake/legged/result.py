@@ -183,19 +183,21 @@ class LandingResult:
 
     @property
     def momentum_drift_bound(self) -> float:
-        """The stated bound of :attr:`momentum_drift_flight` [kg m^2/s]: ``0.5 (I1 + m1 l^2)
+        """The stated bound of :attr:`momentum_drift_flight` [kg m^2/s]: ``(I1 + m1 l^2)
         max|qdot|^2 dt`` over the flight.
 
         Drake's discrete step (the plant's state at the step's start sets the mass matrix and
         the Coriolis terms, the new velocities set the new positions) does not conserve the
-        angular momentum of a spinning appendage: the drift is first order in the step ``dt``
-        and grows with the hinge rate squared, with no controller (a constant hinge torque drifts
-        alike; tests/drake/test_landing.py). At the 1 ms step the measured drift is 0.27-0.42 of
-        ``(I1 + m1 l^2) max|qdot|^2 dt``: 0.09 kg m^2/s (1.4 % of the tail's peak momentum)
-        with the paper's tail at 51 rad/s."""
+        angular momentum when the inertia depends on the hinge angle, as a tail's does: the
+        drift is first order in the step ``dt`` and grows with the hinge rate squared, with no
+        controller (a constant hinge torque drifts alike; tests/drake/test_landing.py). A wheel,
+        its CoM on the hinge, leaves the inertia unchanged and drifts ~1e-4 of its momentum. The
+        bound is empirical: over lift-off errors of -3 .. 3 rad/s (tail at 11-330 rad/s) the
+        paper's tail drifted 0.27-0.69 of it at the 1 ms step, e.g. 0.09 kg m^2/s (1.4 % of
+        its peak momentum) at 51 rad/s."""
         qdot = self.qdot[self._flight_rows()]
         peak = float(np.max(np.abs(qdot), initial=0.0))
-        return 0.5 * self.hinge_inertia * peak ** 2 * self.scenario.plant.time_step
+        return self.hinge_inertia * peak ** 2 * self.scenario.plant.time_step
 
     @property
     def momentum_scale(self) -> float:
