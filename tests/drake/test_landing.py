@@ -156,12 +156,14 @@ def test_flight_up_to_contact_equals_the_flight_without_ground(robot):
 
 def _spin_drift(robot, time_step, torque):
     """Angular-momentum drift about the CoM of the quadruped in free flight on Drake's discrete
-    plant, with no controller: a constant hinge torque [N m], the legs held by their PD."""
+    plant, with no controller: a constant hinge torque [N m], the legs held by their PD. Returns
+    the drift, the final hinge rate, the appendage's inertia about the hinge and ``h0``."""
     legs, params = robot.legs_model(), robot.params()
     config = default_plant_config()
     config.time_step = time_step
     builder = DiagramBuilder()
-    plant, _, model = make_legged_plant(params, legs, appendage="tail", plant_config=config,
+    plant, _, model = make_legged_plant(params, legs, appendage=params.appendage,
+                                        plant_config=config,
                                         contact=ContactSettings(), builder=builder, ground=False)
     pose = np.array(legs.flight_pose)
     builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
@@ -178,20 +180,24 @@ def _spin_drift(robot, time_step, torque):
         simulator.AdvanceTo(context.get_time() + 0.01)
         drift = max(drift, abs(model.angular_momentum(context) - h0))
     qdot = model.template.hinge_joint.get_angular_rate(context)
-    return drift, qdot, params.I1 + params.m1 * params.l ** 2
+    return drift, qdot, params.I1 + params.m1 * params.l ** 2, h0
 
 
 def test_discrete_plant_drift_is_first_order_without_controller(robot):
     """The cause of the flight's momentum drift is Drake's discrete step itself: with no
     controller (a constant 20 N m at the hinge, the tail spun up to ~52 rad/s in 0.3 s) the drift
     halves with the step (first order: ratio 2 within 10 %) and stays within the stated bound
-    (I1 + m1 l^2) qdot^2 dt."""
-    coarse, qdot, inertia = _spin_drift(robot, 1e-3, 20.0)
-    fine, _, _ = _spin_drift(robot, 5e-4, 20.0)
+    (I1 + m1 l^2) qdot^2 dt. A wheel of the same inertia spun alike, whose inertia does not change
+    with the hinge angle, keeps its momentum within 1e-5."""
+    coarse, qdot, inertia, _ = _spin_drift(robot, 1e-3, 20.0)
+    fine, _, _, _ = _spin_drift(robot, 5e-4, 20.0)
     assert abs(qdot) > 40.0
     assert coarse / fine == pytest.approx(2.0, rel=0.1)
     assert coarse <= inertia * qdot ** 2 * 1e-3
     assert coarse > 0.05 * inertia * qdot ** 2 * 1e-3  # not conserved: a drift to bound
+    wheel, wheel_rate, _, h0 = _spin_drift(robot_with(robot, "wheel"), 1e-3, 20.0)
+    assert abs(wheel_rate) > 40.0
+    assert wheel < 1e-5 * abs(h0)
 
 
 def test_flight_conserves_angular_momentum_about_the_com(robot):
