@@ -143,7 +143,15 @@ def run(args) -> int:
     inputs["leg_policy"] = entry("leg_policy", scenario.leg_policy)
     if robot.motor is not None:
         inputs["gear_ratio"] = entry("gear_ratio", robot.motor.gear_ratio, True)
-    summary = {**result, "inputs": inputs, "warnings": []}
+    warnings = []
+    if robot.legs is None:
+        warnings.append(f"no legs in the robot file: the default light legs "
+                        f"({robot.legs_model().mass:g} kg) were added")
+    broken = sum(row["failure_causes"].get("error", 0) for row in result["rows"])
+    if broken:
+        warnings.append(f"{broken} landing(s) could not be set up or integrated (counted as "
+                        "failed; landings.csv names the error)")
+    summary = {**result, "inputs": inputs, "warnings": warnings}
     if args.json:
         print_json(summary)
         return 0

@@ -52,6 +52,7 @@ def test_landing_study_json_keys(capsys, tmp_path):
                  "leg_mass", "robot"):
         assert inputs[name]["source"] == "default", name
     assert inputs["seed"]["value"] == 0 and inputs["rate_errors"]["value"] == [-0.5, 0.0]
+    assert any("default light legs" in w for w in out["warnings"])
 
 
 def test_land_gear_ratio_without_robot(capsys):
