@@ -86,7 +86,7 @@ class LandingSupervisor(LeafSystem):
     def __init__(self, *, roles: dict, state_size: int, period: float,
                  hinge_indices: "tuple | None" = None, hold_gains=(0.0, 0.0)):
         super().__init__()
-        self._roles = {int(gid.get_value()): ROLES.index(role) for gid, role in roles.items()}
+        self._roles = {gid: ROLES.index(role) for gid, role in roles.items()}  # by GeometryId
         self._empty = np.zeros(len(CONTACT_COLUMNS))
         self.contact_input = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
@@ -113,36 +113,32 @@ class LandingSupervisor(LeafSystem):
         out = [0.0] * len(CONTACT_COLUMNS)
         roles = self._roles
         depth = 0.0
-
-        def add(role, sign, force, point):
-            out[3 * role] += 1.0
-            out[3 * role + 1] += sign * force[2]
-            out[3 * role + 2] += sign * force[0]
-            if role < 2:
-                out[12 + 2 * role] = point[0]
-                out[13 + 2 * role] = point[2]
-
+        entries = []  # (role, sign of the force on the robot, force, point)
         for i in range(points):
             info = results.point_pair_contact_info(i)
             pair = info.point_pair()
-            a = roles.get(pair.id_A.get_value())
-            b = roles.get(pair.id_B.get_value())
-            force = info.contact_force()  # on B
-            if b is not None and a is None:
-                add(b, 1.0, force, info.contact_point())
-            elif a is not None and b is None:
-                add(a, -1.0, force, info.contact_point())
+            a, b = roles.get(pair.id_A), roles.get(pair.id_B)
+            if (a is None) != (b is None):  # a robot geometry on the ground; force is on B
+                entries.append((a, -1.0, info.contact_force(), info.contact_point())
+                               if b is None else (b, 1.0, info.contact_force(),
+                                                  info.contact_point()))
             depth = max(depth, pair.depth)
         for i in range(surfaces):
             info = results.hydroelastic_contact_info(i)
             surface = info.contact_surface()
-            m = roles.get(surface.id_M().get_value())
-            n = roles.get(surface.id_N().get_value())
-            force = info.F_Ac_W().translational()  # on M's body
-            if m is not None and n is None:
-                add(m, 1.0, force, surface.centroid())
-            elif n is not None and m is None:
-                add(n, -1.0, force, surface.centroid())
+            m, n = roles.get(surface.id_M()), roles.get(surface.id_N())
+            if (m is None) != (n is None):  # force is on M's body
+                force = info.F_Ac_W().translational()
+                entries.append((n, -1.0, force, surface.centroid()) if m is None
+                               else (m, 1.0, force, surface.centroid()))
+        for role, sign, force, point in entries:
+            k = 3 * role
+            out[k] += 1.0
+            out[k + 1] += sign * force[2]
+            out[k + 2] += sign * force[0]
+            if role < 2:
+                out[12 + 2 * role] = point[0]
+                out[13 + 2 * role] = point[2]
         out[16] = depth
         return np.array(out)
 
