@@ -29,6 +29,7 @@ from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import APPENDAGE_MODES
 from drake_tail.drake.legged.scenario import LandingScenario
+from drake_tail.model.constants import DEFAULT_RATE_ERRORS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import AppendageSpec, Robot
 
@@ -39,8 +40,6 @@ __all__ = ["SURVIVAL_LEVEL", "DEFAULT_RATE_ERRORS", "counterpart", "robot_with",
 #: The success rate a rate error must reach to be survived.
 SURVIVAL_LEVEL = 0.9
 
-#: The default sweep of lift-off pitch-rate errors [rad/s].
-DEFAULT_RATE_ERRORS = (-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0)
 
 
 def counterpart(appendage: AppendageSpec) -> AppendageSpec:

@@ -5,7 +5,6 @@ import argparse
 import dataclasses
 import math
 
-from drake_tail.apps.land import landing_flight_fields, run_land
 from drake_tail.cli.common import (
     CliError,
     add_liftoff_flags,
@@ -19,16 +18,21 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
-from drake_tail.drake.legged.plant import APPENDAGE_MODES, ContactSettings
-from drake_tail.drake.legged.scenario import (
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import (
+    APPENDAGE_MODES,
     CONTACT_MODELS,
+    DEFAULT_MU,
     DEFAULT_TIME_STEP,
-    LandingScenario,
-    default_plant_config,
+    LEG_POLICIES,
 )
-from drake_tail.drake.legged.systems import LEG_POLICIES
-from drake_tail.io.robot_file import shipped_robot
-from drake_tail.model.robot import Robot
+
+run_land = lazy("drake_tail.apps.land", "run_land")
+landing_flight_fields = lazy("drake_tail.apps.land", "landing_flight_fields")
+ContactSettings = lazy("drake_tail.drake.legged.plant", "ContactSettings")
+LandingScenario = lazy("drake_tail.drake.legged.scenario", "LandingScenario")
+default_plant_config = lazy("drake_tail.drake.legged.scenario", "default_plant_config")
+shipped_robot = lazy("drake_tail.io.robot_file", "shipped_robot")
 
 __all__ = ["add_landing_flags", "landing_scenario", "landing_robot", "register", "run"]
 
@@ -53,7 +57,7 @@ def add_landing_flags(parser) -> None:
     """The landing's settings: contact, time step, settle time, leg policy."""
     group = parser.add_argument_group("landing")
     group.add_argument("--mu", type=float, default=None,
-                       help=f"ground friction coefficient (default {ContactSettings().mu:g})")
+                       help=f"ground friction coefficient (default {DEFAULT_MU:g})")
     group.add_argument("--time-step", type=float, default=None, metavar="S",
                        help=f"the discrete plant's step [s] (default {DEFAULT_TIME_STEP:g})")
     group.add_argument("--contact-model", choices=CONTACT_MODELS, default=None,
@@ -118,8 +122,9 @@ _FIELD_OF_FLAG = {"q0_deg": "q0", "flight_time": "time_of_flight", "vz": "vz",
                   "maneuver_time": "maneuver_time"}
 
 
-def landing_robot(args) -> "tuple[Robot, bool]":
-    """The robot of the flags and whether a robot file was given: ``--robot``'s with every flag
+def landing_robot(args) -> tuple:
+    """``(robot, from_file)``: the robot of the flags and whether a robot file was given:
+    ``--robot``'s with every flag
     over it, else the shipped paper tail (its hinge range, default legs) with the actuator flags
     (``--gear-ratio`` and the motor's) over it."""
     robot = robot_from_args(args)

@@ -4,9 +4,6 @@ and none (:func:`drake_tail.apps.landing_study.run_landing_study`)."""
 import argparse
 import re
 
-from drake_tail.analysis.landing_study import DEFAULT_RATE_ERRORS
-from drake_tail.apps.land import input_entry, landing_flight_fields
-from drake_tail.apps.landing_study import run_landing_study
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
@@ -19,7 +16,12 @@ from drake_tail.cli.common import (
     processes_from_args,
 )
 from drake_tail.cli.land import add_landing_flags, landing_robot, landing_scenario
-from drake_tail.drake.legged.plant import APPENDAGE_MODES
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
+
+input_entry = lazy("drake_tail.apps.land", "input_entry")
+landing_flight_fields = lazy("drake_tail.apps.land", "landing_flight_fields")
+run_landing_study = lazy("drake_tail.apps.landing_study", "run_landing_study")
 
 __all__ = ["STUDY_DEFAULTS", "register", "run"]
 

@@ -1,11 +1,13 @@
 """Named choices and constants the command line shows in its help, in a module that imports
 nothing: ``drake-tail --help`` builds its parser from them without loading numpy or pydrake. The
 modules that use them (:mod:`drake_tail.drake.diagrams`, :mod:`drake_tail.drake.flight_scenario`,
-:mod:`drake_tail.analysis.monte_carlo`, :mod:`drake_tail.model.spatial_params`) import and
+:mod:`drake_tail.analysis.monte_carlo`, :mod:`drake_tail.model.spatial_params`, the landing's
+:mod:`drake_tail.drake.legged` modules and :mod:`drake_tail.analysis.landing_study`) import and
 re-export them."""
 
 __all__ = ["CONTROLLERS", "ENGINES", "DEFAULT_CHUNK_SIZE", "DEFAULT_RATE_TOLERANCE",
-           "ROLL_TO_PITCH", "YAW_TO_PITCH"]
+           "ROLL_TO_PITCH", "YAW_TO_PITCH", "APPENDAGE_MODES", "LEG_POLICIES", "STANCE_POLICIES",
+           "CONTACT_MODELS", "DEFAULT_TIME_STEP", "DEFAULT_MU", "DEFAULT_RATE_ERRORS"]
 
 #: The maneuver controllers: body-angle and tail-angle feedback linearization (eqs. 17, 19) and
 #: the open-loop bang-bang torque (eq. 12).
@@ -25,3 +27,27 @@ DEFAULT_RATE_TOLERANCE = 1.0
 #: body (pitch inertia I0 only) is given in 3D unless Ix, Iz are set.
 ROLL_TO_PITCH = 0.25
 YAW_TO_PITCH = 1.1
+
+#: The landing's appendage modes: ``tail`` / ``wheel`` (the robot's, under its controller) or
+#: ``none`` (its mass a rigid lump on the hinge).
+APPENDAGE_MODES = ("tail", "wheel", "none")
+
+#: The landing's leg policies: the pose held in the body frame, or the hips turned by the
+#: measured pitch.
+LEG_POLICIES = ("body", "world")
+
+#: The landing's stance policies: the hinge held at its first-contact angle.
+STANCE_POLICIES = ("hold",)
+
+#: The landing's contact models (Drake's names): point contact, or hydroelastic with point
+#: contact where a geometry has no hydroelastic representation.
+CONTACT_MODELS = ("point", "hydroelastic_with_fallback")
+
+#: The landing plant's default time step [s]: SAP's usual 1 ms.
+DEFAULT_TIME_STEP = 1e-3
+
+#: The ground's default Coulomb friction coefficient (static = dynamic).
+DEFAULT_MU = 0.8
+
+#: The landing study's default sweep of lift-off pitch-rate errors [rad/s].
+DEFAULT_RATE_ERRORS = (-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0)

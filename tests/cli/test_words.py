@@ -33,6 +33,10 @@ COMMANDS = {
     "spatial-maneuver": ["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "10"],
     "spatial-reorient": ["spatial", "reorient", "--appendage", "wheels3", "--rpy-deg", "5,0,0",
                          "--duration", "0.5"],
+    "land-robot": ["land", "--robot", GEARED, "--flight-time", "0.2", "--settle-time", "0.05"],
+    "landing-study": ["landing-study", "--samples", "1", "--rate-errors", "0", "--appendages",
+                      "none", "--flight-time", "0.2", "--settle-time", "0.05", "--processes", "1",
+                      "--no-progress", "--out", "{tmp}/landing"],
 }
 
 
@@ -74,5 +78,6 @@ def test_every_json_command_is_covered():
     summary.json's keys)."""
     import drake_tail.cli
     covered = {argv[0] for argv in COMMANDS.values()}
-    names = {m.__name__.rsplit(".", 1)[-1] for m in drake_tail.cli.SUBCOMMANDS}
+    names = {m.__name__.rsplit(".", 1)[-1].replace("_", "-")  # landing_study: landing-study
+             for m in drake_tail.cli.SUBCOMMANDS}
     assert names - covered == {"reproduce"}

@@ -54,6 +54,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_tail.drake.plant import TemplateModel, add_urdf_model, params_with_motor, urdf_text
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_MU
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.legs import LEG_JOINTS, Legs
 from drake_tail.model.params import TemplateParams
@@ -62,8 +63,6 @@ from drake_tail.model.robot import HingeRange
 __all__ = ["APPENDAGE_MODES", "TAIL_TIP_RADIUS", "ContactSettings", "LeggedModel",
            "legs_urdf_text", "legged_template_urdf_text", "add_ground", "make_legged_plant"]
 
-#: ``tail`` / ``wheel``: the robot's appendage under its controller; ``none``: its mass a lump.
-APPENDAGE_MODES = ("tail", "wheel", "none")
 
 #: Radius [m] of the tail tip's collision sphere (the drawn ball of ``urdf/tail.urdf``).
 TAIL_TIP_RADIUS = 0.04
@@ -83,7 +82,7 @@ class ContactSettings:
             by the ``hydroelastic_with_fallback`` contact model).
     """
 
-    mu: float = 0.8
+    mu: float = DEFAULT_MU
     point_stiffness: float = 1e6
     dissipation: float = 5.0
     relaxation_time: float = 0.01

@@ -21,18 +21,16 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from drake_tail.drake.legged.plant import ContactSettings
-from drake_tail.drake.legged.systems import LEG_POLICIES, STANCE_POLICIES
+from drake_tail.model.constants import (
+    CONTACT_MODELS,
+    DEFAULT_TIME_STEP,
+    LEG_POLICIES,
+    STANCE_POLICIES,
+)
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["CONTACT_MODELS", "DEFAULT_TIME_STEP", "LandingScenario", "default_plant_config"]
 
-#: The contact models offered (Drake's names): point contact, or hydroelastic with point
-#: contact where a geometry has no hydroelastic representation.
-CONTACT_MODELS = ("point", "hydroelastic_with_fallback")
-
-#: The plant's default time step [s]: SAP's usual 1 ms; the verdicts agree with a quarter of it
-#: (tests/drake/legged/test_landing.py).
-DEFAULT_TIME_STEP = 1e-3
 
 
 def default_plant_config() -> MultibodyPlantConfig:

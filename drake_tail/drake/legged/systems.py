@@ -24,11 +24,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from drake_tail.model.constants import LEG_POLICIES, STANCE_POLICIES
+
 __all__ = ["LEG_POLICIES", "STANCE_POLICIES", "CONTACT_COLUMNS", "ROLES", "HOLD_FREQUENCY",
            "LegTargets", "LandingSupervisor"]
 
-LEG_POLICIES = ("body", "world")
-STANCE_POLICIES = ("hold",)
 
 #: Roles of the robot's collision geometries.
 ROLES = ("front_foot", "hind_foot", "body", "appendage")
