@@ -12,6 +12,8 @@ facade. Its names load on first use: importing the package loads nothing heavy; 
 
 * :func:`simulate` - one closed-loop maneuver on the URDF MultibodyPlant (paper V-VI).
 * :func:`simulate_flight` - one flight phase with gravity and touchdown (Table I).
+* :func:`simulate_landing` - the planar quadruped's flight and first stance on Drake's SAP
+  contact, with its landing verdict (docs/landing.md).
 * :class:`TemplateParams`, :func:`paper_tail`, :func:`paper_wheel`, :func:`paper_preset` - the
   template's parameters and the paper's designs.
 * :class:`DrakeTailError` - every library error about an input (``field`` names it);
@@ -24,13 +26,14 @@ from importlib import import_module as _import_module
 #: importing a layer (``drake_tail.cli`` for ``drake-tail --help``) does not load pydrake.
 _ENTRY_POINTS = {
     "simulate_flight": "drake_tail.drake.flight", "simulate": "drake_tail.drake.maneuver",
+    "simulate_landing": "drake_tail.drake.legged.landing",
     "DrakeTailError": "drake_tail.model.errors", "ParameterError": "drake_tail.model.params",
     "TemplateParams": "drake_tail.model.params", "paper_preset": "drake_tail.model.params",
     "paper_tail": "drake_tail.model.params", "paper_wheel": "drake_tail.model.params",
 }
 
 __all__ = ["DrakeTailError", "ParameterError", "TemplateParams", "__version__", "paper_preset",
-           "paper_tail", "paper_wheel", "simulate", "simulate_flight"]
+           "paper_tail", "paper_wheel", "simulate", "simulate_flight", "simulate_landing"]
 
 
 def __getattr__(name: str):
