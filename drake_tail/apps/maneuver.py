@@ -23,7 +23,8 @@ __all__ = ["run_maneuver"]
 
 def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
                  motor: "Motor | None" = None, hinge: "HingeRange | None" = None,
-                 scenario_file: "str | None" = None, robot_file: "str | None" = None) -> dict:
+                 scenario_file: "str | None" = None, robot_file: "str | None" = None,
+                 gains=None) -> dict:
     """Simulate ``scenario`` and write the requested files.
 
     Args:
@@ -36,6 +37,8 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
         hinge: the hinge range, checked and reported (enforced with ``hinge.enforce``).
         scenario_file, robot_file: where the scenario and the robot came from, echoed in
             ``inputs``.
+        gains: the controller's :class:`~drake_tail.drake.controllers.Gains` (default
+            :func:`~drake_tail.drake.controllers.gains_for_duration` of the duration).
 
     Returns:
         The maneuver's :meth:`~drake_tail.drake.maneuver_result.ManeuverResult.summary` plus
@@ -56,7 +59,7 @@ def run_maneuver(*, scenario: ManeuverScenario, plot=None, html=None, csv=None,
                       tail_sweep=math.radians(scenario.tail_sweep_deg),
                       torque_limit=torque_limit, settle_time=scenario.settle_time,
                       simulator_config=scenario.simulator_config, meshcat=meshcat, motor=motor,
-                      hinge=hinge)
+                      hinge=hinge, gains=gains)
     outputs = {"plot": None, "html": None, "csv": None}
     if csv is not None:
         write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv))

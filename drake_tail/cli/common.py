@@ -234,15 +234,19 @@ def add_liftoff_flags(group) -> None:
     """The lift-off state and maneuver window of a flight (``flight`` and ``montecarlo``):
     ``--q0-deg --flight-time --vz --body-rate --pitch-error-deg --maneuver-time``."""
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
-                       help="lift-off hinge angle [deg] (tail: +90 if the body pitches down, "
-                            "-90 if up; wheel 0)")
+                       help="lift-off hinge angle [deg] (default: the robot file's "
+                            "flight.q0_deg, else a tail +90 if the body rate is <= 0, -90 if "
+                            "> 0, a wheel 0; the middle of the hinge range if that is outside "
+                            "it)")
     group.add_argument("--flight-time", type=float, default=None, metavar="S",
                        help="flight time [s], 0.001 .. 100: sets the lift-off vz (default: the "
                             "phase's)")
     group.add_argument("--vz", type=float, default=None, metavar="M_S",
                        help="lift-off vertical CoM speed [m/s] (instead of --flight-time)")
     group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
-                       help="planned lift-off pitch rate [rad/s] (default: the phase's omega)")
+                       help="planned lift-off pitch rate [rad/s] (default: with --robot the "
+                            "file's flight.body_rate, else 0; without --robot the phase's "
+                            "omega)")
     group.add_argument("--pitch-error-deg", type=float, default=None, metavar="DEG",
                        help="lift-off pitch error [deg] to correct: the body leaves at this "
                             "pitch and must land at the touchdown pitch (default 0)")

@@ -11,6 +11,7 @@ from drake_tail.cli.common import (
     add_output_flags,
     add_param_flags,
     add_robot_flags,
+    error_message,
     finite,
     liftoff_fields,
     output_paths,
@@ -21,9 +22,21 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
+from drake_tail.cli.inputs import (
+    Inputs,
+    add_gain_flags,
+    finish,
+    gains_from_args,
+    liftoff_from_robot,
+    print_robot,
+    record_liftoff,
+)
+from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import PHASES
+from drake_tail.model.hinge_start import Q0_RULE
 
-__all__ = ["add_control_flags", "control_fields", "register", "run"]
+__all__ = ["add_control_flags", "control_fields", "liftoff_error", "register", "run"]
 
 DESCRIPTION = """\
 Fly one flight phase of the cheetah's gallop (paper Table I) on the URDF plant with gravity: the
@@ -42,9 +55,15 @@ state --flight-time or --vz, --body-rate and --pitch-error-deg, and --maneuver-t
 correction shorter than the flight (the attitude is then held until touchdown). A flight succeeds
 when the pitch error and the body rate at touchdown are within --tolerance-deg and
 --rate-tolerance, the torque asked for never left the motor's envelope (nothing clipped) and the
-hinge stayed in its range; the output names each failure cause. Exit codes: 0 done (a failed
-flight is reported in success / failure_causes), 1 the hinge left its range or ran into an
-enforced stop, 2 bad flags."""
+hinge stayed in its range; the output names each failure cause. With --robot nothing comes from
+the cheetah but the flight time when the file has none (a warning says so): the lift-off body
+rate is the file's flight.body_rate or 0, and q0 the file's flight.q0_deg or the one rule (a
+tail +90 deg if the body rate is <= 0, else -90 deg; a wheel 0; the middle of the hinge range
+when that is outside it). The gains: --kp/--kv or --bandwidth, else the file's controller:.
+
+Exit codes: 0 the flight succeeded, 1 it finished but failed (a cause in failure_causes: touchdown
+pitch or rate out of tolerance, the motor's envelope clipped a request, the hinge left its range
+or ran into an enforced stop), 2 bad input, 130/143 interrupted."""
 
 
 def _rate(text):
@@ -75,6 +94,7 @@ def add_control_flags(parser, *, default_rate=None):
                        help="hinge range upper bound [deg] (tail 100, wheel none)")
     group.add_argument("--rate-noise-scale", type=float, default=None,
                        help="rate-noise std / angle-noise std [1/s] (default sqrt(kp))")
+    add_gain_flags(group)
 
 
 def control_fields(args, *, default_rate=None) -> dict:
@@ -150,23 +170,55 @@ def run(args) -> int:
         fields.setdefault("q_max", hinge.q_max)
         fields["hinge_enforce"] = hinge.enforce
         fields["motor"] = robot.motor_model()
+    sources = liftoff_from_robot(args, robot, fields)
     tolerance = math.radians(finite("--tolerance-deg", args.tolerance_deg, positive=True))
     rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
+    inputs = Inputs(args)
+    try:
+        resolved = FlightScenario(params=params, **fields).resolved()
+    except DrakeTailError as err:
+        raise CliError(liftoff_error(err, sources, args.robot)) from None
+    fields["gains"] = gains_from_args(args, robot, resolved.maneuver_time, inputs)
     plot, html, csv = output_paths(args)
     extra = {} if rate_tolerance is None else {"rate_tolerance": rate_tolerance}
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
                          touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
                          tolerance=tolerance, **extra, **fields)
-    status = 0 if summary["hinge_in_range"] and not summary["hinge_stop_hit"] else 1
+    inputs.design(params, args, robot=robot)
+    inputs.motor(resolved.motor, args, robot=robot)
+    inputs.hinge(resolved.hinge, args, robot=robot, default=True)
+    warnings = record_liftoff(inputs, resolved, sources)
+    inputs.add("phase", args.phase, "", "flag" if args.phase != "extended" else "default")
+    for name, value, unit, default in (
+            ("control_rate", resolved.control_rate, "Hz", None),
+            ("delay", args.delay, "s", 0.0), ("torque_limit", args.torque_limit, "N m", None),
+            ("noise", args.noise, "rad", 0.0), ("model_error", args.model_error, "1", 0.0),
+            ("rate_error", args.rate_error, "1", 0.0), ("seed", args.seed, "", 0),
+            ("touchdown_pitch_deg", math.degrees(resolved.touchdown_pitch), "deg", None),
+            ("vx", resolved.vx, "m/s", None),
+            ("tolerance_deg", args.tolerance_deg, "deg", 1.0),
+            ("rate_tolerance", summary.get("rate_tolerance", rate_tolerance), "rad/s", None)):
+        given = {"control_rate": args.control_rate, "torque_limit": args.torque_limit,
+                 "touchdown_pitch_deg": args.touchdown_pitch_deg, "vx": args.vx,
+                 "rate_tolerance": args.rate_tolerance}
+        flag = given[name] is not None if name in given else value != default
+        inputs.add(name, value, unit, "flag" if flag else "default")
+    passed = (summary["success"] and summary["hinge_in_range"]
+              and not summary["hinge_stop_hit"])
+    status = 0 if passed else 1
     if args.json:
-        print_json(summary)
+        print_json(finish("flight", summary, inputs, params=params, warnings=warnings))
         return status
+    finish("flight", None, inputs, params=params, warnings=warnings)
     units = summary["units"]
     rows = [(key, value, "" if units.get(key) == "1" else units.get(key, ""))
             for key, value in summary.items()
-            if not isinstance(value, (dict, list)) and key != "units"]
-    print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage})")
+            if not isinstance(value, (dict, list)) and key != "units" and value is not None]
+    print_robot(args)
+    phase = (f"{args.phase} phase" if robot is None else
+             f"flight time {resolved.flight_time:.4g} s")
+    print_table(rows, title=f"drake-tail flight ({phase}, {params.appendage})")
     if not summary["success"]:
         print(f"FLIGHT FAILED: {', '.join(summary['failure_causes'])}")
     print_hinge_warning(exceeded=not summary["hinge_in_range"], q_min=summary["hinge_min"],
@@ -174,3 +226,16 @@ def run(args) -> int:
     print_written(summary["outputs"])
     return status
 
+
+def liftoff_error(err: DrakeTailError, sources: dict, robot_file) -> str:
+    """A bad resolved lift-off in the terms of its origin: the flag when given, the robot
+    file's ``flight.`` key when it came from there, else the default's rule."""
+    names = {"q0": "q0_deg", "time_of_flight": "flight_time", "maneuver_time": "maneuver_time",
+             "body_rate": "body_rate", "vz": "vz", "theta0": "pitch_error_deg"}
+    key = names.get(err.field or "")
+    source = sources.get(key) if key is not None else None
+    if source == "robot file":
+        return f"--robot {robot_file}: flight.{key}: {err}"
+    if source is None and err.field == "q0":
+        return (f"q0 (not given: {Q0_RULE}) = {err}; give --q0-deg inside the hinge range")
+    return error_message(err)

@@ -7,13 +7,22 @@ tail at r = 0.4 m, a 10 deg body rotation in 0.2 s from rest with the tail strai
 actuator flags override it). The run and its files (``--plot``, ``--html``, ``--csv``, written
 only after the simulation succeeded) are :func:`drake_tail.apps.maneuver.run_maneuver`.
 
-Exit codes: 0 done, 1 the motion left the hinge range or ran into an enforced stop (said in the
-output), 2 bad flags.
+With ``--robot`` the initial body rate is the file's ``flight.body_rate`` (else 0) and q0 its
+``flight.q0_deg``, else the one rule of :func:`~drake_tail.model.hinge_start.default_q0` (the
+same without a robot file); the gains are ``--kp/--kv`` or ``--bandwidth``, else the file's
+``controller:``.
+
+Exit codes: 0 the maneuver finished and passed every check, 1 it finished but a check failed
+(the hinge left its range or ran into an enforced stop, the motor's envelope or the torque limit
+clipped a request, the controller met its singularity; said in the output), 2 bad input,
+130/143 interrupted.
 """
 
 import dataclasses
 import math
 from pathlib import Path
+
+import yaml
 
 from drake_tail.apps.maneuver import run_maneuver
 from drake_tail.cli.common import (
@@ -32,13 +41,22 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
+from drake_tail.cli.inputs import (
+    Inputs,
+    add_gain_flags,
+    degrees,
+    finish,
+    gains_from_args,
+    print_robot,
+)
 from drake_tail.drake.diagrams import CONTROLLERS
 from drake_tail.drake.maneuver_result import SUMMARY_UNITS
 from drake_tail.io.scenarios import ManeuverScenario, load_scenario
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.params import TemplateParams
 
-__all__ = ["register", "resolve", "run"]
+__all__ = ["FAILED_CHECKS", "register", "resolve", "run"]
 
 _DESIGN_FIELDS = tuple(f.name for f in dataclasses.fields(TemplateParams))
 
@@ -62,10 +80,13 @@ def register(subparsers) -> None:
                        help="maneuver time T [s] (default 0.2)")
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial hinge angle [deg]; 0 straight back, +90 straight down "
-                            "(default 90)")
+                            "(default: the scenario's, the robot file's flight.q0_deg, else "
+                            "a tail +90 if the body rate is <= 0, -90 if > 0, a wheel 0; the "
+                            "middle of the hinge range if that is outside it)")
     group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
                        help="initial body pitch rate [rad/s], hinge at rest; sets h0 "
-                            "(default 0)")
+                            "(default: the scenario's, the robot file's flight.body_rate, "
+                            "else 0)")
     group.add_argument("--tail-sweep-deg", type=float, default=None, metavar="DEG",
                        help="hinge sweep for --controller tail-angle [deg] (default -180)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
@@ -73,6 +94,7 @@ def register(subparsers) -> None:
                             "unlimited (default unlimited)")
     group.add_argument("--scenario", default=None, metavar="FILE.yaml",
                        help="a ManeuverScenario YAML file (design, controller, dtheta_deg, ...)")
+    add_gain_flags(group)
     add_robot_flags(parser)
     add_output_flags(parser, json_help="print the summary as JSON",
                      plot_help="write the time histories (angles, torque, motor speed) to a "
@@ -143,24 +165,81 @@ _TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "pea
                "singular")
 
 
+def _scenario_keys(path) -> set:
+    """The top-level keys the ``--scenario`` file gives (empty without one)."""
+    if path is None:
+        return set()
+    with open(path, encoding="utf-8") as file:
+        data = yaml.safe_load(file)
+    return set(data) if isinstance(data, dict) else set()
+
+
+#: (scenario field, flag attribute, unit) of the maneuver's own inputs
+_MANEUVER_INPUTS = (("controller", "controller", ""), ("dtheta_deg", "dtheta_deg", "deg"),
+                    ("duration", "duration", "s"), ("tail_sweep_deg", "tail_sweep_deg", "deg"),
+                    ("torque_limit", "torque_limit", "N m"), ("settle_time", None, "s"))
+
+#: The checks whose failure makes the exit code 1 (summary keys).
+FAILED_CHECKS = ("hinge_range_exceeded", "hinge_stop_hit", "motor_envelope_exceeded",
+                 "saturated", "singular")
+
+
 def run(args) -> int:
     scenario = resolve(args)
     robot = robot_from_args(args)
+    given = _scenario_keys(args.scenario)
     motor = hinge = None
+    inputs = Inputs(args)
+    sources = {"body_rate": "flag" if args.body_rate is not None else
+               "scenario" if "body_rate" in given else "default",
+               "q0_deg": "flag" if args.q0_deg is not None else
+               "scenario" if "q0_deg" in given else "default"}
     if robot is not None:
         scenario = dataclasses.replace(scenario, design=robot.params())
         motor, hinge = robot.motor_model(), robot.hinge_range()
+        spec = robot.flight
+        if sources["body_rate"] == "default" and spec is not None and spec.body_rate is not None:
+            scenario = dataclasses.replace(scenario, body_rate=float(spec.body_rate))
+            sources["body_rate"] = "robot file"
+        if sources["q0_deg"] == "default" and spec is not None and spec.q0_deg is not None:
+            sources["q0_deg"] = "robot file"
+    if sources["q0_deg"] in ("default", "robot file"):
+        if robot is not None:
+            q0 = robot.default_q0(scenario.body_rate)
+        else:
+            q0 = default_q0(scenario.design.appendage, scenario.body_rate)
+        scenario = dataclasses.replace(scenario, q0_deg=degrees(q0))
+    gains = gains_from_args(args, robot, scenario.duration, inputs)
     plot, html, csv = output_paths(args)
     summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, motor=motor,
-                           hinge=hinge, scenario_file=args.scenario, robot_file=args.robot)
-    status = 1 if summary["hinge_range_exceeded"] or summary["hinge_stop_hit"] else 0
+                           hinge=hinge, scenario_file=args.scenario, robot_file=args.robot,
+                           gains=gains)
+    inputs.design(scenario.design, args, robot=robot, scenario=args.scenario is not None)
+    inputs.motor(motor, args, robot=robot)
+    inputs.hinge(hinge, args, robot=robot)
+    for name, flag, unit in _MANEUVER_INPUTS:
+        value = summary["inputs"][name]
+        source = ("flag" if flag is not None and getattr(args, flag) is not None else
+                  "scenario" if name in given else "default")
+        inputs.add(name, value, unit, source)
+    inputs.add("q0_deg", scenario.q0_deg, "deg", sources["q0_deg"])
+    inputs.add("body_rate", scenario.body_rate, "rad/s", sources["body_rate"])
+    if args.scenario is not None:
+        inputs.add("scenario", args.scenario, "", "flag")
+    if args.robot is not None:
+        inputs.add("robot", args.robot, "", "flag")
+    failed = [key for key in FAILED_CHECKS if summary.get(key)]
+    status = 1 if failed else 0
     if args.json:
-        print_json(summary)
+        print_json(finish("maneuver", summary, inputs, params=scenario.design))
         return status
-    p, inputs = scenario.design, summary["inputs"]
+    finish("maneuver", None, inputs, params=scenario.design)
+    print_robot(args)
+    p = scenario.design
+    size = f"l = {p.l:g} m" if p.appendage == "tail" else f"rho = {p.rho:g} m"
     title = (f"maneuver: {p.appendage} (m0 = {p.m0:g} kg, I0 = {p.I0:g} kg m^2, m1 = {p.m1:g} kg, "
-             f"I1 = {p.I1:g} kg m^2, r = {p.r:g} m, l = {p.l:g} m), {inputs['controller']}, "
-             f"dtheta = {inputs['dtheta_deg']:g} deg, q0 = {inputs['q0_deg']:g} deg")
+             f"I1 = {p.I1:g} kg m^2, r = {p.r:g} m, {size}), {scenario.controller}, "
+             f"dtheta = {scenario.dtheta_deg:g} deg, q0 = {scenario.q0_deg:g} deg")
     rows = []
     for key in _TABLE_KEYS:
         value = summary.get(key)
@@ -179,5 +258,10 @@ def run(args) -> int:
                         stop_hit=summary["hinge_stop_hit"])
     if summary["motor_envelope_exceeded"]:
         print("MOTOR ENVELOPE EXCEEDED: the torque asked for was clipped to the motor's line")
+    if summary["saturated"]:
+        print("TORQUE LIMIT HIT: the torque asked for was clamped to the torque limit")
+    if summary.get("singular"):
+        print("SINGULARITY: the controller met its singular configuration and clamped its "
+              "torque")
     print_written(summary["outputs"])
     return status

@@ -21,8 +21,17 @@ from drake_tail.cli.common import (
     robot_from_args,
     scheduler_errors,
 )
-from drake_tail.cli.flight import add_control_flags, control_fields
+from drake_tail.cli.flight import add_control_flags, control_fields, liftoff_error
+from drake_tail.cli.inputs import (
+    Inputs,
+    finish,
+    gains_from_args,
+    liftoff_from_robot,
+    print_robot,
+    record_liftoff,
+)
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import paper_preset
 
 __all__ = ["register", "run"]
@@ -48,7 +57,16 @@ touchdown); --engine drake flies each on the Drake Diagram. --verify K re-flies 
 largest differences. Chunks (or flights) are the tasks of the local pool or the Dask cluster
 (--scheduler). Writes OUT/flights.csv (every input and output, one row per flight),
 OUT/statistics.csv, OUT/verification.csv (with --verify), OUT/touchdown_error_histogram.png and
-OUT/success_rate.png. Control defaults to {DEFAULT_RATE:g} Hz sampled control."""
+OUT/success_rate.png. Control defaults to {DEFAULT_RATE:g} Hz sampled control.
+
+With --robot the lift-off comes from the file's flight: section (a missing body rate is 0; a
+missing q0 follows the one rule of `drake-tail flight`), the gains from --kp/--kv, --bandwidth or
+its controller: section. failed_flights counts the flights whose simulation stopped with an
+error (a flight that ran and missed a check is counted by its cause).
+
+Exit codes: 0 the study finished with a verdict for every flight, 1 some flights stopped with an
+error or --verify found a verdict that differs on the Drake Diagram, 2 bad input, 130/143
+interrupted."""
 
 
 def _noise_levels(text):
@@ -117,7 +135,7 @@ def _designs(args, appendages, fields) -> tuple:
             appendage)
         robot = robot_from_args(flags, hinge_flags_make_a_robot=False)
         if robot is None:
-            return appendages, {a: paper_preset(a) for a in appendages}, fields
+            return appendages, {a: paper_preset(a) for a in appendages}, fields, None
         robots[robot.appendage.type] = robot
         if args.robot is not None:
             break
@@ -127,7 +145,22 @@ def _designs(args, appendages, fields) -> tuple:
         hinge = first.hinge_range()
         fields.setdefault("q_min", hinge.q_min)
         fields.setdefault("q_max", hinge.q_max)
-    return tuple(robots), {a: r.params() for a, r in robots.items()}, fields
+    return (tuple(robots), {a: r.params() for a, r in robots.items()}, fields,
+            first if args.robot is not None else None)
+
+
+#: What the statistics' counts mean (the ``units`` of ``--json``).
+STATISTICS_UNITS = {
+    "samples": "flights", "successes": "flights", "success_rate": "1 (fraction of samples)",
+    "failed_flights": "flights whose simulation stopped with an error (no verdict; a flight "
+                      "that ran and missed a check is counted by its cause instead)",
+    "hinge_out_of_range": "flights", "motor_envelope_exceeded": "flights",
+    "pitch_out_of_tolerance": "flights", "rate_out_of_tolerance": "flights",
+    "tolerance": "rad", "rate_tolerance": "rad/s", "noise": "rad",
+    "pitch_error_mean": "rad", "pitch_error_std": "rad", "pitch_error_abs_max": "rad",
+    "pitch_error_abs_p95": "rad", "peak_torque_median": "N m", "wall_time": "s",
+    "max_pitch_difference": "rad", "max_hinge_difference": "rad",
+    "max_peak_torque_difference": "N m", "verdict_mismatches": "flights"}
 
 
 def run(args) -> int:
@@ -156,14 +189,20 @@ def run(args) -> int:
         raise CliError(f"--out {args.out}: exists and is not a folder")
     fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **liftoff_fields(args, {}))
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
-    appendages, designs, fields = _designs(args, appendages, fields)
+    appendages, designs, fields, robot = _designs(args, appendages, fields)
+    sources = liftoff_from_robot(args, robot, fields)
+    inputs = Inputs(args)
     if args.engine == "batch" and fields.get("hinge_enforce"):
         raise CliError("--enforce-hinge-range: enforced stops are a joint limit of the Drake "
                        "plant, which the batch engine has not; use --engine drake")
     with scheduler_errors(args.scheduler):
         # Check the shared scenario once here, so a bad flag is an error and not N failed rows.
-        for appendage in appendages:
-            FlightScenario(params=designs[appendage], **fields).resolved()
+        try:
+            resolved = [FlightScenario(params=designs[a], **fields).resolved()
+                        for a in appendages]
+        except DrakeTailError as err:
+            raise CliError(liftoff_error(err, sources, args.robot)) from None
+        fields["gains"] = gains_from_args(args, robot, resolved[0].maneuver_time, inputs)
         result = run_monte_carlo(
             args.out, samples=args.samples, seed=args.seed, appendages=appendages,
             designs=designs,
@@ -177,14 +216,43 @@ def run(args) -> int:
     if result.verification is not None:
         verification = {key: value for key, value in result.verification.items()
                         if key != "flights"}
+    if robot is not None:
+        inputs.design(designs[appendages[0]], args, robot=robot)
+    else:
+        inputs.add("designs", {a: designs[a].as_dict() for a in appendages}, "SI (kg, m, kg m^2)",
+                   "default")
+    inputs.motor(fields.get("motor"), args, robot=robot)
+    inputs.hinge(resolved[0].hinge, args, robot=robot, default=True)
+    warnings = record_liftoff(inputs, resolved[0], sources)
+    for name, value, unit, default in (
+            ("samples", args.samples, "flights", 20), ("seed", args.seed, "", 0),
+            ("noise_levels", list(args.noise_levels), "rad", [0.0, 0.005, 0.01, 0.02, 0.04]),
+            ("model_error", args.model_error, "1", 0.1), ("rate_error", args.rate_error, "1", 0.1),
+            ("rate_error_abs", args.rate_error_abs, "rad/s", 0.0),
+            ("distribution", args.distribution, "", "uniform"),
+            ("tolerance_deg", args.tolerance_deg, "deg", 1.0),
+            ("rate_tolerance", args.rate_tolerance, "rad/s", DEFAULT_RATE_TOLERANCE),
+            ("control_rate", resolved[0].control_rate, "Hz", DEFAULT_RATE),
+            ("delay", args.delay, "s", 0.0), ("engine", args.engine, "", "batch")):
+        inputs.add(name, value, unit, "default" if value == default else "flag")
+    if robot is not None and resolved[0].body_rate == 0.0 and args.rate_error > 0:
+        warnings.append("--rate-error is relative to the lift-off body rate, which is 0: it "
+                        "draws no error (use --rate-error-abs for an absolute one)")
+    errored = sum(group["failed_flights"] for group in result.statistics)
+    mismatches = 0 if verification is None else verification["verdict_mismatches"]
+    status = 1 if errored or mismatches else 0
     if args.json:
         out = {"engine": result.engine, "statistics": result.statistics,
                "wall_time": result.wall_time,
-               "files": {key: str(value) for key, value in result.files.items()}}
+               "files": {key: str(value) for key, value in result.files.items()},
+               "units": dict(STATISTICS_UNITS)}
         if verification is not None:
             out["verification"] = verification
-        print_json(out)
-        return 0
+        print_json(finish("montecarlo", out, inputs, params=list(designs.values()),
+                          warnings=warnings))
+        return status
+    finish("montecarlo", None, inputs, params=list(designs.values()), warnings=warnings)
+    print_robot(args)
     print(f"drake-tail montecarlo: {len(result.rows)} flights on the {result.engine} engine in "
           f"{result.wall_time:.1f} s; tables and plots in {args.out}")
     if verification is not None:
@@ -203,10 +271,14 @@ def run(args) -> int:
             ("motor_envelope_exceeded", group["motor_envelope_exceeded"], "flights"),
             ("pitch_out_of_tolerance", group["pitch_out_of_tolerance"], "flights"),
             ("rate_out_of_tolerance", group["rate_out_of_tolerance"], "flights"),
-            ("failed_flights", group["failed_flights"], "flights"),
+            ("failed_flights (simulation errors)", group["failed_flights"], "flights"),
             ("pitch_error_mean", group["pitch_error_mean"], "rad"),
             ("pitch_error_std", group["pitch_error_std"], "rad"),
             ("pitch_error_abs_p95", group["pitch_error_abs_p95"], "rad"),
             ("peak_torque_median", group["peak_torque_median"], "N m"),
         ], title=f"{group['appendage']}, noise {group['noise']:g} rad:")
-    return 0
+    if errored:
+        print(f"{errored} flight(s) stopped with an error (see the error column of flights.csv)")
+    if mismatches:
+        print(f"VERIFICATION: {mismatches} flight(s) got another verdict on the Drake Diagram")
+    return status

@@ -12,7 +12,6 @@ import numpy as np
 from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.plant import params_with_motor
 from drake_tail.model.actuator import Motor
-from drake_tail.model.cheetah import default_hinge_start
 from drake_tail.model.flight_phase import (
     DEFAULT_COM_HEIGHT,
     DEFAULT_FORWARD_SPEED,
@@ -22,6 +21,7 @@ from drake_tail.model.flight_phase import (
     flight_time,
     get_phase,
 )
+from drake_tail.model.hinge_start import default_q0, preferred_q0
 from drake_tail.model.params import TemplateParams, paper_tail
 from drake_tail.model.robot import HingeRange, Robot
 
@@ -51,7 +51,8 @@ class FlightScenario:
             (default z0).
         theta0: lift-off pitch [rad]. touchdown_pitch: desired pitch at touchdown [rad]
             (default theta0).
-        q0: lift-off hinge angle [rad] (default :func:`default_hinge_start`).
+        q0: lift-off hinge angle [rad] (default
+            :func:`~drake_tail.model.hinge_start.default_q0` in the hinge range).
         q_min, q_max: hinge range [rad] for ``hinge_in_range`` (default :data:`DEFAULT_TAIL_RANGE`
             for a tail, unbounded for a wheel); ``-inf``/``inf`` for none.
         control_rate: controller rate [Hz]; ``None`` for continuous-time control.
@@ -168,12 +169,14 @@ class FlightScenario:
             s.vz = phase.liftoff_vertical_speed()
         if s.touchdown_pitch is None:
             s.touchdown_pitch = s.theta0
-        if s.q0 is None:
-            s.q0 = default_hinge_start(s.params, s.body_rate)
         default_range = (DEFAULT_TAIL_RANGE if s.params.appendage == "tail"
                          else (-math.inf, math.inf))
         s.q_min = default_range[0] if s.q_min is None else float(s.q_min)
         s.q_max = default_range[1] if s.q_max is None else float(s.q_max)
+        if s.q0 is None:  # a NaN range is refused below, naming q_min
+            s.q0 = (preferred_q0(s.params.appendage, s.body_rate)
+                    if math.isnan(s.q_min) or math.isnan(s.q_max)
+                    else default_q0(s.params.appendage, s.body_rate, s.q_min, s.q_max))
         for name in ("body_rate", "vx", "vz", "com_height", "touchdown_height", "theta0",
                      "touchdown_pitch", "q0", "liftoff_rate_error", "liftoff_rate_offset"):
             value = getattr(s, name)

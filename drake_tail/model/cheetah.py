@@ -11,6 +11,8 @@ import io
 import math
 from importlib import resources
 
+from drake_tail.model.hinge_start import preferred_q0
+
 __all__ = ["PHASE_NAMES", "table1_rows", "flight_phases", "default_hinge_start"]
 
 PHASE_NAMES = ("extended", "gathered")
@@ -41,7 +43,7 @@ def flight_phases(rows=None) -> dict:
 def default_hinge_start(params, body_rate: float) -> float:
     """The default lift-off hinge angle [rad] for a flight phase: a tail starts at the end of its
     range it sweeps away from (a nose-down rate, h0 < 0, drives q down through the back, so start
-    straight down, +90 deg; h0 > 0: straight up, -90 deg); a wheel starts at 0."""
-    if params.appendage == "wheel":
-        return 0.0
-    return math.pi / 2 if body_rate <= 0 else -math.pi / 2
+    straight down, +90 deg; h0 > 0: straight up, -90 deg); a wheel starts at 0
+    (:func:`~drake_tail.model.hinge_start.preferred_q0`; with a hinge range,
+    :func:`~drake_tail.model.hinge_start.default_q0`)."""
+    return preferred_q0(params.appendage, body_rate)

@@ -7,6 +7,14 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     appendage: {type: tail, m1: 0.13, l: 0.5, I1: 0.0, r: 0.3}  # wheel: {type: wheel, m1, rho, r}
     hinge: {q_min_deg: -100.0, q_max_deg: 100.0, enforce: false}  # omit for a wheel (unlimited)
     motor: {stall_torque: 1.0, free_speed: 600.0, rotor_inertia: 1.0e-5, gear_ratio: 15.0}
+    flight: {flight_time: 0.25, body_rate: 0.0, pitch_error_deg: 15.0, q0_deg: -30.0}
+    budget: {m1_max: 1.0, l_max: 0.5}             # the appendage a design may have
+    controller: {bandwidth: 10.0}                 # or {kp: 2500.0, kv: 100.0}
+
+The optional ``flight``, ``budget`` and ``controller`` sections carry what a design needs beyond
+the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`); with a robot file
+nothing defaults to the paper's cheetah: a missing lift-off body rate is 0 and a missing q0
+follows :func:`~drake_tail.model.hinge_start.default_q0`.
 
 The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
 ``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
@@ -24,10 +32,12 @@ import numpy as np
 
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
+           "HingeSpec", "MotorSpec", "FlightSpec", "BudgetSpec", "ControllerSpec", "Robot",
+           "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
 
@@ -118,6 +128,50 @@ class MotorSpec:
 
 
 @dataclass
+class FlightSpec:
+    """The robot's flight (all optional; SI, ``_deg`` keys in degrees): ``flight_time`` [s] or
+    ``vz`` [m/s] (lift-off vertical CoM speed; give one), ``body_rate`` (lift-off pitch rate
+    [rad/s], default 0), ``pitch_error_deg`` (lift-off pitch error to correct), ``q0_deg``
+    (lift-off hinge angle, inside the hinge range; default
+    :func:`~drake_tail.model.hinge_start.default_q0`) and ``maneuver_time`` [s] (at most the
+    flight time)."""
+
+    flight_time: Optional[float] = None
+    vz: Optional[float] = None
+    body_rate: Optional[float] = None
+    pitch_error_deg: Optional[float] = None
+    q0_deg: Optional[float] = None
+    maneuver_time: Optional[float] = None
+
+
+@dataclass
+class BudgetSpec:
+    """The appendage a design of this robot may have (all optional, > 0): ``m1_max`` [kg],
+    ``l_max`` (a tail's CoM distance) [m], ``rho_max`` (a wheel's radius) [m], ``r_max`` (the
+    hinge offset) [m]. ``drake-tail sweep --robot`` samples within it."""
+
+    m1_max: Optional[float] = None
+    l_max: Optional[float] = None
+    rho_max: Optional[float] = None
+    r_max: Optional[float] = None
+
+
+@dataclass
+class ControllerSpec:
+    """The body-angle controller's gains: ``kp`` [1/s^2] and ``kv`` [1/s] (both, >= 0), or a
+    ``bandwidth`` wn T (> 0, dimensionless: kp = (bandwidth / T)^2, kv = 2 bandwidth / T for a
+    maneuver of T seconds); neither: the default bandwidth 10."""
+
+    kp: Optional[float] = None
+    kv: Optional[float] = None
+    bandwidth: Optional[float] = None
+
+
+def _optional(key, value, unit, **kwargs):
+    return None if value is None else _number(key, value, unit, **kwargs)
+
+
+@dataclass
 class Robot:
     """A whole robot: body, appendage, optional hinge stops and optional motor.
 
@@ -130,6 +184,9 @@ class Robot:
     appendage: AppendageSpec = field(default_factory=AppendageSpec)
     hinge: Optional[HingeSpec] = None
     motor: Optional[MotorSpec] = None
+    flight: Optional[FlightSpec] = None
+    budget: Optional[BudgetSpec] = None
+    controller: Optional[ControllerSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -163,7 +220,48 @@ class Robot:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
         self.motor_model()
+        self._validate_flight()
+        if self.budget is not None:
+            for name in ("m1_max", "l_max", "rho_max", "r_max"):
+                _optional(f"budget.{name}", getattr(self.budget, name),
+                          "kg" if name == "m1_max" else "m")
+        c = self.controller
+        if c is not None:
+            kp = _optional("controller.kp", c.kp, "1/s^2", zero_ok=True)
+            kv = _optional("controller.kv", c.kv, "1/s", zero_ok=True)
+            _optional("controller.bandwidth", c.bandwidth, "(dimensionless)")
+            if (kp is None) != (kv is None):
+                key = "controller.kv" if kv is None else "controller.kp"
+                raise RobotError(f"{key}: the gains need both kp and kv", field=key)
+            if kp is not None and c.bandwidth is not None:
+                raise RobotError("controller.bandwidth: give kp and kv or a bandwidth, not both",
+                                 field="controller.bandwidth")
         return self
+
+    def _validate_flight(self) -> None:
+        f = self.flight
+        if f is None:
+            return
+        t = _optional("flight.flight_time", f.flight_time, "s")
+        _optional("flight.vz", f.vz, "m/s")
+        if t is not None and f.vz is not None:
+            raise RobotError("flight.vz: give flight.flight_time or flight.vz, not both (each "
+                             "sets the other)", field="flight.vz")
+        rate = _optional("flight.body_rate", f.body_rate, "rad/s", negative_ok=True)
+        if rate is not None and abs(rate) > 100.0:
+            raise RobotError(f"flight.body_rate = {rate:g}: accepted range -100 .. 100 rad/s",
+                             field="flight.body_rate")
+        _optional("flight.pitch_error_deg", f.pitch_error_deg, "deg", negative_ok=True)
+        q0 = _optional("flight.q0_deg", f.q0_deg, "deg", negative_ok=True)
+        if q0 is not None and self.hinge is not None and not (
+                self.hinge.q_min_deg <= q0 <= self.hinge.q_max_deg):
+            raise RobotError(f"flight.q0_deg = {q0:g}: outside the hinge range "
+                             f"{self.hinge.q_min_deg:g} .. {self.hinge.q_max_deg:g} deg",
+                             field="flight.q0_deg")
+        T = _optional("flight.maneuver_time", f.maneuver_time, "s")
+        if T is not None and t is not None and T > t:
+            raise RobotError(f"flight.maneuver_time = {T:g}: accepted range 0 < maneuver_time "
+                             f"<= flight.flight_time = {t:g} s", field="flight.maneuver_time")
 
     # ------------------------------------------------------------------ model objects
     def params(self) -> TemplateParams:
@@ -188,6 +286,14 @@ class Robot:
         if self.motor is None:
             return None
         return Motor(**dataclasses.asdict(self.motor))
+
+    def default_q0(self, body_rate: float = 0.0) -> float:
+        """The lift-off hinge angle [rad] when none is given: the file's ``flight.q0_deg``, else
+        :func:`~drake_tail.model.hinge_start.default_q0` in the robot's hinge range."""
+        if self.flight is not None and self.flight.q0_deg is not None:
+            return math.radians(self.flight.q0_deg)
+        hinge = self.hinge_range()
+        return default_q0(self.appendage.type, body_rate, hinge.q_min, hinge.q_max)
 
     def hinge_range(self) -> HingeRange:
         """The hinge range in radians (unlimited when the file has no ``hinge`` entry)."""
@@ -218,6 +324,7 @@ class Robot:
                 raise RobotError(f"{key}: unknown robot key", field=key)
             grouped.setdefault(section, {})[name] = value
         values = {name: getattr(self, name) for name in sections}
+        values.update(flight=self.flight, budget=self.budget, controller=self.controller)
         for section, entries in grouped.items():
             current = values[section]
             if current is None:
