@@ -31,14 +31,25 @@ from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HingeRange
 
-__all__ = ["GearSelection", "inertia_match_ratio", "select_gear_ratio", "GEAR_UNITS"]
+__all__ = ["GearSelection", "inertia_match_ratio", "select_gear_ratio", "GEAR_UNITS",
+           "DEFAULT_MARGIN", "DISTINCT_RATIO"]
+
+#: Default time margin of the lowest sufficient ratio: its maneuver time is at most
+#: (1 - margin) x the required time (10 % of the requirement left for what the plan ignores).
+DEFAULT_MARGIN = 0.1
+#: Table rows closer than this relative gear-ratio difference are one row (the refinement's
+#: last steps); the search for the lowest sufficient ratio stops at this resolution.
+DISTINCT_RATIO = 0.01
+#: Halvings tried below the grid when its lowest ratio already meets a required time.
+_BELOW_GRID_STEPS = 10
 
 #: Units of :meth:`GearSelection.summary`'s fields and table columns.
 GEAR_UNITS = {"best_gear_ratio": "1", "best_time": "s", "inertia_match_ratio": "1",
               "load_inertia": "kg m^2", "gear_ratio": "1", "reflected_inertia": "kg m^2",
               "min_time": "s", "peak_torque": "N m", "peak_motor_torque": "N m",
               "peak_hinge_rate": "rad/s", "peak_rotor_speed": "rad/s", "dtheta": "rad",
-              "q0": "rad"}
+              "q0": "rad", "required_time": "s", "margin": "1 (fraction of required_time)",
+              "time_target": "s", "lowest_gear_ratio": "1", "lowest_time": "s"}
 
 
 def _load_inertia(params: TemplateParams, q0: float) -> float:
@@ -66,9 +77,15 @@ class GearSelection:
         table: one row per ratio tried (grid and refinement), sorted by ratio: ``gear_ratio``,
             ``reflected_inertia``, ``feasible``, ``min_time``, ``peak_torque`` (hinge),
             ``peak_motor_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
-            ``active_limits``, ``stage`` (``"grid"`` or ``"refine"``).
+            ``active_limits``, ``stage`` (``"grid"``, ``"refine"`` or ``"target"``: the
+            search for the lowest ratio that meets a required time); ratios closer than
+            :data:`DISTINCT_RATIO` are one row.
         best: the :class:`~drake_tail.drake.trajopt_result.OptimalManeuver` at the best ratio.
         motor: the motor at the best ratio.
+        requirement: with a ``required_time``: ``required_time`` [s], ``margin``,
+            ``time_target`` = (1 - margin) required_time [s], ``lowest_gear_ratio`` (the lowest
+            ratio found whose minimum time meets the target, to :data:`DISTINCT_RATIO`; NaN when
+            none does), ``lowest_time`` [s] and ``met`` (bool); else empty.
     """
 
     best_gear_ratio: float
@@ -79,13 +96,31 @@ class GearSelection:
     best: "OptimalManeuver | None" = None
     motor: "Motor | None" = None
     request: dict = field(default_factory=dict)
+    requirement: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        """JSON-ready: ``best_gear_ratio``, ``best_time`` [s], ``gear_table`` and ``units``."""
+        """JSON-ready: ``best_gear_ratio``, ``best_time`` [s], ``requirement``, ``gear_table``
+        and ``units``."""
         return {"best_gear_ratio": self.best_gear_ratio, "best_time": self.best_time,
                 "inertia_match_ratio": self.inertia_match_ratio,
                 "load_inertia": self.load_inertia, "request": dict(self.request),
+                "requirement": dict(self.requirement),
                 "gear_table": [dict(row) for row in self.table], "units": dict(GEAR_UNITS)}
+
+
+def _distinct(rows, keep) -> list:
+    """``rows`` without near-duplicates, sorted by ratio: no two kept ratios closer than
+    :data:`DISTINCT_RATIO` (relative); the ratios in ``keep`` are kept first, then the grid's,
+    then the others in order of ratio."""
+    order = sorted(rows, key=lambda r: (r["gear_ratio"] not in keep, r["stage"] != "grid",
+                                        r["gear_ratio"]))
+    kept = []
+    for row in order:
+        N = row["gear_ratio"]
+        if all(abs(N - k["gear_ratio"]) > DISTINCT_RATIO * min(N, k["gear_ratio"])
+               for k in kept):
+            kept.append(row)
+    return sorted(kept, key=lambda r: r["gear_ratio"])
 
 
 def _row(N, motor, opt, stage):
@@ -106,7 +141,8 @@ def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = m
                       hinge: "HingeRange | None" = None, gear_ratios=None,
                       refine: bool = True, xatol: float = 1e-4, num_knots: int = 21,
                       refine_knots: "int | None" = None,
-                      solver: "str | None" = None) -> GearSelection:
+                      solver: "str | None" = None, required_time: "float | None" = None,
+                      margin: float = DEFAULT_MARGIN) -> GearSelection:
     """The gear ratio that minimizes the maneuver time under ``motor``'s line.
 
     Args:
@@ -125,6 +161,12 @@ def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = m
             plan) is nearly the same at every ratio (the problems are time-scaled copies of one
             another for a pure inertia load), so the best ratio is resolved far more finely than
             the time itself.
+        required_time: a required maneuver time [s]: also find the lowest ratio whose minimum
+            time is at most ``(1 - margin) required_time`` (the first such grid ratio, then a
+            bisection in log N against the grid ratio below it, to :data:`DISTINCT_RATIO`; when
+            the grid's lowest ratio meets it, halvings of it until one fails, at most 10;
+            ``bracketed`` is False when none failed).
+        margin: the time margin, a fraction in [0, 1) of ``required_time``.
 
     Returns:
         :class:`GearSelection`.
@@ -157,8 +199,8 @@ def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = m
             cache[key] = (opt, _row(key, motor, opt, stage))
         return cache[key][0]
 
-    def time_of(N):
-        opt = solve(N, "refine")
+    def time_of(N, stage="refine"):
+        opt = solve(N, stage)
         return opt.duration if opt.feasible else math.inf
 
     times = []
@@ -172,6 +214,17 @@ def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = m
         if hi > lo:
             minimize_scalar(lambda x: time_of(math.exp(x)), bounds=(lo, hi), method="bounded",
                             options={"xatol": xatol})
+    requirement = {}
+    if required_time is not None:
+        if not (math.isfinite(required_time) and required_time > 0):
+            raise DrakeTailError(f"required_time = {required_time}: accepted range > 0 s",
+                                 field="duration")
+        if not (math.isfinite(margin) and 0 <= margin < 1):
+            raise DrakeTailError(f"margin = {margin}: accepted range 0 <= margin < 1",
+                                 field="gear_margin")
+        requirement = _lowest_ratio(gear_ratios, times, lambda N: time_of(N, "target"),
+                                    (1 - margin) * required_time)
+        requirement.update(required_time=float(required_time), margin=float(margin))
     rows = sorted((row for _, row in cache.values()), key=lambda r: r["gear_ratio"])
     feasible = [r for r in rows if r["feasible"]]
     request = {"dtheta": dtheta, "q0": q0, "theta0": theta0, "body_rate": body_rate,
@@ -180,10 +233,43 @@ def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = m
     load = _load_inertia(params, q0)
     if not feasible:
         return GearSelection(best_gear_ratio=math.nan, best_time=math.nan,
-                             inertia_match_ratio=n_star, load_inertia=load, table=rows,
-                             request=request)
+                             inertia_match_ratio=n_star, load_inertia=load,
+                             table=_distinct(rows, ()), request=request,
+                             requirement=requirement)
     best_row = min(feasible, key=lambda r: r["min_time"])
     N = best_row["gear_ratio"]
+    keep = {N, requirement.get("lowest_gear_ratio")}
     return GearSelection(best_gear_ratio=N, best_time=best_row["min_time"],
-                         inertia_match_ratio=n_star, load_inertia=load, table=rows,
-                         best=cache[N][0], motor=motor.replace(gear_ratio=N), request=request)
+                         inertia_match_ratio=n_star, load_inertia=load,
+                         table=_distinct(rows, keep), best=cache[N][0],
+                         motor=motor.replace(gear_ratio=N), request=request,
+                         requirement=requirement)
+
+
+def _lowest_ratio(ratios, times, time_of, target) -> dict:
+    """The lowest ratio whose time ``time_of(N)`` [s] is at most ``target``: the first grid
+    ratio (``ratios`` sorted, ``times`` theirs) that meets it, refined by bisection in log N
+    against the grid ratio below it."""
+    meets = [k for k, t in enumerate(times) if t <= target]
+    if not meets:
+        return {"time_target": target, "lowest_gear_ratio": math.nan, "lowest_time": math.nan,
+                "met": False}
+    k = meets[0]
+    hi, hi_time = float(ratios[k]), float(times[k])
+    lo = float(ratios[k - 1]) if k > 0 else None
+    for _ in range(_BELOW_GRID_STEPS if k == 0 else 0):  # the grid's lowest ratio meets it
+        t = time_of(hi / 2)
+        if t > target:
+            lo = hi / 2
+            break
+        hi, hi_time = hi / 2, t
+    if lo is not None:
+        while hi > lo * (1 + DISTINCT_RATIO):
+            mid = math.sqrt(lo * hi)
+            t = time_of(mid)
+            if t <= target:
+                hi, hi_time = mid, t
+            else:
+                lo = mid
+    return {"time_target": target, "lowest_gear_ratio": hi, "lowest_time": hi_time,
+            "met": True, "bracketed": lo is not None}

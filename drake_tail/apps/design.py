@@ -15,12 +15,13 @@ optimization on the design at its real hinge offset), its table and its figure.
 import math
 from pathlib import Path
 
-from drake_tail.analysis.gear_selection import GEAR_UNITS, select_gear_ratio
+from drake_tail.analysis.gear_selection import DEFAULT_MARGIN, GEAR_UNITS, select_gear_ratio
 from drake_tail.analysis.screening import screen_designs
 from drake_tail.analysis.sizing import size_appendage
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import DesignError, formula_requirements, tail_mass
+from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HingeRange
 from drake_tail.viz.gear_selection import plot_gear_selection
@@ -37,7 +38,8 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
                   mass_budget: "float | None" = None, max_length: "float | None" = None,
                   inputs: "dict | None" = None, motor: "Motor | None" = None,
                   hinge: "HingeRange | None" = None, select_gear: bool = False,
-                  gear_ratios=None, q0: "float | None" = None, gear_plot=None) -> dict:
+                  gear_ratios=None, q0: "float | None" = None, gear_plot=None,
+                  gear_margin: float = DEFAULT_MARGIN) -> dict:
     """The design formulas of paper IV for ``params`` and, with any limit, the sizing.
 
     Args:
@@ -59,10 +61,12 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
         select_gear: add the gear-ratio selection (needs ``motor``): ``best_gear_ratio``,
             ``best_time`` [s], ``gear_table`` and ``gear_selection`` (its request, N*, ...).
         gear_ratios: the ratios to try (default the selection's grid around N*).
-        q0: the initial hinge angle [rad] of the quintic check (default pi/2, the tail
-            straight down) and of the gear selection (default the middle of a limited hinge
-            range, else pi/2).
+        q0: the initial hinge angle [rad] of the quintic check and of the gear selection
+            (default :func:`~drake_tail.model.hinge_start.default_q0` at rest in the hinge
+            range: a tail pi/2 when the range holds it, else the range's middle).
         gear_plot: figure path of time (and rotor speed) against the gear ratio, or None.
+        gear_margin: the gear selection also finds the lowest ratio whose minimum time is at
+            most ``(1 - gear_margin) duration`` (``lowest_gear_ratio``, ``requirement``).
 
     Returns:
         ``appendage``; for a tail ``tail_mass`` [kg] (None when eq. 14 has no solution) and
@@ -108,8 +112,10 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
         "inputs": dict(inputs or {}),
     })
     result["assumptions"] = _assumptions(params, size_tail_mass, q_range)
-    result["quintic_check"] = _quintic_check(params, dtheta, duration,
-                                             math.pi / 2 if q0 is None else q0)
+    if q0 is None:
+        span = hinge or HingeRange()
+        q0 = default_q0(params.appendage, 0.0, span.q_min, span.q_max)
+    result["quintic_check"] = _quintic_check(params, dtheta, duration, q0)
     limits = {"torque_limit": torque_limit, "speed_limit": speed_limit,
               "mass_budget": mass_budget, "max_length": max_length}
     given = dict(limits)  # the sizing applies the motor itself (size_appendage(motor=...))
@@ -123,23 +129,23 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
         result["design_check"] = _design_check(result, params, q_range, limits, length)
     if select_gear:
         result.update(_gear_selection(params, motor, dtheta=dtheta, hinge=hinge,
-                                      gear_ratios=gear_ratios, q0=q0, gear_plot=gear_plot))
-        result["units"].update({key: GEAR_UNITS[key] for key in ("best_gear_ratio",
-                                                                 "best_time")})
+                                      gear_ratios=gear_ratios, q0=q0, gear_plot=gear_plot,
+                                      required_time=duration, margin=gear_margin))
+        result["units"].update({key: GEAR_UNITS[key] for key in (
+            "best_gear_ratio", "best_time", "lowest_gear_ratio", "lowest_time")})
     result["notes"] = notes
     return result
 
 
-def _gear_selection(params, motor, *, dtheta, hinge, gear_ratios, q0, gear_plot) -> dict:
+def _gear_selection(params, motor, *, dtheta, hinge, gear_ratios, q0, gear_plot,
+                    required_time=None, margin=DEFAULT_MARGIN) -> dict:
     if motor is None:
         raise DrakeTailError("select_gear: the gear selection needs a motor (its stall torque, "
                              "free speed and rotor inertia)", field="robot")
     hinge = hinge or HingeRange()
-    if q0 is None:
-        q0 = (0.5 * (hinge.q_min + hinge.q_max)
-              if math.isfinite(hinge.q_min) and math.isfinite(hinge.q_max) else math.pi / 2)
     selection = select_gear_ratio(params, motor, dtheta=dtheta, q0=q0, hinge=hinge,
-                                  gear_ratios=gear_ratios)
+                                  gear_ratios=gear_ratios, required_time=required_time,
+                                  margin=margin)
     outputs = {"gear_plot": None}
     if gear_plot is not None:
         try:
@@ -148,7 +154,10 @@ def _gear_selection(params, motor, *, dtheta, hinge, gear_ratios, q0, gear_plot)
             raise DrakeTailError(str(err), field="gear_plot") from None
         outputs["gear_plot"] = str(Path(gear_plot))
     summary = selection.summary()
+    requirement = summary["requirement"]
     return {"best_gear_ratio": summary["best_gear_ratio"], "best_time": summary["best_time"],
+            "lowest_gear_ratio": requirement.get("lowest_gear_ratio"),
+            "lowest_time": requirement.get("lowest_time"),
             "gear_table": summary["gear_table"],
             "gear_selection": {k: v for k, v in summary.items()
                                if k not in ("best_gear_ratio", "best_time", "gear_table")},

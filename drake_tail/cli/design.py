@@ -6,6 +6,7 @@ ratio that minimizes the maneuver time (``--select-gear``)
 import argparse
 import math
 
+from drake_tail.analysis.gear_selection import DEFAULT_MARGIN
 from drake_tail.apps.design import design_report
 from drake_tail.cli.common import (
     CliError,
@@ -20,8 +21,9 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
+from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
 
-__all__ = ["evaluate", "register", "run"]
+__all__ = ["evaluate", "failed_checks", "register", "run"]
 
 DESCRIPTION = """\
 Paper IV design formulas for a tail or a reaction wheel: the bang-bang torque of eq. (12)
@@ -40,8 +42,16 @@ With --robot FILE.yaml the design, the motor and the hinge range come from the r
 design and actuator flags override it); a motor sizes the request with its limits at the hinge
 (N x stall torque; its line at the required torque as the speed limit). --select-gear finds the
 gear ratio that minimizes the maneuver time under the motor's line with the reflected rotor
-inertia N^2 J_m (trajectory optimization at the design's hinge offset) and prints the time
-against the gear ratio (--gear-plot draws it)."""
+inertia N^2 J_m (trajectory optimization at the design's hinge offset), the lowest ratio whose
+minimum time meets --duration with --gear-margin to spare (default 10 %: at most 0.9 x the
+duration), and prints the time against the gear ratio (--gear-plot draws it). A robot file's
+budget: section gives the unset --mass-budget (m1_max) and --max-length (l_max or rho_max).
+Without --q0-deg the quintic check and the gear study start at the robot file's flight.q0_deg,
+else a tail at +90 deg (a wheel 0), the middle of the hinge range if that is outside it.
+
+Exit codes: 0 done and every check passed, 1 a check failed (no design meets the limits, the
+evaluated design violates them, or no gear ratio meets --duration with the margin), 2 bad input,
+130/143 interrupted."""
 
 
 def register(subparsers) -> None:
@@ -57,9 +67,9 @@ def register(subparsers) -> None:
     group.add_argument("--q-range-deg", type=float, default=None, metavar="DEG",
                        help="tail only: allowed hinge sweep magnitude [deg] (default 180)")
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
-                       help="initial hinge angle [deg] of the quintic check (default 90, tail "
-                            "straight down) and of the gear study (default the middle of the "
-                            "hinge range, else 90)")
+                       help="initial hinge angle [deg] of the quintic check and the gear study "
+                            "(default: the robot file's flight.q0_deg, else a tail 90, a wheel "
+                            "0; the middle of the hinge range if that is outside it)")
     group = parser.add_argument_group("constraints (sizing when any is given)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="motor torque limit [N m]")
@@ -79,6 +89,9 @@ def register(subparsers) -> None:
                             "sqrt(I_load / J_m), then refined)")
     group.add_argument("--gear-plot", default=None, metavar="FILE.png",
                        help="write the maneuver time against the gear ratio to a figure")
+    group.add_argument("--gear-margin", type=float, default=DEFAULT_MARGIN, metavar="FRACTION",
+                       help="the lowest sufficient ratio's time is at most (1 - FRACTION) x "
+                            f"--duration, 0 <= FRACTION < 1 (default {DEFAULT_MARGIN:g})")
     out = parser.add_argument_group("output")
     out.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.set_defaults(func=run)
@@ -109,12 +122,29 @@ def evaluate(args) -> dict:
     """The result of ``drake-tail design`` as a dict (what ``--json`` prints)."""
     robot = robot_from_args(args)
     motor = hinge = None
+    sources = {key: "flag" for key in ("q_range_deg", "mass_budget", "max_length", "q0_deg")
+               if getattr(args, key) is not None}
+    appendage_given = args.appendage is not None
     if robot is not None:
         motor, hinge = robot.motor_model(), robot.hinge_range()
         if args.appendage is None:
             args.appendage = robot.appendage.type
         if args.q_range_deg is None and robot.appendage.type == "tail" and hinge.limited:
             args.q_range_deg = math.degrees(hinge.q_max - hinge.q_min)
+            sources["q_range_deg"] = "robot file"
+        budget = robot.budget
+        if budget is not None:
+            size = budget.l_max if robot.appendage.type == "tail" else budget.rho_max
+            for key, value in (("mass_budget", budget.m1_max), ("max_length", size)):
+                if getattr(args, key) is None and value is not None:
+                    setattr(args, key, float(value))
+                    sources[key] = "robot file"
+        if args.q0_deg is None and robot.flight is not None and robot.flight.q0_deg is not None:
+            args.q0_deg = float(robot.flight.q0_deg)
+            sources["q0_deg"] = "robot file"
+    margin = finite("--gear-margin", args.gear_margin)
+    if not 0 <= margin < 1:
+        raise CliError(f"--gear-margin = {margin:g}: accepted range 0 <= FRACTION < 1")
     if args.select_gear and motor is None:
         raise CliError("--select-gear: needs a motor (a robot file with a motor entry, or "
                        "--motor-stall-torque and --motor-free-speed)")
@@ -151,12 +181,49 @@ def evaluate(args) -> dict:
         size_tail_mass=not m1_given, torque_limit=args.torque_limit,
         speed_limit=args.speed_limit, mass_budget=args.mass_budget, max_length=args.max_length,
         inputs={**inputs, "robot": args.robot}, motor=motor, hinge=hinge,
-        select_gear=args.select_gear, gear_ratios=gear_ratios, q0=q0, gear_plot=gear_plot)
+        select_gear=args.select_gear, gear_ratios=gear_ratios, q0=q0, gear_plot=gear_plot,
+        gear_margin=margin)
     if result.get("mass_source") == "given":
         result["mass_source"] = "--m1"
     result["sources"] = _sources(args, result, robot is not None)
     result["verdict"] = _verdict(result)
+    record = Inputs(args)
+    record.design(params, args, robot=robot)
+    if not appendage_given and robot is None:
+        record.add("appendage", params.appendage, "", "default")
+    record.motor(motor, args, robot=robot)
+    record.hinge(hinge, args, robot=robot)
+    record.add("dtheta_deg", dtheta_deg, "deg", "flag" if dtheta_deg != 10.0 else "default")
+    record.add("duration", duration, "s", "flag" if duration != 0.2 else "default")
+    if appendage == "tail":
+        record.add("q_range_deg", q_range_deg, "deg", sources.get("q_range_deg", "default"))
+    record.add("q0_deg", degrees(result["quintic_check"]["q0"]), "deg",
+               sources.get("q0_deg", "default"))
+    for key, unit in (("torque_limit", "N m"), ("speed_limit", "rad/s"),
+                      ("mass_budget", "kg"), ("max_length", "m")):
+        value = getattr(args, key)
+        if value is not None:
+            record.add(key, value, unit, sources.get(key, "flag"))
+    if args.select_gear:
+        record.add("gear_margin", margin, "1 (fraction of --duration)",
+                   "flag" if margin != DEFAULT_MARGIN else "default")
+    result["request"] = result.pop("inputs")
+    finish("design", result, record, params=params)
     return result
+
+
+def failed_checks(result) -> list:
+    """The checks of a design result that failed (the exit code is 1 when any did)."""
+    failed = []
+    if "sizing" in result and not result["sizing"]["feasible"]:
+        failed.append("no design meets the limits")
+    if "design_check" in result and not result["design_check"]["feasible"]:
+        failed.append("the evaluated design violates the limits")
+    requirement = result.get("gear_selection", {}).get("requirement") or {}
+    if requirement and not requirement.get("met"):
+        failed.append(f"no gear ratio meets the duration with the {requirement['margin']:g} "
+                      "margin")
+    return failed
 
 
 _UNIT = {"m0": "kg", "I0": "kg m^2", "m1": "kg", "I1": "kg m^2", "r": "m", "l": "m", "rho": "m"}
@@ -205,9 +272,11 @@ def _verdict(result) -> str:
 
 def run(args) -> int:
     result = evaluate(args)
+    status = 1 if failed_checks(result) else 0
     if args.json:
         print_json(result)
-        return 0
+        return status
+    print_robot(args)
     print(f"verdict: {result['verdict']}")
     sources = result["sources"]
     groups = {"given": [], "robot file": [], "paper defaults (not given)": [], "sized": [],
@@ -240,8 +309,8 @@ def run(args) -> int:
                      q["speed_ratio"], ""))
     print_table(rows, title=f"design: {result['appendage']}, m1 = {d['m1']:.4g} kg "
                             f"({sources['m1']}), {size}, "
-                            f"dtheta = {result['inputs']['dtheta_deg']:g} deg in "
-                            f"{result['inputs']['duration']:g} s")
+                            f"dtheta = {result['request']['dtheta_deg']:g} deg in "
+                            f"{result['request']['duration']:g} s")
     if "sizing" in result:
         s = result["sizing"]
         print(f"sizing: {'feasible' if s['feasible'] else 'INFEASIBLE'}")
@@ -259,6 +328,14 @@ def run(args) -> int:
         print(f"gear ratio: best N = {result['best_gear_ratio']:.4g} (maneuver time "
               f"{result['best_time']:.4g} s; inertia match N* = "
               f"{result['gear_selection']['inertia_match_ratio']:.4g})")
+        req = result["gear_selection"]["requirement"]
+        if req["met"]:
+            print(f"gear ratio: lowest N = {req['lowest_gear_ratio']:.4g} meets "
+                  f"{req['required_time']:g} s with a {100 * req['margin']:g} % margin "
+                  f"(maneuver time {req['lowest_time']:.4g} s <= {req['time_target']:.4g} s)")
+        else:
+            print(f"GEAR RATIO: no ratio tried meets {req['required_time']:g} s with a "
+                  f"{100 * req['margin']:g} % margin (time <= {req['time_target']:.4g} s)")
         rows = [(f"N = {row['gear_ratio']:.4g}",
                  "infeasible" if not row["feasible"] else row["min_time"],
                  "" if not row["feasible"] else "s") for row in result["gear_table"]]
@@ -269,4 +346,4 @@ def run(args) -> int:
         print(f"assumes: {line}")
     for line in result["notes"]:
         print(f"note: {line}")
-    return 0
+    return status

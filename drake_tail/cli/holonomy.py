@@ -14,8 +14,14 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
+from drake_tail.cli.inputs import Inputs, finish, print_robot
 
-__all__ = ["register", "run"]
+__all__ = ["UNITS", "register", "run"]
+
+#: Units of the report's numbers.
+UNITS = {"parameters": "SI (kg, m, kg m^2, kg m^2/s)", "condition_value": "kg m^2/s (a function "
+         "of q [rad])", "q_from": "rad", "q_to": "rad", "q_from_deg": "deg", "q_to_deg": "deg",
+         "body_rotation": "rad", "body_rotation_deg": "deg", "q_min": "rad", "q_max": "rad"}
 
 
 def register(subparsers) -> None:
@@ -28,7 +34,8 @@ def register(subparsers) -> None:
                     "give the body rotation of the hinge sweep from the closed form eq. (8) where "
                     "it exists. With --robot FILE.yaml the design and the hinge stops come from "
                     "the robot file; a sweep past a stop is reported (the robot cannot make "
-                    "it).")
+                    "it). Exit codes: 0 done, 1 the sweep leaves the robot's hinge range, 2 bad "
+                    "input, 130/143 interrupted.")
     add_param_flags(parser)
     add_robot_flags(parser)
     parser.add_argument("--h0", type=float, default=0.0,
@@ -59,9 +66,19 @@ def run(args) -> int:
         report["q_to_deg"] = float(args.q_to_deg)
         if report["body_rotation"] is not None:
             report["body_rotation_deg"] = math.degrees(report["body_rotation"])
+    inputs = Inputs(args)
+    inputs.design(params, args, robot=robot)
+    inputs.hinge(hinge, args, robot=robot)
+    inputs.add("h0", h0, "kg m^2/s", "flag" if h0 != 0.0 else "default")
+    if sweep:
+        inputs.add("q_from_deg", float(args.q_from_deg), "deg", "flag")
+        inputs.add("q_to_deg", float(args.q_to_deg), "deg", "flag")
+    status = 1 if report.get("hinge_range_exceeded") else 0
     if args.json:
-        print_json(report)
-        return 0
+        print_json(finish("holonomy", report, inputs, params=params, units=UNITS))
+        return status
+    finish("holonomy", None, inputs, params=params)
+    print_robot(args)
     p = report["parameters"]
     print(f"{p['appendage']}: m0 = {p['m0']:g} kg, I0 = {p['I0']:g} kg m^2, m1 = {p['m1']:g} kg, "
           f"I1 = {p['I1']:g} kg m^2, r = {p['r']:g} m, l = {p['l']:g} m, h0 = {p['h0']:g} kg m^2/s")
@@ -82,4 +99,4 @@ def run(args) -> int:
             print(f"HINGE RANGE EXCEEDED: the sweep leaves the hinge range "
                   f"{math.degrees(report['q_min']):.4g} .. {math.degrees(report['q_max']):.4g} "
                   "deg; the robot cannot make it")
-    return 0
+    return status
