@@ -11,8 +11,13 @@ robot's: the plan's model carries the reflected inertia N^2 J_m, its limits are 
 at its gear ratio (:meth:`~drake_tail.model.limits.ActuatorLimits.from_motor`, plus any
 ``--torque-limit``/``--speed-limit``) and the closed-loop check runs with the motor's envelope.
 
-Exit codes: 0 a feasible plan (and, unless ``--no-check``, the closed-loop check ran), 1 the
-request is infeasible (the reason is printed; ``--json`` still prints the document), 2 bad flags.
+Without ``--q0-deg`` the start is the robot file's ``flight.q0_deg``, else a tail at +90 deg if
+the body rate is <= 0 (-90 deg if > 0), a wheel at 0, the middle of the hinge range when that is
+outside it; without ``--body-rate`` the robot file's ``flight.body_rate``, else 0.
+
+Exit codes: 0 a feasible plan that (unless ``--no-check``) held every limit in closed loop, 1 the
+request is infeasible or the closed-loop run broke a limit (the reason is printed; ``--json``
+still prints the document), 2 bad input, 130/143 interrupted.
 """
 
 import math
@@ -32,6 +37,8 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
+from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
+from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.robot import HingeRange
 
@@ -46,7 +53,8 @@ def register(subparsers) -> None:
                     "hinge-speed limit, a DC-motor line |tau| <= stall (1 - |qdot|/free) and a "
                     "hinge range, by Drake's DirectCollocation (SNOPT, else IPOPT) on the reduced "
                     "model; then tracked in closed loop on the URDF plant with the torque limit "
-                    "active. Exit code 0: feasible, 1: infeasible (reason printed), 2: bad flags.")
+                    "active. Exit code 0: feasible and every limit held in closed loop, 1: "
+                    "infeasible or a limit broken in closed loop (reason printed), 2: bad input.")
     add_param_flags(parser)
     group = parser.add_argument_group("maneuver")
     group.add_argument("--objective", choices=("min-time", "min-energy"), default="min-time",
@@ -56,11 +64,14 @@ def register(subparsers) -> None:
                        help="body rotation [deg] (default 10)")
     group.add_argument("--duration", type=float, default=None, metavar="S",
                        help="maneuver time for min-energy [s] (default 0.2)")
-    group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial hinge angle [deg], 0 straight back, +90 straight down "
-                            "(default 90)")
-    group.add_argument("--body-rate", type=float, default=0.0, metavar="RAD_S",
-                       help="initial body pitch rate [rad/s], hinge at rest; sets h0 (default 0)")
+                            "(default: the robot file's flight.q0_deg, else a tail 90 if the "
+                            "body rate is <= 0, -90 if > 0, a wheel 0; the middle of the hinge "
+                            "range if that is outside it)")
+    group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
+                       help="initial body pitch rate [rad/s], hinge at rest; sets h0 (default: "
+                            "the robot file's flight.body_rate, else 0)")
     limits = parser.add_argument_group("actuator limits (unlimited when omitted)")
     limits.add_argument("--torque-limit", type=float, default=None, metavar="NM",
                         help="|tau| <= NM [N m]; also the URDF effort limit of the closed-loop run")
@@ -138,8 +149,20 @@ def resolve(args) -> dict:
         hinge = HingeRange(-math.inf if limits.q_min is None else limits.q_min,
                            math.inf if limits.q_max is None else limits.q_max, hinge.enforce)
     dtheta_deg = finite("--dtheta-deg", args.dtheta_deg)
-    q0_deg = finite("--q0-deg", args.q0_deg)
-    body_rate = finite("--body-rate", args.body_rate)
+    spec = None if robot is None else robot.flight
+    inputs = Inputs(args)
+    body_rate = inputs.pick("body_rate", "rad/s", flag=finite("--body-rate", args.body_rate),
+                            robot=None if spec is None else spec.body_rate, default=0.0)
+    if args.q0_deg is not None:
+        q0 = math.radians(finite("--q0-deg", args.q0_deg))
+        source = "flag"
+    elif robot is not None and spec is not None and spec.q0_deg is not None:
+        q0, source = math.radians(spec.q0_deg), "robot file"
+    else:
+        q0, source = default_q0(params.appendage, body_rate,
+                                -math.inf if limits.q_min is None else limits.q_min,
+                                math.inf if limits.q_max is None else limits.q_max), "default"
+    inputs.add("q0_deg", degrees(q0), "deg", source)
     duration = check_duration("--duration", args.duration)
     if args.objective == "min-time":
         if limits.torque_bound is None:
@@ -157,23 +180,44 @@ def resolve(args) -> dict:
         raise CliError("--html replays the closed-loop run: drop --no-check")
     if dtheta_deg == 0.0 and body_rate == 0.0:
         raise CliError("--dtheta-deg = 0 from rest: nothing to optimize")
+    inputs.design(params, args, robot=robot)
+    inputs.motor(motor, args, robot=robot)
+    inputs.hinge(hinge, args, robot=robot)
+    inputs.add("objective", args.objective, "",
+               "flag" if args.objective != "min-time" else "default")
+    inputs.add("dtheta_deg", dtheta_deg, "deg", "flag" if dtheta_deg != 10.0 else "default")
+    inputs.add("duration", duration, "s", "flag" if args.duration is not None else "default")
+    for key, unit in (("torque_limit", "N m"), ("speed_limit", "rad/s"),
+                      ("stall_torque", "N m"), ("free_speed", "rad/s")):
+        if getattr(args, key) is not None:
+            inputs.add(key, getattr(args, key), unit, "flag")
+    inputs.add("knots", args.knots, "", "flag" if args.knots != 41 else "default")
+    inputs.add("refine_knots", args.refine_knots, "",
+               "flag" if args.refine_knots != 61 else "default")
     return dict(params=params, objective=args.objective, dtheta=math.radians(dtheta_deg),
-                duration=duration, q0=math.radians(q0_deg), body_rate=body_rate, limits=limits,
+                duration=duration, q0=q0, body_rate=body_rate, limits=limits,
                 num_knots=args.knots, refine_knots=args.refine_knots or None, solver=args.solver,
-                motor=motor, hinge=hinge)
+                motor=motor, hinge=hinge, inputs=inputs)
 
 
 def run(args) -> int:
     kwargs = resolve(args)
+    inputs = kwargs.pop("inputs")
     plot, html, csv = output_paths(args)
     summary = run_optimize(**kwargs, check=not args.no_check, plot=plot, html=html, csv=csv)
-    if args.json:
-        print_json(summary)
-        return 0 if summary["feasible"] else 1
+    sim = summary["simulation"]
+    status = 0 if summary["feasible"] and (sim is None or sim["limits_held"]) else 1
     p = kwargs["params"]
+    if args.json:
+        print_json(finish("optimize", summary, inputs, params=p))
+        return status
+    finish("optimize", None, inputs, params=p)
+    print_robot(args)
+    size = f"l = {p.l:g} m" if p.appendage == "tail" else f"rho = {p.rho:g} m"
     title = (f"optimize: {p.appendage} (m1 = {p.m1:g} kg, I1 = {p.I1:g} kg m^2, r = {p.r:g} m, "
-             f"l = {p.l:g} m), {summary['objective']}, dtheta = {args.dtheta_deg:g} deg, "
-             f"q0 = {args.q0_deg:g} deg, body rate = {args.body_rate:g} rad/s")
+             f"{size}), {summary['objective']}, dtheta = {args.dtheta_deg:g} deg, "
+             f"q0 = {inputs.value('q0_deg'):g} deg, body rate = "
+             f"{inputs.value('body_rate'):g} rad/s")
     if not summary["feasible"]:
         print(title)
         print(f"  {summary['reason']}")
@@ -193,7 +237,6 @@ def run(args) -> int:
         if summary.get(key) is not None:
             rows.append((key, summary[key], unit))
     rows.append(("solve_time", summary["solve_time"], "s"))
-    sim = summary["simulation"]
     if sim is not None:
         rows += [("closed loop: limits held", "yes" if sim["limits_held"] else "no", ""),
                  ("closed loop: final body-angle error", sim["final_body_angle_error"], "rad"),
@@ -201,5 +244,7 @@ def run(args) -> int:
     print_table(rows, title=title)
     for warning in summary["warnings"]:
         print(f"  warning: {warning}")
+    if sim is not None and not sim["limits_held"]:
+        print("CLOSED LOOP: the tracked plan broke a limit (see closed loop: limits held)")
     print_written(summary["outputs"])
-    return 0
+    return status

@@ -20,6 +20,11 @@ I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file'
 for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
 override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
 (``hinge_range_exceeded``), not enforced (``--enforce-hinge-range`` is refused).
+
+Exit codes: 0 the run finished and passed its checks; 1 it finished but a check failed (``cone``:
+a request clipped by the torque limit or the motor's envelope, or the hinge range left;
+``maneuver`` and ``reorient``: not ``feasible``, i.e. the attitude missed, a request clipped, the
+hinge range left, or the tail2 plan infeasible); 2 bad input; 130/143 interrupted.
 """
 
 import argparse
@@ -40,8 +45,10 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
+from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
 from drake_tail.drake.spatial_result import SUMMARY_UNITS
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.params import ParameterError
 from drake_tail.model.robot import HingeRange
 from drake_tail.model.spatial_params import (
@@ -157,9 +164,10 @@ def register(subparsers) -> None:
                        help="body pitch change [deg], nose-up > 0 (default 10)")
     group.add_argument("--duration", type=float, default=0.2, metavar="T",
                        help="maneuver time [s], 0.001 .. 100 (default 0.2)")
-    group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial tail pitch angle [deg], -180..180; 0 straight back, 90 "
-                            "straight down (default 90)")
+                            "straight down (default: a tail robot file's flight.q0_deg, else "
+                            "90; the middle of its hinge range if 90 is outside it)")
     _add_output(maneuver)
     maneuver.set_defaults(func=run_maneuver)
 
@@ -284,16 +292,49 @@ def _fields(summary, keys):
     return {k: summary[k] for k in keys if k in summary}
 
 
-def _print(args, title, fields, params, outputs, extra=None):
+_SPATIAL_UNITS = {"m0": "kg", "Ix": "kg m^2", "Iy": "kg m^2", "Iz": "kg m^2", "m1": "kg",
+                  "I1": "kg m^2", "l": "m", "r": "m", "Iw": "kg m^2", "mw": "kg"}
+
+
+def _inputs(args, params, robot, motor, entries=()) -> Inputs:
+    """The run's inputs: the design (a flag, the robot file's mapping or the default), the
+    motor, the torque limit and ``entries`` ``(name, value, unit, default)`` of the command
+    (``"flag"`` when the value differs from ``default``)."""
+    inputs = Inputs(args)
+    default = {"maneuver": "tail2", "reorient": "wheels3"}.get(args.spatial_command)
+    inputs.add("appendage", params.appendage, "", "flag" if getattr(args, "appendage", None)
+               not in (None, default) else "default")
+    from_file = set() if robot is None else {"m0", "Ix", "Iy", "Iz"}
+    if robot is not None and params.appendage == "tail2" and robot.appendage.type == "tail":
+        from_file |= {"m1", "I1", "l", "r"}
+    names = ("m0", "Ix", "Iy", "Iz") + (("m1", "I1", "l", "r") if params.appendage == "tail2"
+                                        else ("Iw", "mw"))
+    for name in names:
+        source = ("flag" if getattr(args, name, None) is not None else
+                  "robot file" if name in from_file else "default")
+        inputs.add(name, float(getattr(params, name)), _SPATIAL_UNITS[name], source)
+    inputs.motor(motor, args, robot=robot)
+    inputs.add("torque_limit", getattr(args, "torque_limit", None), "N m",
+               "flag" if getattr(args, "torque_limit", None) is not None else "default")
+    for name, value, unit, default in entries:
+        inputs.add(name, value, unit, "flag" if value != default else "default")
+    return inputs
+
+
+def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, failed=False):
     extra = {"robot": args.robot, **(extra or {})}
+    status = 1 if failed else 0
+    command = f"spatial {args.spatial_command}"
     if args.json:
         out = dict(fields)
         out["parameters"] = params.as_dict()
         out.update(extra)
         out["outputs"] = outputs
         out["units"] = {k: v for k, v in _UNITS.items() if k in out}
-        print_json(out)
-        return 0
+        print_json(finish(command, out, inputs or Inputs(args)))
+        return status
+    finish(command, None, inputs or Inputs(args))
+    print_robot(args)
     rows = []
     for key, value in fields.items():
         if isinstance(value, list):
@@ -315,9 +356,13 @@ def _print(args, title, fields, params, outputs, extra=None):
         print(f"HINGE RANGE EXCEEDED: the tail's pitch joint went "
               f"{math.degrees(fields['hinge_angle_min']):.4g} .. "
               f"{math.degrees(fields['hinge_angle_max']):.4g} deg")
+    if failed:
+        print("CHECK FAILED: " + (f"not feasible ({extra['plan']['message']})"
+                                  if "plan" in extra and not extra["plan"]["feasible"]
+                                  else "see feasible, clipped and hinge_range_exceeded above"))
     if outputs["html"] is not None:
         print(f"wrote {outputs['html']}")
-    return 0
+    return status
 
 
 def _simulation_error(err):
@@ -355,17 +400,31 @@ def run_cone(args) -> int:
                          "cone_angle", "cycles", "period", "simulated_time", "wall_time"))
     title = (f"spatial cone: a = {args.cone_deg:g} deg, {args.cycles:g} loop(s) of "
              f"{args.period:g} s, zero momentum")
-    return _print(args, title, fields, params, s["outputs"])
+    inputs = _inputs(args, params, robot, motor, (
+        ("cone_deg", args.cone_deg, "deg", 30.0), ("cycles", args.cycles, "", 1.0),
+        ("period", args.period, "s", 1.0)))
+    failed = bool(s.get("clipped") or s.get("hinge_range_exceeded"))
+    if failed:
+        fields.setdefault("clipped", s.get("clipped"))
+    return _print(args, title, fields, params, s["outputs"], inputs=inputs, failed=failed)
 
 
 def run_maneuver(args) -> int:
     if not math.isfinite(args.pitch_deg) or abs(args.pitch_deg) >= 90:
         raise CliError(f"--pitch-deg = {args.pitch_deg:g}: accepted range -90 < D < 90 deg")
     check_duration("--duration", args.duration)
-    if not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180:
+    if args.q0_deg is not None and (not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180):
         raise CliError(f"--q0-deg = {args.q0_deg:g}: accepted range -180..180 deg")
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
+    q0_source = "flag"
+    if args.q0_deg is None:
+        hinge = _hinge(robot, "tail2") or HingeRange()
+        tail_file = robot is not None and robot.appendage.type == "tail"
+        spec = robot.flight if tail_file else None
+        q0_source = "robot file" if spec is not None and spec.q0_deg is not None else "default"
+        args.q0_deg = degrees(robot.default_q0(0.0) if tail_file else
+                              default_q0("tail", 0.0, hinge.q_min, hinge.q_max))
     html = _html_path(args)
     try:
         s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
@@ -381,7 +440,11 @@ def run_maneuver(args) -> int:
                          "duration", "q0", "simulated_time", "wall_time"))
     title = (f"spatial maneuver: tail2, pitch {args.pitch_deg:g} deg in {args.duration:g} s, "
              f"q0 = {args.q0_deg:g} deg")
-    return _print(args, title, fields, params, s["outputs"])
+    inputs = _inputs(args, params, robot, motor, (
+        ("pitch_deg", args.pitch_deg, "deg", 10.0), ("duration", args.duration, "s", 0.2)))
+    inputs.add("q0_deg", args.q0_deg, "deg", q0_source)
+    return _print(args, title, fields, params, s["outputs"], inputs=inputs,
+                  failed=not s["feasible"])
 
 
 def run_reorient(args) -> int:
@@ -416,4 +479,9 @@ def run_reorient(args) -> int:
              f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s")
     if args.appendage == "tail2" and not extra["plan"]["feasible"]:
         title += f" ({extra['plan']['message']})"
-    return _print(args, title, fields, params, s["outputs"], extra)
+    inputs = _inputs(args, params, robot, motor, (
+        ("rpy_deg", list(args.rpy_deg), "deg (roll, pitch, yaw)", [20.0, 0.0, 0.0]),))
+    inputs.add("duration", duration, "s", "flag" if args.duration is not None else "default")
+    failed = not s["feasible"] or ("plan" in extra and not extra["plan"]["feasible"])
+    return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
+                  failed=failed)

@@ -8,6 +8,7 @@ import os
 
 import numpy as np
 
+from drake_tail.analysis.sweeps import SWEEP_RANGES
 from drake_tail.apps.sweep import design_sweep
 from drake_tail.cli.common import (
     CliError,
@@ -19,10 +20,12 @@ from drake_tail.cli.common import (
     processes_from_args,
     scheduler_errors,
 )
+from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.hinge_start import default_q0
 
-__all__ = ["MAX_DESIGNS", "register", "run"]
+__all__ = ["MAX_DESIGNS", "register", "robot_ranges", "run"]
 
 MAX_DESIGNS = 100_000  # designs per appendage
 
@@ -43,7 +46,14 @@ With --robot FILE.yaml the body (m0, I0) is the robot's, its motor gives the lim
 (torque limit N x stall torque, speed limit free speed / N: the box of the motor's line, so a
 design inside it may still need more than the line allows at its peak speed; check it with
 `drake-tail maneuver --robot`) and its hinge range the tails' largest sweep; the explicit flags
-override the file."""
+override the file. The random designs of a robot are scaled to its body and kept in its
+budget: m1 in [0.0025, 0.1] x m0, sizes and hinge offsets scaled by k0 / 0.224 m (k0 =
+sqrt(I0 / m0), the paper's body has 0.224 m), each capped by the file's budget: m1_max, l_max,
+rho_max and r_max. q0 (not given) is the robot file's flight.q0_deg, else 90 deg, the middle of
+the hinge range if 90 deg is outside it.
+
+Exit codes: 0 the sweep finished (its feasible and infeasible designs are its result), 2 bad
+input, 130/143 interrupted."""
 
 
 def _values(text):
@@ -97,8 +107,10 @@ def register(subparsers) -> None:
                        help="a robot file: its body, motor limits and hinge range")
     group.add_argument("--dtheta-deg", type=float, default=10.0, metavar="DEG",
                        help="body rotation [deg] (10)")
-    group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
-                       help="initial hinge angle [deg]; 0 straight back, +90 straight down (90)")
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
+                       help="initial hinge angle [deg]; 0 straight back, +90 straight down "
+                            "(default: the robot file's flight.q0_deg, else 90; the middle of "
+                            "the hinge range if that is outside it)")
     group = parser.add_argument_group("limits (feasible region)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="motor torque limit [N m] (default: the robot's motor, else none)")
@@ -115,6 +127,35 @@ def register(subparsers) -> None:
                             "body-angle maneuvers, all at once on the batch engine")
     add_execution_flags(parser, default_out="sweep", json_help="print the summary as JSON")
     parser.set_defaults(func=run)
+
+
+#: The paper body's pitch radius of gyration sqrt(2 / 40) [m], the scale of SWEEP_RANGES.
+_PAPER_K0 = math.sqrt(2.0 / 40.0)
+#: A robot's random appendage masses as fractions of its body mass (the paper's 0.1 .. 4 kg on
+#: 40 kg).
+_MASS_FRACTIONS = (0.0025, 0.1)
+
+
+def robot_ranges(robot) -> dict:
+    """The random-design ranges of a robot (``run_sweep``'s ``ranges``): the paper's ranges
+    scaled to its body (masses by m0 / 40 kg as :data:`_MASS_FRACTIONS`, lengths by
+    k0 / 0.224 m), each upper end capped by the file's ``budget`` (a lower end above the cap
+    becomes a tenth of it)."""
+    m0, k0 = robot.body.m0, math.sqrt(robot.body.I0 / robot.body.m0)
+    scale = k0 / _PAPER_K0
+    ranges = {"m1": (_MASS_FRACTIONS[0] * m0, _MASS_FRACTIONS[1] * m0)}
+    for key in ("tail_length", "wheel_radius", "r"):
+        low, high = SWEEP_RANGES[key]
+        ranges[key] = (low * scale, high * scale)
+    budget = robot.budget
+    if budget is not None:
+        for key, cap in (("m1", budget.m1_max), ("tail_length", budget.l_max),
+                         ("wheel_radius", budget.rho_max), ("r", budget.r_max)):
+            if cap is not None:
+                low, high = ranges[key]
+                high = min(high, float(cap))
+                ranges[key] = (min(low, high / 10) if key != "r" else min(low, high), high)
+    return ranges
 
 
 def _apply_robot(args) -> None:
@@ -138,6 +179,14 @@ def _apply_robot(args) -> None:
         hinge = robot.hinge_range()
         if math.isfinite(hinge.q_min) and math.isfinite(hinge.q_max):
             args.q_range_deg = math.degrees(hinge.q_max - hinge.q_min)
+    args.q0_source = "flag" if args.q0_deg is not None else "default"
+    if args.q0_deg is None:
+        if robot is not None and robot.flight is not None and robot.flight.q0_deg is not None:
+            args.q0_source = "robot file"
+        args.q0_deg = (degrees(robot.default_q0(0.0)) if robot is not None
+                       else degrees(default_q0("tail")))
+    args.ranges = None if robot is None else robot_ranges(robot)
+    args.robot_record = robot
 
 
 def _options(args) -> dict:
@@ -191,7 +240,8 @@ def _options(args) -> dict:
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
     return dict(samples=args.samples, grid=grid or None, seed=args.seed, appendages=appendages,
                 m0=args.m0, I0=args.I0, dtheta=math.radians(args.dtheta_deg),
-                q0=math.radians(args.q0_deg), torque_limit=args.torque_limit,
+                q0=math.radians(args.q0_deg), ranges=args.ranges,
+                torque_limit=args.torque_limit,
                 speed_limit=args.speed_limit,
                 q_range=None if args.q_range_deg is None else math.radians(args.q_range_deg),
                 verify=args.verify, engine=args.engine, scheduler=args.scheduler,
@@ -199,15 +249,62 @@ def _options(args) -> dict:
                 progress=not args.no_progress, out=args.out)
 
 
+def _inputs(args, options) -> Inputs:
+    robot = args.robot_record
+    inputs = Inputs(args)
+    body = "robot file" if robot is not None else "default"
+    for key, unit, default in (("m0", "kg", 40.0), ("I0", "kg m^2", 2.0)):
+        value = getattr(args, key)
+        source = body if robot is not None and value == getattr(robot.body, key) else (
+            "default" if robot is None and value == default else "flag")
+        inputs.add(key, value, unit, source)
+    inputs.add("appendages", list(options["appendages"]), "",
+               "flag" if args.appendage != "both" else "default")
+    if options["samples"] is not None or not options["grid"]:
+        inputs.add("samples", options["samples"], "designs per appendage",
+                   "flag" if options["samples"] is not None else "default")
+    for key, _, _ in _GRID_FLAGS:
+        if key in (options["grid"] or {}):
+            inputs.add(f"grid_{key}", options["grid"][key], "s" if key == "duration" else
+                       ("kg" if key == "m1" else "m"), "flag")
+    ranges = {**SWEEP_RANGES, **(options["ranges"] or {})}
+    for key, unit in (("m1", "kg"), ("tail_length", "m"), ("wheel_radius", "m"), ("r", "m"),
+                      ("duration", "s")):
+        source = "robot file" if options["ranges"] is not None and key in options[
+            "ranges"] else "default"
+        inputs.add(f"range_{key}", [float(v) for v in ranges[key]], unit, source)
+    inputs.add("seed", args.seed, "", "flag" if args.seed != 0 else "default")
+    inputs.add("dtheta_deg", args.dtheta_deg, "deg",
+               "flag" if args.dtheta_deg != 10.0 else "default")
+    inputs.add("q0_deg", args.q0_deg, "deg", args.q0_source)
+    for key, unit in (("torque_limit", "N m"), ("speed_limit", "rad/s")):
+        value = getattr(args, key)
+        source = ("flag" if getattr(args, f"{key}_given") else
+                  "robot file" if robot is not None and robot.motor is not None else "default")
+        inputs.add(key, value, unit, source)
+    if args.q_range_deg is not None:
+        inputs.add("q_range_deg", args.q_range_deg, "deg",
+                   "flag" if args.q_range_given else "robot file")
+    inputs.add("verify", args.verify, "designs", "flag" if args.verify else "default")
+    return inputs
+
+
 def run(args) -> int:
+    args.torque_limit_given = args.torque_limit is not None
+    args.speed_limit_given = args.speed_limit is not None
+    args.q_range_given = args.q_range_deg is not None
     options = _options(args)
+    inputs = _inputs(args, options)
     with scheduler_errors(args.scheduler):
         result = design_sweep(**options)
     summary = result.summary()
     if args.json:
-        print_json({**summary, "units": {"timing": "s", "designs_per_second": "1/s",
-                                         "worst_relative_difference": "1 (relative)"}})
+        print_json(finish("sweep", {**summary, "units": {
+            "timing": "s", "designs_per_second": "1/s",
+            "worst_relative_difference": "1 (relative)"}}, inputs))
         return 0
+    finish("sweep", None, inputs)
+    print_robot(args)
     t = summary["timing"]
     print(f"drake-tail sweep: {summary['designs']} designs screened in {t['screening']:.2f} s, "
           f"{summary['verified']} verified in closed loop in {t['verification']:.1f} s; tables "
