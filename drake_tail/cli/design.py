@@ -49,9 +49,9 @@ budget: section gives the unset --mass-budget (m1_max) and --max-length (l_max o
 Without --q0-deg the quintic check and the gear study start at the robot file's flight.q0_deg,
 else a tail at +90 deg (a wheel 0), the middle of the hinge range if that is outside it.
 
-Exit codes: 0 done and every check passed, 1 a check failed (no design meets the limits, the
-evaluated design violates them, or no gear ratio meets --duration with the margin), 2 bad input,
-130/143 interrupted."""
+Exit codes: 0 done and every check passed, 1 a check failed (the evaluated design violates the
+limits; without --m1 or --robot, no design meets them; or no gear ratio meets --duration with
+the margin), 2 bad input, 130/143 interrupted."""
 
 
 def register(subparsers) -> None:
@@ -189,8 +189,8 @@ def evaluate(args) -> dict:
     result["verdict"] = _verdict(result)
     record = Inputs(args)
     record.design(params, args, robot=robot)
-    if not appendage_given and robot is None:
-        record.add("appendage", params.appendage, "", "default")
+    if not appendage_given:
+        record.add("appendage", params.appendage, "", "robot file" if robot else "default")
     record.motor(motor, args, robot=robot)
     record.hinge(hinge, args, robot=robot)
     record.add("dtheta_deg", dtheta_deg, "deg", "flag" if dtheta_deg != 10.0 else "default")
@@ -215,7 +215,8 @@ def evaluate(args) -> dict:
 def failed_checks(result) -> list:
     """The checks of a design result that failed (the exit code is 1 when any did)."""
     failed = []
-    if "sizing" in result and not result["sizing"]["feasible"]:
+    evaluated = result["request"].get("m1_given")  # a given design is judged by its own check
+    if "sizing" in result and not result["sizing"]["feasible"] and not evaluated:
         failed.append("no design meets the limits")
     if "design_check" in result and not result["design_check"]["feasible"]:
         failed.append("the evaluated design violates the limits")
@@ -276,8 +277,8 @@ def run(args) -> int:
     if args.json:
         print_json(result)
         return status
-    print_robot(args)
     print(f"verdict: {result['verdict']}")
+    print_robot(args)
     sources = result["sources"]
     groups = {"given": [], "robot file": [], "paper defaults (not given)": [], "sized": [],
               "derived": []}

@@ -27,9 +27,14 @@ def run(capsys, *argv):
 
 
 def design_json(capsys, *argv):
+    """The JSON result; the exit code is 1 exactly when a check failed (infeasible limits)."""
     code, out, err = run(capsys, "design", "--json", *argv)
-    assert code == 0, err
-    return json.loads(out)
+    data = json.loads(out)
+    failed = (("design_check" in data and not data["design_check"]["feasible"])
+              or ("sizing" in data and not data["sizing"]["feasible"]
+                  and not data["request"]["m1_given"]))
+    assert code == (1 if failed else 0), err
+    return data
 
 
 # ----------------------------------------------------------------------------- design
@@ -156,7 +161,7 @@ def test_design_quintic_check_starts_at_q0(capsys):
 
 def test_design_human_output(capsys):
     code, out, err = run(capsys, "design", "--torque-limit", "5")
-    assert code == 0, err
+    assert code == 1, err
     assert "tail_mass (eq. 14)" in out and "INFEASIBLE" in out and "torque limit" in out
 
 

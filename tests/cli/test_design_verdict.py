@@ -7,13 +7,14 @@ from drake_tail.cli import main
 from drake_tail.io.robot_file import shipped_robot_path
 
 
-def _run(capsys, *argv):
-    assert main(["design", *argv]) == 0
+def _run(capsys, *argv, code=0):
+    assert main(["design", *argv]) == code
     return capsys.readouterr().out.splitlines()
 
 
 def test_infeasible_wheel_says_so_first_and_names_the_defaults(capsys):
-    lines = _run(capsys, "--appendage", "wheel", "--torque-limit", "20", "--speed-limit", "30")
+    lines = _run(capsys, "--appendage", "wheel", "--torque-limit", "20", "--speed-limit", "30",
+                 code=1)
     assert lines[0].startswith("verdict: INFEASIBLE: no wheel meets the limits: torque limit")
     assert lines[1] == ("paper defaults (not given): m0 = 40 kg, I0 = 2 kg m^2, m1 = 2 kg, "
                         "r = 0.4 m, rho = 0.25 m")
@@ -34,7 +35,7 @@ def test_given_and_sized_numbers(capsys):
 
 def test_json_carries_the_sources_and_the_verdict(capsys):
     assert main(["design", "--appendage", "wheel", "--mass-budget", "0.5", "--speed-limit",
-                 "20", "--json"]) == 0
+                 "20", "--json"]) == 1  # infeasible
     result = json.loads(capsys.readouterr().out)
     assert result["sources"] == {"m0": "paper default", "I0": "paper default",
                                  "m1": "paper default", "I1": "m1 rho^2",
@@ -50,5 +51,6 @@ def test_infeasible_sizing_says_when_the_evaluated_design_meets_the_limits(capsy
     lines = _run(capsys, "--robot", robot, "--dtheta-deg", "-15", "--duration", "0.25")
     assert lines[0].startswith("verdict: INFEASIBLE: no tail meets the limits: speed limit")
     assert lines[0].endswith("the evaluated design (its own eq. 12-15 sweep) meets them")
-    lines = _run(capsys, "--appendage", "wheel", "--torque-limit", "20", "--speed-limit", "30")
+    lines = _run(capsys, "--appendage", "wheel", "--torque-limit", "20", "--speed-limit", "30",
+                 code=1)
     assert "the evaluated design" not in lines[0]

@@ -37,11 +37,12 @@ def test_cli_flight_flags_plot_and_html(tmp_path, capsys):
     except MeshcatUnavailable as err:
         pytest.skip(f"Meshcat cannot start here: {err}")
     png, html = tmp_path / "flight.png", tmp_path / "flight.html"
-    assert main(["flight", "--json", "--phase", "gathered", "--appendage", "wheel",
+    code = main(["flight", "--json", "--phase", "gathered", "--appendage", "wheel",
                  "--control-rate", "500", "--noise", "0.002", "--seed", "3", "--delay", "0.004",
                  "--model-error", "0.1", "--torque-limit", "150", "--plot", str(png),
-                 "--html", str(html)]) == 0
+                 "--html", str(html)])
     data = json.loads(capsys.readouterr().out)
+    assert code == (0 if data["success"] else 1)  # a failed flight exits 1
     assert data["appendage"] == "wheel" and data["control_rate"] == 500.0
     assert data["delay"] == 0.004 and data["torque_limit"] == 150.0
     assert data["peak_torque"] <= 150.0 * (1 + 1e-12)

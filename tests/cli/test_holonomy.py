@@ -13,8 +13,8 @@ from drake_tail.model.closed_forms import body_angle_zero_momentum
 from drake_tail.model.params import TemplateParams, paper_tail, paper_wheel
 
 
-def run_json(capsys, *argv):
-    assert main(["holonomy", *argv, "--json"]) == 0
+def run_json(capsys, *argv, code=0):
+    assert main(["holonomy", *argv, "--json"]) == code
     return json.loads(capsys.readouterr().out)
 
 
@@ -97,9 +97,9 @@ def test_robot_file_gives_the_design_and_its_hinge_stops(capsys, tmp_path):
     assert data["body_rotation"] == pytest.approx(
         body_angle_zero_momentum(params, 0.0, q0=math.pi / 2), rel=1e-14)
     assert data["q_min"] == pytest.approx(-math.radians(100)) and not data["hinge_range_exceeded"]
-    data = run_json(capsys, "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "720")
+    data = run_json(capsys, "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "720", code=1)
     assert data["hinge_range_exceeded"] is True
-    assert main(["holonomy", "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "720"]) == 0
+    assert main(["holonomy", "--robot", geared, "--q-from-deg", "90", "--q-to-deg", "720"]) == 1
     assert "HINGE RANGE EXCEEDED" in capsys.readouterr().out
     data = run_json(capsys, "--robot", geared, "--r", "0.2", "--q-from-deg", "0",
                     "--q-to-deg", "10")

@@ -28,10 +28,15 @@ def run(capsys, *argv):
     return code, out, err
 
 
-def run_json(capsys, *argv):
-    code, out, err = run(capsys, "--json", *argv)
-    assert code == 0, err
+def run_json(capsys, *argv, code=0):
+    got, out, err = run(capsys, "--json", *argv)
+    assert got == code, err
     return json.loads(out)
+
+
+def given(data, name):
+    """The resolved value of input ``name`` (the ``inputs`` block: value, unit, source)."""
+    return data["inputs"][name]["value"]
 
 
 # ----------------------------------------------------------------------------- output
@@ -40,10 +45,11 @@ def test_json_fields_consistent_with_simulate(capsys):
     for key in SUMMARY_FIELDS:
         assert key in data, key
     assert data["parameters"] == paper_tail(0.4).as_dict()
-    inputs = data["inputs"]
-    assert inputs["controller"] == "body-angle" and inputs["dtheta_deg"] == 10.0
-    assert inputs["duration"] == 0.2 and inputs["q0_deg"] == 90.0 and inputs["body_rate"] == 0.0
-    assert inputs["torque_limit"] is None and inputs["scenario"] is None
+    assert given(data, "controller") == "body-angle" and given(data, "dtheta_deg") == 10.0
+    assert given(data, "duration") == 0.2 and given(data, "q0_deg") == 90.0
+    assert given(data, "body_rate") == 0.0 and given(data, "torque_limit") is None
+    assert "scenario" not in data["inputs"]
+    assert {entry["source"] for entry in data["inputs"].values()} == {"default"}
     # The paper's maneuver: 10 deg body rotation at rest, tracked to integration accuracy.
     assert data["body_rotation"] == pytest.approx(math.radians(10.0), abs=1e-8)
     assert abs(data["final_body_angle_error"]) < 1e-8
@@ -66,14 +72,15 @@ def test_human_table(capsys):
 def test_flags_reach_the_simulation(capsys):
     data = run_json(capsys, "--appendage", "wheel", "--controller", "tail-angle",
                     "--tail-sweep-deg", "-90", "--duration", "0.1", "--q0-deg", "30",
-                    "--torque-limit", "5", "--body-rate", "0.5")
+                    "--torque-limit", "5", "--body-rate", "0.5", code=1)  # clipped
     assert data["parameters"] == paper_wheel(0.4).as_dict()
     assert data["controller"] == "tail-angle" and data["duration"] == 0.1
     assert data["torque_limit"] == 5.0 and data["saturated"] is True
     assert data["peak_torque"] <= 5.0 * (1 + 1e-9)
     assert data["initial_momentum"] == pytest.approx(
         float(paper_wheel(0.4).M11(math.radians(30.0))) * 0.5)
-    assert data["inputs"]["tail_sweep_deg"] == -90.0 and data["inputs"]["q0_deg"] == 30.0
+    assert given(data, "tail_sweep_deg") == -90.0 and given(data, "q0_deg") == 30.0
+    assert data["inputs"]["q0_deg"]["source"] == "flag"
 
 
 # ----------------------------------------------------------------------------- scenarios
@@ -86,9 +93,11 @@ def test_scenario_with_flag_overrides(capsys, tmp_path):
                         "q0_deg: 80.0\n")
     data = run_json(capsys, "--scenario", str(scenario), "--dtheta-deg", "8", "--m1", "0.6")
     assert data["parameters"] == paper_tail(0.3).replace(m1=0.6, l=0.45).as_dict()
-    assert data["inputs"]["dtheta_deg"] == 8.0  # flag wins
-    assert data["inputs"]["duration"] == 0.15 and data["inputs"]["q0_deg"] == 80.0  # scenario
-    assert data["inputs"]["scenario"] == str(scenario)
+    assert given(data, "dtheta_deg") == 8.0  # flag wins
+    assert given(data, "duration") == 0.15 and given(data, "q0_deg") == 80.0  # scenario
+    assert data["inputs"]["q0_deg"]["source"] == "scenario"
+    assert data["inputs"]["m1"]["source"] == "flag" and data["inputs"]["l"]["source"] == "scenario"
+    assert given(data, "scenario") == str(scenario)
     assert data["body_rotation"] == pytest.approx(math.radians(8.0), abs=1e-8)
     assert data["duration"] == 0.15
 
@@ -96,7 +105,7 @@ def test_scenario_with_flag_overrides(capsys, tmp_path):
 def test_scenario_torque_limit_and_override(capsys, tmp_path):
     scenario = tmp_path / "limited.yaml"
     scenario.write_text("torque_limit: 20.0\nsettle_time: 0.01\n")
-    data = run_json(capsys, "--scenario", str(scenario))
+    data = run_json(capsys, "--scenario", str(scenario), code=1)  # clipped
     assert data["torque_limit"] == 20.0 and data["saturated"] is True
     assert data["simulated_time"] == pytest.approx(0.21)
     data = run_json(capsys, "--scenario", str(scenario), "--torque-limit", "none")

@@ -118,7 +118,7 @@ def test_flight_with_the_robot(capsys, heavy_tail, tmp_path):
     # half of it needs 4 times the torque: more than the motor gives, so the flight fails on it
     data = run_json(capsys, "flight", "--robot", heavy_tail, "--flight-time", "0.25",
                     "--body-rate", "0", "--pitch-error-deg", "15", "--q0-deg", "-30",
-                    "--maneuver-time", "0.125")
+                    "--maneuver-time", "0.125", expect=1)
     assert not data["success"] and "motor" in data["failure_causes"]
 
 

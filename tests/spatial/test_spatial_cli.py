@@ -11,8 +11,8 @@ import pytest
 from drake_tail.cli import main
 
 
-def run_json(capsys, *argv):
-    assert main(["spatial", *argv, "--json"]) == 0
+def run_json(capsys, *argv, code=0):
+    assert main(["spatial", *argv, "--json"]) == code
     data = json.loads(capsys.readouterr().out)
     assert isinstance(data["units"], dict)
     for key in data["units"]:
@@ -131,12 +131,12 @@ def test_flags_override_the_robot_file(capsys):
 def test_clipped_maneuver_says_so(capsys):
     """A 20 deg pitch with geared_tail.yaml asks 27 N m of a 15 N m motor line: the summary and
     the table say it was clipped and the maneuver is not feasible."""
-    data = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "20")
+    data = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "20", code=1)
     assert data["motor_envelope_exceeded"] is True and data["clipped"] is True
     assert data["feasible"] is False and data["saturated"] is False
     assert data["peak_commanded_torques"][1] > data["peak_torques"][1]
     assert main(["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "20",
-                 "--torque-limit", "12"]) == 0
+                 "--torque-limit", "12"]) == 1
     out = capsys.readouterr().out
     assert "MOTOR ENVELOPE EXCEEDED" in out and "TORQUE LIMIT HIT" in out
 
@@ -148,10 +148,10 @@ def test_robot_hinge_range_is_checked_on_the_tail_pitch_joint(capsys):
     assert inside["hinge_range_exceeded"] is False
     assert inside["q_max"] == pytest.approx(math.radians(100), rel=1e-12)
     assert math.radians(-100) <= inside["hinge_angle_min"] <= inside["hinge_angle_max"]
-    past = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "30")
+    past = run_json(capsys, "maneuver", "--robot", GEARED, "--pitch-deg", "30", code=1)
     assert past["hinge_range_exceeded"] is True and past["feasible"] is False
     assert past["hinge_angle_min"] < math.radians(-100)
-    assert main(["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "30"]) == 0
+    assert main(["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "30"]) == 1
     assert "HINGE RANGE EXCEEDED" in capsys.readouterr().out
     wheels = run_json(capsys, "reorient", "--appendage", "wheels3", "--robot", GEARED)
     assert "hinge_range_exceeded" not in wheels
