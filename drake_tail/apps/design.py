@@ -62,8 +62,9 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
             ``best_time`` [s], ``gear_table`` and ``gear_selection`` (its request, N*, ...).
         gear_ratios: the ratios to try (default the selection's grid around N*).
         q0: the initial hinge angle [rad] of the quintic check and of the gear selection
-            (default :func:`~drake_tail.model.hinge_start.default_q0` at rest in the hinge
-            range: a tail pi/2 when the range holds it, else the range's middle).
+            (default :func:`~drake_tail.model.hinge_start.default_q0` for ``dtheta`` in the
+            hinge range: a tail +-pi/2 by the sign of dtheta when the range holds it, else the
+            range's middle).
         gear_plot: figure path of time (and rotor speed) against the gear ratio, or None.
         gear_margin: the gear selection also finds the lowest ratio whose minimum time is at
             most ``(1 - gear_margin) duration`` (``lowest_gear_ratio``, ``requirement``).
@@ -114,7 +115,7 @@ def design_report(params: TemplateParams, *, dtheta: float, duration: float,
     result["assumptions"] = _assumptions(params, size_tail_mass, q_range)
     if q0 is None:
         span = hinge or HingeRange()
-        q0 = default_q0(params.appendage, 0.0, span.q_min, span.q_max)
+        q0 = default_q0(params.appendage, dtheta, span.q_min, span.q_max)
     result["quintic_check"] = _quintic_check(params, dtheta, duration, q0)
     limits = {"torque_limit": torque_limit, "speed_limit": speed_limit,
               "mass_budget": mass_budget, "max_length": max_length}

@@ -22,6 +22,7 @@ from drake_tail.io.files import json_default
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
+from drake_tail.model.hinge_start import Q0_RULE
 from drake_tail.model.params import TemplateParams, paper_preset
 from drake_tail.model.robot import Robot
 
@@ -235,9 +236,7 @@ def add_liftoff_flags(group) -> None:
     ``--q0-deg --flight-time --vz --body-rate --pitch-error-deg --maneuver-time``."""
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="lift-off hinge angle [deg] (default: the robot file's "
-                            "flight.q0_deg, else a tail +90 if the body rate is <= 0, -90 if "
-                            "> 0, a wheel 0; the middle of the hinge range if that is outside "
-                            "it)")
+                            f"flight.q0_deg, else {Q0_RULE})"),
     group.add_argument("--flight-time", type=float, default=None, metavar="S",
                        help="flight time [s], 0.001 .. 100: sets the lift-off vz (default: the "
                             "phase's)")

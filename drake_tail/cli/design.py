@@ -22,6 +22,7 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
+from drake_tail.model.hinge_start import Q0_RULE
 
 __all__ = ["evaluate", "failed_checks", "register", "run"]
 
@@ -47,7 +48,8 @@ minimum time meets --duration with --gear-margin to spare (default 10 %: at most
 duration), and prints the time against the gear ratio (--gear-plot draws it). A robot file's
 budget: section gives the unset --mass-budget (m1_max) and --max-length (l_max or rho_max).
 Without --q0-deg the quintic check and the gear study start at the robot file's flight.q0_deg,
-else a tail at +90 deg (a wheel 0), the middle of the hinge range if that is outside it.
+else a tail at +90 deg for a nose-up --dtheta-deg, -90 deg for a nose-down one (a wheel 0), the
+middle of the hinge range if that is outside it.
 
 Exit codes: 0 done and every check passed, 1 a check failed (the evaluated design violates the
 limits; without --m1 or --robot, no design meets them; or no gear ratio meets --duration with
@@ -68,8 +70,7 @@ def register(subparsers) -> None:
                        help="tail only: allowed hinge sweep magnitude [deg] (default 180)")
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial hinge angle [deg] of the quintic check and the gear study "
-                            "(default: the robot file's flight.q0_deg, else a tail 90, a wheel "
-                            "0; the middle of the hinge range if that is outside it)")
+                            f"(default: the robot file's flight.q0_deg, else {Q0_RULE})")
     group = parser.add_argument_group("constraints (sizing when any is given)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="motor torque limit [N m]")

@@ -58,8 +58,9 @@ when the pitch error and the body rate at touchdown are within --tolerance-deg a
 hinge stayed in its range; the output names each failure cause. With --robot nothing comes from
 the cheetah but the flight time when the file has none (a warning says so): the lift-off body
 rate is the file's flight.body_rate or 0, and q0 the file's flight.q0_deg or the one rule (a
-tail +90 deg if the body rate is <= 0, else -90 deg; a wheel 0; the middle of the hinge range
-when that is outside it). The gains: --kp/--kv or --bandwidth, else the file's controller:.
+tail +90 deg if the hinge must turn the body nose-up, i.e. touchdown pitch - lift-off pitch -
+body rate x flight time >= 0, else -90 deg; a wheel 0; the middle of the hinge range when that
+is outside it). The gains: --kp/--kv or --bandwidth, else the file's controller:.
 
 Exit codes: 0 the flight succeeded, 1 it finished but failed (a cause in failure_causes: touchdown
 pitch or rate out of tolerance, the motor's envelope clipped a request, the hinge left its range
@@ -237,5 +238,5 @@ def liftoff_error(err: DrakeTailError, sources: dict, robot_file) -> str:
     if source == "robot file":
         return f"--robot {robot_file}: flight.{key}: {err}"
     if source is None and err.field == "q0":
-        return (f"q0 (not given: {Q0_RULE}) = {err}; give --q0-deg inside the hinge range")
+        return f"q0 (not given: {Q0_RULE}) = {err}; give --q0-deg inside the hinge range"
     return error_message(err)

@@ -19,7 +19,6 @@ from pathlib import Path
 
 from drake_tail.cli.common import CliError, finite
 from drake_tail.drake.controllers import Gains, gains_for_duration
-from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.plausibility import plausibility_warnings
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",
@@ -206,10 +205,10 @@ _LIFTOFF = (("flight_time", "time_of_flight", "s", False), ("vz", "vz", "m/s", F
 def liftoff_from_robot(args, robot, fields: dict) -> dict:
     """Fill the lift-off ``fields`` (FlightScenario fields, after
     :func:`~drake_tail.cli.common.liftoff_fields` put the flags' in) from the robot file's
-    ``flight:`` section; with a robot file a missing body rate is 0 and a missing q0 is
-    :func:`~drake_tail.model.hinge_start.default_q0` in the hinge range of ``fields``
-    (``q_min``/``q_max``). Returns ``{key: source}`` for the keys of :data:`_LIFTOFF` set by a
-    flag or the file (the rest are defaults)."""
+    ``flight:`` section; with a robot file a missing body rate is 0 (a missing q0 is left to
+    ``FlightScenario.resolved``: :func:`~drake_tail.model.hinge_start.default_q0`). Returns
+    ``{key: source}`` for the keys of :data:`_LIFTOFF` set by a flag or the file (the rest are
+    defaults)."""
     sources = {key: "flag" for key, *_ in _LIFTOFF if getattr(args, key, None) is not None}
     if robot is None or getattr(args, "robot", None) is None:  # no robot file: the paper's
         return sources
@@ -226,13 +225,7 @@ def liftoff_from_robot(args, robot, fields: dict) -> dict:
         if key == "pitch_error_deg":
             fields.setdefault("touchdown_pitch", 0.0)
     fields.setdefault("body_rate", 0.0)
-    if "q0" not in fields:
-        hinge = robot.hinge_range()
-        q_min, q_max = fields.get("q_min"), fields.get("q_max")
-        fields["q0"] = default_q0(robot.appendage.type, fields["body_rate"],
-                                  hinge.q_min if q_min is None else q_min,
-                                  hinge.q_max if q_max is None else q_max)
-    return sources
+    return sources  # a missing q0: FlightScenario.resolved applies the one rule
 
 
 def record_liftoff(inputs: Inputs, scenario, sources: dict) -> list:

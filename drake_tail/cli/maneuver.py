@@ -53,7 +53,7 @@ from drake_tail.drake.diagrams import CONTROLLERS
 from drake_tail.drake.maneuver_result import SUMMARY_UNITS
 from drake_tail.io.scenarios import ManeuverScenario, load_scenario
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.hinge_start import default_q0
+from drake_tail.model.hinge_start import Q0_RULE, default_q0, rotation_to_produce
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["FAILED_CHECKS", "register", "resolve", "run"]
@@ -81,8 +81,7 @@ def register(subparsers) -> None:
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial hinge angle [deg]; 0 straight back, +90 straight down "
                             "(default: the scenario's, the robot file's flight.q0_deg, else "
-                            "a tail +90 if the body rate is <= 0, -90 if > 0, a wheel 0; the "
-                            "middle of the hinge range if that is outside it)")
+                            f"{Q0_RULE})")
     group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
                        help="initial body pitch rate [rad/s], hinge at rest; sets h0 "
                             "(default: the scenario's, the robot file's flight.body_rate, "
@@ -204,10 +203,12 @@ def run(args) -> int:
         if sources["q0_deg"] == "default" and spec is not None and spec.q0_deg is not None:
             sources["q0_deg"] = "robot file"
     if sources["q0_deg"] in ("default", "robot file"):
+        rotation = rotation_to_produce(math.radians(scenario.dtheta_deg), scenario.body_rate,
+                                       scenario.duration)
         if robot is not None:
-            q0 = robot.default_q0(scenario.body_rate)
+            q0 = robot.default_q0(rotation)
         else:
-            q0 = default_q0(scenario.design.appendage, scenario.body_rate)
+            q0 = default_q0(scenario.design.appendage, rotation)
         scenario = dataclasses.replace(scenario, q0_deg=degrees(q0))
     gains = gains_from_args(args, robot, scenario.duration, inputs)
     plot, html, csv = output_paths(args)

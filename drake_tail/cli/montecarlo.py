@@ -235,7 +235,8 @@ def run(args) -> int:
             ("control_rate", resolved[0].control_rate, "Hz", DEFAULT_RATE),
             ("delay", args.delay, "s", 0.0), ("engine", args.engine, "", "batch")):
         inputs.add(name, value, unit, "default" if value == default else "flag")
-    if robot is not None and resolved[0].body_rate == 0.0 and args.rate_error > 0:
+    if (robot is not None and resolved[0].body_rate == 0.0 and args.rate_error > 0
+            and args.rate_error_abs == 0):
         warnings.append("--rate-error is relative to the lift-off body rate, which is 0: it "
                         "draws no error (use --rate-error-abs for an absolute one)")
     errored = sum(group["failed_flights"] for group in result.statistics)

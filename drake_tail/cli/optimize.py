@@ -11,9 +11,9 @@ robot's: the plan's model carries the reflected inertia N^2 J_m, its limits are 
 at its gear ratio (:meth:`~drake_tail.model.limits.ActuatorLimits.from_motor`, plus any
 ``--torque-limit``/``--speed-limit``) and the closed-loop check runs with the motor's envelope.
 
-Without ``--q0-deg`` the start is the robot file's ``flight.q0_deg``, else a tail at +90 deg if
-the body rate is <= 0 (-90 deg if > 0), a wheel at 0, the middle of the hinge range when that is
-outside it; without ``--body-rate`` the robot file's ``flight.body_rate``, else 0.
+Without ``--q0-deg`` the start is the robot file's ``flight.q0_deg``, else the one rule of
+:func:`~drake_tail.model.hinge_start.default_q0` (:data:`~drake_tail.model.hinge_start.Q0_RULE`);
+without ``--body-rate`` the robot file's ``flight.body_rate``, else 0.
 
 Exit codes: 0 a feasible plan that (unless ``--no-check``) held every limit in closed loop, 1 the
 request is infeasible or the closed-loop run broke a limit (the reason is printed; ``--json``
@@ -38,7 +38,7 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
-from drake_tail.model.hinge_start import default_q0
+from drake_tail.model.hinge_start import Q0_RULE, default_q0, rotation_to_produce
 from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.robot import HingeRange
 
@@ -66,9 +66,7 @@ def register(subparsers) -> None:
                        help="maneuver time for min-energy [s] (default 0.2)")
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial hinge angle [deg], 0 straight back, +90 straight down "
-                            "(default: the robot file's flight.q0_deg, else a tail 90 if the "
-                            "body rate is <= 0, -90 if > 0, a wheel 0; the middle of the hinge "
-                            "range if that is outside it)")
+                            f"(default: the robot file's flight.q0_deg, else {Q0_RULE})")
     group.add_argument("--body-rate", type=float, default=None, metavar="RAD_S",
                        help="initial body pitch rate [rad/s], hinge at rest; sets h0 (default: "
                             "the robot file's flight.body_rate, else 0)")
@@ -159,7 +157,9 @@ def resolve(args) -> dict:
     elif robot is not None and spec is not None and spec.q0_deg is not None:
         q0, source = math.radians(spec.q0_deg), "robot file"
     else:
-        q0, source = default_q0(params.appendage, body_rate,
+        rotation = rotation_to_produce(math.radians(dtheta_deg), body_rate,
+                                       args.duration or 0.0)
+        q0, source = default_q0(params.appendage, rotation,
                                 -math.inf if limits.q_min is None else limits.q_min,
                                 math.inf if limits.q_max is None else limits.q_max), "default"
     inputs.add("q0_deg", degrees(q0), "deg", source)

@@ -167,7 +167,8 @@ def register(subparsers) -> None:
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial tail pitch angle [deg], -180..180; 0 straight back, 90 "
                             "straight down (default: a tail robot file's flight.q0_deg, else "
-                            "90; the middle of its hinge range if 90 is outside it)")
+                            "+90 for a nose-up --pitch-deg, -90 nose-down; the middle of its "
+                            "hinge range if that is outside it)")
     _add_output(maneuver)
     maneuver.set_defaults(func=run_maneuver)
 
@@ -423,8 +424,9 @@ def run_maneuver(args) -> int:
         tail_file = robot is not None and robot.appendage.type == "tail"
         spec = robot.flight if tail_file else None
         q0_source = "robot file" if spec is not None and spec.q0_deg is not None else "default"
-        args.q0_deg = degrees(robot.default_q0(0.0) if tail_file else
-                              default_q0("tail", 0.0, hinge.q_min, hinge.q_max))
+        rotation = math.radians(args.pitch_deg)
+        args.q0_deg = degrees(robot.default_q0(rotation) if tail_file else
+                              default_q0("tail", rotation, hinge.q_min, hinge.q_max))
     html = _html_path(args)
     try:
         s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),

@@ -49,8 +49,8 @@ design inside it may still need more than the line allows at its peak speed; che
 override the file. The random designs of a robot are scaled to its body and kept in its
 budget: m1 in [0.0025, 0.1] x m0, sizes and hinge offsets scaled by k0 / 0.224 m (k0 =
 sqrt(I0 / m0), the paper's body has 0.224 m), each capped by the file's budget: m1_max, l_max,
-rho_max and r_max. q0 (not given) is the robot file's flight.q0_deg, else 90 deg, the middle of
-the hinge range if 90 deg is outside it.
+rho_max and r_max. q0 (not given) is the robot file's flight.q0_deg, else +90 deg for a nose-up
+--dtheta-deg (-90 deg nose-down), the middle of the hinge range if that is outside it.
 
 Exit codes: 0 the sweep finished (its feasible and infeasible designs are its result), 2 bad
 input, 130/143 interrupted."""
@@ -109,8 +109,9 @@ def register(subparsers) -> None:
                        help="body rotation [deg] (10)")
     group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial hinge angle [deg]; 0 straight back, +90 straight down "
-                            "(default: the robot file's flight.q0_deg, else 90; the middle of "
-                            "the hinge range if that is outside it)")
+                            "(default: the robot file's flight.q0_deg, else +90 for a nose-up "
+                            "--dtheta-deg, -90 nose-down; the middle of the hinge range if that "
+                            "is outside it)")
     group = parser.add_argument_group("limits (feasible region)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="motor torque limit [N m] (default: the robot's motor, else none)")
@@ -183,8 +184,9 @@ def _apply_robot(args) -> None:
     if args.q0_deg is None:
         if robot is not None and robot.flight is not None and robot.flight.q0_deg is not None:
             args.q0_source = "robot file"
-        args.q0_deg = (degrees(robot.default_q0(0.0)) if robot is not None
-                       else degrees(default_q0("tail")))
+        rotation = math.radians(args.dtheta_deg)
+        args.q0_deg = (degrees(robot.default_q0(rotation)) if robot is not None
+                       else degrees(default_q0("tail", rotation)))
     args.ranges = None if robot is None else robot_ranges(robot)
     args.robot_record = robot
 

@@ -21,7 +21,7 @@ from drake_tail.model.flight_phase import (
     flight_time,
     get_phase,
 )
-from drake_tail.model.hinge_start import default_q0, preferred_q0
+from drake_tail.model.hinge_start import default_q0, preferred_q0, rotation_to_produce
 from drake_tail.model.params import TemplateParams, paper_tail
 from drake_tail.model.robot import HingeRange, Robot
 
@@ -52,7 +52,8 @@ class FlightScenario:
         theta0: lift-off pitch [rad]. touchdown_pitch: desired pitch at touchdown [rad]
             (default theta0).
         q0: lift-off hinge angle [rad] (default
-            :func:`~drake_tail.model.hinge_start.default_q0` in the hinge range).
+            :func:`~drake_tail.model.hinge_start.default_q0` in the hinge range, for the
+            rotation touchdown_pitch - theta0 - body_rate x flight time).
         q_min, q_max: hinge range [rad] for ``hinge_in_range`` (default :data:`DEFAULT_TAIL_RANGE`
             for a tail, unbounded for a wheel); ``-inf``/``inf`` for none.
         control_rate: controller rate [Hz]; ``None`` for continuous-time control.
@@ -174,9 +175,12 @@ class FlightScenario:
         s.q_min = default_range[0] if s.q_min is None else float(s.q_min)
         s.q_max = default_range[1] if s.q_max is None else float(s.q_max)
         if s.q0 is None:  # a NaN range is refused below, naming q_min
-            s.q0 = (preferred_q0(s.params.appendage, s.body_rate)
+            # the correction asked for less the lift-off rate's drift over the flight
+            t_flight = flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)
+            rotation = rotation_to_produce(s.touchdown_pitch - s.theta0, s.body_rate, t_flight)
+            s.q0 = (preferred_q0(s.params.appendage, rotation)
                     if math.isnan(s.q_min) or math.isnan(s.q_max)
-                    else default_q0(s.params.appendage, s.body_rate, s.q_min, s.q_max))
+                    else default_q0(s.params.appendage, rotation, s.q_min, s.q_max))
         for name in ("body_rate", "vx", "vz", "com_height", "touchdown_height", "theta0",
                      "touchdown_pitch", "q0", "liftoff_rate_error", "liftoff_rate_offset"):
             value = getattr(s, name)

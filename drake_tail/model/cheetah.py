@@ -46,4 +46,4 @@ def default_hinge_start(params, body_rate: float) -> float:
     straight down, +90 deg; h0 > 0: straight up, -90 deg); a wheel starts at 0
     (:func:`~drake_tail.model.hinge_start.preferred_q0`; with a hinge range,
     :func:`~drake_tail.model.hinge_start.default_q0`)."""
-    return preferred_q0(params.appendage, body_rate)
+    return preferred_q0(params.appendage, -body_rate)

@@ -287,13 +287,15 @@ class Robot:
             return None
         return Motor(**dataclasses.asdict(self.motor))
 
-    def default_q0(self, body_rate: float = 0.0) -> float:
+    def default_q0(self, rotation: float = 0.0) -> float:
         """The lift-off hinge angle [rad] when none is given: the file's ``flight.q0_deg``, else
-        :func:`~drake_tail.model.hinge_start.default_q0` in the robot's hinge range."""
+        :func:`~drake_tail.model.hinge_start.default_q0` in the robot's hinge range for the body
+        ``rotation`` [rad] the hinge has to produce
+        (:func:`~drake_tail.model.hinge_start.rotation_to_produce`)."""
         if self.flight is not None and self.flight.q0_deg is not None:
             return math.radians(self.flight.q0_deg)
         hinge = self.hinge_range()
-        return default_q0(self.appendage.type, body_rate, hinge.q_min, hinge.q_max)
+        return default_q0(self.appendage.type, rotation, hinge.q_min, hinge.q_max)
 
     def hinge_range(self) -> HingeRange:
         """The hinge range in radians (unlimited when the file has no ``hinge`` entry)."""

@@ -16,9 +16,20 @@ from scipy.stats import binomtest
 
 from drake_tail.analysis.monte_carlo import success_statistics
 from drake_tail.drake.flight import FlightResult
+from drake_tail.model.flight_phase import get_phase
 from drake_tail.viz import actuation, style
 
 __all__ = ["plot_flight", "plot_monte_carlo", "success_interval"]
+
+
+def _flight_name(scenario) -> str:
+    """``"extended flight"`` for the cheetah's own phase (its lift-off rate and flight time),
+    else ``"flight of T s"``."""
+    phase = get_phase(scenario.phase) if scenario.phase is not None else None
+    if (phase is not None and math.isclose(scenario.body_rate, phase.body_rate)
+            and math.isclose(scenario.vz, phase.liftoff_vertical_speed())):
+        return f"{scenario.phase} flight"
+    return f"flight of {style.number(scenario.flight_time)} s"
 
 
 def plot_flight(result: FlightResult, path=None):
@@ -74,7 +85,7 @@ def plot_flight(result: FlightResult, path=None):
     causes = summary.get("failure_causes")
     verdict = ("" if causes is None else "succeeded; " if not causes else
                "FAILED (" + ", ".join(_CAUSES.get(c, c) for c in causes) + "); ")
-    figure.suptitle(f"{s.phase or 'custom'} flight, {s.params.appendage}: {verdict}"
+    figure.suptitle(f"{_flight_name(s)}, {s.params.appendage}: {verdict}"
                     "touchdown pitch error "
                     f"{style.number(math.degrees(summary['touchdown_pitch_error']))} deg, hinge "
                     f"{'in' if summary['hinge_in_range'] else 'OUT OF'} range"

@@ -21,7 +21,7 @@ import pytest
 
 from drake_tail.cli import main
 from drake_tail.io.robot_file import SHIPPED_ROBOTS, shipped_robot_path
-from drake_tail.model.hinge_start import default_q0
+from drake_tail.model.hinge_start import default_q0, rotation_to_produce
 
 # A 4.5 kg robot with a 0.3 kg tail and a +-60 deg hinge: the paper's +90 deg start is outside
 # the range, so the rule gives its middle, 0 deg. An ideal actuator (the flights with a motor
@@ -85,15 +85,34 @@ def source(data, name):
 
 # ----------------------------------------------------------------------------- the q0 rule
 def test_the_q0_rule_by_hand():
+    """+-90 deg by the sign of the rotation the hinge must produce (dtheta - body rate x T),
+    else the middle of the range; the paper's defaults come out of it."""
     deg = math.radians
-    assert default_q0("tail", 0.0) == pytest.approx(deg(90))            # the paper's start
-    assert default_q0("tail", -3.05, deg(-100), deg(100)) == pytest.approx(deg(90))
-    assert default_q0("tail", 1.83, deg(-100), deg(100)) == pytest.approx(deg(-90))
-    assert default_q0("tail", 0.0, deg(-60), deg(60)) == pytest.approx(0.0)  # 90 outside
-    assert default_q0("tail", 0.0, deg(0), deg(80)) == pytest.approx(deg(40))
-    assert default_q0("wheel", 0.0) == 0.0
-    assert default_q0("wheel", 0.0, deg(10), deg(50)) == pytest.approx(deg(30))
-    assert default_q0("tail", 0.0, deg(100), math.inf) == pytest.approx(deg(100))
+    assert rotation_to_produce(0.0, -3.05, 0.08) == pytest.approx(0.244)  # extended: nose-up
+    assert default_q0("tail", 0.244, deg(-100), deg(100)) == pytest.approx(deg(90))
+    assert default_q0("tail", rotation_to_produce(0.0, 1.83, 0.06)) == pytest.approx(deg(-90))
+    assert default_q0("tail", deg(10)) == pytest.approx(deg(90))         # the paper's maneuver
+    assert default_q0("tail", 0.0) == pytest.approx(deg(90))             # nothing to do
+    assert default_q0("tail", deg(-15), deg(-100), deg(100)) == pytest.approx(deg(-90))
+    assert default_q0("tail", deg(10), deg(-60), deg(60)) == pytest.approx(0.0)  # 90 outside
+    assert default_q0("tail", deg(10), deg(0), deg(80)) == pytest.approx(deg(40))
+    assert default_q0("wheel", deg(10)) == 0.0
+    assert default_q0("wheel", deg(10), deg(10), deg(50)) == pytest.approx(deg(30))
+    assert default_q0("tail", deg(10), deg(100), math.inf) == pytest.approx(deg(100))
+
+
+def test_the_rule_picks_the_start_that_can_make_it(capsys, tmp_path):
+    """A 15 deg nose-down correction (lift-off 15 deg nose-up) on a +-100 deg tail robot starts
+    at -90 deg and sweeps up: in range; the paper's +90 deg start would sweep past +100."""
+    path = tmp_path / "wide.yaml"
+    path.write_text(TAIL45.replace("-60.0", "-100.0").replace("q_max_deg: 60.0",
+                                                               "q_max_deg: 100.0"))
+    data = run_json(capsys, "flight", "--robot", path, "--flight-time", "0.2",
+                    "--pitch-error-deg", "15")
+    assert value(data, "q0_deg") == -90.0 and data["hinge_in_range"] and data["success"]
+    code, out, _ = run(capsys, "flight", "--robot", path, "--flight-time", "0.2",
+                       "--pitch-error-deg", "15", "--q0-deg", "90", "--json")
+    assert code == 1 and not json.loads(out)["hinge_in_range"]
 
 
 # ----------------------------------------------------------------------------- every command
