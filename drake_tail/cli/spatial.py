@@ -322,19 +322,21 @@ def _inputs(args, params, robot, motor, entries=()) -> Inputs:
     return inputs
 
 
-def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, failed=False):
+def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, failed=False,
+           robot=None):
     extra = {"robot": args.robot, **(extra or {})}
     status = 1 if failed else 0
     command = f"spatial {args.spatial_command}"
+    planar = None if robot is None else robot.params()  # the file's plausibility warnings
     if args.json:
         out = dict(fields)
         out["parameters"] = params.as_dict()
         out.update(extra)
         out["outputs"] = outputs
         out["units"] = {k: v for k, v in _UNITS.items() if k in out}
-        print_json(finish(command, out, inputs or Inputs(args)))
+        print_json(finish(command, out, inputs or Inputs(args), params=planar))
         return status
-    finish(command, None, inputs or Inputs(args))
+    finish(command, None, inputs or Inputs(args), params=planar)
     print_robot(args)
     rows = []
     for key, value in fields.items():
@@ -407,7 +409,8 @@ def run_cone(args) -> int:
     failed = bool(s.get("clipped") or s.get("hinge_range_exceeded"))
     if failed:
         fields.setdefault("clipped", s.get("clipped"))
-    return _print(args, title, fields, params, s["outputs"], inputs=inputs, failed=failed)
+    return _print(args, title, fields, params, s["outputs"], inputs=inputs, failed=failed,
+                  robot=robot)
 
 
 def run_maneuver(args) -> int:
@@ -446,7 +449,7 @@ def run_maneuver(args) -> int:
         ("pitch_deg", args.pitch_deg, "deg", 10.0), ("duration", args.duration, "s", 0.2)))
     inputs.add("q0_deg", args.q0_deg, "deg", q0_source)
     return _print(args, title, fields, params, s["outputs"], inputs=inputs,
-                  failed=not s["feasible"])
+                  failed=not s["feasible"], robot=robot)
 
 
 def run_reorient(args) -> int:
@@ -486,4 +489,4 @@ def run_reorient(args) -> int:
     inputs.add("duration", duration, "s", "flag" if args.duration is not None else "default")
     failed = not s["feasible"] or ("plan" in extra and not extra["plan"]["feasible"])
     return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
-                  failed=failed)
+                  failed=failed, robot=robot)

@@ -68,3 +68,31 @@ def test_motor_plan_tracked_inside_the_envelope():
     assert not run.summary()["motor_envelope_exceeded"]
     assert run.summary()["peak_motor_torque"] <= 1.0 * (1 + 1e-9)
     assert abs(check.final_body_angle_error) < 1e-3
+
+
+def test_lowest_ratio_that_meets_a_required_time_with_its_margin():
+    """The lowest ratio whose time meets (1 - margin) x the required time, against the double
+    integrator's closed form: t(N)^2 N T_s = 4 dtheta (I0 + c N^2), c = J_m (I0 + I1) / I1, has
+    its lower root N_low = (t^2 T_s - sqrt(t^4 T_s^2 - 64 dtheta^2 c I0)) / (8 dtheta c). Found
+    within 3 % (the bisection's 1 % and the collocation's ~0.2 % time error on the steep
+    branch); the table's ratios are all more than 1 % apart."""
+    motor = Motor(stall_torque=1.0, free_speed=1e7, rotor_inertia=1e-4)
+    n_star = inertia_match_ratio(WHEEL, motor)
+    required, margin = 1.5 * _bang_bang_time(n_star, motor) / 0.9, 0.1
+    target = (1 - margin) * required
+    c = motor.rotor_inertia * (WHEEL.I0 + WHEEL.I1) / WHEEL.I1
+    t2 = target ** 2
+    n_low = (t2 - math.sqrt(t2 ** 2 - 64 * DTHETA ** 2 * c * WHEEL.I0)) / (8 * DTHETA * c)
+    assert _bang_bang_time(n_low, motor) == pytest.approx(target, rel=1e-12)
+    selection = select_gear_ratio(WHEEL, motor, dtheta=DTHETA, gear_ratios=[4, 8, 16, 32, 64],
+                                  refine=False, required_time=required, margin=margin)
+    req = selection.summary()["requirement"]
+    assert req["met"] and req["bracketed"] and req["time_target"] == pytest.approx(target)
+    assert req["lowest_gear_ratio"] == pytest.approx(n_low, rel=0.03)
+    assert req["lowest_time"] <= target
+    ratios = [row["gear_ratio"] for row in selection.table]
+    assert req["lowest_gear_ratio"] in ratios and selection.best_gear_ratio in ratios
+    assert all(b > a * 1.01 for a, b in zip(ratios, ratios[1:]))
+    never = select_gear_ratio(WHEEL, motor, dtheta=DTHETA, gear_ratios=[8, 32], refine=False,
+                              required_time=0.5 * _bang_bang_time(n_star, motor))
+    assert never.requirement["met"] is False and math.isnan(never.requirement["lowest_gear_ratio"])

@@ -388,3 +388,26 @@ def test_sweep_samples_within_the_robots_budget(capsys, robots, tmp_path):
     assert max(float(r["m1"]) for r in rows) <= 0.3
     assert max(float(r["l"]) for r in rows) <= 0.3
     assert all(float(r["m0"]) == 4.5 for r in rows)
+
+
+def test_montecarlo_exits_1_when_a_flight_stopped_with_an_error(capsys, robots, tmp_path,
+                                                                 monkeypatch):
+    """A flight whose simulation raised (counted in failed_flights, no verdict) leaves the study
+    unfinished: exit 1. The study is real; one of its counts is then set as a raising flight
+    would set it (no input makes the reduced model raise on purpose)."""
+    import drake_tail.cli.montecarlo as command
+
+    real = command.run_monte_carlo
+
+    def one_errored(*args, **kwargs):
+        result = real(*args, **kwargs)
+        result.statistics[0]["failed_flights"] = 1
+        return result
+
+    argv = [*ROBOT_RUNS["montecarlo"][0], "--robot", robots["tail45"], "--out", tmp_path / "mc"]
+    run_json(capsys, *argv)
+    monkeypatch.setattr(command, "run_monte_carlo", one_errored)
+    data = run_json(capsys, *argv, code=1)
+    assert data["statistics"][0]["failed_flights"] == 1
+    code, out, _ = run(capsys, *argv)
+    assert code == 1 and "stopped with an error" in out

@@ -143,20 +143,23 @@ def test_design_motor_too_weak_is_infeasible(capsys, tmp_path, appendage):
 
 
 def test_design_quintic_check_starts_at_q0(capsys):
-    """--q0-deg sets where the quintic check starts the hinge (default 90 deg): the 12 kg robot
-    from -30 deg needs the screening's torque from -30 deg (5.72 N m), not from 90 deg."""
+    """--q0-deg sets where the quintic check starts the hinge (default: the one q0 rule, -90 deg
+    for this nose-down 15 deg rotation): the 12 kg robot from -30 deg needs the screening's
+    torque from -30 deg (5.72 N m), less than half of what it needs from +90 deg."""
     robot = str(shipped_robot_path("tail_12kg"))
     args = ("--robot", robot, "--dtheta-deg", "-15", "--duration", "0.25")
     default = design_json(capsys, *args)["quintic_check"]
+    down = design_json(capsys, *args, "--q0-deg", "90")["quintic_check"]
     moved = design_json(capsys, *args, "--q0-deg", "-30")["quintic_check"]
-    assert default["q0"] == pytest.approx(math.pi / 2) and moved["q0"] == pytest.approx(
+    assert default["q0"] == pytest.approx(-math.pi / 2) and moved["q0"] == pytest.approx(
         math.radians(-30))
     p = shipped_robot("tail_12kg").params()
-    for check, q0 in ((default, math.pi / 2), (moved, math.radians(-30))):
+    for check, q0 in ((default, -math.pi / 2), (down, math.pi / 2),
+                      (moved, math.radians(-30))):
         res = screen_designs(m0=p.m0, I0=p.I0, m1=p.m1, I1=p.I1, r=p.r, l=p.l,
                              dtheta=math.radians(-15), duration=0.25, q0=q0)
         assert check["at_r"]["peak_torque"] == pytest.approx(float(res.peak_torque), rel=1e-12)
-    assert moved["at_r"]["peak_torque"] < 0.5 * default["at_r"]["peak_torque"]
+    assert moved["at_r"]["peak_torque"] < 0.5 * down["at_r"]["peak_torque"]
 
 
 def test_design_human_output(capsys):

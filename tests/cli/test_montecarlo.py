@@ -147,9 +147,10 @@ def test_cli_montecarlo_flight_and_robot_flags_exit_2(argv, flag, tmp_path, caps
 
 def test_cli_montecarlo_lift_off_hinge_angle(tmp_path, capsys):
     """The shipped 12 kg robot's tail hits its +100 deg stop when it starts hanging straight down
-    (the phase's default q0 = +90 deg for a 10 deg nose-down error needs the tail to swing down
-    further); started at -30 deg every noise-free flight lands inside the range and within
-    tolerance. Checked on the hinge-range counts of the statistics rows."""
+    (+90 deg: a 10 deg nose-down correction needs the tail to swing up, toward the stop); the
+    one q0 rule starts it straight up (-90 deg, the correction being nose-down) and, like a start
+    at -30 deg, every noise-free flight then lands inside the range and within tolerance.
+    Checked on the hinge-range counts of the statistics rows."""
     def stats(q0, out):
         argv = ["montecarlo", "--robot", str(shipped_robot_path("tail_12kg")), "--flight-time",
                 "0.25", "--body-rate", "0", "--pitch-error-deg", "10", "--samples", "20",
@@ -158,11 +159,15 @@ def test_cli_montecarlo_lift_off_hinge_angle(tmp_path, capsys):
         if q0 is not None:
             argv += ["--q0-deg", str(q0)]
         assert main(argv) == 0
-        return json.loads(capsys.readouterr().out)["statistics"][0]
+        data = json.loads(capsys.readouterr().out)
+        return data["statistics"][0], data["inputs"]["q0_deg"]
 
-    default, started_back = stats(None, "a"), stats(-30, "b")
-    assert default["hinge_out_of_range"] == 20 and default["success_rate"] == 0.0
-    assert started_back["hinge_out_of_range"] == 0 and started_back["success_rate"] == 1.0
+    (down, _), (default, q0), (started_back, _) = (stats(90, "a"), stats(None, "d"),
+                                                   stats(-30, "b"))
+    assert down["hinge_out_of_range"] == 20 and down["success_rate"] == 0.0
+    assert q0 == {"value": -90.0, "unit": "deg", "source": "default"}
+    for good in (default, started_back):
+        assert good["hinge_out_of_range"] == 0 and good["success_rate"] == 1.0
     with pytest.raises(SystemExit) as info:
         raise SystemExit(main(["montecarlo", "--q0-deg", "nan", "--out", str(tmp_path / "c"),
                                "--no-progress"]))
