@@ -32,7 +32,7 @@ NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
             "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
-CELL_TIMEOUT = 180  # s, per cell (short runs: a few seconds per notebook; full ones < 1 min)
+CELL_TIMEOUT = 600  # s, per cell: a hang bound (short runs take seconds; a loaded machine more)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
 PARAMETERS_SWITCH = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
 
@@ -51,8 +51,7 @@ EDGE_CASES = [
     ("01_template_and_momentum", "singular_tail",
      {"tail_design": {"m1": 0.5, "l": 0.2, "r": 0.4}, "body_rate": 0.5},
      ["cannot do this maneuver"]),
-    ("02_holonomy", "zero_momentum", {"h0": 0.0},
-     ["h0 = 0", "same final body angle"]),
+    # 02_holonomy with h0 = 0 runs in test_runs_from_the_command_line
     ("03_tail_vs_wheel", "singular_and_light_tails",
      {"interactive": False, "settings": [[0.6, 0.2], [0.0, 0.15]]},
      ["cannot do this maneuver", "swings"]),
@@ -255,4 +254,4 @@ def test_runs_from_the_command_line(tmp_path):
     assert run.returncode == 0, run.stderr[-3000:]
     executed = nbformat.read(copy, as_version=4)
     assert "parameters from DRAKE_TAIL_NOTEBOOK_PARAMETERS" in _text(executed)
-    assert "same final body angle" in _text(executed)
+    assert "same final body angle" in _text(executed) and "h0 = 0" in _text(executed)

@@ -26,6 +26,7 @@ from drake_tail.drake.trajopt import optimize_maneuver
 from drake_tail.drake.trajopt_result import OptimalManeuver
 from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import DEFAULT_GEAR_MARGIN
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.params import TemplateParams
@@ -34,9 +35,8 @@ from drake_tail.model.robot import HingeRange
 __all__ = ["GearSelection", "inertia_match_ratio", "select_gear_ratio", "GEAR_UNITS",
            "DEFAULT_MARGIN", "DISTINCT_RATIO"]
 
-#: Default time margin of the lowest sufficient ratio: its maneuver time is at most
-#: (1 - margin) x the required time (10 % of the requirement left for what the plan ignores).
-DEFAULT_MARGIN = 0.1
+#: Default time margin of the lowest sufficient ratio (see the constant's module).
+DEFAULT_MARGIN = DEFAULT_GEAR_MARGIN
 #: Table rows closer than this relative gear-ratio difference are one row (the refinement's
 #: last steps); the search for the lowest sufficient ratio stops at this resolution.
 DISTINCT_RATIO = 0.01
@@ -46,7 +46,7 @@ _BELOW_GRID_STEPS = 10
 #: Units of :meth:`GearSelection.summary`'s fields and table columns.
 GEAR_UNITS = {"best_gear_ratio": "1", "best_time": "s", "inertia_match_ratio": "1",
               "load_inertia": "kg m^2", "gear_ratio": "1", "reflected_inertia": "kg m^2",
-              "min_time": "s", "peak_torque": "N m", "peak_motor_torque": "N m",
+              "min_time": "s", "peak_torque": "N m", "peak_shaft_torque": "N m",
               "peak_hinge_rate": "rad/s", "peak_rotor_speed": "rad/s", "dtheta": "rad",
               "q0": "rad", "required_time": "s", "margin": "1 (fraction of required_time)",
               "time_target": "s", "lowest_gear_ratio": "1", "lowest_time": "s"}
@@ -76,7 +76,7 @@ class GearSelection:
         load_inertia: I_load [kg m^2].
         table: one row per ratio tried (grid and refinement), sorted by ratio: ``gear_ratio``,
             ``reflected_inertia``, ``feasible``, ``min_time``, ``peak_torque`` (hinge),
-            ``peak_motor_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
+            ``peak_shaft_torque`` (shaft), ``peak_hinge_rate``, ``peak_rotor_speed``,
             ``active_limits``, ``stage`` (``"grid"``, ``"refine"`` or ``"target"``: the
             search for the lowest ratio that meets a required time); ratios closer than
             :data:`DISTINCT_RATIO` are one row.
@@ -126,13 +126,13 @@ def _distinct(rows, keep) -> list:
 def _row(N, motor, opt, stage):
     row = {"gear_ratio": float(N), "reflected_inertia": N * N * motor.rotor_inertia,
            "feasible": bool(opt.feasible), "min_time": None, "peak_torque": None,
-           "peak_motor_torque": None, "peak_hinge_rate": None, "peak_rotor_speed": None,
+           "peak_shaft_torque": None, "peak_hinge_rate": None, "peak_rotor_speed": None,
            "active_limits": ",".join(opt.active_limits), "stage": stage}
     if opt.feasible:
         row.update(min_time=float(opt.duration), peak_torque=float(opt.peak_torque),
-                   peak_motor_torque=float(opt.peak_torque) / N,
-                   peak_hinge_rate=float(opt.peak_motor_speed),
-                   peak_rotor_speed=N * float(opt.peak_motor_speed))
+                   peak_shaft_torque=float(opt.peak_torque) / N,
+                   peak_hinge_rate=float(opt.peak_hinge_rate),
+                   peak_rotor_speed=N * float(opt.peak_hinge_rate))
     return row
 
 

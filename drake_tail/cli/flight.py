@@ -4,7 +4,6 @@
 import argparse
 import math
 
-from drake_tail.apps.flight import run_flight
 from drake_tail.cli.common import (
     CliError,
     add_liftoff_flags,
@@ -31,10 +30,13 @@ from drake_tail.cli.inputs import (
     print_robot,
     record_liftoff,
 )
-from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.cheetah import PHASE_NAMES
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.flight_phase import PHASES
 from drake_tail.model.hinge_start import Q0_RULE
+
+run_flight = lazy("drake_tail.apps.flight", "run_flight")
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["add_control_flags", "control_fields", "liftoff_error", "register", "run"]
 
@@ -79,7 +81,7 @@ def _rate(text):
 def add_control_flags(parser, *, default_rate=None):
     """The control-loop flags shared by ``flight`` and ``montecarlo``."""
     group = parser.add_argument_group("flight and control loop")
-    group.add_argument("--phase", choices=sorted(PHASES), default="extended",
+    group.add_argument("--phase", choices=sorted(PHASE_NAMES), default="extended",
                        help="Table I flight phase (default extended: dt 0.08 s, omega -3.05 rad/s)")
     default = "continuous" if default_rate is None else f"{default_rate:g} Hz"
     group.add_argument("--control-rate", type=str, default=None, metavar="HZ",
@@ -185,6 +187,7 @@ def run(args) -> int:
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
                          touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
+                         csv_dt=args.csv_dt,
                          tolerance=tolerance, **extra, **fields)
     inputs.design(params, args, robot=robot)
     inputs.motor(resolved.motor, args, robot=robot)

@@ -18,8 +18,11 @@ import sys
 from pathlib import Path
 
 from drake_tail.cli.common import CliError, finite
-from drake_tail.drake.controllers import Gains, gains_for_duration
+from drake_tail.cli.lazy import lazy
 from drake_tail.model.plausibility import plausibility_warnings
+
+Gains = lazy("drake_tail.drake.controllers", "Gains")
+gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",
            "gains_from_args", "liftoff_from_robot", "print_robot", "print_warnings",
@@ -127,7 +130,7 @@ def add_gain_flags(group) -> None:
                             "wn = bandwidth / maneuver time (default 10)")
 
 
-def gains_from_args(args, robot, duration: float, inputs: Inputs) -> Gains:
+def gains_from_args(args, robot, duration: float, inputs: Inputs):
     """The gains: ``--kp/--kv``, or ``--bandwidth`` over ``duration`` [s], else the robot
     file's ``controller:``, else the default bandwidth; recorded in ``inputs`` (``kp``, ``kv``
     and, when it set them, ``bandwidth``).

@@ -24,7 +24,6 @@ from pathlib import Path
 
 import yaml
 
-from drake_tail.apps.maneuver import run_maneuver
 from drake_tail.cli.common import (
     CliError,
     add_output_flags,
@@ -49,16 +48,18 @@ from drake_tail.cli.inputs import (
     gains_from_args,
     print_robot,
 )
-from drake_tail.drake.diagrams import CONTROLLERS
-from drake_tail.drake.maneuver_result import SUMMARY_UNITS
-from drake_tail.io.scenarios import ManeuverScenario, load_scenario
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import CONTROLLERS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import Q0_RULE, default_q0, rotation_to_produce
-from drake_tail.model.params import TemplateParams
+
+run_maneuver = lazy("drake_tail.apps.maneuver", "run_maneuver")
+SUMMARY_UNITS = lazy("drake_tail.drake.maneuver_result", "SUMMARY_UNITS")
+ManeuverScenario = lazy("drake_tail.io.scenarios", "ManeuverScenario")
+load_scenario = lazy("drake_tail.io.scenarios", "load_scenario")
+TemplateParams = lazy("drake_tail.model.params", "TemplateParams")
 
 __all__ = ["FAILED_CHECKS", "register", "resolve", "run"]
-
-_DESIGN_FIELDS = tuple(f.name for f in dataclasses.fields(TemplateParams))
 
 
 def register(subparsers) -> None:
@@ -66,7 +67,7 @@ def register(subparsers) -> None:
         "maneuver",
         help="simulate one closed-loop maneuver (body-angle, tail-angle or bang-bang control)",
         description="Simulate one maneuver of the body + tail/wheel template on Drake's "
-                    "MultibodyPlant in closed loop and report peak torque, motor speed and power "
+                    "MultibodyPlant in closed loop and report peak torque, hinge rate and power "
                     "(paper VI). Explicit flags override --scenario, which overrides the paper's "
                     "defaults.")
     add_param_flags(parser)
@@ -86,7 +87,7 @@ def register(subparsers) -> None:
                        help="initial body pitch rate [rad/s], hinge at rest; sets h0 "
                             "(default: the scenario's, the robot file's flight.body_rate, "
                             "else 0)")
-    group.add_argument("--tail-sweep-deg", type=float, default=None, metavar="DEG",
+    group.add_argument("--hinge-sweep-deg", type=float, default=None, metavar="DEG",
                        help="hinge sweep for --controller tail-angle [deg] (default -180)")
     group.add_argument("--torque-limit", type=limit_value, default=None, metavar="NM",
                        help="hinge effort limit [N m], Drake clamps the command to it; 'none' for "
@@ -96,7 +97,7 @@ def register(subparsers) -> None:
     add_gain_flags(group)
     add_robot_flags(parser)
     add_output_flags(parser, json_help="print the summary as JSON",
-                     plot_help="write the time histories (angles, torque, motor speed) to a "
+                     plot_help="write the time histories (angles, torque, rotor speed) to a "
                                "figure",
                      html_help="write a self-contained Meshcat replay of the maneuver")
     parser.set_defaults(func=run)
@@ -111,7 +112,8 @@ def _load_scenario(path) -> ManeuverScenario:
         return load_scenario(filename=str(path))
     except DrakeTailError as err:
         message = str(err)
-        if err.field in _DESIGN_FIELDS:  # a design field failed validation
+        design_fields = {f.name for f in dataclasses.fields(TemplateParams)}
+        if err.field in design_fields:  # a design field failed validation
             message = f"design.{message}"
         raise CliError(f"--scenario {path}: {message}") from None
 
@@ -148,14 +150,14 @@ def resolve(args) -> ManeuverScenario:
                       pick(args.q0_deg, scenario.q0_deg)),
         body_rate=finite(name("--body-rate", "body_rate", args.body_rate),
                          pick(args.body_rate, scenario.body_rate)),
-        tail_sweep_deg=finite(name("--tail-sweep-deg", "tail_sweep_deg", args.tail_sweep_deg),
-                              pick(args.tail_sweep_deg, scenario.tail_sweep_deg)),
+        hinge_sweep_deg=finite(name("--hinge-sweep-deg", "hinge_sweep_deg", args.hinge_sweep_deg),
+                               pick(args.hinge_sweep_deg, scenario.hinge_sweep_deg)),
         torque_limit=None if torque_limit is None or math.isinf(torque_limit) else torque_limit)
 
 
 _UNITS = SUMMARY_UNITS
-_TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "peak_motor_torque",
-               "peak_hinge_rate", "peak_rotor_speed", "peak_motor_speed", "peak_power",
+_TABLE_KEYS = ("controller", "duration", "initial_momentum", "peak_torque", "peak_shaft_torque",
+               "peak_hinge_rate", "peak_rotor_speed", "peak_power",
                "body_rotation",
                "hinge_sweep", "final_body_angle_error", "final_hinge_angle_error",
                "tracking_error", "momentum_drift", "torque_limit", "saturated", "gear_ratio",
@@ -175,7 +177,7 @@ def _scenario_keys(path) -> set:
 
 #: (scenario field, flag attribute, unit) of the maneuver's own inputs
 _MANEUVER_INPUTS = (("controller", "controller", ""), ("dtheta_deg", "dtheta_deg", "deg"),
-                    ("duration", "duration", "s"), ("tail_sweep_deg", "tail_sweep_deg", "deg"),
+                    ("duration", "duration", "s"), ("hinge_sweep_deg", "hinge_sweep_deg", "deg"),
                     ("torque_limit", "torque_limit", "N m"), ("settle_time", None, "s"))
 
 #: The checks whose failure makes the exit code 1 (summary keys).
@@ -212,7 +214,8 @@ def run(args) -> int:
         scenario = dataclasses.replace(scenario, q0_deg=degrees(q0))
     gains = gains_from_args(args, robot, scenario.duration, inputs)
     plot, html, csv = output_paths(args)
-    summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, motor=motor,
+    summary = run_maneuver(scenario=scenario, plot=plot, html=html, csv=csv, csv_dt=args.csv_dt,
+                           motor=motor,
                            hinge=hinge, scenario_file=args.scenario, robot_file=args.robot,
                            gains=gains)
     inputs.design(scenario.design, args, robot=robot, scenario=args.scenario is not None)

@@ -6,9 +6,11 @@ run).
 Exit codes: 0 every conclusion of section VI confirmed, 1 one or more not confirmed, 2 bad input,
 130/143 interrupted."""
 
-from drake_tail.apps.reproduce import reproduce
 from drake_tail.cli.common import print_json
 from drake_tail.cli.inputs import Inputs, finish
+from drake_tail.cli.lazy import lazy
+
+reproduce = lazy("drake_tail.apps.reproduce", "reproduce")
 
 __all__ = ["register", "run"]
 

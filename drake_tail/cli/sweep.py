@@ -6,10 +6,6 @@ import argparse
 import math
 import os
 
-import numpy as np
-
-from drake_tail.analysis.sweeps import SWEEP_RANGES
-from drake_tail.apps.sweep import design_sweep
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
@@ -21,9 +17,14 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
-from drake_tail.io.robot_file import load_robot
+from drake_tail.cli.lazy import lazy
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import default_q0
+
+design_sweep = lazy("drake_tail.apps.sweep", "design_sweep")
+load_robot = lazy("drake_tail.io.robot_file", "load_robot")
+np = lazy("numpy")
+SWEEP_RANGES = lazy("drake_tail.analysis.sweeps", "SWEEP_RANGES")
 
 __all__ = ["MAX_DESIGNS", "register", "robot_ranges", "run"]
 
@@ -269,7 +270,7 @@ def _inputs(args, options) -> Inputs:
         if key in (options["grid"] or {}):
             inputs.add(f"grid_{key}", options["grid"][key], "s" if key == "duration" else
                        ("kg" if key == "m1" else "m"), "flag")
-    ranges = {**SWEEP_RANGES, **(options["ranges"] or {})}
+    ranges = {**dict(SWEEP_RANGES.items()), **(options["ranges"] or {})}
     for key, unit in (("m1", "kg"), ("tail_length", "m"), ("wheel_radius", "m"), ("r", "m"),
                       ("duration", "s")):
         source = "robot file" if options["ranges"] is not None and key in options[
