@@ -74,8 +74,8 @@ CASES = [
     ("scenario-text-for-number", ["maneuver", "--scenario", "{tmp}/text.yaml"], 2,
      "dtheta_deg", 20),
     # optimize
-    ("optimize-check-fails", ["optimize", "--torque-limit", "20", "--l", "0.2", "--json"], 1,
-     "closed-loop check", 120),
+    ("optimize-check-fails", ["optimize", "--torque-limit", "20", "--l", "0.2", "--knots", "21",
+                              "--refine-knots", "0", "--json"], 1, "closed-loop check", 120),
     ("optimize-few-knots", ["optimize", "--torque-limit", "20", "--knots", "3"], 2, "--knots",
      20),
     ("optimize-min-time-unbounded", ["optimize"], 2, "--torque-limit", 20),
