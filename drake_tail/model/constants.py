@@ -5,9 +5,10 @@ modules that use them (:mod:`drake_tail.drake.diagrams`, :mod:`drake_tail.drake.
 :mod:`drake_tail.drake.legged` modules and :mod:`drake_tail.analysis.landing_study`) import and
 re-export them."""
 
-__all__ = ["CONTROLLERS", "ENGINES", "DEFAULT_CHUNK_SIZE", "DEFAULT_RATE_TOLERANCE",
-           "ROLL_TO_PITCH", "YAW_TO_PITCH", "APPENDAGE_MODES", "LEG_POLICIES", "STANCE_POLICIES",
-           "CONTACT_MODELS", "DEFAULT_TIME_STEP", "DEFAULT_MU", "DEFAULT_RATE_ERRORS"]
+__all__ = ["CONTROLLERS", "ENGINES", "DEFAULT_CHUNK_SIZE", "DEFAULT_GEAR_MARGIN",
+           "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH", "APPENDAGE_MODES",
+           "LEG_POLICIES", "STANCE_POLICIES", "CONTACT_MODELS", "DEFAULT_TIME_STEP", "DEFAULT_MU",
+           "DEFAULT_RATE_ERRORS"]
 
 #: The maneuver controllers: body-angle and tail-angle feedback linearization (eqs. 17, 19) and
 #: the open-loop bang-bang torque (eq. 12).
@@ -27,6 +28,10 @@ DEFAULT_RATE_TOLERANCE = 1.0
 #: body (pitch inertia I0 only) is given in 3D unless Ix, Iz are set.
 ROLL_TO_PITCH = 0.25
 YAW_TO_PITCH = 1.1
+
+#: Time margin of the gear study's lowest sufficient ratio: its maneuver time is at most
+#: (1 - margin) x the required time (10 % of the requirement left for what the plan ignores).
+DEFAULT_GEAR_MARGIN = 0.1
 
 #: The landing's appendage modes: ``tail`` / ``wheel`` (the robot's, under its controller) or
 #: ``none`` (its mass a rigid lump on the hinge).
