@@ -19,6 +19,7 @@ appendage the surviving range: the widest interval of consecutive swept errors c
 error closest to zero, every point of it at >= 90 % success (``None`` when none is).
 """
 
+import dataclasses
 import math
 
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
@@ -60,9 +61,9 @@ def robot_with(robot: Robot, appendage: str) -> Robot:
     ``none``: its own, flown as a lump)."""
     if appendage in ("none", robot.appendage.type):
         return robot
-    return Robot(body=robot.body, appendage=counterpart(robot.appendage), hinge=None
-                 if appendage == "wheel" else robot.hinge, motor=robot.motor,
-                 legs=robot.legs).validate()
+    # the robot file's other sections (motor, legs, flight, budget, controller) stay
+    return dataclasses.replace(robot, appendage=counterpart(robot.appendage),
+                               hinge=None if appendage == "wheel" else robot.hinge).validate()
 
 
 def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple:

@@ -18,6 +18,7 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
+from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
 from drake_tail.cli.lazy import lazy
 from drake_tail.model.constants import (
     APPENDAGE_MODES,
@@ -33,8 +34,10 @@ ContactSettings = lazy("drake_tail.drake.legged.plant", "ContactSettings")
 LandingScenario = lazy("drake_tail.drake.legged.scenario", "LandingScenario")
 default_plant_config = lazy("drake_tail.drake.legged.scenario", "default_plant_config")
 shipped_robot = lazy("drake_tail.io.robot_file", "shipped_robot")
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
-__all__ = ["add_landing_flags", "landing_scenario", "landing_robot", "register", "run"]
+__all__ = ["add_landing_flags", "landing_scenario", "landing_robot", "landing_fields",
+           "register", "run"]
 
 DESCRIPTION = """\
 Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
@@ -117,16 +120,10 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
-_FIELD_OF_FLAG = {"q0_deg": "q0", "flight_time": "time_of_flight", "vz": "vz",
-                  "body_rate": "body_rate", "pitch_error_deg": "theta0",
-                  "maneuver_time": "maneuver_time"}
-
-
 def landing_robot(args) -> tuple:
     """``(robot, from_file)``: the robot of the flags and whether a robot file was given:
-    ``--robot``'s with every flag
-    over it, else the shipped paper tail (its hinge range, default legs) with the actuator flags
-    (``--gear-ratio`` and the motor's) over it."""
+    ``--robot``'s with every flag over it, else the shipped paper tail (its hinge range, default
+    legs) with the actuator flags (``--gear-ratio`` and the motor's) over it."""
     robot = robot_from_args(args)
     paper = shipped_robot("paper_tail")
     if args.robot is not None:
@@ -136,35 +133,63 @@ def landing_robot(args) -> tuple:
     return dataclasses.replace(paper, motor=robot.motor), False
 
 
+def landing_fields(args, robot, robot_given: bool) -> "tuple[dict, dict]":
+    """The lift-off fields of a landing and their sources (:func:`liftoff_from_robot`): the
+    flags, else the robot file's ``flight:`` section, else (with a robot file) a body leaving
+    at rest for :data:`~drake_tail.apps.land.DEFAULT_FLIGHT_TIME`; without one the paper's
+    extended phase. The hinge starts straight back (q0 = 0) unless given: the one q0 rule's
+    +-90 deg would hang a tail through the ground."""
+    fields = liftoff_fields(args, {})
+    sources = liftoff_from_robot(args, robot if robot_given else None, fields)
+    fields = landing_flight_fields(robot_given, fields)
+    fields.setdefault("q0", 0.0)
+    fields.setdefault("vx", 0.0)
+    return fields, sources
+
+
 def run(args) -> int:
     robot, robot_given = landing_robot(args)
     if args.appendage not in (None, "none") and args.appendage != robot.params().appendage:
         raise CliError(f"--appendage {args.appendage}: the robot's appendage is a "
                        f"{robot.params().appendage} (give that, or none)")
-    fields = liftoff_fields(args, {})
-    given = {field for flag, field in _FIELD_OF_FLAG.items() if getattr(args, flag) is not None}
-    if "theta0" in given:
-        given.add("touchdown_pitch")
+    fields, sources = landing_fields(args, robot, robot_given)
     if args.rate_error is not None:
         fields["liftoff_rate_offset"] = finite("--rate-error", args.rate_error)
-        given.add("liftoff_rate_offset")
     if args.noise is not None:
         fields["noise"] = finite("--noise", args.noise, nonnegative=True)
-        given.add("noise")
     if args.seed is not None:
         fields["seed"] = args.seed
-        given.add("seed")
-    if args.appendage is not None:
-        given.add("appendage")
-    given |= {name for name in ("gear_ratio", "rotor_inertia", "motor_stall_torque",
-                                "motor_free_speed") if getattr(args, name) is not None}
-    from_robot_fields = landing_flight_fields(robot_given, fields)
     scenario, landing_given = landing_scenario(args)
     plot, html, csv = output_paths(args)
-    summary = run_land(robot=robot, appendage=args.appendage, scenario=scenario,
-                       robot_source="robot file" if args.robot else "default",
-                       given=given | landing_given, plot=plot, html=html, csv=csv,
-                       **from_robot_fields)
+    summary = run_land(robot=robot, appendage=args.appendage, scenario=scenario, plot=plot,
+                       html=html, csv=csv, **fields)
+    from_file = robot if robot_given else None
+    inputs = Inputs(args)
+    params = robot.params()
+    inputs.design(params, args, robot=from_file)
+    if args.appendage == "none":
+        inputs.add("appendage", "none", "", "flag")
+    inputs.add("leg_mass", robot.legs_model().mass, "kg",
+               "robot file" if robot_given and robot.legs is not None else "default")
+    inputs.motor(robot.motor_model(), args, robot=from_file)
+    inputs.hinge(robot.hinge_range(), args, robot=from_file, default=True)
+    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    warnings = summary.pop("warnings")
+    if robot_given and sources.get("flight_time") is None and sources.get("vz") is None:
+        sources = {**sources, "flight_time": "default"}
+    warnings += record_liftoff(inputs, flight, sources)
+    for name, value, unit, given in (
+            ("rate_error", flight.liftoff_rate_offset, "rad/s", args.rate_error is not None),
+            ("noise", flight.noise, "rad", args.noise is not None),
+            ("seed", flight.seed, "", args.seed is not None)):
+        inputs.add(name, value, unit, "flag" if given else "default")
+    for name, value, unit in (
+            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
+            ("contact_model", scenario.plant.contact_model, ""),
+            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
+            ("stance_policy", scenario.stance_policy, "")):
+        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
+    finish("land", summary, inputs, params=params, warnings=warnings)
     status = 0 if summary["success"] else 1
     if args.json:
         print_json(summary)

@@ -10,17 +10,16 @@ from drake_tail.cli.common import (
     add_liftoff_flags,
     add_robot_flags,
     finite,
-    liftoff_fields,
     print_json,
     print_table,
     processes_from_args,
 )
-from drake_tail.cli.land import add_landing_flags, landing_robot, landing_scenario
+from drake_tail.cli.inputs import Inputs, finish, record_liftoff
+from drake_tail.cli.land import add_landing_flags, landing_fields, landing_robot, landing_scenario
 from drake_tail.cli.lazy import lazy
 from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
 
-input_entry = lazy("drake_tail.apps.land", "input_entry")
-landing_flight_fields = lazy("drake_tail.apps.land", "landing_flight_fields")
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 run_landing_study = lazy("drake_tail.apps.landing_study", "run_landing_study")
 
 __all__ = ["STUDY_DEFAULTS", "register", "run"]
@@ -33,7 +32,8 @@ each --rate-errors value [rad/s], --samples landings on Drake's SAP contact diff
 (the controller's model error, a rate jitter, the noise seed; the same draws for every appendage).
 Output: the success rate with its Wilson 95 % interval per point, the surviving range (the errors
 around 0 landed at >= 90 %), a figure and the tables, in --out. Bitwise reproducible by --seed, on
-a local pool or --scheduler (Dask). Exit codes: 0 done, 2 bad input."""
+a local pool or --scheduler (Dask). Exit codes: 0 done, 1 a landing could not be integrated (it
+counts as failed; landings.csv names the error), 2 bad input."""
 
 
 def _floats(text):
@@ -57,6 +57,10 @@ def _names(text):
 STUDY_DEFAULTS = {"samples": 4, "rate_errors": DEFAULT_RATE_ERRORS,
                   "appendages": ("tail", "wheel", "none"), "seed": 0, "model_error": 0.1,
                   "rate_jitter": 0.1, "noise": 0.0}
+
+#: Units of the study's own inputs.
+STUDY_UNITS_OF_INPUTS = {"samples": "1", "rate_errors": "rad/s", "appendages": "",
+                         "seed": "", "model_error": "1", "rate_jitter": "rad/s", "noise": "rad"}
 
 #: argparse reads a value such as ``-0.5,0,0.5`` as an unknown flag; this subcommand has no
 #: flag that looks like a number, so a leading minus sign followed by a digit or a dot starts
@@ -104,48 +108,37 @@ def run(args) -> int:
         raise CliError(f"--samples = {study['samples']}: accepted range 1 .. 100000")
     for name in ("model_error", "rate_jitter", "noise"):
         finite("--" + name.replace("_", "-"), study[name], nonnegative=True)
-    fields = landing_flight_fields(True, liftoff_fields(args, {}))
+    # a study's landings leave at rest unless the flags or the robot file say otherwise
+    fields, sources = landing_fields(args, robot, True)
     scenario, landing_given = landing_scenario(args)
-    given |= landing_given
-    given |= {field for flag, field in (("body_rate", "body_rate"),
-                                        ("flight_time", "time_of_flight"), ("vz", "vz"))
-              if getattr(args, flag) is not None}
-    given |= {name for name in ("gear_ratio", "rotor_inertia", "motor_stall_torque",
-                                "motor_free_speed") if getattr(args, name) is not None}
     result = run_landing_study(
         args.out, robot=robot, scheduler=args.scheduler, processes=processes_from_args(args),
         progress=not args.no_progress, appendages=study["appendages"],
         rate_errors=study["rate_errors"], samples=study["samples"], seed=study["seed"],
         model_error=study["model_error"], rate_jitter=study["rate_jitter"],
         noise=study["noise"], scenario=scenario, **fields)
-    source = "robot file" if robot_given else "default"
-
-    def entry(name, value, from_robot=False):
-        return input_entry(name, value, given=given, robot_source=source,
-                           from_robot=from_robot)
-
+    from_file = robot if robot_given else None
+    inputs = Inputs(args)
+    inputs.add("robot", args.robot or "paper_tail (shipped)", "",
+               "flag" if robot_given else "default")
     params = robot.params()
-    inputs = {"robot": {"value": args.robot or "paper_tail (shipped)", "unit": "-",
-                        "source": "flag" if robot_given else "default"},
-              "m0": entry("m0", params.m0, True), "I0": entry("I0", params.I0, True),
-              "m1": entry("m1", params.m1, True),
-              "leg_mass": entry("leg_mass", robot.legs_model().mass, robot.legs is not None)}
-    for name in STUDY_DEFAULTS:
+    inputs.design(params, args, robot=from_file)
+    inputs.add("leg_mass", robot.legs_model().mass, "kg",
+               "robot file" if robot_given and robot.legs is not None else "default")
+    inputs.motor(robot.motor_model(), args, robot=from_file)
+    for name, unit in STUDY_UNITS_OF_INPUTS.items():
         value = study[name]
-        inputs[name] = entry(name, list(value) if isinstance(value, tuple) else value)
-    inputs["body_rate"] = entry("body_rate", fields["body_rate"])
-    if "time_of_flight" in fields:
-        inputs["time_of_flight"] = entry("time_of_flight", fields["time_of_flight"])
-    if "vz" in fields:
-        inputs["vz"] = entry("vz", fields["vz"])
-    inputs["mu"] = entry("mu", scenario.contact.mu)
-    inputs["time_step"] = entry("time_step", scenario.plant.time_step)
-    inputs["contact_model"] = entry("contact_model", scenario.plant.contact_model)
-    inputs["settle_time"] = entry("settle_time", scenario.settle_time)
-    inputs["leg_policy"] = entry("leg_policy", scenario.leg_policy)
-    if robot.motor is not None:
-        inputs["gear_ratio"] = entry("gear_ratio", robot.motor.gear_ratio, True)
-    warnings = []
+        inputs.add(name, list(value) if isinstance(value, tuple) else value, unit,
+                   "flag" if name in given else "default")
+    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    if sources.get("flight_time") is None and sources.get("vz") is None:
+        sources = {**sources, "flight_time": "default"}
+    warnings = record_liftoff(inputs, flight, sources)
+    for name, value, unit in (
+            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
+            ("contact_model", scenario.plant.contact_model, ""),
+            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, "")):
+        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
     if robot.legs is None:
         warnings.append(f"no legs in the robot file: the default light legs "
                         f"({robot.legs_model().mass:g} kg) were added")
@@ -153,10 +146,12 @@ def run(args) -> int:
     if broken:
         warnings.append(f"{broken} landing(s) could not be set up or integrated (counted as "
                         "failed; landings.csv names the error)")
-    summary = {**result, "inputs": inputs, "warnings": warnings}
+    summary = finish("landing-study", dict(result) if args.json else None, inputs,
+                     params=params, warnings=warnings)
+    status = 1 if broken else 0  # a landing that could not be integrated: a failed check
     if args.json:
         print_json(summary)
-        return 0
+        return status
     rows = [(f"{row['appendage']} {row['rate_error']:+g} rad/s",
              f"{row['success_rate']:.2f} [{row['ci_low']:.2f}, {row['ci_high']:.2f}]", "")
             for row in result["rows"]]
@@ -166,4 +161,4 @@ def run(args) -> int:
               + ("none at >= 90 %" if span is None else f"{span[0]:g} .. {span[1]:g} rad/s"))
     for path in result["files"].values():
         print(f"wrote {path}")
-    return 0
+    return status

@@ -3,6 +3,7 @@
 import json
 
 from drake_tail.cli import main
+from drake_tail.io.robot_file import shipped_robot_path
 
 KEYS = ("success", "failure_causes", "first_contact_time", "contact_order", "touchdown",
         "peak_foot_force", "peak_joint_torque", "final_normal_force", "weight", "units",
@@ -17,7 +18,7 @@ def test_land_json_keys_and_exit_code(capsys, tmp_path):
         assert key in out
     assert code == (0 if out["success"] else 1)
     assert set(out["touchdown"]) >= {"pitch", "pitch_rate", "hinge"}
-    assert out["inputs"]["time_of_flight"]["source"] == "flag"
+    assert out["inputs"]["flight_time"]["source"] == "flag"
     assert (tmp_path / "land.csv").is_file()
 
 
@@ -46,7 +47,7 @@ def test_landing_study_json_keys(capsys, tmp_path):
     assert "none" in out["surviving_range"]
     assert {"inputs", "units", "warnings"} <= set(out)
     inputs = out["inputs"]
-    for name in ("samples", "rate_errors", "appendages", "time_of_flight", "settle_time"):
+    for name in ("samples", "rate_errors", "appendages", "flight_time", "settle_time"):
         assert inputs[name]["source"] == "flag", name
     for name in ("seed", "model_error", "rate_jitter", "noise", "mu", "time_step", "m0",
                  "leg_mass", "robot"):
@@ -65,8 +66,8 @@ def test_land_gear_ratio_without_robot(capsys):
                  "--json"])
     out = json.loads(capsys.readouterr().out)
     assert code == (0 if out["success"] else 1)
-    assert out["inputs"]["gear_ratio"] == {"value": 20.0, "unit": "1", "source": "flag"}
-    assert out["inputs"]["motor_stall_torque"]["source"] == "flag"
+    assert out["inputs"]["motor.gear_ratio"] == {"value": 20.0, "unit": "1", "source": "flag"}
+    assert out["inputs"]["motor.stall_torque"]["source"] == "flag"
     assert out["inputs"]["m0"]["source"] == "default"
 
 
@@ -83,3 +84,24 @@ def test_land_warns_of_the_discrete_steps_momentum_drift(capsys):
     main(["land", "--body-rate", "0", "--flight-time", "0.2", "--settle-time", "0.05", "--json"])
     out = json.loads(capsys.readouterr().out)
     assert not any("angular momentum drifted" in w for w in out["warnings"])
+
+
+def test_land_with_a_robot_file_keeps_the_contract(capsys):
+    """With --robot nothing comes from the paper's cheetah: the body leaves at rest (body rate
+    0, source default), the design's sources are the robot file, the hinge starts straight back
+    (q0 = 0: the landing's start, a tail hanging down would touch the ground), and the inputs
+    block has value, unit and source for every entry."""
+    robot = str(shipped_robot_path("geared_tail"))
+    code = main(["land", "--robot", robot, "--flight-time", "0.2", "--settle-time", "0.05",
+                 "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == (0 if out["success"] else 1)
+    inputs = out["inputs"]
+    for name, entry in inputs.items():
+        assert set(entry) == {"value", "unit", "source"}, name
+        assert entry["source"] in ("flag", "robot file", "scenario", "default"), name
+    assert inputs["m0"]["source"] == "robot file"
+    assert inputs["motor.gear_ratio"]["source"] == "robot file"
+    assert inputs["body_rate"] == {"value": 0.0, "unit": "rad/s", "source": "default"}
+    assert inputs["q0_deg"]["value"] == 0.0 and inputs["q0_deg"]["source"] == "default"
+    assert inputs["flight_time"]["source"] == "flag"
