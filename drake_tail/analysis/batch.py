@@ -50,6 +50,12 @@ from drake_tail.analysis.batch_control import (
     envelope_exceeded,
     tail_angle_torque,
 )
+from drake_tail.analysis.batch_estimator import (
+    BatchEstimator,
+    estimator_from_scenarios,
+    kalman_update,
+    lowpass_derivative,
+)
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.flight import DIVERGED_RATE, flight_measurement
 from drake_tail.drake.sensing import noise_sequence
@@ -104,6 +110,8 @@ class FlightBatch:
         singular_tolerance, singular_torque: the controller's clamp (as the Drake controller).
         controller: ``"body-angle"`` (eq. 19; ``plan`` is the pitch's) or ``"tail-angle"``
             (eqs. 16-17; ``plan`` is the hinge angle's).
+        estimator: the filter between the measurement and the controller
+            (:mod:`drake_tail.analysis.batch_estimator`; sampled control only), or ``None``.
     """
 
     plant: DesignArrays
@@ -127,6 +135,7 @@ class FlightBatch:
     singular_tolerance: float = 1e-3
     singular_torque: float = 1e3
     controller: str = "body-angle"
+    estimator: "BatchEstimator | None" = None
 
     def __len__(self) -> int:
         return len(self.plant)
@@ -157,9 +166,15 @@ class FlightBatch:
                              field="controller")
         if self.delay_steps and self.period is None:
             raise BatchError("delay: a measurement delay needs a control rate", field="delay")
+        if self.estimator is not None:
+            if self.period is None:
+                raise BatchError("estimator: the batch engine filters under sampled control "
+                                 "only", field="estimator")
+            self.estimator.check(n)
         self.noise_std = np.broadcast_to(np.asarray(self.noise_std, dtype=float), (n, 4))
         if self.noise is not None:
             need = sample_count(float(np.max(self.end_time)), self.grid_period)
+            need += 1 if self.estimator is not None else 0  # the low-pass reads row k + 1
             if self.noise.shape[0] != n or self.noise.shape[1] < need or self.noise.shape[2] != 4:
                 raise BatchError(f"noise: shape {self.noise.shape}, need ({n}, >= {need}, 4)",
                                  field="noise")
@@ -175,7 +190,9 @@ class FlightBatch:
             period=self.period, noise_period=self.noise_period, delay_steps=self.delay_steps,
             noise=None if self.noise is None else self.noise[index], motor=self.motor,
             singular_tolerance=self.singular_tolerance, singular_torque=self.singular_torque,
-            controller=self.controller, **per_flight)
+            controller=self.controller,
+            estimator=None if self.estimator is None else self.estimator.take(index),
+            **per_flight)
 
     @property
     def grid_period(self) -> float:
@@ -278,6 +295,10 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     m12_before = dynamics.m12(b.ctrl, q)
     history = []  # measurements for the delay line
     diverged_time = np.full(n, np.nan)
+    est = b.estimator
+    lowpass = est is not None and est.kind == "lowpass"
+    xhat = liftoff if est is not None and est.kind == "kalman" else None
+    z = liftoff if lowpass else ()  # the low-pass filter's state, integrated with the plant
 
     # A diverging flight overflows (inf, NaN) before its rate test stops it: no warnings.
     with np.errstate(over="ignore", invalid="ignore"):
@@ -290,16 +311,27 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                 offset = b.noise_std * b.noise[:, k, :]
             else:
                 offset = None
+            filter_input = None
             if sampled:
                 measured = (theta, q, thetadot, qdot)
                 if offset is not None:
                     measured = tuple(v + offset[:, j] for j, v in enumerate(measured))
                 if b.delay_steps:
                     history.append(measured)
-                    seen = history.pop(0) if k >= b.delay_steps else liftoff
+                    seen = history[k - b.delay_steps] if k >= b.delay_steps else liftoff
                 else:
                     seen = measured
-                request, singular = feedback(b.ctrl, b.plan, t0, b.kp, b.kv, *seen, **law)
+                if lowpass:  # what the Diagram's filter integrates over [t_k, t_k+1)
+                    ahead = k + 1 - b.delay_steps
+                    if not b.delay_steps:
+                        filter_input = (np.zeros((n, 4)) if b.noise is None
+                                        else b.noise_std * b.noise[:, k + 1, :])
+                    else:
+                        filter_input = history[ahead] if ahead >= 0 else liftoff
+                read = z if lowpass else xhat if xhat is not None else seen
+                request, singular = feedback(b.ctrl, b.plan, t0, b.kp, b.kv, *read, **law)
+                if xhat is not None:
+                    xhat = kalman_update(est, xhat, seen, request, T)
                 peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
                                         peak_request)
                 clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
@@ -317,23 +349,29 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                     return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
                             singular)
 
+            def rhs(t, x, stages, filter_input=filter_input):
+                d = _derivative(b.plant, torque, t, x[:4], stages)
+                if not lowpass:
+                    return d
+                u = filter_input if b.delay_steps else tuple(
+                    v + filter_input[:, j] for j, v in enumerate(x[:4]))
+                return d + lowpass_derivative(x[4:], u, est.time_constant)
+
             h = span / substeps
             for j in range(substeps):
                 t = t0 + j * h
-                x = (theta, q, thetadot, qdot)
+                x = (theta, q, thetadot, qdot) + tuple(z)
                 stages = []
-                k1 = _derivative(b.plant, torque, t, x, stages)
+                k1 = rhs(t, x, stages)
                 half = 0.5 * h
-                k2 = _derivative(b.plant, torque, t + half,
-                                 tuple(v + half * d for v, d in zip(x, k1)), stages)
-                k3 = _derivative(b.plant, torque, t + half,
-                                 tuple(v + half * d for v, d in zip(x, k2)), stages)
-                k4 = _derivative(b.plant, torque, t + h, tuple(v + h * d for v, d in zip(x, k3)),
-                                 stages)
+                k2 = rhs(t + half, tuple(v + half * d for v, d in zip(x, k1)), stages)
+                k3 = rhs(t + half, tuple(v + half * d for v, d in zip(x, k2)), stages)
+                k4 = rhs(t + h, tuple(v + h * d for v, d in zip(x, k3)), stages)
                 sixth = h / 6.0
-                theta, q, thetadot, qdot = (np.where(active, v + sixth * (d1 + 2.0 * d2 + 2.0 * d3
-                                                                          + d4), v)
-                                            for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
+                x = tuple(np.where(active, v + sixth * (d1 + 2.0 * d2 + 2.0 * d3 + d4), v)
+                          for v, d1, d2, d3, d4 in zip(x, k1, k2, k3, k4))
+                theta, q, thetadot, qdot = x[:4]
+                z = x[4:]
                 if energy is not None:  # Simpson's weights of the RK4 stages: drawn power only
                     drawn = [np.maximum(electrical(motor, tau, qd)["power"], 0.0)
                              for _, tau, qd, _ in stages]
@@ -441,7 +479,8 @@ def batch_from_scenarios(scenarios, *, resolved: bool = False,
         torque_limit=np.array([math.inf if s.torque_limit is None else s.torque_limit
                                for s in resolved]),
         motor=motor, q_min=np.array([s.q_min for s in resolved]),
-        q_max=np.array([s.q_max for s in resolved]))
+        q_max=np.array([s.q_max for s in resolved]),
+        estimator=estimator_from_scenarios(resolved, measurements))
     return batch.check()
 
 

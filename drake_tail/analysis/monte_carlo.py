@@ -44,7 +44,11 @@ from drake_tail.analysis.batch import (
 from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
 from drake_tail.drake.flight import DIVERGED_RATE, FAILURE_CAUSES, simulate_flight
-from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
+from drake_tail.drake.flight_scenario import (
+    DEFAULT_RATE_TOLERANCE,
+    FlightScenario,
+    estimator_row,
+)
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
 
@@ -293,8 +297,9 @@ def _scenario_row(s, kp, kv) -> dict:
             if f.name != "appendage":
                 row[f"{prefix}_{f.name}"] = getattr(params, f.name)
     for f in dataclasses.fields(s):
-        if f.name not in ("params", "controller_params", "gains", "motor"):
+        if f.name not in ("params", "controller_params", "gains", "motor", "estimator"):
             row[f.name] = getattr(s, f.name)
+    row.update(estimator_row(s.estimator))
     if s.motor is not None:
         for f in dataclasses.fields(s.motor):
             row[f"motor_{f.name}"] = getattr(s.motor, f.name)

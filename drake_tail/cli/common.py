@@ -69,6 +69,9 @@ FLAGS = {
     "distribution": "--distribution", "appendages": "--appendage",
     "rate_error_abs": "--rate-error-abs", "liftoff_rate_offset": "--rate-error-abs",
     "rate_tolerance": "--rate-tolerance", "engine": "--engine", "chunk_size": "--chunk-size",
+    "estimator": "--estimator", "estimator.type": "--estimator",
+    "estimator.cutoff_hz": "--estimator-cutoff-hz",
+    "estimator.process_std": "--estimator-process-std",
     # sweeps, execution and output files
     "verify": "--verify", "processes": "--processes", "scheduler": "--scheduler", "out": "--out",
     "plot": "--plot", "html": "--html", "scenario": "--scenario",

@@ -2,6 +2,7 @@
 (:func:`drake_tail.apps.flight.run_flight`)."""
 
 import argparse
+import dataclasses
 import math
 
 from drake_tail.apps.flight import run_flight
@@ -22,8 +23,9 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.model.flight_phase import PHASES
+from drake_tail.model.robot import ESTIMATOR_TYPES, EstimatorSpec, RobotError
 
-__all__ = ["add_control_flags", "control_fields", "register", "run"]
+__all__ = ["add_control_flags", "control_fields", "estimator_from_args", "register", "run"]
 
 DESCRIPTION = """\
 Fly one flight phase of the cheetah's gallop (paper Table I) on the URDF plant with gravity: the
@@ -75,6 +77,15 @@ def add_control_flags(parser, *, default_rate=None):
                        help="hinge range upper bound [deg] (tail 100, wheel none)")
     group.add_argument("--rate-noise-scale", type=float, default=None,
                        help="rate-noise std / angle-noise std [1/s] (default sqrt(kp))")
+    group.add_argument("--estimator", choices=ESTIMATOR_TYPES, default=None,
+                       help="the filter between the sensors and the controller: a first-order "
+                            "low-pass or a steady-state Kalman filter (sampled control) "
+                            "(default: the robot file's estimator section, else none)")
+    group.add_argument("--estimator-cutoff-hz", type=float, default=None, metavar="HZ",
+                       help="the low-pass filter's cut-off [Hz] (the robot file's, else 50)")
+    group.add_argument("--estimator-process-std", type=float, default=None, metavar="RAD_S2",
+                       help="the Kalman filter's acceleration-noise std [rad/s^2] (the robot "
+                            "file's, else 200)")
 
 
 def control_fields(args, *, default_rate=None) -> dict:
@@ -86,6 +97,9 @@ def control_fields(args, *, default_rate=None) -> dict:
     finite("--rate-noise-scale", args.rate_noise_scale, nonnegative=True)
     fields = dict(phase=args.phase, control_rate=rate, delay=args.delay,
                   torque_limit=args.torque_limit, rate_noise_scale=args.rate_noise_scale)
+    spec = estimator_from_args(args, None)
+    if spec is not None:
+        fields["estimator"] = spec
     for flag, key in (("--q-min-deg", "q_min_deg"), ("--q-max-deg", "q_max_deg")):
         value = getattr(args, key)
         if value is not None:
@@ -93,6 +107,26 @@ def control_fields(args, *, default_rate=None) -> dict:
                 raise CliError(f"{flag} = nan: must be a number")
             fields[key[:-4]] = math.radians(value)
     return fields
+
+
+def estimator_from_args(args, base: "EstimatorSpec | None") -> "EstimatorSpec | None":
+    """The estimator of the flags (:func:`add_control_flags`), each overriding ``base`` (the
+    robot file's section); ``None`` when neither gives one."""
+    given = {"type": args.estimator, "cutoff_hz": args.estimator_cutoff_hz,
+             "process_std": args.estimator_process_std}
+    given = {key: value for key, value in given.items() if value is not None}
+    if not given:
+        return base
+    spec = EstimatorSpec(**{**dataclasses.asdict(base or EstimatorSpec()), **given})
+    if base is None and "type" not in given:
+        raise CliError("--estimator-cutoff-hz/--estimator-process-std: give --estimator "
+                       "lowpass or kalman (or a robot file with an estimator section)")
+    try:
+        return spec.validate()
+    except RobotError as err:
+        flag = {"estimator.cutoff_hz": "--estimator-cutoff-hz",
+                "estimator.process_std": "--estimator-process-std"}.get(err.field, "--estimator")
+        raise CliError(f"{flag}: {err}") from None
 
 
 def register(subparsers) -> None:
@@ -150,6 +184,7 @@ def run(args) -> int:
         fields.setdefault("q_max", hinge.q_max)
         fields["hinge_enforce"] = hinge.enforce
         fields["motor"] = robot.motor_model()
+        fields["estimator"] = estimator_from_args(args, robot.estimator)
     tolerance = math.radians(finite("--tolerance-deg", args.tolerance_deg, positive=True))
     rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
     plot, html, csv = output_paths(args)

@@ -21,7 +21,7 @@ from drake_tail.cli.common import (
     robot_from_args,
     scheduler_errors,
 )
-from drake_tail.cli.flight import add_control_flags, control_fields
+from drake_tail.cli.flight import add_control_flags, control_fields, estimator_from_args
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model.params import paper_preset
 
@@ -122,7 +122,8 @@ def _designs(args, appendages, fields) -> tuple:
         if args.robot is not None:
             break
     first = next(iter(robots.values()))
-    fields = dict(fields, motor=first.motor_model(), hinge_enforce=first.hinge_range().enforce)
+    fields = dict(fields, motor=first.motor_model(), hinge_enforce=first.hinge_range().enforce,
+                  estimator=estimator_from_args(args, first.estimator))
     if args.robot is not None:
         hinge = first.hinge_range()
         fields.setdefault("q_min", hinge.q_min)

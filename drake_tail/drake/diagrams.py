@@ -3,7 +3,7 @@ Drake Diagram (paper V-VI).
 
 :func:`add_controlled_template` wires one template already in a finalized MultibodyPlant::
 
-    TrajectorySource --desired_state--> controller <--(measurement chain)-- plant state
+    TrajectorySource --desired_state--> controller <--(estimator)--(measurement chain)-- plant state
     controller --hinge_torque--(torque hold)--(motor)--> plant actuation
 
 The plan is Drake's ``TrajectorySource`` with ``output_derivative_order=2`` (the controllers'
@@ -40,6 +40,7 @@ from drake_tail.drake.controllers import (
     Gains,
     TailAngleController,
 )
+from drake_tail.drake.estimator import add_estimator
 from drake_tail.drake.motor import MotorSystem
 from drake_tail.drake.plant import TemplateModel, make_plant, params_with_motor
 from drake_tail.drake.sensing import (
@@ -144,6 +145,10 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         measured, chain = add_measurement_chain(builder, plant.get_state_output_port(),
                                                 measurement, state_indices=indices,
                                                 state_size=state_size)
+        measured, chain.estimator = add_estimator(
+            builder, measured, system.torque_output, measurement.estimator,
+            control_period=measurement.control_period, noise_std=measurement.noise_std,
+            state_indices=indices, state_size=state_size)
         builder.Connect(measured, system.plant_state_input)
         plan_source = builder.AddSystem(TrajectorySource(trajectory, output_derivative_order=2))
         plan_source.set_name("plan" + suffix)

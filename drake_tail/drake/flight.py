@@ -76,6 +76,7 @@ from drake_tail.drake.diagrams import (
     default_simulator_config,
     set_design,
 )
+from drake_tail.drake.estimator import Estimator, unit_torque_response
 from drake_tail.drake.flight_scenario import (
     CONTROLLER_TORQUE_CLAMP,
     DEFAULT_RATE_TOLERANCE,
@@ -94,8 +95,8 @@ from drake_tail.model.flight_phase import (
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
-__all__ = ["DIVERGED_RATE", "FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "flight_measurement",
-           "simulate_flight"]
+__all__ = ["DIVERGED_RATE", "FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "flight_estimator",
+           "flight_measurement", "simulate_flight"]
 
 #: A body or hinge rate [rad/s] beyond which a flight's closed loop has diverged (100 x the
 #: largest lift-off body rate accepted, far beyond any tail or wheel motor): the Drake flight
@@ -372,12 +373,26 @@ def _integration_failure(err, s: FlightScenario, params: TemplateParams, t: floa
     return FlightError(f"the flight could not be integrated at t = {t:.6g} s ({inputs}): {first}")
 
 
+def flight_estimator(s: FlightScenario) -> "Estimator | None":
+    """The estimator of a resolved scenario ``s`` (``None`` without one): its settings and the
+    Kalman filter's input matrix from the controller's model at rest at ``q0``."""
+    spec = s.estimator
+    if spec is None or spec.type == "none":
+        return None
+    response = (0.0, 0.0)  # the low-pass filter has no model (and a cached Diagram per setting)
+    if spec.type == "kalman":
+        response = tuple(float(v) for v in unit_torque_response(s.controller_params, s.q0))
+    return Estimator(kind=spec.type, cutoff_hz=float(spec.cutoff_hz),
+                     process_std=float(spec.process_std), unit_response=response)
+
+
 def flight_measurement(s: FlightScenario) -> Measurement:
-    """The measurement chain of a resolved scenario ``s``."""
+    """The measurement chain of a resolved scenario ``s`` (with its estimator)."""
     period = None if s.control_rate is None else 1.0 / s.control_rate
     gains = s.gains or gains_for_duration(s.maneuver_time)
     rate_scale = math.sqrt(gains.kp) if s.rate_noise_scale is None else s.rate_noise_scale
     return Measurement(
+        estimator=flight_estimator(s),
         control_period=period,
         noise_std=(s.noise, s.noise, s.noise * rate_scale, s.noise * rate_scale),
         delay_steps=int(round(s.delay * s.control_rate)) if s.delay > 0 else 0,

@@ -23,9 +23,10 @@ from drake_tail.model.flight_phase import (
     get_phase,
 )
 from drake_tail.model.params import TemplateParams, paper_tail
-from drake_tail.model.robot import HingeRange, Robot
+from drake_tail.model.robot import EstimatorSpec, HingeRange, Robot
 
-__all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FlightScenario"]
+__all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FlightScenario",
+           "estimator_row"]
 
 #: The body-angle controller's own torque clamp (its ``singular_torque`` default) [N m].
 CONTROLLER_TORQUE_CLAMP = 1e3
@@ -33,6 +34,17 @@ CONTROLLER_TORQUE_CLAMP = 1e3
 #: Success tolerance on |body rate| at touchdown [rad/s]: 1 rad/s turns the body by under 3 deg
 #: during a 50 ms stance.
 DEFAULT_RATE_TOLERANCE = 1.0
+
+
+def estimator_row(spec: "EstimatorSpec | None") -> dict:
+    """The estimator's settings as table cells (``estimator_type``, ``estimator_cutoff_hz``,
+    ``estimator_process_std``; ``none`` and empty cells without one)."""
+    if spec is None or spec.type == "none":
+        return {"estimator_type": "none", "estimator_cutoff_hz": None,
+                "estimator_process_std": None}
+    return {"estimator_type": spec.type,
+            "estimator_cutoff_hz": spec.cutoff_hz if spec.type == "lowpass" else None,
+            "estimator_process_std": spec.process_std if spec.type == "kalman" else None}
 
 
 @dataclass
@@ -75,6 +87,8 @@ class FlightScenario:
             for the phase's).
         maneuver_time: the maneuver's duration [s] (default: the whole flight), at most the
             flight time; the attitude is then held until touchdown.
+        estimator: the filter between the sensors and the controller
+            (:class:`~drake_tail.model.robot.EstimatorSpec`; ``None``: none).
     """
 
     params: TemplateParams = field(default_factory=paper_tail)
@@ -105,6 +119,7 @@ class FlightScenario:
     hinge_enforce: bool = False
     time_of_flight: "float | None" = None
     maneuver_time: "float | None" = None
+    estimator: "EstimatorSpec | None" = None
 
     @classmethod
     def from_robot(cls, robot: Robot, **fields) -> "FlightScenario":
@@ -112,7 +127,7 @@ class FlightScenario:
         has none), with ``fields`` overriding them and setting the rest."""
         hinge = robot.hinge_range()
         base = dict(params=robot.params(), motor=robot.motor_model(), q_min=hinge.q_min,
-                    q_max=hinge.q_max, hinge_enforce=hinge.enforce)
+                    q_max=hinge.q_max, hinge_enforce=hinge.enforce, estimator=robot.estimator)
         base.update(fields)
         return cls(**base)
 
@@ -240,6 +255,16 @@ class FlightScenario:
                               field="maneuver_time")
         s.maneuver_time = float(min(s.maneuver_time, t_td))
         s.hinge_enforce = bool(s.hinge_enforce)
+        if s.estimator is not None:
+            if not isinstance(s.estimator, EstimatorSpec):
+                raise FlightError(f"estimator: {s.estimator!r} is not an EstimatorSpec",
+                                  field="estimator")
+            s.estimator = dataclasses.replace(s.estimator).validate()
+            if s.estimator.type == "none":
+                s.estimator = None
+            elif s.estimator.type == "kalman" and s.control_rate is None:
+                raise FlightError("estimator.type: the Kalman filter is discrete; it needs a "
+                                  "control rate (sampled control)", field="estimator.type")
         if s.hinge_enforce and not (math.isfinite(s.q_min) and math.isfinite(s.q_max)):
             raise FlightError("hinge_enforce: enforced stops need a finite q_min and q_max",
                               field="hinge_enforce")
@@ -266,9 +291,10 @@ class FlightScenario:
             if key != "appendage":
                 row[f"ctrl_{key}"] = value
         for f in dataclasses.fields(s):
-            if f.name in ("params", "controller_params", "gains", "motor"):
+            if f.name in ("params", "controller_params", "gains", "motor", "estimator"):
                 continue
             row[f.name] = getattr(s, f.name)
+        row.update(estimator_row(s.estimator))
         if s.motor is not None:
             for key, value in dataclasses.asdict(s.motor).items():
                 row[f"motor_{key}"] = value

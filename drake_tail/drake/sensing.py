@@ -39,6 +39,7 @@ from pydrake.systems.framework import (
 )
 from pydrake.systems.primitives import Adder, DiscreteTimeDelay, MatrixGain, ZeroOrderHold
 
+from drake_tail.drake.estimator import Estimator, initialize_estimator
 from drake_tail.drake.plant import TemplateModel, set_design
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
@@ -181,6 +182,8 @@ class Measurement:
             1 / :data:`CONTINUOUS_NOISE_RATE` under continuous control).
         delay_steps: measurement delay in control periods (needs ``control_period``).
         noise_duration: the longest run the pre-drawn noise covers [s].
+        estimator: the filter between the chain and the controller
+            (:mod:`drake_tail.drake.estimator`; ``None``: none).
     """
 
     control_period: "float | None" = None
@@ -188,6 +191,7 @@ class Measurement:
     noise_period: "float | None" = None
     delay_steps: int = 0
     noise_duration: float = 1.0
+    estimator: "Estimator | None" = None
 
     def __post_init__(self):
         if self.control_period is not None and not (math.isfinite(self.control_period)
@@ -230,6 +234,7 @@ class MeasurementChain:
     delay: object = None
     hold: object = None
     state_size: int = 0
+    estimator: object = None  # EstimatorHandles
 
 
 def add_measurement_chain(builder, state_port, measurement: Measurement, *, state_indices,
@@ -282,7 +287,8 @@ def initialize_measurement(chain: MeasurementChain, root_context, *, seed: int, 
                            torque_port=None, torque_system=None) -> None:
     """Start the chain in ``root_context``: the noise table ``noise_std * noise_sequence(seed)``,
     the delay buffer full of the initial plant ``state``, and the hold at the controller's torque
-    at t = 0 (``torque_port`` of ``torque_system``) so that the t = 0 log agrees."""
+    at t = 0 (``torque_port`` of ``torque_system``) so that the t = 0 log agrees; the estimator
+    starts at ``state``."""
     if chain.noise_source is not None:
         source = chain.noise_source
         source.set_table(source.GetMyMutableContextFromRoot(root_context),
@@ -290,6 +296,8 @@ def initialize_measurement(chain: MeasurementChain, root_context, *, seed: int, 
     if chain.delay is not None:
         buffer = chain.delay.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(0)
         buffer.SetFromVector(np.tile(np.asarray(state), buffer.size() // chain.state_size))
+    if chain.estimator is not None:
+        initialize_estimator(chain.estimator, root_context, state)
     if chain.hold is not None:
         chain.hold.GetMyMutableContextFromRoot(root_context).SetDiscreteState(
             torque_port.Eval(torque_system.GetMyContextFromRoot(root_context)))

@@ -7,12 +7,15 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     appendage: {type: tail, m1: 0.13, l: 0.5, I1: 0.0, r: 0.3}  # wheel: {type: wheel, m1, rho, r}
     hinge: {q_min_deg: -100.0, q_max_deg: 100.0, enforce: false}  # omit for a wheel (unlimited)
     motor: {stall_torque: 1.0, free_speed: 600.0, rotor_inertia: 1.0e-5, gear_ratio: 15.0}
+    estimator: {type: lowpass, cutoff_hz: 50.0}  # or kalman (process_std); omit: none
 
 The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
 ``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
-the hinge a :class:`HingeRange`. ``hinge.enforce`` asks for the range to be a joint limit of the
-plant (Drake enforces joint limits in a discrete-time plant); the range is always checked and
-reported whether or not it is enforced.
+the hinge a :class:`HingeRange`, the estimator (:class:`EstimatorSpec`: the filter between the
+sensors and the controller, :mod:`drake_tail.drake.estimator`) a setting of the flight's loop.
+``hinge.enforce`` asks for the range to be a joint limit of the plant (Drake enforces joint
+limits in a discrete-time plant); the range is always checked and reported whether or not it is
+enforced.
 """
 
 import dataclasses
@@ -27,9 +30,11 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
+           "HingeSpec", "MotorSpec", "EstimatorSpec", "ESTIMATOR_TYPES", "Robot",
+           "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
+ESTIMATOR_TYPES = ("none", "lowpass", "kalman")
 
 
 class RobotError(DrakeTailError):
@@ -118,6 +123,28 @@ class MotorSpec:
 
 
 @dataclass
+class EstimatorSpec:
+    """The state estimator between the sensors and the controller: ``type`` ``none``,
+    ``lowpass`` (Drake's first-order low-pass filter of cut-off ``cutoff_hz`` [Hz] on every
+    measured channel) or ``kalman`` (a discrete steady-state Kalman filter on the template's
+    linearization, acceleration-noise std ``process_std`` [rad/s^2]); see
+    :mod:`drake_tail.drake.estimator`."""
+
+    type: str = "none"
+    cutoff_hz: float = 50.0
+    process_std: float = 200.0
+
+    def validate(self, prefix: str = "estimator") -> "EstimatorSpec":
+        """Raise :class:`RobotError` naming the first bad key (``estimator.cutoff_hz``)."""
+        if self.type not in ESTIMATOR_TYPES:
+            raise RobotError(f"{prefix}.type: {self.type!r}; accepted: "
+                             f"{', '.join(ESTIMATOR_TYPES)}", field=f"{prefix}.type")
+        _number(f"{prefix}.cutoff_hz", self.cutoff_hz, "Hz")
+        _number(f"{prefix}.process_std", self.process_std, "rad/s^2")
+        return self
+
+
+@dataclass
 class Robot:
     """A whole robot: body, appendage, optional hinge stops and optional motor.
 
@@ -130,6 +157,7 @@ class Robot:
     appendage: AppendageSpec = field(default_factory=AppendageSpec)
     hinge: Optional[HingeSpec] = None
     motor: Optional[MotorSpec] = None
+    estimator: Optional[EstimatorSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -163,6 +191,8 @@ class Robot:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
         self.motor_model()
+        if self.estimator is not None:
+            self.estimator.validate()
         return self
 
     # ------------------------------------------------------------------ model objects
@@ -207,7 +237,7 @@ class Robot:
             RobotError: an unknown key, or a motor without its line (``field`` is the key).
         """
         sections = {"body": BodySpec, "appendage": AppendageSpec, "hinge": HingeSpec,
-                    "motor": MotorSpec}
+                    "motor": MotorSpec, "estimator": EstimatorSpec}
         grouped = {}
         for key, value in changes.items():
             if value is None:
@@ -238,7 +268,8 @@ class Robot:
 
     @classmethod
     def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,
-                    hinge: "HingeRange | None" = None) -> "Robot":
+                    hinge: "HingeRange | None" = None,
+                    estimator: "EstimatorSpec | None" = None) -> "Robot":
         """The robot record of a planar design (inverse of :meth:`params`)."""
         if params.appendage == "wheel":
             app = AppendageSpec(type="wheel", m1=params.m1, r=params.r, rho=params.rho)
@@ -250,4 +281,4 @@ class Robot:
                                    hinge.enforce)
         motor_spec = None if motor is None else MotorSpec(**dataclasses.asdict(motor))
         return cls(body=BodySpec(params.m0, params.I0), appendage=app, hinge=hinge_spec,
-                   motor=motor_spec).validate()
+                   motor=motor_spec, estimator=estimator).validate()
