@@ -24,6 +24,7 @@ import numpy as np
 
 from drake_tail.analysis.parallel import TaskError
 from drake_tail.cli import (
+    codesign,
     design,
     flight,
     holonomy,
@@ -40,7 +41,8 @@ from drake_tail.model.errors import DrakeTailError
 __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
-SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
+SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo,
+               codesign, spatial)
 
 
 def build_parser() -> argparse.ArgumentParser:

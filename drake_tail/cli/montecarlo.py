@@ -25,7 +25,7 @@ from drake_tail.cli.flight import add_control_flags, control_fields, estimator_f
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model.params import paper_preset
 
-__all__ = ["register", "run"]
+__all__ = ["add_study_flags", "check_study_flags", "register", "run"]
 
 DEFAULT_RATE = 1000.0
 MAX_FLIGHTS = 100_000  # flights of one study
@@ -63,18 +63,17 @@ def _noise_levels(text):
     return levels
 
 
-def register(subparsers) -> None:
-    parser = subparsers.add_parser(
-        "montecarlo", help="flight robustness study (model error, noise) on a pool or Dask",
-        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    group = parser.add_argument_group("study")
-    group.add_argument("--samples", type=int, default=20,
-                       help="flights per appendage and noise level (20)")
+def add_study_flags(group, *, samples: int = 20,
+                    noise_levels=(0.0, 0.005, 0.01, 0.02, 0.04)) -> None:
+    """The uncertainty of a flight study (``montecarlo``, ``codesign``): ``--samples --seed
+    --noise-levels --model-error --rate-error --distribution --rate-error-abs --tolerance-deg
+    --rate-tolerance`` (``samples`` and ``noise_levels`` set the command's defaults)."""
+    group.add_argument("--samples", type=int, default=samples,
+                       help=f"flights per appendage and noise level ({samples})")
     group.add_argument("--seed", type=int, default=0, help="the study's seed (0)")
-    group.add_argument("--appendage", choices=("tail", "wheel", "both"), default="both",
-                       help="paper tail, paper wheel or both (default both)")
-    group.add_argument("--noise-levels", type=_noise_levels, default=(0.0, 0.005, 0.01, 0.02, 0.04),
-                       metavar="A,B,...", help="angle-noise stds [rad] (0,0.005,0.01,0.02,0.04)")
+    levels = ",".join(f"{v:g}" for v in noise_levels)
+    group.add_argument("--noise-levels", type=_noise_levels, default=tuple(noise_levels),
+                       metavar="A,B,...", help=f"angle-noise stds [rad] ({levels})")
     group.add_argument("--model-error", type=float, default=0.1,
                        help="relative model-error level of the controller's parameters (0.1)")
     group.add_argument("--rate-error", type=float, default=0.1,
@@ -89,6 +88,27 @@ def register(subparsers) -> None:
                        metavar="RAD_S",
                        help="success tolerance on |touchdown body rate| [rad/s] "
                             f"({DEFAULT_RATE_TOLERANCE:g})")
+
+
+def check_study_flags(args) -> None:
+    """Refuse bad :func:`add_study_flags` values (CliError naming the flag)."""
+    finite("--model-error", args.model_error, nonnegative=True)
+    finite("--rate-error", args.rate_error, nonnegative=True)
+    finite("--rate-error-abs", args.rate_error_abs, nonnegative=True)
+    finite("--tolerance-deg", args.tolerance_deg, positive=True)
+    finite("--rate-tolerance", args.rate_tolerance, positive=True)
+    if not 0 <= args.seed < 2 ** 63:
+        raise CliError(f"--seed = {args.seed}: accepted range >= 0")
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "montecarlo", help="flight robustness study (model error, noise) on a pool or Dask",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    group = parser.add_argument_group("study")
+    add_study_flags(group)
+    group.add_argument("--appendage", choices=("tail", "wheel", "both"), default="both",
+                       help="paper tail, paper wheel or both (default both)")
     group = parser.add_argument_group("lift-off and maneuver (default: the phase's)")
     add_liftoff_flags(group)
     add_robot_flags(parser, hinge_range_flags=False)
@@ -139,11 +159,7 @@ def run(args) -> int:
         raise CliError(f"--samples = {args.samples}: {flights} flights (samples x noise levels x "
                        f"appendages); accepted at most {MAX_FLIGHTS}")
     args.processes = processes_from_args(args)
-    finite("--model-error", args.model_error, nonnegative=True)
-    finite("--rate-error", args.rate_error, nonnegative=True)
-    finite("--rate-error-abs", args.rate_error_abs, nonnegative=True)
-    finite("--tolerance-deg", args.tolerance_deg, positive=True)
-    finite("--rate-tolerance", args.rate_tolerance, positive=True)
+    check_study_flags(args)
     if args.verify < 0:
         raise CliError(f"--verify = {args.verify}: accepted range >= 0")
     if args.verify and args.engine != "batch":
@@ -151,8 +167,6 @@ def run(args) -> int:
                        "engine; use it with --engine batch")
     if args.chunk_size < 1:
         raise CliError(f"--chunk-size = {args.chunk_size}: accepted range >= 1")
-    if not 0 <= args.seed < 2 ** 63:
-        raise CliError(f"--seed = {args.seed}: accepted range >= 0")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise CliError(f"--out {args.out}: exists and is not a folder")
     fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **liftoff_fields(args, {}))

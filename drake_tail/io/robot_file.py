@@ -7,13 +7,17 @@ strict: an unknown or repeated key, a value of the wrong type or out of range gi
 the 12 kg robot of the design example, a 1 kg tail behind a 15:1 motor (:func:`shipped_robot`).
 """
 
+import dataclasses
 from importlib import resources
 from pathlib import Path
 
+import yaml
+
+from drake_tail.io.files import atomic_write_text
 from drake_tail.io.yaml_typed import load_typed
 from drake_tail.model.robot import Robot
 
-__all__ = ["load_robot", "shipped_robot", "SHIPPED_ROBOTS"]
+__all__ = ["load_robot", "shipped_robot", "SHIPPED_ROBOTS", "robot_yaml", "write_robot"]
 
 SHIPPED_ROBOTS = ("paper_tail", "paper_wheel", "geared_tail", "tail_12kg")
 
@@ -34,3 +38,25 @@ def shipped_robot_path(name: str) -> Path:
     if name not in SHIPPED_ROBOTS:
         raise ValueError(f"unknown shipped robot {name!r}; accepted: {', '.join(SHIPPED_ROBOTS)}")
     return Path(str(resources.files("drake_tail.data").joinpath("robots", f"{name}.yaml")))
+
+
+def robot_yaml(robot: Robot, *, comment: str = "") -> str:
+    """The robot file of ``robot`` (YAML text that :func:`load_robot` reads back to an equal
+    record): every section it has, keys without a value left out, ``comment`` lines first."""
+    robot.validate()
+    data = {}
+    for f in dataclasses.fields(robot):
+        section = getattr(robot, f.name)
+        if section is None:
+            continue
+        values = {key: value for key, value in dataclasses.asdict(section).items()
+                  if value is not None}
+        data[f.name] = {key: float(value) if isinstance(value, (int, float)) and
+                        not isinstance(value, bool) else value for key, value in values.items()}
+    header = "".join(f"# {line}\n" for line in comment.splitlines())
+    return header + yaml.safe_dump(data, sort_keys=False, default_flow_style=None)
+
+
+def write_robot(robot: Robot, path, *, comment: str = "") -> Path:
+    """Write :func:`robot_yaml` to ``path`` atomically; returns the path."""
+    return atomic_write_text(path, robot_yaml(robot, comment=comment))

@@ -1,0 +1,444 @@
+"""Robust co-design (beyond the paper): the lightest appendage, gearbox and loop whose success
+rate, at the lower end of its 95 % Wilson interval, meets a target over the robot's uncertainty.
+
+**A candidate** (:class:`Candidate`) is the robot file's robot with a new appendage mass ``m1``
+and size (a tail's ``l``, a wheel's ``rho``; the hinge offset ``r`` kept), a gear ratio on the
+robot's motor (or a motor and gear ratio of a catalog, :mod:`drake_tail.io.motor_catalog`, whose
+mass counts) and the estimator's setting (the low-pass cut-off [Hz] or the Kalman filter's
+process std [rad/s^2], when the robot flies with one). Its **design mass** is the appendage's
+mass plus the catalog motor's.
+
+**Its success rate** is a Monte Carlo study of ``samples`` flights on the batch engine
+(:func:`~drake_tail.analysis.monte_carlo.monte_carlo_tasks` and
+:func:`~drake_tail.analysis.monte_carlo.run_batch_task`: the same uncertainty, verdict and
+engine as ``drake-tail montecarlo``), with the same seeded draws for every candidate (common
+random numbers: the controller's model errors, the lift-off rate errors and the noise sequences
+do not change from one candidate to the next, so two candidates differ by their design only).
+The interval is Wilson's (``scipy.stats.binomtest(...).proportion_ci(method="wilson")``).
+
+**The search** is scipy's ``differential_evolution`` (seeded, ``updating="deferred"``, no
+polish) on ``(m1, size, log10 gear ratio | catalog index, log10 estimator setting)`` within the
+budget, with a penalty: a candidate meeting the target scores its design mass over the budget
+(below 1), one missing it ``2 + (target - ci_low)``. Each generation's candidates are the tasks
+of :func:`~drake_tail.analysis.parallel.run_tasks` (local pool or Dask). The best design is the
+lightest candidate that met the target among all evaluated ones; the Pareto front is every
+evaluated candidate that no other beats on both design mass (lower) and success rate (higher).
+
+**The nominal design** (:func:`nominal_candidate`) is the paper's sizing under the same
+uncertainty: eq. (14)'s tail mass for the flight's body rotation and the hinge sweep left to the
+stop at the budget's length (a wheel: the robot file's own), on the robot's motor and loop.
+"""
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import differential_evolution
+from scipy.stats import binomtest
+
+from drake_tail.analysis.monte_carlo import (
+    monte_carlo_tasks,
+    run_batch_task,
+    select_for_verification,
+    verify_against_drake,
+)
+from drake_tail.analysis.parallel import run_tasks
+from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.formulas import tail_mass_or_nan
+from drake_tail.model.robot import EstimatorSpec, MotorSpec, Robot
+
+__all__ = ["CONFIDENCE", "CodesignError", "Candidate", "Budget", "CodesignResult",
+           "wilson_interval", "wilson_floor_samples", "candidate_robot", "evaluate_candidate",
+           "evaluate", "nominal_candidate", "pareto_front", "codesign", "verify_design"]
+
+#: The confidence level of the success-rate interval.
+CONFIDENCE = 0.95
+
+#: The estimator setting's search range: low-pass cut-off [Hz], Kalman process std [rad/s^2].
+ESTIMATOR_RANGES = {"lowpass": (3.0, 300.0), "kalman": (10.0, 1e4)}
+
+
+class CodesignError(DrakeTailError):
+    """A co-design input is out of range (``field`` names it)."""
+
+
+def wilson_interval(successes: int, samples: int, confidence: float = CONFIDENCE) -> tuple:
+    """``(low, high)``: the Wilson score interval of ``successes`` out of ``samples``."""
+    ci = binomtest(int(successes), int(samples)).proportion_ci(confidence_level=confidence,
+                                                               method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def wilson_floor_samples(target: float, confidence: float = CONFIDENCE) -> int:
+    """The fewest samples whose all-success Wilson lower bound reaches ``target``."""
+    n = 1
+    while wilson_interval(n, n, confidence)[0] < target:
+        n = int(math.ceil(n * 1.1)) + 1
+    lo, hi = max(1, int(n / 1.1) - 2), n
+    while lo < hi:  # the bound grows with n
+        mid = (lo + hi) // 2
+        if wilson_interval(mid, mid, confidence)[0] >= target:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+@dataclass(frozen=True)
+class Budget:
+    """The appendage a design may have: mass ``m1_max`` [kg], size ``size_max`` [m] (a tail's
+    l, a wheel's rho), and the smallest fractions of them the search tries."""
+
+    m1_max: float
+    size_max: float
+    m1_min_fraction: float = 0.05
+    size_min_fraction: float = 0.25
+
+    def check(self) -> "Budget":
+        for name in ("m1_max", "size_max"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise CodesignError(f"{name} = {value}: accepted range > 0", field=name)
+        return self
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One design: appendage mass ``m1`` [kg] and size [m], the motor (a
+    :class:`~drake_tail.model.robot.MotorSpec` with its gear ratio) and its ``motor_mass`` [kg]
+    (a catalog motor's; 0 for the robot's own), the catalog entry's ``motor_name``, and the
+    estimator (``None``: none)."""
+
+    m1: float
+    size: float
+    motor: "MotorSpec | None"
+    estimator: "EstimatorSpec | None" = None
+    motor_mass: float = 0.0
+    motor_name: str = ""
+
+    @property
+    def design_mass(self) -> float:
+        return self.m1 + self.motor_mass
+
+    @property
+    def gear_ratio(self) -> float:
+        return 1.0 if self.motor is None else float(self.motor.gear_ratio)
+
+    @property
+    def estimator_setting(self) -> "float | None":
+        e = self.estimator
+        if e is None or e.type == "none":
+            return None
+        return e.cutoff_hz if e.type == "lowpass" else e.process_std
+
+
+def candidate_robot(robot: Robot, candidate: Candidate) -> Robot:
+    """``robot`` with the candidate's appendage, motor and estimator (validated)."""
+    size_key = "rho" if robot.appendage.type == "wheel" else "l"
+    appendage = dataclasses.replace(robot.appendage, m1=float(candidate.m1),
+                                    **{size_key: float(candidate.size)})
+    return dataclasses.replace(robot, appendage=appendage, motor=candidate.motor,
+                               estimator=candidate.estimator).validate()
+
+
+def _study_tasks(robot: Robot, study: dict) -> list:
+    """The Monte Carlo tasks of ``robot`` under ``study`` (the seeded draws of
+    :func:`monte_carlo_tasks`: the same for every robot)."""
+    kind = robot.appendage.type
+    options = dict(study)
+    scenario = dict(options.pop("scenario", {}))
+    scenario.update(motor=robot.motor_model(), estimator=robot.estimator)
+    return monte_carlo_tasks(appendages=(kind,), designs={kind: robot.params()}, **options,
+                             **scenario)
+
+
+def evaluate(robot: Robot, study: dict, *, max_step: float) -> tuple:
+    """``(rows, tasks)``: fly ``robot`` under ``study`` on the batch engine (one batch)."""
+    tasks = _study_tasks(robot, study)
+    return run_batch_task({"flights": tasks, "max_step": float(max_step)}), tasks
+
+
+def _summary(rows, candidate: Candidate) -> dict:
+    ran = [r for r in rows if not r.get("error")]
+    successes = sum(bool(r["success"]) for r in rows)
+    low, high = wilson_interval(successes, len(rows))
+
+    def peak(key):
+        return max((float(r[key]) for r in ran), default=math.nan)
+
+    return {
+        "appendage_mass": float(candidate.m1), "size": float(candidate.size),
+        "design_mass": float(candidate.design_mass), "gear_ratio": candidate.gear_ratio,
+        "motor_name": candidate.motor_name, "motor_mass": float(candidate.motor_mass),
+        "estimator_type": "none" if candidate.estimator is None else candidate.estimator.type,
+        "estimator_setting": candidate.estimator_setting,
+        "samples": len(rows), "successes": successes, "success_rate": successes / len(rows),
+        "ci_low": low, "ci_high": high,
+        "peak_motor_torque": peak("peak_motor_torque"),
+        "peak_rotor_speed": peak("peak_rotor_speed"),
+        "peak_hinge_torque": peak("peak_torque"), "peak_hinge_rate": peak("peak_hinge_rate"),
+        "motor_envelope_exceeded": sum(bool(r["motor_envelope_exceeded"]) for r in ran),
+        "pitch_out_of_tolerance": sum(bool(r["pitch_out_of_tolerance"]) for r in ran),
+        "rate_out_of_tolerance": sum(bool(r["rate_out_of_tolerance"]) for r in ran),
+        "hinge_out_of_range": sum(bool(r["hinge_out_of_range"]) for r in ran),
+        "failed_flights": len(rows) - len(ran),
+    }
+
+
+def evaluate_candidate(job: dict) -> dict:
+    """A :func:`run_tasks` task: ``job`` = ``{"robot", "candidate", "study", "max_step"}``;
+    returns the candidate's summary (success rate, Wilson interval, peaks, failure counts)."""
+    robot = candidate_robot(job["robot"], job["candidate"])
+    rows, _ = evaluate(robot, job["study"], max_step=job["max_step"])
+    return _summary(rows, job["candidate"])
+
+
+def nominal_candidate(robot: Robot, study: dict, budget: Budget) -> tuple:
+    """``(candidate, note)``: the paper's sizing of ``robot`` for the study's flight (module
+    docstring); ``note`` says what was assumed."""
+    size = budget.size_max
+    if robot.appendage.type != "tail":
+        a = robot.appendage
+        return (Candidate(m1=a.m1, size=a.rho, motor=robot.motor, estimator=robot.estimator),
+                "a wheel: eq. (14) sizes tails; the nominal wheel is the robot file's")
+    s = FlightScenario.from_robot(robot, **study.get("scenario", {})).resolved()
+    dtheta = s.touchdown_pitch - s.theta0 - s.body_rate * s.flight_time
+    dq = (s.q_min - s.q0) if dtheta > 0 else (s.q_max - s.q0)
+    if not math.isfinite(dq):
+        dq = -math.pi if dtheta > 0 else math.pi
+    m1 = float(tail_mass_or_nan(dtheta, dq, size, robot.body.I0, robot.body.m0))
+    note = (f"eq. (14) for dtheta = {dtheta:.4g} rad over the sweep dq = {dq:.4g} rad to the "
+            f"stop at l = {size:g} m")
+    if not math.isfinite(m1) or m1 > budget.m1_max:
+        m1 = budget.m1_max
+        note += f": no tail within the budget; the budget's {m1:g} kg"
+    return Candidate(m1=m1, size=size, motor=robot.motor, estimator=robot.estimator), note
+
+
+def pareto_front(records) -> list:
+    """The records no other beats on both ``design_mass`` (lower) and ``success_rate``
+    (higher), sorted by design mass."""
+    ordered = sorted(records, key=lambda r: (r["design_mass"], -r["success_rate"]))
+    front, best = [], -math.inf
+    for record in ordered:
+        if record["success_rate"] > best:
+            front.append(record)
+            best = record["success_rate"]
+    return front
+
+
+@dataclass
+class CodesignResult:
+    """The search's outcome: ``best`` (``None`` when no candidate met the target) and
+    ``nominal`` summaries, the best robot, every evaluated candidate, the Pareto front, the
+    verification of the best on the Drake Diagram, and the optimizer's report."""
+
+    best: "dict | None"
+    nominal: dict
+    best_robot: "Robot | None"
+    nominal_robot: Robot
+    nominal_note: str
+    candidates: list
+    pareto: list
+    target: float
+    optimizer: dict
+    verification: "dict | None" = None
+    wall_time: float = 0.0
+    files: dict = field(default_factory=dict)
+
+
+def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator):
+    """``(bounds, integrality, decode)``: the search vector's layout and its decoding."""
+    bounds = [(budget.m1_min_fraction * budget.m1_max, budget.m1_max),
+              (budget.size_min_fraction * budget.size_max, budget.size_max)]
+    integrality = [False, False]
+    if catalog:
+        bounds.append((0, len(catalog) - 1))
+        integrality.append(True)
+    elif gear_range is not None:
+        bounds.append((math.log10(gear_range[0]), math.log10(gear_range[1])))
+        integrality.append(False)
+    tuned = estimator is not None and estimator.type != "none"
+    if tuned:
+        lo, hi = ESTIMATOR_RANGES[estimator.type]
+        bounds.append((math.log10(lo), math.log10(hi)))
+        integrality.append(False)
+
+    def decode(x) -> Candidate:
+        x = list(x)
+        m1, size = float(x[0]), float(x[1])
+        motor, mass, name = robot.motor, 0.0, ""
+        j = 2
+        if catalog:
+            option = catalog[int(round(x[j]))]
+            base = robot.motor or MotorSpec()
+            motor = dataclasses.replace(base, stall_torque=option.stall_torque,
+                                        free_speed=option.free_speed,
+                                        rotor_inertia=option.rotor_inertia,
+                                        gear_ratio=option.gear_ratio)
+            mass, name = option.mass, option.name
+            j += 1
+        elif gear_range is not None:
+            motor = dataclasses.replace(robot.motor, gear_ratio=float(10.0 ** x[j]))
+            j += 1
+        spec = estimator
+        if tuned:
+            setting = float(10.0 ** x[j])
+            key = "cutoff_hz" if estimator.type == "lowpass" else "process_std"
+            spec = dataclasses.replace(estimator, **{key: setting})
+        return Candidate(m1=m1, size=size, motor=motor, estimator=spec, motor_mass=mass,
+                         motor_name=name)
+
+    return bounds, integrality, decode
+
+
+def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
+             gear_range: "tuple | None" = None, catalog: "list | None" = None,
+             estimator: "EstimatorSpec | None" = None, max_candidates: int = 240,
+             popsize: int = 6, seed: int = 0, max_step: float = 5e-4, verify: int = 0,
+             scheduler=None, processes: "int | None" = None,
+             progress: bool = False) -> CodesignResult:
+    """Search the lightest design of ``robot`` meeting ``target`` (module docstring).
+
+    Args:
+        robot: the robot file's robot (body, appendage type and hinge offset, hinge range,
+            motor; its estimator unless ``estimator`` is given).
+        study: the uncertainty: :func:`monte_carlo_tasks`'s options (``samples``, ``seed``,
+            ``noise_levels`` with one level [rad], ``model_error``, ``rate_error``,
+            ``rate_error_abs`` [rad/s], ``distribution``, ``tolerance`` [rad],
+            ``rate_tolerance`` [rad/s]) and ``scenario``: the flight's FlightScenario fields.
+        budget: the appendage's largest mass and size.
+        target: the success rate the Wilson lower bound must reach, in (0, 1).
+        gear_range: ``(low, high)`` gear ratios searched on the robot's motor (``None``: keep
+            its ratio); ignored with ``catalog``.
+        catalog: :class:`~drake_tail.io.motor_catalog.CatalogOption` list to choose from.
+        estimator: the loop's estimator whose setting is searched (default the robot's).
+        max_candidates: the most candidates evaluated (the population times the generations).
+        popsize: differential evolution's population per search variable.
+        seed: the optimizer's seed (the study's draws have their own, ``study["seed"]``).
+        max_step: the batch engine's RK4 step [s].
+        verify: re-fly this many of the best design's samples on the Drake Diagram.
+        scheduler, processes, progress: as :func:`~drake_tail.analysis.parallel.run_tasks`.
+
+    Raises:
+        CodesignError: bad inputs (``field`` names them).
+    """
+    start = time.perf_counter()
+    budget.check()
+    if not (0 < target < 1):
+        raise CodesignError(f"target = {target}: accepted range 0 < target < 1",
+                            field="target_success")
+    samples = int(study.get("samples", 0))
+    floor = wilson_floor_samples(target)
+    if samples < floor:
+        raise CodesignError(
+            f"samples = {samples}: even {samples}/{samples} successes give a 95 % Wilson lower "
+            f"bound of {wilson_interval(samples, samples)[0]:.4g} < target {target:g}; need at "
+            f"least {floor} flights per candidate", field="samples")
+    if len(tuple(study.get("noise_levels", ()))) != 1:
+        raise CodesignError("noise_levels: the co-design flies one noise level",
+                            field="noise_levels")
+    if robot.motor is None and not catalog:
+        raise CodesignError("motor: the robot file has no motor; give it one or a catalog",
+                            field="motor")
+    if gear_range is not None and not catalog:
+        lo, hi = (float(v) for v in gear_range)
+        if not (0 < lo < hi <= 1e4):
+            raise CodesignError(f"gear_range = {gear_range}: need 0 < low < high <= 1e4",
+                                field="gear_range")
+    if not (isinstance(max_candidates, (int, np.integer)) and max_candidates >= 2):
+        raise CodesignError(f"max_candidates = {max_candidates!r}: accepted range >= 2",
+                            field="max_candidates")
+    estimator = robot.estimator if estimator is None else estimator
+    base = dataclasses.replace(robot, estimator=estimator)
+    bounds, integrality, decode = _decoder(base, budget, gear_range=gear_range,
+                                           catalog=catalog, estimator=estimator)
+    job = {"robot": base, "study": study, "max_step": float(max_step)}
+    nominal, note = nominal_candidate(base, study, budget)
+    records, cache = [], {}
+
+    def run(candidates, label):
+        jobs = [dict(job, candidate=c) for c in candidates]
+        return run_tasks(evaluate_candidate, jobs, scheduler=scheduler, processes=processes,
+                         progress=progress, label=label)
+
+    nominal_summary = run([nominal], "nominal")[0]
+    population = popsize * len(bounds)
+    generations = max(0, max_candidates // population - 1)
+
+    def score(summary):
+        if summary["ci_low"] >= target:
+            return summary["design_mass"] / (budget.m1_max + _largest_motor_mass(catalog))
+        return 2.0 + (target - summary["ci_low"])
+
+    def mapper(func, xs):
+        xs = [np.asarray(x, dtype=float) for x in xs]
+        fresh = [x for x in xs if tuple(x) not in cache]
+        if fresh:
+            candidates = [decode(x) for x in fresh]
+            for x, c, summary in zip(fresh, candidates,
+                                     run(candidates, f"generation of {len(fresh)} candidates")):
+                summary = dict(summary, score=score(summary), generation=len(records))
+                cache[tuple(x)] = summary
+                records.append(summary)
+                summary["_candidate"] = c
+        return [func(x) for x in xs]
+
+    def objective(x):
+        return cache[tuple(np.asarray(x, dtype=float))]["score"]
+
+    result = differential_evolution(
+        objective, bounds, popsize=popsize, maxiter=generations, seed=seed, polish=False,
+        updating="deferred", workers=mapper, integrality=integrality, tol=0.0, atol=0.0,
+        init="latinhypercube")
+    feasible = [r for r in records if r["ci_low"] >= target]
+    best = min(feasible, key=lambda r: (r["design_mass"], -r["ci_low"])) if feasible else None
+    best_robot = None if best is None else candidate_robot(base, best["_candidate"])
+    verification = None
+    if verify and best_robot is not None:
+        verification = verify_design(best_robot, study, count=verify, max_step=max_step,
+                                     scheduler=scheduler, processes=processes,
+                                     progress=progress)
+    public = [{k: v for k, v in r.items() if k != "_candidate"} for r in records]
+
+    def strip(record):
+        return None if record is None else {k: v for k, v in record.items() if k != "_candidate"}
+
+    return CodesignResult(
+        best=strip(best), nominal=nominal_summary, best_robot=best_robot,
+        nominal_robot=candidate_robot(base, nominal), nominal_note=note, candidates=public,
+        pareto=pareto_front(public), target=float(target),
+        optimizer={"method": "scipy.optimize.differential_evolution", "population": population,
+                   "generations": generations, "evaluated": len(records),
+                   "message": str(result.message), "seed": int(seed),
+                   "variables": _variable_names(base, catalog, gear_range, estimator)},
+        verification=verification, wall_time=time.perf_counter() - start)
+
+
+def _largest_motor_mass(catalog) -> float:
+    return max((o.mass for o in catalog), default=0.0) if catalog else 0.0
+
+
+def _variable_names(robot, catalog, gear_range, estimator) -> list:
+    names = ["m1", "rho" if robot.appendage.type == "wheel" else "l"]
+    if catalog:
+        names.append("catalog_option")
+    elif gear_range is not None:
+        names.append("log10_gear_ratio")
+    if estimator is not None and estimator.type != "none":
+        names.append("log10_" + ("cutoff_hz" if estimator.type == "lowpass" else "process_std"))
+    return names
+
+
+def verify_design(robot: Robot, study: dict, *, count: int, max_step: float, scheduler=None,
+                  processes=None, progress=False) -> dict:
+    """Re-fly ``count`` of ``robot``'s samples under ``study`` on the Drake Diagram (the
+    worst touchdown pitch error and seeded random ones) with montecarlo's comparison
+    (:func:`~drake_tail.analysis.monte_carlo.verify_against_drake`)."""
+    rows, tasks = evaluate(robot, study, max_step=max_step)
+    indices = select_for_verification(rows, count, seed=int(study.get("seed", 0)))
+    return verify_against_drake(rows, tasks, indices, scheduler=scheduler, processes=processes,
+                                progress=progress)

@@ -1,0 +1,286 @@
+"""``drake-tail codesign``: the lightest appendage, gearbox and estimator setting whose success
+rate (the 95 % Wilson lower bound) meets a target over the robot's uncertainty
+(:func:`drake_tail.apps.codesign.run_codesign`)."""
+
+import argparse
+import math
+import os
+
+from drake_tail.analysis.codesign import Budget, wilson_floor_samples
+from drake_tail.apps.codesign import SUMMARY_KEYS, run_codesign
+from drake_tail.cli.common import (
+    CliError,
+    add_execution_flags,
+    add_liftoff_flags,
+    add_robot_flags,
+    finite,
+    liftoff_fields,
+    print_json,
+    print_table,
+    processes_from_args,
+    robot_from_args,
+    scheduler_errors,
+)
+from drake_tail.cli.flight import add_control_flags, control_fields, estimator_from_args
+from drake_tail.cli.montecarlo import add_study_flags, check_study_flags
+from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.io.motor_catalog import load_motor_catalog
+from drake_tail.model.errors import DrakeTailError
+
+__all__ = ["register", "run"]
+
+DEFAULT_RATE = 1000.0
+DEFAULT_SAMPLES = 1000
+DEFAULT_NOISE = 0.005
+MAX_FLIGHTS = 2_000_000  # samples x candidates of one search
+
+DESCRIPTION = f"""\
+Robust co-design of the robot file's appendage, gearbox and loop: scipy's differential evolution
+searches the appendage mass and size (a tail's l, a wheel's rho) within the budget
+(--mass-budget, --max-length; default the robot file's appendage), the gear ratio on the robot's
+motor (--gear-range LOW,HIGH; default a quarter to four times the file's) or a motor and ratio of
+a catalog (--catalog FILE.csv: name, stall_torque, free_speed, rotor_inertia, mass, gear_ratios),
+and the estimator's setting (the low-pass cut-off or the Kalman filter's process std, when the
+loop has one: --estimator or the robot file's) for the lightest design whose 95 % Wilson lower
+bound of success over --samples flights reaches --target-success. Every candidate flies the same
+seeded draws (common random numbers) under montecarlo's uncertainty (one --noise-levels level),
+on the batch engine, as the tasks of the local pool or a Dask cluster (--scheduler).
+
+The nominal design is the paper's sizing under the same uncertainty: eq. (14)'s tail mass at the
+budget's length on the robot's motor. OUT/best_robot.yaml is the best design as a robot file:
+`drake-tail montecarlo --robot OUT/best_robot.yaml` with the same uncertainty, loop and lift-off
+flags (and --noise-levels, --samples, --seed) re-flies it under the identical draws.
+OUT/candidates.csv, OUT/pareto.csv and OUT/pareto.png show every candidate and the front of
+design mass against success rate; --verify K re-flies K samples of the best on the Drake
+Diagram (OUT/verification.csv). With --robot nothing comes from the paper's cheetah: give the
+flight with --flight-time (or --vz); a missing --body-rate is 0.
+
+Exit codes: 0 a design meets the target (and --verify agrees), 1 none does (or a re-flown
+verdict differs on the Drake Diagram), 2 bad input, 130/143 interrupted. Control defaults to
+{DEFAULT_RATE:g} Hz sampled control."""
+
+
+def _pair(text):
+    try:
+        low, high = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give LOW,HIGH, e.g. 5,60") from None
+    return low, high
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "codesign", help="the lightest appendage, gearbox and loop meeting a success target",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    group = parser.add_argument_group("target and search")
+    group.add_argument("--target-success", type=float, default=0.99, metavar="P",
+                       help="the 95 %% Wilson lower bound of success to reach (0.99)")
+    group.add_argument("--mass-budget", type=float, default=None, metavar="KG",
+                       help="largest appendage mass m1 [kg] (default: the robot file's m1)")
+    group.add_argument("--max-length", type=float, default=None, metavar="M",
+                       help="largest tail l or wheel rho [m] (default: the robot file's)")
+    group.add_argument("--gear-range", type=_pair, default=None, metavar="LOW,HIGH",
+                       help="gear ratios searched on the robot's motor (default N/4,4N)")
+    group.add_argument("--catalog", default=None, metavar="FILE.csv",
+                       help="motors and gearboxes to choose from instead (their mass counts)")
+    group.add_argument("--max-candidates", type=int, default=240, metavar="N",
+                       help="the most candidates evaluated (240)")
+    group.add_argument("--population", type=int, default=6, metavar="K",
+                       help="differential evolution's population per search variable (6)")
+    group.add_argument("--optimizer-seed", type=int, default=0,
+                       help="the optimizer's seed (0; the draws use --seed)")
+    group.add_argument("--verify", type=int, default=0, metavar="K",
+                       help="re-fly K samples of the best on the Drake Diagram (0)")
+    group.add_argument("--max-step", type=float, default=1e-3, metavar="S",
+                       help="the batch engine's RK4 step [s] (0.001; --verify reports the "
+                            "agreement with the Diagram)")
+    group = parser.add_argument_group("uncertainty (as drake-tail montecarlo)")
+    add_study_flags(group, samples=DEFAULT_SAMPLES, noise_levels=(DEFAULT_NOISE,))
+    group = parser.add_argument_group("lift-off and maneuver")
+    add_liftoff_flags(group)
+    add_robot_flags(parser, hinge_range_flags=False)
+    add_control_flags(parser, default_rate=DEFAULT_RATE)
+    add_execution_flags(parser, default_out="codesign",
+                        json_help="print best, nominal, inputs, units and warnings as JSON")
+    parser.set_defaults(func=run, _parser=parser)
+
+
+def _budget(args, robot) -> tuple:
+    """``(Budget, sources)``: the flags', else the robot file's budget section (when the
+    schema has one), else its appendage."""
+    a = robot.appendage
+    size_key = "rho" if a.type == "wheel" else "l"
+    section = getattr(robot, "budget", None)
+    file_mass = getattr(section, "m1_max", None) if section is not None else None
+    file_size = (getattr(section, f"{size_key}_max", None) if section is not None else None)
+    mass, mass_source = args.mass_budget, "flag"
+    if mass is None:
+        mass, mass_source = (file_mass, "robot file budget") if file_mass else (a.m1, "robot file")
+    size, size_source = args.max_length, "flag"
+    if size is None:
+        own = getattr(a, size_key)
+        size, size_source = ((file_size, "robot file budget") if file_size
+                             else (own, "robot file"))
+    finite("--mass-budget", mass, positive=True)
+    finite("--max-length", size, positive=True)
+    return Budget(float(mass), float(size)), (mass_source, size_source)
+
+
+def _inputs(args, parser, resolved: dict) -> dict:
+    """The ``inputs`` block: each resolved input with its value, unit and source."""
+    block = {}
+    for name, (value, unit, source) in resolved.items():
+        block[name] = {"value": value, "unit": unit, "source": source}
+    for dest, unit in (("samples", "flights"), ("seed", ""), ("model_error", "1"),
+                       ("rate_error", "1"), ("rate_error_abs", "rad/s"), ("distribution", ""),
+                       ("tolerance_deg", "deg"), ("rate_tolerance", "rad/s"),
+                       ("target_success", "1"), ("max_candidates", "candidates"),
+                       ("population", "per variable"), ("optimizer_seed", ""),
+                       ("max_step", "s"), ("delay", "s"), ("verify", "flights")):
+        value = getattr(args, dest)
+        block[dest] = {"value": value, "unit": unit,
+                       "source": "default" if value == parser.get_default(dest) else "flag"}
+    return block
+
+
+def run(args) -> int:
+    parser = args._parser
+    if args.robot is None:
+        raise CliError("--robot: the co-design needs a robot file (body, appendage, motor)")
+    args.processes = processes_from_args(args)
+    check_study_flags(args)
+    if len(args.noise_levels) != 1:
+        raise CliError(f"--noise-levels {','.join(f'{v:g}' for v in args.noise_levels)}: the "
+                       "co-design flies one noise level")
+    finite("--target-success", args.target_success)
+    if not 0 < args.target_success < 1:
+        raise CliError(f"--target-success = {args.target_success:g}: accepted range 0 < P < 1")
+    floor = wilson_floor_samples(args.target_success)
+    if args.samples < floor:
+        raise CliError(f"--samples = {args.samples}: even {args.samples}/{args.samples} "
+                       f"successes give a 95 % Wilson lower bound below --target-success "
+                       f"{args.target_success:g}; accepted range >= {floor}")
+    for flag, value, low in (("--max-candidates", args.max_candidates, 2),
+                             ("--population", args.population, 2), ("--verify", args.verify, 0)):
+        if value < low:
+            raise CliError(f"{flag} = {value}: accepted range >= {low}")
+    if args.samples * args.max_candidates > MAX_FLIGHTS:
+        raise CliError(f"--samples x --max-candidates = {args.samples * args.max_candidates} "
+                       f"flights; accepted at most {MAX_FLIGHTS}")
+    finite("--max-step", args.max_step, positive=True)
+    if args.max_step > 0.01:
+        raise CliError(f"--max-step = {args.max_step:g}: accepted range > 0 .. 0.01 s")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise CliError(f"--out {args.out}: exists and is not a folder")
+    robot = robot_from_args(args, hinge_flags_make_a_robot=False)
+    fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **liftoff_fields(args, {}))
+    fields.pop("estimator", None)
+    fields["phase"] = None  # with a robot file nothing comes from the cheetah's gallop
+    fields.setdefault("body_rate", 0.0)
+    if "time_of_flight" not in fields and "vz" not in fields:
+        raise CliError("--flight-time: the robot's flight time [s] is needed (or --vz); "
+                       "with --robot nothing defaults to the paper's cheetah")
+    hinge = robot.hinge_range()
+    fields.update(q_min=hinge.q_min, q_max=hinge.q_max)
+    if hinge.enforce:
+        raise CliError("--robot: enforced hinge stops are a joint limit of the Drake plant, "
+                       "which the batch engine has not; set hinge.enforce: false")
+    estimator = estimator_from_args(args, robot.estimator)
+    budget, budget_sources = _budget(args, robot)
+    catalog = None
+    if args.catalog is not None:
+        try:
+            catalog = load_motor_catalog(args.catalog)
+        except DrakeTailError as err:
+            raise CliError(f"--catalog {args.catalog}: {err}") from None
+    gear_range = None
+    if catalog is None:
+        if robot.motor is None:
+            raise CliError("--robot: the robot file has no motor; give it one, or --catalog")
+        n = float(robot.motor.gear_ratio)
+        gear_range = args.gear_range or (max(n / 4.0, 1.0), min(4.0 * n, 1e4))
+        if not (0 < gear_range[0] < gear_range[1] <= 1e4):
+            raise CliError(f"--gear-range {gear_range[0]:g},{gear_range[1]:g}: accepted "
+                           "0 < LOW < HIGH <= 1e4")
+    study = dict(samples=args.samples, seed=args.seed, noise_levels=tuple(args.noise_levels),
+                 model_error=args.model_error, rate_error=args.rate_error,
+                 rate_error_abs=args.rate_error_abs, distribution=args.distribution,
+                 tolerance=math.radians(args.tolerance_deg), rate_tolerance=args.rate_tolerance,
+                 scenario=fields)
+    try:
+        FlightScenario.from_robot(robot, estimator=estimator, **fields).resolved()
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+    with scheduler_errors(args.scheduler):
+        result = run_codesign(
+            args.out, robot=robot, study=study, budget=budget, target=args.target_success,
+            gear_range=gear_range, catalog=catalog, estimator=estimator,
+            max_candidates=args.max_candidates, popsize=args.population,
+            seed=args.optimizer_seed, max_step=args.max_step, verify=args.verify,
+            scheduler=args.scheduler, processes=args.processes, progress=not args.no_progress)
+    warnings = []
+    if result.best is None:
+        warnings.append(f"no candidate met --target-success {args.target_success:g}: the best "
+                        "lower bound reached was "
+                        f"{max(r['ci_low'] for r in result.candidates):.4g}")
+    if result.nominal_note.startswith("a wheel") or "no tail within" in result.nominal_note:
+        warnings.append("nominal: " + result.nominal_note)
+    verification = None
+    if result.verification is not None:
+        verification = {k: v for k, v in result.verification.items() if k != "flights"}
+        if verification["verdict_mismatches"] or verification["failed"]:
+            warnings.append("verify: a re-flown verdict differs on the Drake Diagram")
+    status = 0 if result.best is not None and not (
+        verification and (verification["verdict_mismatches"] or verification["failed"])) else 1
+    resolved = {
+        "robot": (args.robot, "", "flag"),
+        "mass_budget": (budget.m1_max, "kg", budget_sources[0]),
+        "max_length": (budget.size_max, "m", budget_sources[1]),
+        "noise": (args.noise_levels[0], "rad",
+                  "flag" if args.noise_levels != parser.get_default("noise_levels")
+                  else "default"),
+        "control_rate": (fields["control_rate"], "Hz",
+                         "flag" if args.control_rate is not None else "default"),
+        "estimator": ("none" if estimator is None else estimator.type, "",
+                      "flag" if args.estimator is not None else
+                      ("robot file" if robot.estimator is not None else "default")),
+        "gear_range": (None if gear_range is None else list(gear_range), "1",
+                       "flag" if args.gear_range is not None else "default"),
+        "catalog": (args.catalog, "", "flag" if args.catalog else "default"),
+    }
+    for key in ("time_of_flight", "vz", "body_rate", "theta0", "q0", "maneuver_time"):
+        if key in fields:
+            unit = {"time_of_flight": "s", "vz": "m/s", "body_rate": "rad/s",
+                    "maneuver_time": "s"}.get(key, "rad")
+            source = "default" if key == "body_rate" and args.body_rate is None else "flag"
+            resolved[key] = (fields[key], unit, source)
+    units = {key: unit for key, unit in SUMMARY_KEYS.items()}
+    units.update(wall_time="s", max_pitch_difference="rad", max_hinge_difference="rad",
+                 max_peak_torque_difference="N m", verdict_mismatches="flights")
+    if args.json:
+        print_json({"best": result.best, "nominal": result.nominal,
+                    "nominal_note": result.nominal_note, "target_success": result.target,
+                    "optimizer": result.optimizer, "pareto_size": len(result.pareto),
+                    "verification": verification, "wall_time": result.wall_time,
+                    "files": {k: str(v) for k, v in result.files.items()},
+                    "inputs": _inputs(args, parser, resolved), "units": units,
+                    "warnings": warnings})
+        return status
+    print(f"drake-tail codesign: {len(result.candidates)} candidates x {args.samples} flights "
+          f"in {result.wall_time:.1f} s; results in {args.out}")
+    for name, record in (("best", result.best), ("nominal (eq. 14)", result.nominal)):
+        if record is None:
+            continue
+        print_table([(key, record[key], SUMMARY_KEYS.get(key, "")) for key in (
+            "appendage_mass", "size", "design_mass", "gear_ratio", "estimator_setting",
+            "success_rate", "ci_low", "ci_high", "peak_motor_torque", "peak_rotor_speed",
+            "motor_envelope_exceeded")], title=f"{name}:")
+    if verification is not None:
+        print_table([("samples", verification["samples"], ""),
+                     ("max_pitch_difference", verification["max_pitch_difference"], "rad"),
+                     ("max_hinge_difference", verification["max_hinge_difference"], "rad"),
+                     ("verdict_mismatches", verification["verdict_mismatches"], "flights")],
+                    title="verification of the best against the Drake Diagram:")
+    for warning in warnings:
+        print(f"warning: {warning}")
+    return status
