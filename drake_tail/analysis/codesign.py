@@ -316,8 +316,10 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
             its ratio); ignored with ``catalog``.
         catalog: :class:`~drake_tail.io.motor_catalog.CatalogOption` list to choose from.
         estimator: the loop's estimator whose setting is searched (default the robot's).
-        max_candidates: the most candidates evaluated (the population times the generations).
-        popsize: differential evolution's population per search variable.
+        max_candidates: the most candidates evaluated (the population times the generations;
+            at least scipy's smallest population, 5).
+        popsize: differential evolution's population per search variable (fewer when
+            ``max_candidates`` cannot hold one generation of it).
         seed: the optimizer's seed (the study's draws have their own, ``study["seed"]``).
         max_step: the batch engine's RK4 step [s].
         verify: re-fly this many of the best design's samples on the Drake Diagram.
@@ -366,7 +368,8 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
                          progress=progress, label=label)
 
     nominal_summary = run([nominal], "nominal")[0]
-    population = popsize * len(bounds)
+    popsize = max(1, min(int(popsize), max_candidates // len(bounds)))
+    population = max(5, popsize * len(bounds))  # scipy's smallest population is 5
     generations = max(0, max_candidates // population - 1)
 
     def score(summary):

@@ -1,0 +1,204 @@
+"""The robust co-design (drake_tail.analysis.codesign): Wilson bounds against their closed form,
+common random numbers, the Pareto front, the catalog, and the checks that can fail: a design
+found at target re-flown with fresh seeds, more noise never raising success at a fixed design,
+a larger budget never giving a heavier best design, montecarlo re-flying the best identically.
+
+Sized small (100 flights of 0.2 s per candidate, 1 ms RK4 steps, tens of candidates, in
+process): the target is scaled to 0.95 (the 95 % Wilson lower bound of 100 flights reaches it
+from 98/100 successes) so that the checks stay fast and can still fail."""
+
+import dataclasses
+import math
+
+import pytest
+from scipy.stats import norm
+
+from drake_tail.analysis.codesign import (
+    Budget,
+    Candidate,
+    CodesignError,
+    codesign,
+    evaluate,
+    evaluate_candidate,
+    nominal_candidate,
+    pareto_front,
+    wilson_floor_samples,
+    wilson_interval,
+)
+from drake_tail.analysis.monte_carlo import monte_carlo
+from drake_tail.io.motor_catalog import load_motor_catalog
+from drake_tail.io.robot_file import load_robot, robot_yaml, shipped_robot
+from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.robot import EstimatorSpec
+
+TARGET = 0.95
+ROBOT = dataclasses.replace(shipped_robot("tail_12kg"),
+                            estimator=EstimatorSpec("lowpass", cutoff_hz=30.0))
+SCENARIO = dict(q_min=-math.radians(100), q_max=math.radians(100), control_rate=1000.0,
+                phase=None, body_rate=0.0, time_of_flight=0.2, theta0=math.radians(8),
+                touchdown_pitch=0.0, q0=math.radians(-30))
+
+
+def study(**changes) -> dict:
+    base = dict(samples=100, seed=1, noise_levels=(0.005,), model_error=0.1, rate_error=0.1,
+                rate_error_abs=0.0, distribution="uniform", tolerance=math.radians(1),
+                rate_tolerance=1.0, scenario=SCENARIO)
+    base.update(changes)
+    return base
+
+
+SEARCH = dict(target=TARGET, gear_range=(8.0, 60.0), max_candidates=40, popsize=4, seed=3,
+              max_step=1e-3, processes=1)
+
+
+@pytest.fixture(scope="module")
+def found():
+    return codesign(ROBOT, study=study(), budget=Budget(1.0, 0.5), **SEARCH)
+
+
+def test_wilson_bounds_against_the_closed_form():
+    """All successes: the Wilson lower bound is n / (n + z^2) (z the 97.5 % normal quantile);
+    the floor is the smallest n reaching the target."""
+    z = norm.ppf(0.975)
+    for n in (10, 100, 1000):
+        assert wilson_interval(n, n)[0] == pytest.approx(n / (n + z * z), rel=1e-9)
+    n = wilson_floor_samples(0.99)
+    assert n / (n + z * z) >= 0.99 > (n - 1) / (n - 1 + z * z)
+    assert n == math.ceil(0.99 * z * z / 0.01)
+    low, high = wilson_interval(50, 100)
+    assert low == pytest.approx(1 - high) and 0.39 < low < 0.41
+
+
+def test_common_random_numbers_and_reproducible():
+    """Two designs fly the same draws (model errors, lift-off errors, noise seeds); the same
+    candidate evaluated twice gives the same summary, bit for bit."""
+    other = dataclasses.replace(ROBOT, appendage=dataclasses.replace(ROBOT.appendage, m1=0.4))
+    _, a = evaluate(ROBOT, study(samples=20), max_step=1e-3)
+    _, b = evaluate(other, study(samples=20), max_step=1e-3)
+    for ta, tb in zip(a, b):
+        assert ta["scenario"].seed == tb["scenario"].seed
+        for key in ("e_m1", "e_size", "e_I0", "e_r", "e_rate", "e_rate_abs"):
+            assert ta[key] == tb[key]
+        assert ta["scenario"].params.m1 != tb["scenario"].params.m1
+    job = dict(robot=ROBOT, study=study(samples=30), max_step=1e-3,
+               candidate=Candidate(m1=0.5, size=0.5, motor=ROBOT.motor,
+                                   estimator=ROBOT.estimator))
+    assert evaluate_candidate(job) == evaluate_candidate(job)
+
+
+def test_pareto_front_by_hand():
+    records = [{"design_mass": m, "success_rate": p} for m, p in
+               ((0.5, 0.9), (0.3, 0.5), (0.4, 0.5), (0.6, 0.9), (0.7, 1.0), (0.2, 0.1))]
+    front = pareto_front(records)
+    assert [(r["design_mass"], r["success_rate"]) for r in front] == [
+        (0.2, 0.1), (0.3, 0.5), (0.5, 0.9), (0.7, 1.0)]
+
+
+def test_found_design_meets_the_target_and_is_lighter_than_the_budget(found):
+    best = found.best
+    assert best is not None, "no design met the scaled target"
+    assert best["ci_low"] >= TARGET
+    assert best["successes"] >= 98
+    assert best["appendage_mass"] <= 1.0 and best["size"] <= 0.5
+    assert found.optimizer["evaluated"] == len(found.candidates) <= 40
+    assert found.best_robot.appendage.m1 == pytest.approx(best["appendage_mass"])
+    assert found.best_robot.motor.gear_ratio == pytest.approx(best["gear_ratio"])
+    assert all(r["design_mass"] >= best["design_mass"] for r in found.candidates
+               if r["ci_low"] >= TARGET)
+
+
+def test_found_design_re_flown_with_fresh_seeds_succeeds(found):
+    """The best design under draws it was not chosen on (another study seed, 400 flights):
+    success >= 0.97 (selection on 100 flights can flatter a design; this can fail)."""
+    rows, _ = evaluate(found.best_robot, study(samples=400, seed=987), max_step=1e-3)
+    rate = sum(bool(r["success"]) for r in rows) / len(rows)
+    assert rate >= 0.97, rate
+
+
+def test_montecarlo_re_flies_the_best_robot_file_identically(found):
+    """best_robot.yaml read back and flown by montecarlo's engine with the same study flags:
+    the same successes as the search reported (identical draws)."""
+    robot = load_robot(data=robot_yaml(found.best_robot))
+    s = study()
+    result = monte_carlo(
+        samples=s["samples"], seed=s["seed"], appendages=("tail",),
+        designs={"tail": robot.params()}, noise_levels=s["noise_levels"],
+        model_error=s["model_error"], rate_error=s["rate_error"], tolerance=s["tolerance"],
+        motor=robot.motor_model(), estimator=robot.estimator, max_step=1e-3, processes=1,
+        progress=False, **SCENARIO)
+    assert result.statistics[0]["successes"] == found.best["successes"]
+
+
+def test_more_noise_never_raises_success_at_a_fixed_design(found):
+    """The best design at noise 0.002 .. 0.02 rad (the same standard normals scaled): the
+    success count never rises with the noise."""
+    counts = []
+    for noise in (0.002, 0.005, 0.01, 0.02):
+        rows, _ = evaluate(found.best_robot, study(noise_levels=(noise,)), max_step=1e-3)
+        counts.append(sum(bool(r["success"]) for r in rows))
+    assert counts == sorted(counts, reverse=True), counts
+    assert counts[-1] < counts[0]  # the noise matters for this design
+
+
+def test_a_larger_budget_never_yields_a_heavier_best_design(found):
+    """The same search within a smaller budget (0.7 kg, 0.4 m) finds a best design no lighter
+    than within the full one (a search that explores worse with more room fails this)."""
+    small = codesign(ROBOT, study=study(), budget=Budget(0.7, 0.4), **SEARCH)
+    if small.best is None:  # nothing meets the target in the smaller budget: nothing to compare
+        assert found.best is not None
+        return
+    assert found.best["design_mass"] <= small.best["design_mass"] * (1 + 1e-9)
+
+
+def test_nominal_is_eq_14_at_the_budget_length():
+    candidate, note = nominal_candidate(ROBOT, study(), Budget(1.0, 0.5))
+    dtheta, dq = -math.radians(8), math.radians(100) - math.radians(-30)
+    I0, m0, l = 0.35, 12.0, 0.5
+    mu_l2 = -I0 * dtheta / (dtheta + dq)  # eq. (4) with r = 0, h0 = 0
+    mu = mu_l2 / l ** 2
+    assert candidate.m1 == pytest.approx(mu * m0 / (m0 - mu), rel=1e-12)
+    assert candidate.size == 0.5 and "eq. (14)" in note
+
+
+def test_inputs_are_checked():
+    with pytest.raises(CodesignError) as err:
+        codesign(ROBOT, study=study(samples=50), budget=Budget(1.0, 0.5), **SEARCH)
+    assert err.value.field == "samples"
+    with pytest.raises(CodesignError) as err:
+        codesign(ROBOT, study=study(noise_levels=(0.0, 0.01)), budget=Budget(1.0, 0.5),
+                 **SEARCH)
+    assert err.value.field == "noise_levels"
+    with pytest.raises(CodesignError) as err:
+        codesign(ROBOT, study=study(), budget=Budget(-1.0, 0.5), **SEARCH)
+    assert err.value.field == "m1_max"
+
+
+def test_motor_catalog(tmp_path):
+    path = tmp_path / "motors.csv"
+    path.write_text("name,stall_torque,free_speed,rotor_inertia,mass,gear_ratios\n"
+                    "small,0.5,800,5e-6,0.15,10;20\nbig,2.0,400,3e-5,0.4,5 10\n")
+    options = load_motor_catalog(path)
+    assert [(o.name, o.gear_ratio) for o in options] == [("small", 10.0), ("small", 20.0),
+                                                          ("big", 5.0), ("big", 10.0)]
+    assert options[3].motor().hinge_stall_torque == pytest.approx(20.0)
+    path.write_text("name,stall_torque,free_speed,mass,gear_ratios\nx,1,2,3,4\n")
+    with pytest.raises(DrakeTailError, match="rotor_inertia"):
+        load_motor_catalog(path)
+    path.write_text("name,stall_torque,free_speed,rotor_inertia,mass,gear_ratios\n"
+                    "x,-1,600,0,0.1,10\n")
+    with pytest.raises(DrakeTailError, match="line 2: stall_torque"):
+        load_motor_catalog(path)
+
+
+def test_catalog_search_counts_the_motor_mass(tmp_path):
+    path = tmp_path / "motors.csv"
+    path.write_text("name,stall_torque,free_speed,rotor_inertia,mass,gear_ratios\n"
+                    "weak,0.2,600,1e-5,0.05,10\nstrong,2.0,600,1e-5,0.3,15;30\n")
+    result = codesign(ROBOT, study=study(), budget=Budget(1.0, 0.5),
+                      catalog=load_motor_catalog(path), **dict(SEARCH, max_candidates=12))
+    for record in result.candidates:
+        assert record["design_mass"] == pytest.approx(record["appendage_mass"]
+                                                      + record["motor_mass"])
+        assert record["motor_name"] in ("weak", "strong")
+    if result.best is not None:
+        assert result.best_robot.motor.stall_torque in (0.2, 2.0)
