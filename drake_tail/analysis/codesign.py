@@ -20,8 +20,9 @@ The interval is Wilson's (``scipy.stats.binomtest(...).proportion_ci(method="wil
 polish) on ``(m1, size, log10 gear ratio | catalog index, log10 estimator setting)`` within the
 budget, with a penalty: a candidate meeting the target scores its design mass over the budget
 (below 1), one missing it ``2 + (target - ci_low)``. Each generation's candidates are the tasks
-of :func:`~drake_tail.analysis.parallel.run_tasks` (local pool or Dask). The best design is the
-lightest candidate that met the target among all evaluated ones; the Pareto front is every
+of :func:`~drake_tail.analysis.parallel.run_tasks` (local pool or Dask); the first population
+holds the nominal design (clipped into the bounds). The best design is the lightest candidate
+that met the target among all evaluated ones, the nominal design included; the Pareto front is every
 evaluated candidate that no other beats on both design mass (lower) and success rate (higher).
 
 **The nominal design** (:func:`nominal_candidate`) is the paper's sizing under the same
@@ -292,7 +293,19 @@ def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator):
         return Candidate(m1=m1, size=size, motor=motor, estimator=spec, motor_mass=mass,
                          motor_name=name)
 
-    return bounds, integrality, decode
+    def encode(candidate: Candidate):
+        """The search vector of ``candidate`` clipped into the bounds (``None`` with a
+        catalog: the robot's own motor is no catalog option)."""
+        if catalog:
+            return None
+        x = [candidate.m1, candidate.size]
+        if gear_range is not None:
+            x.append(math.log10(candidate.gear_ratio))
+        if tuned:
+            x.append(math.log10(candidate.estimator_setting))
+        return np.array([min(max(v, lo), hi) for v, (lo, hi) in zip(x, bounds)])
+
+    return bounds, integrality, decode, encode
 
 
 def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
@@ -356,8 +369,8 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
                             field="max_candidates")
     estimator = robot.estimator if estimator is None else estimator
     base = dataclasses.replace(robot, estimator=estimator)
-    bounds, integrality, decode = _decoder(base, budget, gear_range=gear_range,
-                                           catalog=catalog, estimator=estimator)
+    bounds, integrality, decode, encode = _decoder(base, budget, gear_range=gear_range,
+                                                   catalog=catalog, estimator=estimator)
     job = {"robot": base, "study": study, "max_step": float(max_step)}
     nominal, note = nominal_candidate(base, study, budget)
     records, cache = [], {}
@@ -393,11 +406,14 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
     def objective(x):
         return cache[tuple(np.asarray(x, dtype=float))]["score"]
 
+    start_at = encode(nominal)
     result = differential_evolution(
         objective, bounds, popsize=popsize, maxiter=generations, seed=seed, polish=False,
         updating="deferred", workers=mapper, integrality=integrality, tol=0.0, atol=0.0,
-        init="latinhypercube")
-    feasible = [r for r in records if r["ci_low"] >= target]
+        init="latinhypercube", x0=start_at)
+    nominal_record = dict(nominal_summary, score=score(nominal_summary), generation=-1,
+                          _candidate=nominal)
+    feasible = [r for r in records + [nominal_record] if r["ci_low"] >= target]
     best = min(feasible, key=lambda r: (r["design_mass"], -r["ci_low"])) if feasible else None
     best_robot = None if best is None else candidate_robot(base, best["_candidate"])
     verification = None
