@@ -143,8 +143,19 @@ def kalman_gain(period: float, noise_std, process_std: float) -> np.ndarray:
     G = np.vstack([0.5 * T ** 2 * np.eye(2), T * np.eye(2)])
     W = G @ np.diag([process_std ** 2] * 2) @ G.T
     std = np.maximum(np.asarray(noise_std, dtype=float), MEASUREMENT_STD_FLOOR)
-    V = np.diag(std ** 2)
-    return np.asarray(DiscreteTimeSteadyStateKalmanFilter(A, np.eye(4), W, V))
+    # Drake's DARE loses every digit on the raw problem (W spans T^4 .. T^2, V the squares of
+    # stds from 1e-6 up): solve it in scaled coordinates, x' = S x with S = diag(1, 1, T, T) /
+    # (s T^2) and y' = y / std (the gain is invariant: L = S^-1 L' diag(1 / std)); a floor of
+    # 1e-14 of W's largest entry keeps its rank-2 form positive definite for Drake's LDL'.
+    scale = float(process_std) * T * T
+    S = np.diag([1.0, 1.0, T, T]) / scale
+    S_inv = np.linalg.inv(S)
+    R = np.diag(1.0 / std)
+    W_scaled = S @ W @ S.T
+    W_scaled += np.eye(4) * 1e-14 * float(np.max(W_scaled))
+    L_scaled = np.asarray(DiscreteTimeSteadyStateKalmanFilter(S @ A @ S_inv, R @ S_inv,
+                                                              W_scaled, np.eye(4)))
+    return S_inv @ L_scaled @ R
 
 
 def add_estimator(builder, measured_port, torque_port, estimator: "Estimator | None", *,

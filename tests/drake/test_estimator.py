@@ -52,9 +52,13 @@ def test_lowpass_step_response_is_one_minus_exp():
     assert y[0, -1] == pytest.approx(1 - math.exp(-2 * math.pi), abs=1e-7)  # 2 pi fc t = 2 pi
 
 
-@pytest.mark.parametrize("noise_std, process_std", [((0.005, 0.005, 0.1, 0.1), 200.0),
-                                                    ((0.02, 0.01, 0.5, 0.3), 50.0)])
-def test_kalman_gain_is_the_dare_gain(noise_std, process_std):
+@pytest.mark.parametrize("noise_std, process_std, rtol", [
+    ((0.005, 0.005, 0.1, 0.1), 200.0, 1e-6), ((0.02, 0.01, 0.5, 0.3), 50.0, 1e-6),
+    # badly conditioned raw problems (Drake's DARE on them lost every digit: the gain is
+    # computed in scaled coordinates); scipy agrees with a 2e4-step Riccati iteration to 1e-10
+    ((0.005, 0.005, 0.1, 0.1), 1e4, 1e-6), ((1e-6, 1e-6, 1e-6, 1e-6), 10.0, 1e-6),
+    ((1e-4, 1e-4, 1e-4, 1e-4), 200.0, 1e-6)])
+def test_kalman_gain_is_the_dare_gain(noise_std, process_std, rtol):
     """Drake's gain against scipy's solve_discrete_are: L = A P C' (C P C' + V)^-1 with P the
     stabilizing DARE solution for (A', C', W, V); also the gain's structure (the model is two
     decoupled double integrators: no gain from theta's channels to q's)."""
@@ -66,7 +70,7 @@ def test_kalman_gain_is_the_dare_gain(noise_std, process_std):
     V = np.diag(np.square(noise_std))
     P = scipy.linalg.solve_discrete_are(A.T, np.eye(4), W, V)
     expected = A @ P @ np.linalg.inv(P + V)
-    assert np.allclose(L, expected, rtol=1e-6, atol=1e-9)
+    assert np.allclose(L, expected, rtol=rtol, atol=1e-9 * np.max(np.abs(expected)))
     assert np.allclose(L[np.ix_([0, 2], [1, 3])], 0.0, atol=1e-12)
     assert np.max(np.abs(np.linalg.eigvals(A - L))) < 1.0  # a stable estimator
 
