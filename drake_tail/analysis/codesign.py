@@ -19,7 +19,9 @@ The interval is Wilson's (``scipy.stats.binomtest(...).proportion_ci(method="wil
 **The search** is scipy's ``differential_evolution`` (seeded, ``updating="deferred"``, no
 polish) on ``(m1, size, log10 gear ratio | catalog index, log10 estimator setting)`` within the
 budget, with a penalty: a candidate meeting the target scores its design mass over the budget
-(below 1), one missing it ``2 + (target - ci_low)``. Each generation's candidates are the tasks
+(below 1), one missing it ``2 + (target - ci_low) + 0.01 d``, ``d`` the median ratio of the
+torque asked for to the hinge's stall torque (at most 10: a slope where every candidate
+fails). Each generation's candidates are the tasks
 of :func:`~drake_tail.analysis.parallel.run_tasks` (local pool or Dask); the first population
 holds the nominal design (clipped into the bounds). The best design is the lightest candidate
 that met the target among all evaluated ones, the nominal design included; the Pareto front is every
@@ -186,7 +188,17 @@ def _summary(rows, candidate: Candidate) -> dict:
         "rate_out_of_tolerance": sum(bool(r["rate_out_of_tolerance"]) for r in ran),
         "hinge_out_of_range": sum(bool(r["hinge_out_of_range"]) for r in ran),
         "failed_flights": len(rows) - len(ran),
+        "demand_ratio": _demand_ratio(ran, candidate),
     }
+
+
+def _demand_ratio(ran, candidate: Candidate) -> float:
+    """The median over the flights of the largest torque asked for over the hinge's stall
+    torque (>= 1: the motor clips; the search's slope where every candidate fails)."""
+    if not ran or candidate.motor is None:
+        return math.nan
+    stall = float(candidate.motor.stall_torque) * candidate.gear_ratio
+    return float(np.median([float(r["peak_commanded_torque"]) for r in ran]) / stall)
 
 
 def evaluate_candidate(job: dict) -> dict:
@@ -388,7 +400,9 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
     def score(summary):
         if summary["ci_low"] >= target:
             return summary["design_mass"] / (budget.m1_max + _largest_motor_mass(catalog))
-        return 2.0 + (target - summary["ci_low"])
+        demand = summary["demand_ratio"]
+        demand = 10.0 if not math.isfinite(demand) else min(demand, 10.0)
+        return 2.0 + (target - summary["ci_low"]) + 0.01 * demand
 
     def mapper(func, xs):
         xs = [np.asarray(x, dtype=float) for x in xs]

@@ -25,7 +25,7 @@ SUMMARY_KEYS = {
     "peak_hinge_torque": "N m", "peak_hinge_rate": "rad/s",
     "motor_envelope_exceeded": "flights", "pitch_out_of_tolerance": "flights",
     "rate_out_of_tolerance": "flights", "hinge_out_of_range": "flights",
-    "failed_flights": "flights"}
+    "failed_flights": "flights", "demand_ratio": "1 (median peak request / hinge stall torque)"}
 
 
 def run_codesign(out, *, robot, **options) -> CodesignResult:
