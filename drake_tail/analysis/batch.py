@@ -19,6 +19,9 @@ flight with exact touchdown. The loop is the Drake flight's (:mod:`drake_tail.dr
 * the noise ``n_k = std * z_k``: ``z`` the sample's pre-drawn standard normals
   (:func:`drake_tail.drake.sensing.noise_sequence` of its seed, the sequence the Drake diagram
   reads), so any sample can be replayed on the Diagram;
+* the estimator (sampled control): the law reads the low-pass filter's state or the Kalman
+  filter's estimate instead of the measurement, as the Diagram's
+  (:mod:`drake_tail.analysis.batch_estimator`);
 * the motor (:func:`drake_tail.model.actuator.clip_torque`) clips the held request to its
   four-quadrant envelope at the true hinge rate, re-evaluated at every stage; then the effort
   limit. ``motor_envelope_exceeded`` is set when a request lay outside the envelope at a stage
