@@ -8,6 +8,7 @@ process): the target is scaled to 0.95 (the 95 % Wilson lower bound of 100 fligh
 from 98/100 successes) so that the checks stay fast and can still fail."""
 
 import dataclasses
+import json
 import math
 
 import pytest
@@ -202,3 +203,15 @@ def test_catalog_search_counts_the_motor_mass(tmp_path):
         assert record["motor_name"] in ("weak", "strong")
     if result.best is not None:
         assert result.best_robot.motor.stall_torque in (0.2, 2.0)
+
+
+def test_same_numbers_in_process_and_on_a_pool():
+    """The search's every candidate and verdict are the same on one process and on a pool of
+    two (deferred updating: a generation's candidates are fixed before any is flown)."""
+    options = dict(SEARCH, max_candidates=10, popsize=2)
+    serial = codesign(ROBOT, study=study(samples=80), budget=Budget(1.0, 0.5), **options)
+    pooled = codesign(ROBOT, study=study(samples=80), budget=Budget(1.0, 0.5),
+                      **dict(options, processes=2))
+    # JSON text: NaN peaks (a candidate whose every plan is refused) compare equal
+    assert json.dumps(serial.candidates) == json.dumps(pooled.candidates)
+    assert json.dumps(serial.best) == json.dumps(pooled.best)
