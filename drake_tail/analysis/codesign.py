@@ -180,7 +180,7 @@ def _summary(rows, candidate: Candidate) -> dict:
         "estimator_setting": candidate.estimator_setting,
         "samples": len(rows), "successes": successes, "success_rate": successes / len(rows),
         "ci_low": low, "ci_high": high,
-        "peak_motor_torque": peak("peak_motor_torque"),
+        "peak_shaft_torque": peak("peak_shaft_torque"),
         "peak_rotor_speed": peak("peak_rotor_speed"),
         "peak_hinge_torque": peak("peak_torque"), "peak_hinge_rate": peak("peak_hinge_rate"),
         "motor_envelope_exceeded": sum(bool(r["motor_envelope_exceeded"]) for r in ran),

@@ -6,8 +6,6 @@ import argparse
 import math
 import os
 
-from drake_tail.analysis.codesign import Budget, wilson_floor_samples
-from drake_tail.apps.codesign import SUMMARY_KEYS, run_codesign
 from drake_tail.cli.common import (
     CliError,
     add_execution_flags,
@@ -22,10 +20,14 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.cli.flight import add_control_flags, control_fields, estimator_from_args
+from drake_tail.cli.lazy import lazy
 from drake_tail.cli.montecarlo import add_study_flags, check_study_flags
-from drake_tail.drake.flight_scenario import FlightScenario
-from drake_tail.io.motor_catalog import load_motor_catalog
 from drake_tail.model.errors import DrakeTailError
+
+search = lazy("drake_tail.analysis.codesign")
+job = lazy("drake_tail.apps.codesign")
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
+load_motor_catalog = lazy("drake_tail.io.motor_catalog", "load_motor_catalog")
 
 __all__ = ["register", "run"]
 
@@ -123,7 +125,7 @@ def _budget(args, robot) -> tuple:
                              else (own, "robot file"))
     finite("--mass-budget", mass, positive=True)
     finite("--max-length", size, positive=True)
-    return Budget(float(mass), float(size)), (mass_source, size_source)
+    return search.Budget(float(mass), float(size)), (mass_source, size_source)
 
 
 def _inputs(args, parser, resolved: dict) -> dict:
@@ -155,7 +157,7 @@ def run(args) -> int:
     finite("--target-success", args.target_success)
     if not 0 < args.target_success < 1:
         raise CliError(f"--target-success = {args.target_success:g}: accepted range 0 < P < 1")
-    floor = wilson_floor_samples(args.target_success)
+    floor = search.wilson_floor_samples(args.target_success)
     if args.samples < floor:
         raise CliError(f"--samples = {args.samples}: even {args.samples}/{args.samples} "
                        f"successes give a 95 % Wilson lower bound below --target-success "
@@ -212,7 +214,7 @@ def run(args) -> int:
     except DrakeTailError as err:
         raise CliError(str(err)) from None
     with scheduler_errors(args.scheduler):
-        result = run_codesign(
+        result = job.run_codesign(
             args.out, robot=robot, study=study, budget=budget, target=args.target_success,
             gear_range=gear_range, catalog=catalog, estimator=estimator,
             max_candidates=args.max_candidates, popsize=args.population,
@@ -254,7 +256,7 @@ def run(args) -> int:
                     "maneuver_time": "s"}.get(key, "rad")
             source = "default" if key == "body_rate" and args.body_rate is None else "flag"
             resolved[key] = (fields[key], unit, source)
-    units = {key: unit for key, unit in SUMMARY_KEYS.items()}
+    units = dict(job.SUMMARY_KEYS)
     units.update(wall_time="s", max_pitch_difference="rad", max_hinge_difference="rad",
                  max_peak_torque_difference="N m", verdict_mismatches="flights")
     if args.json:
@@ -271,9 +273,9 @@ def run(args) -> int:
     for name, record in (("best", result.best), ("nominal (eq. 14)", result.nominal)):
         if record is None:
             continue
-        print_table([(key, record[key], SUMMARY_KEYS.get(key, "")) for key in (
+        print_table([(key, record[key], job.SUMMARY_KEYS.get(key, "")) for key in (
             "appendage_mass", "size", "design_mass", "gear_ratio", "estimator_setting",
-            "success_rate", "ci_low", "ci_high", "peak_motor_torque", "peak_rotor_speed",
+            "success_rate", "ci_low", "ci_high", "peak_shaft_torque", "peak_rotor_speed",
             "motor_envelope_exceeded")], title=f"{name}:")
     if verification is not None:
         print_table([("samples", verification["samples"], ""),

@@ -5,7 +5,6 @@ import argparse
 import dataclasses
 import math
 
-from drake_tail.apps.flight import run_flight
 from drake_tail.cli.common import (
     CliError,
     add_liftoff_flags,
@@ -22,8 +21,12 @@ from drake_tail.cli.common import (
     print_written,
     robot_from_args,
 )
-from drake_tail.model.flight_phase import PHASES
-from drake_tail.model.robot import ESTIMATOR_TYPES, EstimatorSpec, RobotError
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.cheetah import PHASE_NAMES
+from drake_tail.model.constants import ESTIMATOR_TYPES
+
+run_flight = lazy("drake_tail.apps.flight", "run_flight")
+robot_schema = lazy("drake_tail.model.robot")
 
 __all__ = ["add_control_flags", "control_fields", "estimator_from_args", "register", "run"]
 
@@ -61,7 +64,7 @@ def _rate(text):
 def add_control_flags(parser, *, default_rate=None):
     """The control-loop flags shared by ``flight`` and ``montecarlo``."""
     group = parser.add_argument_group("flight and control loop")
-    group.add_argument("--phase", choices=sorted(PHASES), default="extended",
+    group.add_argument("--phase", choices=sorted(PHASE_NAMES), default="extended",
                        help="Table I flight phase (default extended: dt 0.08 s, omega -3.05 rad/s)")
     default = "continuous" if default_rate is None else f"{default_rate:g} Hz"
     group.add_argument("--control-rate", type=str, default=None, metavar="HZ",
@@ -117,13 +120,14 @@ def estimator_from_args(args, base: "EstimatorSpec | None") -> "EstimatorSpec | 
     given = {key: value for key, value in given.items() if value is not None}
     if not given:
         return base
-    spec = EstimatorSpec(**{**dataclasses.asdict(base or EstimatorSpec()), **given})
+    spec = robot_schema.EstimatorSpec(
+        **{**dataclasses.asdict(base or robot_schema.EstimatorSpec()), **given})
     if base is None and "type" not in given:
         raise CliError("--estimator-cutoff-hz/--estimator-process-std: give --estimator "
                        "lowpass or kalman (or a robot file with an estimator section)")
     try:
         return spec.validate()
-    except RobotError as err:
+    except robot_schema.RobotError as err:
         flag = {"estimator.cutoff_hz": "--estimator-cutoff-hz",
                 "estimator.process_std": "--estimator-process-std"}.get(err.field, "--estimator")
         raise CliError(f"{flag}: {err}") from None
@@ -192,6 +196,7 @@ def run(args) -> int:
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
                          touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
+                         csv_dt=args.csv_dt,
                          tolerance=tolerance, **extra, **fields)
     status = 0 if summary["hinge_in_range"] and not summary["hinge_stop_hit"] else 1
     if args.json:

@@ -26,6 +26,7 @@ from typing import Optional
 import numpy as np
 
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import ESTIMATOR_TYPES
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
@@ -34,7 +35,6 @@ __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeR
            "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
-ESTIMATOR_TYPES = ("none", "lowpass", "kalman")
 
 
 class RobotError(DrakeTailError):

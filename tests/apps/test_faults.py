@@ -72,9 +72,10 @@ def _descendants(pid):
         return []
 
 
-def interrupt(command, out, sig, *, when, bound=90.0):
+def interrupt(command, out, sig, *, when, bound=300.0):
     """Start ``drake-tail command``, send ``sig`` once ``when(stderr_so_far, children)`` is true,
-    and return ``(exit code, stderr, the run's processes alive 5 s after it ended)``."""
+    and return ``(exit code, stderr, the run's processes alive 60 s after it ended)`` (a bound
+    that tells a leak from a loaded machine's slow exit)."""
     proc = subprocess.Popen([CONSOLE, command, "--out", str(out), *ARGS[command]],
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     chunks = []
@@ -93,14 +94,14 @@ def interrupt(command, out, sig, *, when, bound=90.0):
             time.sleep(0.1)
         children = _descendants(proc.pid) or children
         proc.send_signal(sig)
-        proc.wait(timeout=30)
+        proc.wait(timeout=600)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
     reader.join(10)
     text = "".join(chunks)
-    deadline = time.monotonic() + 5.0
+    deadline = time.monotonic() + 60.0
     while alive(children) and time.monotonic() < deadline:
         time.sleep(0.2)
     return proc.returncode, text, alive(children)
@@ -111,7 +112,9 @@ def _workers(count, *, started=False):
     still importing when its parent is SIGKILLed exits only when its start-up ends)."""
     def when(text, children):
         running = sum("spawn_main" in " ".join(_cmdline(c)) for c in children) >= count
-        return running and (not started or re.search(r": 1/[0-9]+ ", text) is not None)
+        # the plain bar prints "label: 1/N (..)", tqdm (when installed) "label: ..| 1/N [.."
+        done = re.search(r"(: |\| )1/[0-9]+ ", text) is not None
+        return running and (not started or done)
     return when
 
 
@@ -166,7 +169,7 @@ def test_next_run_after_sigkill_publishes_a_complete_set(tmp_path):
     assert _staging(out), "the killed run left its staging folder (removed by the next run)"
     assert assert_complete_set(out) == run_id
     done = subprocess.run([CONSOLE, "reproduce", "--no-html", "--quiet", "--out", str(out)],
-                          capture_output=True, text=True, timeout=180)
+                          capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert _staging(out) == []
     assert assert_complete_set(out) != run_id

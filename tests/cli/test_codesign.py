@@ -23,7 +23,7 @@ def test_cli_codesign_writes_the_result_set(tmp_path, capsys):
     data = json.loads(capsys.readouterr().out)
     assert code == (0 if data["best"] is not None else 1)
     for key in ("success_rate", "ci_low", "ci_high", "appendage_mass", "gear_ratio",
-                "peak_motor_torque", "peak_rotor_speed"):
+                "peak_shaft_torque", "peak_rotor_speed"):
         assert key in data["nominal"]
         assert key in data["units"]
     assert data["inputs"]["robot"]["source"] == "flag"

@@ -8,13 +8,14 @@ import subprocess
 import sys
 
 import matplotlib.image
+import numpy as np
 import pytest
 
 from drake_tail.cli import main
 from drake_tail.drake.maneuver import simulate
 from drake_tail.model.params import paper_tail, paper_wheel
 
-SUMMARY_FIELDS = ("peak_torque", "peak_motor_speed", "peak_power", "tail_sweep", "body_rotation",
+SUMMARY_FIELDS = ("peak_torque", "peak_rotor_speed", "peak_power", "hinge_sweep", "body_rotation",
                   "final_body_angle_error", "momentum_drift", "saturated")
 
 
@@ -58,14 +59,14 @@ def test_human_table(capsys):
     code, out, err = run(capsys, "--controller", "bang-bang", "--duration", "0.1")
     assert code == 0, err
     assert "bang-bang" in out
-    for name, unit in (("peak_torque", "N m"), ("peak_motor_speed", "rad/s"), ("peak_power", "W"),
+    for name, unit in (("peak_torque", "N m"), ("peak_rotor_speed", "rad/s"), ("peak_power", "W"),
                        ("momentum_drift", "kg m^2/s")):
         assert re.search(rf"{name}\s+\S+ {re.escape(unit)}", out), (name, out)
 
 
 def test_flags_reach_the_simulation(capsys):
     data = run_json(capsys, "--appendage", "wheel", "--controller", "tail-angle",
-                    "--tail-sweep-deg", "-90", "--duration", "0.1", "--q0-deg", "30",
+                    "--hinge-sweep-deg", "-90", "--duration", "0.1", "--q0-deg", "30",
                     "--torque-limit", "5", "--body-rate", "0.5")
     assert data["parameters"] == paper_wheel(0.4).as_dict()
     assert data["controller"] == "tail-angle" and data["duration"] == 0.1
@@ -73,7 +74,7 @@ def test_flags_reach_the_simulation(capsys):
     assert data["peak_torque"] <= 5.0 * (1 + 1e-9)
     assert data["initial_momentum"] == pytest.approx(
         float(paper_wheel(0.4).M11(math.radians(30.0))) * 0.5)
-    assert data["inputs"]["tail_sweep_deg"] == -90.0 and data["inputs"]["q0_deg"] == 30.0
+    assert data["inputs"]["hinge_sweep_deg"] == -90.0 and data["inputs"]["q0_deg"] == 30.0
 
 
 # ----------------------------------------------------------------------------- scenarios
@@ -195,3 +196,18 @@ def test_html_replay_contains_recording(capsys, tmp_path):
     assert len(animations) == 1, "the recording is embedded"
     assert b"tail" in animations[0] and b"body" in animations[0]
     assert os.listdir(tmp_path) == ["replay.html"]
+
+
+def test_csv_is_on_a_uniform_grid(tmp_path, capsys):
+    """--csv rows every --csv-dt (default: the log's own spacing), each signal interpolated;
+    a negative --csv-dt exits 2 before anything runs."""
+    from drake_tail.io.timeseries import read_timeseries
+    path = tmp_path / "run.csv"
+    code, _, err = run(capsys, "--duration", "0.1", "--csv", str(path), "--csv-dt", "0.002")
+    assert code == 0, err
+    data = read_timeseries(path)
+    assert np.allclose(np.diff(data["time"]), 0.002, rtol=0, atol=1e-12)
+    assert len(data["time"]) >= 50  # 0.1 s and the settling after it
+    code, _, err = run(capsys, "--duration", "0.1", "--csv", str(tmp_path / "x.csv"),
+                       "--csv-dt", "-1")
+    assert code == 2 and "--csv-dt" in err and not (tmp_path / "x.csv").exists()
