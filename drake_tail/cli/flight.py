@@ -112,9 +112,10 @@ def control_fields(args, *, default_rate=None) -> dict:
     return fields
 
 
-def estimator_from_args(args, base: "EstimatorSpec | None") -> "EstimatorSpec | None":
-    """The estimator of the flags (:func:`add_control_flags`), each overriding ``base`` (the
-    robot file's section); ``None`` when neither gives one."""
+def estimator_from_args(args, base):
+    """The :class:`~drake_tail.model.robot.EstimatorSpec` of the flags
+    (:func:`add_control_flags`), each overriding ``base`` (the robot file's section, or
+    ``None``); ``None`` when neither gives one."""
     given = {"type": args.estimator, "cutoff_hz": args.estimator_cutoff_hz,
              "process_std": args.estimator_process_std}
     given = {key: value for key, value in given.items() if value is not None}

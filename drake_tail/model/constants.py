@@ -4,8 +4,8 @@ modules that use them (:mod:`drake_tail.drake.diagrams`, :mod:`drake_tail.drake.
 :mod:`drake_tail.analysis.monte_carlo`, :mod:`drake_tail.model.spatial_params`) import and
 re-export them."""
 
-__all__ = ["CONTROLLERS", "ENGINES", "ESTIMATOR_TYPES", "DEFAULT_CHUNK_SIZE", "DEFAULT_RATE_TOLERANCE",
-           "ROLL_TO_PITCH", "YAW_TO_PITCH"]
+__all__ = ["CONTROLLERS", "ENGINES", "ESTIMATOR_TYPES", "DEFAULT_CHUNK_SIZE",
+           "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH"]
 
 #: The maneuver controllers: body-angle and tail-angle feedback linearization (eqs. 17, 19) and
 #: the open-loop bang-bang torque (eq. 12).
