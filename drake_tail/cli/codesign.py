@@ -20,6 +20,7 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.cli.flight import add_control_flags, control_fields, estimator_from_args
+from drake_tail.cli.inputs import Inputs, gains_from_args, liftoff_from_robot, record_liftoff
 from drake_tail.cli.lazy import lazy
 from drake_tail.cli.montecarlo import add_study_flags, check_study_flags
 from drake_tail.model.errors import DrakeTailError
@@ -177,11 +178,13 @@ def run(args) -> int:
     robot = robot_from_args(args, hinge_flags_make_a_robot=False)
     fields = dict(control_fields(args, default_rate=DEFAULT_RATE), **liftoff_fields(args, {}))
     fields.pop("estimator", None)
+    sources = liftoff_from_robot(args, robot, fields)  # the file's flight section; rate 0
     fields["phase"] = None  # with a robot file nothing comes from the cheetah's gallop
     fields.setdefault("body_rate", 0.0)
     if "time_of_flight" not in fields and "vz" not in fields:
-        raise CliError("--flight-time: the robot's flight time [s] is needed (or --vz); "
-                       "with --robot nothing defaults to the paper's cheetah")
+        raise CliError("--flight-time: the robot's flight time [s] is needed (or --vz, or the "
+                       "robot file's flight.flight_time); with --robot nothing defaults to the "
+                       "paper's cheetah")
     hinge = robot.hinge_range()
     fields.update(q_min=hinge.q_min, q_max=hinge.q_max)
     if hinge.enforce:
@@ -209,10 +212,14 @@ def run(args) -> int:
                  rate_error_abs=args.rate_error_abs, distribution=args.distribution,
                  tolerance=math.radians(args.tolerance_deg), rate_tolerance=args.rate_tolerance,
                  scenario=fields)
+    recorded = Inputs(args)
     try:
-        FlightScenario.from_robot(robot, estimator=estimator, **fields).resolved()
+        resolved_scenario = FlightScenario.from_robot(robot, estimator=estimator,
+                                                      **fields).resolved()
     except DrakeTailError as err:
         raise CliError(str(err)) from None
+    fields["gains"] = gains_from_args(args, robot, resolved_scenario.maneuver_time, recorded)
+    liftoff_warnings = record_liftoff(recorded, resolved_scenario, sources)
     with scheduler_errors(args.scheduler):
         result = job.run_codesign(
             args.out, robot=robot, study=study, budget=budget, target=args.target_success,
@@ -220,7 +227,7 @@ def run(args) -> int:
             max_candidates=args.max_candidates, popsize=args.population,
             seed=args.optimizer_seed, max_step=args.max_step, verify=args.verify,
             scheduler=args.scheduler, processes=args.processes, progress=not args.no_progress)
-    warnings = []
+    warnings = list(liftoff_warnings)
     if result.best is None:
         warnings.append(f"no candidate met --target-success {args.target_success:g}: the best "
                         "lower bound reached was "
@@ -250,12 +257,6 @@ def run(args) -> int:
                        "flag" if args.gear_range is not None else "default"),
         "catalog": (args.catalog, "", "flag" if args.catalog else "default"),
     }
-    for key in ("time_of_flight", "vz", "body_rate", "theta0", "q0", "maneuver_time"):
-        if key in fields:
-            unit = {"time_of_flight": "s", "vz": "m/s", "body_rate": "rad/s",
-                    "maneuver_time": "s"}.get(key, "rad")
-            source = "default" if key == "body_rate" and args.body_rate is None else "flag"
-            resolved[key] = (fields[key], unit, source)
     units = dict(job.SUMMARY_KEYS)
     units.update(wall_time="s", max_pitch_difference="rad", max_hinge_difference="rad",
                  max_peak_torque_difference="N m", verdict_mismatches="flights")
@@ -265,7 +266,8 @@ def run(args) -> int:
                     "optimizer": result.optimizer, "pareto_size": len(result.pareto),
                     "verification": verification, "wall_time": result.wall_time,
                     "files": {k: str(v) for k, v in result.files.items()},
-                    "inputs": _inputs(args, parser, resolved), "units": units,
+                    "inputs": {**recorded.as_dict(), **_inputs(args, parser, resolved)},
+                    "units": units,
                     "warnings": warnings})
         return status
     print(f"drake-tail codesign: {len(result.candidates)} candidates x {args.samples} flights "

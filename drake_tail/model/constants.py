@@ -5,7 +5,7 @@ modules that use them (:mod:`drake_tail.drake.diagrams`, :mod:`drake_tail.drake.
 re-export them."""
 
 __all__ = ["CONTROLLERS", "ENGINES", "ESTIMATOR_TYPES", "DEFAULT_CHUNK_SIZE",
-           "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH"]
+           "DEFAULT_GEAR_MARGIN", "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH"]
 
 #: The maneuver controllers: body-angle and tail-angle feedback linearization (eqs. 17, 19) and
 #: the open-loop bang-bang torque (eq. 12).
@@ -29,3 +29,7 @@ DEFAULT_RATE_TOLERANCE = 1.0
 #: body (pitch inertia I0 only) is given in 3D unless Ix, Iz are set.
 ROLL_TO_PITCH = 0.25
 YAW_TO_PITCH = 1.1
+
+#: Time margin of the gear study's lowest sufficient ratio: its maneuver time is at most
+#: (1 - margin) x the required time (10 % of the requirement left for what the plan ignores).
+DEFAULT_GEAR_MARGIN = 0.1
