@@ -10,6 +10,7 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     flight: {flight_time: 0.25, body_rate: 0.0, pitch_error_deg: 15.0, q0_deg: -30.0}
     budget: {m1_max: 1.0, l_max: 0.5}             # the appendage a design may have
     controller: {bandwidth: 10.0}                 # or {kp: 2500.0, kv: 100.0}
+    estimator: {type: lowpass, cutoff_hz: 50.0}   # or kalman (process_std); omit: none
 
 The optional ``flight``, ``budget`` and ``controller`` sections carry what a design needs beyond
 the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`); with a robot file
@@ -18,9 +19,11 @@ follows :func:`~drake_tail.model.hinge_start.default_q0`.
 
 The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
 ``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
-the hinge a :class:`HingeRange`. ``hinge.enforce`` asks for the range to be a joint limit of the
-plant (Drake enforces joint limits in a discrete-time plant); the range is always checked and
-reported whether or not it is enforced.
+the hinge a :class:`HingeRange`, the estimator (:class:`EstimatorSpec`: the filter between the
+sensors and the controller, :mod:`drake_tail.drake.estimator`) a setting of the flight's loop.
+``hinge.enforce`` asks for the range to be a joint limit of the plant (Drake enforces joint
+limits in a discrete-time plant); the range is always checked and reported whether or not it is
+enforced.
 """
 
 import dataclasses
@@ -31,13 +34,15 @@ from typing import Optional
 import numpy as np
 
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import ESTIMATOR_TYPES
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.legs import Legs, LegsSpec
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MotorSpec", "FlightSpec", "BudgetSpec", "ControllerSpec", "Robot",
+           "HingeSpec", "MotorSpec", "FlightSpec", "BudgetSpec", "ControllerSpec",
+           "EstimatorSpec", "ESTIMATOR_TYPES", "Robot",
            "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
@@ -173,6 +178,28 @@ def _optional(key, value, unit, **kwargs):
 
 
 @dataclass
+class EstimatorSpec:
+    """The state estimator between the sensors and the controller: ``type`` ``none``,
+    ``lowpass`` (Drake's first-order low-pass filter of cut-off ``cutoff_hz`` [Hz] on every
+    measured channel) or ``kalman`` (a discrete steady-state Kalman filter on the template's
+    linearization, acceleration-noise std ``process_std`` [rad/s^2]); see
+    :mod:`drake_tail.drake.estimator`."""
+
+    type: str = "none"
+    cutoff_hz: float = 50.0
+    process_std: float = 200.0
+
+    def validate(self, prefix: str = "estimator") -> "EstimatorSpec":
+        """Raise :class:`RobotError` naming the first bad key (``estimator.cutoff_hz``)."""
+        if self.type not in ESTIMATOR_TYPES:
+            raise RobotError(f"{prefix}.type: {self.type!r}; accepted: "
+                             f"{', '.join(ESTIMATOR_TYPES)}", field=f"{prefix}.type")
+        _number(f"{prefix}.cutoff_hz", self.cutoff_hz, "Hz")
+        _number(f"{prefix}.process_std", self.process_std, "rad/s^2")
+        return self
+
+
+@dataclass
 class Robot:
     """A whole robot: body, appendage, optional hinge stops and optional motor.
 
@@ -189,6 +216,7 @@ class Robot:
     budget: Optional[BudgetSpec] = None
     controller: Optional[ControllerSpec] = None
     legs: Optional[LegsSpec] = None  # the landing's legs (drake_tail.model.legs)
+    estimator: Optional[EstimatorSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -239,6 +267,8 @@ class Robot:
                 raise RobotError("controller.bandwidth: give kp and kv or a bandwidth, not both",
                                  field="controller.bandwidth")
         self.legs_model()
+        if self.estimator is not None:
+            self.estimator.validate()
         return self
 
     def _validate_flight(self) -> None:
@@ -324,7 +354,7 @@ class Robot:
             RobotError: an unknown key, or a motor without its line (``field`` is the key).
         """
         sections = {"body": BodySpec, "appendage": AppendageSpec, "hinge": HingeSpec,
-                    "motor": MotorSpec}
+                    "motor": MotorSpec, "estimator": EstimatorSpec}
         grouped = {}
         for key, value in changes.items():
             if value is None:
@@ -356,7 +386,8 @@ class Robot:
 
     @classmethod
     def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,
-                    hinge: "HingeRange | None" = None) -> "Robot":
+                    hinge: "HingeRange | None" = None,
+                    estimator: "EstimatorSpec | None" = None) -> "Robot":
         """The robot record of a planar design (inverse of :meth:`params`)."""
         if params.appendage == "wheel":
             app = AppendageSpec(type="wheel", m1=params.m1, r=params.r, rho=params.rho)
@@ -368,4 +399,4 @@ class Robot:
                                    hinge.enforce)
         motor_spec = None if motor is None else MotorSpec(**dataclasses.asdict(motor))
         return cls(body=BodySpec(params.m0, params.I0), appendage=app, hinge=hinge_spec,
-                   motor=motor_spec).validate()
+                   motor=motor_spec, estimator=estimator).validate()
