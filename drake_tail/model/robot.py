@@ -7,12 +7,23 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     appendage: {type: tail, m1: 0.13, l: 0.5, I1: 0.0, r: 0.3}  # wheel: {type: wheel, m1, rho, r}
     hinge: {q_min_deg: -100.0, q_max_deg: 100.0, enforce: false}  # omit for a wheel (unlimited)
     motor: {stall_torque: 1.0, free_speed: 600.0, rotor_inertia: 1.0e-5, gear_ratio: 15.0}
+    flight: {flight_time: 0.25, body_rate: 0.0, pitch_error_deg: 15.0, q0_deg: -30.0}
+    budget: {m1_max: 1.0, l_max: 0.5}             # the appendage a design may have
+    controller: {bandwidth: 10.0}                 # or {kp: 2500.0, kv: 100.0}
+    estimator: {type: lowpass, cutoff_hz: 50.0}   # or kalman (process_std); omit: none
+
+The optional ``flight``, ``budget`` and ``controller`` sections carry what a design needs beyond
+the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`); with a robot file
+nothing defaults to the paper's cheetah: a missing lift-off body rate is 0 and a missing q0
+follows :func:`~drake_tail.model.hinge_start.default_q0`.
 
 The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
 ``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
-the hinge a :class:`HingeRange`. ``hinge.enforce`` asks for the range to be a joint limit of the
-plant (Drake enforces joint limits in a discrete-time plant); the range is always checked and
-reported whether or not it is enforced.
+the hinge a :class:`HingeRange`, the estimator (:class:`EstimatorSpec`: the filter between the
+sensors and the controller, :mod:`drake_tail.drake.estimator`) a setting of the flight's loop.
+``hinge.enforce`` asks for the range to be a joint limit of the plant (Drake enforces joint
+limits in a discrete-time plant); the range is always checked and reported whether or not it is
+enforced.
 """
 
 import dataclasses
@@ -23,11 +34,16 @@ from typing import Optional
 import numpy as np
 
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import ESTIMATOR_TYPES
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.hinge_start import default_q0
+from drake_tail.model.legs import Legs, LegsSpec
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
+           "HingeSpec", "MotorSpec", "FlightSpec", "BudgetSpec", "ControllerSpec",
+           "EstimatorSpec", "ESTIMATOR_TYPES", "Robot",
+           "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
 
@@ -118,6 +134,72 @@ class MotorSpec:
 
 
 @dataclass
+class FlightSpec:
+    """The robot's flight (all optional; SI, ``_deg`` keys in degrees): ``flight_time`` [s] or
+    ``vz`` [m/s] (lift-off vertical CoM speed; give one), ``body_rate`` (lift-off pitch rate
+    [rad/s], default 0), ``pitch_error_deg`` (lift-off pitch error to correct), ``q0_deg``
+    (lift-off hinge angle, inside the hinge range; default
+    :func:`~drake_tail.model.hinge_start.default_q0`) and ``maneuver_time`` [s] (at most the
+    flight time)."""
+
+    flight_time: Optional[float] = None
+    vz: Optional[float] = None
+    body_rate: Optional[float] = None
+    pitch_error_deg: Optional[float] = None
+    q0_deg: Optional[float] = None
+    maneuver_time: Optional[float] = None
+
+
+@dataclass
+class BudgetSpec:
+    """The appendage a design of this robot may have (all optional, > 0): ``m1_max`` [kg],
+    ``l_max`` (a tail's CoM distance) [m], ``rho_max`` (a wheel's radius) [m], ``r_max`` (the
+    hinge offset) [m]. ``drake-tail sweep --robot`` samples within it."""
+
+    m1_max: Optional[float] = None
+    l_max: Optional[float] = None
+    rho_max: Optional[float] = None
+    r_max: Optional[float] = None
+
+
+@dataclass
+class ControllerSpec:
+    """The body-angle controller's gains: ``kp`` [1/s^2] and ``kv`` [1/s] (both, >= 0), or a
+    ``bandwidth`` wn T (> 0, dimensionless: kp = (bandwidth / T)^2, kv = 2 bandwidth / T for a
+    maneuver of T seconds); neither: the default bandwidth 10."""
+
+    kp: Optional[float] = None
+    kv: Optional[float] = None
+    bandwidth: Optional[float] = None
+
+
+def _optional(key, value, unit, **kwargs):
+    return None if value is None else _number(key, value, unit, **kwargs)
+
+
+@dataclass
+class EstimatorSpec:
+    """The state estimator between the sensors and the controller: ``type`` ``none``,
+    ``lowpass`` (Drake's first-order low-pass filter of cut-off ``cutoff_hz`` [Hz] on every
+    measured channel) or ``kalman`` (a discrete steady-state Kalman filter on the template's
+    linearization, acceleration-noise std ``process_std`` [rad/s^2]); see
+    :mod:`drake_tail.drake.estimator`."""
+
+    type: str = "none"
+    cutoff_hz: float = 50.0
+    process_std: float = 200.0
+
+    def validate(self, prefix: str = "estimator") -> "EstimatorSpec":
+        """Raise :class:`RobotError` naming the first bad key (``estimator.cutoff_hz``)."""
+        if self.type not in ESTIMATOR_TYPES:
+            raise RobotError(f"{prefix}.type: {self.type!r}; accepted: "
+                             f"{', '.join(ESTIMATOR_TYPES)}", field=f"{prefix}.type")
+        _number(f"{prefix}.cutoff_hz", self.cutoff_hz, "Hz")
+        _number(f"{prefix}.process_std", self.process_std, "rad/s^2")
+        return self
+
+
+@dataclass
 class Robot:
     """A whole robot: body, appendage, optional hinge stops and optional motor.
 
@@ -130,6 +212,11 @@ class Robot:
     appendage: AppendageSpec = field(default_factory=AppendageSpec)
     hinge: Optional[HingeSpec] = None
     motor: Optional[MotorSpec] = None
+    flight: Optional[FlightSpec] = None
+    budget: Optional[BudgetSpec] = None
+    controller: Optional[ControllerSpec] = None
+    legs: Optional[LegsSpec] = None  # the landing's legs (drake_tail.model.legs)
+    estimator: Optional[EstimatorSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -163,7 +250,51 @@ class Robot:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
         self.motor_model()
+        self._validate_flight()
+        if self.budget is not None:
+            for name in ("m1_max", "l_max", "rho_max", "r_max"):
+                _optional(f"budget.{name}", getattr(self.budget, name),
+                          "kg" if name == "m1_max" else "m")
+        c = self.controller
+        if c is not None:
+            kp = _optional("controller.kp", c.kp, "1/s^2", zero_ok=True)
+            kv = _optional("controller.kv", c.kv, "1/s", zero_ok=True)
+            _optional("controller.bandwidth", c.bandwidth, "(dimensionless)")
+            if (kp is None) != (kv is None):
+                key = "controller.kv" if kv is None else "controller.kp"
+                raise RobotError(f"{key}: the gains need both kp and kv", field=key)
+            if kp is not None and c.bandwidth is not None:
+                raise RobotError("controller.bandwidth: give kp and kv or a bandwidth, not both",
+                                 field="controller.bandwidth")
+        self.legs_model()
+        if self.estimator is not None:
+            self.estimator.validate()
         return self
+
+    def _validate_flight(self) -> None:
+        f = self.flight
+        if f is None:
+            return
+        t = _optional("flight.flight_time", f.flight_time, "s")
+        _optional("flight.vz", f.vz, "m/s")
+        if t is not None and f.vz is not None:
+            raise RobotError("flight.vz: give flight.flight_time or flight.vz, not both (each "
+                             "sets the other)", field="flight.vz")
+        rate = _optional("flight.body_rate", f.body_rate, "rad/s", negative_ok=True)
+        if rate is not None and abs(rate) > 100.0:
+            raise RobotError(f"flight.body_rate = {rate:g}: accepted range -100 .. 100 rad/s",
+                             field="flight.body_rate")
+        _optional("flight.pitch_error_deg", f.pitch_error_deg, "deg", negative_ok=True)
+        q0 = _optional("flight.q0_deg", f.q0_deg, "deg", negative_ok=True)
+        if q0 is not None and self.hinge is not None and not (
+                self.hinge.q_min_deg <= q0 <= self.hinge.q_max_deg):
+            raise RobotError(f"flight.q0_deg = {q0:g}: outside the hinge range "
+                             f"{self.hinge.q_min_deg:g} .. {self.hinge.q_max_deg:g} deg",
+                             field="flight.q0_deg")
+        T = _optional("flight.maneuver_time", f.maneuver_time, "s")
+        if T is not None and t is not None and T > t:
+            raise RobotError(f"flight.maneuver_time = {T:g}: accepted range 0 < maneuver_time "
+                             f"<= flight.flight_time = {t:g} s", field="flight.maneuver_time")
 
     # ------------------------------------------------------------------ model objects
     def params(self) -> TemplateParams:
@@ -189,6 +320,22 @@ class Robot:
             return None
         return Motor(**dataclasses.asdict(self.motor))
 
+    def default_q0(self, rotation: float = 0.0) -> float:
+        """The lift-off hinge angle [rad] when none is given: the file's ``flight.q0_deg``, else
+        :func:`~drake_tail.model.hinge_start.default_q0` in the robot's hinge range for the body
+        ``rotation`` [rad] the hinge has to produce
+        (:func:`~drake_tail.model.hinge_start.rotation_to_produce`)."""
+        if self.flight is not None and self.flight.q0_deg is not None:
+            return math.radians(self.flight.q0_deg)
+        hinge = self.hinge_range()
+        return default_q0(self.appendage.type, rotation, hinge.q_min, hinge.q_max)
+
+    def legs_model(self) -> Legs:
+        """The resolved :class:`~drake_tail.model.legs.Legs` (the documented light default legs
+        when the file has no ``legs`` entry)."""
+        params = self.params()
+        return (self.legs or LegsSpec()).resolve(m0=params.m0, r=params.r, m_appendage=params.m1)
+
     def hinge_range(self) -> HingeRange:
         """The hinge range in radians (unlimited when the file has no ``hinge`` entry)."""
         if self.hinge is None:
@@ -207,7 +354,7 @@ class Robot:
             RobotError: an unknown key, or a motor without its line (``field`` is the key).
         """
         sections = {"body": BodySpec, "appendage": AppendageSpec, "hinge": HingeSpec,
-                    "motor": MotorSpec}
+                    "motor": MotorSpec, "estimator": EstimatorSpec}
         grouped = {}
         for key, value in changes.items():
             if value is None:
@@ -218,6 +365,7 @@ class Robot:
                 raise RobotError(f"{key}: unknown robot key", field=key)
             grouped.setdefault(section, {})[name] = value
         values = {name: getattr(self, name) for name in sections}
+        values.update(flight=self.flight, budget=self.budget, controller=self.controller)
         for section, entries in grouped.items():
             current = values[section]
             if current is None:
@@ -234,11 +382,12 @@ class Robot:
                 values["appendage"] = dataclasses.replace(a, l=None, I1=None)
             elif a.type == "tail":
                 values["appendage"] = dataclasses.replace(a, rho=None)
-        return Robot(**values).validate()
+        return dataclasses.replace(self, **values).validate()
 
     @classmethod
     def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,
-                    hinge: "HingeRange | None" = None) -> "Robot":
+                    hinge: "HingeRange | None" = None,
+                    estimator: "EstimatorSpec | None" = None) -> "Robot":
         """The robot record of a planar design (inverse of :meth:`params`)."""
         if params.appendage == "wheel":
             app = AppendageSpec(type="wheel", m1=params.m1, r=params.r, rho=params.rho)
@@ -250,4 +399,4 @@ class Robot:
                                    hinge.enforce)
         motor_spec = None if motor is None else MotorSpec(**dataclasses.asdict(motor))
         return cls(body=BodySpec(params.m0, params.I0), appendage=app, hinge=hinge_spec,
-                   motor=motor_spec).validate()
+                   motor=motor_spec, estimator=estimator).validate()

@@ -1,0 +1,215 @@
+"""``drake-tail land``: one landing of the planar quadruped on Drake's SAP contact
+(:func:`drake_tail.apps.land.run_land`)."""
+
+import argparse
+import dataclasses
+import math
+
+from drake_tail.cli.common import (
+    CliError,
+    add_liftoff_flags,
+    add_output_flags,
+    add_robot_flags,
+    finite,
+    liftoff_fields,
+    output_paths,
+    print_json,
+    print_table,
+    print_written,
+    robot_from_args,
+)
+from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import (
+    APPENDAGE_MODES,
+    CONTACT_MODELS,
+    DEFAULT_MU,
+    DEFAULT_TIME_STEP,
+    LEG_POLICIES,
+)
+
+run_land = lazy("drake_tail.apps.land", "run_land")
+landing_flight_fields = lazy("drake_tail.apps.land", "landing_flight_fields")
+ContactSettings = lazy("drake_tail.drake.legged.plant", "ContactSettings")
+LandingScenario = lazy("drake_tail.drake.legged.scenario", "LandingScenario")
+default_plant_config = lazy("drake_tail.drake.legged.scenario", "default_plant_config")
+shipped_robot = lazy("drake_tail.io.robot_file", "shipped_robot")
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
+
+__all__ = ["add_landing_flags", "landing_scenario", "landing_robot", "landing_fields",
+           "register", "run"]
+
+DESCRIPTION = """\
+Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
+wheel at the rear) on Drake's discrete plant with SAP contact. The legs move from the flight pose
+to the landing pose under the plant's implicit PD; the appendage's body-angle controller of the
+flight phase runs until the first contact, then the stance policy holds the hinge. The landing
+succeeds with no body or appendage strike, no bounce, the pitch and pitch rate within tolerance
+0.5 s after the first contact, the body above half its standing height, no foot slip, foot forces
+and leg torques within their limits.
+
+With --robot the robot file's legs (or light default legs) and no default from the paper's
+cheetah: the body leaves at rest (--body-rate 0) for a 0.3 s flight unless flags say otherwise.
+Without --robot: the paper's tail on default legs, the extended phase's -3.05 rad/s for 0.08 s.
+--appendage none keeps the appendage's mass as a lump on the hinge (the comparison "legs alone").
+
+Exit codes: 0 the robot landed, 1 the landing failed (failure_causes names why), 2 bad input."""
+
+
+def add_landing_flags(parser) -> None:
+    """The landing's settings: contact, time step, settle time, leg policy."""
+    group = parser.add_argument_group("landing")
+    group.add_argument("--mu", type=float, default=None,
+                       help=f"ground friction coefficient (default {DEFAULT_MU:g})")
+    group.add_argument("--time-step", type=float, default=None, metavar="S",
+                       help=f"the discrete plant's step [s] (default {DEFAULT_TIME_STEP:g})")
+    group.add_argument("--contact-model", choices=CONTACT_MODELS, default=None,
+                       help="point contact (default) or hydroelastic with point fallback")
+    group.add_argument("--settle-time", type=float, default=None, metavar="S",
+                       help="verdict time after the first contact [s] (default 0.5)")
+    group.add_argument("--leg-policy", choices=LEG_POLICIES, default=None,
+                       help="legs hold the landing pose in the body frame (body, default) or "
+                            "turn the hips by the measured pitch (world)")
+
+
+def landing_scenario(args) -> "tuple[LandingScenario, set]":
+    """The :class:`LandingScenario` of the flags and the names they set."""
+    given = set()
+    config = default_plant_config()
+    contact = ContactSettings()
+    changes = {}
+    if args.mu is not None:
+        contact.mu = finite("--mu", args.mu, positive=True)
+        given.add("mu")
+    if args.time_step is not None:
+        config.time_step = finite("--time-step", args.time_step, positive=True)
+        given.add("time_step")
+    if args.contact_model is not None:
+        config.contact_model = args.contact_model
+        given.add("contact_model")
+    if args.settle_time is not None:
+        changes["settle_time"] = finite("--settle-time", args.settle_time, positive=True)
+        given.add("settle_time")
+    if args.leg_policy is not None:
+        changes["leg_policy"] = args.leg_policy
+        given.add("leg_policy")
+    return LandingScenario(plant=config, contact=contact, **changes), given
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "land", help="fly and land the planar quadruped on Drake's SAP contact",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--appendage", choices=APPENDAGE_MODES, default=None,
+                        help="the robot's appendage (default) or none (its mass a lump)")
+    group = parser.add_argument_group("lift-off and flight")
+    add_liftoff_flags(group)
+    group.add_argument("--rate-error", type=float, default=None, metavar="RAD_S",
+                       help="lift-off pitch-rate error [rad/s]: the body leaves at the planned "
+                            "rate plus this (0)")
+    group.add_argument("--noise", type=float, default=None,
+                       help="std of the angle measurement noise [rad] (0)")
+    group.add_argument("--seed", type=int, default=None, help="noise seed (0)")
+    add_landing_flags(parser)
+    add_robot_flags(parser, hinge_range_flags=False)
+    add_output_flags(parser, json_help="print the summary as JSON",
+                     plot_help="write a figure: pitch, body height, foot forces, leg torques, "
+                               "hinge",
+                     html_help="write a self-contained Meshcat replay with the ground and the "
+                               "contact forces")
+    parser.set_defaults(func=run)
+
+
+def landing_robot(args) -> tuple:
+    """``(robot, from_file)``: the robot of the flags and whether a robot file was given:
+    ``--robot``'s with every flag over it, else the shipped paper tail (its hinge range, default
+    legs) with the actuator flags (``--gear-ratio`` and the motor's) over it."""
+    robot = robot_from_args(args)
+    paper = shipped_robot("paper_tail")
+    if args.robot is not None:
+        return robot, True
+    if robot is None:
+        return paper, False
+    return dataclasses.replace(paper, motor=robot.motor), False
+
+
+def landing_fields(args, robot, robot_given: bool) -> "tuple[dict, dict]":
+    """The lift-off fields of a landing and their sources (:func:`liftoff_from_robot`): the
+    flags, else the robot file's ``flight:`` section, else (with a robot file) a body leaving
+    at rest for :data:`~drake_tail.apps.land.DEFAULT_FLIGHT_TIME`; without one the paper's
+    extended phase. The hinge starts straight back (q0 = 0) unless given: the one q0 rule's
+    +-90 deg would hang a tail through the ground."""
+    fields = liftoff_fields(args, {})
+    sources = liftoff_from_robot(args, robot if robot_given else None, fields)
+    fields = landing_flight_fields(robot_given, fields)
+    fields.setdefault("q0", 0.0)
+    fields.setdefault("vx", 0.0)
+    return fields, sources
+
+
+def run(args) -> int:
+    robot, robot_given = landing_robot(args)
+    if args.appendage not in (None, "none") and args.appendage != robot.params().appendage:
+        raise CliError(f"--appendage {args.appendage}: the robot's appendage is a "
+                       f"{robot.params().appendage} (give that, or none)")
+    fields, sources = landing_fields(args, robot, robot_given)
+    if args.rate_error is not None:
+        fields["liftoff_rate_offset"] = finite("--rate-error", args.rate_error)
+    if args.noise is not None:
+        fields["noise"] = finite("--noise", args.noise, nonnegative=True)
+    if args.seed is not None:
+        fields["seed"] = args.seed
+    scenario, landing_given = landing_scenario(args)
+    plot, html, csv = output_paths(args)
+    summary = run_land(robot=robot, appendage=args.appendage, scenario=scenario, plot=plot,
+                       html=html, csv=csv, **fields)
+    from_file = robot if robot_given else None
+    inputs = Inputs(args)
+    params = robot.params()
+    inputs.design(params, args, robot=from_file)
+    if args.appendage == "none":
+        inputs.add("appendage", "none", "", "flag")
+    inputs.add("leg_mass", robot.legs_model().mass, "kg",
+               "robot file" if robot_given and robot.legs is not None else "default")
+    inputs.motor(robot.motor_model(), args, robot=from_file)
+    inputs.hinge(robot.hinge_range(), args, robot=from_file, default=True)
+    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    warnings = summary.pop("warnings")
+    if robot_given and sources.get("flight_time") is None and sources.get("vz") is None:
+        sources = {**sources, "flight_time": "default"}
+    warnings += record_liftoff(inputs, flight, sources)
+    for name, value, unit, given in (
+            ("rate_error", flight.liftoff_rate_offset, "rad/s", args.rate_error is not None),
+            ("noise", flight.noise, "rad", args.noise is not None),
+            ("seed", flight.seed, "", args.seed is not None)):
+        inputs.add(name, value, unit, "flag" if given else "default")
+    for name, value, unit in (
+            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
+            ("contact_model", scenario.plant.contact_model, ""),
+            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
+            ("stance_policy", scenario.stance_policy, "")):
+        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
+    finish("land", summary, inputs, params=params, warnings=warnings)
+    status = 0 if summary["success"] else 1
+    if args.json:
+        print_json(summary)
+        return status
+    td = summary["touchdown"]
+    rows = [("success", summary["success"], ""),
+            ("first contact", summary["first_contact_time"], "s"),
+            ("contact order", " > ".join(summary["contact_order"]), ""),
+            ("touchdown pitch", None if td["pitch"] is None else math.degrees(td["pitch"]),
+             "deg"),
+            ("touchdown pitch rate", td["pitch_rate"], "rad/s"),
+            ("final pitch", math.degrees(summary["final_pitch"]), "deg"),
+            ("peak foot force", summary["peak_foot_force"], "N"),
+            ("peak joint torque", summary["peak_joint_torque"], "N m"),
+            ("final normal force", summary["final_normal_force"], "N"),
+            ("weight", summary["weight"], "N")]
+    print_table(rows, title=f"drake-tail land ({summary['appendage']})")
+    if not summary["success"]:
+        print(f"LANDING FAILED: {', '.join(summary['failure_causes'])}")
+    for warning in summary["warnings"]:
+        print(f"warning: {warning}")
+    print_written(summary["outputs"])
+    return status
