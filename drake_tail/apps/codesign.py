@@ -1,5 +1,5 @@
-"""``drake-tail codesign`` as one job: the robust co-design (:func:`drake_tail.analysis.codesign
-.codesign`) and its result set in a folder, replaced as a whole
+"""``drake-tail codesign`` as one job: the robust co-design
+(:func:`drake_tail.analysis.codesign.codesign`) and its result set in a folder, replaced as a whole
 (:func:`drake_tail.io.files.atomic_result_set`): ``best_robot.yaml`` (the best design as a
 ready robot file), ``nominal_robot.yaml``, ``candidates.csv`` (every evaluated candidate),
 ``pareto.csv`` and ``pareto.png`` (the Pareto front of design mass against success rate),

@@ -207,10 +207,10 @@ _LIFTOFF = (("flight_time", "time_of_flight", "s", False), ("vz", "vz", "m/s", F
 
 def liftoff_from_robot(args, robot, fields: dict) -> dict:
     """Fill the lift-off ``fields`` (FlightScenario fields, after
-    :func:`~drake_tail.cli.common.liftoff_fields` put the flags' in) from the robot file's
+    ``liftoff_fields`` put the flags' in) from the robot file's
     ``flight:`` section; with a robot file a missing body rate is 0 (a missing q0 is left to
     ``FlightScenario.resolved``: :func:`~drake_tail.model.hinge_start.default_q0`). Returns
-    ``{key: source}`` for the keys of :data:`_LIFTOFF` set by a flag or the file (the rest are
+    ``{key: source}`` for the keys of ``_LIFTOFF`` set by a flag or the file (the rest are
     defaults)."""
     sources = {key: "flag" for key, *_ in _LIFTOFF if getattr(args, key, None) is not None}
     if robot is None or getattr(args, "robot", None) is None:  # no robot file: the paper's

@@ -140,7 +140,7 @@ _MASS_FRACTIONS = (0.0025, 0.1)
 
 def robot_ranges(robot) -> dict:
     """The random-design ranges of a robot (``run_sweep``'s ``ranges``): the paper's ranges
-    scaled to its body (masses by m0 / 40 kg as :data:`_MASS_FRACTIONS`, lengths by
+    scaled to its body (masses by m0 / 40 kg as ``_MASS_FRACTIONS``, lengths by
     k0 / 0.224 m), each upper end capped by the file's ``budget`` (a lower end above the cap
     becomes a tenth of it)."""
     m0, k0 = robot.body.m0, math.sqrt(robot.body.I0 / robot.body.m0)

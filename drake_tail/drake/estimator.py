@@ -50,7 +50,8 @@ from drake_tail.model import dynamics
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import ESTIMATOR_TYPES
 
-__all__ = ["MEASUREMENT_STD_FLOOR", "Estimator", "EstimatorHandles", "lowpass_time_constant",
+__all__ = ["MEASUREMENT_STD_FLOOR", "Estimator", "EstimatorError", "EstimatorHandles",
+           "lowpass_time_constant",
            "unit_torque_response", "kalman_model", "kalman_gain", "add_estimator",
            "initialize_estimator"]
 

@@ -8,8 +8,8 @@ success needs none):
 * ``tail_strike`` / ``wheel_strike``: the appendage (tail tip, wheel rim) touched the ground;
 * ``bounce``: a foot that touched lost contact again later than ``bounce_grace`` (50 ms) after
   its own first contact;
-* ``pitch`` / ``pitch_rate``: ``settle_time`` (0.5 s) after the first contact, |pitch| or |pitch
-  rate| beyond its tolerance (10 deg, 0.5 rad/s; the ground is level, so upright is pitch 0);
+* ``pitch`` / ``pitch_rate``: ``settle_time`` (0.5 s) after the first contact, |pitch| or
+  |pitch rate| beyond its tolerance (10 deg, 0.5 rad/s; the ground is level, so upright is pitch 0);
 * ``height``: the body frame (its CoM) below ``height_fraction`` (0.5) of its standing height at
   any time after the first contact;
 * ``foot_slip``: a foot's material point slid farther than ``slip_tolerance`` (5 cm) while in
