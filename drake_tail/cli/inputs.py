@@ -19,9 +19,9 @@ from pathlib import Path
 
 from drake_tail.cli.common import CliError, finite
 from drake_tail.cli.lazy import lazy
-from drake_tail.model.plausibility import plausibility_warnings
 
 Gains = lazy("drake_tail.drake.controllers", "Gains")
+plausibility_warnings = lazy("drake_tail.model.plausibility", "plausibility_warnings")
 gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",

@@ -266,7 +266,8 @@ class Robot:
             if kp is not None and c.bandwidth is not None:
                 raise RobotError("controller.bandwidth: give kp and kv or a bandwidth, not both",
                                  field="controller.bandwidth")
-        self.legs_model()
+        if self.legs is not None:  # a landing's default legs are resolved when it lands
+            self.legs_model()
         if self.estimator is not None:
             self.estimator.validate()
         return self
