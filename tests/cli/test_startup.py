@@ -14,8 +14,8 @@ parser = drake_tail.cli.build_parser()
 for command in sys.argv[1:]:
     try:
         parser.parse_args([*command.split(), "--help"])
-    except SystemExit:
-        pass
+    except SystemExit as exit_:
+        assert exit_.code == 0, command  # the help was printed (not a usage error)
 print(json.dumps(sorted({m.split(".")[0] for m in sys.modules})))
 """
 
@@ -28,7 +28,8 @@ def _loaded(*commands) -> set:
 
 def test_building_the_parser_and_every_help_loads_no_heavy_library():
     import drake_tail.cli
-    commands = [""] + [m.__name__.rsplit(".", 1)[-1] for m in drake_tail.cli.SUBCOMMANDS]
+    commands = [""] + [m.__name__.rsplit(".", 1)[-1].replace("_", "-")
+                       for m in drake_tail.cli.SUBCOMMANDS]
     commands += ["spatial cone", "spatial maneuver", "spatial reorient"]
     loaded = _loaded(*commands)
     assert "drake_tail" in loaded and "argparse" in loaded  # the probe ran
