@@ -5,10 +5,10 @@ modules that use them (:mod:`drake_tail.drake.diagrams`, :mod:`drake_tail.drake.
 :mod:`drake_tail.drake.legged` modules and :mod:`drake_tail.analysis.landing_study`) import and
 re-export them."""
 
-__all__ = ["CONTROLLERS", "ENGINES", "DEFAULT_CHUNK_SIZE", "DEFAULT_GEAR_MARGIN",
-           "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH", "APPENDAGE_MODES",
-           "LEG_POLICIES", "STANCE_POLICIES", "CONTACT_MODELS", "DEFAULT_TIME_STEP", "DEFAULT_MU",
-           "DEFAULT_RATE_ERRORS"]
+__all__ = ["CONTROLLERS", "ENGINES", "ESTIMATOR_TYPES", "DEFAULT_CHUNK_SIZE",
+           "DEFAULT_GEAR_MARGIN", "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH",
+           "APPENDAGE_MODES", "LEG_POLICIES", "STANCE_POLICIES", "CONTACT_MODELS",
+           "DEFAULT_TIME_STEP", "DEFAULT_MU", "DEFAULT_RATE_ERRORS"]
 
 #: The maneuver controllers: body-angle and tail-angle feedback linearization (eqs. 17, 19) and
 #: the open-loop bang-bang torque (eq. 12).
@@ -16,6 +16,10 @@ CONTROLLERS = ("body-angle", "tail-angle", "bang-bang")
 
 #: The Monte Carlo engines: the vectorized batch integrator or one Drake simulation per flight.
 ENGINES = ("batch", "drake")
+
+#: The state estimators between the sensors and the controller (the robot file's
+#: ``estimator.type``): none, Drake's first-order low-pass filter, a steady-state Kalman filter.
+ESTIMATOR_TYPES = ("none", "lowpass", "kalman")
 
 #: Flights per batch task (a chunk is one task on the pool or the cluster).
 DEFAULT_CHUNK_SIZE = 2500
