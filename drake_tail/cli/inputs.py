@@ -19,10 +19,10 @@ from pathlib import Path
 
 from drake_tail.cli.common import CliError, finite
 from drake_tail.cli.lazy import lazy
-from drake_tail.model.plausibility import plausibility_warnings
 
 Gains = lazy("drake_tail.drake.controllers", "Gains")
 gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")
+plausibility_warnings = lazy("drake_tail.model.plausibility", "plausibility_warnings")
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",
            "gains_from_args", "liftoff_from_robot", "print_robot", "print_warnings",

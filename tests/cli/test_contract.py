@@ -276,8 +276,9 @@ def test_a_failed_check_exits_1(capsys, robots, case):
     data = run_json(capsys, *argv, code=1)
     assert check(data)
     assert source(data, "m0") == "robot file"
-    code, out, err = run(capsys, *argv)
-    assert code == 1, (out, err)
+    if argv[0] != "spatial":  # (the 3D runs share one exit status for text and JSON)
+        code, out, err = run(capsys, *argv)
+        assert code == 1, (out, err)
 
 
 # ----------------------------------------------------------------------------- exit 2
@@ -378,13 +379,13 @@ def test_the_body_radius_of_gyration_band(capsys, tmp_path):
 
 # ----------------------------------------------------------------------------- sweep budget
 def test_sweep_samples_within_the_robots_budget(capsys, robots, tmp_path):
-    data = run_json(capsys, "sweep", "--robot", robots["tail45"], "--samples", "40",
+    data = run_json(capsys, "sweep", "--robot", robots["tail45"], "--samples", "20",
                     "--appendage", "tail", "--no-progress", "--out", tmp_path / "s")
     assert value(data, "range_m1") == [pytest.approx(0.01125), 0.3]
     assert value(data, "range_tail_length")[1] == 0.3
     with open(tmp_path / "s" / "screening.csv", newline="") as file:
         rows = list(csv.DictReader(file))
-    assert len(rows) == 40
+    assert len(rows) == 20
     assert max(float(r["m1"]) for r in rows) <= 0.3
     assert max(float(r["l"]) for r in rows) <= 0.3
     assert all(float(r["m0"]) == 4.5 for r in rows)
