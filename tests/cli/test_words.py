@@ -27,12 +27,20 @@ COMMANDS = {
     "flight": ["flight", "--appendage", "wheel"],
     "montecarlo": ["montecarlo", "--samples", "2", "--appendage", "wheel", "--noise-levels", "0",
                    "--processes", "1", "--no-progress", "--out", "{tmp}/mc"],
+    "codesign": ["codesign", "--robot", str(shipped_robot_path("tail_12kg")), "--flight-time",
+                 "0.2", "--pitch-error-deg", "8", "--q0-deg", "-30", "--samples", "80",
+                 "--target-success", "0.95", "--max-candidates", "5", "--population", "2",
+                 "--processes", "1", "--no-progress", "--out", "{tmp}/cd"],
     "sweep": ["sweep", "--samples", "2", "--verify", "1", "--engine", "batch", "--processes",
               "1", "--no-progress", "--out", "{tmp}/sweep"],
     "spatial-cone": ["spatial", "cone", "--cycles", "1", "--period", "0.8"],
     "spatial-maneuver": ["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "10"],
     "spatial-reorient": ["spatial", "reorient", "--appendage", "wheels3", "--rpy-deg", "5,0,0",
                          "--duration", "0.5"],
+    "land-robot": ["land", "--robot", GEARED, "--flight-time", "0.2", "--settle-time", "0.05"],
+    "landing-study": ["landing-study", "--samples", "1", "--rate-errors", "0", "--appendages",
+                      "none", "--flight-time", "0.2", "--settle-time", "0.05", "--processes", "1",
+                      "--no-progress", "--out", "{tmp}/landing"],
 }
 
 
@@ -74,5 +82,6 @@ def test_every_json_command_is_covered():
     summary.json's keys)."""
     import drake_tail.cli
     covered = {argv[0] for argv in COMMANDS.values()}
-    names = {m.__name__.rsplit(".", 1)[-1] for m in drake_tail.cli.SUBCOMMANDS}
+    names = {m.__name__.rsplit(".", 1)[-1].replace("_", "-")  # landing_study: landing-study
+             for m in drake_tail.cli.SUBCOMMANDS}
     assert names - covered == {"reproduce"}
