@@ -19,7 +19,8 @@ from pathlib import Path
 
 from drake_tail.cli.common import CliError, finite
 from drake_tail.cli.lazy import lazy
-from drake_tail.model.plausibility import plausibility_warnings
+
+plausibility_warnings = lazy("drake_tail.model.plausibility", "plausibility_warnings")
 
 Gains = lazy("drake_tail.drake.controllers", "Gains")
 gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")

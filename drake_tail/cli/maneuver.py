@@ -22,8 +22,6 @@ import dataclasses
 import math
 from pathlib import Path
 
-import yaml
-
 from drake_tail.cli.common import (
     CliError,
     add_output_flags,
@@ -54,6 +52,7 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import Q0_RULE, default_q0, rotation_to_produce
 
 run_maneuver = lazy("drake_tail.apps.maneuver", "run_maneuver")
+yaml = lazy("yaml")
 SUMMARY_UNITS = lazy("drake_tail.drake.maneuver_result", "SUMMARY_UNITS")
 ManeuverScenario = lazy("drake_tail.io.scenarios", "ManeuverScenario")
 load_scenario = lazy("drake_tail.io.scenarios", "load_scenario")
