@@ -23,7 +23,6 @@ from drake_tail.cli.lazy import lazy
 plausibility_warnings = lazy("drake_tail.model.plausibility", "plausibility_warnings")
 Gains = lazy("drake_tail.drake.controllers", "Gains")
 gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")
-plausibility_warnings = lazy("drake_tail.model.plausibility", "plausibility_warnings")
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",
            "gains_from_args", "liftoff_from_robot", "print_robot", "print_warnings",
