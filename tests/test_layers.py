@@ -131,6 +131,15 @@ def _problems(name: str, imports) -> list:
     return problems
 
 
+def test_subpackages_belong_to_their_layer():
+    """A layer's subpackage (``drake/robot_model/``) is that layer: it may not import io."""
+    assert _layer("drake_tail.drake.robot_model.parse") == LAYERS.index("drake")
+    assert "drake_tail.drake.robot_model.derivation" in MODULES
+    assert _problems("drake_tail.drake.robot_model.parse",
+                     [("drake_tail.io.model_import", 3, False)]) == [
+        "line 3: drake imports the higher layer io (drake_tail.io.model_import)"]
+
+
 def test_layer_rules_on_planted_imports():
     assert _problems("drake_tail.model.params", [("drake_tail.drake.plant", 3, False)]) == [
         "line 3: model imports the higher layer drake (drake_tail.drake.plant)"]

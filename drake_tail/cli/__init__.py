@@ -27,6 +27,7 @@ from drake_tail.cli import (
     design,
     flight,
     holonomy,
+    import_robot,
     maneuver,
     montecarlo,
     optimize,
@@ -40,7 +41,8 @@ from drake_tail.model.errors import DrakeTailError
 __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
-SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
+SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial,
+               import_robot)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -15,12 +15,23 @@ from drake_tail.model.robot import Robot
 
 __all__ = ["load_robot", "shipped_robot", "SHIPPED_ROBOTS"]
 
-SHIPPED_ROBOTS = ("paper_tail", "paper_wheel", "geared_tail", "tail_12kg")
+SHIPPED_ROBOTS = ("paper_tail", "paper_wheel", "geared_tail", "tail_12kg", "quadruped")
 
 
 def load_robot(filename=None, *, data: "str | None" = None) -> Robot:
-    """The validated :class:`~drake_tail.model.robot.Robot` of a robot file (or YAML text)."""
+    """The validated :class:`~drake_tail.model.robot.Robot` of a robot file (or YAML text).
+
+    A ``model:`` section's relative ``path`` and ``package_paths`` are made absolute against the
+    robot file's folder (the current folder for YAML text); ``package://`` URLs stay as they are.
+    """
     robot = load_typed(Robot, filename=filename, data=data, what="robot file")
+    if robot.model is not None:
+        folder = Path(filename).resolve().parent if filename is not None else Path.cwd()
+        model = robot.model
+        if model.path and not model.path.startswith("package://"):
+            model.path = str((folder / model.path).resolve())
+        model.package_paths = {name: str((folder / path).resolve())
+                               for name, path in model.package_paths.items()}
     return robot.validate()
 
 

@@ -27,7 +27,7 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
+           "HingeSpec", "MotorSpec", "ModelSpec", "FORWARD_AXES", "Robot", "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
 
@@ -117,6 +117,47 @@ class MotorSpec:
     peak_current: Optional[float] = None
 
 
+#: The model's forward axis in its base link's frame (``ModelSpec.forward``).
+FORWARD_AXES = ("+x", "-x", "+y", "-y")
+
+
+@dataclass
+class ModelSpec:
+    """The robot's own model file (the ``model:`` section; written by ``drake-tail
+    import-robot``): ``path`` (URDF, SDF or MJCF ``.xml``; relative to the robot file, or a
+    ``package://`` URL), the ``base`` link (default: the root link, skipping massless dummies on
+    fixed joints), the appendage's ``mount`` (the hinge point [m] in the base link's frame), the
+    model's ``forward`` axis in that frame (one of :data:`FORWARD_AXES`; z is up), joint
+    positions [rad or m] by name for the ``flight_pose`` and ``landing_pose``, and
+    ``package_paths`` (package name -> directory, relative to the robot file)."""
+
+    path: str = ""
+    base: Optional[str] = None
+    mount: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    forward: str = "+x"
+    flight_pose: dict[str, float] = field(default_factory=dict)
+    landing_pose: dict[str, float] = field(default_factory=dict)
+    package_paths: dict[str, str] = field(default_factory=dict)
+
+    def validate(self) -> "ModelSpec":
+        """Raise :class:`RobotError` naming the first bad ``model.*`` key."""
+        if not self.path:
+            raise RobotError("model.path: the model file (URDF, SDF or MJCF) is required",
+                             field="model.path")
+        if self.forward not in FORWARD_AXES:
+            raise RobotError(f"model.forward: {self.forward!r}; accepted: "
+                             f"{', '.join(FORWARD_AXES)}", field="model.forward")
+        if len(self.mount) != 3:
+            raise RobotError(f"model.mount: {list(self.mount)} needs 3 coordinates [m]",
+                             field="model.mount")
+        for i, value in enumerate(self.mount):
+            _number(f"model.mount[{i}]", value, "m", negative_ok=True)
+        for pose in ("flight_pose", "landing_pose"):
+            for name, value in getattr(self, pose).items():
+                _number(f"model.{pose}.{name}", value, "rad", negative_ok=True)
+        return self
+
+
 @dataclass
 class Robot:
     """A whole robot: body, appendage, optional hinge stops and optional motor.
@@ -130,6 +171,7 @@ class Robot:
     appendage: AppendageSpec = field(default_factory=AppendageSpec)
     hinge: Optional[HingeSpec] = None
     motor: Optional[MotorSpec] = None
+    model: Optional[ModelSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -163,6 +205,8 @@ class Robot:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
         self.motor_model()
+        if self.model is not None:
+            self.model.validate()
         return self
 
     # ------------------------------------------------------------------ model objects
@@ -234,7 +278,7 @@ class Robot:
                 values["appendage"] = dataclasses.replace(a, l=None, I1=None)
             elif a.type == "tail":
                 values["appendage"] = dataclasses.replace(a, rho=None)
-        return Robot(**values).validate()
+        return Robot(**values, model=self.model).validate()
 
     @classmethod
     def from_params(cls, params: TemplateParams, *, motor: "Motor | None" = None,

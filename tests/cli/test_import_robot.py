@@ -1,0 +1,106 @@
+"""``drake-tail import-robot``: the JSON keys users rely on, the robot file it writes (read back
+by the loader and flown by ``flight --robot``), the quirky model's warnings, bad input exiting 2
+with the file or flag named and nothing written."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from drake_tail.cli import main
+from drake_tail.io.robot_file import load_robot, shipped_robot, shipped_robot_path
+
+ROOT = Path(__file__).resolve().parents[2]
+QUADRUPED = str(ROOT / "urdf" / "quadruped.urdf")
+QUIRKY = str(ROOT / "tests" / "data" / "quirky" / "quirky.urdf")
+KEYS = {"mass", "com", "inertia", "body", "spatial", "products", "r", "mount_angle", "I0_range",
+        "warnings", "units", "inputs"}
+
+
+def run(capsys, *argv):
+    try:
+        code = main(list(argv))
+    except SystemExit as exit_:
+        code = exit_.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_json_keys_and_numbers(capsys):
+    code, out, err = run(capsys, "import-robot", QUADRUPED, "--mount=-0.24,0,0", "--json",
+                         "--sweep-samples", "8")
+    assert code == 0, err
+    data = json.loads(out)
+    assert KEYS <= set(data)
+    assert set(data["body"]) == {"m0", "I0"} and set(data["spatial"]) == {"Ix", "Iy", "Iz"}
+    assert set(data["I0_range"]) >= {"min", "max"}
+    assert len(data["com"]) == 3 and len(data["inertia"]) == 3
+    assert data["body"]["I0"] == data["spatial"]["Iy"] == data["inertia"][1][1]
+    assert data["units"]["mass"] == "kg" and data["units"]["r"] == "m"
+    assert data["inputs"]["mount"] == {"value": [-0.24, 0.0, 0.0], "unit": "m", "source": "flag"}
+    assert data["inputs"]["base"]["source"] == "default"
+    assert data["warnings"] == []
+
+
+def test_quirky_model_warnings_in_json(capsys):
+    code, out, err = run(capsys, "import-robot", QUIRKY, "--json", "--sweep-samples", "0")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["base"] == "trunk"  # the massless base_footprint skipped
+    assert len(data["warnings"]) == 5
+    assert any("vendor_orange" in w for w in data["warnings"])
+    assert data["r"] is None and data["inputs"]["mount"]["source"] == "default"
+
+
+def test_out_writes_a_robot_file_every_command_reads(capsys, tmp_path):
+    out = tmp_path / "robot.yaml"
+    code, _, err = run(capsys, "import-robot", QUADRUPED, "--mount=-0.24,0,0", "--appendage",
+                       "tail", "--m1", "1.0", "--l", "0.5", "--motor-stall-torque", "1",
+                       "--motor-free-speed", "600", "--gear-ratio", "15", "--rotor-inertia",
+                       "1e-5", "--flight-pose", "fl_knee=-1.0,fr_knee=-1.0", "--out", str(out),
+                       "--sweep-samples", "0")
+    assert code == 0, err
+    robot = load_robot(out)
+    assert robot.model.path == str(Path(QUADRUPED).resolve())
+    assert robot.model.flight_pose == {"fl_knee": -1.0, "fr_knee": -1.0}
+    assert robot.model.mount == [-0.24, 0.0, 0.0]
+    assert robot.body.m0 == pytest.approx(13.2, abs=1e-12)
+    assert "../" in out.read_text() or "quadruped.urdf" in out.read_text()
+    code, flown, err = run(capsys, "flight", "--robot", str(out), "--flight-time", "0.25",
+                           "--body-rate", "0", "--pitch-error-deg", "10", "--json")
+    assert code == 0, err
+    assert json.loads(flown)["success"]
+
+
+def test_shipped_quadruped_robot_file():
+    robot = shipped_robot("quadruped")
+    assert robot.model.path == "package://drake_tail/quadruped.urdf"
+    assert shipped_robot_path("quadruped").is_file()
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["nothing.urdf"], "nothing.urdf: the model file does not exist"),
+    ([QUADRUPED, "--mount", "1,2"], "--mount"),
+    ([QUADRUPED, "--mount=-0.2,0,0", "--pose", "fl_knee=2"],
+     "--pose: fl_knee = 2: outside the joint's limits"),
+    ([QUADRUPED, "--mount=-0.2,0,0", "--base", "nose"], "--base: no link 'nose'"),
+    ([QUADRUPED, "--package-path", "nope"], "--package-path"),
+    ([QUADRUPED, "--appendage", "tail", "--m1", "1"], "--l"),
+])
+def test_bad_input_exits_2_naming_it(capsys, tmp_path, argv, needle):
+    out = tmp_path / "robot.yaml"
+    code, _, err = run(capsys, "import-robot", *argv, "--out", str(out))
+    assert code == 2
+    assert needle in err
+    assert not out.exists()
+
+
+def test_unreadable_model_names_the_file(capsys, tmp_path):
+    bad = tmp_path / "broken.urdf"
+    bad.write_text("<robot name='x'><link name='a'>")
+    code, _, err = run(capsys, "import-robot", str(bad))
+    assert code == 2 and "broken.urdf" in err
+    sdf = tmp_path / "broken.sdf"
+    sdf.write_text("<sdf version='1.7'><model name='m'><link name='a'></model></sdf>")
+    code, _, err = run(capsys, "import-robot", str(sdf))
+    assert code == 2 and "broken.sdf" in err
