@@ -5,6 +5,7 @@ import argparse
 import math
 
 from drake_tail.apps.flight import run_flight
+from drake_tail.apps.full_flight import run_full_flight
 from drake_tail.cli.common import (
     CliError,
     add_liftoff_flags,
@@ -23,7 +24,8 @@ from drake_tail.cli.common import (
 )
 from drake_tail.model.flight_phase import PHASES
 
-__all__ = ["add_control_flags", "control_fields", "register", "run"]
+__all__ = ["add_control_flags", "add_plant_flags", "control_fields", "plant_fields", "register",
+           "run"]
 
 DESCRIPTION = """\
 Fly one flight phase of the cheetah's gallop (paper Table I) on the URDF plant with gravity: the
@@ -95,6 +97,48 @@ def control_fields(args, *, default_rate=None) -> dict:
     return fields
 
 
+def add_plant_flags(parser) -> None:
+    """``--plant template|full`` and the full robot's leg flags."""
+    group = parser.add_argument_group(
+        "the plant (full: the robot file's own model with the appendage attached)")
+    group.add_argument("--plant", choices=("template", "full"), default="template",
+                       help="fly the two-body template (default) or the full multibody robot of "
+                            "the robot file's model: section beside the template's prediction")
+    group.add_argument("--legs", choices=("pd", "weld"), default="pd",
+                       help="full plant: the legs held at the flight pose by Drake's implicit "
+                            "PD (a discrete plant, 0.1 ms) or welded there (pd)")
+    group.add_argument("--leg-kp", type=float, default=None, metavar="NM_RAD",
+                       help="full plant: leg PD stiffness [N m/rad] (300)")
+    group.add_argument("--leg-kd", type=float, default=None, metavar="NMS_RAD",
+                       help="full plant: leg PD damping [N m s/rad] (3)")
+
+
+def plant_fields(args, robot) -> "dict | None":
+    """The full plant's arguments (``None`` for the template).
+
+    Raises:
+        CliError: ``--plant full`` without a robot file naming a model, or a bad gain.
+    """
+    if args.plant == "template":
+        for flag in ("leg_kp", "leg_kd"):
+            if getattr(args, flag) is not None:
+                raise CliError(f"--{flag.replace('_', '-')}: only with --plant full")
+        return None
+    if robot is None or robot.model is None:
+        raise CliError("--plant full: needs --robot FILE.yaml with a model: section (write one "
+                       "with drake-tail import-robot MODEL ... --out FILE.yaml)")
+    if args.touchdown != "exact":
+        raise CliError("--touchdown witness: the full plant lands at the parabola's time "
+                       "(--touchdown exact)")
+    out = {"legs": args.legs}
+    for flag, key in (("leg_kp", "kp"), ("leg_kd", "kd")):
+        value = getattr(args, flag)
+        if value is not None:
+            out[key] = finite(f"--{flag.replace('_', '-')}", value, positive=key == "kp",
+                              nonnegative=key == "kd")
+    return out
+
+
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "flight", help="one flight phase with gravity, touchdown and a sampled control loop",
@@ -123,6 +167,7 @@ def register(subparsers) -> None:
     group.add_argument("--rate-tolerance", type=float, default=None, metavar="RAD_S",
                        help="|touchdown body rate| tolerance [rad/s] (1)")
     add_robot_flags(parser, hinge_range_flags=False)
+    add_plant_flags(parser)
     add_output_flags(parser, json_help="print the summary as JSON",
                      plot_help="write a figure of the flight",
                      html_help="write a self-contained Meshcat replay of the flight")
@@ -154,10 +199,23 @@ def run(args) -> int:
     rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
     plot, html, csv = output_paths(args)
     extra = {} if rate_tolerance is None else {"rate_tolerance": rate_tolerance}
+    full = plant_fields(args, robot)
+    if full is not None:
+        for key in ("motor", "q_min", "q_max", "hinge_enforce"):
+            fields.pop(key, None)
+        summary = run_full_flight(robot=robot, model_error=args.model_error, noise=args.noise,
+                                  liftoff_rate_error=args.rate_error, seed=args.seed,
+                                  touchdown_detection=args.touchdown, plot=plot, html=html,
+                                  csv=csv, tolerance=tolerance, **extra, **full, **fields)
+        return _report(args, summary, params)
     summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
                          liftoff_rate_error=args.rate_error, seed=args.seed,
                          touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
                          tolerance=tolerance, **extra, **fields)
+    return _report(args, summary, params)
+
+
+def _report(args, summary, params) -> int:
     status = 0 if summary["hinge_in_range"] and not summary["hinge_stop_hit"] else 1
     if args.json:
         print_json(summary)
@@ -166,7 +224,15 @@ def run(args) -> int:
     rows = [(key, value, "" if units.get(key) == "1" else units.get(key, ""))
             for key, value in summary.items()
             if not isinstance(value, (dict, list)) and key != "units"]
-    print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage})")
+    plant = " on the full robot" if summary.get("plant") == "full" else ""
+    print_table(rows, title=f"drake-tail flight ({args.phase} phase, {params.appendage}{plant})")
+    if "template_error" in summary:
+        print_table([(key, f"{summary['template'][key]:.6g} -> {summary[key]:.6g} "
+                      f"(error {value:+.3g})", summary["units"].get(key, ""))
+                     for key, value in summary["template_error"].items()],
+                    title="the template's prediction -> the full robot")
+        for warning in summary["warnings"]:
+            print(f"warning: {warning}")
     if not summary["success"]:
         print(f"FLIGHT FAILED: {', '.join(summary['failure_causes'])}")
     print_hinge_warning(exceeded=not summary["hinge_in_range"], q_min=summary["hinge_min"],

@@ -222,7 +222,7 @@ def build_full_plant(source: ModelSource, params: TemplateParams, *, mount, base
         if actuator.model_instance() == model:
             actuated[actuator.joint().name()] = actuator
     if legs == "weld":
-        for name, actuator in actuated.items():
+        for actuator in actuated.values():
             plant.RemoveJointActuator(actuator)
         for joint in joints:
             if joint.num_positions() == 1:

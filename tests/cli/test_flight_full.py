@@ -1,0 +1,47 @@
+"""``drake-tail flight --plant full``: the full robot beside the template in the JSON, the
+contract's exit codes, and a robot file without a model refused naming the flag."""
+
+import json
+
+from drake_tail.cli import main
+from drake_tail.io.robot_file import shipped_robot_path
+
+QUADRUPED = str(shipped_robot_path("quadruped"))
+FLIGHT = ["--flight-time", "0.12", "--body-rate", "0", "--pitch-error-deg", "15", "--q0-deg",
+          "-30"]
+
+
+def run(capsys, *argv):
+    try:
+        code = main(list(argv))
+    except SystemExit as exit_:
+        code = exit_.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_full_plant_json_side_by_side(capsys, tmp_path):
+    csv = tmp_path / "full.csv"
+    code, out, err = run(capsys, "flight", "--robot", QUADRUPED, *FLIGHT, "--plant", "full",
+                         "--legs", "weld", "--csv", str(csv), "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["plant"] == "full" and data["legs"] == "weld"
+    for key in ("touchdown_pitch", "peak_torque", "momentum_drift"):
+        assert key in data["template"] and key in data["template_error"]
+        assert data["units"][key]
+    assert abs(data["template_error"]["touchdown_pitch"]) < 1e-6
+    assert data["full_robot"]["mount_angle"] < 0  # the CoM sits below the hinge line
+    assert data["outputs"]["csv"] == str(csv) and csv.is_file()
+    assert data["warnings"] == []
+
+
+def test_full_plant_needs_a_model_section(capsys):
+    code, _, err = run(capsys, "flight", "--robot", str(shipped_robot_path("tail_12kg")),
+                       "--plant", "full")
+    assert code == 2 and "--plant full" in err and "model: section" in err
+    code, _, err = run(capsys, "flight", "--leg-kp", "100")
+    assert code == 2 and "--leg-kp" in err
+    code, _, err = run(capsys, "flight", "--robot", QUADRUPED, "--plant", "full", "--leg-kp",
+                       "-1")
+    assert code == 2 and "--leg-kp" in err
