@@ -68,4 +68,21 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         write_output(outputs, "csv", csv,
                      lambda: write_timeseries(flight.full.timeseries(), csv))
     summary["outputs"] = outputs
+    spec = robot.model
+    given = {"legs": legs != "pd", "kp": kp != LEG_KP, "kd": kd != LEG_KD}
+    summary.setdefault("inputs", {}).update({
+        "plant": {"value": "full", "unit": "", "source": "flag"},
+        "legs": {"value": legs, "unit": "", "source": "flag" if given["legs"] else "default"},
+        "leg_kp": {"value": kp if legs == "pd" else None, "unit": "N m/rad",
+                   "source": "flag" if given["kp"] else "default"},
+        "leg_kd": {"value": kd if legs == "pd" else None, "unit": "N m s/rad",
+                   "source": "flag" if given["kd"] else "default"},
+        "model": {"value": source.filename, "unit": "", "source": "robot file"},
+        "base": {"value": flight.robot.base.name(), "unit": "",
+                 "source": "robot file" if spec.base else "default"},
+        "mount": {"value": [float(v) for v in spec.mount], "unit": "m", "source": "robot file"},
+        "forward": {"value": spec.forward, "unit": "", "source": "robot file"},
+        "flight_pose": {"value": dict(flight.robot.pose), "unit": "rad",
+                        "source": "robot file" if spec.flight_pose else "default"},
+    })
     return summary

@@ -1,7 +1,11 @@
 """``drake-tail flight --plant full``: the full robot beside the template in the JSON, the
 contract's exit codes, and a robot file without a model refused naming the flag."""
 
+import base64
 import json
+import re
+
+import pytest
 
 from drake_tail.cli import main
 from drake_tail.io.robot_file import shipped_robot_path
@@ -45,3 +49,20 @@ def test_full_plant_needs_a_model_section(capsys):
     code, _, err = run(capsys, "flight", "--robot", QUADRUPED, "--plant", "full", "--leg-kp",
                        "-1")
     assert code == 2 and "--leg-kp" in err
+
+
+def test_full_plant_html_records_the_full_robot(capsys, tmp_path):
+    html = tmp_path / "full.html"
+    code, out, err = run(capsys, "flight", "--robot", QUADRUPED, *FLIGHT, "--plant", "full",
+                         "--legs", "weld", "--html", str(html), "--json")
+    if code == 2 and "Meshcat could not start" in err:
+        pytest.skip("Meshcat cannot start here")
+    assert code == 0, err
+    text = html.read_text()
+    assert "<html" in text.lower() and "meshcat" in text.lower()
+    # the scene's messages are base64 in the page: the user's legs and the appendage are there
+    scene = b"".join(base64.b64decode(c) for c in re.findall(r"base64,([A-Za-z0-9+/=]+)", text))
+    assert b"fl_shank" in scene and b"trunk" in scene and b"tail" in scene
+    data = json.loads(out)
+    assert data["inputs"]["plant"] == {"value": "full", "unit": "", "source": "flag"}
+    assert data["inputs"]["mount"]["source"] == "robot file"
