@@ -172,3 +172,57 @@ def test_bad_inputs_are_named(tmp_path):
         derive_template(source, pose={"fl_knee": 1.0}, mount=(-0.24, 0, 0))
     with pytest.raises(RobotModelError, match="base: no link 'nose'"):
         derive_template(source, base="nose", mount=(-0.24, 0, 0))
+
+
+SDF = """<?xml version="1.0"?>
+<sdf version="1.7">
+  <model name="two_link">
+    <link name="trunk">
+      <inertial><pose>0.1 0 0 0 0 0</pose><mass>3.0</mass>
+        <inertia><ixx>0.01</ixx><iyy>0.02</iyy><izz>0.025</izz>
+                 <ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>
+    </link>
+    <link name="leg">
+      <pose relative_to="hip">0 0 -0.1 0 0 0</pose>
+      <inertial><mass>1.0</mass>
+        <inertia><ixx>0.002</ixx><iyy>0.002</iyy><izz>0.0005</izz>
+                 <ixy>0</ixy><ixz>0</ixz><iyz>0</iyz></inertia></inertial>
+    </link>
+    <joint name="hip" type="revolute">
+      <pose relative_to="trunk">-0.2 0 0 0 0 0</pose>
+      <parent>trunk</parent><child>leg</child>
+      <axis><xyz>0 1 0</xyz><limit><lower>-1</lower><upper>1</upper></limit></axis>
+    </joint>
+  </model>
+</sdf>
+"""
+
+MJCF = """<mujoco model="two_link">
+  <worldbody>
+    <body name="trunk" pos="0 0 0.5">
+      <freejoint/>
+      <inertial pos="0.1 0 0" mass="3.0" diaginertia="0.01 0.02 0.025"/>
+      <body name="leg" pos="-0.2 0 -0.1">
+        <joint name="hip" type="hinge" axis="0 1 0" pos="0 0 0.1" range="-1 1"/>
+        <inertial pos="0 0 0" mass="1.0" diaginertia="0.002 0.002 0.0005"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+@pytest.mark.parametrize("name,text", [("two_link.sdf", SDF), ("two_link.xml", MJCF)])
+def test_sdf_and_mjcf_through_drakes_parser(tmp_path, name, text):
+    """A trunk (3 kg, CoM 0.1 m ahead of its origin) and a 1 kg leg 0.1 m below a hip 0.2 m
+    behind: by hand, mass 4 kg, CoM x = (3 0.1 - 0.2) / 4 = 0.025 m, z = -0.1 / 4 = -0.025 m,
+    Iyy = 0.02 + 0.002 + 3 (0.075^2 + 0.025^2) + 1 (0.225^2 + 0.075^2)."""
+    path = tmp_path / name
+    path.write_text(text)
+    d = derive_template(prepare_model(path), mount=(-0.3, 0, 0), sweep_samples=0)
+    assert d.base == "trunk"
+    assert d.mass == pytest.approx(4.0, abs=1e-12)
+    np.testing.assert_allclose(d.com, [0.025, 0.0, -0.025], atol=1e-12)
+    iyy = 0.02 + 0.002 + 3 * (0.075 ** 2 + 0.025 ** 2) + 1 * (0.225 ** 2 + 0.075 ** 2)
+    assert d.I0 == pytest.approx(iyy, abs=1e-12)
+    assert list(d.pose) == ["hip"]

@@ -158,7 +158,8 @@ def set_liftoff_state(robot: FullRobot, context, *, theta0: float, q0: float, bo
 def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
                          kp: float = LEG_KP, kd: float = LEG_KD,
                          time_step: "float | None" = None, meshcat=None,
-                         simulator_config=None, **fields) -> FullFlight:
+                         simulator_config=None, template: "FlightResult | None" = None,
+                         **fields) -> FullFlight:
     """Fly the full robot and the template on the same scenario.
 
     Args:
@@ -169,6 +170,8 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
         time_step: the plant's step [s] (default: 0.1 ms with PD legs, else continuous).
         meshcat: a Meshcat to record the full robot's flight on.
         simulator_config: Drake SimulatorConfig (default RK5 at accuracy 1e-10).
+        template: the template's flight of the same scenario, when already flown (else it is
+            flown here); its scenario must equal this one.
         **fields: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields.
 
     Raises:
@@ -180,7 +183,11 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
     s = FlightScenario.from_robot(robot, **fields).resolved()
-    template = simulate_flight(s)
+    if template is None:
+        template = simulate_flight(s)
+    elif template.scenario != s:
+        raise RobotModelError("template: its flight has another scenario than this one",
+                              field="template")
     spec = robot.model
     builder = DiagramBuilder()
     full = build_full_plant(source, s.params, mount=spec.mount, base=spec.base,

@@ -107,7 +107,8 @@ def find_base(plant, model, base: "str | None" = None):
                                   field="base")
         return plant.GetBodyByName(base, model)
     joints = [plant.get_joint(j) for j in plant.GetJointIndices(model)]
-    children = {j.child_body().index() for j in joints}
+    world = plant.world_body().index()
+    children = {j.child_body().index() for j in joints if j.parent_body().index() != world}
     roots = [b for b in bodies if b.index() not in children]
     if len(roots) != 1:
         raise RobotModelError(f"base: the model has {len(roots)} root links "
