@@ -30,7 +30,8 @@ pytest.importorskip("ipykernel")
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
-            "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb")
+            "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb",
+            "08_from_your_urdf_to_a_tail.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
 CELL_TIMEOUT = 180  # s, per cell (short runs: a few seconds per notebook; full ones < 1 min)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"

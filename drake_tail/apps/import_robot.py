@@ -35,6 +35,15 @@ def _input(value, unit, given):
     return {"value": value, "unit": unit, "source": "flag" if given else "default"}
 
 
+def _relative(path, folder: Path) -> str:
+    """``path`` relative to ``folder`` when they share more than the file system's root (the
+    robot file and its model move together), else absolute."""
+    path = str(Path(path).resolve())
+    if os.path.commonpath([path, str(folder)]) == os.path.sep:
+        return path
+    return os.path.relpath(path, folder)
+
+
 def robot_file_text(robot: Robot, *, header: str = "") -> str:
     """The YAML text of ``robot`` (sections in the schema's order, ``None`` entries left out)."""
     def clean(spec):
@@ -106,12 +115,12 @@ def import_robot(model, *, package_paths: "dict | None" = None, base: "str | Non
             raise DrakeTailError("appendage: a robot file needs the appendage (type, m1, l or "
                                  "rho)", field="appendage")
         out = Path(out)
-        model_path = os.path.relpath(source.filename, out.resolve().parent)
+        model_path = _relative(source.filename, out.resolve().parent)
         spec = ModelSpec(path=model_path, base=derivation.base,
                          mount=[float(v) for v in mount], forward=forward,
                          flight_pose=dict(flight_pose or {}),
                          landing_pose=dict(landing_pose or {}),
-                         package_paths={name: os.path.relpath(folder, out.resolve().parent)
+                         package_paths={name: _relative(folder, out.resolve().parent)
                                         for name, folder in (package_paths or {}).items()})
         robot = Robot(body=BodySpec(m0=derivation.m0, I0=derivation.I0),
                       appendage=AppendageSpec(**{**appendage, "r": derivation.r}),
