@@ -54,8 +54,18 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         fields["controller_params"] = perturbed_params(robot.params(), e_m1=e, e_size=e, e_I0=e,
                                                        e_r=e)
     meshcat = start_replay(html)
-    flight = simulate_full_flight(robot, source, legs=legs, kp=kp, kd=kd, meshcat=meshcat,
-                                  **fields)
+    try:
+        flight = simulate_full_flight(robot, source, legs=legs, kp=kp, kd=kd, meshcat=meshcat,
+                                      **fields)
+    except RobotModelError as err:
+        if err.field in ("base", "pose", "mount", "forward"):  # the robot file's model: entries
+            key = "flight_pose" if err.field == "pose" else err.field
+            message = str(err)
+            if message.startswith(err.field):
+                message = message[len(err.field):].lstrip(".: ")
+            raise RobotModelError(f"robot file model.{key}: {message}",
+                                  field=f"model.{key}") from None
+        raise
     summary = flight.summary(tolerance, rate_tolerance)
     summary["warnings"] = list(source.warnings) + summary["warnings"]
     outputs = {"plot": None, "html": None, "csv": None}

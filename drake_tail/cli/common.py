@@ -76,6 +76,10 @@ FLAGS = {
     "robot": "--robot", "gear_ratio": "--gear-ratio", "rotor_inertia": "--rotor-inertia",
     "Jr": "--rotor-inertia", "hinge_enforce": "--enforce-hinge-range", "csv": "--csv",
     "time_of_flight": "--flight-time", "vz": "--vz", "maneuver_time": "--maneuver-time",
+    # the robot's own model (import-robot, --plant full)
+    "plant": "--plant", "legs": "--legs", "leg_gains": "--leg-kp/--leg-kd", "mount": "--mount",
+    "base": "--base", "pose": "--pose", "forward": "--forward", "package_path": "--package-path",
+    "flight_pose": "--flight-pose", "landing_pose": "--landing-pose",
     "theta0": "--pitch-error-deg", "gear_ratios": "--gear-ratios", "gear_plot": "--gear-plot",
 }
 

@@ -66,3 +66,20 @@ def test_full_plant_html_records_the_full_robot(capsys, tmp_path):
     data = json.loads(out)
     assert data["inputs"]["plant"] == {"value": "full", "unit": "", "source": "flag"}
     assert data["inputs"]["mount"]["source"] == "robot file"
+
+
+def test_bad_model_entries_exit_2_naming_them(capsys, tmp_path):
+    robot = tmp_path / "robot.yaml"
+    base = ("body: {m0: 13.2, I0: 0.46}\n"
+            "appendage: {type: tail, m1: 1.0, r: 0.24, l: 0.5, I1: 0.0}\n"
+            "model:\n  mount: [-0.24, 0.0, 0.0]\n")
+    robot.write_text(base + "  path: package://drake_tail/quadruped.urdf\n"
+                            "  flight_pose: {fl_knee: 1.0}\n")
+    code, _, err = run(capsys, "flight", "--robot", str(robot), "--plant", "full")
+    assert code == 2 and "model.flight_pose: fl_knee = 1: outside the joint's limits" in err
+    robot.write_text(base + "  path: missing.urdf\n")
+    code, _, err = run(capsys, "flight", "--robot", str(robot), "--plant", "full")
+    assert code == 2 and str(tmp_path / "missing.urdf") in err
+    robot.write_text(base + "  path: package://drake_tail/quadruped.urdf\n  forward: up\n")
+    code, _, err = run(capsys, "flight", "--robot", str(robot))
+    assert code == 2 and "model.forward" in err
