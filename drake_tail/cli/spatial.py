@@ -27,6 +27,7 @@ import math
 
 from drake_tail.analysis.cone_planner import PlanningError
 from drake_tail.apps import spatial as jobs
+from drake_tail.apps.full_spatial import run_full_spatial
 from drake_tail.cli.common import (
     DURATION_RANGE,
     INERTIA_RATIO,
@@ -61,7 +62,11 @@ _TAIL_FLAGS = (("m1", "tail mass [kg] (0.5)"), ("I1", "tail inertia about its Co
 _WHEEL_FLAGS = (("Iw", "wheel spin inertia [kg m^2] (0.01)"), ("mw", "wheel mass [kg] (1.0)"))
 
 _UNITS = {**SUMMARY_UNITS, "parameters": "SI (kg, m, kg m^2)",
-          "target_rpy": "rad (roll, pitch, yaw)"}
+          "target_rpy": "rad (roll, pitch, yaw)",
+          "template": "as the same keys above (the template's run)",
+          "template_error": "as the same keys above (full robot minus template)",
+          "template_params": "SI (kg, kg m^2, m)", "mount_angle": "rad"}
+_FULL_KEYS = ("plant", "legs", "template", "template_error", "template_params", "mount_angle")
 
 #: The actuator's fields of every subcommand's output (request and applied torque per actuator,
 #: every limit hit, motor speeds, the gearbox).
@@ -112,6 +117,32 @@ def _add_actuator(parser, *, torque_limit: bool = True) -> None:
                            help="effort limit of every actuator [N m], > 0 (default unlimited)")
 
 
+def _add_plant(parser) -> None:
+    group = parser.add_argument_group(
+        "the plant (full: the robot file's own model with the 2-DOF tail attached)")
+    group.add_argument("--plant", choices=("template", "full"), default="template",
+                       help="the spatial template (default) or the full multibody robot of "
+                            "--robot's model: section beside the template's run")
+    group.add_argument("--legs", choices=("pd", "weld"), default="pd",
+                       help="full plant: legs held at the flight pose by Drake's implicit PD "
+                            "(a discrete plant, 0.1 ms) or welded there (pd)")
+
+
+def _full(args, robot, params, motor, kind, **inputs):
+    """The ``--plant full`` run's summary (None for the template)."""
+    if args.plant == "template":
+        return None
+    if robot is None or robot.model is None:
+        raise CliError("--plant full: needs --robot FILE.yaml with a model: section (write one "
+                       "with drake-tail import-robot MODEL ... --out FILE.yaml)")
+    try:
+        return run_full_spatial(kind, robot=robot, params=params, legs=args.legs, motor=motor,
+                                torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
+                                html=_html_path(args), **inputs)
+    except ParameterError as err:
+        raise _simulation_error(err) from None
+
+
 def _add_output(parser) -> None:
     group = parser.add_argument_group("output")
     group.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
@@ -134,6 +165,7 @@ def register(subparsers) -> None:
                           epilog=_ROBOT_EPILOG)
     _add_design(cone, tail=True, wheels=False)
     _add_actuator(cone)
+    _add_plant(cone)
     group = cone.add_argument_group("loop")
     group.add_argument("--cone-deg", type=float, default=30.0, metavar="A",
                        help="cone half-angle [deg], 0 < A <= 88 (default 30)")
@@ -152,6 +184,7 @@ def register(subparsers) -> None:
                           help="appendage (tail2 only)")
     _add_design(maneuver, tail=True, wheels=False)
     _add_actuator(maneuver)
+    _add_plant(maneuver)
     group = maneuver.add_argument_group("maneuver")
     group.add_argument("--pitch-deg", type=float, default=10.0, metavar="D",
                        help="body pitch change [deg], nose-up > 0 (default 10)")
@@ -343,8 +376,10 @@ def run_cone(args) -> int:
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
     html = _html_path(args)
+    full = _full(args, robot, params, motor, "cone", cone_angle=math.radians(args.cone_deg),
+                 cycles=args.cycles, period=args.period)
     try:
-        s = jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
+        s = full or jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
                           cycles=args.cycles, period=args.period, motor=motor,
                           torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
                           html=html)
@@ -352,10 +387,12 @@ def run_cone(args) -> int:
         raise _simulation_error(err) from None
     fields = _fields(s, ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
                          "peak_torques", "peak_shape_rates", "final_tail_direction_error",
-                         "cone_angle", "cycles", "period", "simulated_time", "wall_time"))
+                         "cone_angle", "cycles", "period", "simulated_time", "wall_time")
+                     + (_FULL_KEYS if full else ()))
     title = (f"spatial cone: a = {args.cone_deg:g} deg, {args.cycles:g} loop(s) of "
-             f"{args.period:g} s, zero momentum")
-    return _print(args, title, fields, params, s["outputs"])
+             f"{args.period:g} s, zero momentum{' (full robot)' if full else ''}")
+    extra = {"warnings": s["warnings"]} if full else None
+    return _print(args, title, fields, params, s["outputs"], extra)
 
 
 def run_maneuver(args) -> int:
@@ -368,7 +405,12 @@ def run_maneuver(args) -> int:
     params = _params(args, "tail2", robot)
     html = _html_path(args)
     try:
-        s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
+        full = _full(args, robot, params, motor, "maneuver", pitch=math.radians(args.pitch_deg),
+                     duration=args.duration, q0=math.radians(args.q0_deg))
+    except RuntimeError as err:
+        raise CliError(f"the maneuver failed: {err}") from None
+    try:
+        s = full or jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
                                       duration=args.duration, q0=math.radians(args.q0_deg),
                                       motor=motor, torque_limit=args.torque_limit,
                                       hinge=_hinge(robot, "tail2"), html=html)
@@ -378,10 +420,12 @@ def run_maneuver(args) -> int:
         raise CliError(f"the maneuver failed: {err}") from None
     fields = _fields(s, ("peak_torque", "peak_torques", "peak_hinge_rate",
                          "final_attitude_error", "feasible", "momentum_drift", "pitch",
-                         "duration", "q0", "simulated_time", "wall_time"))
+                         "duration", "q0", "simulated_time", "wall_time")
+                     + (_FULL_KEYS if full else ()))
     title = (f"spatial maneuver: tail2, pitch {args.pitch_deg:g} deg in {args.duration:g} s, "
-             f"q0 = {args.q0_deg:g} deg")
-    return _print(args, title, fields, params, s["outputs"])
+             f"q0 = {args.q0_deg:g} deg{' (full robot)' if full else ''}")
+    extra = {"warnings": s["warnings"]} if full else None
+    return _print(args, title, fields, params, s["outputs"], extra)
 
 
 def run_reorient(args) -> int:

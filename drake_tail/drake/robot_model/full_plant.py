@@ -57,7 +57,7 @@ from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HingeRange
 
 __all__ = ["LEG_MODES", "FULL_PLANT_TIME_STEP", "LEG_KP", "LEG_KD", "FullRobot",
-           "appendage_urdf", "build_full_plant"]
+           "appendage_urdf", "strip_template_body", "build_full_plant"]
 
 LEG_MODES = ("pd", "weld", "free")
 #: Time step [s] of the discrete plant of the PD-held legs: 0.1 ms, as the template's enforced
@@ -83,11 +83,15 @@ class FullRobot:
     hinge_joint: object
     actuator: object  # the hinge actuator
     leg_actuators: list
+    shape_joints: tuple  # the appendage's joints (the hinge alone for a planar appendage)
+    actuators: tuple  # the appendage's actuators, in its actuation port's order
     legs: str
     pose: dict  # leg joint -> position at the pose
     mount_angle: float  # [rad]
+    r: float  # the hinge's distance from the model's CoM in the x-z plane [m]
     R_LT: np.ndarray  # the template's body frame in the base link's frame
     R_RL: np.ndarray  # the base link in the root's frame
+    p_RL: np.ndarray  # the base link's origin in the root's frame [m]
     derived: tuple  # (mass, com, inertia) of the user's model at the pose, body frame
     warnings: list = field(default_factory=list)
 
@@ -104,7 +108,13 @@ class FullRobot:
 def appendage_urdf(params: TemplateParams, *, torque_limit=None, motor=None, hinge=None) -> str:
     """The template's URDF for ``params`` without its body's mass, visuals and planar base, the
     hinge at the body frame's origin (to weld at the mount)."""
-    text = urdf_text(params, torque_limit=torque_limit, motor=motor, hinge=hinge)
+    return strip_template_body(urdf_text(params, torque_limit=torque_limit, motor=motor,
+                                         hinge=hinge), "hinge")
+
+
+def strip_template_body(text: str, first_joint: str) -> str:
+    """A template URDF ``text`` without its body's mass and visuals, its world link and planar
+    base, and with ``first_joint`` (the appendage's first joint) at the body frame's origin."""
     # the transmission's drake:* tags carry no namespace declaration (Drake reads them so)
     root = ET.fromstring(text.replace("<drake:", "<drake__"))
     for link in root.findall("link"):
@@ -116,7 +126,7 @@ def appendage_urdf(params: TemplateParams, *, torque_limit=None, motor=None, hin
     for joint in root.findall("joint"):
         if joint.get("name") == "planar_base":
             root.remove(joint)
-        if joint.get("name") == "hinge":
+        if joint.get("name") == first_joint:
             joint.find("origin").set("xyz", "0 0 0")
     root.set("name", "appendage")
     return ET.tostring(root, encoding="unicode").replace("<drake__", "<drake:")
@@ -145,18 +155,20 @@ def _axis_angle(axis, angle):
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * (K @ K)
 
 
-def build_full_plant(source: ModelSource, params: TemplateParams, *, mount, base=None,
+def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mount, base=None,
                      forward: str = "+x", pose: "dict | None" = None, legs: str = "pd",
                      torque_limit: "float | None" = None, motor: "Motor | None" = None,
                      hinge: "HingeRange | None" = None, kp: float = LEG_KP, kd: float = LEG_KD,
                      time_step: "float | None" = None, gravity: bool = True,
-                     builder=None) -> FullRobot:
+                     builder=None, appendage_text: "str | None" = None,
+                     shape_names=("hinge",), hinge_name: str = "hinge") -> FullRobot:
     """The full robot's finalized plant (see the module docstring).
 
     Args:
         source: the user's prepared model.
         params: the template (the appendage's m1, l, I1 or rho; ``params.Jr`` = the motor's
-            reflected inertia); its m0, I0 and r are not used (the model has its own).
+            reflected inertia); its m0, I0 and r are not used (the model has its own). None
+            with ``appendage_text``.
         mount: the hinge point [m] in the base link's frame.
         base, forward: the base link and the model's forward axis.
         pose: the leg joints' positions by name (the flight pose).
@@ -167,6 +179,10 @@ def build_full_plant(source: ModelSource, params: TemplateParams, *, mount, base
         time_step: the plant's step [s]; default :data:`FULL_PLANT_TIME_STEP` with PD legs (or
             enforced hinge stops), else 0 (continuous).
         builder: a DiagramBuilder (with a SceneGraph), or None for a bare plant.
+        appendage_text: another appendage's URDF, its body stripped
+            (:func:`strip_template_body`); default the planar tail or wheel of ``params``.
+        shape_names: the appendage's joints (each driven by its ``<name>_motor``);
+            hinge_name: the one whose range is the hinge's.
 
     Raises:
         RobotModelError: a bad leg mode, base, pose or mount, or a base not welded to the root.
@@ -210,9 +226,10 @@ def build_full_plant(source: ModelSource, params: TemplateParams, *, mount, base
     mount_angle = math.atan2(d[2], d[0])
     R_LT = R_LB @ RotationMatrix.MakeYRotation(-mount_angle).matrix()
 
-    appendage = add_urdf_model(plant, appendage_urdf(params, torque_limit=torque_limit,
-                                                     motor=motor, hinge=hinge),
-                               what="appendage")
+    if appendage_text is None:
+        appendage_text = appendage_urdf(params, torque_limit=torque_limit, motor=motor,
+                                        hinge=hinge)
+    appendage = add_urdf_model(plant, appendage_text, what="appendage")
     plant.WeldFrames(base_body.body_frame(), plant.GetBodyByName("body", appendage).body_frame(),
                      RigidTransform(RotationMatrix(R_LT), mount))
     joints = leg_joints(plant, model)
@@ -268,16 +285,21 @@ def build_full_plant(source: ModelSource, params: TemplateParams, *, mount, base
                                       f"{root.name()!r} or welded to it", field="base")
             chain = welds[0].child_body()
     default = plant.CreateDefaultContext()
-    R_RL = plant.CalcRelativeTransform(default, root.body_frame(),
-                                       base_body.body_frame()).rotation().matrix()
+    X_RL = plant.CalcRelativeTransform(default, root.body_frame(), base_body.body_frame())
+    actuators = tuple(sorted((plant.GetJointActuatorByName(f"{n}_motor", appendage)
+                              for n in shape_names), key=lambda a: a.input_start()))
     leg_actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices(model)]
     return FullRobot(
         plant=plant, scene_graph=scene_graph, model=model, appendage_model=appendage,
         base=base_body, root=root, floating_joint=floating[0],
-        hinge_joint=plant.GetJointByName("hinge", appendage),
-        actuator=plant.GetJointActuatorByName("hinge_motor", appendage),
-        leg_actuators=leg_actuators, legs=legs, pose=positions, mount_angle=mount_angle,
-        R_LT=R_LT, R_RL=R_RL, derived=derived, warnings=warnings)
+        hinge_joint=plant.GetJointByName(hinge_name, appendage),
+        actuator=plant.GetJointActuatorByName(f"{hinge_name}_motor", appendage),
+        leg_actuators=leg_actuators,
+        shape_joints=tuple(plant.GetJointByName(n, appendage) for n in shape_names),
+        actuators=actuators, legs=legs, pose=positions, mount_angle=mount_angle,
+        r=float(math.hypot(d[0], d[2])),
+        R_LT=R_LT, R_RL=X_RL.rotation().matrix(), p_RL=np.asarray(X_RL.translation()),
+        derived=derived, warnings=warnings)
 
 
 def _leads_to(plant, model, body, target) -> bool:

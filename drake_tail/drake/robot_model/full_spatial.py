@@ -1,0 +1,329 @@
+"""The spatial maneuvers on the full multibody robot: the 2-DOF tail (``tail2``) attached to the
+user's model at the mount, beside the spatial template's run.
+
+The template is :class:`~drake_tail.model.spatial_params.SpatialParams` with the body the model
+gives (:func:`spatial_template`: the mass, the principal-axis-free diagonal ``Ix, Iy, Iz`` of the
+model's inertia about its CoM in the template's body frame T, which is the body frame pitched by
+the mount angle, and ``r``); the products it drops are what the full robot adds. As in the planar
+flight, the controller (:class:`~drake_tail.drake.spatial_systems.PitchYawController` for the
+pitch/yaw maneuver, :class:`~drake_tail.drake.spatial_systems.ShapeTrackingController` for the
+cone) keeps the *template's* plant as its model and reads the full robot through
+:class:`SpatialView`; its torques drive the full robot's tail joints (through the motor's
+envelope when there is one). Both start at rest with zero momentum, T level, gravity off (as the
+spatial templates).
+"""
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import MeshcatVisualizer
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
+
+from drake_tail.drake.motor import MotorSystem
+from drake_tail.drake.robot_model.full_plant import (
+    LEG_KD,
+    LEG_KP,
+    FullRobot,
+    build_full_plant,
+    strip_template_body,
+)
+from drake_tail.drake.robot_model.parse import RobotModelError
+from drake_tail.drake.robot_model.template_view import quaternion_matrix
+from drake_tail.drake.spatial_plant import SHAPE_JOINTS, make_spatial_plant, spatial_urdf_text
+from drake_tail.drake.spatial_result import FEASIBLE_ATTITUDE_ERROR, SpatialResult
+from drake_tail.drake.spatial_sim import (
+    ConeLoop,
+    default_spatial_simulator_config,
+    simulate_cone,
+    simulate_spatial_maneuver,
+)
+from drake_tail.drake.spatial_systems import ConeDrive, PitchYawController, ShapeTrackingController
+from drake_tail.model.actuator import Motor
+from drake_tail.model.model_source import ModelSource
+from drake_tail.model.robot import HingeRange, ModelSpec
+from drake_tail.model.spatial_params import SpatialParams
+from drake_tail.model.trajectories import quintic
+
+__all__ = ["SpatialView", "FullSpatial", "spatial_template", "simulate_full_spatial"]
+
+_COMPARED = ("net_rotation_deg", "final_attitude_error", "peak_torque", "momentum_drift",
+             "peak_hinge_rate")
+
+
+def spatial_template(params: SpatialParams, derived: tuple, mount_angle: float,
+                     r: float) -> SpatialParams:
+    """``params`` (the tail) with the body the model gives: ``derived = (mass, com, inertia)`` in
+    the body frame B (:func:`~drake_tail.drake.robot_model.derivation.composite_inertia`), its
+    inertia's diagonal in T (B pitched ``mount_angle`` nose-up) and the hinge ``r`` [m]."""
+    R_BT = RotationMatrix.MakeYRotation(-mount_angle).matrix()
+    inertia_T = R_BT.T @ np.asarray(derived[2]) @ R_BT
+    return params.replace(m0=float(derived[0]), Ix=float(inertia_T[0, 0]),
+                          Iy=float(inertia_T[1, 1]), Iz=float(inertia_T[2, 2]), r=float(r))
+
+
+class SpatialView(LeafSystem):
+    """The full robot as the spatial template's plant sees it: input ``plant_state`` (the full
+    plant's), output ``template_state`` (the template plant's state vector): T's quaternion, the
+    model's CoM (at the pose, fixed in the base) and its velocity, the tail joints."""
+
+    def __init__(self, full: FullRobot, template_plant, template_model):
+        super().__init__()
+        plant = full.plant
+        self._nq, self._n = plant.num_positions(), plant.num_multibody_states()
+        i = full.template_indices()
+        self._quaternion, self._position = i["quaternion"], i["position"]
+        self._omega, self._velocity = i["angular_velocity"], i["velocity"]
+        self._R_RT = full.R_RL @ full.R_LT
+        R_LB = full.R_LT @ RotationMatrix.MakeYRotation(full.mount_angle).matrix()
+        self._p_Rc = full.p_RL + full.R_RL @ (R_LB @ np.asarray(full.derived[1]))
+        self._tq = template_plant.num_positions()
+        self._template_size = template_plant.num_multibody_states()
+        body_joint = template_model.body.index()
+        floating = [template_plant.get_joint(j) for j in template_plant.GetJointIndices(
+            template_model.model_instance) if template_plant.get_joint(j).child_body().index()
+            == body_joint and template_plant.get_joint(j).num_velocities() == 6][0]
+        self._tq0, self._tv0 = floating.position_start(), floating.velocity_start()
+        self._shape = [(template.position_start(), template.velocity_start(),
+                        plant.GetJointByName(template.name(), full.appendage_model))
+                       for template in template_model.shape_joints]
+        self.plant_state_input = self.DeclareVectorInputPort("plant_state", self._n)
+        self.template_state_output = self.DeclareVectorOutputPort(
+            "template_state", self._template_size, self.CalcTemplateState)
+
+    def template_state(self, x) -> np.ndarray:
+        """The template plant's state of one full-plant state ``x``."""
+        x = np.asarray(x)
+        R_WR = quaternion_matrix(x[self._quaternion:self._quaternion + 4])
+        p_WR = x[self._position:self._position + 3]
+        omega = x[self._omega:self._omega + 3]
+        v_WR = x[self._velocity:self._velocity + 3]
+        offset = R_WR @ self._p_Rc
+        out = np.zeros(self._template_size)
+        out[self._tq0:self._tq0 + 4] = RotationMatrix(R_WR @ self._R_RT).ToQuaternion().wxyz()
+        out[self._tq0 + 4:self._tq0 + 7] = p_WR + offset
+        out[self._tq + self._tv0:self._tq + self._tv0 + 3] = omega
+        out[self._tq + self._tv0 + 3:self._tq + self._tv0 + 6] = v_WR + np.cross(omega, offset)
+        for q_index, v_index, joint in self._shape:
+            out[q_index] = x[joint.position_start()]
+            out[self._tq + v_index] = x[self._nq + joint.velocity_start()]
+        return out
+
+    def CalcTemplateState(self, context, output: BasicVector):  # noqa: N802 (Drake style)
+        output.SetFromVector(self.template_state(self.plant_state_input.Eval(context)))
+
+
+def _zero_momentum(full: FullRobot, context, shape: dict) -> None:
+    """Legs at the pose, the tail joints at ``shape`` (name -> rad), all at rest but the root,
+    whose velocity zeroes the angular momentum about the system CoM and the CoM's velocity."""
+    plant = full.plant
+    q = plant.GetPositions(context)
+    for name, value in full.pose.items():
+        if plant.HasJointNamed(name, full.model):
+            q[plant.GetJointByName(name, full.model).position_start()] = value
+    for joint in full.shape_joints:
+        q[joint.position_start()] = shape.get(joint.name(), 0.0)
+    plant.SetPositions(context, q)
+    plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+    R_RT = RotationMatrix(full.R_RL @ full.R_LT)
+    plant.SetFreeBodyPose(context, full.root, RigidTransform(R_RT.inverse(), [0.0, 0.0, 0.0]))
+    instances = [full.model, full.appendage_model]
+
+    def reading():
+        com = plant.CalcCenterOfMassPositionInWorld(context, instances)
+        h = plant.CalcSpatialMomentumInWorldAboutPoint(context, instances, com).rotational()
+        return np.concatenate([h, plant.CalcCenterOfMassTranslationalVelocityInWorld(
+            context, instances)])
+
+    def set_root(v):
+        plant.SetFreeBodySpatialVelocity(context, full.root, SpatialVelocity(v[:3], v[3:]))
+
+    set_root(np.zeros(6))
+    base = reading()  # 0: everything at rest
+    columns = []
+    for k in range(6):
+        e = np.zeros(6)
+        e[k] = 1.0
+        set_root(e)
+        columns.append(reading() - base)
+    set_root(np.linalg.solve(np.array(columns).T, -base))
+
+
+@dataclass
+class FullSpatial:
+    """The full robot's spatial run and the template's."""
+
+    full: SpatialResult
+    template: SpatialResult
+    robot: FullRobot
+    template_params: SpatialParams
+
+    def summary(self) -> dict:
+        """The full robot's summary with ``plant``, ``legs``, ``template``, ``template_error``
+        (full minus template), ``template_params`` and ``warnings``."""
+        full, template = self.full.summary(), self.template.summary()
+        keys = [k for k in _COMPARED if k in full and k in template]
+        full.update(plant="full", legs=self.robot.legs,
+                    template={k: template[k] for k in keys},
+                    template_error={k: full[k] - template[k] for k in keys},
+                    template_params={k: getattr(self.template_params, k)
+                                     for k in ("m0", "Ix", "Iy", "Iz", "r", "m1", "l", "I1")},
+                    mount_angle=self.robot.mount_angle, warnings=list(self.robot.warnings))
+        full["units"] = {**full["units"], "mount_angle": "rad", "template_params": "SI"}
+        return full
+
+
+def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, model: ModelSpec,
+                          *, legs: str = "pd", kp: float = LEG_KP, kd: float = LEG_KD,
+                          motor: "Motor | None" = None, torque_limit: "float | None" = None,
+                          hinge: "HingeRange | None" = None, meshcat=None,
+                          simulator_config=None, **inputs) -> FullSpatial:
+    """A spatial run on the full robot beside the template's.
+
+    Args:
+        kind: ``"maneuver"`` (``pitch``, ``yaw``, ``duration``, ``q0`` in ``inputs``, as
+            :func:`~drake_tail.drake.spatial_sim.simulate_spatial_maneuver`) or ``"cone"``
+            (``cone_angle``, ``cycles``, ``period``, as
+            :func:`~drake_tail.drake.spatial_sim.simulate_cone`).
+        params: a ``tail2`` design (its body is replaced by the model's).
+        spec: the prepared model; model: the robot file's ``model:`` section.
+        legs, kp, kd: the legs (``"pd"`` or ``"weld"``) and their PD gains.
+        motor, torque_limit, hinge: as the spatial simulations.
+
+    Raises:
+        RobotModelError: not a tail2 design, or a kind other than the two.
+    """
+    if params.appendage != "tail2":
+        raise RobotModelError("appendage: the full robot carries a 2-DOF tail (tail2) in 3D",
+                              field="appendage")
+    if kind not in ("maneuver", "cone"):
+        raise RobotModelError(f"kind: {kind!r}; accepted: maneuver, cone", field="kind")
+    text = strip_template_body(spatial_urdf_text(params, torque_limit=torque_limit, motor=motor),
+                               "tail_pitch")
+    builder = DiagramBuilder()
+    full = build_full_plant(spec, None, mount=model.mount, base=model.base,
+                            forward=model.forward, pose=model.flight_pose, legs=legs, kp=kp,
+                            kd=kd, gravity=False, builder=builder, appendage_text=text,
+                            shape_names=SHAPE_JOINTS["tail2"], hinge_name="tail_pitch")
+    template_params = spatial_template(params, full.derived, full.mount_angle, full.r)
+    options = dict(params=template_params, motor=motor, torque_limit=torque_limit, hinge=hinge,
+                   simulator_config=simulator_config)
+    if kind == "maneuver":
+        template = simulate_spatial_maneuver(**options, **inputs)
+    else:
+        template = simulate_cone(**options, **inputs)
+    template_plant, template_model, _ = make_spatial_plant(template_params,
+                                                           torque_limit=torque_limit,
+                                                           motor=motor)
+    plant = full.plant
+    view = builder.AddSystem(SpatialView(full, template_plant, template_model))
+    builder.Connect(plant.get_state_output_port(), view.plant_state_input)
+    t_final = float(template.time[-1])
+    if kind == "maneuver":
+        duration = inputs.get("duration", 0.2)
+        wn = inputs.get("bandwidth", 10.0) / duration
+        controller = builder.AddSystem(PitchYawController(template_plant, kp=wn ** 2,
+                                                          kv=2 * wn))
+        for value, port in ((inputs.get("pitch", math.radians(10.0)),
+                             controller.pitch_plan_input),
+                            (inputs.get("yaw", 0.0), controller.yaw_plan_input)):
+            source = builder.AddSystem(TrajectorySource(quintic(0.0, value, duration),
+                                                        output_derivative_order=2))
+            builder.Connect(source.get_output_port(), port)
+        start = {"tail_yaw": 0.0, "tail_pitch": inputs.get("q0", math.radians(90.0))}
+    else:
+        loop = ConeLoop(cone_angle=inputs.get("cone_angle", math.radians(30)),
+                        cycles=inputs.get("cycles", 1.0))
+        period = inputs.get("period", 1.0)
+        phi = quintic(0.0, 2 * math.pi * loop.cycles, abs(loop.cycles) * period)
+        source = builder.AddSystem(TrajectorySource(phi, output_derivative_order=2))
+        drive = builder.AddSystem(ConeDrive(loop.cone_angle))
+        wn = 20.0 / period
+        controller = builder.AddSystem(ShapeTrackingController(
+            template_plant, template_model.shape_position_indices(),
+            template_model.shape_velocity_indices(), kp=wn ** 2, kv=2 * wn))
+        builder.Connect(source.get_output_port(), drive.phi_input)
+        builder.Connect(drive.desired_shape_output, controller.desired_shape_input)
+        psi, q = loop.start_shape()
+        start = {"tail_yaw": psi, "tail_pitch": q}
+    builder.Connect(view.template_state_output, controller.plant_state_input)
+    torque = controller.torque_output
+    log_period = float(np.min(np.diff(template.time)))
+    motor_logger = None
+    if motor is not None:
+        nq = plant.num_positions()
+        motors = builder.AddSystem(MotorSystem(
+            motor, state_size=plant.num_multibody_states(),
+            rate_indices=[nq + a.joint().velocity_start() for a in full.actuators]))
+        builder.Connect(torque, motors.torque_request_input)
+        builder.Connect(plant.get_state_output_port(), motors.plant_state_input)
+        torque = motors.torque_output
+        motor_logger = LogVectorOutput(motors.motor_state_output, builder, log_period)
+    builder.Connect(torque, plant.get_actuation_input_port(full.appendage_model))
+    nu = plant.num_actuated_dofs(full.model)
+    if nu:
+        zeros = builder.AddSystem(ConstantVectorSource(np.zeros(nu)))
+        builder.Connect(zeros.get_output_port(), plant.get_actuation_input_port(full.model))
+    if legs == "pd":
+        desired = np.concatenate([[full.pose[a.joint().name()] for a in full.leg_actuators],
+                                  np.zeros(len(full.leg_actuators))])
+        pd = builder.AddSystem(ConstantVectorSource(desired))
+        builder.Connect(pd.get_output_port(), plant.get_desired_state_input_port(full.model))
+    state_log = LogVectorOutput(plant.get_state_output_port(), builder, log_period)
+    request_log = LogVectorOutput(controller.torque_output, builder, log_period)
+    torque_log = LogVectorOutput(plant.get_net_actuation_output_port(full.appendage_model),
+                                 builder, log_period)
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, full.scene_graph, meshcat)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(simulator_config or default_spatial_simulator_config(), simulator)
+    root = simulator.get_mutable_context()
+    _zero_momentum(full, plant.GetMyMutableContextFromRoot(root), start)
+    if visualizer is not None:
+        visualizer.StartRecording()
+    simulator.Initialize()
+    begin = time.perf_counter()
+    simulator.AdvanceTo(t_final)
+    wall = time.perf_counter() - begin
+    diagram.ForcedPublish(root)
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    times = state_log.FindLog(root).sample_times()
+    keep = np.concatenate([np.diff(times) > 0, [True]])
+    states = state_log.FindLog(root).data().T[keep]
+    mapped = np.array([view.template_state(x) for x in states])
+    instances = [full.model, full.appendage_model]
+    scratch = plant.CreateDefaultContext()
+    momentum, com = np.empty((len(states), 3)), np.empty((len(states), 3))
+    for k, x in enumerate(states):
+        plant.SetPositionsAndVelocities(scratch, x)
+        com[k] = plant.CalcCenterOfMassPositionInWorld(scratch, instances)
+        momentum[k] = plant.CalcSpatialMomentumInWorldAboutPoint(scratch, instances,
+                                                                 com[k]).rotational()
+    tq = template_plant.num_positions()
+    qi = template_model.shape_position_indices()
+    vi = template_model.shape_velocity_indices()
+    result = SpatialResult(
+        kind=template.kind, params=template_params, time=times[keep],
+        quaternion=mapped[:, :4], shape=mapped[:, qi], shape_rate=mapped[:, tq + vi],
+        torque=torque_log.FindLog(root).data().T[keep], momentum=momentum, com=com,
+        target=template.target, info=dict(template.info), wall_time=wall,
+        commanded_torque=request_log.FindLog(root).data().T[keep], torque_limit=torque_limit,
+        motor=motor,
+        motor_state=None if motor_logger is None else motor_logger.FindLog(root).data().T[keep])
+    result.hinge = template.hinge
+    if kind == "maneuver" and "feasible" in template.info:
+        from_summary = result.summary()
+        result.info["feasible"] = bool(
+            from_summary["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR
+            and not (result.clipped or result.hinge_range_exceeded))
+    return FullSpatial(full=result, template=template, robot=full,
+                       template_params=template_params)
