@@ -17,7 +17,7 @@ XML tree to repair what makes Drake refuse a vendor file:
 
 A mesh file that does not exist, an unknown package, or a file Drake's Parser cannot read is a
 :class:`ModelImportError` naming the file (exit 2 on the command line). Every mesh filename of a
-URDF is made absolute, so the repaired text parses from a string.
+URDF is made an absolute ``file://`` URL, so the repaired text parses from a string.
 """
 
 import math
@@ -230,7 +230,8 @@ def _repair_urdf(path: Path, packages: dict) -> tuple:
         if not filename:
             raise ModelImportError(f"{path}:{line[mesh]}: a <mesh> without a filename",
                                    field="model")
-        mesh.set("filename", str(_resolve_mesh(filename, path.parent, packages, str(path))))
+        # file:// (Drake refuses a bare path in a model parsed from a string)
+        mesh.set("filename", _resolve_mesh(filename, path.parent, packages, str(path)).as_uri())
     return ET.tostring(root, encoding="unicode"), warnings
 
 

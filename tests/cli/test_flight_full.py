@@ -4,6 +4,7 @@ contract's exit codes, and a robot file without a model refused naming the flag.
 import base64
 import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -83,3 +84,27 @@ def test_bad_model_entries_exit_2_naming_them(capsys, tmp_path):
     robot.write_text(base + "  path: package://drake_tail/quadruped.urdf\n  forward: up\n")
     code, _, err = run(capsys, "flight", "--robot", str(robot))
     assert code == 2 and "model.forward" in err
+
+
+def test_quirky_model_flies_with_its_mesh_in_the_replay(capsys, tmp_path):
+    """The quirky model: a massless dummy root above the base, no actuators (PD actuators are
+    added and reported), a package:// OBJ mesh that the replay embeds."""
+    quirky = Path(__file__).resolve().parents[1] / "data" / "quirky" / "quirky.urdf"
+    robot, html = tmp_path / "quirky.yaml", tmp_path / "quirky.html"
+    code, _, err = run(capsys, "import-robot", str(quirky), "--mount=-0.16,0,0", "--appendage",
+                       "tail", "--m1", "0.3", "--l", "0.3", "--out", str(robot),
+                       "--sweep-samples", "0")
+    assert code == 0, err
+    code, out, err = run(capsys, "flight", "--robot", str(robot), "--plant", "full",
+                         "--flight-time", "0.1", "--body-rate", "0", "--pitch-error-deg", "5",
+                         "--html", str(html), "--json")
+    if code == 2 and "Meshcat could not start" in err:
+        pytest.skip("Meshcat cannot start here")
+    assert code == 0, err
+    data = json.loads(out)
+    assert any("no actuator on front_hip, rear_hip" in w for w in data["warnings"])
+    assert any("vendor_orange" in w for w in data["warnings"])
+    assert abs(data["template_error"]["touchdown_pitch"]) < 1e-2
+    text = html.read_text()
+    scene = b"".join(base64.b64decode(c) for c in re.findall(r"base64,([A-Za-z0-9+/=]+)", text))
+    assert b"v -0.15 -0.1 -0.05" in scene  # the OBJ shell's first vertex, embedded
