@@ -8,7 +8,13 @@ from pathlib import Path
 import yaml
 
 from drake_tail.apps.import_robot import import_robot
-from drake_tail.cli.common import CliError, print_json, print_table, print_written
+from drake_tail.cli.common import (
+    CliError,
+    check_output_path,
+    print_json,
+    print_table,
+    print_written,
+)
 from drake_tail.io.model_import import parse_package_paths
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import APPENDAGE_TYPES, FORWARD_AXES
@@ -155,6 +161,7 @@ def _motor(args) -> "dict | None":
 def run(args) -> int:
     if args.sweep_samples < 0:
         raise CliError(f"--sweep-samples = {args.sweep_samples}: accepted range >= 0")
+    out = None if args.out is None else check_output_path("--out", args.out, {"yaml", "yml"})
     hinge = None
     if args.q_min_deg is not None or args.q_max_deg is not None:
         hinge = {"q_min_deg": -180.0 if args.q_min_deg is None else args.q_min_deg,
@@ -169,7 +176,7 @@ def run(args) -> int:
             pose=parse_pose(args.pose, "--pose"), mount=parse_mount(args.mount),
             forward=args.forward, flight_pose=parse_pose(args.flight_pose, "--flight-pose"),
             landing_pose=parse_pose(args.landing_pose, "--landing-pose"),
-            appendage=_appendage(args), hinge=hinge, motor=_motor(args), out=args.out,
+            appendage=_appendage(args), hinge=hinge, motor=_motor(args), out=out,
             sweep_samples=args.sweep_samples, seed=args.seed)
     except DrakeTailError as err:
         field = getattr(err, "field", None)

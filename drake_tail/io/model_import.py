@@ -248,7 +248,8 @@ def prepare_model(model_file, *, package_paths: "dict | None" = None) -> ModelSo
     """
     path = Path(model_file)
     if not path.is_file():
-        raise ModelImportError(f"{path}: the model file does not exist", field="model")
+        what = "is a directory, not a model file" if path.is_dir() else "does not exist"
+        raise ModelImportError(f"{path}: the model file {what}", field="model")
     path = path.resolve()
     fmt = MODEL_FORMATS.get(path.suffix.lower())
     if fmt is None:
