@@ -104,3 +104,14 @@ def test_unreadable_model_names_the_file(capsys, tmp_path):
     sdf.write_text("<sdf version='1.7'><model name='m'><link name='a'></model></sdf>")
     code, _, err = run(capsys, "import-robot", str(sdf))
     assert code == 2 and "broken.sdf" in err
+
+
+@pytest.mark.parametrize("argv", [
+    ["design"], ["holonomy"], ["maneuver", "--duration", "0.1"],
+    ["spatial", "cone", "--period", "0.05"],
+])
+def test_every_command_reads_a_robot_file_with_a_model_section(capsys, argv):
+    code, out, err = run(capsys, *argv, "--robot", str(shipped_robot_path("quadruped")),
+                         "--json")
+    assert code in (0, 1), err
+    assert json.loads(out)

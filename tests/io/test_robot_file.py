@@ -123,3 +123,27 @@ def test_every_shipped_robot_carries_its_reflected_inertia():
         robot = shipped_robot(name)
         motor = robot.motor_model()
         assert robot.params().Jr == (0.0 if motor is None else motor.reflected_inertia)
+
+
+def test_model_section_paths_resolve_against_the_robot_file(tmp_path):
+    (tmp_path / "sub").mkdir()
+    robot_file = tmp_path / "sub" / "robot.yaml"
+    robot_file.write_text(
+        "body: {m0: 12.0, I0: 0.35}\n"
+        "appendage: {type: tail, m1: 1.0, l: 0.5, I1: 0.0, r: 0.3}\n"
+        "model: {path: ../robot.urdf, mount: [-0.3, 0, 0], flight_pose: {knee: -1.0},\n"
+        "        package_paths: {vendor: ../meshes}}\n")
+    robot = load_robot(robot_file)
+    assert robot.model.path == str(tmp_path / "robot.urdf")
+    assert robot.model.package_paths == {"vendor": str(tmp_path / "meshes")}
+    assert robot.model.flight_pose == {"knee": -1.0} and robot.model.forward == "+x"
+    assert robot.override({"motor.stall_torque": 1.0, "motor.free_speed": 60.0}).model \
+        == robot.model
+    for text, field in (("model: {path: r.urdf, forward: up}", "model.forward"),
+                        ("model: {path: r.urdf, mount: [1, 2]}", "model.mount"),
+                        ("model: {path: r.urdf, colour: red}", "model.colour"),
+                        ("model: {mount: [0, 0, 0]}", "model.path")):
+        with pytest.raises(DrakeTailError) as err:
+            load_robot(data="body: {m0: 12.0, I0: 0.35}\n"
+                            "appendage: {type: tail, m1: 1.0, l: 0.5, r: 0.3}\n" + text)
+        assert err.value.field == field, (text, err.value)
