@@ -37,9 +37,13 @@ def quadruped():
 
 
 def test_welded_legs_fly_as_the_template(quadruped):
+    """With a lift-off body rate (h0 != 0) and forward speed, so the momentum bookkeeping of the
+    lift-off state is checked too."""
     robot, source = quadruped
-    flight = simulate_full_flight(robot, source, legs="weld", **FLIGHT)
+    flight = simulate_full_flight(robot, source, legs="weld", **{**FLIGHT, "body_rate": 0.5,
+                                                                 "vx": 2.0})
     full, template = flight.full, flight.template
+    assert full.h0 == pytest.approx(template.h0, rel=1e-12) and template.h0 > 0.4
     assert abs(full.touchdown_state["theta"] - template.touchdown_state["theta"]) < 1e-6
     assert abs(full.touchdown_state["thetadot"] - template.touchdown_state["thetadot"]) < 1e-6
     assert abs(full.touchdown_state["q"] - template.touchdown_state["q"]) < 1e-6
