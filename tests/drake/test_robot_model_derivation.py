@@ -226,3 +226,20 @@ def test_sdf_and_mjcf_through_drakes_parser(tmp_path, name, text):
     iyy = 0.02 + 0.002 + 3 * (0.075 ** 2 + 0.025 ** 2) + 1 * (0.225 ** 2 + 0.075 ** 2)
     assert d.I0 == pytest.approx(iyy, abs=1e-12)
     assert list(d.pose) == ["hip"]
+
+
+def test_I0_range_brackets_the_legs(tmp_path):
+    """The SDF's one hip swept through [-1, 1] rad: I0(q) = 0.022 + sum m |d|^2 in the x-z plane
+    (the leg's CoM at hip + Ry(q) (0, 0, -0.1)); the sweep's min and max match the extremes on a
+    fine grid within 1e-4 relative (they include the ends and 256 random angles)."""
+    path = tmp_path / "two_link.sdf"
+    path.write_text(SDF)
+    d = derive_template(prepare_model(path), mount=(-0.3, 0, 0))
+    q = np.linspace(-1.0, 1.0, 4001)
+    leg = np.stack([-0.2 - 0.1 * np.sin(q), -0.1 * np.cos(q)], axis=1)
+    trunk = np.array([0.1, 0.0])
+    com = (3 * trunk + leg) / 4
+    i0 = 0.022 + 3 * np.sum((trunk - com) ** 2, axis=1) + np.sum((leg - com) ** 2, axis=1)
+    assert d.I0_min == pytest.approx(i0.min(), rel=1e-4)
+    assert d.I0_max == pytest.approx(i0.max(), rel=1e-4)
+    assert d.I0_min >= i0.min() - 1e-12 and d.I0_max <= i0.max() + 1e-12

@@ -172,14 +172,8 @@ def _I0(user: UserModel, positions: dict) -> float:
 
 
 def _sweep(user: UserModel, pose: dict, samples: int, seed: int) -> list:
-    ranges = {}
-    for joint in user.joints():
-        lo, hi = joint_range(joint)
-        if not math.isfinite(float(joint.position_lower_limits()[0])):
-            lo = pose[joint.name()] - 0.5
-        if not math.isfinite(float(joint.position_upper_limits()[0])):
-            hi = pose[joint.name()] + 0.5
-        ranges[joint.name()] = (lo, hi)
+    ranges = {joint.name(): joint_range(joint, center=pose[joint.name()])
+              for joint in user.joints()}
     poses = [dict(pose), {n: lo for n, (lo, hi) in ranges.items()},
              {n: hi for n, (lo, hi) in ranges.items()}]
     for name, (lo, hi) in ranges.items():

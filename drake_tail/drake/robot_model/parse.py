@@ -145,14 +145,15 @@ def leg_joints(plant, model) -> list:
     return out
 
 
-def joint_range(joint, *, default: float = 0.5) -> tuple:
-    """``(lower, upper)`` of a one-dof joint: its limits, or ``+-default`` where none."""
+def joint_range(joint, *, center: float = 0.0, default: float = 0.5) -> tuple:
+    """``(lower, upper)`` of a one-dof joint: its limits, or ``center -+ default`` where it has
+    none."""
     lo = float(joint.position_lower_limits()[0])
     hi = float(joint.position_upper_limits()[0])
     if not math.isfinite(lo):
-        lo = -default
+        lo = center - default
     if not math.isfinite(hi):
-        hi = default
+        hi = center + default
     return lo, hi
 
 
