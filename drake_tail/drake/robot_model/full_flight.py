@@ -29,12 +29,17 @@ from pydrake.geometry import MeshcatVisualizer
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 
 from drake_tail.drake.controllers import BodyAngleController, gains_for_duration
 from drake_tail.drake.diagrams import default_simulator_config
-from drake_tail.drake.flight import FlightResult, flight_measurement, simulate_flight
+from drake_tail.drake.flight import (
+    DIVERGED_RATE,
+    FlightResult,
+    flight_measurement,
+    simulate_flight,
+)
 from drake_tail.drake.flight_scenario import (
     CONTROLLER_TORQUE_CLAMP,
     DEFAULT_RATE_TOLERANCE,
@@ -46,7 +51,7 @@ from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot, b
 from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.drake.robot_model.template_view import TemplateView, template_state
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
-from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, flight_time
+from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.robot import Robot
 
@@ -183,6 +188,9 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
     s = FlightScenario.from_robot(robot, **fields).resolved()
+    if s.touchdown_detection != "exact":
+        raise FlightError("touchdown_detection: the full robot lands at the parabola's time "
+                          "('exact')", field="touchdown_detection")
     if template is None:
         template = simulate_flight(s)
     elif template.scenario != s:
@@ -267,9 +275,31 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
     instances = [full.model, full.appendage_model]
     if visualizer is not None:
         visualizer.StartRecording()
+    diverged = {}
+
+    def monitor(root_context):  # a runaway loop stops (as the template's flight does)
+        x = template_state(plant.GetPositionsAndVelocities(
+            plant.GetMyContextFromRoot(root_context)), indices, R_RT)
+        for name, rate in (("thetadot", x[6]), ("qdot", x[7])):
+            if not abs(rate) <= DIVERGED_RATE:
+                diverged.update(name=name, rate=abs(float(rate)))
+                return EventStatus.Failed(diagram, "diverged")
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
     simulator.Initialize()
     start = time.perf_counter()
-    simulator.AdvanceTo(t_td)
+    try:
+        simulator.AdvanceTo(t_td)
+    except RuntimeError as err:
+        t = simulator.get_context().get_time()
+        if diverged:
+            raise FlightError(f"the full robot's closed loop diverged: |{diverged['name']}| = "
+                              f"{diverged['rate']:.6g} rad/s > {DIVERGED_RATE:g} rad/s at "
+                              f"t = {t:.6g} s") from None
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise FlightError(f"the full robot's flight could not be integrated at t = {t:.6g} s: "
+                          f"{first}") from None
     wall = time.perf_counter() - start
     diagram.ForcedPublish(root)
     if visualizer is not None:
