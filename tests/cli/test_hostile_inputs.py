@@ -32,6 +32,8 @@ SCENARIOS = {
     "text.yaml": "dtheta_deg: ten\n",
 }
 
+QUADRUPED = str(Path(__file__).resolve().parents[2] / "urdf" / "quadruped.urdf")
+
 # (id, argv ({tmp}: the case's folder), exit code, text the error must contain, bound [s])
 CASES = [
     # the design, any command
@@ -156,6 +158,18 @@ CASES = [
     ("flight-escape-speed", ["flight", "--vz", "1e6"], 2, "--vz", 20),
     ("optimize-ten-thousand-seconds", ["optimize", "--objective", "min-energy", "--duration",
                                        "1e4"], 2, "--duration", 20),
+    # the robot's own model (import-robot, --plant full)
+    ("import-missing-model", ["import-robot", "{tmp}/none.urdf"], 2, "none.urdf", 20),
+    ("import-unknown-model-type", ["import-robot", "{tmp}/afile"], 2, "unknown model type", 20),
+    ("import-broken-urdf", ["import-robot", "{tmp}/dup.yaml"], 2, "unknown model type", 20),
+    ("import-mount-inf", ["import-robot", QUADRUPED, "--mount=inf,0,0"], 2, "--mount", 20),
+    ("import-out-unknown-type", ["import-robot", QUADRUPED, "--mount=-0.2,0,0", "--appendage",
+                                 "tail", "--m1", "1", "--l", "0.5", "--out", "{tmp}/r.txt"],
+     2, "--out", 20),
+    ("import-out-in-missing-folder", ["import-robot", QUADRUPED, "--mount=-0.2,0,0",
+                                      "--appendage", "tail", "--m1", "1", "--l", "0.5",
+                                      "--out", "{tmp}/no/r.yaml"], 2, "--out", 20),
+    ("flight-full-without-model", ["flight", "--plant", "full"], 2, "--plant full", 20),
 ]
 
 
