@@ -15,17 +15,18 @@ the flight, not hidden.
 import math
 
 import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 __all__ = ["quaternion_matrix", "template_state", "TemplateView"]
 
 
 def quaternion_matrix(wxyz) -> np.ndarray:
-    """The rotation matrix of the (not necessarily unit) quaternion ``[w, x, y, z]``."""
-    w, x, y, z = np.asarray(wxyz, dtype=float) / np.linalg.norm(wxyz)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    """The rotation matrix of the (not necessarily unit) quaternion ``[w, x, y, z]`` (Drake's
+    RotationMatrix of the normalized Quaternion)."""
+    q = np.asarray(wxyz, dtype=float)
+    return RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
 
 
 def template_state(state, indices: dict, R_RT) -> np.ndarray:
