@@ -21,7 +21,7 @@ __all__ = ["run_full_flight"]
 
 
 def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: float = LEG_KD,
-                    model_error: float = 0.0, plot=None, html=None, csv=None,
+                    model_error: float = 0.0, plot=None, html=None, csv=None, csv_dt=None,
                     tolerance: float = DEFAULT_TOLERANCE,
                     rate_tolerance: float = DEFAULT_RATE_TOLERANCE, **fields) -> dict:
     """Fly the full robot and the template; the full robot's summary decides ``success``.
@@ -33,7 +33,7 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         model_error: the controller's model off by this relative error (as ``flight``).
         plot: a figure of the full robot's flight (PNG), or None.
         html: a Meshcat replay of the full robot (``.html``), or None; csv: the full robot's
-            time history, or None.
+            time history, or None; csv_dt: its uniform time step [s] (as ``flight``'s).
         tolerance, rate_tolerance: the success tolerances [rad], [rad/s].
         **fields: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields.
 
@@ -76,7 +76,7 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     if csv is not None:
         write_output(outputs, "csv", csv,
-                     lambda: write_timeseries(flight.full.timeseries(), csv))
+                     lambda: write_timeseries(flight.full.timeseries(), csv, dt=csv_dt))
     summary["outputs"] = outputs
     spec = robot.model
     given = {"legs": legs != "pd", "kp": kp != LEG_KP, "kd": kd != LEG_KD}

@@ -12,6 +12,7 @@ from drake_tail.model.actuator import Motor
 from drake_tail.model.robot import HingeRange, Robot
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.viz.replay import write_static_html
+from drake_tail.viz.spatial import plot_spatial
 
 __all__ = ["run_full_spatial"]
 
@@ -19,9 +20,10 @@ __all__ = ["run_full_spatial"]
 def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: str = "pd",
                      kp: float = LEG_KP, kd: float = LEG_KD, motor: "Motor | None" = None,
                      torque_limit: "float | None" = None, hinge: "HingeRange | None" = None,
-                     html=None, **inputs) -> dict:
+                     html=None, plot=None, **inputs) -> dict:
     """Run ``kind`` (``"cone"`` or ``"maneuver"``, ``inputs`` as the spatial simulations take
-    them) on the full robot and the template.
+    them) on the full robot and the template; ``html``/``plot``: the full robot's replay and
+    figure (:func:`drake_tail.viz.spatial.plot_spatial`), or None.
 
     Returns:
         :meth:`~drake_tail.drake.robot_model.full_spatial.FullSpatial.summary` with ``outputs``.
@@ -40,8 +42,10 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
                                 meshcat=meshcat, **inputs)
     summary = run.summary()
     summary["warnings"] = list(source.warnings) + summary["warnings"]
-    outputs = {"html": None}
+    outputs = {"html": None, "plot": None}
     if html is not None:
         write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
+    if plot is not None:  # the full robot's time histories
+        write_output(outputs, "plot", plot, lambda: plot_spatial(run.full, plot))
     summary["outputs"] = outputs
     return summary

@@ -5,9 +5,6 @@ import argparse
 import math
 from pathlib import Path
 
-import yaml
-
-from drake_tail.apps.import_robot import import_robot
 from drake_tail.cli.common import (
     CliError,
     check_output_path,
@@ -15,9 +12,13 @@ from drake_tail.cli.common import (
     print_table,
     print_written,
 )
-from drake_tail.io.model_import import parse_package_paths
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import FORWARD_AXES
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import APPENDAGE_TYPES, FORWARD_AXES
+
+import_robot = lazy("drake_tail.apps.import_robot", "import_robot")
+parse_package_paths = lazy("drake_tail.io.model_import", "parse_package_paths")
+yaml = lazy("yaml")
 
 __all__ = ["parse_pose", "parse_mount", "register", "run"]
 
@@ -104,7 +105,7 @@ def register(subparsers) -> None:
                        help="random leg poses of the I0 sweep (256), seeded by --seed")
     group.add_argument("--seed", type=int, default=0, help="the sweep's seed (0)")
     group = parser.add_argument_group("the appendage and motor written to --out")
-    group.add_argument("--appendage", choices=APPENDAGE_TYPES, default=None)
+    group.add_argument("--appendage", choices=("tail", "wheel"), default=None)
     group.add_argument("--m1", type=float, default=None, help="appendage mass [kg]")
     group.add_argument("--l", type=float, default=None, help="tail: hinge to tail CoM [m]")
     group.add_argument("--I1", type=float, default=None,

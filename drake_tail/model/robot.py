@@ -23,6 +23,7 @@ from typing import Optional
 import numpy as np
 
 from drake_tail.model.actuator import Motor
+from drake_tail.model.constants import FORWARD_AXES
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
@@ -115,10 +116,6 @@ class MotorSpec:
     resistance: Optional[float] = None
     voltage: Optional[float] = None
     peak_current: Optional[float] = None
-
-
-#: The model's forward axis in its base link's frame (``ModelSpec.forward``).
-FORWARD_AXES = ("+x", "-x", "+y", "-y")
 
 
 @dataclass
