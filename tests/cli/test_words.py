@@ -12,6 +12,7 @@ from drake_tail.io.robot_file import shipped_robot_path
 
 FORBIDDEN = ("tail_sweep", "motor_speed")
 GEARED = str(shipped_robot_path("geared_tail"))
+QUADRUPED = str(shipped_robot_path("quadruped"))
 
 #: One short run of every command that prints --json (a geared robot where the command takes
 #: one, so that the motor's keys appear too). Sized to check the keys, not the physics.
@@ -33,6 +34,10 @@ COMMANDS = {
     "spatial-maneuver": ["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "10"],
     "spatial-reorient": ["spatial", "reorient", "--appendage", "wheels3", "--rpy-deg", "5,0,0",
                          "--duration", "0.5"],
+    "import-robot": ["import-robot", "package://drake_tail/quadruped.urdf", "--mount=-0.24,0,0",
+                     "--sweep-samples", "4"],
+    "flight-full": ["flight", "--robot", QUADRUPED, "--plant", "full", "--legs", "weld",
+                    "--flight-time", "0.05", "--body-rate", "0"],
 }
 
 
@@ -74,5 +79,5 @@ def test_every_json_command_is_covered():
     summary.json's keys)."""
     import drake_tail.cli
     covered = {argv[0] for argv in COMMANDS.values()}
-    names = {m.__name__.rsplit(".", 1)[-1] for m in drake_tail.cli.SUBCOMMANDS}
+    names = {m.__name__.rsplit(".", 1)[-1].replace("_", "-") for m in drake_tail.cli.SUBCOMMANDS}
     assert names - covered == {"reproduce"}
