@@ -20,10 +20,13 @@ import signal
 import sys
 
 from drake_tail.cli import (
+    codesign,
     design,
     flight,
     holonomy,
     import_robot,
+    land,
+    landing_study,
     maneuver,
     montecarlo,
     optimize,
@@ -42,8 +45,8 @@ parallel = lazy("drake_tail.analysis.parallel")
 __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
-SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial,
-               import_robot)
+SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo,
+               codesign, spatial, land, landing_study, import_robot)
 
 
 class _Version(argparse.Action):

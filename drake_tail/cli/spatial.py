@@ -20,6 +20,11 @@ I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file'
 for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
 override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
 (``hinge_range_exceeded``), not enforced (the spatial commands have no ``--enforce-hinge-range``).
+
+Exit codes: 0 the run finished and passed its checks; 1 it finished but a check failed (``cone``:
+a request clipped by the torque limit or the motor's envelope, or the hinge range left;
+``maneuver`` and ``reorient``: not ``feasible``, i.e. the attitude missed, a request clipped, the
+hinge range left, or the tail2 plan infeasible); 2 bad input; 130/143 interrupted.
 """
 
 import argparse
@@ -39,9 +44,11 @@ from drake_tail.cli.common import (
     print_table,
     robot_from_args,
 )
+from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
 from drake_tail.cli.lazy import lazy
 from drake_tail.model.constants import ROLL_TO_PITCH, YAW_TO_PITCH
 from drake_tail.model.errors import DrakeTailError
+from drake_tail.model.hinge_start import default_q0
 
 jobs = lazy("drake_tail.apps.spatial")
 run_full_spatial = lazy("drake_tail.apps.full_spatial", "run_full_spatial")
@@ -145,6 +152,8 @@ def _full(args, robot, params, motor, kind, **inputs):
                                 html=_html_path(args), plot=_plot_path(args), **inputs)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
+    except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
+        raise CliError(f"the {kind} failed on the full robot: {err}") from None
 
 
 def _add_output(parser) -> None:
@@ -199,9 +208,11 @@ def register(subparsers) -> None:
                             "changes by -D) (default 10)")
     group.add_argument("--duration", type=float, default=0.2, metavar="T",
                        help="maneuver time [s], 0.001 .. 100 (default 0.2)")
-    group.add_argument("--q0-deg", type=float, default=90.0, metavar="DEG",
+    group.add_argument("--q0-deg", type=float, default=None, metavar="DEG",
                        help="initial tail pitch angle [deg], -180..180; 0 straight back, 90 "
-                            "straight down (default 90)")
+                            "straight down (default: a tail robot file's flight.q0_deg, else "
+                            "+90 for a nose-up --pitch-deg, -90 nose-down; the middle of its "
+                            "hinge range if that is outside it)")
     _add_output(maneuver)
     maneuver.set_defaults(func=run_maneuver)
 
@@ -330,16 +341,51 @@ def _fields(summary, keys):
     return {k: summary[k] for k in keys if k in summary}
 
 
-def _print(args, title, fields, params, outputs, extra=None):
+_SPATIAL_UNITS = {"m0": "kg", "Ix": "kg m^2", "Iy": "kg m^2", "Iz": "kg m^2", "m1": "kg",
+                  "I1": "kg m^2", "l": "m", "r": "m", "Iw": "kg m^2", "mw": "kg"}
+
+
+def _inputs(args, params, robot, motor, entries=()) -> Inputs:
+    """The run's inputs: the design (a flag, the robot file's mapping or the default), the
+    motor, the torque limit and ``entries`` ``(name, value, unit, default)`` of the command
+    (``"flag"`` when the value differs from ``default``)."""
+    inputs = Inputs(args)
+    default = {"maneuver": "tail2", "reorient": "wheels3"}.get(args.spatial_command)
+    inputs.add("appendage", params.appendage, "", "flag" if getattr(args, "appendage", None)
+               not in (None, default) else "default")
+    from_file = set() if robot is None else {"m0", "Ix", "Iy", "Iz"}
+    if robot is not None and params.appendage == "tail2" and robot.appendage.type == "tail":
+        from_file |= {"m1", "I1", "l", "r"}
+    names = ("m0", "Ix", "Iy", "Iz") + (("m1", "I1", "l", "r") if params.appendage == "tail2"
+                                        else ("Iw", "mw"))
+    for name in names:
+        source = ("flag" if getattr(args, name, None) is not None else
+                  "robot file" if name in from_file else "default")
+        inputs.add(name, float(getattr(params, name)), _SPATIAL_UNITS[name], source)
+    inputs.motor(motor, args, robot=robot)
+    inputs.add("torque_limit", getattr(args, "torque_limit", None), "N m",
+               "flag" if getattr(args, "torque_limit", None) is not None else "default")
+    for name, value, unit, default in entries:
+        inputs.add(name, value, unit, "flag" if value != default else "default")
+    return inputs
+
+
+def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, failed=False,
+           robot=None):
     extra = {"robot": args.robot, **(extra or {})}
+    status = 1 if failed else 0
+    command = f"spatial {args.spatial_command}"
+    planar = None if robot is None else robot.params()  # the file's plausibility warnings
     if args.json:
         out = dict(fields)
         out["parameters"] = params.as_dict()
         out.update(extra)
         out["outputs"] = outputs
         out["units"] = {k: v for k, v in _units().items() if k in out}
-        print_json(out)
-        return 0
+        print_json(finish(command, out, inputs or Inputs(args), params=planar))
+        return status
+    finish(command, None, inputs or Inputs(args), params=planar)
+    print_robot(args)
     rows = []
     for key, value in fields.items():
         if isinstance(value, list):
@@ -361,10 +407,14 @@ def _print(args, title, fields, params, outputs, extra=None):
         print(f"HINGE RANGE EXCEEDED: the tail's pitch joint went "
               f"{math.degrees(fields['hinge_angle_min']):.4g} .. "
               f"{math.degrees(fields['hinge_angle_max']):.4g} deg")
+    if failed:
+        print("CHECK FAILED: " + (f"not feasible ({extra['plan']['message']})"
+                                  if "plan" in extra and not extra["plan"]["feasible"]
+                                  else "see feasible, clipped and hinge_range_exceeded above"))
     for path in (outputs["html"], outputs.get("plot")):
         if path is not None:
             print(f"wrote {path}")
-    return 0
+    return status
 
 
 def _simulation_error(err):
@@ -405,24 +455,37 @@ def run_cone(args) -> int:
                      + (_FULL_KEYS if full else ()))
     title = (f"spatial cone: a = {args.cone_deg:g} deg, {args.cycles:g} loop(s) of "
              f"{args.period:g} s, zero momentum{' (full robot)' if full else ''}")
+    inputs = _inputs(args, params, robot, motor, (
+        ("cone_deg", args.cone_deg, "deg", 30.0), ("cycles", args.cycles, "", 1.0),
+        ("period", args.period, "s", 1.0)))
+    failed = bool(s.get("clipped") or s.get("hinge_range_exceeded"))
+    if failed:
+        fields.setdefault("clipped", s.get("clipped"))
     extra = {"warnings": s["warnings"]} if full else None
-    return _print(args, title, fields, params, s["outputs"], extra)
+    return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
+                  failed=failed, robot=robot)
 
 
 def run_maneuver(args) -> int:
     if not math.isfinite(args.pitch_deg) or abs(args.pitch_deg) >= 90:
         raise CliError(f"--pitch-deg = {args.pitch_deg:g}: accepted range -90 < D < 90 deg")
     check_duration("--duration", args.duration)
-    if not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180:
+    if args.q0_deg is not None and (not math.isfinite(args.q0_deg) or abs(args.q0_deg) > 180):
         raise CliError(f"--q0-deg = {args.q0_deg:g}: accepted range -180..180 deg")
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
+    q0_source = "flag"
+    if args.q0_deg is None:
+        hinge = _hinge(robot, "tail2") or HingeRange()
+        tail_file = robot is not None and robot.appendage.type == "tail"
+        spec = robot.flight if tail_file else None
+        q0_source = "robot file" if spec is not None and spec.q0_deg is not None else "default"
+        rotation = math.radians(args.pitch_deg)
+        args.q0_deg = degrees(robot.default_q0(rotation) if tail_file else
+                              default_q0("tail", rotation, hinge.q_min, hinge.q_max))
     html, plot = _html_path(args), _plot_path(args)
-    try:
-        full = _full(args, robot, params, motor, "maneuver", pitch=math.radians(args.pitch_deg),
-                     duration=args.duration, q0=math.radians(args.q0_deg))
-    except RuntimeError as err:
-        raise CliError(f"the maneuver failed: {err}") from None
+    full = _full(args, robot, params, motor, "maneuver", pitch=math.radians(args.pitch_deg),
+                 duration=args.duration, q0=math.radians(args.q0_deg))
     try:
         s = full or jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
                                       duration=args.duration, q0=math.radians(args.q0_deg),
@@ -439,8 +502,12 @@ def run_maneuver(args) -> int:
                      + (_FULL_KEYS if full else ()))
     title = (f"spatial maneuver: tail2, pitch {args.pitch_deg:g} deg in {args.duration:g} s, "
              f"q0 = {args.q0_deg:g} deg{' (full robot)' if full else ''}")
+    inputs = _inputs(args, params, robot, motor, (
+        ("pitch_deg", args.pitch_deg, "deg", 10.0), ("duration", args.duration, "s", 0.2)))
+    inputs.add("q0_deg", args.q0_deg, "deg", q0_source)
     extra = {"warnings": s["warnings"]} if full else None
-    return _print(args, title, fields, params, s["outputs"], extra)
+    return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
+                  failed=not s["feasible"], robot=robot)
 
 
 def run_reorient(args) -> int:
@@ -476,4 +543,9 @@ def run_reorient(args) -> int:
              f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s")
     if args.appendage == "tail2" and not extra["plan"]["feasible"]:
         title += f" ({extra['plan']['message']})"
-    return _print(args, title, fields, params, s["outputs"], extra)
+    inputs = _inputs(args, params, robot, motor, (
+        ("rpy_deg", list(args.rpy_deg), "deg (roll, pitch, yaw)", [20.0, 0.0, 0.0]),))
+    inputs.add("duration", duration, "s", "flag" if args.duration is not None else "default")
+    failed = not s["feasible"] or ("plan" in extra and not extra["plan"]["feasible"])
+    return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
+                  failed=failed, robot=robot)

@@ -12,7 +12,6 @@ import numpy as np
 from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.plant import params_with_motor
 from drake_tail.model.actuator import Motor
-from drake_tail.model.cheetah import default_hinge_start
 from drake_tail.model.constants import DEFAULT_RATE_TOLERANCE
 from drake_tail.model.flight_phase import (
     DEFAULT_COM_HEIGHT,
@@ -23,13 +22,26 @@ from drake_tail.model.flight_phase import (
     flight_time,
     get_phase,
 )
+from drake_tail.model.hinge_start import default_q0, preferred_q0, rotation_to_produce
 from drake_tail.model.params import TemplateParams, paper_tail
-from drake_tail.model.robot import HingeRange, Robot
+from drake_tail.model.robot import EstimatorSpec, HingeRange, Robot
 
-__all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FlightScenario"]
+__all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FlightScenario",
+           "estimator_row"]
 
 #: The body-angle controller's own torque clamp (its ``singular_torque`` default) [N m].
 CONTROLLER_TORQUE_CLAMP = 1e3
+
+
+def estimator_row(spec: "EstimatorSpec | None") -> dict:
+    """The estimator's settings as table cells (``estimator_type``, ``estimator_cutoff_hz``,
+    ``estimator_process_std``; ``none`` and empty cells without one)."""
+    if spec is None or spec.type == "none":
+        return {"estimator_type": "none", "estimator_cutoff_hz": None,
+                "estimator_process_std": None}
+    return {"estimator_type": spec.type,
+            "estimator_cutoff_hz": spec.cutoff_hz if spec.type == "lowpass" else None,
+            "estimator_process_std": spec.process_std if spec.type == "kalman" else None}
 
 
 @dataclass
@@ -48,7 +60,9 @@ class FlightScenario:
             (default z0).
         theta0: lift-off pitch [rad]. touchdown_pitch: desired pitch at touchdown [rad]
             (default theta0).
-        q0: lift-off hinge angle [rad] (default :func:`default_hinge_start`).
+        q0: lift-off hinge angle [rad] (default
+            :func:`~drake_tail.model.hinge_start.default_q0` in the hinge range, for the
+            rotation touchdown_pitch - theta0 - body_rate x flight time).
         q_min, q_max: hinge range [rad] for ``hinge_in_range`` (default :data:`DEFAULT_TAIL_RANGE`
             for a tail, unbounded for a wheel); ``-inf``/``inf`` for none.
         control_rate: controller rate [Hz]; ``None`` for continuous-time control.
@@ -72,6 +86,8 @@ class FlightScenario:
             for the phase's).
         maneuver_time: the maneuver's duration [s] (default: the whole flight), at most the
             flight time; the attitude is then held until touchdown.
+        estimator: the filter between the sensors and the controller
+            (:class:`~drake_tail.model.robot.EstimatorSpec`; ``None``: none).
     """
 
     params: TemplateParams = field(default_factory=paper_tail)
@@ -102,6 +118,7 @@ class FlightScenario:
     hinge_enforce: bool = False
     time_of_flight: "float | None" = None
     maneuver_time: "float | None" = None
+    estimator: "EstimatorSpec | None" = None
 
     @classmethod
     def from_robot(cls, robot: Robot, **fields) -> "FlightScenario":
@@ -109,7 +126,7 @@ class FlightScenario:
         has none), with ``fields`` overriding them and setting the rest."""
         hinge = robot.hinge_range()
         base = dict(params=robot.params(), motor=robot.motor_model(), q_min=hinge.q_min,
-                    q_max=hinge.q_max, hinge_enforce=hinge.enforce)
+                    q_max=hinge.q_max, hinge_enforce=hinge.enforce, estimator=robot.estimator)
         base.update(fields)
         return cls(**base)
 
@@ -165,12 +182,17 @@ class FlightScenario:
             s.vz = phase.liftoff_vertical_speed()
         if s.touchdown_pitch is None:
             s.touchdown_pitch = s.theta0
-        if s.q0 is None:
-            s.q0 = default_hinge_start(s.params, s.body_rate)
         default_range = (DEFAULT_TAIL_RANGE if s.params.appendage == "tail"
                          else (-math.inf, math.inf))
         s.q_min = default_range[0] if s.q_min is None else float(s.q_min)
         s.q_max = default_range[1] if s.q_max is None else float(s.q_max)
+        if s.q0 is None:  # a NaN range is refused below, naming q_min
+            # the correction asked for less the lift-off rate's drift over the flight
+            t_flight = flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)
+            rotation = rotation_to_produce(s.touchdown_pitch - s.theta0, s.body_rate, t_flight)
+            s.q0 = (preferred_q0(s.params.appendage, rotation)
+                    if math.isnan(s.q_min) or math.isnan(s.q_max)
+                    else default_q0(s.params.appendage, rotation, s.q_min, s.q_max))
         for name in ("body_rate", "vx", "vz", "com_height", "touchdown_height", "theta0",
                      "touchdown_pitch", "q0", "liftoff_rate_error", "liftoff_rate_offset"):
             value = getattr(s, name)
@@ -237,6 +259,16 @@ class FlightScenario:
                               field="maneuver_time")
         s.maneuver_time = float(min(s.maneuver_time, t_td))
         s.hinge_enforce = bool(s.hinge_enforce)
+        if s.estimator is not None:
+            if not isinstance(s.estimator, EstimatorSpec):
+                raise FlightError(f"estimator: {s.estimator!r} is not an EstimatorSpec",
+                                  field="estimator")
+            s.estimator = dataclasses.replace(s.estimator).validate()
+            if s.estimator.type == "none":
+                s.estimator = None
+            elif s.estimator.type == "kalman" and s.control_rate is None:
+                raise FlightError("estimator.type: the Kalman filter is discrete; it needs a "
+                                  "control rate (sampled control)", field="estimator.type")
         if s.hinge_enforce and not (math.isfinite(s.q_min) and math.isfinite(s.q_max)):
             raise FlightError("hinge_enforce: enforced stops need a finite q_min and q_max",
                               field="hinge_enforce")
@@ -263,9 +295,10 @@ class FlightScenario:
             if key != "appendage":
                 row[f"ctrl_{key}"] = value
         for f in dataclasses.fields(s):
-            if f.name in ("params", "controller_params", "gains", "motor"):
+            if f.name in ("params", "controller_params", "gains", "motor", "estimator"):
                 continue
             row[f.name] = getattr(s, f.name)
+        row.update(estimator_row(s.estimator))
         if s.motor is not None:
             for key, value in dataclasses.asdict(s.motor).items():
                 row[f"motor_{key}"] = value

@@ -188,6 +188,10 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
     s = FlightScenario.from_robot(robot, **fields).resolved()
+    estimator = getattr(s, "estimator", None)
+    if estimator is not None and getattr(estimator, "type", "none") != "none":
+        raise FlightError("estimator: the full robot's loop has no estimator yet (the template's "
+                          "flight has); use --estimator none", field="estimator")
     if s.touchdown_detection != "exact":
         raise FlightError("touchdown_detection: the full robot lands at the parabola's time "
                           "('exact')", field="touchdown_detection")
