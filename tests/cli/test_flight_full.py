@@ -12,7 +12,7 @@ from drake_tail.cli import main
 from drake_tail.io.robot_file import shipped_robot_path
 
 QUADRUPED = str(shipped_robot_path("quadruped"))
-FLIGHT = ["--flight-time", "0.12", "--body-rate", "0", "--pitch-error-deg", "15", "--q0-deg",
+FLIGHT = ["--flight-time", "0.15", "--body-rate", "0", "--pitch-error-deg", "5", "--q0-deg",
           "-30"]
 
 

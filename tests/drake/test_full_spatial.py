@@ -71,7 +71,7 @@ def test_cli_spatial_full_needs_a_model(capsys):
 
 def test_cli_spatial_maneuver_full_json(capsys):
     code = main(["spatial", "maneuver", "--robot", str(shipped_robot_path("quadruped")),
-                 "--plant", "full", "--legs", "weld", "--duration", "0.05", "--q0-deg", "60",
+                 "--plant", "full", "--legs", "weld", "--duration", "0.2", "--q0-deg", "60",
                  "--json"])
     out, err = capsys.readouterr()
     assert code == 0, err
