@@ -24,6 +24,7 @@ from drake_tail.cli import (
     design,
     flight,
     holonomy,
+    import_robot,
     land,
     landing_study,
     maneuver,
@@ -45,7 +46,7 @@ __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
 SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo,
-               codesign, spatial, land, landing_study)
+               codesign, spatial, land, landing_study, import_robot)
 
 
 class _Version(argparse.Action):

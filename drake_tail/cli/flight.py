@@ -38,11 +38,12 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import Q0_RULE
 
 run_flight = lazy("drake_tail.apps.flight", "run_flight")
+run_full_flight = lazy("drake_tail.apps.full_flight", "run_full_flight")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 robot_schema = lazy("drake_tail.model.robot")
 
-__all__ = ["add_control_flags", "control_fields", "estimator_from_args", "liftoff_error",
-           "register", "run"]
+__all__ = ["add_control_flags", "add_plant_flags", "control_fields", "estimator_from_args",
+           "liftoff_error", "plant_fields", "register", "run"]
 
 DESCRIPTION = """\
 Fly one flight phase of the cheetah's gallop (paper Table I) on the URDF plant with gravity: the
@@ -156,6 +157,48 @@ def estimator_from_args(args, base):
         raise CliError(f"{flag}: {err}") from None
 
 
+def add_plant_flags(parser) -> None:
+    """``--plant template|full`` and the full robot's leg flags."""
+    group = parser.add_argument_group(
+        "the plant (full: the robot file's own model with the appendage attached)")
+    group.add_argument("--plant", choices=("template", "full"), default="template",
+                       help="fly the two-body template (default) or the full multibody robot of "
+                            "the robot file's model: section beside the template's prediction")
+    group.add_argument("--legs", choices=("pd", "weld"), default="pd",
+                       help="full plant: the legs held at the flight pose by Drake's implicit "
+                            "PD (a discrete plant, 0.1 ms) or welded there (pd)")
+    group.add_argument("--leg-kp", type=float, default=None, metavar="NM_RAD",
+                       help="full plant: leg PD stiffness [N m/rad] (300)")
+    group.add_argument("--leg-kd", type=float, default=None, metavar="NMS_RAD",
+                       help="full plant: leg PD damping [N m s/rad] (3)")
+
+
+def plant_fields(args, robot) -> "dict | None":
+    """The full plant's arguments (``None`` for the template).
+
+    Raises:
+        CliError: ``--plant full`` without a robot file naming a model, or a bad gain.
+    """
+    if args.plant == "template":
+        for flag in ("leg_kp", "leg_kd"):
+            if getattr(args, flag) is not None:
+                raise CliError(f"--{flag.replace('_', '-')}: only with --plant full")
+        return None
+    if robot is None or robot.model is None:
+        raise CliError("--plant full: needs --robot FILE.yaml with a model: section (write one "
+                       "with drake-tail import-robot MODEL ... --out FILE.yaml)")
+    if args.touchdown != "exact":
+        raise CliError("--touchdown witness: the full plant lands at the parabola's time "
+                       "(--touchdown exact)")
+    out = {"legs": args.legs}
+    for flag, key in (("leg_kp", "kp"), ("leg_kd", "kd")):
+        value = getattr(args, flag)
+        if value is not None:
+            out[key] = finite(f"--{flag.replace('_', '-')}", value, positive=key == "kp",
+                              nonnegative=key == "kd")
+    return out
+
+
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "flight", help="one flight phase with gravity, touchdown and a sampled control loop",
@@ -184,6 +227,7 @@ def register(subparsers) -> None:
     group.add_argument("--rate-tolerance", type=float, default=None, metavar="RAD_S",
                        help="|touchdown body rate| tolerance [rad/s] (1)")
     add_robot_flags(parser, hinge_range_flags=False)
+    add_plant_flags(parser)
     add_output_flags(parser, json_help="print the summary as JSON",
                      plot_help="write a figure of the flight",
                      html_help="write a self-contained Meshcat replay of the flight")
@@ -223,11 +267,23 @@ def run(args) -> int:
     fields["gains"] = gains_from_args(args, robot, resolved.maneuver_time, inputs)
     plot, html, csv = output_paths(args)
     extra = {} if rate_tolerance is None else {"rate_tolerance": rate_tolerance}
-    summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
-                         liftoff_rate_error=args.rate_error, seed=args.seed,
-                         touchdown_detection=args.touchdown, plot=plot, html=html, csv=csv,
-                         csv_dt=args.csv_dt,
-                         tolerance=tolerance, **extra, **fields)
+    full = plant_fields(args, robot)
+    if full is not None:
+        flown = {k: v for k, v in fields.items()
+                 if k not in ("motor", "q_min", "q_max", "hinge_enforce")}  # the robot's own
+        summary = run_full_flight(robot=robot, model_error=args.model_error, noise=args.noise,
+                                  liftoff_rate_error=args.rate_error, seed=args.seed,
+                                  touchdown_detection=args.touchdown, plot=plot, html=html,
+                                  csv=csv, csv_dt=args.csv_dt, tolerance=tolerance, **extra,
+                                  **full, **flown)
+        for name, entry in summary.get("inputs", {}).items():
+            inputs.add(name, entry["value"], entry["unit"], entry["source"])
+    else:
+        summary = run_flight(params=params, model_error=args.model_error, noise=args.noise,
+                             liftoff_rate_error=args.rate_error, seed=args.seed,
+                             touchdown_detection=args.touchdown, plot=plot, html=html,
+                             csv=csv, csv_dt=args.csv_dt, tolerance=tolerance, **extra,
+                             **fields)
     inputs.design(params, args, robot=robot)
     inputs.motor(resolved.motor, args, robot=robot)
     inputs.hinge(resolved.hinge, args, robot=robot, default=True)
@@ -264,7 +320,15 @@ def run(args) -> int:
     print_robot(args)
     phase = (f"{args.phase} phase" if robot is None else
              f"flight time {resolved.flight_time:.4g} s")
-    print_table(rows, title=f"drake-tail flight ({phase}, {params.appendage})")
+    plant = " on the full robot" if summary.get("plant") == "full" else ""
+    print_table(rows, title=f"drake-tail flight ({phase}, {params.appendage}{plant})")
+    if "template_error" in summary:
+        print_table([(key, f"{summary['template'][key]:.6g} -> {summary[key]:.6g} "
+                      f"(error {value:+.3g})", summary["units"].get(key, ""))
+                     for key, value in summary["template_error"].items()],
+                    title="the template's prediction -> the full robot")
+        for warning in summary["warnings"]:
+            print(f"warning: {warning}")
     if not summary["success"]:
         print(f"FLIGHT FAILED: {', '.join(summary['failure_causes'])}")
     print_hinge_warning(exceeded=not summary["hinge_in_range"], q_min=summary["hinge_min"],

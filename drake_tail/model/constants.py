@@ -8,7 +8,7 @@ re-export them."""
 __all__ = ["CONTROLLERS", "ENGINES", "ESTIMATOR_TYPES", "DEFAULT_CHUNK_SIZE",
            "DEFAULT_GEAR_MARGIN", "DEFAULT_RATE_TOLERANCE", "ROLL_TO_PITCH", "YAW_TO_PITCH",
            "APPENDAGE_MODES", "LEG_POLICIES", "STANCE_POLICIES", "CONTACT_MODELS",
-           "DEFAULT_TIME_STEP", "DEFAULT_MU", "DEFAULT_RATE_ERRORS"]
+           "DEFAULT_TIME_STEP", "DEFAULT_MU", "DEFAULT_RATE_ERRORS", "FORWARD_AXES"]
 
 #: The maneuver controllers: body-angle and tail-angle feedback linearization (eqs. 17, 19) and
 #: the open-loop bang-bang torque (eq. 12).
@@ -60,3 +60,7 @@ DEFAULT_MU = 0.8
 
 #: The landing study's default sweep of lift-off pitch-rate errors [rad/s].
 DEFAULT_RATE_ERRORS = (-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0)
+
+#: A robot model's forward axis in its base link's frame (``model.forward`` of a robot file,
+#: ``import-robot --forward``); its z axis is up.
+FORWARD_AXES = ("+x", "-x", "+y", "-y")
