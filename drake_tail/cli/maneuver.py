@@ -53,7 +53,6 @@ from drake_tail.model.hinge_start import Q0_RULE, default_q0, rotation_to_produc
 
 yaml = lazy("yaml")
 run_maneuver = lazy("drake_tail.apps.maneuver", "run_maneuver")
-yaml = lazy("yaml")
 SUMMARY_UNITS = lazy("drake_tail.drake.maneuver_result", "SUMMARY_UNITS")
 ManeuverScenario = lazy("drake_tail.io.scenarios", "ManeuverScenario")
 load_scenario = lazy("drake_tail.io.scenarios", "load_scenario")
