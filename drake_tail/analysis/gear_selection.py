@@ -24,7 +24,7 @@ from scipy.optimize import minimize_scalar
 
 from drake_tail.drake.trajopt import optimize_maneuver
 from drake_tail.drake.trajopt_result import OptimalManeuver
-from drake_tail.model import dynamics
+from drake_tail.model import bounds, dynamics
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.limits import ActuatorLimits
@@ -136,12 +136,32 @@ def select_gear_ratio(params: TemplateParams, motor: Motor, *, dtheta: float = m
     params.validate()
     hinge = hinge or HingeRange()
     n_star = inertia_match_ratio(params, motor, q0=q0)
+    given = gear_ratios is not None
     if gear_ratios is None:
         center = n_star if math.isfinite(n_star) else 16.0
         gear_ratios = center * np.geomspace(1 / 16, 16, 17)
-    gear_ratios = np.unique(np.asarray(gear_ratios, dtype=float).reshape(-1))
+    try:
+        gear_ratios = np.unique(np.asarray(gear_ratios, dtype=float).reshape(-1))
+    except (TypeError, ValueError):
+        raise DrakeTailError(f"gear_ratios = {gear_ratios!r}: accepted finite values > 0",
+                             field="gear_ratios") from None
     if gear_ratios.size == 0 or not np.all(np.isfinite(gear_ratios) & (gear_ratios > 0)):
         raise DrakeTailError(f"gear_ratios = {gear_ratios!r}: accepted finite values > 0",
+                             field="gear_ratios")
+
+    def plausible(N):  # the plausibility bounds of the motor at ratio N (model.bounds)
+        try:
+            bounds.check_motor(motor.replace(gear_ratio=float(N)), name=lambda f: "gear_ratios")
+        except DrakeTailError as err:
+            if given:
+                raise DrakeTailError(f"gear_ratios: N = {N:g}: {err}",
+                                     field="gear_ratios") from None
+            return False
+        return True
+    gear_ratios = np.array([N for N in gear_ratios if plausible(N)])
+    if gear_ratios.size == 0:
+        raise DrakeTailError("gear_ratios: no ratio of the grid around the inertia match "
+                             f"N* = {n_star:.3g} is within the motor's plausibility bounds",
                              field="gear_ratios")
     cache = {}
 

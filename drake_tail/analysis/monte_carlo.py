@@ -45,6 +45,7 @@ from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
 from drake_tail.drake.flight import DIVERGED_RATE, FAILURE_CAUSES, simulate_flight
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
+from drake_tail.model import bounds
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
 
@@ -75,9 +76,14 @@ def perturbed_params(params: TemplateParams, *, e_m1: float = 0.0, e_size: float
     return p.replace(**changes)
 
 
+#: The smallest relative error a draw may have: at -1 a parameter would vanish. A draw below it
+#: is refused up front (:func:`monte_carlo_tasks`), never clipped.
+SMALLEST_RELATIVE_ERROR = -0.99
+
+
 def _draw(rng, distribution, level):
     e = rng.uniform(-1.0, 1.0) if distribution == "uniform" else rng.normal()
-    return float(max(level * e, -0.99))  # keep every parameter positive
+    return float(level * e)
 
 
 def monte_carlo_tasks(*, samples: int = 20, seed: int = 0, appendages=("tail", "wheel"),
@@ -121,18 +127,19 @@ def monte_carlo_tasks(*, samples: int = 20, seed: int = 0, appendages=("tail", "
         raise FlightError(f"distribution: {distribution!r}; accepted: {', '.join(DISTRIBUTIONS)}",
                           field="distribution")
     for name, value in (("model_error", model_error), ("rate_error", rate_error),
-                        ("rate_error_abs", rate_error_abs), ("tolerance", tolerance),
-                        ("rate_tolerance", rate_tolerance)):
+                        ("rate_error_abs", rate_error_abs)):
+        bounds.check(name, value, error=FlightError)
+    for name, value in (("tolerance", tolerance), ("rate_tolerance", rate_tolerance)):
         if not (math.isfinite(value) and value >= 0):
             raise FlightError(f"{name} = {value}: accepted range >= 0", field=name)
     appendages = tuple(appendages)
     if not appendages or any(a not in ("tail", "wheel") for a in appendages):
         raise FlightError(f"appendages = {appendages!r}: accepted 'tail' and/or 'wheel'",
                           field="appendages")
-    noise_levels = tuple(float(v) for v in noise_levels)
-    if not noise_levels or any(not (math.isfinite(v) and v >= 0) for v in noise_levels):
-        raise FlightError(f"noise_levels = {noise_levels!r}: need one or more values >= 0 rad",
-                          field="noise_levels")
+    noise_levels = tuple(noise_levels)
+    bounds.check_count("noise_levels", len(noise_levels), error=FlightError)
+    noise_levels = tuple(bounds.check("noise", v, name="noise_levels", error=FlightError)
+                         for v in noise_levels)
     unknown = set(scenario_fields) - {f.name for f in dataclasses.fields(FlightScenario)}
     unknown |= {"params", "controller_params", "noise", "seed", "liftoff_rate_error",
                 "liftoff_rate_offset"} & set(scenario_fields)
@@ -142,8 +149,20 @@ def monte_carlo_tasks(*, samples: int = 20, seed: int = 0, appendages=("tail", "
     designs = dict(designs or {})
     for appendage in appendages:
         designs.setdefault(appendage, paper_preset(appendage))
+    for appendage in appendages:
+        bounds.check_design(designs[appendage], error=FlightError, name=lambda f: f"designs.{f}")
     draws = [sample_draws(sample_seed, distribution, model_error, rate_error, rate_error_abs)
              for sample_seed in sample_seeds(seed, samples)]
+    for i, (_, e, _) in enumerate(draws):
+        for name in ERROR_NAMES:
+            if e[name] < SMALLEST_RELATIVE_ERROR:
+                level = "rate_error" if name == "e_rate" else "model_error"
+                raise FlightError(
+                    f"{level} = {rate_error if level == 'rate_error' else model_error:g}: sample "
+                    f"{i} draws {name} = {e[name]:.3g}, below {SMALLEST_RELATIVE_ERROR:g} (a "
+                    f"parameter would vanish or turn negative; a draw is never clipped); "
+                    f"accepted: a level whose {distribution} draws stay above "
+                    f"{SMALLEST_RELATIVE_ERROR:g}", field=level)
     tasks = []
     for appendage in appendages:
         plant = designs[appendage]
@@ -214,9 +233,20 @@ def _failed_row(row, scenario, err):
     return row
 
 
+#: The outputs a flight's verdict and statistics read: a non-finite one makes the flight a failed
+#: row (it could not be computed), never a number in a table.
+_COMPUTED = ("touchdown_pitch_error", "touchdown_body_rate", "peak_torque")
+
+
 def _finish_row(row, inputs, summary, task):
     """``row`` + the scenario's inputs, then the summary's outputs (inputs first, as
     :meth:`FlightResult.as_row`), then the verdict."""
+    for key in _COMPUTED:
+        value = summary.get(key)
+        if value is not None and not math.isfinite(float(value)):
+            row.update(inputs)
+            return _failed_row(row, task["scenario"], FlightError(
+                f"{key} = {value}: the flight could not be computed (a non-finite output)"))
     row.update(inputs)
     for key, value in summary.items():
         if key not in _NOT_IN_ROWS:
@@ -431,6 +461,7 @@ def success_statistics(rows) -> list:
     for (appendage, noise), members in sorted(groups.items()):
         ran = [r for r in members if not r.get("error")]
         errors = np.array([r["touchdown_pitch_error"] for r in ran], dtype=float)
+        torques = [r["peak_torque"] for r in ran]
         successes = sum(bool(r["success"]) for r in members)
         table.append({
             "appendage": appendage, "noise": noise, "samples": len(members),
@@ -442,13 +473,15 @@ def success_statistics(rows) -> list:
             "rate_out_of_tolerance": sum(bool(r["rate_out_of_tolerance"]) for r in ran),
             "tolerance": float(members[0]["tolerance"]),
             "rate_tolerance": float(members[0]["rate_tolerance"]),
-            "pitch_error_mean": float(np.mean(errors)) if errors.size else math.nan,
-            "pitch_error_std": float(np.std(errors)) if errors.size else math.nan,
-            "pitch_error_abs_max": float(np.max(np.abs(errors))) if errors.size else math.nan,
+            "pitch_error_mean": float(np.mean(errors)) if errors.size else None,
+            "pitch_error_std": float(np.std(errors)) if errors.size else None,
+            "pitch_error_abs_max": float(np.max(np.abs(errors))) if errors.size else None,
             "pitch_error_abs_p95": (float(np.percentile(np.abs(errors), 95)) if errors.size
-                                    else math.nan),
-            "peak_torque_median": (float(np.median([r["peak_torque"] for r in ran]))
-                                   if ran else math.nan),
+                                    else None),
+            "peak_torque_median": float(np.median(torques)) if ran else None,
+            "statistics_note": ("" if ran else f"no statistics: none of the {len(members)} "
+                                "flights could be computed (see the error column of "
+                                "flights.csv)"),
         })
     return table
 

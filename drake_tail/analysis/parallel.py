@@ -28,12 +28,13 @@ import logging
 import math
 import multiprocessing
 import os
+import queue
 import re
 import signal
 import sys
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, CancelledError, ProcessPoolExecutor, wait
+from concurrent.futures import CancelledError, ProcessPoolExecutor
 from concurrent.futures import process as _process_module
 from concurrent.futures.process import BrokenProcessPool
 
@@ -276,16 +277,34 @@ def _terminate_workers(pool: ProcessPoolExecutor, grace: float = 2.0) -> None:
             getattr(_process_module, "_threads_wakeups", {}).pop(manager, None)
 
 
+def _next_finished(finished: "queue.SimpleQueue"):
+    """The next completed future (short timed waits: a signal is handled within 0.2 s)."""
+    while True:
+        try:
+            return finished.get(timeout=0.2)
+        except queue.Empty:
+            continue
+
+
 def _run_pool(function, tasks, processes, start_method, bar):
     context = multiprocessing.get_context(start_method)
     pool = ProcessPoolExecutor(max_workers=processes, mp_context=context,
                                initializer=_worker_init, initargs=(os.getpid(),))
     try:
-        futures = [pool.submit(function, task) for task in tasks]
+        # Completed futures arrive on a SimpleQueue (its put never blocks the pool's manager
+        # thread), not through concurrent.futures.wait(): wait() takes every pending future's
+        # lock in Python code, and a KeyboardInterrupt landing among those acquisitions leaves
+        # some held, so the manager thread blocks forever on its next set_result() and the
+        # interpreter hangs at exit (thousands of futures with a chunk size of 1).
+        finished = queue.SimpleQueue()
+        futures = []
+        for task in tasks:
+            future = pool.submit(function, task)
+            future.add_done_callback(finished.put)
+            futures.append(future)
         index_of = {future: index for index, future in enumerate(futures)}
-        pending = set(futures)
-        while pending:
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+        for _ in range(len(futures)):
+            done = [_next_finished(finished)]
             for future in done:
                 error = future.exception()
                 if isinstance(error, BrokenProcessPool):  # a worker died, not a task's error

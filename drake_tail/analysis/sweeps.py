@@ -18,7 +18,8 @@ from drake_tail.analysis.screening import screen_designs
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
 from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.plant import ModelError
-from drake_tail.model import dynamics
+from drake_tail.model import bounds, dynamics
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import (
     PAPER_DTHETA,
     PAPER_DURATION,
@@ -143,6 +144,31 @@ def sweep_designs(samples=None, *, grid=None, seed=0, appendages=SWEEP_APPENDAGE
                 dtheta=np.full(n, dtheta), q0=np.full(n, q0))
 
 
+def _check_plausible(d) -> None:
+    """Refuse a sweep holding a design outside the plausibility bounds
+    (:func:`drake_tail.model.bounds.check_design`), naming the first one's field; vectorized
+    first, so a sweep of 1e5 plausible designs costs milliseconds."""
+    m0, I0, m1, I1, l = (np.asarray(d[k], dtype=float) for k in ("m0", "I0", "m1", "I1", "l"))
+    mu = m0 * m1 / (m0 + m1)
+    bound = bounds.BOUNDS
+    with np.errstate(all="ignore"):
+        ok = (np.isfinite(m0) & np.isfinite(m1) & (m0 > 0) & (m1 > 0) & (I0 > 0)
+              & (m1 / m0 >= bound["mass_ratio"].low) & (m1 / m0 <= bound["mass_ratio"].high)
+              & ((I1 + mu * l ** 2) / I0 >= bound["inertia_ratio"].low)
+              & ((I1 + mu * l ** 2) / I0 <= bound["inertia_ratio"].high))
+        for key in ("m0", "I0", "m1", "I1", "r", "l", "rho"):
+            ok &= np.asarray(d[key], dtype=float) <= bound[key].high
+    if ok.all():
+        return
+    i = int(np.flatnonzero(~ok)[0])
+    appendage = str(np.asarray(d["appendage"])[i])
+    values = {k: float(np.asarray(d[k])[i]) for k in ("m0", "I0", "m1", "I1", "r", "l", "rho")}
+    if appendage == "wheel":
+        values["l"] = 0.0
+    params = TemplateParams(appendage=appendage, **values)
+    bounds.check_design(params, error=DrakeTailError)
+
+
 def screen_table(designs, *, torque_limit=math.inf, speed_limit=math.inf, q_range=None,
                  n_steps=500) -> list:
     """Screen every design of :func:`sweep_designs` (:func:`screen_designs`, the quintic
@@ -160,6 +186,7 @@ def screen_table(designs, *, torque_limit=math.inf, speed_limit=math.inf, q_rang
     if q_range is not None:
         q_range = check_positive("q_range", q_range, "rad", inf_ok=True)
     d = designs
+    _check_plausible(d)
     res = screen_designs(m0=d["m0"], I0=d["I0"], m1=d["m1"], I1=d["I1"], r=d["r"], l=d["l"],
                          dtheta=d["dtheta"], duration=d["duration"], q0=d["q0"], n_steps=n_steps)
     tau = bang_bang_torque(d["I0"], d["dtheta"], d["duration"])

@@ -15,6 +15,7 @@ from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.flight import simulate_flight
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.io.timeseries import write_timeseries
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE
 from drake_tail.model.params import TemplateParams
@@ -63,7 +64,9 @@ def run_flight(*, params: "TemplateParams | None" = None, robot: "Robot | None" 
                 fields[key] = getattr(base, key)
     if params is None:
         raise DrakeTailError("params: give a design or a robot", field="params")
-    e = model_error
+    e = bounds.check("relative_error", model_error, name="model_error")
+    if fields.get("liftoff_rate_error") is not None:
+        bounds.check("relative_error", fields["liftoff_rate_error"], name="liftoff_rate_error")
     controller = perturbed_params(params, e_m1=e, e_size=e, e_I0=e, e_r=e)
     scenario = FlightScenario(params=params, controller_params=controller, **fields).resolved()
     meshcat = start_replay(html)

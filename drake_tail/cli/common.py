@@ -18,8 +18,10 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from drake_tail.analysis.parallel import check_processes, check_scheduler_address
-from drake_tail.io.files import json_default
+from drake_tail.io.files import finite_json, json_default
 from drake_tail.io.robot_file import load_robot
+from drake_tail.model import bounds
+from drake_tail.model.bounds import DURATION_RANGE, GEAR_RATIO_MAX, INERTIA_RATIO, MASS_RATIO
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
@@ -133,40 +135,14 @@ def add_param_flags(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--rho", type=float, help="wheel radius [m] (0.25)")
 
 
-# Physical plausibility of a design (beyond the per-field ranges of TemplateParams.validate):
-# outside these the dynamics are so stiff or so large that an integration either cannot end in a
-# sensible time or overflows.
-_LARGEST = {"m0": (1e5, "kg"), "I0": (1e5, "kg m^2"), "m1": (1e5, "kg"), "I1": (1e5, "kg m^2"),
-            "r": (100.0, "m"), "l": (100.0, "m"), "rho": (100.0, "m")}
-MASS_RATIO = (1e-4, 1e3)     # accepted m1 / m0
-INERTIA_RATIO = (1e-6, 1e6)  # accepted (I1 + mu l^2) / I0: appendage about its hinge vs body
-
-
 def check_plausible(params: TemplateParams, given=()) -> TemplateParams:
-    """Refuse a design outside :data:`_LARGEST`, :data:`MASS_RATIO` or :data:`INERTIA_RATIO`
+    """Refuse a design outside the plausibility bounds of :mod:`drake_tail.model.bounds`
     (e.g. a 1e-9 kg wheel, whose speed would need ~1e10 rad/s): raise :class:`CliError` naming
-    the flag (one of ``given`` when possible) and the accepted range."""
-    def flag(*names):
-        for name in names:
-            if name in given:
-                return FLAGS[name]
-        return FLAGS[names[0]]
-    for name, (largest, unit) in _LARGEST.items():
-        value = getattr(params, name)
-        if value > largest:
-            raise CliError(f"{FLAGS[name]} = {value:g}: accepted range <= {largest:g} {unit}")
-    ratio = params.m1 / params.m0
-    if not MASS_RATIO[0] <= ratio <= MASS_RATIO[1]:
-        raise CliError(f"{flag('m1', 'm0')}: m1 / m0 = {ratio:.3g}; accepted range "
-                       f"{MASS_RATIO[0]:g} to {MASS_RATIO[1]:g} (m1 = {params.m1:g} kg, "
-                       f"m0 = {params.m0:g} kg)")
-    hinge = params.I1 + params.mu * params.l ** 2
-    ratio = hinge / params.I0
-    if not INERTIA_RATIO[0] <= ratio <= INERTIA_RATIO[1]:
-        raise CliError(f"{flag('I1', 'rho', 'l', 'm1', 'I0')}: (I1 + mu l^2) / I0 = {ratio:.3g}; "
-                       f"accepted range {INERTIA_RATIO[0]:g} to {INERTIA_RATIO[1]:g} (the "
-                       "appendage's inertia about its hinge against the body's)")
-    return params
+    the flag (one of ``given`` when a ratio is out of range) and the accepted range."""
+    try:
+        return bounds.check_design(params, given=given)
+    except DrakeTailError as err:
+        raise CliError(error_message(err)) from None
 
 
 def params_from_args(args, base: "TemplateParams | None" = None) -> TemplateParams:
@@ -212,22 +188,16 @@ def finite(name: str, value, *, positive=False, nonnegative=False):
     return value
 
 
-#: The maneuver and flight durations the commands accept [s]: shorter is below Drake's minimum
-#: integration step for the closed loop, longer is beyond the template's use (a flight phase
-#: lasts well under 1 s) and would integrate for hours.
-DURATION_RANGE = (1e-3, 100.0)
-
-
 def check_duration(name: str, value):
-    """Check a duration flag [s] against :data:`DURATION_RANGE`; raise CliError naming ``name``
-    and the accepted range (``None`` passes through)."""
+    """Check a duration flag [s] against the ``duration`` bound of
+    :data:`~drake_tail.model.bounds.BOUNDS`; raise CliError naming ``name`` and the accepted
+    range (``None`` passes through)."""
     if value is None:
         return None
-    finite(name, value)
-    low, high = DURATION_RANGE
-    if not low <= value <= high:
-        raise CliError(f"{name} = {value:g}: accepted range {low:g} .. {high:g} s")
-    return value
+    try:
+        return bounds.check("duration", value, name=name)
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
 
 
 def add_liftoff_flags(group) -> None:
@@ -367,19 +337,15 @@ def output_paths(args) -> tuple:
 
 
 def json_safe(value):
-    """Replace non-finite floats (not valid JSON) by ``None``, recursively in dicts and lists."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(v) for v in value]
-    return value
+    """Replace non-finite floats (not valid JSON) by ``None``, recursively in dicts and lists
+    (numpy arrays too): :func:`drake_tail.io.files.finite_json`."""
+    return finite_json(value)
 
 
 def print_json(data) -> None:
     """Print ``data`` as indented JSON on stdout (numpy values converted, NaN/inf as null)."""
-    json.dump(json_safe(data), sys.stdout, indent=2, sort_keys=False, default=json_default)
+    json.dump(json_safe(data), sys.stdout, indent=2, sort_keys=False, allow_nan=False,
+              default=json_default)
     sys.stdout.write("\n")
 
 
@@ -389,7 +355,9 @@ def print_table(rows, *, title: "str | None" = None) -> None:
         print(title)
     width = max(len(str(name)) for name, _, _ in rows)
     for name, value, unit in rows:
-        if isinstance(value, float):
+        if value is None or (isinstance(value, float) and not math.isfinite(value)):
+            value, unit = "-", ""  # not computed (never a nan on the screen)
+        elif isinstance(value, float):
             value = f"{value:.6g}"
         print(f"  {str(name):<{width}}  {value} {unit}".rstrip())
 
@@ -412,10 +380,6 @@ def print_written(outputs: dict) -> None:
 
 
 # ---------------------------------------------------------------- the user's robot
-#: The largest gear ratio the commands accept (a plausibility bound, like check_plausible's:
-#: beyond it the hinge's free speed is so small that the motor's envelope is numerically void).
-GEAR_RATIO_MAX = 1e4
-
 #: Robot-file keys -> the flags that override them (:func:`robot_from_args`).
 ROBOT_FLAGS = {
     "appendage.type": "--appendage", "body.m0": "--m0", "body.I0": "--I0",
@@ -506,11 +470,4 @@ def robot_from_args(args, *, hinge_flags_make_a_robot: bool = True) -> "Robot | 
             raise CliError(f"{flag}: {message}") from None
         where = f"--robot {args.robot}: " if args.robot is not None else ""
         raise CliError(f"{where}{message}") from None
-    motor = robot.motor_model()
-    if motor is not None and motor.gear_ratio > GEAR_RATIO_MAX:
-        where = ("--gear-ratio" if changes.get("motor.gear_ratio") is not None
-                 else f"--robot {args.robot}: motor.gear_ratio")
-        raise CliError(f"{where} = {motor.gear_ratio:g}: accepted range 0 < N <= "
-                       f"{GEAR_RATIO_MAX:g} (beyond any gearbox; the hinge's free speed "
-                       f"{motor.hinge_free_speed:.3g} rad/s)")
     return robot

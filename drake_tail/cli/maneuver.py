@@ -13,7 +13,7 @@ output), 2 bad flags.
 
 import dataclasses
 import math
-from pathlib import Path
+import os
 
 from drake_tail.apps.maneuver import run_maneuver
 from drake_tail.cli.common import (
@@ -84,7 +84,7 @@ def register(subparsers) -> None:
 def _load_scenario(path) -> ManeuverScenario:
     if path is None:
         return ManeuverScenario()
-    if not Path(path).is_file():
+    if not os.path.lexists(path):
         raise CliError(f"--scenario {path}: no such file")
     try:
         return load_scenario(filename=str(path))

@@ -184,7 +184,7 @@ def run(args) -> int:
         if verification is not None:
             out["verification"] = verification
         print_json(out)
-        return 0
+        return _status(result)
     print(f"drake-tail montecarlo: {len(result.rows)} flights on the {result.engine} engine in "
           f"{result.wall_time:.1f} s; tables and plots in {args.out}")
     if verification is not None:
@@ -209,4 +209,12 @@ def run(args) -> int:
             ("pitch_error_abs_p95", group["pitch_error_abs_p95"], "rad"),
             ("peak_torque_median", group["peak_torque_median"], "N m"),
         ], title=f"{group['appendage']}, noise {group['noise']:g} rad:")
-    return 0
+        if group.get("statistics_note"):
+            print(f"  {group['statistics_note']}")
+    return _status(result)
+
+
+def _status(result) -> int:
+    """1 when a group's statistics could not be computed (none of its flights could be: its
+    statistics are null with the reason): the study finished, its check failed; 0 otherwise."""
+    return 1 if any(g.get("statistics_note") for g in result.statistics) else 0

@@ -29,8 +29,6 @@ from drake_tail.analysis.cone_planner import PlanningError
 from drake_tail.apps import spatial as jobs
 from drake_tail.cli.common import (
     DURATION_RANGE,
-    INERTIA_RATIO,
-    MASS_RATIO,
     CliError,
     add_robot_flags,
     check_duration,
@@ -41,6 +39,7 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.drake.spatial_result import SUMMARY_UNITS
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import ParameterError
 from drake_tail.model.robot import HingeRange
@@ -221,37 +220,14 @@ def _hinge(robot, appendage):
     return HingeRange(q_min=hinge.q_min, q_max=hinge.q_max) if hinge.limited else None
 
 
-# The largest plausible design values (as the planar commands' check_plausible): beyond them the
-# dynamics are so stiff or so large that an integration cannot end in a sensible time.
-_LARGEST = {"m0": (1e5, "kg"), "m1": (1e5, "kg"), "mw": (1e5, "kg"), "Ix": (1e5, "kg m^2"),
-            "Iy": (1e5, "kg m^2"), "Iz": (1e5, "kg m^2"), "I1": (1e5, "kg m^2"),
-            "Iw": (1e5, "kg m^2"), "r": (100.0, "m"), "l": (100.0, "m")}
-
-
 def _check_plausible(params: SpatialParams) -> SpatialParams:
-    """Refuse a design outside :data:`_LARGEST`, the planar :data:`MASS_RATIO` (appendage mass /
-    m0) or :data:`INERTIA_RATIO` (tail2: (I1 + mu l^2) / Iy; wheels3: Iw / the smallest body
-    inertia), naming the flag and the accepted range."""
-    for name, (largest, unit) in _LARGEST.items():
-        if getattr(params, name) > largest:
-            raise CliError(f"--{name} = {getattr(params, name):g}: accepted range <= "
-                           f"{largest:g} {unit}")
-    tail = params.appendage == "tail2"
-    mass = params.m1 if tail else params.mw
-    ratio = mass / params.m0
-    if not MASS_RATIO[0] <= ratio <= MASS_RATIO[1]:
-        raise CliError(f"--{'m1' if tail else 'mw'}: {'m1' if tail else 'mw'} / m0 = "
-                       f"{ratio:.3g}; accepted range {MASS_RATIO[0]:g} to {MASS_RATIO[1]:g}")
-    if tail:
-        mu = params.m0 * params.m1 / (params.m0 + params.m1)
-        ratio, what = (params.I1 + mu * params.l ** 2) / params.Iy, "(I1 + mu l^2) / Iy"
-    else:
-        ratio, what = params.Iw / min(params.Ix, params.Iy, params.Iz), "Iw / min(Ix, Iy, Iz)"
-    if not INERTIA_RATIO[0] <= ratio <= INERTIA_RATIO[1]:
-        raise CliError(f"--{'I1' if tail else 'Iw'}: {what} = {ratio:.3g}; accepted range "
-                       f"{INERTIA_RATIO[0]:g} to {INERTIA_RATIO[1]:g} (the appendage's inertia "
-                       "against the body's)")
-    return params
+    """Refuse a design outside the plausibility bounds (:func:`drake_tail.model.bounds.
+    check_spatial`: every field, the appendage's mass and inertia ratios), naming the flag and
+    the accepted range."""
+    try:
+        return bounds.check_spatial(params)
+    except DrakeTailError as err:
+        raise CliError(error_message(err)) from None
 
 
 def _params(args, appendage, robot=None):

@@ -84,6 +84,7 @@ from drake_tail.drake.flight_scenario import (
 from drake_tail.drake.maneuver import collect_result, plan_maneuver
 from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electrical_energy
 from drake_tail.drake.sensing import Measurement, initialize_measurement
+from drake_tail.drake.step_budget import budget_error, budget_monitor
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.flight_phase import (
     DEFAULT_TOLERANCE,
@@ -386,7 +387,7 @@ def flight_measurement(s: FlightScenario) -> Measurement:
 
 def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot | None" = None,
                     meshcat=None, simulator_config=None, reuse: bool = False,
-                    **overrides) -> FlightResult:
+                    wall_time: "float | None" = None, **overrides) -> FlightResult:
     """Simulate one flight phase on the URDF plant with gravity (see the module docstring).
 
     Args:
@@ -400,6 +401,9 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
             torque limit, logging period, measurement chain, touchdown detection) with the
             designs and the plan written into a fresh Context (the same numbers, no URDF parse):
             for studies of many flights.
+        wall_time: a wall-time guard [s] (``None``: only the step budget of
+            :mod:`drake_tail.drake.step_budget`); past it the flight ends with
+            :class:`~drake_tail.drake.step_budget.StepBudgetError`.
         **overrides: fields of :class:`FlightScenario` to change.
 
     Returns:
@@ -472,14 +476,21 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
 
     if built.visualizer is not None:
         built.visualizer.StartRecording()
-    diverged = {}
-    simulator.set_monitor(_divergence_monitor(built.diagram, plant, model, diverged))
+    diverged, budget = {}, {}
+    t_end = t_td if detector is None else 1.5 * t_td + 0.05
+    simulator.set_monitor(budget_monitor(
+        simulator, built.diagram, t_final=t_end, control_rate=s.control_rate,
+        log_period=options["log_period"], wall_time=wall_time,
+        record=budget, inner=_divergence_monitor(built.diagram, plant, model, diverged)))
     simulator.Initialize()
     start = time.perf_counter()
     try:
-        status = simulator.AdvanceTo(t_td if detector is None else 1.5 * t_td + 0.05)
+        status = simulator.AdvanceTo(t_end)
     except RuntimeError as err:  # Drake's integrator gave up (minimum step, non-finite state)
         t = simulator.get_context().get_time()
+        if budget.get("over"):
+            raise budget_error(budget, t=t, t_final=t_end, wall_time=wall_time, params=params,
+                               motor=s.motor, control_rate=s.control_rate) from None
         if diverged and not params.has_body_angle_singularity:  # else: the D* crossing, below
             raise FlightError(
                 f"the closed loop diverged: |{diverged['name']}| = {diverged['rate']:.6g} rad/s "

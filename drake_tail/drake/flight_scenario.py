@@ -11,7 +11,9 @@ import numpy as np
 
 from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.plant import params_with_motor
+from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
+from drake_tail.model.bounds import BOUNDS
 from drake_tail.model.cheetah import default_hinge_start
 from drake_tail.model.flight_phase import (
     DEFAULT_COM_HEIGHT,
@@ -135,11 +137,17 @@ class FlightScenario:
             if not isinstance(s.motor, Motor):
                 raise FlightError(f"motor: {s.motor!r} is not a Motor", field="motor")
             s.motor = s.motor.replace()
+        for name in ("params", "controller_params"):
+            value = getattr(s, name)
+            if value is not None and not isinstance(value, TemplateParams):
+                raise FlightError(f"{name}: {value!r} is not a TemplateParams", field=name)
+        bounds.check_motor(s.motor, error=FlightError)
         s.params = params_with_motor(s.params.replace(), s.motor)
-        s.params.validate()
+        bounds.check_design(s.params.validate(), error=FlightError)
         s.controller_params = (s.params.replace() if s.controller_params is None
                                else params_with_motor(s.controller_params.replace(), s.motor))
-        s.controller_params.validate()
+        bounds.check_design(s.controller_params.validate(), error=FlightError,
+                            name=lambda f: f"controller_params.{f}")
         if s.controller_params.appendage != s.params.appendage:
             raise FlightError("controller_params: the controller's model must be the same "
                               f"appendage as the plant ({s.params.appendage})",
@@ -151,11 +159,10 @@ class FlightScenario:
             s.body_rate = phase.body_rate
         if s.touchdown_height is None:
             s.touchdown_height = s.com_height
+        for name in ("com_height", "touchdown_height"):
+            bounds.check("com_height", getattr(s, name), name=name, error=FlightError)
         if s.time_of_flight is not None:
-            t = s.time_of_flight
-            if not (math.isfinite(t) and t > 0):
-                raise FlightError(f"time_of_flight = {t}: accepted range > 0 s",
-                                  field="time_of_flight")
+            t = bounds.check("time_of_flight", s.time_of_flight, error=FlightError)
             # z_td = z0 + vz t - g t^2 / 2
             vz = (float(s.touchdown_height) - float(s.com_height)) / t + GRAVITY * t / 2
             if s.vz is not None and not math.isclose(s.vz, vz, rel_tol=1e-12, abs_tol=1e-12):
@@ -180,33 +187,32 @@ class FlightScenario:
             if not math.isfinite(value):
                 raise FlightError(f"{name} = {value}: must be finite", field=name)
             setattr(s, name, float(value))
+        for name in ("body_rate", "vx", "theta0", "touchdown_pitch", "q0"):
+            bounds.check(name, getattr(s, name), error=FlightError)
+        true_rate = s.body_rate * (1.0 + s.liftoff_rate_error) + s.liftoff_rate_offset
+        if not BOUNDS["body_rate"].contains(true_rate):
+            raise FlightError(f"liftoff_rate_error = {s.liftoff_rate_error:g}, "
+                              f"liftoff_rate_offset = {s.liftoff_rate_offset:g}: the true lift-off "
+                              f"rate {true_rate:g} rad/s is outside "
+                              f"{BOUNDS['body_rate'].accepted()}", field="liftoff_rate_error")
         if not s.q_min < s.q_max or math.isnan(s.q_min) or math.isnan(s.q_max):
             raise FlightError(f"hinge range [{s.q_min:g}, {s.q_max:g}] rad: need q_min < q_max",
                               field="q_min")
         if not s.q_min <= s.q0 <= s.q_max:
             raise FlightError(f"q0 = {s.q0:g} rad: outside the hinge range "
                               f"[{s.q_min:g}, {s.q_max:g}] rad", field="q0")
-        if s.control_rate is not None and not (math.isfinite(s.control_rate)
-                                               and s.control_rate > 0):
-            raise FlightError(f"control_rate = {s.control_rate}: accepted range > 0 Hz "
-                              "(or None for continuous-time control)", field="control_rate")
-        if not (math.isfinite(s.noise) and s.noise >= 0):
-            raise FlightError(f"noise = {s.noise}: accepted range >= 0 rad", field="noise")
-        # Plausibility bounds: beyond them the integration overflows (Drake then aborts the
-        # process) or takes hours; a gallop pitches at ~3 rad/s.
-        if s.noise > 1.0:
-            raise FlightError(f"noise = {s.noise:g}: accepted range 0 .. 1 rad (a std beyond a "
-                              "radian measures nothing)", field="noise")
-        if abs(s.body_rate) > 100.0:
-            raise FlightError(f"body_rate = {s.body_rate:g}: accepted range -100 .. 100 rad/s",
-                              field="body_rate")
-        if s.control_rate is not None and s.control_rate > 1e5:
-            raise FlightError(f"control_rate = {s.control_rate:g}: accepted range > 0 .. 1e5 Hz "
-                              "(or None for continuous-time control)", field="control_rate")
-        if s.rate_noise_scale is not None and not (math.isfinite(s.rate_noise_scale)
-                                                   and s.rate_noise_scale >= 0):
-            raise FlightError(f"rate_noise_scale = {s.rate_noise_scale}: accepted range >= 0 1/s",
-                              field="rate_noise_scale")
+        # the plausibility bounds (drake_tail.model.bounds): beyond them the integration
+        # overflows (Drake then aborts the process) or takes hours
+        if s.control_rate is not None:
+            s.control_rate = bounds.check("control_rate", s.control_rate, error=FlightError)
+        s.noise = bounds.check("noise", s.noise, error=FlightError)
+        if s.rate_noise_scale is not None:
+            bounds.check("rate_noise_scale", s.rate_noise_scale, error=FlightError)
+        bounds.check("delay", s.delay, error=FlightError)
+        if s.torque_limit is not None:
+            bounds.check("torque_limit", s.torque_limit, error=FlightError)
+        if s.log_period is not None:
+            bounds.check("log_period", s.log_period, error=FlightError)
         if not (math.isfinite(s.delay) and s.delay >= 0):
             raise FlightError(f"delay = {s.delay}: accepted range >= 0 s", field="delay")
         if s.delay > 0:
@@ -232,6 +238,10 @@ class FlightScenario:
             raise FlightError(f"log_period = {s.log_period}: accepted range > 0 s",
                               field="log_period")
         t_td = flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)  # raises: no touchdown
+        flight = BOUNDS["time_of_flight"]
+        if not flight.contains(t_td):
+            raise FlightError(f"vz = {s.vz:g}: the flight would last {t_td:.6g} s; accepted "
+                              f"flight times {flight.accepted()}", field="vz")
         if s.maneuver_time is None:
             s.maneuver_time = t_td
         if not (math.isfinite(s.maneuver_time) and 0 < s.maneuver_time <= t_td * (1 + 1e-12)):

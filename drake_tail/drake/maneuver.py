@@ -43,8 +43,10 @@ from drake_tail.drake.diagrams import (
 )
 from drake_tail.drake.maneuver_result import ManeuverPlan, ManeuverResult
 from drake_tail.drake.plant import params_with_motor
+from drake_tail.drake.step_budget import budget_error, budget_monitor
+from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
-from drake_tail.model.params import TemplateParams, paper_tail
+from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
 from drake_tail.model.robot import HingeRange, Robot
 from drake_tail.model.trajectories import quintic
 
@@ -185,13 +187,19 @@ def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
     if built.visualizer is not None:
         frame_side_view(meshcat, params)
         built.visualizer.StartRecording()
+    budget = {}
+    simulator.set_monitor(budget_monitor(simulator, built.diagram, t_final=t_final,
+                                         log_period=log_period, record=budget))
     simulator.Initialize()
     start = time.perf_counter()
     try:
         simulator.AdvanceTo(t_final)
     except RuntimeError as err:  # Drake's integrator gave up (minimum step, non-finite state)
-        raise simulation_failure(err, plan=plan, params=params,
-                                 t=simulator.get_context().get_time()) from None
+        t = simulator.get_context().get_time()
+        if budget.get("over"):
+            raise budget_error(budget, t=t, t_final=t_final, params=params,
+                               motor=motor) from None
+        raise simulation_failure(err, plan=plan, params=params, t=t) from None
     wall = time.perf_counter() - start
     if built.visualizer is not None:
         built.visualizer.StopRecording()
@@ -231,12 +239,20 @@ def resolve_robot(*, robot: "Robot | None" = None, params: "TemplateParams | Non
     overridden by ``params``, ``motor``, ``hinge`` where given (``default()`` without either
     design; an ideal actuator and an unlimited hinge without either). ``params.Jr`` is the
     motor's reflected inertia."""
+    for name, value, kind in (("robot", robot, Robot), ("params", params, TemplateParams),
+                              ("motor", motor, Motor), ("hinge", hinge, HingeRange)):
+        if value is not None and not isinstance(value, kind):
+            raise ControllerConfigurationError(
+                f"{name}: {value!r} is not a {kind.__module__}.{kind.__name__}", field=name)
     if robot is not None:
+        robot.validate()
         params = params if params is not None else robot.params()
         motor = motor if motor is not None else robot.motor_model()
         hinge = hinge if hinge is not None else robot.hinge_range()
     params = params if params is not None else default()
     params.validate()
+    bounds.check_design(params, error=ParameterError)
+    bounds.check_motor(motor, error=ParameterError)
     return params_with_motor(params, motor), motor, hinge if hinge is not None else HingeRange()
 
 
@@ -301,12 +317,26 @@ def simulate(*, params: "TemplateParams | None" = None, controller: str = "body-
         :class:`ManeuverResult`.
     """
     params, motor, hinge = resolve_robot(robot=robot, params=params, motor=motor, hinge=hinge)
+    if model_params is not None:
+        if not isinstance(model_params, TemplateParams):
+            raise ControllerConfigurationError(f"model_params: {model_params!r} is not a "
+                                               "TemplateParams", field="model_params")
+        bounds.check_design(model_params.validate(), error=ParameterError,
+                            name=lambda f: f"model_params.{f}")
     if controller == "tail-angle" and tail_sweep is None:
         tail_sweep = -math.pi
+    # the plausibility bounds of drake_tail.model.bounds, before anything reaches Drake
+    check = bounds.check
+    check("duration", duration, error=ControllerConfigurationError)
+    for name, value in (("dtheta", dtheta), ("q0", q0), ("theta0", theta0),
+                        ("body_rate", body_rate), ("tail_sweep", tail_sweep),
+                        ("settle_time", settle_time), ("torque_limit", torque_limit),
+                        ("log_period", log_period), ("bang_bang_torque", bang_bang_torque)):
+        if value is not None:
+            field = "torque_limit" if name == "bang_bang_torque" else name
+            check(field, abs(value) if name == "bang_bang_torque" else value, name=name,
+                  error=ControllerConfigurationError)
     settle_time = duration / 4 if settle_time is None else settle_time
-    if not (math.isfinite(settle_time) and settle_time >= 0):
-        raise ControllerConfigurationError(f"settle_time = {settle_time}: accepted range >= 0 s",
-                                           field="settle_time")
     t_final = duration + settle_time
     if log_period is None:
         log_period = 0.0

@@ -51,6 +51,8 @@ from drake_tail.drake.spatial_systems import (
     So3WheelController,
     SpatialMomentumMonitor,
 )
+from drake_tail.drake.step_budget import budget_error, budget_monitor
+from drake_tail.model import bounds
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError
@@ -99,6 +101,23 @@ def _check_positive(name, value, unit):
     return float(value)
 
 
+def _check_inputs(params, *, angles=(), **values):
+    """The plausibility bounds (:mod:`drake_tail.model.bounds`) of a spatial run's inputs: the
+    design (``params``, a :class:`SpatialParams`), each ``values`` entry by its field (``None``
+    skipped) and each ``angles`` ``(name, value)`` as a finite angle of at most 100 rad."""
+    if not isinstance(params, SpatialParams):
+        raise ParameterError(f"params: {params!r} is not a drake_tail.model.spatial_params."
+                             "SpatialParams", field="params")
+    params.validate()
+    bounds.check_spatial(params, error=ParameterError)
+    for name, value in values.items():
+        if value is not None:
+            bounds.check(name, value, error=ParameterError)
+    for name, value in angles:
+        bounds.check("q0", value, name=name, error=ParameterError)
+    return params
+
+
 def _check_torque_limit(torque_limit):
     if torque_limit is not None and not (math.isfinite(torque_limit) and torque_limit > 0):
         raise ParameterError(f"torque_limit = {torque_limit}: accepted range > 0 N m (or None)",
@@ -125,7 +144,7 @@ def _check_motor(motor):
     if motor is not None and not isinstance(motor, Motor):
         raise ParameterError(f"motor: {motor!r} is not a drake_tail.model.actuator.Motor",
                              field="motor")
-    return None if motor is None else motor.validate()
+    return None if motor is None else bounds.check_motor(motor.validate(), error=ParameterError)
 
 
 def _run(builder, plant, model, controller_torque, *, t_final, set_state, simulator_config,
@@ -165,9 +184,18 @@ def _run(builder, plant, model, controller_torque, *, t_final, set_state, simula
         if camera is not None:
             meshcat.SetCameraPose(camera_in_world=camera[0], target_in_world=camera[1])
         visualizer.StartRecording()
+    budget = {}
+    simulator.set_monitor(budget_monitor(simulator, diagram, t_final=t_final,
+                                         log_period=log_period, record=budget))
     simulator.Initialize()
     start = time.perf_counter()
-    simulator.AdvanceTo(t_final)
+    try:
+        simulator.AdvanceTo(t_final)
+    except RuntimeError:
+        if budget.get("over"):
+            raise budget_error(budget, t=simulator.get_context().get_time(), t_final=t_final,
+                               motor=model.motor) from None
+        raise
     wall = time.perf_counter() - start
     if visualizer is not None:
         visualizer.StopRecording()
@@ -238,8 +266,9 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
     Returns:
         :class:`SpatialResult` (``summary()["net_rotation_vector"]`` is the geometric phase).
     """
-    params = params or paper_spatial_tail()
-    params.validate()
+    params = _check_inputs(params or paper_spatial_tail(), period=period, settle_time=settle_time,
+                           torque_limit=torque_limit, cone_angle=cone_angle,
+                           angles=(("tilt_pitch", tilt_pitch), ("tilt_yaw", tilt_yaw)))
     torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     if params.appendage != "tail2":
         raise ParameterError("appendage: cone loops need appendage 'tail2'")
@@ -248,15 +277,21 @@ def simulate_cone(*, params: "SpatialParams | None" = None, cone_angle: float = 
         raise ParameterError(f"cone_angle = {cone_angle}: accepted range 0 < a <= "
                              f"{GIMBAL_LIMIT:.4f} rad (88 deg)")
     if not (math.isfinite(cycles) and cycles != 0):
-        raise ParameterError(f"cycles = {cycles}: accepted: a finite non-zero number of loops")
+        raise ParameterError(f"cycles = {cycles}: accepted: a finite non-zero number of loops",
+                             field="cycles")
     period = _check_positive("period", period, "s")
+    total = bounds.BOUNDS["duration"]
+    if not total.contains(abs(cycles) * period):
+        raise ParameterError(f"cycles = {cycles:g}: {abs(cycles):g} loops of {period:g} s last "
+                             f"{abs(cycles) * period:g} s; accepted total {total.accepted()}",
+                             field="cycles")
     for name, value in (("tilt_pitch", tilt_pitch), ("tilt_yaw", tilt_yaw)):
         if not math.isfinite(value):
             raise ParameterError(f"{name} = {value}: must be finite [rad]")
     closest = min(math.acos(min(1.0, abs(sk.cone_direction(
         cone_angle, phi, tilt_pitch=tilt_pitch, tilt_yaw=tilt_yaw)[1])))
         for phi in np.linspace(0.0, 2 * math.pi, 721))
-    if closest < math.pi / 2 - GIMBAL_LIMIT:
+    if closest < math.pi / 2 - GIMBAL_LIMIT - 1e-9:  # 88 deg itself is accepted (rounding)
         raise ParameterError(
             f"tilt_yaw = {tilt_yaw:g}: with cone_angle = {cone_angle:g} the tail passes within "
             f"{math.degrees(closest):.2f} deg of the gimbal singularity (tail along +-y); "
@@ -334,8 +369,8 @@ def simulate_reorientation(*, params: "SpatialParams | None" = None, target=(0.0
         hinge in its range, so the run is the plan as asked, not a clipped one that happened to
         end close.
     """
-    params = params or paper_spatial_wheels()
-    params.validate()
+    params = _check_inputs(params or paper_spatial_wheels(), duration=duration,
+                           settle_time=settle_time, torque_limit=torque_limit)
     torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     hinge = _check_hinge(hinge, params)
     duration = _check_positive("duration", duration, "s")
@@ -415,8 +450,9 @@ def simulate_spatial_maneuver(*, params: "SpatialParams | None" = None,
         ``final_attitude_error`` and ``feasible`` (within :data:`FEASIBLE_ATTITUDE_ERROR` of the
         target, not ``clipped``, the hinge in its range) in its summary.
     """
-    params = params or paper_spatial_tail()
-    params.validate()
+    params = _check_inputs(params or paper_spatial_tail(), duration=duration,
+                           settle_time=settle_time, torque_limit=torque_limit,
+                           angles=(("pitch", pitch), ("yaw", yaw), ("q0", q0)))
     torque_limit, motor = _check_torque_limit(torque_limit), _check_motor(motor)
     if params.appendage != "tail2":
         raise ParameterError("appendage: the pitch/yaw maneuver needs appendage 'tail2'")

@@ -21,6 +21,7 @@ import ctypes
 import errno
 import hashlib
 import json
+import math
 import os
 import re
 import shutil
@@ -35,7 +36,8 @@ import numpy as np
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["MANIFEST", "StagedSet", "atomic_output", "atomic_result_set", "atomic_write_text",
-           "check_output_place", "json_default", "read_manifest", "save_figure", "write_json"]
+           "check_output_place", "finite_json", "json_default", "read_manifest", "save_figure",
+           "write_json"]
 
 MANIFEST = "MANIFEST.json"
 _MIN_FREE_BYTES = 1 << 20  # a place with less free space than this is refused up front
@@ -45,10 +47,13 @@ _MIN_FREE_BYTES = 1 << 20  # a place with less free space than this is refused u
 def atomic_output(path):
     """``with atomic_output(path) as temporary: <write the file temporary>``: the file appears at
     ``path`` (parents created, permissions as for a plain ``open``) only once the block succeeds,
-    by ``os.replace`` of a temporary file in the same folder."""
+    by ``os.replace`` of a temporary file in the same folder (``.<stem>.<pid>-<random><suffix>``;
+    one a SIGKILLed run left is removed by the next write of ``path``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    _remove_stale_temporaries(path)
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.stem}.{os.getpid()}-", suffix=path.suffix,
+                                     dir=path.parent)
     os.close(fd)
     try:
         yield Path(temporary)
@@ -60,6 +65,20 @@ def atomic_output(path):
         if os.path.exists(temporary):
             os.unlink(temporary)
         raise
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove the temporary files of :func:`atomic_output` for ``path`` that a killed process
+    (SIGKILL: no clean-up ran) left beside it: ``.<stem>.<pid>-<random><suffix>`` of a dead
+    pid."""
+    pattern = re.compile(rf"^\.{re.escape(path.stem)}\.(?P<pid>[0-9]+)-[^/]+"
+                         rf"{re.escape(path.suffix)}$")
+    with contextlib.suppress(OSError):
+        for entry in path.parent.iterdir():
+            match = pattern.match(entry.name)
+            if match is not None and not _pid_alive(int(match["pid"])):
+                with contextlib.suppress(OSError):
+                    entry.unlink()
 
 
 def atomic_write_text(path, text: str) -> Path:
@@ -95,9 +114,25 @@ def json_default(value):
     raise TypeError(f"not JSON serializable: {type(value).__name__}")
 
 
+def finite_json(value):
+    """``value`` with every non-finite float (not valid JSON) replaced by ``None``, recursively
+    in dicts, lists and tuples (numpy values converted first)."""
+    if isinstance(value, (np.generic, np.ndarray)):
+        value = json_default(value)
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: finite_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [finite_json(v) for v in value]
+    return value
+
+
 def write_json(path, data) -> Path:
-    """Write ``data`` as indented JSON to ``path`` atomically."""
-    return atomic_write_text(path, json.dumps(data, indent=2, default=json_default) + "\n")
+    """Write ``data`` as indented JSON to ``path`` atomically (non-finite numbers as null:
+    :func:`finite_json`)."""
+    return atomic_write_text(path, json.dumps(finite_json(data), indent=2, allow_nan=False,
+                                              default=json_default) + "\n")
 
 
 # ----------------------------------------------------------------------------- result sets

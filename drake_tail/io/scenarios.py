@@ -1,8 +1,9 @@
 """Maneuvers as typed YAML documents, read with Drake's ``yaml_load_typed``."""
 
+import dataclasses
 import math
+import os
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from pydrake.systems.analysis import SimulatorConfig
 
@@ -10,9 +11,12 @@ from drake_tail.drake.diagrams import CONTROLLERS
 from drake_tail.drake.maneuver import maneuver_simulator_config, simulate
 from drake_tail.drake.maneuver_result import ManeuverResult
 from drake_tail.io.yaml_typed import YamlError, load_typed
+from drake_tail.model import bounds
 from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
 
 __all__ = ["ManeuverScenario", "load_scenario"]
+
+_DESIGN_FIELDS = {f.name for f in dataclasses.fields(TemplateParams)}
 
 
 @dataclass
@@ -56,14 +60,19 @@ def load_scenario(*, filename: "str | None" = None, data: "str | None" = None
     """Load a :class:`ManeuverScenario` with :func:`drake_tail.io.yaml_typed.load_typed` (Drake's
     ``yaml_load_typed`` after a strict read: unknown or duplicate keys are errors naming the
     dotted key; the design and the simulator settings are validated)."""
-    if filename is not None and not Path(filename).is_file():
+    if filename is not None and not os.path.lexists(filename):
         raise ParameterError(f"scenario file {filename!r} does not exist", field="scenario")
     # load_typed: a key given twice, an unknown key or a non-number is an error naming its
     # dotted key (then Drake's yaml_load_typed builds the object)
     try:
         scenario = load_typed(ManeuverScenario, filename=filename, data=data, what="scenario")
     except YamlError as err:
-        raise ParameterError(f"bad scenario YAML: {err}", field=err.field or "scenario") from None
+        field = "scenario" if err.field in (None, "filename") else err.field
+        raise ParameterError(f"bad scenario YAML: {err}", field=field) from None
+    except ParameterError as err:  # the design's own validation: name its key
+        if err.field in _DESIGN_FIELDS:
+            raise ParameterError(f"design.{err}", field=f"design.{err.field}") from None
+        raise
     config = scenario.simulator_config
     for key in ("accuracy", "max_step_size"):
         value = getattr(config, key)
@@ -74,7 +83,23 @@ def load_scenario(*, filename: "str | None" = None, data: "str | None" = None
         raise ParameterError(f"simulator_config.target_realtime_rate = "
                              f"{config.target_realtime_rate:g}: accepted range >= 0",
                              field="simulator_config.target_realtime_rate")
-    scenario.design.validate()
+    try:
+        scenario.design.validate()
+    except ParameterError as err:
+        if err.field in _DESIGN_FIELDS:
+            raise ParameterError(f"design.{err}", field=f"design.{err.field}") from None
+        raise
+    # the plausibility bounds (drake_tail.model.bounds), named by their keys
+    bounds.check_design(scenario.design, name=lambda f: f"design.{f}", error=ParameterError)
+    for key, field, degrees in (("duration", "duration", False),
+                                ("settle_time", "settle_time", False),
+                                ("dtheta_deg", "dtheta", True), ("q0_deg", "q0", True),
+                                ("body_rate", "body_rate", False),
+                                ("tail_sweep_deg", "tail_sweep", True),
+                                ("torque_limit", "torque_limit", False)):
+        value = getattr(scenario, key)
+        if value is not None and not (key == "torque_limit" and math.isinf(value)):
+            bounds.check(field, value, name=key, degrees=degrees, error=ParameterError)
     if scenario.controller not in CONTROLLERS:
         raise ParameterError(f"controller: unknown controller {scenario.controller!r}; "
                              f"accepted: {', '.join(CONTROLLERS)}", field="controller")

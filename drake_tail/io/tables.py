@@ -3,6 +3,7 @@
 trip); :func:`read_table` reads them back with types."""
 
 import csv
+import math
 from pathlib import Path
 
 from drake_tail.io.files import atomic_output
@@ -15,15 +16,18 @@ def _cell(value):
     if hasattr(value, "item") and not isinstance(value, (str, bytes)):  # numpy scalar
         value = value.item()
     if isinstance(value, float):
-        return repr(float(value))
+        # a non-finite number is no number: an empty cell (an unlimited bound, a value that
+        # could not be computed; the row says why), never "inf" or "nan" in a table
+        return repr(float(value)) if math.isfinite(value) else ""
     return value
 
 
 def write_table(rows, path) -> Path:
     """Write ``rows`` (dicts) to ``path`` as CSV, atomically.
 
-    The columns are the union of the rows' keys in order of first appearance; missing values and
-    ``None`` are empty cells; floats are written with ``repr`` (they read back bit for bit).
+    The columns are the union of the rows' keys in order of first appearance; missing values,
+    ``None`` and non-finite floats (an unlimited bound, a value that could not be computed) are
+    empty cells; floats are written with ``repr`` (they read back bit for bit).
 
     Returns:
         The path written.

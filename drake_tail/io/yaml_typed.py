@@ -6,10 +6,17 @@ and a key given twice silently keeps the last value. :func:`load_typed` first re
 a YAML loader that refuses duplicate keys, checks the mapping against the dataclass schema (unknown
 keys, values that are not numbers where numbers are expected) and names the dotted key
 (``appendage.m1``), then lets ``yaml_load_typed`` build the typed object.
+
+Files are read safely (:func:`read_text_file`): only a regular file (a folder, a FIFO or a device
+is refused from its ``stat``, without opening it for reading), at most :data:`MAX_BYTES`, not
+empty, UTF-8 only; the YAML is at most :data:`MAX_DEPTH` levels deep and has no aliases (checked on
+the event stream before anything is built, so a hostile file costs milliseconds, not minutes).
 """
 
 import dataclasses
 import math
+import os
+import stat
 import types
 import typing
 from pathlib import Path
@@ -19,7 +26,12 @@ from pydrake.common.yaml import yaml_load_typed
 
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["YamlError", "load_typed"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "YamlError", "load_typed", "read_text_file"]
+
+#: The largest YAML file read [bytes]: a robot file or a scenario is well under 4 kB.
+MAX_BYTES = 256 * 1024
+#: The deepest nesting of mappings and lists accepted (the schemas nest 2-3 levels).
+MAX_DEPTH = 16
 
 
 class YamlError(DrakeTailError):
@@ -84,6 +96,69 @@ def _check(schema, data, prefix: str, what: str) -> None:
             raise YamlError(f"{dotted}: {value!r} is not true or false", field=dotted)
 
 
+def read_text_file(filename, what: str = "file", *, field: str = "filename") -> str:
+    """The text of ``filename``: a regular, non-empty UTF-8 file of at most :data:`MAX_BYTES`.
+
+    The file's type and size come from ``stat`` before it is opened, so a folder, a FIFO (which
+    would block) or a device (``/dev/zero``: endless) is refused without reading it.
+
+    Raises:
+        YamlError: naming the file and what is wrong with it (``field``).
+    """
+    path = Path(filename)
+    shown = repr(str(path))
+    try:
+        info = os.stat(path)
+    except OSError as err:
+        raise YamlError(f"cannot read the {what} {shown}: {err.strerror}", field=field) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise YamlError(f"the {what} {shown} is a folder, not a file", field=field)
+    if not stat.S_ISREG(info.st_mode):
+        kind = ("a FIFO" if stat.S_ISFIFO(info.st_mode) else "a device"
+                if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode) else "a socket"
+                if stat.S_ISSOCK(info.st_mode) else "not a regular file")
+        raise YamlError(f"the {what} {shown} is {kind}; accepted: a regular file", field=field)
+    if info.st_size > MAX_BYTES:
+        raise YamlError(f"the {what} {shown} has {info.st_size} bytes; accepted at most "
+                        f"{MAX_BYTES} bytes", field=field)
+    if info.st_size == 0:
+        raise YamlError(f"the {what} {shown} is empty", field=field)
+    try:
+        with open(path, "rb") as stream:
+            raw = stream.read(MAX_BYTES + 1)
+    except OSError as err:
+        raise YamlError(f"cannot read the {what} {shown}: {err.strerror}", field=field) from None
+    if len(raw) > MAX_BYTES:
+        raise YamlError(f"the {what} {shown} has more than {MAX_BYTES} bytes", field=field)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise YamlError(f"the {what} {shown} is not UTF-8 text (byte 0x{raw[err.start]:02x} at "
+                        f"offset {err.start}); save it as UTF-8", field=field) from None
+
+
+def _check_shape(data: str, what: str) -> None:
+    """Refuse YAML text nested deeper than :data:`MAX_DEPTH` or using aliases, from its event
+    stream (nothing is built yet)."""
+    if len(data) > MAX_BYTES:
+        raise YamlError(f"the {what} has {len(data)} characters; accepted at most {MAX_BYTES}")
+    depth = 0
+    try:
+        for event in yaml.parse(data, Loader=yaml.SafeLoader):
+            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > MAX_DEPTH:
+                    raise YamlError(f"the {what} nests deeper than {MAX_DEPTH} levels (line "
+                                    f"{event.start_mark.line + 1})")
+            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+            elif isinstance(event, yaml.AliasEvent):
+                raise YamlError(f"the {what} uses an alias (*{event.anchor}, line "
+                                f"{event.start_mark.line + 1}); write the value out")
+    except yaml.YAMLError as err:
+        raise YamlError(f"the {what} is not valid YAML: {err}") from None
+
+
 def load_typed(schema, *, filename=None, data: "str | None" = None, what: str = "YAML file"):
     """Load ``schema`` (a dataclass) from a YAML ``filename`` or text ``data``.
 
@@ -94,16 +169,17 @@ def load_typed(schema, *, filename=None, data: "str | None" = None, what: str = 
     if (filename is None) == (data is None):
         raise YamlError("give exactly one of filename or data")
     if filename is not None:
-        path = Path(filename)
-        try:
-            data = path.read_text()
-        except OSError as err:
-            raise YamlError(f"cannot read the {what} {str(path)!r}: {err.strerror}",
-                            field="filename") from None
+        data = read_text_file(filename, what)
+    if not isinstance(data, str):
+        raise YamlError(f"the {what}: expected YAML text, got {type(data).__name__}")
+    _check_shape(data, what)
     try:
         raw = yaml.load(data, Loader=_UniqueKeyLoader)
     except yaml.YAMLError as err:
         raise YamlError(f"the {what} is not valid YAML: {err}") from None
+    if raw is None and filename is not None:
+        raise YamlError(f"the {what} {str(filename)!r} holds no YAML document (only comments "
+                        "or blank lines)", field="filename")
     _check(schema, raw if raw is not None else {}, "", what)
     try:
         return yaml_load_typed(schema=schema, data=data)

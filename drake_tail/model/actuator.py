@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["ActuatorError", "Motor", "shaft_torque_bounds", "hinge_torque_bounds", "clip_torque",
@@ -88,7 +89,8 @@ class Motor:
                 raise ActuatorError(f"{prefix}{name} = {value:g}: accepted range {accepted}"
                                     + (" and finite" if not math.isfinite(value) else ""),
                                     field=prefix + name)
-            setattr(self, name, value)
+            setattr(self, name, bounds.check(name, value, name=prefix + name,
+                                             error=ActuatorError))
         return self
 
     def replace(self, **changes) -> "Motor":

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_tail.model import bounds as plausibility
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 
@@ -95,7 +96,9 @@ class ActuatorLimits:
             if not (math.isfinite(value) and value > 0):
                 raise OptimalControlError(f"{name} = {value:g}: accepted range > 0 (or None)",
                                           field=name)
-            setattr(self, name, value)
+            bound = {"stall_torque": "hinge_stall_torque", "free_speed": "hinge_free_speed"}
+            setattr(self, name, plausibility.check(bound.get(name, name), value, name=name,
+                                                   error=OptimalControlError))
         if (self.stall_torque is None) != (self.free_speed is None):
             raise OptimalControlError(
                 "stall_torque and free_speed: the motor line needs both (or neither)",

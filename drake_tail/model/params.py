@@ -15,7 +15,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from drake_tail.model import dynamics
+from drake_tail.model import bounds, dynamics
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["APPENDAGES", "ParameterError", "TemplateParams", "check_number", "paper_tail",
@@ -86,10 +86,11 @@ class TemplateParams:
                 f"appendage: unknown appendage {self.appendage!r}; accepted: 'tail' or 'wheel'",
                 field="appendage")
         rules = (("m0", "kg", False), ("I0", "kg m^2", False), ("m1", "kg", False),
-                 ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True), ("rho", "m", True),
-                 ("Jr", "kg m^2", True))
+                 ("rho", "m", True), ("I1", "kg m^2", True), ("r", "m", True), ("l", "m", True),
+                 ("Jr", "kg m^2", True))  # rho before I1: a wheel's I1 follows from it
         for name, unit, zero_ok in rules:
-            setattr(self, name, check_number(name, getattr(self, name), unit, zero_ok=zero_ok))
+            value = check_number(name, getattr(self, name), unit, zero_ok=zero_ok)
+            setattr(self, name, bounds.check(name, value, error=ParameterError))
         if self.appendage == "wheel" and self.l != 0.0:
             raise ParameterError(
                 f"l = {self.l:g}: a wheel has its CoM on the hinge; accepted value l = 0 m "

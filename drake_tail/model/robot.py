@@ -22,12 +22,13 @@ from typing import Optional
 
 import numpy as np
 
+from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
+           "HingeSpec", "MOTOR_REQUIRED", "MotorSpec", "Robot", "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
 
@@ -103,14 +104,20 @@ class HingeSpec:
     enforce: bool = False
 
 
+#: The keys a robot file's ``motor:`` entry must give (no motor is made up from defaults).
+MOTOR_REQUIRED = ("stall_torque", "free_speed", "gear_ratio")
+
+
 @dataclass
 class MotorSpec:
-    """The motor at its shaft (see :class:`~drake_tail.model.actuator.Motor` for each key)."""
+    """The motor at its shaft (see :class:`~drake_tail.model.actuator.Motor` for each key).
+    :data:`MOTOR_REQUIRED` must be given; ``rotor_inertia`` defaults to 0 (a rotor the hinge
+    does not feel), the electrical keys are optional."""
 
-    stall_torque: float = 1.0
-    free_speed: float = 600.0
+    stall_torque: Optional[float] = None
+    free_speed: Optional[float] = None
     rotor_inertia: float = 0.0
-    gear_ratio: float = 1.0
+    gear_ratio: Optional[float] = None
     torque_constant: Optional[float] = None
     resistance: Optional[float] = None
     voltage: Optional[float] = None
@@ -155,14 +162,17 @@ class Robot:
             if a.rho not in (None, 0.0):
                 raise RobotError("appendage.rho: only a wheel has a radius; remove the key or use "
                                  "type: wheel", field="appendage.rho")
-        self.params()   # TemplateParams validates masses, inertias and lengths
+        params = self.params()   # TemplateParams validates masses, inertias and lengths
+        section = {"m0": "body", "I0": "body"}
+        bounds.check_design(params, name=lambda f: f"{section.get(f, 'appendage')}.{f}",
+                            error=RobotError)
         if self.hinge is not None:
             lo = _number("hinge.q_min_deg", self.hinge.q_min_deg, "deg", negative_ok=True)
             hi = _number("hinge.q_max_deg", self.hinge.q_max_deg, "deg", negative_ok=True)
             if not lo < hi:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
-        self.motor_model()
+        bounds.check_motor(self.motor_model(), error=RobotError)
         return self
 
     # ------------------------------------------------------------------ model objects
@@ -170,7 +180,7 @@ class Robot:
         """The planar template's parameters (a wheel's l and I1 follow from its type; ``Jr`` is
         the motor's reflected inertia gear_ratio^2 x rotor_inertia, 0 without a motor)."""
         a, b = self.appendage, self.body
-        motor = self.motor_model()
+        motor = bounds.check_motor(self.motor_model(), error=RobotError)
         Jr = 0.0 if motor is None else motor.reflected_inertia
         try:
             if a.type == "wheel":
@@ -187,7 +197,15 @@ class Robot:
         """The :class:`~drake_tail.model.actuator.Motor`, or ``None`` (an ideal actuator)."""
         if self.motor is None:
             return None
-        return Motor(**dataclasses.asdict(self.motor))
+        values = dataclasses.asdict(self.motor)
+        missing = [key for key in MOTOR_REQUIRED if values[key] is None]
+        # the given values are checked first (a placeholder stands in for a missing one)
+        motor = Motor(**{k: 1.0 if k in missing else v for k, v in values.items()})
+        if missing:
+            raise RobotError(f"motor.{missing[0]}: missing; a motor entry needs "
+                             f"{', '.join(MOTOR_REQUIRED)} (rotor_inertia defaults to 0)",
+                             field=f"motor.{missing[0]}")
+        return motor
 
     def hinge_range(self) -> HingeRange:
         """The hinge range in radians (unlimited when the file has no ``hinge`` entry)."""
@@ -226,7 +244,8 @@ class Robot:
                     raise RobotError(f"motor.{missing[0]}: the robot has no motor; a new one "
                                      "needs its stall torque and free speed",
                                      field=f"motor.{missing[0]}")
-                current = sections[section]()
+                # a motor made from flags alone: direct drive unless a gear ratio is given
+                current = MotorSpec(gear_ratio=1.0) if section == "motor" else sections[section]()
             values[section] = dataclasses.replace(current, **entries)
         if "appendage" in grouped and "type" in grouped["appendage"]:
             a = values["appendage"]

@@ -24,6 +24,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from drake_tail.model import bounds
 from drake_tail.model.params import ParameterError, TemplateParams, check_number
 
 __all__ = ["APPENDAGES_3D", "ROLL_TO_PITCH", "YAW_TO_PITCH", "SpatialParams",
@@ -86,7 +87,10 @@ class SpatialParams:
                  ("r", "m", True), ("l", "m", False), ("Iw", "kg m^2", False),
                  ("mw", "kg", False), ("link_mass", "kg", True))
         for name, unit, zero_ok in rules:
-            setattr(self, name, check_number(name, getattr(self, name), unit, zero_ok=zero_ok))
+            value = check_number(name, getattr(self, name), unit, zero_ok=zero_ok)
+            if name in bounds.BOUNDS:
+                value = bounds.check(name, value, error=ParameterError)
+            setattr(self, name, value)
         for name, a, b, c in (("Ix", self.Ix, self.Iy, self.Iz), ("Iy", self.Iy, self.Iz, self.Ix),
                               ("Iz", self.Iz, self.Ix, self.Iy)):
             if a > (b + c) * (1 + 1e-12):

@@ -60,7 +60,7 @@ CASES = [
     ("plot-read-only", ["maneuver", "--plot", "/sys/drake_tail_x.png"], 2, "--plot", 20),
     ("scenario-missing", ["maneuver", "--scenario", "{tmp}/none.yaml"], 2, "--scenario", 20),
     ("scenario-inf-names-key", ["maneuver", "--scenario", "{tmp}/inf.yaml"], 2,
-     "duration (--scenario", 20),
+     "inf.yaml: duration = inf", 20),
     ("scenario-duplicate-key", ["maneuver", "--scenario", "{tmp}/dup.yaml"], 2,
      "duration: the key is given twice", 20),
     ("scenario-negative-accuracy", ["maneuver", "--scenario", "{tmp}/accuracy.yaml"], 2,
@@ -303,3 +303,323 @@ def _table():
 
 if __name__ == "__main__" and "--table" in sys.argv:
     print(_table())
+
+
+# ------------------------------------------------------------------ the robot file, the scenario
+ROBOT = "body: {m0: 12.0, I0: 0.35}\nappendage: {type: tail, m1: 1.0, l: 0.5, I1: 0.0, r: 0.3}\n"
+MOTOR = "motor: {stall_torque: 1.0, free_speed: 600.0, rotor_inertia: 1.0e-5, gear_ratio: 15.0}\n"
+#: name -> the file's bytes (``None``: made by _prepare_files: a folder, a FIFO)
+FILES = {
+    "latin1.yaml": ROBOT.encode() + "# caf\xe9 au lait\n".encode("latin-1"),
+    "binary.yaml": bytes(range(256)) * 4,
+    "empty.yaml": b"",
+    "comments.yaml": b"# nothing but a comment\n\n",
+    "deep.yaml": b"body: " + b"[" * 5000 + b"]" * 5000 + b"\n",
+    "huge.yaml": b"body:\n" + b"  - 1\n" * 60_000,
+    "alias.yaml": b"body: &b {m0: 12.0, I0: 0.35}\nappendage: *b\n",
+    "motor_empty.yaml": (ROBOT + "motor: {}\n").encode(),
+    "motor_gear_only.yaml": (ROBOT + "motor: {gear_ratio: 15}\n").encode(),
+    "tiny_tail.yaml": ROBOT.replace("m1: 1.0", "m1: 1.0e-300").encode(),
+    "huge_body.yaml": ROBOT.replace("m0: 12.0", "m0: 1.0e+300").encode(),
+    "huge_rotor.yaml": (ROBOT + MOTOR.replace("1.0e-5", "1.0e+300")).encode(),
+    "huge_stall.yaml": (ROBOT + MOTOR.replace("stall_torque: 1.0", "stall_torque: 1.0e+300")
+                        ).encode(),
+    "slow_motor.yaml": (ROBOT + MOTOR.replace("free_speed: 600.0", "free_speed: 1.0e-300")
+                        ).encode(),
+    "geared.yaml": (ROBOT + MOTOR).encode(),
+    "singular.yaml": b"body: {m0: 40.0, I0: 2.0}\nappendage: {type: tail, m1: 0.5, l: 0.2, "
+                     b"I1: 0.0, r: 0.4}\n",
+    "scenario_binary.yaml": b"duration: 0.2\n\xff\xfe\x00\x00",
+    "scenario_latin1.yaml": "controller: body-angle # \xe9\n".encode("latin-1"),
+    "scenario_tiny_tail.yaml": b"design: {m1: 1.0e-300}\n",
+    "scenario_long.yaml": b"duration: 1.0e+9\n",
+    "scenario_deep.yaml": b"design: " + b"{a: " * 100 + b"1" + b"}" * 100 + b"\n",
+}
+
+
+def _prepare_files(tmp: Path) -> set:
+    """The case's folder with the hostile robot and scenario files, a folder and a FIFO."""
+    before = _prepare(tmp)
+    for name, data in FILES.items():
+        (tmp / name).write_bytes(data)
+    (tmp / "folder.yaml").mkdir()
+    os.mkfifo(tmp / "fifo.yaml")
+    return {p.relative_to(tmp) for p in tmp.rglob("*")} | before
+
+
+# (id, argv, exit code, text the one-line error must contain, bound [s])
+FILE_CASES = [
+    ("robot-latin1", ["maneuver", "--robot", "{tmp}/latin1.yaml"], 2, "not UTF-8", 20),
+    ("robot-binary", ["maneuver", "--robot", "{tmp}/binary.yaml"], 2, "not UTF-8", 20),
+    ("robot-empty", ["maneuver", "--robot", "{tmp}/empty.yaml"], 2, "is empty", 20),
+    ("robot-only-comments", ["maneuver", "--robot", "{tmp}/comments.yaml"], 2,
+     "holds no YAML document", 20),
+    ("robot-deep", ["maneuver", "--robot", "{tmp}/deep.yaml"], 2, "nests deeper than 16", 20),
+    ("robot-360-kB", ["maneuver", "--robot", "{tmp}/huge.yaml"], 2, "accepted at most 262144",
+     20),
+    ("robot-alias", ["maneuver", "--robot", "{tmp}/alias.yaml"], 2, "alias", 20),
+    ("robot-a-folder", ["maneuver", "--robot", "{tmp}/folder.yaml"], 2, "is a folder", 20),
+    ("robot-a-fifo", ["maneuver", "--robot", "{tmp}/fifo.yaml"], 2, "is a FIFO", 20),
+    ("robot-dev-zero", ["maneuver", "--robot", "/dev/zero"], 2, "is a device", 20),
+    ("robot-motor-empty", ["maneuver", "--robot", "{tmp}/motor_empty.yaml"], 2,
+     "motor.stall_torque: missing", 20),
+    ("robot-motor-gear-only", ["flight", "--robot", "{tmp}/motor_gear_only.yaml"], 2,
+     "motor.stall_torque: missing", 20),
+    ("robot-tiny-tail-montecarlo", ["montecarlo", "--robot", "{tmp}/tiny_tail.yaml",
+                                    "--samples", "2", "--out", "{tmp}/out"], 2,
+     "appendage.m1: m1 / m0", 20),
+    ("robot-tiny-tail-sweep", ["sweep", "--robot", "{tmp}/tiny_tail.yaml", "--samples", "2",
+                               "--out", "{tmp}/out"], 2, "appendage.m1", 20),
+    ("robot-huge-body", ["maneuver", "--robot", "{tmp}/huge_body.yaml"], 2, "body.m0", 20),
+    ("robot-huge-rotor-select-gear", ["design", "--robot", "{tmp}/huge_rotor.yaml",
+                                      "--select-gear"], 2, "motor.rotor_inertia", 20),
+    ("robot-huge-stall-select-gear", ["design", "--robot", "{tmp}/huge_stall.yaml",
+                                      "--select-gear"], 2, "motor.stall_torque", 20),
+    ("robot-slow-motor-maneuver", ["maneuver", "--robot", "{tmp}/slow_motor.yaml"], 2,
+     "motor.free_speed", 20),
+    ("robot-slow-motor-cone", ["spatial", "cone", "--robot", "{tmp}/slow_motor.yaml"], 2,
+     "motor.free_speed", 20),
+    ("robot-slow-motor-optimize", ["optimize", "--robot", "{tmp}/slow_motor.yaml"], 2,
+     "motor.free_speed", 20),
+    ("gear-ratio-1e4-documented-max", ["maneuver", "--robot", "{tmp}/geared.yaml",
+                                       "--gear-ratio", "1e4"], 2,
+     "--gear-ratio = 10000: free_speed / gear_ratio", 20),
+    ("scenario-binary", ["maneuver", "--scenario", "{tmp}/scenario_binary.yaml"], 2,
+     "not UTF-8", 20),
+    ("scenario-latin1", ["maneuver", "--scenario", "{tmp}/scenario_latin1.yaml"], 2,
+     "not UTF-8", 20),
+    ("scenario-empty", ["maneuver", "--scenario", "{tmp}/empty.yaml"], 2, "is empty", 20),
+    ("scenario-fifo", ["maneuver", "--scenario", "{tmp}/fifo.yaml"], 2, "is a FIFO", 20),
+    ("scenario-folder", ["maneuver", "--scenario", "{tmp}/folder.yaml"], 2, "is a folder", 20),
+    ("scenario-dev-zero", ["maneuver", "--scenario", "/dev/zero"], 2, "is a device", 20),
+    ("scenario-deep", ["maneuver", "--scenario", "{tmp}/scenario_deep.yaml"], 2,
+     "nests deeper", 20),
+    ("scenario-tiny-tail", ["maneuver", "--scenario", "{tmp}/scenario_tiny_tail.yaml"], 2,
+     "design.m1", 20),
+    ("scenario-billion-seconds", ["maneuver", "--scenario", "{tmp}/scenario_long.yaml"], 2,
+     "duration", 20),
+    # flags that used to overflow, clip or run for minutes
+    ("montecarlo-rate-error-1e300", ["montecarlo", "--rate-error", "1e300", "--out",
+                                     "{tmp}/out"], 2, "--rate-error", 20),
+    ("montecarlo-model-error-1e300", ["montecarlo", "--model-error", "1e300", "--out",
+                                      "{tmp}/out"], 2, "--model-error", 20),
+    ("montecarlo-1000-noise-levels", ["montecarlo", "--noise-levels",
+                                      ",".join(["0.001"] * 1000), "--out", "{tmp}/out"], 2,
+     "--noise-levels", 20),
+    ("montecarlo-control-rate-1e-3", ["montecarlo", "--control-rate", "1e-3", "--out",
+                                      "{tmp}/out"], 2, "--control-rate", 20),
+    ("montecarlo-batch-control-rate-1e-3", ["montecarlo", "--engine", "batch",
+                                            "--control-rate", "1e-3", "--out", "{tmp}/out"], 2,
+     "--control-rate", 20),
+    ("flight-model-error-1e300", ["flight", "--model-error", "1e300"], 2, "--model-error", 20),
+    ("flight-pitch-error-1e300", ["flight", "--pitch-error-deg", "1e300"], 2,
+     "--pitch-error-deg", 20),
+    ("maneuver-dtheta-1e300", ["maneuver", "--dtheta-deg", "1e300"], 2, "--dtheta-deg", 20),
+    ("design-gear-ratios-1e300", ["design", "--robot", "{tmp}/geared.yaml", "--select-gear",
+                                  "--gear-ratios", "1e300"], 2, "--gear-ratios", 20),
+    ("maneuver-free-speed-1e-300", ["maneuver", "--motor-stall-torque", "1",
+                                    "--motor-free-speed", "1e-300"], 2, "--motor-free-speed",
+     20),
+]
+
+
+@pytest.mark.parametrize("case_id, argv, code, expected, bound", FILE_CASES,
+                         ids=[case[0] for case in FILE_CASES])
+def test_hostile_file_or_flag(tmp_path, case_id, argv, code, expected, bound):
+    before = _prepare_files(tmp_path)
+    try:
+        got, out, err, _ = run_case(argv, tmp_path, bound)
+    except _Timeout:
+        pytest.fail(f"{case_id}: no answer within {bound} s")
+    text = out + err
+    assert "Traceback" not in text, text
+    assert got == code, (got, text)
+    assert expected in text, text
+    assert err.strip().count("\n") == 0 or "usage:" in err, err  # one line
+    after = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
+    assert after == before, f"left behind: {sorted(map(str, after - before))}"
+
+
+def _finite_everywhere(folder: Path) -> None:
+    """No ``nan``/``inf`` in any CSV or JSON file of ``folder``."""
+    for path in folder.rglob("*"):
+        if path.suffix in (".csv", ".json"):
+            text = path.read_text(encoding="utf-8").lower()
+            for word in ("nan", "inf"):
+                cells = [c for line in text.splitlines() for c in line.split(",")]
+                assert not [c for c in cells if c.strip().strip('"').lstrip("-") == word], (
+                    path, word)
+            if path.suffix == ".json":
+                json.loads(path.read_text(encoding="utf-8"),
+                           parse_constant=lambda c, p=path: pytest.fail(f"{p}: {c}"))
+
+
+def test_study_whose_every_flight_fails_exits_1_with_null_statistics(tmp_path):
+    """A tail with a D* singularity whose every flight diverges: each flight is a failed row with
+    its cause, the statistics are empty with a stated reason, the study exits 1, and no
+    non-finite number is written anywhere."""
+    _prepare_files(tmp_path)
+    out = tmp_path / "out"
+    code, stdout, err, seconds = run_case(
+        ["montecarlo", "--robot", "{tmp}/singular.yaml", "--samples", "3", "--noise-levels", "0",
+         "--processes", "1", "--out", str(out), "--no-progress", "--json"], tmp_path, 60)
+    assert code == 1, (stdout, err)
+    assert "Traceback" not in err
+    report = json.loads(stdout, parse_constant=lambda c: pytest.fail(c))
+    group = report["statistics"][0]
+    assert group["successes"] == 0 and group["failed_flights"] == 3
+    assert group["pitch_error_mean"] is None and group["peak_torque_median"] is None
+    assert "none of the 3 flights could be computed" in group["statistics_note"]
+    rows = (out / "flights.csv").read_text().splitlines()
+    assert len(rows) == 4 and all("FlightError" in row for row in rows[1:])
+    _finite_everywhere(out)
+
+
+def test_killed_html_temporary_is_removed_by_the_next_write(tmp_path):
+    """A SIGKILL while ``--html`` is written leaves ``.<stem>.<pid>-<random>.html``; the next
+    write of that file removes it (its pid is dead)."""
+    from drake_tail.io.files import atomic_write_text
+    child = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                           capture_output=True, text=True, check=True)
+    dead = int(child.stdout)
+    stale = tmp_path / f".cone.{dead}-abc123.html"
+    stale.write_text("<html>half")
+    alive_one = tmp_path / f".cone.{os.getpid()}-def456.html"  # a writer still running
+    alive_one.write_text("<html>being written")
+    atomic_write_text(tmp_path / "cone.html", "<html>done</html>")
+    assert not stale.exists() and alive_one.exists()
+    assert (tmp_path / "cone.html").read_text() == "<html>done</html>"
+
+
+def test_sigkill_during_html_leaves_nothing_after_the_next_run(tmp_path):
+    """The console script SIGKILLed while its --html replay is being written (the temporary is
+    there): the next run of the command removes the temporary."""
+    html = tmp_path / "cone.html"
+    proc = subprocess.Popen([PIPE, "maneuver", "--html", str(html)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 90
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            if list(tmp_path.glob(".cone.*.html")):
+                proc.kill()
+                break
+            time.sleep(0.005)
+    finally:
+        proc.kill()
+        proc.wait(10)
+    left = list(tmp_path.glob(".cone.*.html"))
+    if not left:
+        pytest.skip("the replay was written before the kill could land")
+    from drake_tail.io.files import atomic_write_text
+    atomic_write_text(html, "<html>next run</html>")
+    assert not list(tmp_path.glob(".cone.*.html"))
+
+
+# ------------------------------------------------------------------ the Python API
+#: (id, a Python expression (drake_tail imported as d), the field the error must name). These
+#: used to exit the interpreter (Drake's MakeZRotation assertion), raise a non-DrakeTailError or
+#: run unbounded; each must now raise a DrakeTailError naming the argument, within seconds.
+API_CASES = [
+    ("torque-limit-negative", "d.simulate(torque_limit=-1)", "torque_limit"),
+    ("body-1e300", "d.simulate(params=d.TemplateParams.tail(m0=1e300, I0=1e300))", "m0"),
+    ("duration-nan", "d.simulate(duration=float('nan'))", "duration"),
+    ("params-a-string", "d.simulate(params='tail')", "params"),
+    ("motor-a-string", "d.simulate(motor='fast')", "motor"),
+    ("duration-1e9", "d.simulate(duration=1e9)", "duration"),
+    ("settle-1e9", "d.simulate(settle_time=1e9)", "settle_time"),
+    ("flight-vz-1e9", "d.simulate_flight(vz=1e9)", "vz"),
+    ("flight-noise-1e300", "d.simulate_flight(noise=1e300)", "noise"),
+    ("flight-control-rate-1e-3", "d.simulate_flight(control_rate=1e-3)", "control_rate"),
+    ("flight-params-a-dict", "d.simulate_flight(params={'m1': 1})", "params"),
+    ("spatial-duration-1e9", "sp.simulate_spatial_maneuver(duration=1e9)", "duration"),
+    ("spatial-cone-89-deg", "sp.simulate_cone(cone_angle=math.radians(89))", "cone_angle"),
+    ("spatial-params-none-like", "sp.simulate_cone(params=3)", "params"),
+    ("spatial-billion-loops", "sp.simulate_cone(cycles=1e9)", "cycles"),
+    ("monte-carlo-rate-error", "mc.monte_carlo_tasks(rate_error=1e300)", "rate_error"),
+    ("monte-carlo-normal-clip", "mc.monte_carlo_tasks(samples=2000, distribution='normal', "
+                                "model_error=0.5)", "model_error"),
+    ("monte-carlo-1000-levels", "mc.monte_carlo_tasks(noise_levels=[0.01] * 1000)",
+     "noise_levels"),
+    ("sweep-tiny-wheel", "sw.screen_table(sw.sweep_designs(grid={'m1': [1e-300]}))", "m1"),
+    ("gear-ratios-1e300", "gs.select_gear_ratio(d.paper_tail(), Motor(), "
+                          "gear_ratios=[1e300])", "gear_ratios"),
+    ("robot-override-motor-empty", "Robot().override({'motor.gear_ratio': 15})",
+     "motor.free_speed"),
+]
+#: Cases that used to abort the interpreter: one subprocess each, so an abort is caught.
+ABORT_CASES = [
+    ("dtheta-1e300", "d.simulate(dtheta=1e300)", "dtheta"),
+    ("tail-1e-300", "d.simulate(params=d.TemplateParams.tail(m1=1e-300))", "m1"),
+    ("flight-pitch-1e300", "d.simulate_flight(theta0=1e300)", "theta0"),
+    ("spatial-pitch-1e300", "sp.simulate_spatial_maneuver(pitch=1e300)", "pitch"),
+]
+_API_RUNNER = """
+import json, math, sys, time
+import drake_tail as d
+import drake_tail.analysis.gear_selection as gs
+import drake_tail.analysis.monte_carlo as mc
+import drake_tail.analysis.sweeps as sw
+import drake_tail.drake.spatial_sim as sp
+from drake_tail.model.actuator import Motor
+from drake_tail.model.robot import Robot
+results = {}
+for case_id, expression in json.loads(sys.argv[1]):
+    start = time.perf_counter()
+    try:
+        eval(expression)
+        outcome = {"raised": None}
+    except BaseException as err:  # SystemExit too: a library must never exit
+        outcome = {"raised": type(err).__name__, "drake_tail": isinstance(err, d.DrakeTailError),
+                   "field": getattr(err, "field", None), "message": str(err)}
+    outcome["seconds"] = time.perf_counter() - start
+    results[case_id] = outcome
+print(json.dumps(results))
+"""
+
+
+def _api(cases, timeout):
+    proc = subprocess.run([sys.executable, "-c", _API_RUNNER,
+                           json.dumps([(c[0], c[1]) for c in cases])],
+                          capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _check_api(case_id, expected, outcome):
+    assert outcome["raised"] is not None, f"{case_id}: no error"
+    assert outcome["drake_tail"], (case_id, outcome)
+    assert outcome["field"] == expected or expected in outcome["message"], (case_id, outcome)
+    assert outcome["seconds"] < 20, (case_id, outcome)
+
+
+def test_python_api_raises_only_drake_tail_errors_naming_the_argument():
+    """The batch of API cases in one subprocess (none of them is expected to abort)."""
+    results = _api(API_CASES, timeout=240)
+    for case_id, _, expected in API_CASES:
+        _check_api(case_id, expected, results[case_id])
+
+
+@pytest.mark.parametrize("case_id, expression, expected", ABORT_CASES,
+                         ids=[c[0] for c in ABORT_CASES])
+def test_python_api_never_exits_the_interpreter(case_id, expression, expected):
+    results = _api([(case_id, expression, expected)], timeout=120)
+    _check_api(case_id, expected, results[case_id])
+
+
+def test_step_budget_ends_a_stiff_run_naming_the_motor(monkeypatch):
+    """A motor line so stiff (1e5 N m stall at 1 rad/s free speed on the paper's tail) that the
+    error-controlled integrator rejects step after step: the evaluation budget ends the run with
+    a StepBudgetError naming the motor's stall torque (budget shrunk here to keep the test
+    short; the same path ends the full budget)."""
+    import drake_tail.drake.step_budget as budget
+    from drake_tail.drake.maneuver import simulate
+    from drake_tail.model.actuator import Motor
+    monkeypatch.setattr(budget, "BASE_EVALUATIONS", 3000)
+    monkeypatch.setattr(budget, "EVALUATIONS_PER_SECOND", 0)
+    with pytest.raises(budget.StepBudgetError) as caught:
+        simulate(motor=Motor(stall_torque=1e5, free_speed=1.0), duration=0.05)
+    assert caught.value.field == "motor.free_speed"
+    assert "too stiff" in str(caught.value) and "3000 derivative evaluations" in str(caught.value)
+    # a healthy run stays far inside the same shrunk budget's per-second part
+    monkeypatch.setattr(budget, "EVALUATIONS_PER_SECOND", 100_000)
+    assert simulate(duration=0.05).time[-1] == pytest.approx(0.0625)

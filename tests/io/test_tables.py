@@ -1,4 +1,4 @@
-"""CSV tables (drake_tail.io.tables): atomic writes, exact round trip."""
+"""CSV tables (drake_tail.io.tables): atomic writes, exact round trip, no non-finite cell."""
 import math
 import os
 
@@ -17,7 +17,9 @@ def test_write_table_is_atomic_and_round_trips(tmp_path):
     back = read_table(path)
     assert list(back[0]) == ["a", "b", "name", "ok", "n", "c", "x"]
     assert back[0]["a"] == 0.1 + 0.2 and back[0]["b"] is None and back[0]["ok"] is True
-    assert back[1]["a"] == -1e-300 and back[1]["c"] == math.inf and back[1]["n"] == 4
+    # a non-finite number is no number in a table: an empty cell (an unlimited bound)
+    assert back[1]["a"] == -1e-300 and back[1]["c"] is None and back[1]["n"] == 4
+    assert "inf" not in path.read_text()
     assert back[1]["x"] == 1 / 3 and back[1]["name"] is None
     write_table(rows[:1], path)  # replaced in place
     assert len(read_table(path)) == 1

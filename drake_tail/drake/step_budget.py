@@ -1,0 +1,138 @@
+"""Every simulation bounded by construction: a step budget (and optionally a wall-time guard)
+derived from its inputs, as a Simulator monitor.
+
+A closed loop that is too stiff (a motor whose line is nearly vertical at the hinge: a tiny free
+speed, a huge gear ratio or stall torque against a light appendage) makes an error-controlled
+integrator reject step after step, so that a 0.25 s maneuver integrates for hours. The budget
+counts what the run costs, the integrator's derivative evaluations (rejected steps included) and
+the steps (discrete updates included): :data:`BASE_STEPS` plus :data:`STEPS_PER_SECOND` per
+simulated second plus :data:`STEPS_PER_PERIOD` per control period plus
+:data:`STEPS_PER_SAMPLE` per log sample, and :data:`BASE_EVALUATIONS` plus
+:data:`EVALUATIONS_PER_SECOND` per simulated second plus :data:`EVALUATIONS_PER_PERIOD` per
+control period plus :data:`EVALUATIONS_PER_SAMPLE` per log sample. Past either
+the run ends with :class:`StepBudgetError` naming the input that made it expensive.
+
+Measured (2-core machine, loaded): the paper's 0.25 s maneuver takes 188 steps and 1,729
+evaluations (RK5 at accuracy 3e-8; 4,263 at Drake's default accuracy), the 3D maneuver 5,019 in
+0.25 s, a cone loop 7,112 in 1.1 s (the most per simulated second: 20,000), a flight ~14,000
+(its 2,000 log samples end a step each); a hinge-enforced (discrete, 0.1 ms) run has one step
+per 0.1 ms and no evaluations. The budget is 5x the worst of these per simulated second. A
+motor of 1e5 N m stall at 1 rad/s free speed on the paper's tail (0.31 s simulated) managed
+~2,000 evaluations per wall second: it ends after ~51,000 evaluations, in ~25 s on the loaded
+machine, instead of integrating for hours.
+"""
+
+import math
+import time
+
+from pydrake.systems.framework import EventStatus
+
+from drake_tail.model.errors import DrakeTailError
+
+__all__ = ["BASE_EVALUATIONS", "BASE_STEPS", "EVALUATIONS_PER_PERIOD", "EVALUATIONS_PER_SAMPLE",
+           "EVALUATIONS_PER_SECOND", "STEPS_PER_PERIOD", "STEPS_PER_SAMPLE", "STEPS_PER_SECOND",
+           "StepBudgetError",
+           "budget_error", "budget_monitor", "expensive_input", "step_budget"]
+
+BASE_STEPS = 20_000
+STEPS_PER_SECOND = 400_000
+STEPS_PER_PERIOD = 8
+BASE_EVALUATIONS = 20_000
+EVALUATIONS_PER_SECOND = 100_000
+EVALUATIONS_PER_PERIOD = 20
+#: Each log sample ends a step (a flight logs 2,000 samples: ~14,000 evaluations).
+STEPS_PER_SAMPLE, EVALUATIONS_PER_SAMPLE = 2, 10
+
+
+class StepBudgetError(DrakeTailError):
+    """A simulation needed more integrator steps (or wall time) than its inputs justify;
+    ``field`` names the input that made it expensive."""
+
+
+def step_budget(t_final: float, *, control_rate: "float | None" = None,
+                log_period: "float | None" = None) -> tuple:
+    """``(steps, evaluations)``: the most steps and derivative evaluations a run of ``t_final``
+    simulated seconds may take (logging every ``log_period`` s, controlled at
+    ``control_rate`` Hz)."""
+    steps = BASE_STEPS + STEPS_PER_SECOND * t_final
+    evaluations = BASE_EVALUATIONS + EVALUATIONS_PER_SECOND * t_final
+    if log_period:
+        steps += STEPS_PER_SAMPLE * t_final / log_period
+        evaluations += EVALUATIONS_PER_SAMPLE * t_final / log_period
+    if control_rate is not None:
+        steps += STEPS_PER_PERIOD * control_rate * t_final
+        evaluations += EVALUATIONS_PER_PERIOD * control_rate * t_final
+    return int(math.ceil(steps)), int(math.ceil(evaluations))
+
+
+def expensive_input(*, params=None, motor=None, control_rate=None) -> tuple:
+    """``(field, words)``: the input most likely to make a run stiff, for the error."""
+    if motor is not None:
+        inertia = params.M22 if params is not None else float("nan")
+        tau = inertia * motor.hinge_free_speed / max(motor.hinge_stall_torque, 1e-300)
+        field = ("motor.gear_ratio" if motor.gear_ratio > 100 else "motor.free_speed"
+                 if motor.free_speed < 10 else "motor.stall_torque")
+        return (field, f"the motor's time constant at the hinge M22 x (free_speed / "
+                f"N) / (N x stall_torque) = {tau:.3g} s (gear_ratio {motor.gear_ratio:g}, "
+                f"free_speed {motor.free_speed:g} rad/s, stall_torque {motor.stall_torque:g} N m)"
+                "; a slower, weaker or less geared motor integrates in reasonable time")
+    if control_rate is not None:
+        return ("control_rate", f"the control rate {control_rate:g} Hz")
+    if params is not None:
+        return ("I1", f"the design's stiffness (I1 + mu l^2 = {params.appendage_inertia:.3g} "
+                f"kg m^2 against I0 = {params.I0:g} kg m^2)")
+    return (None, "the inputs")
+
+
+def budget_monitor(simulator, diagram, *, t_final: float, control_rate=None, log_period=None,
+                   wall_time=None, record: dict, inner=None):
+    """A Simulator monitor that fails the run (``EventStatus.Failed``) past :func:`step_budget`
+    (steps or derivative evaluations of ``simulator``'s integrator) or ``wall_time`` seconds,
+    recording ``record["steps"]``, ``record["evaluations"]``, ``record["budget"]`` and
+    ``record["over"]``; ``inner`` is another monitor run first."""
+    budget, evaluation_budget = step_budget(t_final, control_rate=control_rate,
+                                            log_period=log_period)
+    record.update(steps=0, evaluations=0, budget=budget, evaluation_budget=evaluation_budget,
+                  over=None)
+    start = time.perf_counter()
+    counted = {}
+
+    def evaluations():
+        integrator = simulator.get_integrator()
+        return integrator.get_num_derivative_evaluations()
+
+    def monitor(root):
+        if inner is not None:
+            status = inner(root)
+            if status.severity() == EventStatus.Severity.kFailed:
+                return status
+        record["steps"] += 1
+        if "first" not in counted:
+            counted["first"] = evaluations()
+        record["evaluations"] = evaluations() - counted["first"]
+        if record["steps"] > budget or record["evaluations"] > evaluation_budget:
+            record["over"] = "steps"
+            return EventStatus.Failed(diagram, "step budget")
+        if wall_time is not None and record["steps"] % 64 == 0:
+            if time.perf_counter() - start > wall_time:
+                record["over"] = "wall"
+                record["wall"] = time.perf_counter() - start
+                return EventStatus.Failed(diagram, "wall time")
+        return EventStatus.Succeeded()
+    return monitor
+
+
+def budget_error(record: dict, *, t: float, t_final: float, wall_time=None, params=None,
+                 motor=None, control_rate=None) -> StepBudgetError:
+    """The error of a run that :func:`budget_monitor` stopped."""
+    field, words = expensive_input(params=params, motor=motor, control_rate=control_rate)
+    if record.get("over") == "wall":
+        spent = f"more than its wall-time guard of {wall_time:g} s"
+    else:
+        spent = (f"more than its budget of {record['budget']} integrator steps or "
+                 f"{record['evaluation_budget']} derivative evaluations ({record['steps']} "
+                 f"steps, {record['evaluations']} evaluations)")
+    return StepBudgetError(
+        f"{field or 'inputs'}: the simulation needed {spent} by t = {t:.4g} s of {t_final:.4g} s "
+        f"(average step {t / max(record['steps'], 1):.2g} s); the loop is too stiff to integrate: "
+        f"{words}", field=field)
