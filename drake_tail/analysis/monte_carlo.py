@@ -46,6 +46,7 @@ from drake_tail.drake.controllers import ControllerConfigurationError, check_bod
 from drake_tail.drake.flight import DIVERGED_RATE, FAILURE_CAUSES, simulate_flight
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
 from drake_tail.model import bounds
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.params import TemplateParams, paper_preset
 
@@ -53,7 +54,8 @@ __all__ = ["DISTRIBUTIONS", "ERROR_NAMES", "ENGINES", "DEFAULT_CHUNK_SIZE",
            "perturbed_params", "monte_carlo_tasks", "sample_seeds",
            "sample_draws", "flight_verdict", "run_flight_task", "run_batch_task",
            "select_for_verification", "verify_against_drake", "MonteCarloResult",
-           "success_statistics", "monte_carlo"]
+           "success_statistics", "monte_carlo", "SMALLEST_RELATIVE_ERROR", "WALL_TIME_BASE",
+           "WALL_TIME_PER_SECOND", "flight_wall_time"]
 DISTRIBUTIONS = ("uniform", "normal")
 ERROR_NAMES = ("e_m1", "e_size", "e_I0", "e_r", "e_rate")
 ENGINES = ("batch", "drake")
@@ -259,6 +261,22 @@ def _finish_row(row, inputs, summary, task):
     return row
 
 
+#: The wall-time guard of one Drake flight of a study [s]: this base plus
+#: :data:`WALL_TIME_PER_SECOND` per simulated second (a flight takes 1-10 s on a loaded 2-core
+#: machine). Past it the flight is a failed row naming the guard, never a study that hangs.
+WALL_TIME_BASE = 120.0
+WALL_TIME_PER_SECOND = 600.0
+
+
+def flight_wall_time(scenario) -> float:
+    """The wall-time guard [s] of one Drake flight of a study (derived from its flight time)."""
+    try:
+        t = scenario.flight_time
+    except DrakeTailError:
+        t = 0.0
+    return WALL_TIME_BASE + WALL_TIME_PER_SECOND * t
+
+
 def run_flight_task(task: dict) -> dict:
     """Fly one Monte Carlo task (:func:`monte_carlo_tasks`) on the Drake Diagram and return its
     flat table row: the task's inputs, every scenario input, the summary and the verdict
@@ -269,8 +287,8 @@ def run_flight_task(task: dict) -> dict:
     row["engine"] = "drake"
     scenario = task["scenario"]
     try:
-        result = simulate_flight(scenario, reuse=True)
-    except (FlightError, ControllerConfigurationError, RuntimeError) as err:
+        result = simulate_flight(scenario, reuse=True, wall_time=flight_wall_time(scenario))
+    except (DrakeTailError, RuntimeError) as err:  # StepBudgetError: over its guard
         return _failed_row(row, scenario, err)
     return _finish_row(row, result.scenario.as_row(),
                        result.summary(task["tolerance"], task["rate_tolerance"]), task)

@@ -623,3 +623,16 @@ def test_step_budget_ends_a_stiff_run_naming_the_motor(monkeypatch):
     # a healthy run stays far inside the same shrunk budget's per-second part
     monkeypatch.setattr(budget, "EVALUATIONS_PER_SECOND", 100_000)
     assert simulate(duration=0.05).time[-1] == pytest.approx(0.0625)
+
+
+def test_drake_engine_flight_has_a_wall_time_guard(monkeypatch):
+    """A Monte Carlo flight on the Drake Diagram past its wall-time guard (shrunk to 0 s here)
+    is a failed row naming the guard, not a study that hangs."""
+    import drake_tail.analysis.monte_carlo as mc
+    monkeypatch.setattr(mc, "WALL_TIME_BASE", 0.0)
+    monkeypatch.setattr(mc, "WALL_TIME_PER_SECOND", 0.0)
+    task = mc.monte_carlo_tasks(samples=1, appendages=("tail",), noise_levels=(0.0,))[0]
+    row = mc.run_flight_task(task)
+    assert row["success"] is False and row["failure_cause"] == "error"
+    assert "StepBudgetError" in row["error"] and "wall-time guard of 0 s" in row["error"]
+    assert mc.flight_wall_time(task["scenario"]) == 0.0
