@@ -256,3 +256,34 @@ def test_runs_from_the_command_line(tmp_path):
     executed = nbformat.read(copy, as_version=4)
     assert "parameters from DRAKE_TAIL_NOTEBOOK_PARAMETERS" in _text(executed)
     assert "same final body angle" in _text(executed)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("{not json", "DRAKE_TAIL_NOTEBOOK_PARAMETERS: not valid JSON"),
+    ('{"h0": NaN}', "DRAKE_TAIL_NOTEBOOK_PARAMETERS: h0: nan is not a finite number"),
+], ids=["malformed", "nan"])
+def test_bad_parameter_is_one_line_and_stops_the_notebook(text, words, tmp_path):
+    """A bad DRAKE_TAIL_NOTEBOOK_PARAMETERS value: the cell that reads it shows one line naming
+    the variable and the parameter (no traceback), and no later cell runs."""
+    work = tmp_path / "work"
+    work.mkdir()
+    env = {**_environment(tmp_path), PARAMETERS_SWITCH: text}
+    nb = nbformat.read(NOTEBOOK_DIR / "02_holonomy.ipynb", as_version=4)
+    km = _kernel_manager(tmp_path, env)
+    client = nbclient.NotebookClient(nb, km=km, timeout=CELL_TIMEOUT, kernel_name="python3",
+                                     resources={"metadata": {"path": str(work)}})
+    try:
+        with pytest.raises(nbclient.exceptions.CellExecutionError):
+            client.execute(cleanup_kc=True)
+    finally:
+        if km.has_kernel:
+            km.shutdown_kernel(now=True)
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    failing = [i for i, c in enumerate(code)
+               if any(o.get("output_type") == "error" for o in c.get("outputs", []))]
+    assert len(failing) == 1
+    error = [o for o in code[failing[0]].outputs if o.get("output_type") == "error"][0]
+    shown = "\n".join(error["traceback"])
+    assert words in shown and len(error["traceback"]) == 1, shown
+    assert 'os.environ.get("DRAKE_TAIL_NOTEBOOK_PARAMETERS")' in code[failing[0]].source
+    assert all(c.get("execution_count") is None for c in code[failing[0] + 1:])

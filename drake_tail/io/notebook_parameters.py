@@ -35,10 +35,7 @@ COUNTS = {"samples": (1, 100_000), "verify": (0, 1000), "seed": (0, 2 ** 63 - 1)
 
 class NotebookParameterError(DrakeTailError):
     """A bad ``DRAKE_TAIL_NOTEBOOK_PARAMETERS`` value; shown by IPython as its one-line message
-    (``_render_traceback_``), the notebook stopping at the cell."""
-
-    def _render_traceback_(self):
-        return [f"{type(self).__name__}: {self}"]
+    (:meth:`DrakeTailError._render_traceback_`), the notebook stopping at the cell."""
 
 
 def _bound_of(name: str):

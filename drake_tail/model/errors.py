@@ -16,3 +16,7 @@ class DrakeTailError(ValueError):
     def __init__(self, message: str, *, field: "str | None" = None):
         super().__init__(message)
         self.field = field
+
+    def _render_traceback_(self):
+        """IPython (a notebook) shows a bad input as its one line, not a traceback."""
+        return [f"{type(self).__name__}: {self}"]

@@ -279,15 +279,16 @@ def test_silent_scheduler_times_out(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def _table():
+def _table(cases=None, prepare=None):
     """Run every case and return the markdown table of docs/hardening.md."""
     import tempfile
+    cases, prepare = (CASES, _prepare) if cases is None else (cases, prepare)
     lines = ["| case | command | exit | expected | must contain | time [s] | message |",
              "|---|---|---|---|---|---|---|"]
-    for case_id, argv, code, expected, bound in CASES:
+    for case_id, argv, code, expected, bound in cases:
         with tempfile.TemporaryDirectory() as folder:
             tmp = Path(folder)
-            _prepare(tmp)
+            prepare(tmp)
             got, out, err, seconds = run_case(argv, tmp, bound)
         message = (err.strip().splitlines() or [""])[-1]
         if got == 1 and '"reason"' in out:  # an infeasible answer: its reason, from the JSON
@@ -296,13 +297,13 @@ def _table():
         if len(message) > 160:
             message = message[:157] + "..."
         shown = " ".join(a.replace("{tmp}/", "") for a in argv)
+        if len(shown) > 90:
+            shown = shown[:87] + "..."
         lines.append(f"| {case_id} | `drake-tail {shown}` | {got} | {code} | `{expected}` | "
                      f"{seconds:.1f} | {message} |")
     return "\n".join(lines)
 
 
-if __name__ == "__main__" and "--table" in sys.argv:
-    print(_table())
 
 
 # ------------------------------------------------------------------ the robot file, the scenario
@@ -420,6 +421,9 @@ FILE_CASES = [
     ("maneuver-free-speed-1e-300", ["maneuver", "--motor-stall-torque", "1",
                                     "--motor-free-speed", "1e-300"], 2, "--motor-free-speed",
      20),
+    # the documented bound itself is accepted (it was refused naming internal fields)
+    ("cone-at-its-documented-88-deg", ["spatial", "cone", "--cone-deg", "88", "--period",
+                                       "0.2"], 0, "cone_angle", 90),
 ]
 
 
@@ -636,3 +640,9 @@ def test_drake_engine_flight_has_a_wall_time_guard(monkeypatch):
     assert row["success"] is False and row["failure_cause"] == "error"
     assert "StepBudgetError" in row["error"] and "wall-time guard of 0 s" in row["error"]
     assert mc.flight_wall_time(task["scenario"]) == 0.0
+
+
+if __name__ == "__main__" and "--table" in sys.argv:
+    print(_table())
+if __name__ == "__main__" and "--file-table" in sys.argv:
+    print(_table(FILE_CASES, _prepare_files))
