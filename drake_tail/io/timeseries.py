@@ -7,6 +7,7 @@ failed run leaves no half-written file.
 """
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,7 @@ def _header(name: str) -> str:
 
 def write_timeseries(columns: dict, path) -> Path:
     """Write ``columns`` (name -> 1-D array, all the same length; ``None`` entries are skipped)
-    to ``path`` as CSV, atomically.
+    to ``path`` as CSV, atomically; a non-finite sample is an empty cell (read back as NaN).
 
     Raises:
         DrakeTailError: the columns differ in length (``field="csv"``).
@@ -54,7 +55,8 @@ def write_timeseries(columns: dict, path) -> Path:
             writer = csv.writer(stream)
             writer.writerow([_header(name) for name in names])
             for row in zip(*(data[name] for name in names)):
-                writer.writerow([repr(float(v)) for v in row])
+                # a non-finite sample (not computed) is an empty cell, never "nan" or "inf"
+                writer.writerow([repr(float(v)) if np.isfinite(v) else "" for v in row])
     return path
 
 
@@ -64,6 +66,7 @@ def read_timeseries(path) -> dict:
     with open(path, newline="") as stream:
         rows = list(csv.reader(stream))
     names = [header.split(" [")[0] for header in rows[0]]
-    values = np.array([[float(v) for v in row] for row in rows[1:]], dtype=float)
+    values = np.array([[float(v) if v else math.nan for v in row] for row in rows[1:]],
+                      dtype=float)
     values = values.reshape(-1, len(names))
     return {name: values[:, k] for k, name in enumerate(names)}
