@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_tail.model import dynamics
+from drake_tail.model import bounds, dynamics
 from drake_tail.model.actuator import Motor
 from drake_tail.model.formulas import (
     DesignError,
@@ -226,6 +226,18 @@ def size_appendage(appendage, *, m0, I0, dtheta, duration, max_length, q_range=N
         if np.ndim(value):
             raise DesignError(f"{name}: size_appendage takes scalars (use screen_designs for "
                               "arrays)", field=name)
+    # the plausibility bounds (drake_tail.model.bounds), by the field each input sets
+    for name, field, value in (("m0", "m0", m0), ("I0", "I0", I0), ("dtheta", "dtheta", dtheta),
+                               ("duration", "duration", duration),
+                               ("max_length", "rho" if appendage == "wheel" else "l", max_length),
+                               ("torque_limit", "torque_limit", torque_limit),
+                               ("speed_limit", "speed_limit", speed_limit),
+                               ("mass_budget", "m1", mass_budget),
+                               ("q_range", "tail_sweep", q_range)):
+        if value is not None and not math.isinf(value):
+            bounds.check(field, value, name=name, error=DesignError)
+    if motor is not None:
+        bounds.check_motor(motor, error=DesignError)
 
     request = dict(m0=m0, I0=I0, dtheta=dtheta, duration=duration, max_length=max_length,
                    q_range=q_range, torque_limit=torque_limit, speed_limit=speed_limit,

@@ -23,12 +23,13 @@ from drake_tail.cli.common import (
 )
 from drake_tail.cli.flight import add_control_flags, control_fields
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE, FlightScenario
+from drake_tail.model import bounds
 from drake_tail.model.params import paper_preset
 
 __all__ = ["register", "run"]
 
 DEFAULT_RATE = 1000.0
-MAX_FLIGHTS = 100_000  # flights of one study
+MAX_FLIGHTS = bounds.COUNTS["flights"][1]  # flights of one study
 
 DESCRIPTION = f"""\
 Monte Carlo robustness of the flight phase (see `drake-tail flight`): per sample, the controller's

@@ -305,9 +305,10 @@ def _simulation_error(err):
 
 # ----------------------------------------------------------------------------- commands
 def run_cone(args) -> int:
-    if not (math.isfinite(args.cone_deg) and 0 < args.cone_deg <= 88):
-        raise CliError(f"--cone-deg = {args.cone_deg:g}: accepted range 0 < A <= 88 deg "
-                       "(the tail must stay off the gimbal singularity at 90 deg)")
+    try:
+        bounds.check("cone_angle", args.cone_deg, name="--cone-deg", degrees=True)
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     if not math.isfinite(args.cycles) or args.cycles == 0:
         raise CliError(f"--cycles = {args.cycles:g}: accepted: a finite non-zero number of loops")
     check_duration("--period", args.period)

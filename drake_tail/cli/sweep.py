@@ -20,11 +20,12 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.io.robot_file import load_robot
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["MAX_DESIGNS", "register", "run"]
 
-MAX_DESIGNS = 100_000  # designs per appendage
+MAX_DESIGNS = bounds.COUNTS["designs"][1]  # designs per appendage
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body

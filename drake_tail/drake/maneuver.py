@@ -76,19 +76,11 @@ def plan_maneuver(params: TemplateParams, *, controller: str = "body-angle", dth
         raise ControllerConfigurationError(
             f"controller: unknown controller {controller!r}; accepted: {', '.join(CONTROLLERS)}",
             field="controller")
+    # the plausibility bounds (drake_tail.model.bounds): beyond them the integration overflows
+    # (Drake then aborts the process) or cannot end
     for name, value in (("dtheta", dtheta), ("q0", q0), ("theta0", theta0),
-                        ("body_rate", body_rate)):
-        if not math.isfinite(value):
-            raise ControllerConfigurationError(f"{name} = {value}: must be finite", field=name)
-    if abs(body_rate) > 100.0:  # beyond it the integration overflows and Drake aborts
-        raise ControllerConfigurationError(f"body_rate = {body_rate:g}: accepted range -100 .. "
-                                           "100 rad/s", field="body_rate")
-    if not (math.isfinite(duration) and duration > 0):
-        raise ControllerConfigurationError(f"duration = {duration}: accepted range > 0 s",
-                                           field="duration")
-    if duration < 1e-3:  # shorter is beyond Drake's minimum integration step for the loop
-        raise ControllerConfigurationError(f"duration = {duration:g}: accepted range >= 1e-3 s",
-                                           field="duration")
+                        ("body_rate", body_rate), ("duration", duration)):
+        bounds.check(name, value, error=ControllerConfigurationError)
     model_params = model_params or params
     h0 = float(params.M11(q0) * body_rate)
     gains = gains or gains_for_duration(duration)

@@ -214,8 +214,8 @@ def _run(builder, plant, model, controller_torque, *, t_final, set_state, simula
         motor_state=None if motor_log is None else motor_log.FindLog(root).data().T.copy())
 
 
-# the tail stays >= 2 deg away from the psi = +-90 deg singularity
-GIMBAL_LIMIT = math.radians(88.0)
+# the tail stays >= 2 deg away from the psi = +-90 deg singularity (the cone_angle bound)
+GIMBAL_LIMIT = bounds.BOUNDS["cone_angle"].high
 DEFAULT_CAMERA = ([-1.6, -2.2, 1.2], [0.0, 0.0, 0.0])  # perspective from behind-left-above
 
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["Bound", "BoundError", "BOUNDS", "MASS_RATIO", "INERTIA_RATIO", "DURATION_RANGE",
-           "GEAR_RATIO_MAX", "NOISE_LEVELS_MAX", "accepted", "bounds_table", "check",
+           "GEAR_RATIO_MAX", "NOISE_LEVELS_MAX", "COUNTS", "accepted", "bounds_table", "check",
            "check_design", "check_motor", "check_spatial", "check_count"]
 
 
@@ -153,7 +153,10 @@ GEAR_RATIO_MAX = BOUNDS["gear_ratio"].high
 NOISE_LEVELS_MAX = 20
 
 #: Counts (integers): field -> (smallest, largest, what).
-COUNTS = {"noise_levels": (1, NOISE_LEVELS_MAX, "noise levels per study")}
+COUNTS = {"noise_levels": (1, NOISE_LEVELS_MAX, "noise levels per study"),
+          "flights": (1, 100_000, "flights of one Monte Carlo study (every task is drawn up "
+                      "front: memory and time grow with them)"),
+          "designs": (1, 100_000, "designs per appendage of a sweep (each takes ~3 kB)")}
 
 
 def accepted(field: str) -> str:
@@ -302,6 +305,5 @@ def bounds_table() -> str:
     for field, bound in BOUNDS.items():
         lines.append(f"| `{field}` | {bound.what} | {bound.accepted()} | {bound.why} |")
     for field, (low, high, what) in COUNTS.items():
-        lines.append(f"| `{field}` | {what} (a count) | {low} .. {high} | each is a whole "
-                     "study's set of flights |")
+        lines.append(f"| `{field}` | a count | {low} .. {high} | {what} |")
     return "\n".join(lines)
