@@ -15,17 +15,21 @@ import sys
 import tempfile
 from pathlib import Path
 
-from matplotlib.figure import Figure
-
-from drake_tail.analysis.parallel import check_processes, check_scheduler_address
-from drake_tail.io.files import finite_json, json_default
-from drake_tail.io.robot_file import load_robot
+from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
 from drake_tail.model.bounds import DURATION_RANGE, GEAR_RATIO_MAX, INERTIA_RATIO, MASS_RATIO
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.flight_phase import flight_time
-from drake_tail.model.params import TemplateParams, paper_preset
-from drake_tail.model.robot import Robot
+
+Figure = lazy("matplotlib.figure", "Figure")
+check_processes = lazy("drake_tail.analysis.parallel", "check_processes")
+check_scheduler_address = lazy("drake_tail.analysis.parallel", "check_scheduler_address")
+load_robot = lazy("drake_tail.io.robot_file", "load_robot")
+json_default = lazy("drake_tail.io.files", "json_default")
+finite_json = lazy("drake_tail.io.files", "finite_json")
+flight_time = lazy("drake_tail.model.flight_phase", "flight_time")
+TemplateParams = lazy("drake_tail.model.params", "TemplateParams")
+paper_preset = lazy("drake_tail.model.params", "paper_preset")
+Robot = lazy("drake_tail.model.robot", "Robot")
 
 __all__ = ["FLAGS", "ROBOT_FLAGS", "DURATION_RANGE", "GEAR_RATIO_MAX", "add_robot_flags",
            "robot_from_args", "INERTIA_RATIO", "check_duration", "processes_from_args",
@@ -45,11 +49,11 @@ FLAGS = {
     "r": "--r", "l": "--l", "rho": "--rho",
     # the maneuver
     "controller": "--controller", "dtheta": "--dtheta-deg", "duration": "--duration",
-    "q0": "--q0-deg", "body_rate": "--body-rate", "tail_sweep": "--tail-sweep-deg",
+    "q0": "--q0-deg", "body_rate": "--body-rate", "hinge_sweep": "--hinge-sweep-deg",
     "settle_time": "settle_time (scenario)", "objective": "--objective",
     # actuator limits and sizing
     "torque_limit": "--torque-limit", "speed_limit": "--speed-limit",
-    "stall_torque": "--stall-torque", "free_speed": "--free-speed",
+    "hinge_stall_torque": "--hinge-stall-torque", "hinge_free_speed": "--hinge-free-speed",
     "q_min": "--q-min-deg", "q_max": "--q-max-deg", "hinge_range": "--q-min-deg/--q-max-deg",
     "mass_budget": "--mass-budget", "max_length": "--max-length", "q_range": "--q-range-deg",
     "dq": "--q-range-deg",
@@ -79,6 +83,7 @@ FLAGS = {
     "Jr": "--rotor-inertia", "hinge_enforce": "--enforce-hinge-range", "csv": "--csv",
     "time_of_flight": "--flight-time", "vz": "--vz", "maneuver_time": "--maneuver-time",
     "theta0": "--pitch-error-deg", "gear_ratios": "--gear-ratios", "gear_plot": "--gear-plot",
+    "csv_dt": "--csv-dt",
 }
 
 
@@ -283,7 +288,7 @@ def add_execution_flags(parser, *, default_out: str, json_help: str) -> None:
 
 
 CSV_HELP = ("write the time history (time, theta, q, rates, torque asked and applied, rotor "
-            "speed, current) to a CSV file, SI units")
+            "speed, current) to a CSV file, SI units, on a uniform time grid (--csv-dt)")
 
 
 def add_output_flags(parser, *, json_help: str, plot_help: str, html_help: str,
@@ -295,6 +300,10 @@ def add_output_flags(parser, *, json_help: str, plot_help: str, html_help: str,
     group.add_argument("--plot", default=None, metavar="FILE.png", help=plot_help)
     group.add_argument("--html", default=None, metavar="FILE.html", help=html_help)
     group.add_argument("--csv", default=None, metavar="FILE.csv", help=csv_help)
+    group.add_argument("--csv-dt", type=float, default=None, metavar="S",
+                       help="the CSV's time step [s]: every signal linearly interpolated "
+                            "between the logged samples onto t0, t0 + S, ... (default: the "
+                            "logs' median sample spacing; 0: the logged samples as they are)")
 
 
 def check_output_path(flag: str, path, suffixes) -> Path:
@@ -333,6 +342,7 @@ def output_paths(args) -> tuple:
     html = None if args.html is None else check_output_path("--html", args.html,
                                                             {"html", "htm"})
     csv = None if args.csv is None else check_output_path("--csv", args.csv, {"csv"})
+    finite("--csv-dt", getattr(args, "csv_dt", None), nonnegative=True)
     return plot, html, csv
 
 
@@ -392,18 +402,19 @@ ROBOT_FLAGS = {
 }
 
 
-def add_robot_flags(parser, *, hinge_range_flags: bool = True) -> None:
+def add_robot_flags(parser, *, hinge_range_flags: bool = True, enforce_flag: bool = True) -> None:
     """``--robot FILE.yaml`` and the actuator flags that override it: ``--gear-ratio
     --rotor-inertia --motor-stall-torque --motor-free-speed`` (at the motor shaft),
-    ``--enforce-hinge-range`` and (``hinge_range_flags``) ``--q-min-deg --q-max-deg``."""
+    (``enforce_flag``) ``--enforce-hinge-range`` and (``hinge_range_flags``) ``--q-min-deg
+    --q-max-deg``: a command lists only the flags it accepts."""
     group = parser.add_argument_group(
         "robot file and actuator (each flag, like the design flags, overrides the file)")
     group.add_argument("--robot", default=None, metavar="FILE.yaml",
                        help="a robot file: body, appendage, hinge stops, motor (see "
                             "drake_tail/data/robots/*.yaml)")
     group.add_argument("--gear-ratio", type=float, default=None, metavar="N",
-                       help="gearbox ratio N: hinge torque = N x motor torque, hinge speed = "
-                            "motor speed / N (> 0)")
+                       help="gearbox ratio N: hinge torque = N x shaft torque, hinge rate = "
+                            "rotor speed / N (> 0)")
     group.add_argument("--rotor-inertia", type=float, default=None, metavar="KG_M2",
                        help="motor rotor inertia at the shaft [kg m^2] (>= 0); the hinge feels "
                             "N^2 x it")
@@ -416,6 +427,8 @@ def add_robot_flags(parser, *, hinge_range_flags: bool = True) -> None:
                            help="hinge range lower stop [deg]")
         group.add_argument("--q-max-deg", type=float, default=None, metavar="DEG",
                            help="hinge range upper stop [deg]")
+    if not enforce_flag:
+        return
     group.add_argument("--enforce-hinge-range", action="store_true", default=None,
                        help="make the hinge range a joint limit of the plant (a discrete-time "
                             "plant, 0.1 ms step); it is always checked and reported")

@@ -26,7 +26,7 @@ VARIABLE = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
 #: it is not the field's own name.
 ALIASES = {"T": "duration", "flight_time": "time_of_flight", "pitch_error": "theta0",
            "r_robot": "r", "tail_max_length": "l", "wheel_max_length": "rho",
-           "wheel_mass_budget": "m1", "tail_q_range": "tail_sweep", "tail_hinge_limit": "q0",
+           "wheel_mass_budget": "m1", "tail_q_range": "hinge_sweep", "tail_hinge_limit": "q0",
            "drift_horizon": "duration", "noise_levels": "noise"}
 
 #: Whole-number parameters: name -> (smallest, largest).

@@ -114,7 +114,7 @@ BOUNDS = {
     "dtheta": Bound(-100.0, 100.0, "rad", False, _ANGLE, "body rotation"),
     "theta0": Bound(-100.0, 100.0, "rad", False, _ANGLE, "initial pitch"),
     "q0": Bound(-100.0, 100.0, "rad", False, _ANGLE, "initial hinge angle"),
-    "tail_sweep": Bound(-100.0, 100.0, "rad", False, _ANGLE, "hinge sweep"),
+    "hinge_sweep": Bound(-100.0, 100.0, "rad", False, _ANGLE, "hinge sweep"),
     "touchdown_pitch": Bound(-100.0, 100.0, "rad", False, _ANGLE, "pitch at touchdown"),
     "body_rate": Bound(-100.0, 100.0, "rad/s", False, "a gallop pitches at ~3 rad/s; beyond, "
                        "the integration overflows and Drake aborts", "pitch rate"),
