@@ -15,6 +15,7 @@ Derived bounds (``mass_ratio``, ``inertia_ratio``, ``hinge_free_speed``, ...) ar
 :func:`bounds_table` prints the table (``docs/hardening.md`` holds its output).
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -22,7 +23,7 @@ from drake_tail.model.errors import DrakeTailError
 
 __all__ = ["Bound", "BoundError", "BOUNDS", "MASS_RATIO", "INERTIA_RATIO", "DURATION_RANGE",
            "GEAR_RATIO_MAX", "NOISE_LEVELS_MAX", "COUNTS", "accepted", "bounds_table", "check",
-           "check_design", "check_motor", "check_spatial", "check_count"]
+           "check_design", "check_fields", "check_motor", "check_spatial", "check_count"]
 
 
 class BoundError(DrakeTailError):
@@ -192,6 +193,24 @@ def check(field: str, value, *, name: "str | None" = None, error=BoundError,
         raise error(f"{name} = {number:g}: accepted range {bound.accepted()} ({bound.why})",
                     field=name)
     return number
+
+
+def check_fields(record, *, prefix: str = "", error=BoundError):
+    """Check every field of a dataclass ``record`` that has a bound (by its name, or by its name
+    without a ``_deg`` suffix, in degrees); ``None`` values pass. The generic gate of a robot
+    file's sections: a section added later is checked by naming its keys after the fields of
+    :data:`BOUNDS` (errors name ``prefix + key``, e.g. ``flight.control_rate``).
+
+    Returns:
+        ``record``.
+    """
+    for item in dataclasses.fields(record):
+        value = getattr(record, item.name)
+        degrees = item.name.endswith("_deg")
+        field = item.name[:-4] if degrees else item.name
+        if field in BOUNDS and value is not None and not isinstance(value, bool):
+            check(field, value, name=prefix + item.name, error=error, degrees=degrees)
+    return record
 
 
 def check_count(field: str, count: int, *, name: "str | None" = None, error=BoundError) -> int:

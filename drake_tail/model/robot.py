@@ -173,6 +173,11 @@ class Robot:
                 raise RobotError(f"hinge.q_min_deg = {lo:g} must be below hinge.q_max_deg = "
                                  f"{hi:g}", field="hinge.q_min_deg")
         bounds.check_motor(self.motor_model(), error=RobotError)
+        for section in dataclasses.fields(self):  # sections beyond these: by their keys' names
+            value = getattr(self, section.name)
+            if section.name not in ("body", "appendage", "hinge", "motor") and \
+                    dataclasses.is_dataclass(value):
+                bounds.check_fields(value, prefix=f"{section.name}.", error=RobotError)
         return self
 
     # ------------------------------------------------------------------ model objects

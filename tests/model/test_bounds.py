@@ -347,3 +347,23 @@ def test_products_do_not_overflow():
             Motor(**changes)
     with pytest.raises(DrakeTailError, match="motor.free_speed"):
         bounds.check_motor(Motor(free_speed=1e-300))
+
+
+def test_a_section_added_later_is_checked_by_its_keys_names():
+    """The generic gate: a dataclass section whose keys are named after BOUNDS fields (or with
+    ``_deg``) is checked key by key, the error naming ``section.key``."""
+    import dataclasses
+
+    @dataclasses.dataclass
+    class FlightSection:
+        control_rate: "float | None" = None
+        maneuver_time: "float | None" = None
+        q0_deg: "float | None" = None
+        label: str = "x"
+
+    bounds.check_fields(FlightSection(control_rate=100.0, q0_deg=-30.0))
+    with pytest.raises(bounds.BoundError) as caught:
+        bounds.check_fields(FlightSection(control_rate=1e-3), prefix="flight.")
+    assert caught.value.field == "flight.control_rate"
+    with pytest.raises(bounds.BoundError, match="flight.q0_deg = 1e"):
+        bounds.check_fields(FlightSection(q0_deg=1e300), prefix="flight.")
