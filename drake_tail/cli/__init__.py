@@ -20,9 +20,12 @@ import signal
 import sys
 
 from drake_tail.cli import (
+    codesign,
     design,
     flight,
     holonomy,
+    land,
+    landing_study,
     maneuver,
     montecarlo,
     optimize,
@@ -41,7 +44,8 @@ parallel = lazy("drake_tail.analysis.parallel")
 __all__ = ["SUBCOMMANDS", "StdoutError", "Terminated", "build_parser", "main"]
 
 # Subcommand modules, in the order they appear in --help.
-SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo, spatial)
+SUBCOMMANDS = (holonomy, maneuver, reproduce, design, sweep, optimize, flight, montecarlo,
+               codesign, spatial, land, landing_study)
 
 
 class _Version(argparse.Action):

@@ -3,7 +3,7 @@ Drake Diagram (paper V-VI).
 
 :func:`add_controlled_template` wires one template already in a finalized MultibodyPlant::
 
-    TrajectorySource --desired_state--> controller <--(measurement chain)-- plant state
+    TrajectorySource --desired_state--> controller <--(estimator)--(measurement chain)-- plant state
     controller --hinge_torque--(torque hold)--(motor)--> plant actuation
 
 The plan is Drake's ``TrajectorySource`` with ``output_derivative_order=2`` (the controllers'
@@ -40,6 +40,7 @@ from drake_tail.drake.controllers import (
     Gains,
     TailAngleController,
 )
+from drake_tail.drake.estimator import add_estimator
 from drake_tail.drake.motor import MotorSystem
 from drake_tail.drake.plant import TemplateModel, make_plant, params_with_motor
 from drake_tail.drake.sensing import (
@@ -93,7 +94,9 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
                             measurement: "Measurement | None" = None,
                             per_instance: bool = False,
                             singular_torque: float = 1e3,
-                            motor: "Motor | None" = None) -> ControlledTemplate:
+                            motor: "Motor | None" = None,
+                            torque_filter=None,
+                            diagnostic_logs: bool = True) -> ControlledTemplate:
     """Wire a controller to ``model`` (already in the finalized ``plant`` inside ``builder``)
     and add loggers.
 
@@ -113,6 +116,12 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         motor: the hinge motor: a :class:`~drake_tail.drake.motor.MotorSystem` between the
             torque hold and the plant limits the torque to its envelope (``None``: an ideal
             actuator).
+        torque_filter: ``None``, or ``torque_filter(builder, port) -> port``: a stage between
+            the torque hold and the motor (the landing's stance policy takes over the hinge
+            there); the logged request is its output.
+        diagnostic_logs: log the plan and the body-angle controller's singularity flag too
+            (``False``: only the state, the torque asked for, the applied torque and the motor;
+            each logged Python output costs a call per step).
 
     The applied torque is read from the plant's ``net_actuation`` output (after Drake's clamping
     to the effort limit) restricted to this template's actuator.
@@ -143,12 +152,19 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
         measured, chain = add_measurement_chain(builder, plant.get_state_output_port(),
                                                 measurement, state_indices=indices,
                                                 state_size=state_size)
+        measured, chain.estimator = add_estimator(
+            builder, measured, system.torque_output, measurement.estimator,
+            control_period=measurement.control_period, noise_std=measurement.noise_std,
+            state_indices=indices, state_size=state_size)
         builder.Connect(measured, system.plant_state_input)
         plan_source = builder.AddSystem(TrajectorySource(trajectory, output_derivative_order=2))
         plan_source.set_name("plan" + suffix)
         builder.Connect(plan_source.get_output_port(), system.desired_input)
-        desired_logger = LogVectorOutput(plan_source.get_output_port(), builder, log_period)
+        if diagnostic_logs:
+            desired_logger = LogVectorOutput(plan_source.get_output_port(), builder, log_period)
     torque = add_torque_hold(builder, system.torque_output, measurement, chain)
+    if torque_filter is not None:
+        torque = torque_filter(builder, torque)
     requested = torque
     motor_system = None
     if motor is not None:
@@ -173,7 +189,7 @@ def add_controlled_template(builder, plant, model: TemplateModel, *, controller:
     if motor_system is not None:
         controlled.motor_logger = LogVectorOutput(motor_system.motor_state_output, builder,
                                                   log_period)
-    if controller == "body-angle":
+    if controller == "body-angle" and diagnostic_logs:
         controlled.singular_logger = LogVectorOutput(system.singular_output, builder, log_period)
     return controlled
 

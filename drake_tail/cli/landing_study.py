@@ -1,0 +1,164 @@
+"""``drake-tail landing-study``: success against the lift-off pitch-rate error for tail, wheel
+and none (:func:`drake_tail.apps.landing_study.run_landing_study`)."""
+
+import argparse
+import re
+
+from drake_tail.cli.common import (
+    CliError,
+    add_execution_flags,
+    add_liftoff_flags,
+    add_robot_flags,
+    finite,
+    print_json,
+    print_table,
+    processes_from_args,
+)
+from drake_tail.cli.inputs import Inputs, finish, record_liftoff
+from drake_tail.cli.land import add_landing_flags, landing_fields, landing_robot, landing_scenario
+from drake_tail.cli.lazy import lazy
+from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
+
+FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
+run_landing_study = lazy("drake_tail.apps.landing_study", "run_landing_study")
+
+__all__ = ["STUDY_DEFAULTS", "register", "run"]
+
+DESCRIPTION = """\
+How much does the tail or the wheel widen the range of lift-off pitch-rate errors the robot
+survives, landing on its feet? For each appendage (tail and wheel: the paper's pairing of equal
+inertia about the hinge on the same body, legs and motor; none: the appendage's mass a lump) and
+each --rate-errors value [rad/s], --samples landings on Drake's SAP contact differ by seeded draws
+(the controller's model error, a rate jitter, the noise seed; the same draws for every appendage).
+Output: the success rate with its Wilson 95 % interval per point, the surviving range (the errors
+around 0 landed at >= 90 %), a figure and the tables, in --out. Bitwise reproducible by --seed, on
+a local pool or --scheduler (Dask). Exit codes: 0 done, 1 a landing could not be integrated (it
+counts as failed; landings.csv names the error), 2 bad input."""
+
+
+def _floats(text):
+    try:
+        return tuple(float(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: give numbers separated by commas") from None
+
+
+def _names(text):
+    names = tuple(v.strip() for v in text.split(",") if v.strip())
+    for name in names:
+        if name not in APPENDAGE_MODES:
+            raise argparse.ArgumentTypeError(
+                f"{name!r}: accepted {', '.join(APPENDAGE_MODES)}")
+    return names
+
+
+#: The study flags' defaults (a flag left out takes these; its ``inputs`` source is
+#: ``default``).
+STUDY_DEFAULTS = {"samples": 4, "rate_errors": DEFAULT_RATE_ERRORS,
+                  "appendages": ("tail", "wheel", "none"), "seed": 0, "model_error": 0.1,
+                  "rate_jitter": 0.1, "noise": 0.0}
+
+#: Units of the study's own inputs.
+STUDY_UNITS_OF_INPUTS = {"samples": "1", "rate_errors": "rad/s", "appendages": "",
+                         "seed": "", "model_error": "1", "rate_jitter": "rad/s", "noise": "rad"}
+
+#: argparse reads a value such as ``-0.5,0,0.5`` as an unknown flag; this subcommand has no
+#: flag that looks like a number, so a leading minus sign followed by a digit or a dot starts
+#: a value (``--rate-errors -0.5,0,0.5`` works like ``--rate-errors=-0.5,0,0.5``).
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser(
+        "landing-study", help="landing success vs lift-off rate error for tail, wheel and none",
+        description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser._negative_number_matcher = _NEGATIVE_VALUE  # see _NEGATIVE_VALUE
+    d = STUDY_DEFAULTS
+    group = parser.add_argument_group("study")
+    group.add_argument("--samples", type=int, default=None,
+                       help=f"landings per point ({d['samples']})")
+    group.add_argument("--rate-errors", type=_floats, default=None, metavar="A,B,...",
+                       help="lift-off pitch-rate errors [rad/s], e.g. -0.5,0,0.5 (default "
+                       + ",".join(f"{v:g}" for v in d["rate_errors"]) + ")")
+    group.add_argument("--appendages", type=_names, default=None, metavar="LIST",
+                       help="any of tail,wheel,none (all three)")
+    group.add_argument("--seed", type=int, default=None, help=f"the study's seed ({d['seed']})")
+    group.add_argument("--model-error", type=float, default=None,
+                       help="uniform relative error of the controller's m1, size, I0, r "
+                            f"({d['model_error']:g})")
+    group.add_argument("--rate-jitter", type=float, default=None, metavar="RAD_S",
+                       help="uniform lift-off rate jitter on top of each error [rad/s] "
+                            f"({d['rate_jitter']:g})")
+    group.add_argument("--noise", type=float, default=None,
+                       help=f"std of the angle measurement noise [rad] ({d['noise']:g})")
+    add_liftoff_flags(parser.add_argument_group("lift-off and flight"))
+    add_landing_flags(parser)
+    add_robot_flags(parser, hinge_range_flags=False)
+    add_execution_flags(parser, default_out="landing_study",
+                        json_help="print rows and surviving ranges as JSON")
+    parser.set_defaults(func=run)
+
+
+def run(args) -> int:
+    robot, robot_given = landing_robot(args)
+    given = {name for name in STUDY_DEFAULTS if getattr(args, name) is not None}
+    study = {name: (getattr(args, name) if name in given else value)
+             for name, value in STUDY_DEFAULTS.items()}
+    if not 1 <= study["samples"] <= 100000:
+        raise CliError(f"--samples = {study['samples']}: accepted range 1 .. 100000")
+    for name in ("model_error", "rate_jitter", "noise"):
+        finite("--" + name.replace("_", "-"), study[name], nonnegative=True)
+    # a study's landings leave at rest unless the flags or the robot file say otherwise
+    fields, sources = landing_fields(args, robot, True)
+    scenario, landing_given = landing_scenario(args)
+    result = run_landing_study(
+        args.out, robot=robot, scheduler=args.scheduler, processes=processes_from_args(args),
+        progress=not args.no_progress, appendages=study["appendages"],
+        rate_errors=study["rate_errors"], samples=study["samples"], seed=study["seed"],
+        model_error=study["model_error"], rate_jitter=study["rate_jitter"],
+        noise=study["noise"], scenario=scenario, **fields)
+    from_file = robot if robot_given else None
+    inputs = Inputs(args)
+    inputs.add("robot", args.robot or "paper_tail (shipped)", "",
+               "flag" if robot_given else "default")
+    params = robot.params()
+    inputs.design(params, args, robot=from_file)
+    inputs.add("leg_mass", robot.legs_model().mass, "kg",
+               "robot file" if robot_given and robot.legs is not None else "default")
+    inputs.motor(robot.motor_model(), args, robot=from_file)
+    for name, unit in STUDY_UNITS_OF_INPUTS.items():
+        value = study[name]
+        inputs.add(name, list(value) if isinstance(value, tuple) else value, unit,
+                   "flag" if name in given else "default")
+    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    if sources.get("flight_time") is None and sources.get("vz") is None:
+        sources = {**sources, "flight_time": "default"}
+    warnings = record_liftoff(inputs, flight, sources)
+    for name, value, unit in (
+            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
+            ("contact_model", scenario.plant.contact_model, ""),
+            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, "")):
+        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
+    if robot.legs is None:
+        warnings.append(f"no legs in the robot file: the default light legs "
+                        f"({robot.legs_model().mass:g} kg) were added")
+    broken = sum(row["failure_causes"].get("error", 0) for row in result["rows"])
+    if broken:
+        warnings.append(f"{broken} landing(s) could not be set up or integrated (counted as "
+                        "failed; landings.csv names the error)")
+    summary = finish("landing-study", dict(result) if args.json else None, inputs,
+                     params=params, warnings=warnings)
+    status = 1 if broken else 0  # a landing that could not be integrated: a failed check
+    if args.json:
+        print_json(summary)
+        return status
+    rows = [(f"{row['appendage']} {row['rate_error']:+g} rad/s",
+             f"{row['success_rate']:.2f} [{row['ci_low']:.2f}, {row['ci_high']:.2f}]", "")
+            for row in result["rows"]]
+    print_table(rows, title="landing success (Wilson 95 %)")
+    for name, span in result["surviving_range"].items():
+        print(f"surviving range {name}: "
+              + ("none at >= 90 %" if span is None else f"{span[0]:g} .. {span[1]:g} rad/s"))
+    for path in result["files"].values():
+        print(f"wrote {path}")
+    return status
