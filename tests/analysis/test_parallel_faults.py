@@ -4,6 +4,7 @@ SchedulerError within a bound, and no pool worker outlives an interruption or it
 
 import math
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -79,26 +80,27 @@ def test_scheduler_killed_mid_run():
                 time.sleep(0.2)
 
         class KillAfterFirst:
-            """A progress stream that kills the scheduler when the first task is done."""
+            """A progress stream that kills the scheduler at the first line counting a finished
+            task (off a terminal the bar prints every tenth of the tasks: "2/20")."""
             def write(self, text):
-                if scheduler.poll() is None and "1/" in text:
+                if scheduler.poll() is None and re.search(r"\b[1-9][0-9]*/20\b", text):
                     scheduler.kill()
 
             def flush(self):
                 pass
 
         import drake_tail.analysis.parallel as parallel
-        real = parallel.Progress
+        real = parallel.progress_bar
 
         def progress(total, **kwargs):
             return real(total, **{**kwargs, "stream": KillAfterFirst(), "enabled": True})
-        parallel.Progress = progress
+        parallel.progress_bar = progress
         start = time.monotonic()
         try:
             with pytest.raises(SchedulerError, match="scheduler tcp://127.0.0.1") as info:
                 run_tasks(time.sleep, [0.5] * 20, scheduler=address, progress=True, timeout=10.0)
         finally:
-            parallel.Progress = real
+            parallel.progress_bar = real
         assert scheduler.poll() is not None, "the scheduler was not killed mid-run"
         assert time.monotonic() - start < 120  # a hang bound, generous for a loaded machine
         assert info.value.field == "scheduler"
