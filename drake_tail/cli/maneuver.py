@@ -20,7 +20,7 @@ clipped a request, the controller met its singularity; said in the output), 2 ba
 
 import dataclasses
 import math
-from pathlib import Path
+import os
 
 from drake_tail.cli.common import (
     CliError,
@@ -105,7 +105,7 @@ def register(subparsers) -> None:
 def _load_scenario(path) -> ManeuverScenario:
     if path is None:
         return ManeuverScenario()
-    if not Path(path).is_file():
+    if not os.path.lexists(path):
         raise CliError(f"--scenario {path}: no such file")
     try:
         return load_scenario(filename=str(path))

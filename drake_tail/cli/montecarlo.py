@@ -34,6 +34,7 @@ from drake_tail.cli.inputs import (
     record_liftoff,
 )
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.constants import DEFAULT_CHUNK_SIZE, DEFAULT_RATE_TOLERANCE, ENGINES
 from drake_tail.model.errors import DrakeTailError
 
@@ -44,7 +45,7 @@ paper_preset = lazy("drake_tail.model.params", "paper_preset")
 __all__ = ["add_study_flags", "check_study_flags", "register", "run"]
 
 DEFAULT_RATE = 1000.0
-MAX_FLIGHTS = 100_000  # flights of one study
+MAX_FLIGHTS = bounds.COUNTS["flights"][1]  # flights of one study
 
 DESCRIPTION = f"""\
 Monte Carlo robustness of the flight phase (see `drake-tail flight`): per sample, the controller's
@@ -300,6 +301,8 @@ def run(args) -> int:
             ("pitch_error_abs_p95", group["pitch_error_abs_p95"], "rad"),
             ("peak_torque_median", group["peak_torque_median"], "N m"),
         ], title=f"{group['appendage']}, noise {group['noise']:g} rad:")
+        if group.get("statistics_note"):
+            print(f"  {group['statistics_note']}")
     if errored:
         print(f"{errored} flight(s) stopped with an error (see the error column of flights.csv)")
     if mismatches:

@@ -18,6 +18,7 @@ from drake_tail.cli.common import (
 )
 from drake_tail.cli.inputs import Inputs, degrees, finish, print_robot
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import default_q0
 
@@ -28,7 +29,7 @@ SWEEP_RANGES = lazy("drake_tail.analysis.sweeps", "SWEEP_RANGES")
 
 __all__ = ["MAX_DESIGNS", "register", "robot_ranges", "run"]
 
-MAX_DESIGNS = 100_000  # designs per appendage
+MAX_DESIGNS = bounds.COUNTS["designs"][1]  # designs per appendage
 
 DESCRIPTION = """\
 Design sweep of tails (point mass, size l) and reaction wheels (rim, size rho) on one body

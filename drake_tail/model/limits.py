@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from drake_tail.model import bounds as plausibility
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 
@@ -97,7 +98,7 @@ class ActuatorLimits:
             if not (math.isfinite(value) and value > 0):
                 raise OptimalControlError(f"{name} = {value:g}: accepted range > 0 (or None)",
                                           field=name)
-            setattr(self, name, value)
+            setattr(self, name, plausibility.check(name, value, error=OptimalControlError))
         if (self.hinge_stall_torque is None) != (self.hinge_free_speed is None):
             raise OptimalControlError(
                 "hinge_stall_torque and hinge_free_speed: the motor line needs both (or neither)",
