@@ -20,7 +20,13 @@ from drake_tail.cli.common import (
     scheduler_errors,
 )
 from drake_tail.cli.flight import add_control_flags, control_fields, estimator_from_args
-from drake_tail.cli.inputs import Inputs, gains_from_args, liftoff_from_robot, record_liftoff
+from drake_tail.cli.inputs import (
+    Inputs,
+    gains_from_args,
+    liftoff_from_robot,
+    record_liftoff,
+    require_flight_time,
+)
 from drake_tail.cli.lazy import lazy
 from drake_tail.cli.montecarlo import add_study_flags, check_study_flags
 from drake_tail.model.errors import DrakeTailError
@@ -181,10 +187,7 @@ def run(args) -> int:
     sources = liftoff_from_robot(args, robot, fields)  # the file's flight section; rate 0
     fields["phase"] = None  # with a robot file nothing comes from the cheetah's gallop
     fields.setdefault("body_rate", 0.0)
-    if "time_of_flight" not in fields and "vz" not in fields:
-        raise CliError("--flight-time: the robot's flight time [s] is needed (or --vz, or the "
-                       "robot file's flight.flight_time); with --robot nothing defaults to the "
-                       "paper's cheetah")
+    require_flight_time(args, sources)
     hinge = robot.hinge_range()
     fields.update(q_min=hinge.q_min, q_max=hinge.q_max)
     if hinge.enforce:

@@ -30,6 +30,7 @@ from drake_tail.cli.inputs import (
     liftoff_from_robot,
     print_robot,
     record_liftoff,
+    require_flight_time,
 )
 from drake_tail.cli.lazy import lazy
 from drake_tail.model.cheetah import PHASE_NAMES
@@ -63,7 +64,8 @@ correction shorter than the flight (the attitude is then held until touchdown). 
 when the pitch error and the body rate at touchdown are within --tolerance-deg and
 --rate-tolerance, the torque asked for never left the motor's envelope (nothing clipped) and the
 hinge stayed in its range; the output names each failure cause. With --robot nothing comes from
-the cheetah but the flight time when the file has none (a warning says so): the lift-off body
+the cheetah (the flight time is --flight-time, --vz or the file's flight.flight_time; without
+one the command refuses to guess, exit 2): the lift-off body
 rate is the file's flight.body_rate or 0, and q0 the file's flight.q0_deg or the one rule (a
 tail +90 deg if the hinge must turn the body nose-up, i.e. touchdown pitch - lift-off pitch -
 body rate x flight time >= 0, else -90 deg; a wheel 0; the middle of the hinge range when that
@@ -257,6 +259,7 @@ def run(args) -> int:
         fields["motor"] = robot.motor_model()
         fields["estimator"] = estimator_from_args(args, robot.estimator)
     sources = liftoff_from_robot(args, robot, fields)
+    require_flight_time(args, sources)
     tolerance = math.radians(finite("--tolerance-deg", args.tolerance_deg, positive=True))
     rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
     inputs = Inputs(args)

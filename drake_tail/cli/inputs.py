@@ -26,7 +26,7 @@ gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",
            "gains_from_args", "liftoff_from_robot", "print_robot", "print_warnings",
-           "record_liftoff"]
+           "record_liftoff", "require_flight_time"]
 
 SOURCES = ("flag", "robot file", "scenario", "default")
 
@@ -229,6 +229,20 @@ def liftoff_from_robot(args, robot, fields: dict) -> dict:
             fields.setdefault("touchdown_pitch", 0.0)
     fields.setdefault("body_rate", 0.0)
     return sources  # a missing q0: FlightScenario.resolved applies the one rule
+
+
+def require_flight_time(args, sources: dict) -> None:
+    """With a robot file, the flight time must come from a flag (``--flight-time``/``--vz``) or
+    the file's ``flight:`` section: nothing defaults to the paper's cheetah.
+
+    Raises:
+        CliError: naming ``--flight-time`` and the robot file's key (exit code 2).
+    """
+    if getattr(args, "robot", None) is None or "flight_time" in sources or "vz" in sources:
+        return
+    raise CliError(f"--flight-time: the robot's flight time [s] is needed (or --vz, or "
+                   f"flight.flight_time in {args.robot}); with --robot nothing defaults to the "
+                   "paper's cheetah")
 
 
 def record_liftoff(inputs: Inputs, scenario, sources: dict) -> list:

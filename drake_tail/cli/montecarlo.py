@@ -32,6 +32,7 @@ from drake_tail.cli.inputs import (
     liftoff_from_robot,
     print_robot,
     record_liftoff,
+    require_flight_time,
 )
 from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
@@ -214,6 +215,7 @@ def run(args) -> int:
     appendages = ("tail", "wheel") if args.appendage == "both" else (args.appendage,)
     appendages, designs, fields, robot = _designs(args, appendages, fields)
     sources = liftoff_from_robot(args, robot, fields)
+    require_flight_time(args, sources)
     inputs = Inputs(args)
     if args.engine == "batch" and fields.get("hinge_enforce"):
         raise CliError("--enforce-hinge-range: enforced stops are a joint limit of the Drake "

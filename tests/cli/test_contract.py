@@ -226,10 +226,20 @@ def test_without_a_robot_the_cheetah_stays_the_default(capsys):
     assert source(data, "body_rate") == "default"
 
 
-def test_a_robot_without_flight_time_is_warned(capsys, robots):
-    code, out, err = run(capsys, "flight", "--robot", robots["tail45"])
+@pytest.mark.parametrize("command", ["flight", "montecarlo", "codesign"])
+def test_a_robot_without_flight_time_is_refused(capsys, robots, tmp_path, command):
+    """The cheetah's 0.08 s is never borrowed: without --flight-time, --vz or the file's
+    flight.flight_time the command stops before any work, naming the flag and the key."""
+    extra = ["--out", str(tmp_path / "out")] if command != "flight" else []
+    code, out, err = run(capsys, command, "--robot", robots["tail45"], *extra)
+    assert code == 2
+    assert "--flight-time" in err and "flight.flight_time" in err and "cheetah" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_robot_with_flight_time_names_the_robot(capsys, robots):
+    code, out, err = run(capsys, "flight", "--robot", robots["tail45"], "--flight-time", "0.08")
     assert code == 0
-    assert "warning: flight time 0.08 s is the paper's extended phase" in err
     assert "robot: tail45.yaml" in out and "None" not in out
 
 
@@ -295,9 +305,10 @@ def test_a_bad_robot_file_exits_2_naming_the_key(capsys, robots, tmp_path, comma
 
 
 @pytest.mark.parametrize("argv, flag", [
-    (["flight", "--kp", "100"], "--kp"),
+    (["flight", "--flight-time", "0.1", "--kp", "100"], "--kp"),
     (["maneuver", "--kp", "1", "--kv", "1", "--bandwidth", "3"], "--bandwidth"),
-    (["montecarlo", "--bandwidth", "-1", "--samples", "1"], "--bandwidth"),
+    (["montecarlo", "--flight-time", "0.1", "--bandwidth", "-1", "--samples", "1"],
+     "--bandwidth"),
     (["design", "--select-gear", "--gear-margin", "1.5"], "--gear-margin"),
 ])
 def test_bad_flags_exit_2(capsys, robots, argv, flag):

@@ -43,11 +43,12 @@ def test_full_plant_json_side_by_side(capsys, tmp_path):
 
 def test_full_plant_needs_a_model_section(capsys):
     code, _, err = run(capsys, "flight", "--robot", str(shipped_robot_path("tail_12kg")),
-                       "--plant", "full")
+                       "--flight-time", "0.3", "--plant", "full")
     assert code == 2 and "--plant full" in err and "model: section" in err
     code, _, err = run(capsys, "flight", "--leg-kp", "100")
     assert code == 2 and "--leg-kp" in err
-    code, _, err = run(capsys, "flight", "--robot", QUADRUPED, "--plant", "full", "--leg-kp",
+    code, _, err = run(capsys, "flight", "--robot", QUADRUPED, "--flight-time", "0.3",
+                       "--plant", "full", "--leg-kp",
                        "-1")
     assert code == 2 and "--leg-kp" in err
 
@@ -76,13 +77,15 @@ def test_bad_model_entries_exit_2_naming_them(capsys, tmp_path):
             "model:\n  mount: [-0.24, 0.0, 0.0]\n")
     robot.write_text(base + "  path: package://drake_tail/quadruped.urdf\n"
                             "  flight_pose: {fl_knee: 1.0}\n")
-    code, _, err = run(capsys, "flight", "--robot", str(robot), "--plant", "full")
+    code, _, err = run(capsys, "flight", "--robot", str(robot), "--flight-time", "0.3",
+                       "--plant", "full")
     assert code == 2 and "model.flight_pose: fl_knee = 1: outside the joint's limits" in err
     robot.write_text(base + "  path: missing.urdf\n")
-    code, _, err = run(capsys, "flight", "--robot", str(robot), "--plant", "full")
+    code, _, err = run(capsys, "flight", "--robot", str(robot), "--flight-time", "0.3",
+                       "--plant", "full")
     assert code == 2 and str(tmp_path / "missing.urdf") in err
     robot.write_text(base + "  path: package://drake_tail/quadruped.urdf\n  forward: up\n")
-    code, _, err = run(capsys, "flight", "--robot", str(robot))
+    code, _, err = run(capsys, "flight", "--robot", str(robot), "--flight-time", "0.3")
     assert code == 2 and "model.forward" in err
 
 

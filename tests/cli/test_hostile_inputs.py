@@ -483,7 +483,8 @@ def test_study_whose_every_flight_fails_exits_1_with_null_statistics(tmp_path):
     _prepare_files(tmp_path)
     out = tmp_path / "out"
     code, stdout, err, seconds = run_case(
-        ["montecarlo", "--robot", "{tmp}/singular.yaml", "--body-rate", "3", "--samples", "3",
+        ["montecarlo", "--robot", "{tmp}/singular.yaml", "--flight-time", "0.08",
+         "--body-rate", "3", "--samples", "3",
          "--noise-levels", "0", "--processes", "1", "--out", str(out), "--no-progress", "--json"],
         tmp_path, 60)
     assert code == 1, (stdout, err)

@@ -82,9 +82,10 @@ def test_cli_montecarlo_robot_file(tmp_path, capsys):
 
     from drake_tail.io.robot_file import shipped_robot_path
     out = tmp_path / "mc"
-    assert main(["montecarlo", "--robot", str(shipped_robot_path("geared_tail")), "--samples",
-                 "2", "--noise-levels", "0", "--json", "--processes", "1", "--no-progress",
-                 "--out", str(out), "--q-max-deg", "120"]) == 0
+    assert main(["montecarlo", "--robot", str(shipped_robot_path("geared_tail")),
+                 "--flight-time", "0.08", "--samples", "2", "--noise-levels", "0", "--json",
+                 "--processes", "1", "--no-progress", "--out", str(out),
+                 "--q-max-deg", "120"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert [g["appendage"] for g in data["statistics"]] == ["tail"]
     table = read_table(out / "flights.csv")
