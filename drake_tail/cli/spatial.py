@@ -50,6 +50,7 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import default_q0
 
 jobs = lazy("drake_tail.apps.spatial")
+run_full_spatial = lazy("drake_tail.apps.full_spatial", "run_full_spatial")
 cone_planner = lazy("drake_tail.analysis.cone_planner")
 SUMMARY_UNITS = lazy("drake_tail.drake.spatial_result", "SUMMARY_UNITS")
 params_module = lazy("drake_tail.model.params")  # its ParameterError, read at the except clauses
@@ -67,7 +68,11 @@ _TAIL_FLAGS = (("m1", "tail mass [kg] (0.5)"), ("I1", "tail inertia about its Co
 _WHEEL_FLAGS = (("Iw", "wheel spin inertia [kg m^2] (0.01)"), ("mw", "wheel mass [kg] (1.0)"))
 
 #: The units the subcommands add to :data:`drake_tail.drake.spatial_result.SUMMARY_UNITS`.
-_MORE_UNITS = {"parameters": "SI (kg, m, kg m^2)", "target_rpy": "rad (roll, pitch, yaw)"}
+_MORE_UNITS = {"parameters": "SI (kg, m, kg m^2)", "target_rpy": "rad (roll, pitch, yaw)",
+               "template": "as the same keys above (the template's run)",
+               "template_error": "as the same keys above (full robot minus template)",
+               "template_params": "SI (kg, kg m^2, m)", "mount_angle": "rad"}
+_FULL_KEYS = ("plant", "legs", "template", "template_error", "template_params", "mount_angle")
 
 
 def _units() -> dict:
@@ -122,6 +127,34 @@ def _add_actuator(parser, *, torque_limit: bool = True) -> None:
                            help="effort limit of every actuator [N m], > 0 (default unlimited)")
 
 
+def _add_plant(parser) -> None:
+    group = parser.add_argument_group(
+        "the plant (full: the robot file's own model with the 2-DOF tail attached)")
+    group.add_argument("--plant", choices=("template", "full"), default="template",
+                       help="the spatial template (default) or the full multibody robot of "
+                            "--robot's model: section beside the template's run")
+    group.add_argument("--legs", choices=("pd", "weld"), default="pd",
+                       help="full plant: legs held at the flight pose by Drake's implicit PD "
+                            "(a discrete plant, 0.1 ms) or welded there (pd)")
+
+
+def _full(args, robot, params, motor, kind, **inputs):
+    """The ``--plant full`` run's summary (None for the template)."""
+    if args.plant == "template":
+        return None
+    if robot is None or robot.model is None:
+        raise CliError("--plant full: needs --robot FILE.yaml with a model: section (write one "
+                       "with drake-tail import-robot MODEL ... --out FILE.yaml)")
+    try:
+        return run_full_spatial(kind, robot=robot, params=params, legs=args.legs, motor=motor,
+                                torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
+                                html=_html_path(args), plot=_plot_path(args), **inputs)
+    except params_module.ParameterError as err:
+        raise _simulation_error(err) from None
+    except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
+        raise CliError(f"the {kind} failed on the full robot: {err}") from None
+
+
 def _add_output(parser) -> None:
     group = parser.add_argument_group("output")
     group.add_argument("--json", action="store_true", help="print the results as JSON (SI)")
@@ -147,6 +180,7 @@ def register(subparsers) -> None:
                           epilog=_ROBOT_EPILOG)
     _add_design(cone, tail=True, wheels=False)
     _add_actuator(cone)
+    _add_plant(cone)
     group = cone.add_argument_group("loop")
     group.add_argument("--cone-deg", type=float, default=30.0, metavar="A",
                        help="cone half-angle [deg], 0 < A <= 88 (default 30)")
@@ -165,6 +199,7 @@ def register(subparsers) -> None:
                           help="appendage (tail2 only)")
     _add_design(maneuver, tail=True, wheels=False)
     _add_actuator(maneuver)
+    _add_plant(maneuver)
     group = maneuver.add_argument_group("maneuver")
     group.add_argument("--pitch-deg", type=float, default=10.0, metavar="D",
                        help="body pitch change [deg], nose-up > 0 as the planar theta (about "
@@ -382,8 +417,10 @@ def run_cone(args) -> int:
     robot, motor = _robot(args)
     params = _params(args, "tail2", robot)
     html, plot = _html_path(args), _plot_path(args)
+    full = _full(args, robot, params, motor, "cone", cone_angle=math.radians(args.cone_deg),
+                 cycles=args.cycles, period=args.period)
     try:
-        s = jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
+        s = full or jobs.run_cone(params=params, cone_angle=math.radians(args.cone_deg),
                           cycles=args.cycles, period=args.period, motor=motor,
                           torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
                           html=html, plot=plot)
@@ -391,17 +428,19 @@ def run_cone(args) -> int:
         raise _simulation_error(err) from None
     fields = _fields(s, ("net_rotation_vector", "net_rotation_deg", "momentum_drift",
                          "peak_torques", "peak_shape_rates", "final_tail_direction_error",
-                         "cone_angle", "cycles", "period", "simulated_time", "wall_time"))
+                         "cone_angle", "cycles", "period", "simulated_time", "wall_time")
+                     + (_FULL_KEYS if full else ()))
     title = (f"spatial cone: a = {args.cone_deg:g} deg, {args.cycles:g} loop(s) of "
-             f"{args.period:g} s, zero momentum")
+             f"{args.period:g} s, zero momentum{' (full robot)' if full else ''}")
     inputs = _inputs(args, params, robot, motor, (
         ("cone_deg", args.cone_deg, "deg", 30.0), ("cycles", args.cycles, "", 1.0),
         ("period", args.period, "s", 1.0)))
     failed = bool(s.get("clipped") or s.get("hinge_range_exceeded"))
     if failed:
         fields.setdefault("clipped", s.get("clipped"))
-    return _print(args, title, fields, params, s["outputs"], inputs=inputs, failed=failed,
-                  robot=robot)
+    extra = {"warnings": s["warnings"]} if full else None
+    return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
+                  failed=failed, robot=robot)
 
 
 def run_maneuver(args) -> int:
@@ -422,8 +461,10 @@ def run_maneuver(args) -> int:
         args.q0_deg = degrees(robot.default_q0(rotation) if tail_file else
                               default_q0("tail", rotation, hinge.q_min, hinge.q_max))
     html, plot = _html_path(args), _plot_path(args)
+    full = _full(args, robot, params, motor, "maneuver", pitch=math.radians(args.pitch_deg),
+                 duration=args.duration, q0=math.radians(args.q0_deg))
     try:
-        s = jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
+        s = full or jobs.run_spatial_maneuver(params=params, pitch=math.radians(args.pitch_deg),
                                       duration=args.duration, q0=math.radians(args.q0_deg),
                                       motor=motor, torque_limit=args.torque_limit,
                                       hinge=_hinge(robot, "tail2"), html=html,
@@ -434,13 +475,15 @@ def run_maneuver(args) -> int:
         raise CliError(f"the maneuver failed: {err}") from None
     fields = _fields(s, ("peak_torque", "peak_torques", "peak_hinge_rate",
                          "final_attitude_error", "feasible", "momentum_drift", "pitch",
-                         "duration", "q0", "simulated_time", "wall_time"))
+                         "duration", "q0", "simulated_time", "wall_time")
+                     + (_FULL_KEYS if full else ()))
     title = (f"spatial maneuver: tail2, pitch {args.pitch_deg:g} deg in {args.duration:g} s, "
-             f"q0 = {args.q0_deg:g} deg")
+             f"q0 = {args.q0_deg:g} deg{' (full robot)' if full else ''}")
     inputs = _inputs(args, params, robot, motor, (
         ("pitch_deg", args.pitch_deg, "deg", 10.0), ("duration", args.duration, "s", 0.2)))
     inputs.add("q0_deg", args.q0_deg, "deg", q0_source)
-    return _print(args, title, fields, params, s["outputs"], inputs=inputs,
+    extra = {"warnings": s["warnings"]} if full else None
+    return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
                   failed=not s["feasible"], robot=robot)
 
 

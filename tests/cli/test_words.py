@@ -12,6 +12,7 @@ from drake_tail.io.robot_file import shipped_robot_path
 
 FORBIDDEN = ("tail_sweep", "motor_speed")
 GEARED = str(shipped_robot_path("geared_tail"))
+QUADRUPED = str(shipped_robot_path("quadruped"))
 
 #: One short run of every command that prints --json (a geared robot where the command takes
 #: one, so that the motor's keys appear too). Sized to check the keys, not the physics.
@@ -37,6 +38,10 @@ COMMANDS = {
     "spatial-maneuver": ["spatial", "maneuver", "--robot", GEARED, "--pitch-deg", "10"],
     "spatial-reorient": ["spatial", "reorient", "--appendage", "wheels3", "--rpy-deg", "5,0,0",
                          "--duration", "0.5"],
+    "import-robot": ["import-robot", "package://drake_tail/quadruped.urdf", "--mount=-0.24,0,0",
+                     "--sweep-samples", "4"],
+    "flight-full": ["flight", "--robot", QUADRUPED, "--plant", "full", "--legs", "weld",
+                    "--flight-time", "0.05", "--body-rate", "0"],
     "land-robot": ["land", "--robot", GEARED, "--flight-time", "0.2", "--settle-time", "0.05"],
     "landing-study": ["landing-study", "--samples", "1", "--rate-errors", "0", "--appendages",
                       "none", "--flight-time", "0.2", "--settle-time", "0.05", "--processes", "1",
