@@ -42,8 +42,9 @@ from drake_tail.model.legs import Legs, LegsSpec
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
-           "HingeSpec", "MOTOR_REQUIRED", "MotorSpec", "FlightSpec", "BudgetSpec", "ControllerSpec",
-           "EstimatorSpec", "ESTIMATOR_TYPES", "ModelSpec", "FORWARD_AXES", "Robot",
+           "HingeSpec", "MOTOR_REQUIRED", "MotorSpec", "FlightSpec", "BudgetSpec",
+           "ControllerSpec", "EstimatorSpec", "ESTIMATOR_TYPES", "ModelSpec", "FORWARD_AXES",
+           "Robot",
            "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
@@ -322,7 +323,8 @@ class Robot:
             self.model.validate()
         for section in dataclasses.fields(self):  # sections beyond these: by their keys' names
             value = getattr(self, section.name)
-            if section.name not in ("body", "appendage", "hinge", "motor", "legs") and \
+            if section.name not in ("body", "appendage", "hinge", "motor", "legs",
+                                        "model") and \
                     dataclasses.is_dataclass(value):
                 bounds.check_fields(value, prefix=f"{section.name}.", error=RobotError)
         return self
