@@ -112,8 +112,8 @@ def _workers(count, *, started=False):
     still importing when its parent is SIGKILLed exits only when its start-up ends)."""
     def when(text, children):
         running = sum("spawn_main" in " ".join(_cmdline(c)) for c in children) >= count
-        # the plain bar prints "label: 1/N (..)", tqdm (when installed) "label: ..| 1/N [.."
-        done = re.search(r"(: |\| )1/[0-9]+ ", text) is not None
+        # tqdm off a terminal prints a line per tenth of the tasks: "label: ..| 4/40 [.."
+        done = re.search(r"(: |\| )[1-9][0-9]*/[0-9]+ ", text) is not None
         return running and (not started or done)
     return when
 
