@@ -32,7 +32,8 @@ NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
             "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb",
-            "08_from_your_urdf_to_a_tail.ipynb", "09_does_the_tail_help_it_land.ipynb")
+            "08_from_your_urdf_to_a_tail.ipynb", "09_does_the_tail_help_it_land.ipynb",
+            "10_robust_codesign.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
 CELL_TIMEOUT = 600  # s, per cell: a hang bound (short runs take seconds; a loaded machine more)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
