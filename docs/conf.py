@@ -56,6 +56,8 @@ nitpick_ignore_regex = [
                r"|Exception|ValueError|TypeError|RuntimeError|KeyError|OSError|FileNotFoundError"
                r"|KeyboardInterrupt|NotImplementedError|IndexError|TimeoutError|BrokenPipeError"
                r"|SystemExit|ArithmeticError|ZeroDivisionError|FloatingPointError)"),
+    # autodoc splits a dataclass field's annotation ``dict[str, float]`` at its comma
+    (r"py:class", r"dict\[str"),
 ]
 
 # autodoc: every name of a module's __all__, in source order, documented or not.

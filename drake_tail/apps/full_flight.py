@@ -1,6 +1,7 @@
 """``drake-tail flight --plant full``: the full multibody robot of a robot file's ``model:``
-section beside the template (:func:`drake_tail.drake.robot_model.full_flight.
-simulate_full_flight`), with the Meshcat replay of the full robot when asked."""
+section beside the template
+(:func:`drake_tail.drake.robot_model.full_flight.simulate_full_flight`), with the Meshcat replay
+of the full robot when asked."""
 
 from pathlib import Path
 

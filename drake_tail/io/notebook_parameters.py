@@ -35,7 +35,7 @@ COUNTS = {"samples": (1, 100_000), "verify": (0, 1000), "seed": (0, 2 ** 63 - 1)
 
 class NotebookParameterError(DrakeTailError):
     """A bad ``DRAKE_TAIL_NOTEBOOK_PARAMETERS`` value; shown by IPython as its one-line message
-    (:meth:`DrakeTailError._render_traceback_`), the notebook stopping at the cell."""
+    (``DrakeTailError._render_traceback_``, IPython's hook), the notebook stopping at the cell."""
 
 
 def _bound_of(name: str):
