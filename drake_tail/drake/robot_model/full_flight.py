@@ -6,7 +6,8 @@ of the robot file: its design, motor, hinge range, lift-off state and plan), and
 the same quintic plan, the same body-angle controller (eq. 19) with the template's reduced model
 (the robot file's ``m0``, ``I0``, ``r`` and appendage), the same measurement chain and motor. The
 controller reads the full robot through
-:class:`~drake_tail.drake.robot_model.template_view.TemplateView`; its torque drives the hinge actuator. The legs are held at the flight pose (PD),
+:class:`~drake_tail.drake.robot_model.template_view.TemplateView`; its torque drives the hinge
+actuator. The legs are held at the flight pose (PD),
 welded, or free (``legs``).
 
 Lift-off: the legs at the flight pose at rest, the hinge at ``q0`` at rest, the template's pitch
