@@ -69,17 +69,7 @@ def _check(where: str, value, default):
     if isinstance(default, float):
         if value is None and leaf == "control_rate":  # documented: None for continuous control
             return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            _fail(where, f"{json.dumps(value)} is not a number")
-        if not math.isfinite(value):
-            _fail(where, f"{value} is not a finite number")
-        field, degrees = _bound_of(leaf)
-        if field is not None:
-            try:
-                bounds.check(field, value, name=where, degrees=degrees)
-            except DrakeTailError as err:
-                raise NotebookParameterError(f"{VARIABLE}: {err}", field=where) from None
-        return float(value)
+        return _check_number(where, leaf, value)
     if isinstance(default, str):
         if not isinstance(value, str):
             _fail(where, f"{json.dumps(value)} is not a string")
@@ -112,7 +102,7 @@ def _check(where: str, value, default):
 
 
 def _check_number(where: str, leaf: str, value):
-    """A number of a list parameter, bounded by the list's name."""
+    """A number parameter (or an item of a list or free mapping), bounded by ``leaf``'s name."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         _fail(where, f"{json.dumps(value)} is not a number")
     if not math.isfinite(value):
