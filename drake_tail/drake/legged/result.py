@@ -10,6 +10,7 @@ success needs none):
   its own first contact;
 * ``pitch`` / ``pitch_rate``: ``settle_time`` (0.5 s) after the first contact, |pitch| or
   |pitch rate| beyond its tolerance (10 deg, 0.5 rad/s; the ground is level, so upright is pitch 0);
+* ``roll`` / ``roll_rate`` (a robot in 3D): the same for the roll, with the same tolerances;
 * ``height``: the body frame (its CoM) below ``height_fraction`` (0.5) of its standing height at
   any time after the first contact;
 * ``foot_slip``: a foot's material point slid farther than ``slip_tolerance`` (5 cm) while in
@@ -23,6 +24,11 @@ success needs none):
 Forces are Drake's ``ContactResults`` (summarized each step by
 :class:`~drake_tail.drake.legged.systems.LandingSupervisor`); torques the plant's
 ``net_actuation`` (after Drake's clamp at the effort limit).
+
+One verdict for every robot: the planar quadruped's two feet and four leg joints are the
+defaults of ``feet``, ``joint_names`` and ``contact_columns``; the full 3D robot
+(:mod:`drake_tail.drake.robot_model.full_landing`) logs its own feet and joints in the same
+columns (:func:`~drake_tail.drake.legged.systems.contact_columns`) and adds its roll.
 """
 
 import math
@@ -37,8 +43,8 @@ from drake_tail.model.legs import LEG_JOINTS
 __all__ = ["LANDING_CAUSES", "LANDING_UNITS", "LandingResult"]
 
 LANDING_CAUSES = ("no_touchdown", "body_strike", "tail_strike", "wheel_strike", "bounce",
-                  "pitch", "pitch_rate", "height", "foot_slip", "foot_force", "joint_torque",
-                  "motor", "hinge")
+                  "pitch", "pitch_rate", "roll", "roll_rate", "height", "foot_slip",
+                  "foot_force", "joint_torque", "motor", "hinge")
 
 #: Units of the numeric fields of :meth:`LandingResult.summary`.
 LANDING_UNITS = {
@@ -54,21 +60,21 @@ LANDING_UNITS = {
     "momentum_scale": "kg m^2/s", "energy_excess": "J", "wall_time": "s",
     "time_step": "s", "mu": "1", "pitch_tolerance": "rad", "rate_tolerance": "rad/s",
     "slip_tolerance": "m", "max_foot_force": "robot weights",
+    "final_roll": "rad", "final_roll_rate": "rad/s",
 }
-
-
-def _col(name: str) -> int:
-    return CONTACT_COLUMNS.index(name)
 
 
 @dataclass
 class LandingResult:
     """Time series (one row per plant step, SI) and read-outs of one landing.
 
-    ``contact`` has the columns :data:`~drake_tail.drake.legged.systems.CONTACT_COLUMNS`;
-    ``leg_torque`` (N, 4) and ``leg_desired`` (N, 8) follow
-    :data:`~drake_tail.model.legs.LEG_JOINTS`; ``hinge_torque`` is the torque the plant applied
-    at the hinge (zeros without an appendage); ``energy`` the mechanical energy [J] and
+    ``contact`` has the columns ``contact_columns`` (default
+    :data:`~drake_tail.drake.legged.systems.CONTACT_COLUMNS`); ``leg_torque`` (N, n) and
+    ``leg_desired`` (N, 2 n) follow ``joint_names`` (default
+    :data:`~drake_tail.model.legs.LEG_JOINTS`), ``foot_slip`` ``feet``; ``roll`` and
+    ``roll_rate`` (a 3D robot's, else None) enter the verdict like the pitch;
+    ``hinge_torque`` is the torque the plant applied at the hinge (zeros without an
+    appendage); ``energy`` the mechanical energy [J] and
     ``actuator_work`` the actuators' cumulative work [J] since lift-off; ``hinge_inertia`` the
     appendage's inertia about the hinge ``I1 + m1 l^2`` [kg m^2] (0 without an appendage).
     """
@@ -103,6 +109,14 @@ class LandingResult:
     hinge_in_range: bool = True
     wall_time: float = 0.0
     hinge_inertia: float = 0.0
+    feet: tuple = ("front_foot", "hind_foot")
+    joint_names: tuple = LEG_JOINTS
+    contact_columns: tuple = CONTACT_COLUMNS
+    roll: "np.ndarray | None" = None
+    roll_rate: "np.ndarray | None" = None
+
+    def _col(self, name: str) -> int:
+        return self.contact_columns.index(name)
 
     # ---------------------------------------------------------------- read-outs
     @property
@@ -122,24 +136,24 @@ class LandingResult:
         return int(np.argmax(self._after_contact()))
 
     def contact_order(self) -> list:
-        """The roles (``front_foot``, ``hind_foot``, ``body``, ``appendage``) in the order of
-        their first contact (ties in the order of that list)."""
+        """The roles (the feet, ``body``, ``appendage``) in the order of their first contact
+        (ties in the order of that list)."""
         firsts = []
-        for role in ("front_foot", "hind_foot", "body", "appendage"):
-            touching = np.nonzero(self.contact[:, _col(f"{role}_contacts")] > 0)[0]
+        for role in (*self.feet, "body", "appendage"):
+            touching = np.nonzero(self.contact[:, self._col(f"{role}_contacts")] > 0)[0]
             if touching.size:
                 firsts.append((touching[0], role))
         return [role for _, role in sorted(firsts, key=lambda item: item[0])]
 
     def touched(self, role: str) -> bool:
-        return bool(np.any(self.contact[:, _col(f"{role}_contacts")] > 0))
+        return bool(np.any(self.contact[:, self._col(f"{role}_contacts")] > 0))
 
     def bounced(self) -> bool:
         """A foot that touched lost contact later than ``bounce_grace`` after its own first
         contact."""
         grace = self.scenario.bounce_grace
-        for role in ("front_foot", "hind_foot"):
-            touching = self.contact[:, _col(f"{role}_contacts")] > 0
+        for role in self.feet:
+            touching = self.contact[:, self._col(f"{role}_contacts")] > 0
             if not touching.any():
                 continue
             first = self.time[np.argmax(touching)]
@@ -151,8 +165,8 @@ class LandingResult:
     @property
     def peak_foot_force(self) -> float:
         """Largest normal force of one foot [N]."""
-        return float(np.max(self.contact[:, [_col("front_foot_normal"),
-                                             _col("hind_foot_normal")]], initial=0.0))
+        return float(np.max(self.contact[:, [self._col(f"{foot}_normal") for foot in self.feet]],
+                            initial=0.0))
 
     @property
     def peak_joint_torque(self) -> float:
@@ -161,14 +175,13 @@ class LandingResult:
 
     def clipped_joints(self) -> list:
         """The leg joints whose applied torque reached its effort limit (Drake's clamp)."""
-        return [name for k, name in enumerate(LEG_JOINTS)
+        return [name for k, name in enumerate(self.joint_names)
                 if np.any(np.abs(self.leg_torque[:, k]) >= self.torque_limits[k] * (1 - 1e-9))]
 
     @property
     def final_normal_force(self) -> float:
         """The feet's summed normal force at the end [N]."""
-        return float(self.contact[-1, _col("front_foot_normal")]
-                     + self.contact[-1, _col("hind_foot_normal")])
+        return float(sum(self.contact[-1, self._col(f"{foot}_normal")] for foot in self.feet))
 
     @property
     def momentum_drift_flight(self) -> float:
@@ -244,6 +257,11 @@ class LandingResult:
             causes.append("pitch")
         if not abs(self.thetadot[-1]) <= s.rate_tolerance:
             causes.append("pitch_rate")
+        if self.roll is not None and not abs(self.roll[-1]) <= math.radians(
+                s.pitch_tolerance_deg):
+            causes.append("roll")
+        if self.roll_rate is not None and not abs(self.roll_rate[-1]) <= s.rate_tolerance:
+            causes.append("roll_rate")
         after = self._after_contact()
         if np.any(self.z[after] < s.height_fraction * self.standing_height):
             causes.append("height")
@@ -278,25 +296,28 @@ class LandingResult:
             "peak_foot_force": self.peak_foot_force,
             "peak_foot_force_weights": self.peak_foot_force / self.weight,
             "peak_joint_torque": self.peak_joint_torque,
-            "joint_torque_limits": dict(zip(LEG_JOINTS, self.torque_limits)),
+            "joint_torque_limits": dict(zip(self.joint_names, self.torque_limits)),
             "clipped_joints": self.clipped_joints(),
             "final_normal_force": self.final_normal_force,
             "weight": self.weight,
             "mass": self.robot_mass,
             "final_pitch": float(self.theta[-1]),
             "final_pitch_rate": float(self.thetadot[-1]),
+            "final_roll": None if self.roll is None else float(self.roll[-1]),
+            "final_roll_rate": None if self.roll_rate is None else float(self.roll_rate[-1]),
             "final_height": float(self.z[-1]),
             "min_height_after_contact": (float(np.min(self.z[after])) if after.any()
                                          else None),
             "standing_height": self.standing_height,
-            "foot_slip": {"front_foot": self.foot_slip[0], "hind_foot": self.foot_slip[1]},
+            "foot_slip": dict(zip(self.feet, self.foot_slip)),
             "body_strike": self.touched("body"),
             "appendage_strike": self.touched("appendage"),
             "bounce": self.bounced(),
             "peak_hinge_torque": float(np.max(np.abs(self.hinge_torque), initial=0.0)),
             "motor_envelope_exceeded": self.motor_envelope_exceeded,
             "hinge_in_range": self.hinge_in_range,
-            "max_penetration": float(np.max(self.contact[:, _col("max_depth")], initial=0.0)),
+            "max_penetration": float(np.max(self.contact[:, self._col("max_depth")],
+                                            initial=0.0)),
             "momentum_drift_flight": self.momentum_drift_flight,
             "momentum_drift_bound": self.momentum_drift_bound,
             "momentum_scale": self.momentum_scale,
@@ -323,9 +344,11 @@ class LandingResult:
                    "com_x": self.com[:, 0], "com_z": self.com[:, 1],
                    "momentum": self.momentum, "energy": self.energy,
                    "actuator_work": self.actuator_work, "hinge_torque": self.hinge_torque}
-        for k, name in enumerate(LEG_JOINTS):
+        if self.roll is not None:
+            columns["roll"], columns["roll_rate"] = self.roll, self.roll_rate
+        for k, name in enumerate(self.joint_names):
             columns[f"{name}_angle"] = self.leg_q[:, k]
             columns[f"{name}_torque"] = self.leg_torque[:, k]
-        for k, name in enumerate(CONTACT_COLUMNS):
+        for k, name in enumerate(self.contact_columns):
             columns[name] = self.contact[:, k]
         return columns

@@ -27,7 +27,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from drake_tail.model.constants import LEG_POLICIES, STANCE_POLICIES
 
 __all__ = ["LEG_POLICIES", "STANCE_POLICIES", "CONTACT_COLUMNS", "ROLES", "HOLD_FREQUENCY",
-           "LegTargets", "LandingSupervisor"]
+           "LegTargets", "LandingSupervisor", "contact_columns"]
 
 
 #: Roles of the robot's collision geometries.
@@ -41,6 +41,18 @@ CONTACT_COLUMNS = ("front_foot_contacts", "front_foot_normal", "front_foot_tange
                    "body_contacts", "body_normal", "body_tangential",
                    "appendage_contacts", "appendage_normal", "appendage_tangential",
                    "front_foot_x", "front_foot_z", "hind_foot_x", "hind_foot_z", "max_depth")
+
+
+
+def contact_columns(role_names=ROLES, feet=("front_foot", "hind_foot"), axes="xz") -> tuple:
+    """The contact summary's columns for the roles ``role_names`` (feet first), the feet's
+    contact point coordinates ``axes``: :data:`CONTACT_COLUMNS` by default (the planar robot);
+    the full 3D robot has its own feet and ``axes="xyz"``."""
+    columns = [f"{role}_{what}" for role in role_names
+               for what in ("contacts", "normal", "tangential")]
+    columns += [f"{foot}_{axis}" for foot in feet for axis in axes]
+    return tuple(columns + ["max_depth"])
+
 
 #: Natural frequency [rad/s] of the stance policy's hinge hold (critically damped).
 HOLD_FREQUENCY = 40.0
@@ -78,21 +90,29 @@ class LandingSupervisor(LeafSystem):
 
     Input ports: ``contact_results`` (abstract ContactResults), ``plant_state`` and, with an
     actuated appendage, ``flight_torque`` (1). Output ports: ``contact_summary``
-    (:data:`CONTACT_COLUMNS`), ``hinge_torque`` (1, with an appendage). Discrete state
+    (:data:`CONTACT_COLUMNS`; :func:`contact_columns` of ``role_names``, ``feet`` and ``axes``
+    for another robot's roles), ``hinge_torque`` (1, with an appendage). Discrete state
     ``[touched (0/1), first contact time [s], hinge angle at first contact [rad]]``, updated
     every ``period`` [s] (the plant's time step).
     """
 
     def __init__(self, *, roles: dict, state_size: int, period: float,
-                 hinge_indices: "tuple | None" = None, hold_gains=(0.0, 0.0)):
+                 hinge_indices: "tuple | None" = None, hold_gains=(0.0, 0.0),
+                 role_names: tuple = ROLES, feet: tuple = ("front_foot", "hind_foot"),
+                 axes: str = "xz"):
         super().__init__()
-        self._roles = {gid: ROLES.index(role) for gid, role in roles.items()}  # by GeometryId
-        self._empty = np.zeros(len(CONTACT_COLUMNS))
+        role_names = tuple(role_names)
+        self._roles = {gid: role_names.index(role) for gid, role in roles.items()}  # by id
+        self._columns = contact_columns(role_names, feet, axes)
+        self._points = {role_names.index(foot): 3 * len(role_names) + len(axes) * k
+                        for k, foot in enumerate(feet)}  # foot -> its first point column
+        self._axes = tuple("xyz".index(a) for a in axes)
+        self._empty = np.zeros(len(self._columns))
         self.contact_input = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
         self.plant_state_input = self.DeclareVectorInputPort("plant_state", state_size)
         self.summary_output = self.DeclareVectorOutputPort(
-            "contact_summary", len(CONTACT_COLUMNS), self.CalcSummary)
+            "contact_summary", len(self._columns), self.CalcSummary)
         self._state = self.DeclareDiscreteState(3)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self.Latch)
         self._hinge = hinge_indices
@@ -110,7 +130,7 @@ class LandingSupervisor(LeafSystem):
         surfaces = results.num_hydroelastic_contacts()
         if points == 0 and surfaces == 0:
             return self._empty  # in flight: nothing to add up
-        out = [0.0] * len(CONTACT_COLUMNS)
+        out = [0.0] * len(self._columns)
         roles = self._roles
         depth = 0.0
         entries = []  # (role, sign of the force on the robot, force, point)
@@ -136,10 +156,10 @@ class LandingSupervisor(LeafSystem):
             out[k] += 1.0
             out[k + 1] += sign * force[2]
             out[k + 2] += sign * force[0]
-            if role < 2:
-                out[12 + 2 * role] = point[0]
-                out[13 + 2 * role] = point[2]
-        out[16] = depth
+            if role in self._points:
+                for j, axis in enumerate(self._axes):
+                    out[self._points[role] + j] = point[axis]
+        out[-1] = depth
         return np.array(out)
 
     def CalcSummary(self, context, output: BasicVector):  # noqa: N802 (Drake style)

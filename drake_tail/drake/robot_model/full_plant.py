@@ -31,7 +31,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    AddMultibodyPlantSceneGraph,
+    MultibodyPlant,
+)
 from pydrake.multibody.tree import (
     JointActuatorIndex,
     PdControllerGains,
@@ -161,7 +165,8 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
                      hinge: "HingeRange | None" = None, kp: float = LEG_KP, kd: float = LEG_KD,
                      time_step: "float | None" = None, gravity: bool = True,
                      builder=None, appendage_text: "str | None" = None,
-                     shape_names=("hinge",), hinge_name: str = "hinge") -> FullRobot:
+                     shape_names=("hinge",), hinge_name: str = "hinge",
+                     plant_config=None, before_finalize=None) -> FullRobot:
     """The full robot's finalized plant (see the module docstring).
 
     Args:
@@ -183,6 +188,10 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
             (:func:`strip_template_body`); default the planar tail or wheel of ``params``.
         shape_names: the appendage's joints (each driven by its ``<name>_motor``);
             hinge_name: the one whose range is the hinge's.
+        plant_config: a Drake MultibodyPlantConfig for the plant (its time step, contact model
+            and approximation; with ``builder``), instead of ``time_step``.
+        before_finalize: called as ``before_finalize(plant, scene_graph, model, appendage)``
+            just before ``Finalize`` (to add a ground or collision geometry).
 
     Raises:
         RobotModelError: a bad leg mode, base, pose or mount, or a base not welded to the root.
@@ -193,6 +202,8 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
         raise RobotModelError(f"leg gains kp = {kp}, kd = {kd}: accepted kp > 0, kd >= 0",
                               field="leg_gains")
     enforce = hinge is not None and hinge.enforce and hinge.limited
+    if plant_config is not None:
+        time_step = plant_config.time_step
     if time_step is None:
         time_step = FULL_PLANT_TIME_STEP if legs == "pd" or enforce else 0.0
     if legs == "pd" and not time_step > 0:
@@ -200,6 +211,8 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
                               field="time_step")
     if builder is None:
         plant, scene_graph = MultibodyPlant(time_step), None
+    elif plant_config is not None:
+        plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step)
     model, warnings = add_user_model(plant, source)
@@ -265,6 +278,8 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
             actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
     if not gravity:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    if before_finalize is not None:
+        before_finalize(plant, scene_graph, model, appendage)
     plant.Finalize()
 
     floating = [plant.get_joint(i) for i in plant.GetJointIndices(model)

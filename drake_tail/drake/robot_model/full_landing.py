@@ -1,0 +1,519 @@
+"""One landing of the full robot in 3D: the user's model with the appendage at the mount
+(:func:`~drake_tail.drake.robot_model.full_plant.build_full_plant`, floating base, legs under
+Drake's implicit PD) flies, touches down and takes its first stance on a ground, on Drake's
+discrete plant with SAP contact, judged by the planar landing's verdict
+(:class:`~drake_tail.drake.legged.result.LandingResult`).
+
+**Contact geometry.** The model's own collision geometry: the *feet* are the collision
+geometries on its leaf links (links no joint hangs from, the base excepted: the example
+robot's foot spheres on the shanks), every other collision geometry of the model is the *body*
+(a strike: the trunk's box, a knee). The appendage gets the planar landing's: a sphere of
+:data:`~drake_tail.drake.legged.plant.TAIL_TIP_RADIUS` at the tail's CoM (the drawn ball), or a
+sphere of the wheel's radius on the hinge. Every robot geometry carries the scenario's contact
+material (:class:`~drake_tail.drake.legged.plant.ContactSettings`: friction ``mu``, point
+stiffness and Hunt-Crossley dissipation, replacing what the model file says), the ground is
+:func:`~drake_tail.drake.legged.plant.add_ground`'s half-space, and the robot's geometries never
+collide with each other (a collision filter), so every contact is robot-ground. Point contact
+only (a hydroelastic option needs compliant meshes of the user's geometry: refused).
+
+**The run** follows the planar landing (:mod:`drake_tail.drake.legged.landing`). Lift-off as
+:func:`~drake_tail.drake.robot_model.full_flight.set_liftoff_state`: the legs at rest in the
+flight pose, the hinge at ``q0`` (default 0, straight back), no roll or yaw, the body turning
+about the world's -y; the CoM starts at the height it has standing level on its feet in the
+landing pose, so the parabola brings it back there at the flight time. **Pitch is the trunk's**
+(the model's forward axis; 0 = level, the ground's upright): a lift-off pitch error ``theta0``
+is the trunk's, and the loop, which works in the template's frame (its pitch = the trunk's +
+``mount_angle``), is asked for ``theta0 + mount_angle`` to ``touchdown_pitch + mount_angle``.
+The loop is ``flight --plant full``'s: the same quintic plan, body-angle controller (eq. 19)
+with the robot file's template as its model, measurement chain and motor, reading the full
+robot through :class:`~drake_tail.drake.robot_model.template_view.TemplateView`. The legs move
+from the flight pose to the landing pose (a cubic ``PiecewisePolynomial``, zero end rates)
+under the plant's PD. :class:`~drake_tail.drake.legged.systems.LandingSupervisor` latches the
+first contact from Drake's ``ContactResults``; from then on the hinge follows the stance policy
+``hold``; the run ends ``settle_time`` later. ``appendage="none"``: the appendage's mass ``m1``
+a point on the hinge, the hinge locked (Drake's ``Joint.Lock``), no collision geometry.
+
+**Read-outs for the verdict** (one row per plant step): ``theta`` and ``thetadot`` the trunk's
+pitch and pitch rate (``-omega_y``, world frame), ``roll`` and ``roll_rate`` (``omega_x``),
+``x``, ``z`` the trunk frame's origin, ``com`` the system CoM's x and z, ``momentum`` the
+nose-up component of the angular momentum about the system CoM, ``energy`` the plant's kinetic
++ potential energy, foot slip the horizontal speed of the foot's material point at Drake's
+contact point integrated while in contact, leg torques the plant's net actuation (after the
+clamp at the effort limit).
+"""
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+from pydrake.geometry import (
+    AddContactMaterial,
+    Box,
+    CollisionFilterDeclaration,
+    GeometrySet,
+    MeshcatVisualizer,
+    ProximityProperties,
+    RoleAssign,
+    Sphere,
+)
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.meshcat import ContactVisualizer
+from pydrake.multibody.plant import CoulombFriction
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
+from drake_tail.drake.controllers import BodyAngleController, gains_for_duration
+from drake_tail.drake.flight import flight_measurement
+from drake_tail.drake.flight_scenario import CONTROLLER_TORQUE_CLAMP, FlightScenario
+from drake_tail.drake.legged.landing import LandingError
+from drake_tail.drake.legged.plant import TAIL_TIP_RADIUS, ContactSettings, add_ground
+from drake_tail.drake.legged.result import LandingResult
+from drake_tail.drake.legged.scenario import LandingScenario
+from drake_tail.drake.legged.systems import HOLD_FREQUENCY, LandingSupervisor, contact_columns
+from drake_tail.drake.maneuver import plan_maneuver
+from drake_tail.drake.motor import CLIP_REPORT_RTOL, MotorSystem
+from drake_tail.drake.robot_model.full_flight import set_liftoff_state
+from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot, build_full_plant
+from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation
+from drake_tail.drake.robot_model.template_view import TemplateView
+from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
+from drake_tail.model.actuator import exceeds_envelope
+from drake_tail.model.flight_phase import flight_time
+from drake_tail.model.model_source import ModelSource
+from drake_tail.model.params import TemplateParams
+from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
+
+__all__ = ["FullLanding", "robot_proximity", "simulate_full_landing", "standing_height"]
+
+#: Longest wait for a first contact beyond twice the flight time [s] (as the planar landing).
+_CONTACT_WAIT = 0.25
+#: Advance step while waiting for the first contact [s].
+_CHUNK = 0.005
+
+
+@dataclasses.dataclass
+class FullLanding:
+    """A full-robot landing: the verdict's record and what only the full robot has."""
+
+    result: LandingResult
+    robot: FullRobot
+    mount_angle: float  # [rad] template pitch - trunk pitch
+    template_pitch: np.ndarray  # the loop's pitch (the template frame's), per row [rad]
+    yaw: np.ndarray  # the trunk's yaw [rad]
+    y: np.ndarray  # the trunk origin's lateral position [m]
+    warnings: list
+
+
+def robot_proximity(contact: ContactSettings) -> ProximityProperties:
+    """Drake proximity properties of a robot geometry: friction ``mu``, point stiffness and
+    Hunt-Crossley dissipation (the ground's, :func:`~drake_tail.drake.legged.plant.add_ground`,
+    are the same, so the pair's combined friction is ``mu``)."""
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=contact.dissipation, point_stiffness=contact.point_stiffness,
+                       friction=CoulombFriction(contact.mu, contact.mu), properties=props)
+    props.AddProperty("material", "relaxation_time", contact.relaxation_time)
+    return props
+
+
+def _leaf_bodies(plant, model, base) -> set:
+    """Indices of the model's bodies no joint hangs from (the base excepted)."""
+    parents = {plant.get_joint(i).parent_body().index() for i in plant.GetJointIndices(model)}
+    return {i for i in plant.GetBodyIndices(model) if i not in parents and i != base.index()}
+
+
+def _roles(plant, scene_graph, model, appendage, base) -> tuple:
+    """``(roles, feet, foot_bodies)``: GeometryId -> role for every robot collision geometry,
+    the foot role names in the model's body order and their bodies (module docstring)."""
+    inspector = scene_graph.model_inspector()
+    leaves = _leaf_bodies(plant, model, base)
+    roles, feet, bodies = {}, [], []
+    for index in plant.GetBodyIndices(model):
+        body = plant.get_body(index)
+        geometries = plant.GetCollisionGeometriesForBody(body)
+        if index in leaves and geometries:
+            names = [inspector.GetName(g).split("::")[-1] for g in geometries]
+            named = [n for n in names if n.endswith("foot")]
+            role = named[0] if named else f"{body.name()}_foot"
+            if role in feet or role in ("body", "appendage"):
+                role = f"{body.name()}_foot"
+            feet.append(role)
+            bodies.append(body)
+        else:
+            role = "body"
+        for g in geometries:
+            roles[g] = role
+    for index in plant.GetBodyIndices(appendage):
+        for g in plant.GetCollisionGeometriesForBody(plant.get_body(index)):
+            roles[g] = "appendage"
+    if not feet:
+        raise RobotModelError("model: no collision geometry on a leaf link (a foot); the full "
+                              "robot lands on its model's own feet", field="model")
+    return roles, tuple(feet), tuple(bodies)
+
+
+def standing_height(plant, scene_graph, context, feet_geometries) -> float:
+    """The base's height [m] at which the lowest foot geometry just touches ``z = 0`` with the
+    robot posed as in ``context`` at base height 0 (spheres and boxes; ``context`` is a plant
+    context whose base is at the world origin)."""
+    inspector = scene_graph.model_inspector()
+    lowest = math.inf
+    for g in feet_geometries:
+        body = plant.GetBodyFromFrameId(inspector.GetFrameId(g))
+        X_WG = plant.EvalBodyPoseInWorld(context, body).multiply(inspector.GetPoseInFrame(g))
+        shape = inspector.GetShape(g)
+        if isinstance(shape, Sphere):
+            lowest = min(lowest, X_WG.translation()[2] - shape.radius())
+        elif isinstance(shape, Box):
+            half = np.array([shape.width(), shape.depth(), shape.height()]) / 2
+            corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                                for sz in (-1, 1)]) * half
+            lowest = min(lowest, float(np.min((X_WG.rotation().matrix() @ corners.T)[2]
+                                              + X_WG.translation()[2])))
+        else:
+            raise RobotModelError(f"model: foot geometry {inspector.GetName(g)!r} is a "
+                                  f"{type(shape).__name__}; the standing height is computed for "
+                                  "spheres and boxes", field="model")
+    return -float(lowest)
+
+
+def _leg_trajectory(flight, landing, transition: float) -> PiecewisePolynomial:
+    flight, landing = np.asarray(flight, float), np.asarray(landing, float)
+    samples = np.column_stack([flight, landing, landing])
+    return PiecewisePolynomial.CubicHermite([0.0, transition, transition + 1e3], samples,
+                                            np.zeros((len(flight), 3)))
+
+
+def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str | None" = None,
+                          scenario: "LandingScenario | None" = None, ground: bool = True,
+                          kp: float = LEG_KP, kd: float = LEG_KD, meshcat=None,
+                          **flight) -> FullLanding:
+    """Fly and land the full robot of ``robot``'s ``model:`` section (module docstring).
+
+    Args:
+        robot: the robot file's record (design, motor, hinge range, ``model:`` with the flight
+            and landing poses).
+        source: its model, prepared (:func:`drake_tail.io.model_import.prepare_model`).
+        appendage: ``"tail"``/``"wheel"`` (the robot's, default) or ``"none"``.
+        scenario: the landing's settings (:class:`LandingScenario`; point contact, leg policy
+            ``body``).
+        ground: ``False`` flies the same plant with no ground.
+        kp, kd: the leg PD gains [N m/rad], [N m s/rad].
+        meshcat: a Meshcat to record the landing on (with Drake's contact forces).
+        **flight: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields (``theta0``
+            and ``touchdown_pitch`` the trunk's).
+
+    Returns:
+        :class:`FullLanding` (its ``result`` the verdict's record).
+
+    Raises:
+        LandingError, RobotModelError, DrakeTailError: a bad input (``field`` names it) or a run
+            Drake could not integrate.
+    """
+    s = (scenario or LandingScenario()).validate()
+    if robot.model is None:
+        raise RobotModelError("plant: the full robot's landing needs a robot file with a model: "
+                              "section", field="plant")
+    if s.plant.contact_model != "point":
+        raise LandingError(f"plant.contact_model: {s.plant.contact_model!r}; the full robot "
+                           "lands with point contact only", field="plant.contact_model")
+    if s.leg_policy != "body":
+        raise LandingError(f"leg_policy: {s.leg_policy!r}; the full robot's legs hold the "
+                           "landing pose in the body frame (body) only", field="leg_policy")
+    spec = robot.model
+    warnings = []
+    landing_pose = dict(spec.landing_pose)
+    if not landing_pose:
+        landing_pose = dict(spec.flight_pose)
+        warnings.append("model.landing_pose: none in the robot file; the legs land in the "
+                        "flight pose")
+    flight.setdefault("q0", 0.0)
+    flight.setdefault("vx", 0.0)
+    fs = FlightScenario.from_robot(robot, **flight).resolved()
+    mode = appendage or fs.params.appendage
+    if mode not in ("tail", "wheel", "none") or (mode != "none" and mode != fs.params.appendage):
+        raise LandingError(f"appendage: {mode!r}; accepted: {fs.params.appendage}, none",
+                           field="appendage")
+    dt = float(s.plant.time_step)
+    params = fs.params
+    if mode == "none":  # the appendage's mass a point on the hinge (no actuator needed)
+        params = TemplateParams.tail(m1=params.m1, l=0.0, I1=1e-9, r=params.r, m0=params.m0,
+                                     I0=params.I0)
+    props = robot_proximity(s.contact)
+
+    def before_finalize(plant, scene_graph, model, appendage_instance):
+        if ground:
+            add_ground(plant, s.contact)
+        if mode == "tail":
+            plant.RegisterCollisionGeometry(
+                plant.GetBodyByName("tail", appendage_instance),
+                RigidTransform([-max(params.l, 0.05), 0.0, 0.0]), Sphere(TAIL_TIP_RADIUS),
+                "tail_tip", props)
+        elif mode == "wheel":
+            radius = params.rho if params.rho > 0 else math.sqrt(params.I1 / params.m1)
+            plant.RegisterCollisionGeometry(plant.GetBodyByName("wheel", appendage_instance),
+                                            RigidTransform(), Sphere(radius), "wheel_rim", props)
+        for index in plant.GetBodyIndices(model):
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(index)):
+                scene_graph.AssignRole(plant.get_source_id(), g, props, RoleAssign.kReplace)
+
+    builder = DiagramBuilder()
+    full = build_full_plant(
+        source, params, mount=spec.mount, base=spec.base, forward=spec.forward,
+        pose=spec.flight_pose, legs="pd",
+        torque_limit=fs.torque_limit if mode != "none" else None,
+        motor=fs.motor if mode != "none" else None,
+        hinge=fs.hinge if fs.hinge_enforce and mode != "none" else None, kp=kp, kd=kd,
+        builder=builder, plant_config=s.plant, before_finalize=before_finalize)
+    plant, scene_graph = full.plant, full.scene_graph
+    roles, feet, foot_bodies = _roles(plant, scene_graph, full.model, full.appendage_model,
+                                      full.base)
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeWithin(GeometrySet(list(roles))))
+    warnings += list(full.warnings)
+
+    # standing: landing pose, trunk level, hinge at q0
+    scratch = plant.CreateDefaultContext()
+    R_WL = RotationMatrix(body_rotation(spec.forward).matrix().T)  # the body frame level
+    leg_names = [a.joint().name() for a in full.leg_actuators]
+    landing = [_pose_value(plant, full, landing_pose, name) for name in leg_names]
+    flight_q = [full.pose[name] for name in leg_names]
+    _set_legs(plant, full, scratch, dict(zip(leg_names, landing)), fs.q0)
+    X_WR = RigidTransform(R_WL.multiply(RotationMatrix(full.R_RL).inverse()), [0.0, 0.0, 0.0])
+    plant.SetFreeBodyPose(scratch, full.root, X_WR)
+    foot_ids = [g for g, role in roles.items() if role in feet]
+    h_stand = standing_height(plant, scene_graph, scratch, foot_ids)
+    instances = [full.model, full.appendage_model]
+    base_z0 = plant.EvalBodyPoseInWorld(scratch, full.base).translation()[2]
+    z_com = plant.CalcCenterOfMassPositionInWorld(scratch, instances)[2] + h_stand
+    trunk_standing = base_z0 + h_stand
+    fs = fs.replace(com_height=z_com, touchdown_height=z_com,
+                    theta0=fs.theta0 + full.mount_angle,
+                    touchdown_pitch=fs.touchdown_pitch + full.mount_angle).resolved()
+    t_td = flight_time(fs.vz, z0=z_com, z_td=z_com)
+    transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
+    horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
+    n = plant.num_multibody_states()
+    indices = full.template_indices()
+    R_RT = full.R_RL @ full.R_LT
+    hinge_q, hinge_v = int(indices["q"]), int(indices["qdot"])
+
+    supervisor = builder.AddSystem(LandingSupervisor(
+        roles=roles, state_size=n, period=dt,
+        hinge_indices=None if mode == "none" else (hinge_q, hinge_v),
+        hold_gains=_hold_gains(params) if mode != "none" else (0.0, 0.0),
+        role_names=(*feet, "body", "appendage"), feet=feet, axes="xyz"))
+    builder.Connect(plant.get_contact_results_output_port(), supervisor.contact_input)
+    builder.Connect(plant.get_state_output_port(), supervisor.plant_state_input)
+
+    loop = None
+    if mode != "none":
+        loop = _add_flight_loop(builder, full, fs, supervisor, horizon, dt, indices, R_RT)
+    else:
+        builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(),
+                        plant.get_actuation_input_port(full.appendage_model))
+    nominal = builder.AddSystem(TrajectorySource(
+        _leg_trajectory(flight_q, landing, transition), output_derivative_order=1))
+    builder.Connect(nominal.get_output_port(), plant.get_desired_state_input_port(full.model))
+    nu = plant.num_actuated_dofs(full.model)
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(nu))).get_output_port(),
+                    plant.get_actuation_input_port(full.model))
+    state_logger = LogVectorOutput(plant.get_state_output_port(), builder, dt)
+    contact_logger = LogVectorOutput(supervisor.summary_output, builder, dt)
+    leg_logger = LogVectorOutput(plant.get_net_actuation_output_port(full.model), builder, dt)
+    desired_logger = LogVectorOutput(nominal.get_output_port(), builder, dt)
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+        ContactVisualizer.AddToBuilder(builder, plant, meshcat)
+    diagram = builder.Build()
+    diagram.set_name("drake_tail_full_landing")
+
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(s.simulator, simulator)
+    root = simulator.get_mutable_context()
+    context = plant.GetMyMutableContextFromRoot(root)
+    true_rate = fs.body_rate * (1.0 + fs.liftoff_rate_error) + fs.liftoff_rate_offset
+    set_liftoff_state(full, context, theta0=fs.theta0, q0=fs.q0, body_rate=true_rate,
+                      com_height=z_com, com_velocity=(fs.vx, 0.0, fs.vz))
+    if mode == "none":
+        full.hinge_joint.Lock(context)
+    if loop is not None:
+        view = loop["view"]
+        initialize_measurement(loop["chain"], root, seed=fs.seed,
+                               state=view.template_state_output.Eval(
+                                   view.GetMyContextFromRoot(root)),
+                               torque_port=loop["controller"].torque_output,
+                               torque_system=loop["controller"])
+    if visualizer is not None:
+        visualizer.StartRecording()
+    supervisor_context = supervisor.GetMyContextFromRoot(root)
+    simulator.Initialize()
+    start = time.perf_counter()
+    try:
+        limit = 2 * t_td + _CONTACT_WAIT
+        while supervisor.first_contact(supervisor_context) is None and root.get_time() < limit:
+            simulator.AdvanceTo(min(root.get_time() + _CHUNK, limit))
+        first = supervisor.first_contact(supervisor_context)
+        if first is not None:
+            simulator.AdvanceTo(first + s.settle_time)
+    except RuntimeError as err:
+        detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise LandingError(f"the full robot's landing could not be integrated at t = "
+                           f"{root.get_time():.6g} s: {detail}") from None
+    wall = time.perf_counter() - start
+    if visualizer is not None:
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+    logs = {name: logger.FindLog(root) for name, logger in (
+        ("state", state_logger), ("contact", contact_logger), ("leg", leg_logger),
+        ("desired", desired_logger))}
+    if loop is not None:
+        logs["request"] = loop["request_logger"].FindLog(root)
+        logs["applied"] = loop["applied_logger"].FindLog(root)
+    return _collect(full, s, fs, mode, params, feet, foot_bodies, spec.forward, t_td, first,
+                    wall, logs, trunk_standing, warnings)
+
+
+def _pose_value(plant, full, pose: dict, name: str) -> float:
+    if name in pose:
+        return float(pose[name])
+    return float(full.pose.get(name, 0.0))
+
+
+def _set_legs(plant, full, context, pose: dict, q0: float) -> None:
+    q = plant.GetPositions(context)
+    for name, value in pose.items():
+        q[plant.GetJointByName(name, full.model).position_start()] = value
+    q[full.hinge_joint.position_start()] = q0
+    plant.SetPositions(context, q)
+
+
+def _hold_gains(params: TemplateParams) -> tuple:
+    """The stance policy's hold: critically damped at :data:`HOLD_FREQUENCY` on the
+    appendage's inertia about the hinge (as the planar landing's)."""
+    inertia = params.I1 + params.m1 * params.l ** 2 + params.Jr
+    return (HOLD_FREQUENCY ** 2 * inertia, 2.0 * HOLD_FREQUENCY * inertia)
+
+
+def _add_flight_loop(builder, full, fs, supervisor, horizon, dt, indices, R_RT) -> dict:
+    """``flight --plant full``'s loop (the template view, plan, body-angle controller,
+    measurement chain, motor), its torque through the supervisor's hand-over."""
+    plant = full.plant
+    n = plant.num_multibody_states()
+    view = builder.AddSystem(TemplateView(n, indices, R_RT))
+    builder.Connect(plant.get_state_output_port(), view.plant_state_input)
+    gains = fs.gains or gains_for_duration(fs.maneuver_time)
+    plan = plan_maneuver(fs.params, controller="body-angle",
+                         dtheta=fs.touchdown_pitch - fs.theta0, duration=fs.maneuver_time,
+                         q0=fs.q0, theta0=fs.theta0, body_rate=fs.body_rate, gains=gains,
+                         model_params=fs.controller_params, hold=horizon)
+    controller = builder.AddSystem(BodyAngleController(
+        fs.controller_params, gains=gains, state_size=8, state_indices=tuple(range(8)),
+        singular_torque=CONTROLLER_TORQUE_CLAMP))
+    measurement = dataclasses.replace(flight_measurement(fs), noise_duration=horizon)
+    measured, chain = add_measurement_chain(builder, view.template_state_output, measurement,
+                                            state_indices=tuple(range(8)), state_size=8)
+    builder.Connect(measured, controller.plant_state_input)
+    plan_source = builder.AddSystem(TrajectorySource(plan.trajectory, output_derivative_order=2))
+    builder.Connect(plan_source.get_output_port(), controller.desired_input)
+    requested = add_torque_hold(builder, controller.torque_output, measurement, chain)
+    builder.Connect(requested, supervisor.flight_torque_input)
+    torque = supervisor.hinge_output
+    if fs.motor is not None:
+        motor = builder.AddSystem(MotorSystem(fs.motor, state_size=n,
+                                              rate_indices=[indices["qdot"]]))
+        builder.Connect(torque, motor.torque_request_input)
+        builder.Connect(plant.get_state_output_port(), motor.plant_state_input)
+        torque = motor.torque_output
+    builder.Connect(torque, plant.get_actuation_input_port(full.appendage_model))
+    return {"view": view, "controller": controller, "chain": chain,
+            "request_logger": LogVectorOutput(supervisor.hinge_output, builder, dt),
+            "applied_logger": LogVectorOutput(
+                plant.get_net_actuation_output_port(full.appendage_model), builder, dt)}
+
+
+def _collect(full, s, fs, mode, params, feet, foot_bodies, forward, t_td, first, wall, logs,
+             trunk_standing, warnings) -> FullLanding:
+    plant = full.plant
+    times = logs["state"].sample_times().copy()
+    states = logs["state"].data().T.copy()
+    contact = logs["contact"].data().T.copy()
+    leg_torque = logs["leg"].data().T.copy()
+    leg_desired = logs["desired"].data().T.copy()
+    columns = contact_columns((*feet, "body", "appendage"), feet, "xyz")
+    n = len(times)
+    instances = [full.model, full.appendage_model]
+    R_LB = body_rotation(forward).matrix()
+    scratch = plant.CreateDefaultContext()
+    theta, thetadot, roll, roll_rate, yaw = (np.empty(n) for _ in range(5))
+    template_pitch = np.empty(n)
+    x, y, z = (np.empty(n) for _ in range(3))
+    com, momentum, energy = np.empty((n, 2)), np.empty(n), np.empty(n)
+    slip_speed = np.zeros((n, len(feet)))
+    nr = len(feet) + 2
+    for k, state in enumerate(states):
+        plant.SetPositionsAndVelocities(scratch, state)
+        X_WL = plant.EvalBodyPoseInWorld(scratch, full.base)
+        R_WB = X_WL.rotation().matrix() @ R_LB
+        rpy = RollPitchYaw(RotationMatrix(R_WB))
+        roll[k], theta[k], yaw[k] = rpy.roll_angle(), -rpy.pitch_angle(), rpy.yaw_angle()
+        rpy_t = RollPitchYaw(RotationMatrix(X_WL.rotation().matrix() @ full.R_LT))
+        template_pitch[k] = -rpy_t.pitch_angle()
+        w = plant.EvalBodySpatialVelocityInWorld(scratch, full.base).rotational()
+        thetadot[k], roll_rate[k] = -w[1], w[0]
+        x[k], y[k], z[k] = X_WL.translation()
+        c = plant.CalcCenterOfMassPositionInWorld(scratch, instances)
+        com[k] = c[0], c[2]
+        momentum[k] = -plant.CalcSpatialMomentumInWorldAboutPoint(
+            scratch, instances, c).rotational()[1]
+        energy[k] = plant.CalcKineticEnergy(scratch) + plant.CalcPotentialEnergy(scratch)
+        for j, body in enumerate(foot_bodies):
+            if contact[k, 3 * j] > 0:
+                point = contact[k, 3 * nr + 3 * j: 3 * nr + 3 * j + 3]
+                X = plant.EvalBodyPoseInWorld(scratch, body)
+                V = plant.EvalBodySpatialVelocityInWorld(scratch, body)
+                v = V.translational() + np.cross(V.rotational(), point - X.translation())
+                slip_speed[k, j] = math.hypot(v[0], v[1])
+    dts = np.diff(times, prepend=times[0])
+    slip = tuple(float(np.sum(slip_speed[:, j] * dts)) for j in range(len(feet)))
+    joints = [a.joint() for a in full.leg_actuators]
+    qi = [j.position_start() for j in joints]
+    vi = [plant.num_positions() + j.velocity_start() for j in joints]
+    step_work = np.sum(leg_torque[:-1] * np.diff(states[:, qi], axis=0), axis=1)
+    hinge_request, hinge_torque = np.zeros(n), np.zeros(n)
+    envelope, in_range = False, True
+    q = states[:, full.hinge_joint.position_start()]
+    qdot = states[:, plant.num_positions() + full.hinge_joint.velocity_start()]
+    if mode != "none":
+        hinge_request = logs["request"].data()[0].copy()
+        hinge_torque = logs["applied"].data()[0].copy()
+        if fs.motor is not None:
+            envelope = bool(np.any(exceeds_envelope(fs.motor, hinge_request, qdot,
+                                                    rtol=CLIP_REPORT_RTOL)))
+        if fs.torque_limit is not None:
+            envelope = envelope or bool(np.any(np.abs(hinge_request)
+                                               > fs.torque_limit * (1 + 1e-12)))
+        tol = HINGE_RANGE_TOL if fs.hinge_enforce else 0.0
+        in_range = bool(np.all(q >= fs.q_min - tol) and np.all(q <= fs.q_max + tol))
+        step_work = step_work + hinge_torque[:-1] * np.diff(q)
+    work = np.concatenate([[0.0], np.cumsum(step_work)])
+    zeros = np.zeros(n)
+    limits = tuple(float(a.effort_limit()) for a in full.leg_actuators)
+    result = LandingResult(
+        scenario=s, appendage=mode, robot_mass=float(plant.CalcTotalMass(scratch, instances)),
+        standing_height=trunk_standing, flight_time=t_td, first_contact_time=first, time=times,
+        x=x, z=z, theta=theta, thetadot=thetadot,
+        q=q if mode != "none" else zeros, qdot=qdot if mode != "none" else zeros,
+        leg_q=states[:, qi], leg_v=states[:, vi], com=com, momentum=momentum, energy=energy,
+        actuator_work=work, contact=contact, leg_torque=leg_torque, leg_desired=leg_desired,
+        hinge_request=hinge_request, hinge_torque=hinge_torque, foot_slip=slip,
+        torque_limits=limits, motor_envelope_exceeded=envelope, hinge_in_range=in_range,
+        wall_time=wall,
+        hinge_inertia=(params.I1 + params.m1 * params.l ** 2 if mode != "none" else 0.0),
+        feet=feet, joint_names=tuple(j.name() for j in joints), contact_columns=columns,
+        roll=roll, roll_rate=roll_rate)
+    return FullLanding(result=result, robot=full, mount_angle=full.mount_angle,
+                       template_pitch=template_pitch, yaw=yaw, y=y, warnings=warnings)
