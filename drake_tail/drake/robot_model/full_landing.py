@@ -86,7 +86,8 @@ from drake_tail.model.model_source import ModelSource
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
-__all__ = ["FullLanding", "robot_proximity", "simulate_full_landing", "standing_height"]
+__all__ = ["FullLanding", "LandingPlant", "build_landing_plant", "robot_proximity",
+           "simulate_full_landing", "stand", "standing_height"]
 
 #: Longest wait for a first contact beyond twice the flight time [s] (as the planar landing).
 _CONTACT_WAIT = 0.25
@@ -186,6 +187,88 @@ def _leg_trajectory(flight, landing, transition: float) -> PiecewisePolynomial:
                                             np.zeros((len(flight), 3)))
 
 
+@dataclasses.dataclass
+class LandingPlant:
+    """The full robot's landing plant (:func:`build_landing_plant`)."""
+
+    full: FullRobot
+    params: TemplateParams  # the appendage as built (``none``: a point mass on the hinge)
+    roles: dict  # GeometryId -> role
+    feet: tuple  # the foot roles
+    bodies: tuple  # their bodies
+    forward: str
+    warnings: list
+
+
+def build_landing_plant(*, robot: Robot, source: ModelSource, appendage: str,
+                        scenario: LandingScenario, fs: FlightScenario, builder,
+                        ground: bool = True, kp: float = LEG_KP,
+                        kd: float = LEG_KD) -> LandingPlant:
+    """The full robot's finalized discrete plant with the ground, the appendage's collision
+    geometry, the scenario's contact material on every robot geometry and no robot-robot
+    collisions (module docstring), in ``builder``; ``fs`` a resolved flight scenario (design,
+    motor, hinge range).
+
+    Raises:
+        RobotModelError: a model without feet or that cannot carry the appendage.
+    """
+    spec, s, mode = robot.model, scenario, appendage
+    params = fs.params
+    if mode == "none":  # the appendage's mass a point on the hinge (its hinge locked)
+        params = TemplateParams.tail(m1=params.m1, l=0.0, I1=1e-9, r=params.r, m0=params.m0,
+                                     I0=params.I0)
+    props = robot_proximity(s.contact)
+
+    def before_finalize(plant, scene_graph, model, appendage_instance):
+        if ground:
+            add_ground(plant, s.contact)
+        if mode == "tail":
+            plant.RegisterCollisionGeometry(
+                plant.GetBodyByName("tail", appendage_instance),
+                RigidTransform([-max(params.l, 0.05), 0.0, 0.0]), Sphere(TAIL_TIP_RADIUS),
+                "tail_tip", props)
+        elif mode == "wheel":
+            radius = params.rho if params.rho > 0 else math.sqrt(params.I1 / params.m1)
+            plant.RegisterCollisionGeometry(plant.GetBodyByName("wheel", appendage_instance),
+                                            RigidTransform(), Sphere(radius), "wheel_rim", props)
+        for index in plant.GetBodyIndices(model):
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(index)):
+                scene_graph.AssignRole(plant.get_source_id(), g, props, RoleAssign.kReplace)
+
+    full = build_full_plant(
+        source, params, mount=spec.mount, base=spec.base, forward=spec.forward,
+        pose=spec.flight_pose, legs="pd",
+        torque_limit=fs.torque_limit if mode != "none" else None,
+        motor=fs.motor if mode != "none" else None,
+        hinge=fs.hinge if fs.hinge_enforce and mode != "none" else None, kp=kp, kd=kd,
+        builder=builder, plant_config=s.plant, before_finalize=before_finalize)
+    roles, feet, bodies = _roles(full.plant, full.scene_graph, full.model,
+                                 full.appendage_model, full.base)
+    full.scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeWithin(GeometrySet(list(roles))))
+    return LandingPlant(full=full, params=params, roles=roles, feet=feet, bodies=bodies,
+                        forward=spec.forward, warnings=list(full.warnings))
+
+
+def stand(lp: LandingPlant, context, pose: dict, q0: float) -> tuple:
+    """Pose the robot in the plant ``context`` standing level on its lowest feet (leg joints
+    at ``pose``, hinge at ``q0``, at rest) and return ``(trunk height, CoM height)`` [m]."""
+    full = lp.full
+    plant = full.plant
+    _set_legs(plant, full, context, pose, q0)
+    plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+    R_WL = RotationMatrix(body_rotation(lp.forward).matrix().T)  # the body frame level
+    X_WR = RigidTransform(R_WL.multiply(RotationMatrix(full.R_RL).inverse()), [0.0, 0.0, 0.0])
+    plant.SetFreeBodyPose(context, full.root, X_WR)
+    feet = [g for g, role in lp.roles.items() if role in lp.feet]
+    height = standing_height(plant, full.scene_graph, context, feet)
+    plant.SetFreeBodyPose(context, full.root, RigidTransform(X_WR.rotation(),
+                                                             [0.0, 0.0, height]))
+    instances = [full.model, full.appendage_model]
+    return (float(plant.EvalBodyPoseInWorld(context, full.base).translation()[2]),
+            float(plant.CalcCenterOfMassPositionInWorld(context, instances)[2]))
+
+
 def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str | None" = None,
                           scenario: "LandingScenario | None" = None, ground: bool = True,
                           kp: float = LEG_KP, kd: float = LEG_KD, meshcat=None,
@@ -237,58 +320,17 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
         raise LandingError(f"appendage: {mode!r}; accepted: {fs.params.appendage}, none",
                            field="appendage")
     dt = float(s.plant.time_step)
-    params = fs.params
-    if mode == "none":  # the appendage's mass a point on the hinge (no actuator needed)
-        params = TemplateParams.tail(m1=params.m1, l=0.0, I1=1e-9, r=params.r, m0=params.m0,
-                                     I0=params.I0)
-    props = robot_proximity(s.contact)
-
-    def before_finalize(plant, scene_graph, model, appendage_instance):
-        if ground:
-            add_ground(plant, s.contact)
-        if mode == "tail":
-            plant.RegisterCollisionGeometry(
-                plant.GetBodyByName("tail", appendage_instance),
-                RigidTransform([-max(params.l, 0.05), 0.0, 0.0]), Sphere(TAIL_TIP_RADIUS),
-                "tail_tip", props)
-        elif mode == "wheel":
-            radius = params.rho if params.rho > 0 else math.sqrt(params.I1 / params.m1)
-            plant.RegisterCollisionGeometry(plant.GetBodyByName("wheel", appendage_instance),
-                                            RigidTransform(), Sphere(radius), "wheel_rim", props)
-        for index in plant.GetBodyIndices(model):
-            for g in plant.GetCollisionGeometriesForBody(plant.get_body(index)):
-                scene_graph.AssignRole(plant.get_source_id(), g, props, RoleAssign.kReplace)
-
     builder = DiagramBuilder()
-    full = build_full_plant(
-        source, params, mount=spec.mount, base=spec.base, forward=spec.forward,
-        pose=spec.flight_pose, legs="pd",
-        torque_limit=fs.torque_limit if mode != "none" else None,
-        motor=fs.motor if mode != "none" else None,
-        hinge=fs.hinge if fs.hinge_enforce and mode != "none" else None, kp=kp, kd=kd,
-        builder=builder, plant_config=s.plant, before_finalize=before_finalize)
+    lp = build_landing_plant(robot=robot, source=source, appendage=mode, scenario=s, fs=fs,
+                             builder=builder, ground=ground, kp=kp, kd=kd)
+    full, params, roles, feet, foot_bodies = lp.full, lp.params, lp.roles, lp.feet, lp.bodies
     plant, scene_graph = full.plant, full.scene_graph
-    roles, feet, foot_bodies = _roles(plant, scene_graph, full.model, full.appendage_model,
-                                      full.base)
-    scene_graph.collision_filter_manager().Apply(
-        CollisionFilterDeclaration().ExcludeWithin(GeometrySet(list(roles))))
-    warnings += list(full.warnings)
-
-    # standing: landing pose, trunk level, hinge at q0
+    warnings += lp.warnings
     scratch = plant.CreateDefaultContext()
-    R_WL = RotationMatrix(body_rotation(spec.forward).matrix().T)  # the body frame level
     leg_names = [a.joint().name() for a in full.leg_actuators]
-    landing = [_pose_value(plant, full, landing_pose, name) for name in leg_names]
+    landing = [_pose_value(full, landing_pose, name) for name in leg_names]
     flight_q = [full.pose[name] for name in leg_names]
-    _set_legs(plant, full, scratch, dict(zip(leg_names, landing)), fs.q0)
-    X_WR = RigidTransform(R_WL.multiply(RotationMatrix(full.R_RL).inverse()), [0.0, 0.0, 0.0])
-    plant.SetFreeBodyPose(scratch, full.root, X_WR)
-    foot_ids = [g for g, role in roles.items() if role in feet]
-    h_stand = standing_height(plant, scene_graph, scratch, foot_ids)
-    instances = [full.model, full.appendage_model]
-    base_z0 = plant.EvalBodyPoseInWorld(scratch, full.base).translation()[2]
-    z_com = plant.CalcCenterOfMassPositionInWorld(scratch, instances)[2] + h_stand
-    trunk_standing = base_z0 + h_stand
+    trunk_standing, z_com = stand(lp, scratch, dict(zip(leg_names, landing)), fs.q0)
     fs = fs.replace(com_height=z_com, touchdown_height=z_com,
                     theta0=fs.theta0 + full.mount_angle,
                     touchdown_pitch=fs.touchdown_pitch + full.mount_angle).resolved()
@@ -377,7 +419,7 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
                     wall, logs, trunk_standing, warnings)
 
 
-def _pose_value(plant, full, pose: dict, name: str) -> float:
+def _pose_value(full, pose: dict, name: str) -> float:
     if name in pose:
         return float(pose[name])
     return float(full.pose.get(name, 0.0))
