@@ -19,6 +19,7 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
+from drake_tail.cli.land_full import add_full_plant_flags, check_plant_flags, run_full
 from drake_tail.cli.lazy import lazy
 from drake_tail.model.constants import (
     APPENDAGE_MODES,
@@ -52,6 +53,10 @@ With --robot the robot file's legs (or light default legs) and no default from t
 cheetah: the body leaves at rest (--body-rate 0) for a 0.3 s flight unless flags say otherwise.
 Without --robot: the paper's tail on default legs, the extended phase's -3.05 rad/s for 0.08 s.
 --appendage none keeps the appendage's mass as a lump on the hinge (the comparison "legs alone").
+
+--plant full (with a robot file with a model: section) lands the robot's own model in 3D: its
+feet, its joints under the plant's PD from the flight pose to the landing pose, the trunk's pitch
+and roll judged by the same verdict (docs/landing.md).
 
 Exit codes: 0 the robot landed, 1 the landing failed (failure_causes names why), 2 bad input."""
 
@@ -111,6 +116,7 @@ def register(subparsers) -> None:
                        help="std of the angle measurement noise [rad] (0)")
     group.add_argument("--seed", type=int, default=None, help="noise seed (0)")
     add_landing_flags(parser)
+    add_full_plant_flags(parser)
     add_robot_flags(parser, hinge_range_flags=False)
     add_output_flags(parser, json_help="print the summary as JSON",
                      plot_help="write a figure: pitch, body height, foot forces, leg torques, "
@@ -148,6 +154,7 @@ def landing_fields(args, robot, robot_given: bool) -> "tuple[dict, dict]":
 
 
 def run(args) -> int:
+    check_plant_flags(args)
     robot, robot_given = landing_robot(args)
     if args.appendage not in (None, "none") and args.appendage != robot.params().appendage:
         raise CliError(f"--appendage {args.appendage}: the robot's appendage is a "
@@ -160,6 +167,9 @@ def run(args) -> int:
     if args.seed is not None:
         fields["seed"] = args.seed
     scenario, landing_given = landing_scenario(args)
+    if args.plant == "full":
+        return run_full(args, robot=robot, fields=fields, sources=sources, scenario=scenario,
+                        landing_given=landing_given)
     plot, html, csv = output_paths(args)
     summary = run_land(robot=robot, appendage=args.appendage, scenario=scenario, plot=plot,
                        html=html, csv=csv, **fields)

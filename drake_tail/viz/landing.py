@@ -4,16 +4,16 @@
 import numpy as np
 
 from drake_tail.drake.legged.result import LandingResult
-from drake_tail.model.legs import LEG_JOINTS
 from drake_tail.viz import style
 
 __all__ = ["plot_landing", "plot_landing_study"]
 
 
 def plot_landing(result: LandingResult, path=None):
-    """Five panels against time [s]: body pitch; body height with the standing height and the
-    ground; each foot's normal force with the robot's weight; the leg joints' applied torques
-    with their limits; the hinge angle. The first contact is a vertical guide on each.
+    """Five panels against time [s]: body pitch (and roll in 3D); body height with the
+    standing height and the ground; each foot's normal force with the robot's weight; the leg
+    joints' applied torques with their limits; the hinge angle. The first contact is a vertical
+    guide on each.
 
     Args:
         result: a :class:`~drake_tail.drake.legged.result.LandingResult`.
@@ -28,6 +28,8 @@ def plot_landing(result: LandingResult, path=None):
     t = r.time
     ax = axes[0]
     ax.plot(t, np.degrees(r.theta), label="pitch theta")
+    if r.roll is not None:
+        ax.plot(t, np.degrees(r.roll), label="roll")
     ax.set_ylabel(style.label("pitch", "deg"))
     ax = axes[1]
     ax.plot(t, r.z, label="body CoM height")
@@ -37,12 +39,13 @@ def plot_landing(result: LandingResult, path=None):
     style.guide_line(ax, 0.0, label="ground")
     ax.set_ylabel(style.label("height", "m"))
     ax = axes[2]
-    ax.plot(t, r.contact[:, 1], label="front foot")
-    ax.plot(t, r.contact[:, 4], label="hind foot")
+    for foot in r.feet:
+        ax.plot(t, r.contact[:, r.contact_columns.index(f"{foot}_normal")],
+                label=foot.replace("_", " "))
     style.limit_line(ax, r.weight, label="robot weight", color="0.4")
     ax.set_ylabel(style.label("normal force", "N"))
     ax = axes[3]
-    for k, name in enumerate(LEG_JOINTS):
+    for k, name in enumerate(r.joint_names):
         ax.plot(t, r.leg_torque[:, k], label=name.replace("_", " "))
     style.limit_line(ax, max(r.torque_limits), label="effort limit")
     style.limit_line(ax, -max(r.torque_limits), label="effort limit")
