@@ -130,7 +130,10 @@ def landing_robot(args) -> tuple:
     """``(robot, from_file)``: the robot of the flags and whether a robot file was given:
     ``--robot``'s with every flag over it, else the shipped paper tail (its hinge range, default
     legs) with the actuator flags (``--gear-ratio`` and the motor's) over it."""
-    robot = robot_from_args(args)
+    # --appendage none is the landing's comparison, not a design's appendage type
+    flags = (argparse.Namespace(**{**vars(args), "appendage": None})
+             if getattr(args, "appendage", None) == "none" else args)
+    robot = robot_from_args(flags)
     paper = shipped_robot("paper_tail")
     if args.robot is not None:
         return robot, True
