@@ -172,3 +172,35 @@ def test_verdicts_converge_in_the_time_step(robot, source, case):
     assert coarse.failure_causes() == small.failure_causes()
     if coarse.success():
         assert abs(coarse.theta[-1] - small.theta[-1]) < math.radians(0.5)
+
+
+def test_flight_conserves_angular_momentum_about_the_com_to_first_order(robot, source):
+    """With no ground the angular momentum about the system CoM (Drake's, every body) is
+    conserved up to the discrete step's first-order drift: within 0.5 % of the flight's
+    momentum scale at 1 ms (measured 0.10 %, the tail and the legs swinging) and 3x smaller
+    at a quarter of the step (measured 3.9x)."""
+    case = dict(HOP, theta0=math.radians(8.0), touchdown_pitch=0.0, liftoff_rate_offset=0.5)
+    fine = default_plant_config()
+    fine.time_step /= 4
+    coarse = simulate_full_landing(robot=robot, source=source, ground=False, **case).result
+    small = simulate_full_landing(robot=robot, source=source, ground=False,
+                                  scenario=LandingScenario(plant=fine), **case).result
+    assert coarse.first_contact_time is None and abs(coarse.momentum[0]) > 0.4
+    assert coarse.momentum_drift_flight < 5e-3 * coarse.momentum_scale
+    assert small.momentum_drift_flight < coarse.momentum_drift_flight / 3
+
+
+def test_energy_never_exceeds_touchdown_value_plus_actuator_work(level, robot, source):
+    """After the first contact the mechanical energy (Drake's kinetic + potential) never
+    exceeds its value at contact plus every actuator's work since (legs and hinge): contact
+    only takes energy away."""
+    other = simulate_full_landing(robot=robot, source=source, appendage="none", phase=None,
+                                  body_rate=0.0, time_of_flight=0.3,
+                                  liftoff_rate_offset=-2.0).result
+    for r in (level.result, other):
+        k = r.contact_index()
+        assert k is not None
+        excess = (r.energy[k:] - r.energy[k]) - (r.actuator_work[k:] - r.actuator_work[k])
+        scale = 0.5 * r.robot_mass * (G * r.flight_time / 2) ** 2  # touchdown kinetic energy
+        assert np.max(excess) <= 1e-3 * scale
+        assert np.min(excess) < -0.1 * scale  # the landing dissipated energy
