@@ -157,20 +157,23 @@ def test_up_to_contact_the_landing_is_the_full_robots_flight(robot, source):
     np.testing.assert_array_equal(grounded.template_pitch[:c], moving.template_pitch[:c])
 
 
-@pytest.mark.parametrize("case", [dict(HOP), dict(HOP, liftoff_rate_offset=0.5),
-                                  dict(phase=None, body_rate=0.0, time_of_flight=0.3,
-                                       appendage="none", liftoff_rate_offset=-6.0)])
+@pytest.mark.parametrize("case", [
+    dict(HOP),
+    dict(HOP, noise=0.002, seed=4, liftoff_rate_offset=0.5),
+    dict(HOP, noise=0.002, seed=5, liftoff_rate_offset=-1.0),
+    dict(phase=None, body_rate=0.0, time_of_flight=0.3, appendage="none",
+         liftoff_rate_offset=-6.0)])
 def test_verdicts_converge_in_the_time_step(robot, source, case):
-    """Seeded landings at the default 1 ms step and at a quarter of it: the same verdicts, and
-    the settled pitch within 0.5 deg when they land."""
+    """Landings at the default 1 ms step and at a quarter of it (two with seeded 2 mrad angle
+    noise): the same verdicts (measured: none, bounce + motor, motor, body strike + roll +
+    height + joint torque), and the settled pitch within 0.5 deg (measured <= 0.041 deg)."""
     fine = default_plant_config()
     fine.time_step /= 4
-    case = dict(case, seed=3)
     coarse = simulate_full_landing(robot=robot, source=source, **case).result
     small = simulate_full_landing(robot=robot, source=source,
                                   scenario=LandingScenario(plant=fine), **case).result
     assert coarse.failure_causes() == small.failure_causes()
-    if coarse.success():
+    if "body_strike" not in coarse.failure_causes():
         assert abs(coarse.theta[-1] - small.theta[-1]) < math.radians(0.5)
 
 
