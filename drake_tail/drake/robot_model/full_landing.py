@@ -280,8 +280,9 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
             and landing poses).
         source: its model, prepared (:func:`drake_tail.io.model_import.prepare_model`).
         appendage: ``"tail"``/``"wheel"`` (the robot's, default) or ``"none"``.
-        scenario: the landing's settings (:class:`LandingScenario`; point contact, leg policy
-            ``body``).
+        scenario: the landing's settings
+            (:class:`~drake_tail.drake.legged.scenario.LandingScenario`; point contact, leg
+            policy ``body``).
         ground: ``False`` flies the same plant with no ground.
         kp, kd: the leg PD gains [N m/rad], [N m s/rad].
         meshcat: a Meshcat to record the landing on (with Drake's contact forces).
