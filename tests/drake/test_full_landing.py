@@ -18,11 +18,8 @@ from drake_tail.drake.legged.result import LANDING_CAUSES
 from drake_tail.drake.legged.scenario import LandingScenario, default_plant_config
 from drake_tail.drake.legged.systems import CONTACT_COLUMNS, contact_columns
 from drake_tail.drake.robot_model.full_flight import simulate_full_flight
-from drake_tail.drake.robot_model.full_landing import (
-    build_landing_plant,
-    simulate_full_landing,
-    stand,
-)
+from drake_tail.drake.robot_model.full_landing import simulate_full_landing
+from drake_tail.drake.robot_model.landing_plant import build_landing_plant, stand
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot
 
