@@ -65,6 +65,9 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
         warnings.append("the hinge left its range")
     if summary["first_contact_time"] is None:
         warnings.append("nothing touched the ground")
+    if robot.legs is not None:
+        warnings.append("legs: the robot file's legs section describes the planar template's "
+                        "legs; the full robot lands on its model's own legs")
     outputs = {"plot": None, "html": None, "csv": None}
     if plot is not None:
         write_output(outputs, "plot", plot, lambda: plot_landing(result, Path(plot)),
