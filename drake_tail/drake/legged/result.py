@@ -105,24 +105,24 @@ class LandingResult:
     hinge_torque: np.ndarray
     foot_slip: tuple
     torque_limits: tuple
-    motor_envelope_exceeded: bool = False
-    hinge_in_range: bool = True
-    wall_time: float = 0.0
-    hinge_inertia: float = 0.0
     feet: tuple = ("front_foot", "hind_foot")
     joint_names: tuple = LEG_JOINTS
     contact_columns: tuple = CONTACT_COLUMNS
     roll: "np.ndarray | None" = None
     roll_rate: "np.ndarray | None" = None
-
-    def _col(self, name: str) -> int:
-        return self.contact_columns.index(name)
+    motor_envelope_exceeded: bool = False
+    hinge_in_range: bool = True
+    wall_time: float = 0.0
+    hinge_inertia: float = 0.0
 
     # ---------------------------------------------------------------- read-outs
     @property
     def weight(self) -> float:
         """The robot's weight [N]."""
         return self.robot_mass * 9.81
+
+    def _col(self, name: str) -> int:
+        return self.contact_columns.index(name)
 
     def _after_contact(self) -> np.ndarray:
         if self.first_contact_time is None:
