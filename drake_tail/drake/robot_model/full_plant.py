@@ -164,9 +164,9 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
                      torque_limit: "float | None" = None, motor: "Motor | None" = None,
                      hinge: "HingeRange | None" = None, kp: float = LEG_KP, kd: float = LEG_KD,
                      time_step: "float | None" = None, gravity: bool = True,
+                     plant_config=None, before_finalize=None,
                      builder=None, appendage_text: "str | None" = None,
-                     shape_names=("hinge",), hinge_name: str = "hinge",
-                     plant_config=None, before_finalize=None) -> FullRobot:
+                     shape_names=("hinge",), hinge_name: str = "hinge") -> FullRobot:
     """The full robot's finalized plant (see the module docstring).
 
     Args:
@@ -183,15 +183,15 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
         kp, kd: leg PD gains [N m/rad], [N m s/rad] (``legs="pd"``).
         time_step: the plant's step [s]; default :data:`FULL_PLANT_TIME_STEP` with PD legs (or
             enforced hinge stops), else 0 (continuous).
+        plant_config: a Drake MultibodyPlantConfig for the plant (its time step, contact model
+            and approximation; with ``builder``), instead of ``time_step``.
+        before_finalize: called as ``before_finalize(plant, scene_graph, model, appendage)``
+            just before ``Finalize`` (to add a ground or collision geometry).
         builder: a DiagramBuilder (with a SceneGraph), or None for a bare plant.
         appendage_text: another appendage's URDF, its body stripped
             (:func:`strip_template_body`); default the planar tail or wheel of ``params``.
         shape_names: the appendage's joints (each driven by its ``<name>_motor``);
             hinge_name: the one whose range is the hinge's.
-        plant_config: a Drake MultibodyPlantConfig for the plant (its time step, contact model
-            and approximation; with ``builder``), instead of ``time_step``.
-        before_finalize: called as ``before_finalize(plant, scene_graph, model, appendage)``
-            just before ``Finalize`` (to add a ground or collision geometry).
 
     Raises:
         RobotModelError: a bad leg mode, base, pose or mount, or a base not welded to the root.
