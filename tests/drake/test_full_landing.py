@@ -81,7 +81,7 @@ def test_standing_still_feet_carry_the_weight(robot, source):
     context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     stand(lp, context, pose, -math.pi / 2)
     full.hinge_joint.Lock(context)
-    simulator.AdvanceTo(1.0)
+    simulator.AdvanceTo(2.0)  # the stance's slow rocking: 0.46 % at 0.5 s, 0.02 % at 2 s
     mass = _urdf_mass(source) + robot.params().m1
     assert mass == pytest.approx(14.2, abs=1e-9)
     results = plant.get_contact_results_output_port().Eval(context)
