@@ -47,6 +47,7 @@ import numpy as np
 from drake_tail.analysis.batch_control import (
     LAWS,
     DesignArrays,
+    MotorArrays,
     Plan,
     applied_torque,
     body_angle_torque,
@@ -55,22 +56,17 @@ from drake_tail.analysis.batch_control import (
 )
 from drake_tail.analysis.batch_estimator import (
     BatchEstimator,
-    estimator_from_scenarios,
     kalman_update,
     lowpass_derivative,
 )
-from drake_tail.drake.controllers import gains_for_duration
-from drake_tail.drake.flight import DIVERGED_RATE, flight_measurement
-from drake_tail.drake.sensing import noise_sequence
+from drake_tail.drake.flight import DIVERGED_RATE
 from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor, electrical
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.robot import HingeRange
 
 __all__ = ["DEFAULT_MAX_STEP", "BatchError", "FlightBatch", "FlightBatchResult",
-           "sample_count", "simulate_batch", "true_liftoff_rate", "batch_from_scenarios",
-           "maneuver_batch"]
+           "sample_count", "simulate_batch"]
 
 #: Largest RK4 step [s]: 4 steps per 1 kHz control period.
 DEFAULT_MAX_STEP = 2.5e-4
@@ -106,15 +102,21 @@ class FlightBatch:
         noise_period: noise sample period [s] (the control period when sampled).
         delay_steps: measurement delay [control periods] (sampled control only).
         noise_std: (N, 4) stds on theta, q, thetadot, qdot [rad, rad, rad/s, rad/s].
-        noise: (N, K, 4) standard normals (``None``: no noise), K >= the sample count.
+        noise: (M, K, 4) standard normals (``None``: no noise), K >= the sample count; flight
+            i reads row ``noise_rows[i]`` (M = N and row i without ``noise_rows``).
         torque_limit: hinge effort limit [N m] (``inf``: none).
-        motor: one :class:`~drake_tail.model.actuator.Motor` for every flight, or ``None``.
+        motor: one :class:`~drake_tail.model.actuator.Motor` for every flight, a
+            :class:`~drake_tail.analysis.batch_control.MotorArrays` (one motor per flight), or
+            ``None``.
         q_min, q_max: hinge range [rad] (``-inf``/``inf``: none).
         singular_tolerance, singular_torque: the controller's clamp (as the Drake controller).
         controller: ``"body-angle"`` (eq. 19; ``plan`` is the pitch's) or ``"tail-angle"``
             (eqs. 16-17; ``plan`` is the hinge angle's).
         estimator: the filter between the measurement and the controller
             (:mod:`drake_tail.analysis.batch_estimator`; sampled control only), or ``None``.
+        noise_rows: (N,) the row of ``noise`` each flight reads (``None``: its own), so that
+            many flights share one noise sequence (the co-design's candidates fly one study's
+            draws).
     """
 
     plant: DesignArrays
@@ -132,13 +134,14 @@ class FlightBatch:
     noise_std: np.ndarray
     noise: "np.ndarray | None"
     torque_limit: np.ndarray
-    motor: "Motor | None"
+    motor: "Motor | MotorArrays | None"
     q_min: np.ndarray
     q_max: np.ndarray
     singular_tolerance: float = 1e-3
     singular_torque: float = 1e3
     controller: str = "body-angle"
     estimator: "BatchEstimator | None" = None
+    noise_rows: "np.ndarray | None" = None
 
     def __len__(self) -> int:
         return len(self.plant)
@@ -174,24 +177,44 @@ class FlightBatch:
                 raise BatchError("estimator: the batch engine filters under sampled control "
                                  "only", field="estimator")
             self.estimator.check(n)
+        if isinstance(self.motor, MotorArrays) and len(self.motor) != n:
+            raise BatchError(f"motor: {len(self.motor)} motors for {n} flights", field="motor")
         self.noise_std = np.broadcast_to(np.asarray(self.noise_std, dtype=float), (n, 4))
         if self.noise is not None:
             need = sample_count(float(np.max(self.end_time)), self.grid_period)
             need += 1 if self.estimator is not None else 0  # the low-pass reads row k + 1
-            if self.noise.shape[0] != n or self.noise.shape[1] < need or self.noise.shape[2] != 4:
-                raise BatchError(f"noise: shape {self.noise.shape}, need ({n}, >= {need}, 4)",
+            rows = n
+            if self.noise_rows is not None:
+                self.noise_rows = np.asarray(self.noise_rows, dtype=np.intp).reshape(-1)
+                rows = len(self.noise)
+                if self.noise_rows.shape != (n,) or np.any(
+                        (self.noise_rows < 0) | (self.noise_rows >= rows)):
+                    raise BatchError(f"noise_rows: need {n} rows of 0 .. {rows - 1}",
+                                     field="noise_rows")
+            if (self.noise.shape[0] != rows or self.noise.shape[1] < need
+                    or self.noise.shape[2] != 4):
+                raise BatchError(f"noise: shape {self.noise.shape}, need ({rows}, >= {need}, 4)",
                                  field="noise")
         return self
+
+    def noise_at(self, k: int) -> np.ndarray:
+        """The (N, 4) standard normals of sample ``k`` of every flight."""
+        if self.noise_rows is None:
+            return self.noise[:, k, :]
+        return self.noise[self.noise_rows, k, :]
 
     def take(self, index) -> "FlightBatch":
         """The flights ``index`` (an index array or slice) as a batch of their own."""
         per_flight = {name: getattr(self, name)[index] for name in (
             "theta0", "q0", "true_rate", "kp", "kv", "end_time", "noise_std", "torque_limit",
             "q_min", "q_max")}
+        shared = self.noise_rows is not None
+        noise = self.noise if self.noise is None or shared else self.noise[index]
+        motor = self.motor.take(index) if isinstance(self.motor, MotorArrays) else self.motor
         return FlightBatch(
             plant=self.plant.take(index), ctrl=self.ctrl.take(index), plan=self.plan.take(index),
             period=self.period, noise_period=self.noise_period, delay_steps=self.delay_steps,
-            noise=None if self.noise is None else self.noise[index], motor=self.motor,
+            noise=noise, motor=motor, noise_rows=self.noise_rows[index] if shared else None,
             singular_tolerance=self.singular_tolerance, singular_torque=self.singular_torque,
             controller=self.controller,
             estimator=None if self.estimator is None else self.estimator.take(index),
@@ -245,7 +268,7 @@ class FlightBatchResult:
     steps: int = 0
 
 
-def _derivative(plant, torque, t, x, stages):
+def _derivative(plant, torque, t, x, stages):  # plant: its ReducedCoefficients
     """d/dt (theta, q, thetadot, qdot) under ``torque(t, *x) -> (request, applied, singular)``;
     the stage's request, applied torque, hinge rate and singular flag are appended to
     ``stages``."""
@@ -280,10 +303,11 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     feedback = body_angle_torque if b.controller == "body-angle" else tail_angle_torque
     tracked = 0 if b.controller == "body-angle" else 1  # theta or q against the plan
     motor, limit = b.motor, b.torque_limit
+    plant, ctrl = dynamics.coefficients(b.plant), dynamics.coefficients(b.ctrl)  # formed once
 
     theta, q, thetadot, qdot = (b.theta0.copy(), b.q0.copy(), b.true_rate.copy(), np.zeros(n))
     liftoff = (theta.copy(), q.copy(), thetadot.copy(), qdot.copy())
-    h0 = dynamics.angular_momentum(b.plant, q, thetadot, qdot)
+    h0 = dynamics.angular_momentum(plant, q, thetadot, qdot)
     hinge_min, hinge_max = q.copy(), q.copy()
     peak_torque = np.zeros(n)
     peak_request = np.zeros(n)
@@ -295,7 +319,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
     peak_power = np.zeros(n)
     energy = np.zeros(n) if motor is not None and motor.has_electrical else None
     tracking = np.abs((theta, q)[tracked] - b.plan.desired(0.0)[0])
-    m12_before = dynamics.m12(b.ctrl, q)
+    m12_before = dynamics.m12(ctrl, q)
     history = []  # measurements for the delay line
     diverged_time = np.full(n, np.nan)
     est = b.estimator
@@ -311,7 +335,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
             span = np.where((span > _TINY * T) & np.isnan(diverged_time), span, 0.0)
             active = span > 0.0
             if b.noise is not None:
-                offset = b.noise_std * b.noise[:, k, :]
+                offset = b.noise_std * b.noise_at(k)
             else:
                 offset = None
             filter_input = None
@@ -328,11 +352,11 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                     ahead = k + 1 - b.delay_steps
                     if not b.delay_steps:
                         filter_input = (np.zeros((n, 4)) if b.noise is None
-                                        else b.noise_std * b.noise[:, k + 1, :])
+                                        else b.noise_std * b.noise_at(k + 1))
                     else:
                         filter_input = history[ahead] if ahead >= 0 else liftoff
                 read = z if lowpass else xhat if xhat is not None else seen
-                request, singular = feedback(b.ctrl, b.plan, t0, b.kp, b.kv, *read, **law)
+                request, singular = feedback(ctrl, b.plan, t0, b.kp, b.kv, *read, **law)
                 if xhat is not None:
                     xhat = kalman_update(est, xhat, seen, request, T)
                 peak_request = np.where(active, np.maximum(peak_request, np.abs(request)),
@@ -348,12 +372,12 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                     m = (th, qq, thd, qd)
                     if offset is not None:
                         m = tuple(v + offset[:, j] for j, v in enumerate(m))
-                    request, singular = feedback(b.ctrl, b.plan, t, b.kp, b.kv, *m, **law)
+                    request, singular = feedback(ctrl, b.plan, t, b.kp, b.kv, *m, **law)
                     return (request, applied_torque(request, qd, motor=motor, torque_limit=limit),
                             singular)
 
             def rhs(t, x, stages, filter_input=filter_input):
-                d = _derivative(b.plant, torque, t, x[:4], stages)
+                d = _derivative(plant, torque, t, x[:4], stages)
                 if not lowpass:
                     return d
                 u = filter_input if b.delay_steps else tuple(
@@ -361,6 +385,8 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                 return d + lowpass_derivative(x[4:], u, est.time_constant)
 
             h = span / substeps
+            if np.all(span == span[0]):  # one step for all: the plan is read once a stage
+                h = h[0]
             for j in range(substeps):
                 t = t0 + j * h
                 x = (theta, q, thetadot, qdot) + tuple(z)
@@ -394,7 +420,7 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                         clamped |= active & (np.abs(request) >= b.singular_torque * (1 - 1e-12))
                         saturated |= active & (np.abs(request) > limit * (1 + 1e-12))
                 if b.controller == "body-angle":
-                    m12 = dynamics.m12(b.ctrl, q)
+                    m12 = dynamics.m12(ctrl, q)
                     touched |= active & (np.sign(m12) != np.sign(m12_before))
                     m12_before = m12
                 tracking = np.where(active, np.maximum(tracking, np.abs(
@@ -405,11 +431,12 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
                 runaway = active & ~((np.abs(thetadot) <= DIVERGED_RATE)
                                      & (np.abs(qdot) <= DIVERGED_RATE))
                 diverged_time = np.where(runaway, t + h, diverged_time)
-                active = active & ~runaway
-                h = np.where(active, h, 0.0)
+                if np.any(runaway):
+                    active = active & ~runaway
+                    h = np.where(active, h, 0.0)
 
     hinge = HingeRange(q_min=b.q_min, q_max=b.q_max)
-    drift = np.abs(dynamics.angular_momentum(b.plant, q, thetadot, qdot) - h0)
+    drift = np.abs(dynamics.angular_momentum(plant, q, thetadot, qdot) - h0)
     return FlightBatchResult(
         touchdown_pitch=theta, touchdown_body_rate=thetadot, touchdown_hinge_angle=q,
         touchdown_hinge_rate=qdot, hinge_min=hinge_min, hinge_max=hinge_max,
@@ -418,114 +445,3 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
         saturated=saturated, motor_envelope_exceeded=exceeded, controller_clamped=clamped,
         singular=touched, peak_power=peak_power, tracking_error=tracking, energy=energy, h0=h0,
         momentum_drift=drift, diverged_time=diverged_time, steps=periods * substeps)
-
-
-def true_liftoff_rate(s) -> float:
-    """The true lift-off pitch rate [rad/s] of a resolved flight scenario: the planned rate with
-    its relative error and its offset, ``body_rate (1 + liftoff_rate_error) +
-    liftoff_rate_offset``."""
-    return s.body_rate * (1.0 + s.liftoff_rate_error) + getattr(s, "liftoff_rate_offset", 0.0)
-
-
-def batch_from_scenarios(scenarios, *, resolved: bool = False,
-                         noise_draws=noise_sequence) -> FlightBatch:
-    """The :class:`FlightBatch` of flight scenarios
-    (:class:`~drake_tail.drake.flight_scenario.FlightScenario`, resolved here) that share one
-    control rate, delay and motor: the same inputs the Drake flight reads, with each scenario's
-    noise drawn from its ``seed`` by ``noise_draws``. ``resolved=True`` says the scenarios already
-    are (:meth:`~drake_tail.drake.flight_scenario.FlightScenario.resolved`).
-
-    Raises:
-        BatchError: the scenarios do not share control rate, delay and motor, or one asks for
-            enforced hinge stops (a joint limit of the Drake plant; the batch engine has none).
-    """
-    resolved = list(scenarios) if resolved else [s.resolved() for s in scenarios]
-    if not resolved:
-        raise BatchError("scenarios: none given", field="scenarios")
-    first = resolved[0]
-    for name in ("control_rate", "delay"):
-        values = {getattr(s, name) for s in resolved}
-        if len(values) > 1:
-            raise BatchError(f"{name}: one batch needs one value, got {sorted(values)}",
-                             field=name)
-    motor = getattr(first, "motor", None)
-    if any(getattr(s, "motor", None) != motor for s in resolved):
-        raise BatchError("motor: one batch needs one motor", field="motor")
-    if any(getattr(s, "hinge_enforce", False) for s in resolved):
-        raise BatchError("hinge_enforce: enforced hinge stops are a joint limit of the Drake "
-                         "plant; the batch engine has none (fly these on the Drake engine)",
-                         field="hinge_enforce")
-    end = np.array([flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height)
-                    for s in resolved])
-    maneuver = np.array([getattr(s, "maneuver_time", None) or t for s, t in zip(resolved, end)])
-    gains = [s.gains or gains_for_duration(t) for s, t in zip(resolved, maneuver)]
-    measurements = [flight_measurement(s) for s in resolved]
-    period = measurements[0].control_period
-    noise_period = measurements[0].noise_sample_period
-    std = np.array([m.noise_std for m in measurements], dtype=float)
-    noise = None
-    if np.any(std > 0):
-        count = sample_count(float(end.max()), noise_period) + 1
-        noise = np.stack([noise_draws(s.seed, count) for s in resolved])
-    planned = np.array([s.body_rate for s in resolved])
-    batch = FlightBatch(
-        plant=DesignArrays.from_params([s.params for s in resolved]),
-        ctrl=DesignArrays.from_params([s.controller_params for s in resolved]),
-        theta0=np.array([s.theta0 for s in resolved]), q0=np.array([s.q0 for s in resolved]),
-        true_rate=np.array([true_liftoff_rate(s) for s in resolved]),
-        plan=Plan(theta0=[s.theta0 for s in resolved],
-                  target=[s.touchdown_pitch for s in resolved], duration=maneuver,
-                  start_rate=planned),
-        kp=np.array([g.kp for g in gains]), kv=np.array([g.kv for g in gains]), end_time=end,
-        period=period, noise_period=noise_period, delay_steps=measurements[0].delay_steps,
-        noise_std=std, noise=noise,
-        torque_limit=np.array([math.inf if s.torque_limit is None else s.torque_limit
-                               for s in resolved]),
-        motor=motor, q_min=np.array([s.q_min for s in resolved]),
-        q_max=np.array([s.q_max for s in resolved]),
-        estimator=estimator_from_scenarios(resolved, measurements))
-    return batch.check()
-
-
-def maneuver_batch(params_list, *, dtheta=0.0, duration, q0, theta0=0.0, body_rate=0.0,
-                   settle_time=0.0, model_params=None, controller: str = "body-angle",
-                   hinge_sweep=-math.pi, intervals: int = 200) -> FlightBatch:
-    """N maneuvers under continuous-time control, as :func:`drake_tail.drake.maneuver.simulate`
-    flies them (no noise, delay or limit): from pitch ``theta0`` at rate ``body_rate`` with the
-    hinge at rest at ``q0``, the quintic to ``theta0 + dtheta`` (body-angle, eq. 19) or to
-    ``q0 + hinge_sweep`` (tail-angle, eqs. 16-17) at rest in ``duration``, simulated to
-    ``duration + settle_time``, gains :func:`~drake_tail.drake.controllers.gains_for_duration`
-    of the duration.
-
-    Args:
-        params_list: the designs (:class:`~drake_tail.model.params.TemplateParams`).
-        dtheta, duration, q0, theta0, body_rate, settle_time, hinge_sweep: one value or one per
-            design [rad, s, rad, rad, rad/s, s, rad].
-        controller: ``"body-angle"`` or ``"tail-angle"``.
-        model_params: the controllers' models (default the designs).
-        intervals: the integration grid: the shortest run is cut into this many intervals
-            (each into RK4 steps of at most ``max_step``).
-    """
-    params_list = list(params_list)
-    n = len(params_list)
-    if n == 0:
-        raise BatchError("params_list: no designs", field="params_list")
-    dtheta, duration, q0, theta0, body_rate, settle_time, hinge_sweep = (
-        np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy()
-        for v in (dtheta, duration, q0, theta0, body_rate, settle_time, hinge_sweep))
-    if controller == "tail-angle":
-        plan = Plan(theta0=q0, target=q0 + hinge_sweep, duration=duration, start_rate=0.0)
-    else:
-        plan = Plan(theta0=theta0, target=theta0 + dtheta, duration=duration,
-                    start_rate=body_rate)
-    gains = [gains_for_duration(float(t)) for t in duration]
-    end = duration + settle_time
-    return FlightBatch(
-        plant=DesignArrays.from_params(params_list),
-        ctrl=DesignArrays.from_params(model_params or params_list),
-        theta0=theta0, q0=q0, true_rate=body_rate,
-        plan=plan, kp=np.array([g.kp for g in gains]), kv=np.array([g.kv for g in gains]),
-        end_time=end, period=None, noise_period=float(np.min(end)) / intervals, delay_steps=0,
-        noise_std=np.zeros((n, 4)), noise=None, torque_limit=np.full(n, math.inf), motor=None,
-        q_min=np.full(n, -math.inf), q_max=np.full(n, math.inf),
-        controller=controller).check()

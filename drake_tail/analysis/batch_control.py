@@ -16,10 +16,13 @@ same torque from the same measurement:
   state), for maneuvers.
 * :func:`applied_torque` - the motor (:func:`drake_tail.model.actuator.clip_torque`, the
   four-quadrant envelope at the true hinge rate) then the plant's effort limit (Drake clamps the
-  actuation at the URDF effort limit).
+  actuation at the URDF effort limit). The motor is one
+  :class:`~drake_tail.model.actuator.Motor` for every sample or a :class:`MotorArrays` (one per
+  sample: the actuator functions are elementwise, so each sample sees its own motor exactly).
 * :class:`Plan` - the quintic of :func:`drake_tail.model.trajectories.quintic_coefficients` from
   ``theta0`` at the planned lift-off rate to the touchdown pitch at rest in the maneuver time,
-  then held (a PiecewisePolynomial evaluated past its end holds its end value).
+  then held (a PiecewisePolynomial evaluated past its end holds its end value). Samples with the
+  same plan share one row of coefficients: at one time for all, a plan is evaluated once.
 
 Units: SI, radians.
 """
@@ -31,8 +34,8 @@ from drake_tail.model import dynamics
 from drake_tail.model.actuator import Motor, clip_torque, exceeds_envelope
 from drake_tail.model.trajectories import quintic_coefficients
 
-__all__ = ["LAWS", "DesignArrays", "Plan", "body_angle_torque", "tail_angle_torque",
-           "applied_torque", "envelope_exceeded"]
+__all__ = ["LAWS", "DesignArrays", "MotorArrays", "Plan", "body_angle_torque",
+           "tail_angle_torque", "applied_torque", "envelope_exceeded"]
 
 #: The feedback laws the batch engine evaluates (the Drake controllers' names).
 LAWS = ("body-angle", "tail-angle")
@@ -76,7 +79,10 @@ class DesignArrays:
 
 class Plan:
     """The body-angle plans of the samples: quintic coefficients ``c`` (N, 6) on ``[0, T]``,
-    ``T = duration`` (N,), then the end value held."""
+    ``T = duration`` (N,), then the end value held. The distinct plans are kept once
+    (``rows`` (N,) indexes them)."""
+
+    FIELDS = ("c", "c1", "c2", "duration", "target")
 
     def __init__(self, *, theta0, target, duration, start_rate):
         theta0, target, duration, start_rate = np.broadcast_arrays(
@@ -86,30 +92,91 @@ class Plan:
         rows = []
         for key in zip(theta0.tolist(), target.tolist(), duration.tolist(), start_rate.tolist()):
             if key not in cache:
-                cache[key] = quintic_coefficients(key[0], key[1], key[2], start_rate=key[3])
+                cache[key] = len(cache)
             rows.append(cache[key])
-        self.c = np.array(rows, dtype=float).reshape(-1, 6)
-        self.c1 = self.c[:, 1:] * np.arange(1, 6)            # d/dt
-        self.c2 = self.c1[:, 1:] * np.arange(1, 5)           # d2/dt2
-        self.duration = duration.astype(float)
-        self.target = target.astype(float)
+        keys = list(cache)
+        self.rows = np.array(rows, dtype=np.intp)
+        self.unique = {"c": np.array([quintic_coefficients(k[0], k[1], k[2], start_rate=k[3])
+                                      for k in keys], dtype=float).reshape(-1, 6),
+                       "duration": np.array([k[2] for k in keys], dtype=float),
+                       "target": np.array([k[1] for k in keys], dtype=float)}
+        self.unique["c1"] = self.unique["c"][:, 1:] * np.arange(1, 6)     # d/dt
+        self.unique["c2"] = self.unique["c1"][:, 1:] * np.arange(1, 5)    # d2/dt2
+
+    def __getattr__(self, name):
+        if name in Plan.FIELDS:  # the per-sample view: c (N, 6), duration (N,), ...
+            return self.unique[name][self.rows]
+        raise AttributeError(name)
 
     def take(self, index) -> "Plan":
         plan = object.__new__(Plan)
-        for name in ("c", "c1", "c2", "duration", "target"):
-            setattr(plan, name, getattr(self, name)[index])
+        plan.unique, plan.rows = self.unique, self.rows[index]
         return plan
 
     def desired(self, t):
         """``(theta_d, thetadot_d, thetaddot_d)`` at time(s) ``t`` [s] (scalar or (N,))."""
-        s = np.minimum(np.broadcast_to(np.asarray(t, dtype=float), self.duration.shape),
-                       self.duration)
-        value = _horner(self.c, s)
-        rate = _horner(self.c1, s)
-        acceleration = _horner(self.c2, s)
-        after = np.asarray(t, dtype=float) >= self.duration
-        return (np.where(after, self.target, value), np.where(after, 0.0, rate),
-                np.where(after, 0.0, acceleration))
+        u = self.unique
+        if np.ndim(t) == 0:  # one time for all: each distinct plan once
+            values = _desired(u["c"], u["c1"], u["c2"], u["duration"], u["target"], t)
+            return tuple(v[self.rows] for v in values)
+        return _desired(*(u[name][self.rows] for name in Plan.FIELDS), t)
+
+
+def _desired(c, c1, c2, duration, target, t):
+    s = np.minimum(np.broadcast_to(np.asarray(t, dtype=float), duration.shape), duration)
+    value = _horner(c, s)
+    rate = _horner(c1, s)
+    acceleration = _horner(c2, s)
+    after = np.asarray(t, dtype=float) >= duration
+    return (np.where(after, target, value), np.where(after, 0.0, rate),
+            np.where(after, 0.0, acceleration))
+
+
+class MotorArrays:
+    """One motor per sample: the fields of :class:`~drake_tail.model.actuator.Motor` as (N,)
+    arrays, read by the actuator functions of :mod:`drake_tail.model.actuator` exactly as a
+    Motor's (they are elementwise). Built from validated Motors (:meth:`from_motors`); the
+    electrical keys are all given or all absent."""
+
+    FIELDS = ("stall_torque", "free_speed", "rotor_inertia", "gear_ratio", "torque_constant",
+              "resistance", "torque_cap")
+
+    def __init__(self, **fields):
+        for name in self.FIELDS:
+            value = fields[name]
+            setattr(self, name, None if value is None else np.asarray(value, dtype=float))
+
+    @classmethod
+    def from_motors(cls, motors) -> "MotorArrays":
+        """From :class:`~drake_tail.model.actuator.Motor` objects, one per sample.
+
+        Raises:
+            ValueError: some have a torque constant and resistance and others not.
+        """
+        motors = list(motors)
+        electrical = {m.has_electrical for m in motors}
+        if len(electrical) != 1:
+            raise ValueError("motors: either all have torque_constant and resistance, or none")
+        columns = {name: [getattr(m, name) for m in motors] for name in cls.FIELDS}
+        if not electrical.pop():
+            columns.update(torque_constant=None, resistance=None)
+        return cls(**columns)
+
+    def __len__(self) -> int:
+        return self.gear_ratio.size
+
+    def take(self, index) -> "MotorArrays":
+        return MotorArrays(**{name: None if getattr(self, name) is None
+                              else getattr(self, name)[index] for name in self.FIELDS})
+
+    @property
+    def has_electrical(self) -> bool:
+        return self.torque_constant is not None and self.resistance is not None
+
+    @property
+    def hinge_stall_torque(self):
+        """gear_ratio x torque_cap [N m] (as :attr:`Motor.hinge_stall_torque`)."""
+        return self.gear_ratio * self.torque_cap
 
 
 def _horner(c, s):
@@ -153,14 +220,14 @@ def tail_angle_torque(ctrl: DesignArrays, plan: Plan, t, kp, kv, theta, q, theta
     return torque, np.zeros(np.shape(torque), dtype=bool)
 
 
-def applied_torque(request, hinge_rate, *, motor: "Motor | None", torque_limit):
+def applied_torque(request, hinge_rate, *, motor: "Motor | MotorArrays | None", torque_limit):
     """The hinge torque [N m] the plant receives for ``request``: clipped to the motor's envelope
     at the true ``hinge_rate`` (when there is a motor), then to +-``torque_limit`` (inf: none)."""
     tau = request if motor is None else clip_torque(motor, request, hinge_rate)
     return np.minimum(np.maximum(tau, -torque_limit), torque_limit)
 
 
-def envelope_exceeded(request, hinge_rate, *, motor: "Motor | None"):
+def envelope_exceeded(request, hinge_rate, *, motor: "Motor | MotorArrays | None"):
     """True where the motor could not give ``request`` at ``hinge_rate`` by more than
     :data:`~drake_tail.drake.motor.CLIP_REPORT_RTOL` of its hinge stall torque, the Drake
     flight's criterion (False without a motor)."""

@@ -4,32 +4,42 @@ rate, at the lower end of its 95 % Wilson interval, meets a target over the robo
 **A candidate** (:class:`Candidate`) is the robot file's robot with a new appendage mass ``m1``
 and size (a tail's ``l``, a wheel's ``rho``; the hinge offset ``r`` kept), a gear ratio on the
 robot's motor (or a motor and gear ratio of a catalog, :mod:`drake_tail.io.motor_catalog`, whose
-mass counts) and the estimator's setting (the low-pass cut-off [Hz] or the Kalman filter's
-process std [rad/s^2], when the robot flies with one). Its **design mass** is the appendage's
-mass plus the catalog motor's.
+mass counts) and its loop: the controller's bandwidth ``wn T`` (dimensionless: kp = (wn T /
+T)^2, kv = 2 wn T / T for the maneuver time T,
+:func:`~drake_tail.drake.controllers.gains_for_duration`; searched within
+:data:`BANDWIDTH_RANGE` by default, or kept at the study's gains) and the estimator's setting
+(the low-pass cut-off [Hz] or the Kalman filter's process std [rad/s^2], within
+:data:`ESTIMATOR_RANGES`, when the robot flies with one). Its **design mass** is the appendage's
+mass plus the catalog motor's. Its robot (:func:`candidate_robot`) carries the bandwidth in its
+``controller:`` section, so that ``drake-tail montecarlo --robot`` flies the same gains.
 
 **Its success rate** is a Monte Carlo study of ``samples`` flights on the batch engine
-(:func:`~drake_tail.analysis.monte_carlo.monte_carlo_tasks` and
-:func:`~drake_tail.analysis.monte_carlo.run_batch_task`: the same uncertainty, verdict and
-engine as ``drake-tail montecarlo``), with the same seeded draws for every candidate (common
-random numbers: the controller's model errors, the lift-off rate errors and the noise sequences
-do not change from one candidate to the next, so two candidates differ by their design only).
-The interval is Wilson's (``scipy.stats.binomtest(...).proportion_ci(method="wilson")``).
+(the same uncertainty, verdict and engine as ``drake-tail montecarlo``), with the same seeded
+draws for every candidate (common random numbers: the controller's model errors, the lift-off
+rate errors and the noise sequences do not change from one candidate to the next, so two
+candidates differ by their design only). A generation's candidates fly together
+(:func:`~drake_tail.analysis.batch_population.fly_population`: the study resolved once, one
+batch per task, one task per process), with the numbers of
+:func:`~drake_tail.analysis.monte_carlo.run_batch_task` on each candidate's own tasks
+(:func:`evaluate_candidate`). The interval is Wilson's
+(``scipy.stats.binomtest(...).proportion_ci(method="wilson")``).
 
 **The search** is scipy's ``differential_evolution`` (seeded, ``updating="deferred"``, no
-polish) on ``(m1, size, log10 gear ratio | catalog index, log10 estimator setting)`` within the
-budget, with a penalty: a candidate meeting the target scores its design mass over the budget
-(below 1), one missing it ``2 + (target - ci_low) + 0.01 d``, ``d`` the median ratio of the
-torque asked for to the hinge's stall torque (at most 10: a slope where every candidate
-fails). Each generation's candidates are the tasks
-of :func:`~drake_tail.analysis.parallel.run_tasks` (local pool or Dask); the first population
+polish) on ``(m1, size, log10 gear ratio | catalog index, log10 bandwidth, log10 estimator
+setting)`` within the budget, with a penalty: a candidate meeting the target scores its design
+mass over the budget (below 1), one missing it ``2 + (target - ci_low) + 0.01 d``, ``d`` the
+median ratio of the torque asked for to the hinge's stall torque (at most 10: a slope where
+every candidate fails). Each generation's candidates are split into one task per process of
+:func:`~drake_tail.analysis.parallel.run_tasks` (local pool or Dask); the first population
 holds the nominal design (clipped into the bounds). The best design is the lightest candidate
-that met the target among all evaluated ones, the nominal design included; the Pareto front is every
-evaluated candidate that no other beats on both design mass (lower) and success rate (higher).
+that met the target among all evaluated ones, the nominal design included; the Pareto front is
+every evaluated candidate that no other beats on both design mass (lower) and success rate
+(higher).
 
 **The nominal design** (:func:`nominal_candidate`) is the paper's sizing under the same
 uncertainty: eq. (14)'s tail mass for the flight's body rotation and the hinge sweep left to the
-stop at the budget's length (a wheel: the robot file's own), on the robot's motor and loop.
+stop at the budget's length (a wheel: the robot file's own), on the robot's motor and loop (the
+study's gains, its estimator setting).
 """
 
 import dataclasses
@@ -41,20 +51,23 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import binomtest
 
+from drake_tail.analysis.batch_population import fly_population, study_tasks, study_template
 from drake_tail.analysis.monte_carlo import (
-    monte_carlo_tasks,
     run_batch_task,
     select_for_verification,
     verify_against_drake,
 )
-from drake_tail.analysis.parallel import run_tasks
-from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.analysis.parallel import max_processes, run_tasks
+from drake_tail.drake.controllers import gains_for_duration
+from drake_tail.drake.flight_scenario import FlightScenario, estimator_row
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import tail_mass_or_nan
-from drake_tail.model.robot import EstimatorSpec, MotorSpec, Robot
+from drake_tail.model.robot import ControllerSpec, EstimatorSpec, MotorSpec, Robot
 
-__all__ = ["CONFIDENCE", "CodesignError", "Candidate", "Budget", "CodesignResult",
-           "wilson_interval", "wilson_floor_samples", "candidate_robot", "evaluate_candidate",
+__all__ = ["CONFIDENCE", "BANDWIDTH_RANGE", "ESTIMATOR_RANGES", "CodesignError", "Candidate",
+           "Budget", "CodesignResult", "wilson_interval", "wilson_floor_samples",
+           "candidate_robot", "candidate_study", "maneuver_time", "evaluate_candidate",
+           "evaluate_population",
            "evaluate", "nominal_candidate", "pareto_front", "codesign", "verify_design"]
 
 #: The confidence level of the success-rate interval.
@@ -62,6 +75,11 @@ CONFIDENCE = 0.95
 
 #: The estimator setting's search range: low-pass cut-off [Hz], Kalman process std [rad/s^2].
 ESTIMATOR_RANGES = {"lowpass": (3.0, 300.0), "kalman": (10.0, 1e4)}
+
+#: The controller bandwidth's search range, wn T (dimensionless; the paper's default is 10): at 2
+#: a lift-off error decays by e^-2 over the maneuver, at 40 the loop's wn reaches 40 / T (160
+#: rad/s for a 0.25 s flight, 500 rad/s for 0.08 s: near what a 1 kHz loop with a delay holds).
+BANDWIDTH_RANGE = (2.0, 40.0)
 
 
 class CodesignError(DrakeTailError):
@@ -113,7 +131,8 @@ class Candidate:
     """One design: appendage mass ``m1`` [kg] and size [m], the motor (a
     :class:`~drake_tail.model.robot.MotorSpec` with its gear ratio) and its ``motor_mass`` [kg]
     (a catalog motor's; 0 for the robot's own), the catalog entry's ``motor_name``, and the
-    estimator (``None``: none)."""
+    estimator (``None``: none), and the controller's ``bandwidth`` wn T (``None``: the study's
+    gains)."""
 
     m1: float
     size: float
@@ -121,6 +140,7 @@ class Candidate:
     estimator: "EstimatorSpec | None" = None
     motor_mass: float = 0.0
     motor_name: str = ""
+    bandwidth: "float | None" = None
 
     @property
     def design_mass(self) -> float:
@@ -139,32 +159,44 @@ class Candidate:
 
 
 def candidate_robot(robot: Robot, candidate: Candidate) -> Robot:
-    """``robot`` with the candidate's appendage, motor and estimator (validated)."""
+    """``robot`` with the candidate's appendage, motor, estimator and (with a bandwidth) its
+    ``controller:`` section (validated)."""
     size_key = "rho" if robot.appendage.type == "wheel" else "l"
     appendage = dataclasses.replace(robot.appendage, m1=float(candidate.m1),
                                     **{size_key: float(candidate.size)})
+    controller = robot.controller
+    if candidate.bandwidth is not None:
+        controller = ControllerSpec(bandwidth=float(candidate.bandwidth))
     return dataclasses.replace(robot, appendage=appendage, motor=candidate.motor,
-                               estimator=candidate.estimator).validate()
+                               estimator=candidate.estimator, controller=controller).validate()
 
 
-def _study_tasks(robot: Robot, study: dict) -> list:
-    """The Monte Carlo tasks of ``robot`` under ``study`` (the seeded draws of
-    :func:`monte_carlo_tasks`: the same for every robot)."""
-    kind = robot.appendage.type
-    options = dict(study)
-    scenario = dict(options.pop("scenario", {}))
-    scenario.update(motor=robot.motor_model(), estimator=robot.estimator)
-    return monte_carlo_tasks(appendages=(kind,), designs={kind: robot.params()}, **options,
-                             **scenario)
+def maneuver_time(robot: Robot, study: dict) -> float:
+    """The study's maneuver time T [s] on ``robot`` (the resolved scenario's)."""
+    return FlightScenario.from_robot(robot, **study.get("scenario", {})).resolved().maneuver_time
+
+
+def candidate_study(study: dict, candidate: Candidate, duration: float) -> dict:
+    """``study`` with the candidate's gains: with a bandwidth, ``gains_for_duration(duration,
+    bandwidth)`` (``duration`` the maneuver time [s], as ``drake-tail montecarlo`` forms them
+    from the robot file's bandwidth); else the study as it is."""
+    if candidate.bandwidth is None:
+        return study
+    gains = gains_for_duration(duration, bandwidth=float(candidate.bandwidth))
+    return dict(study, scenario=dict(study.get("scenario", {}), gains=gains))
 
 
 def evaluate(robot: Robot, study: dict, *, max_step: float) -> tuple:
     """``(rows, tasks)``: fly ``robot`` under ``study`` on the batch engine (one batch)."""
-    tasks = _study_tasks(robot, study)
+    tasks = study_tasks(robot, study)
     return run_batch_task({"flights": tasks, "max_step": float(max_step)}), tasks
 
 
-def _summary(rows, candidate: Candidate) -> dict:
+def _gains(study: dict, duration: float):
+    return study.get("scenario", {}).get("gains") or gains_for_duration(duration)
+
+
+def _summary(rows, candidate: Candidate, gains=None, duration: float = math.nan) -> dict:
     ran = [r for r in rows if not r.get("error")]
     successes = sum(bool(r["success"]) for r in rows)
     low, high = wilson_interval(successes, len(rows))
@@ -178,6 +210,12 @@ def _summary(rows, candidate: Candidate) -> dict:
         "motor_name": candidate.motor_name, "motor_mass": float(candidate.motor_mass),
         "estimator_type": "none" if candidate.estimator is None else candidate.estimator.type,
         "estimator_setting": candidate.estimator_setting,
+        "estimator_cutoff_hz": estimator_row(candidate.estimator)["estimator_cutoff_hz"],
+        "estimator_process_std": estimator_row(candidate.estimator)["estimator_process_std"],
+        "bandwidth": (float(candidate.bandwidth) if candidate.bandwidth is not None
+                      else None if gains is None else float(math.sqrt(gains.kp) * duration)),
+        "kp": None if gains is None else float(gains.kp),
+        "kv": None if gains is None else float(gains.kv),
         "samples": len(rows), "successes": successes, "success_rate": successes / len(rows),
         "ci_low": low, "ci_high": high,
         "peak_shaft_torque": peak("peak_shaft_torque"),
@@ -202,11 +240,29 @@ def _demand_ratio(ran, candidate: Candidate) -> float:
 
 
 def evaluate_candidate(job: dict) -> dict:
-    """A :func:`run_tasks` task: ``job`` = ``{"robot", "candidate", "study", "max_step"}``;
-    returns the candidate's summary (success rate, Wilson interval, peaks, failure counts)."""
-    robot = candidate_robot(job["robot"], job["candidate"])
-    rows, _ = evaluate(robot, job["study"], max_step=job["max_step"])
-    return _summary(rows, job["candidate"])
+    """The candidate's summary (success rate, Wilson interval, peaks, failure counts, its loop)
+    on the per-flight path (:func:`evaluate`): ``job`` = ``{"robot", "candidate", "study",
+    "max_step"}``, the study's maneuver time ``"duration"`` [s] optional."""
+    candidate = job["candidate"]
+    duration = job.get("duration") or maneuver_time(job["robot"], job["study"])
+    study = candidate_study(job["study"], candidate, duration)
+    rows, _ = evaluate(candidate_robot(job["robot"], candidate), study,
+                       max_step=job["max_step"])
+    return _summary(rows, candidate, _gains(study, duration), duration)
+
+
+def evaluate_population(job: dict) -> list:
+    """A :func:`run_tasks` task: the summaries of ``job["candidates"]`` (as
+    :func:`evaluate_candidate`'s, number for number) flown together on the study's template
+    (:func:`~drake_tail.analysis.batch_population.fly_population`); ``job`` = ``{"robot",
+    "candidates", "study", "max_step", "duration", "template"}``."""
+    robot, study, duration = job["robot"], job["study"], job["duration"]
+    candidates = job["candidates"]
+    studies = [candidate_study(study, c, duration) for c in candidates]
+    designs = [(candidate_robot(robot, c), s) for c, s in zip(candidates, studies)]
+    rows = fly_population(job["template"], designs, max_step=job["max_step"])
+    return [_summary(r, c, _gains(s, duration), duration)
+            for r, c, s in zip(rows, candidates, studies)]
 
 
 def nominal_candidate(robot: Robot, study: dict, budget: Budget) -> tuple:
@@ -263,8 +319,9 @@ class CodesignResult:
     files: dict = field(default_factory=dict)
 
 
-def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator):
-    """``(bounds, integrality, decode)``: the search vector's layout and its decoding."""
+def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator, bandwidth_range):
+    """``(bounds, integrality, decode, encode)``: the search vector's layout and its
+    decoding."""
     bounds = [(budget.m1_min_fraction * budget.m1_max, budget.m1_max),
               (budget.size_min_fraction * budget.size_max, budget.size_max)]
     integrality = [False, False]
@@ -273,6 +330,9 @@ def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator):
         integrality.append(True)
     elif gear_range is not None:
         bounds.append((math.log10(gear_range[0]), math.log10(gear_range[1])))
+        integrality.append(False)
+    if bandwidth_range is not None:
+        bounds.append((math.log10(bandwidth_range[0]), math.log10(bandwidth_range[1])))
         integrality.append(False)
     tuned = estimator is not None and estimator.type != "none"
     if tuned:
@@ -297,22 +357,28 @@ def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator):
         elif gear_range is not None:
             motor = dataclasses.replace(robot.motor, gear_ratio=float(10.0 ** x[j]))
             j += 1
+        bandwidth = None
+        if bandwidth_range is not None:
+            bandwidth = float(10.0 ** x[j])
+            j += 1
         spec = estimator
         if tuned:
             setting = float(10.0 ** x[j])
             key = "cutoff_hz" if estimator.type == "lowpass" else "process_std"
             spec = dataclasses.replace(estimator, **{key: setting})
         return Candidate(m1=m1, size=size, motor=motor, estimator=spec, motor_mass=mass,
-                         motor_name=name)
+                         motor_name=name, bandwidth=bandwidth)
 
-    def encode(candidate: Candidate):
-        """The search vector of ``candidate`` clipped into the bounds (``None`` with a
-        catalog: the robot's own motor is no catalog option)."""
+    def encode(candidate: Candidate, bandwidth: float):
+        """The search vector of ``candidate`` (its loop's bandwidth ``bandwidth``) clipped into
+        the bounds (``None`` with a catalog: the robot's own motor is no catalog option)."""
         if catalog:
             return None
         x = [candidate.m1, candidate.size]
         if gear_range is not None:
             x.append(math.log10(candidate.gear_ratio))
+        if bandwidth_range is not None:
+            x.append(math.log10(bandwidth))
         if tuned:
             x.append(math.log10(candidate.estimator_setting))
         return np.array([min(max(v, lo), hi) for v, (lo, hi) in zip(x, bounds)])
@@ -322,7 +388,8 @@ def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator):
 
 def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
              gear_range: "tuple | None" = None, catalog: "list | None" = None,
-             estimator: "EstimatorSpec | None" = None, max_candidates: int = 240,
+             estimator: "EstimatorSpec | None" = None,
+             bandwidth_range: "tuple | None" = BANDWIDTH_RANGE, max_candidates: int = 240,
              popsize: int = 6, seed: int = 0, max_step: float = 5e-4, verify: int = 0,
              scheduler=None, processes: "int | None" = None,
              progress: bool = False) -> CodesignResult:
@@ -341,6 +408,9 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
             its ratio); ignored with ``catalog``.
         catalog: :class:`~drake_tail.io.motor_catalog.CatalogOption` list to choose from.
         estimator: the loop's estimator whose setting is searched (default the robot's).
+        bandwidth_range: ``(low, high)`` of the controller's bandwidth wn T searched
+            (dimensionless, within 0.1 .. 1000; ``None``: the study's gains, ``scenario["gains"]``
+            or the default bandwidth 10, for every candidate).
         max_candidates: the most candidates evaluated (the population times the generations;
             at least scipy's smallest population, 5).
         popsize: differential evolution's population per search variable (fewer when
@@ -376,23 +446,36 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
         if not (0 < lo < hi <= 1e4):
             raise CodesignError(f"gear_range = {gear_range}: need 0 < low < high <= 1e4",
                                 field="gear_range")
+    if bandwidth_range is not None:
+        lo, hi = (float(v) for v in bandwidth_range)
+        if not (0.1 <= lo < hi <= 1000.0):
+            raise CodesignError(f"bandwidth_range = {bandwidth_range}: need 0.1 <= low < high "
+                                "<= 1000", field="bandwidth_range")
     if not (isinstance(max_candidates, (int, np.integer)) and max_candidates >= 2):
         raise CodesignError(f"max_candidates = {max_candidates!r}: accepted range >= 2",
                             field="max_candidates")
     estimator = robot.estimator if estimator is None else estimator
     base = dataclasses.replace(robot, estimator=estimator)
     bounds, integrality, decode, encode = _decoder(base, budget, gear_range=gear_range,
-                                                   catalog=catalog, estimator=estimator)
-    job = {"robot": base, "study": study, "max_step": float(max_step)}
+                                                   catalog=catalog, estimator=estimator,
+                                                   bandwidth_range=bandwidth_range)
+    duration = maneuver_time(base, study)
+    job = {"robot": base, "study": study, "max_step": float(max_step), "duration": duration,
+           "template": study_template(base, study)}
     nominal, note = nominal_candidate(base, study, budget)
     records, cache = [], {}
+    parts = _parts(scheduler, processes)
 
     def run(candidates, label):
-        jobs = [dict(job, candidate=c) for c in candidates]
-        return run_tasks(evaluate_candidate, jobs, scheduler=scheduler, processes=processes,
-                         progress=progress, label=label)
+        size = -(-len(candidates) // min(parts, len(candidates)))  # ceil: one task per process
+        jobs = [dict(job, candidates=candidates[i:i + size])
+                for i in range(0, len(candidates), size)]
+        return [summary for part in run_tasks(evaluate_population, jobs, scheduler=scheduler,
+                                              processes=processes, progress=progress,
+                                              label=label)
+                for summary in part]
 
-    nominal_summary = run([nominal], "nominal")[0]
+    nominal_summary = evaluate_population(dict(job, candidates=[nominal]))[0]
     popsize = max(1, min(int(popsize), max_candidates // len(bounds)))
     population = max(5, popsize * len(bounds))  # scipy's smallest population is 5
     generations = max(0, max_candidates // population - 1)
@@ -411,16 +494,19 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
             candidates = [decode(x) for x in fresh]
             for x, c, summary in zip(fresh, candidates,
                                      run(candidates, f"generation of {len(fresh)} candidates")):
-                summary = dict(summary, score=score(summary), generation=len(records))
+                summary = dict(summary, score=score(summary), generation=generation[0])
                 cache[tuple(x)] = summary
                 records.append(summary)
                 summary["_candidate"] = c
+        generation[0] += 1
         return [func(x) for x in xs]
+
+    generation = [0]
 
     def objective(x):
         return cache[tuple(np.asarray(x, dtype=float))]["score"]
 
-    start_at = encode(nominal)
+    start_at = encode(nominal, nominal_summary["bandwidth"])
     result = differential_evolution(
         objective, bounds, popsize=popsize, maxiter=generations, seed=seed, polish=False,
         updating="deferred", workers=mapper, integrality=integrality, tol=0.0, atol=0.0,
@@ -432,7 +518,9 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
     best_robot = None if best is None else candidate_robot(base, best["_candidate"])
     verification = None
     if verify and best_robot is not None:
-        verification = verify_design(best_robot, study, count=verify, max_step=max_step,
+        verification = verify_design(best_robot, candidate_study(study, best["_candidate"],
+                                                                 duration),
+                                     count=verify, max_step=max_step,
                                      scheduler=scheduler, processes=processes,
                                      progress=progress)
     public = [{k: v for k, v in r.items() if k != "_candidate"} for r in records]
@@ -447,20 +535,32 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
         optimizer={"method": "scipy.optimize.differential_evolution", "population": population,
                    "generations": generations, "evaluated": len(records),
                    "message": str(result.message), "seed": int(seed),
-                   "variables": _variable_names(base, catalog, gear_range, estimator)},
+                   "variables": _variable_names(base, catalog, gear_range, estimator,
+                                                bandwidth_range),
+                   "bandwidth_range": None if bandwidth_range is None else list(bandwidth_range)},
         verification=verification, wall_time=time.perf_counter() - start)
+
+
+def _parts(scheduler, processes) -> int:
+    """Tasks per generation: one per local process (two on a scheduler, whose workers share
+    them)."""
+    if scheduler is not None:
+        return 2
+    return max(1, int(processes) if processes is not None else max_processes() // 4)
 
 
 def _largest_motor_mass(catalog) -> float:
     return max((o.mass for o in catalog), default=0.0) if catalog else 0.0
 
 
-def _variable_names(robot, catalog, gear_range, estimator) -> list:
+def _variable_names(robot, catalog, gear_range, estimator, bandwidth_range) -> list:
     names = ["m1", "rho" if robot.appendage.type == "wheel" else "l"]
     if catalog:
         names.append("catalog_option")
     elif gear_range is not None:
         names.append("log10_gear_ratio")
+    if bandwidth_range is not None:
+        names.append("log10_bandwidth")
     if estimator is not None and estimator.type != "none":
         names.append("log10_" + ("cutoff_hz" if estimator.type == "lowpass" else "process_std"))
     return names

@@ -35,12 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from drake_tail.analysis.batch import (
-    DEFAULT_MAX_STEP,
-    batch_from_scenarios,
-    simulate_batch,
-    true_liftoff_rate,
-)
+from drake_tail.analysis.batch import DEFAULT_MAX_STEP, simulate_batch
+from drake_tail.analysis.batch_inputs import batch_from_scenarios, true_liftoff_rate
 from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
 from drake_tail.drake.flight import DIVERGED_RATE, FAILURE_CAUSES, simulate_flight

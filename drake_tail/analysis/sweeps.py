@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_tail.analysis.batch import DEFAULT_MAX_STEP, maneuver_batch, simulate_batch
+from drake_tail.analysis.batch import DEFAULT_MAX_STEP, simulate_batch
+from drake_tail.analysis.batch_inputs import maneuver_batch
 from drake_tail.analysis.parallel import run_tasks
 from drake_tail.analysis.screening import screen_designs
 from drake_tail.drake.controllers import ControllerConfigurationError, check_body_angle_plan
@@ -280,8 +281,9 @@ def verify_design_task(task: dict) -> dict:
 
 def verify_designs_batch(tasks, max_step: float = DEFAULT_MAX_STEP) -> list:
     """:func:`verify_design_task` for many designs at once on the batch engine
-    (:func:`drake_tail.analysis.batch.maneuver_batch`: the same continuous-time body-angle loop
-    on the reduced model, RK4 steps of at most ``max_step`` [s]; peaks read at every stage).
+    (:func:`drake_tail.analysis.batch_inputs.maneuver_batch`: the same continuous-time
+    body-angle loop on the reduced model, RK4 steps of at most ``max_step`` [s]; peaks read at
+    every stage).
     Same rows as :func:`verify_design_task`; designs whose controller is not ``"body-angle"``
     (the batch engine's law) are simulated on the Drake Diagram."""
     rows = [dict(task) for task in tasks]

@@ -52,7 +52,11 @@ def coefficients(params) -> ReducedCoefficients:
 
     This is the one place the reduced model's inertias are formed; every other function, the
     controllers, the screening, the closed forms and the trajectory optimizer build on it.
+    ``params`` may also be these coefficients themselves (returned as they are): a caller that
+    evaluates many states of the same designs, as the batch engine, forms them once.
     """
+    if isinstance(params, ReducedCoefficients):
+        return params
     mu, I0, I1, r, l = params.mu, params.I0, params.I1, params.r, params.l
     c = I1 + mu * l ** 2
     return ReducedCoefficients(a=I0 + I1 + mu * (l ** 2 + r ** 2), b=mu * r * l, c=c,
@@ -85,8 +89,13 @@ def bias(params, q, thetadot, qdot):
     """Velocity-product terms of eq. (2) (docs/errata.md item 2), shape (..., 2):
     ``[-mu r l sin q (qdot^2 + 2 qdot thetadot), mu r l sin q thetadot^2]``; then
     ``M @ [thetaddot, qddot] + bias = [0, tau]``."""
-    k = coefficients(params).b * np.sin(q)
-    return np.stack([-k * (qdot ** 2 + 2 * qdot * thetadot), k * thetadot ** 2], -1)
+    return np.stack(_bias_terms(coefficients(params), q, thetadot, qdot), -1)
+
+
+def _bias_terms(k: ReducedCoefficients, q, thetadot, qdot) -> tuple:
+    """The two entries of :func:`bias` (a tuple: no stacked array)."""
+    s = k.b * np.sin(q)
+    return -s * (qdot ** 2 + 2 * qdot * thetadot), s * thetadot ** 2
 
 
 def angular_momentum(params, q, thetadot, qdot):
@@ -101,12 +110,14 @@ def body_rate_from_momentum(params, q, qdot, h0=0.0):
 
 def accelerations(params, q, thetadot, qdot, tau):
     """``(thetaddot, qddot)`` [rad/s^2] for hinge torque ``tau`` [N m] (eq. 2 solved)."""
-    M = mass_matrix(params, q)
-    b = bias(params, q, thetadot, qdot)
-    rhs = np.stack([-b[..., 0], tau - b[..., 1]], -1)
-    det = M[..., 0, 0] * M[..., 1, 1] - M[..., 0, 1] ** 2
-    thetaddot = (M[..., 1, 1] * rhs[..., 0] - M[..., 0, 1] * rhs[..., 1]) / det
-    qddot = (M[..., 0, 0] * rhs[..., 1] - M[..., 0, 1] * rhs[..., 0]) / det
+    k = coefficients(params)
+    c = np.cos(q)
+    m_11, m_12, m_22 = k.a + 2.0 * k.b * c, k.c + k.b * c, k.m22 + 0.0 * c  # mass_matrix's
+    b_1, b_2 = _bias_terms(k, q, thetadot, qdot)
+    rhs_1, rhs_2 = np.broadcast_arrays(-b_1, tau - b_2)
+    det = m_11 * m_22 - m_12 ** 2
+    thetaddot = (m_22 * rhs_1 - m_12 * rhs_2) / det
+    qddot = (m_11 * rhs_2 - m_12 * rhs_1) / det
     return thetaddot, qddot
 
 
@@ -155,9 +166,10 @@ def body_D_star(params, q):
 
 def body_C_star(params, q, thetadot, qdot):
     """C*(q, qdot, thetadot) = b2 - M22 b1 / M12 [N m] of eq. (18), with b the bias of eq. (2)."""
-    b = bias(params, q, thetadot, qdot)
+    k = coefficients(params)
+    b_1, b_2 = _bias_terms(k, q, thetadot, qdot)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return b[..., 1] - coefficients(params).m22 * b[..., 0] / m12(params, q)
+        return b_2 - k.m22 * b_1 / m12(k, q)
 
 
 def body_angle_inverse_dynamics(params, q, thetadot, qdot, thetaddot):

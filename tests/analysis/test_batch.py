@@ -7,13 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from drake_tail.analysis.batch import (
-    DEFAULT_MAX_STEP,
-    BatchError,
-    batch_from_scenarios,
-    maneuver_batch,
-    simulate_batch,
-)
+from drake_tail.analysis.batch import DEFAULT_MAX_STEP, BatchError, simulate_batch
+from drake_tail.analysis.batch_inputs import batch_from_scenarios, maneuver_batch
 from drake_tail.analysis.monte_carlo import monte_carlo, perturbed_params
 from drake_tail.analysis.sweeps import run_sweep
 from drake_tail.drake.diagrams import default_simulator_config
