@@ -58,7 +58,7 @@ from drake_tail.analysis.monte_carlo import (
     verify_against_drake,
 )
 from drake_tail.analysis.parallel import max_processes, run_tasks
-from drake_tail.drake.controllers import gains_for_duration
+from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.flight_scenario import FlightScenario, estimator_row
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import tail_mass_or_nan
@@ -66,7 +66,8 @@ from drake_tail.model.robot import ControllerSpec, EstimatorSpec, MotorSpec, Rob
 
 __all__ = ["CONFIDENCE", "BANDWIDTH_RANGE", "ESTIMATOR_RANGES", "CodesignError", "Candidate",
            "Budget", "CodesignResult", "wilson_interval", "wilson_floor_samples",
-           "candidate_robot", "candidate_study", "maneuver_time", "evaluate_candidate",
+           "candidate_robot", "candidate_study", "maneuver_time", "robot_study",
+           "evaluate_candidate",
            "evaluate_population",
            "evaluate", "nominal_candidate", "pareto_front", "codesign", "verify_design"]
 
@@ -186,9 +187,25 @@ def candidate_study(study: dict, candidate: Candidate, duration: float) -> dict:
     return dict(study, scenario=dict(study.get("scenario", {}), gains=gains))
 
 
+def robot_study(robot: Robot, study: dict) -> dict:
+    """``study`` with the gains of ``robot``'s ``controller:`` section (``kp``/``kv``, or the
+    bandwidth over the study's maneuver time, as ``drake-tail montecarlo --robot`` forms them)
+    when the study's scenario gives none; else the study as it is."""
+    scenario = study.get("scenario", {})
+    c = robot.controller
+    if scenario.get("gains") is not None or c is None or (c.kp is None and c.bandwidth is None):
+        return study
+    if c.kp is not None:
+        gains = Gains(kp=float(c.kp), kv=float(c.kv))
+    else:
+        gains = gains_for_duration(maneuver_time(robot, study), bandwidth=float(c.bandwidth))
+    return dict(study, scenario=dict(scenario, gains=gains))
+
+
 def evaluate(robot: Robot, study: dict, *, max_step: float) -> tuple:
-    """``(rows, tasks)``: fly ``robot`` under ``study`` on the batch engine (one batch)."""
-    tasks = study_tasks(robot, study)
+    """``(rows, tasks)``: fly ``robot`` under ``study`` (with the robot's controller gains when
+    the study gives none, :func:`robot_study`) on the batch engine (one batch)."""
+    tasks = study_tasks(robot, robot_study(robot, study))
     return run_batch_task({"flights": tasks, "max_step": float(max_step)}), tasks
 
 
@@ -245,9 +262,9 @@ def evaluate_candidate(job: dict) -> dict:
     "max_step"}``, the study's maneuver time ``"duration"`` [s] optional."""
     candidate = job["candidate"]
     duration = job.get("duration") or maneuver_time(job["robot"], job["study"])
-    study = candidate_study(job["study"], candidate, duration)
-    rows, _ = evaluate(candidate_robot(job["robot"], candidate), study,
-                       max_step=job["max_step"])
+    robot = candidate_robot(job["robot"], candidate)
+    study = robot_study(robot, candidate_study(job["study"], candidate, duration))
+    rows, _ = evaluate(robot, study, max_step=job["max_step"])
     return _summary(rows, candidate, _gains(study, duration), duration)
 
 
@@ -258,8 +275,10 @@ def evaluate_population(job: dict) -> list:
     "candidates", "study", "max_step", "duration", "template"}``."""
     robot, study, duration = job["robot"], job["study"], job["duration"]
     candidates = job["candidates"]
-    studies = [candidate_study(study, c, duration) for c in candidates]
-    designs = [(candidate_robot(robot, c), s) for c, s in zip(candidates, studies)]
+    robots = [candidate_robot(robot, c) for c in candidates]
+    studies = [robot_study(r, candidate_study(study, c, duration))
+               for r, c in zip(robots, candidates)]
+    designs = list(zip(robots, studies))
     rows = fly_population(job["template"], designs, max_step=job["max_step"])
     return [_summary(r, c, _gains(s, duration), duration)
             for r, c, s in zip(rows, candidates, studies)]
@@ -456,6 +475,7 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
                             field="max_candidates")
     estimator = robot.estimator if estimator is None else estimator
     base = dataclasses.replace(robot, estimator=estimator)
+    study = robot_study(base, study)
     bounds, integrality, decode, encode = _decoder(base, budget, gear_range=gear_range,
                                                    catalog=catalog, estimator=estimator,
                                                    bandwidth_range=bandwidth_range)

@@ -20,8 +20,11 @@ OUTPUT_FILES = ("best_robot.yaml", "nominal_robot.yaml", "candidates.csv", "pare
 SUMMARY_KEYS = {
     "success_rate": "1", "ci_low": "1", "ci_high": "1", "successes": "flights",
     "samples": "flights", "appendage_mass": "kg", "size": "m", "design_mass": "kg",
-    "motor_mass": "kg", "gear_ratio": "1", "estimator_setting": "Hz (lowpass) or rad/s^2 "
-    "(kalman)", "peak_shaft_torque": "N m (shaft)", "peak_rotor_speed": "rad/s (shaft)",
+    "motor_mass": "kg", "gear_ratio": "1",
+    "estimator_type": "none, lowpass or kalman",
+    "estimator_setting": "Hz (lowpass) or rad/s^2 (kalman)", "estimator_cutoff_hz": "Hz",
+    "estimator_process_std": "rad/s^2", "bandwidth": "1 (wn T)", "kp": "1/s^2", "kv": "1/s",
+    "peak_shaft_torque": "N m (shaft)", "peak_rotor_speed": "rad/s (shaft)",
     "peak_hinge_torque": "N m", "peak_hinge_rate": "rad/s",
     "motor_envelope_exceeded": "flights", "pitch_out_of_tolerance": "flights",
     "rate_out_of_tolerance": "flights", "hinge_out_of_range": "flights",

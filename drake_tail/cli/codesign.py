@@ -49,16 +49,23 @@ searches the appendage mass and size (a tail's l, a wheel's rho) within the budg
 (--mass-budget, --max-length; default the robot file's appendage), the gear ratio on the robot's
 motor (--gear-range LOW,HIGH; default a quarter to four times the file's) or a motor and ratio of
 a catalog (--catalog FILE.csv: name, stall_torque, free_speed, rotor_inertia, mass, gear_ratios),
-and the estimator's setting (the low-pass cut-off or the Kalman filter's process std, when the
-loop has one: --estimator or the robot file's) for the lightest design whose 95 % Wilson lower
-bound of success over --samples flights reaches --target-success. Every candidate flies the same
+the controller's bandwidth wn T (--bandwidth-range LOW,HIGH, default 2,40; kp = (wn T / T)^2,
+kv = 2 wn T / T for the maneuver time T; --kp/--kv or --bandwidth fix the gains instead) and the
+estimator's setting (the low-pass cut-off, 3 .. 300 Hz, or the Kalman filter's process std,
+10 .. 1e4 rad/s^2, when the loop has one: --estimator or the robot file's) for the lightest
+design whose 95 % Wilson lower bound of success over --samples flights reaches
+--target-success. Every candidate flies the same
 seeded draws (common random numbers) under montecarlo's uncertainty (one --noise-levels level),
 on the batch engine, as the tasks of the local pool or a Dask cluster (--scheduler).
 
 The nominal design is the paper's sizing under the same uncertainty: eq. (14)'s tail mass at the
-budget's length on the robot's motor. OUT/best_robot.yaml is the best design as a robot file:
-`drake-tail montecarlo --robot OUT/best_robot.yaml` with the same uncertainty, loop and lift-off
-flags (and --noise-levels, --samples, --seed) re-flies it under the identical draws.
+budget's length on the robot's motor and loop (the file's controller gains or the default
+bandwidth 10). OUT/best_robot.yaml is the best design as a robot file, its bandwidth in the
+controller section: `drake-tail montecarlo --robot OUT/best_robot.yaml` with the same
+uncertainty, loop and lift-off flags (and --noise-levels, --samples, --seed; without the gain
+flags, which would override the file's) re-flies it under the identical draws (number for
+number at montecarlo's RK4 step, --max-step 0.00025; at the default 1 ms step the touchdown
+pitches differ by ~1e-8 rad, so only a flight that close to a tolerance can change its verdict).
 OUT/candidates.csv, OUT/pareto.csv and OUT/pareto.png show every candidate and the front of
 design mass against success rate; --verify K re-flies K samples of the best on the Drake
 Diagram (OUT/verification.csv). With --robot nothing comes from the paper's cheetah: give the
@@ -90,6 +97,9 @@ def register(subparsers) -> None:
                        help="largest tail l or wheel rho [m] (default: the robot file's)")
     group.add_argument("--gear-range", type=_pair, default=None, metavar="LOW,HIGH",
                        help="gear ratios searched on the robot's motor (default N/4,4N)")
+    group.add_argument("--bandwidth-range", type=_pair, default=None, metavar="LOW,HIGH",
+                       help="controller bandwidths wn T searched (default 2,40; not with "
+                            "--kp/--kv or --bandwidth, which fix the gains)")
     group.add_argument("--catalog", default=None, metavar="FILE.csv",
                        help="motors and gearboxes to choose from instead (their mass counts)")
     group.add_argument("--max-candidates", type=int, default=240, metavar="N",
@@ -194,6 +204,15 @@ def run(args) -> int:
         raise CliError("--robot: enforced hinge stops are a joint limit of the Drake plant, "
                        "which the batch engine has not; set hinge.enforce: false")
     estimator = estimator_from_args(args, robot.estimator)
+    pinned = args.kp is not None or args.kv is not None or args.bandwidth is not None
+    if pinned and args.bandwidth_range is not None:
+        raise CliError("--bandwidth-range: the gains are fixed by --kp/--kv or --bandwidth; "
+                       "give one or the other")
+    bandwidth_range = None if pinned else (args.bandwidth_range or search.BANDWIDTH_RANGE)
+    if bandwidth_range is not None and not (0.1 <= bandwidth_range[0] < bandwidth_range[1]
+                                            <= 1000.0):
+        raise CliError(f"--bandwidth-range {bandwidth_range[0]:g},{bandwidth_range[1]:g}: "
+                       "accepted 0.1 <= LOW < HIGH <= 1000")
     budget, budget_sources = _budget(args, robot)
     catalog = None
     if args.catalog is not None:
@@ -227,6 +246,7 @@ def run(args) -> int:
         result = job.run_codesign(
             args.out, robot=robot, study=study, budget=budget, target=args.target_success,
             gear_range=gear_range, catalog=catalog, estimator=estimator,
+            bandwidth_range=bandwidth_range,
             max_candidates=args.max_candidates, popsize=args.population,
             seed=args.optimizer_seed, max_step=args.max_step, verify=args.verify,
             scheduler=args.scheduler, processes=args.processes, progress=not args.no_progress)
@@ -259,6 +279,8 @@ def run(args) -> int:
         "gear_range": (None if gear_range is None else list(gear_range), "1",
                        "flag" if args.gear_range is not None else "default"),
         "catalog": (args.catalog, "", "flag" if args.catalog else "default"),
+        "bandwidth_range": (None if bandwidth_range is None else list(bandwidth_range), "1",
+                            "flag" if args.bandwidth_range is not None else "default"),
     }
     units = dict(job.SUMMARY_KEYS)
     units.update(wall_time="s", max_pitch_difference="rad", max_hinge_difference="rad",
@@ -279,7 +301,8 @@ def run(args) -> int:
         if record is None:
             continue
         print_table([(key, record[key], job.SUMMARY_KEYS.get(key, "")) for key in (
-            "appendage_mass", "size", "design_mass", "gear_ratio", "estimator_setting",
+            "appendage_mass", "size", "design_mass", "gear_ratio", "bandwidth", "kp", "kv",
+            "estimator_setting",
             "success_rate", "ci_low", "ci_high", "peak_shaft_torque", "peak_rotor_speed",
             "motor_envelope_exceeded")], title=f"{name}:")
     if verification is not None:

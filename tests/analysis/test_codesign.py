@@ -14,19 +14,28 @@ import math
 import pytest
 from scipy.stats import norm
 
+from drake_tail.analysis.batch_population import (
+    ROW_KEYS,
+    fly_population,
+    study_tasks,
+    study_template,
+)
 from drake_tail.analysis.codesign import (
+    BANDWIDTH_RANGE,
     Budget,
     Candidate,
     CodesignError,
     codesign,
     evaluate,
     evaluate_candidate,
+    evaluate_population,
     nominal_candidate,
     pareto_front,
     wilson_floor_samples,
     wilson_interval,
 )
-from drake_tail.analysis.monte_carlo import monte_carlo
+from drake_tail.analysis.monte_carlo import monte_carlo, run_batch_task
+from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.io.motor_catalog import load_motor_catalog
 from drake_tail.io.robot_file import load_robot, robot_yaml, shipped_robot
 from drake_tail.model.errors import DrakeTailError
@@ -117,17 +126,90 @@ def test_found_design_re_flown_with_fresh_seeds_succeeds(found):
 
 
 def test_montecarlo_re_flies_the_best_robot_file_identically(found):
-    """best_robot.yaml read back and flown by montecarlo's engine with the same study flags:
-    the same successes as the search reported (identical draws)."""
+    """best_robot.yaml read back and flown by montecarlo's engine with the same study flags
+    and the file's loop (its bandwidth over the 0.2 s maneuver): the same successes and peaks
+    as the search reported (identical draws, bit for bit)."""
     robot = load_robot(data=robot_yaml(found.best_robot))
+    bandwidth = robot.controller.bandwidth
+    assert BANDWIDTH_RANGE[0] <= bandwidth <= BANDWIDTH_RANGE[1]
+    assert bandwidth == found.best["bandwidth"]
+    gains = gains_for_duration(0.2, bandwidth=bandwidth)
+    assert (found.best["kp"], found.best["kv"]) == ((bandwidth / 0.2) ** 2, 2 * bandwidth / 0.2)
     s = study()
     result = monte_carlo(
         samples=s["samples"], seed=s["seed"], appendages=("tail",),
         designs={"tail": robot.params()}, noise_levels=s["noise_levels"],
         model_error=s["model_error"], rate_error=s["rate_error"], tolerance=s["tolerance"],
-        motor=robot.motor_model(), estimator=robot.estimator, max_step=1e-3, processes=1,
-        progress=False, **SCENARIO)
+        motor=robot.motor_model(), estimator=robot.estimator, gains=gains, max_step=1e-3,
+        processes=1, progress=False, **SCENARIO)
     assert result.statistics[0]["successes"] == found.best["successes"]
+    peak = max(r["peak_shaft_torque"] for r in result.rows if not r["error"])
+    assert peak == found.best["peak_shaft_torque"]
+
+
+def _design(m1, l, gear, estimator, robot=ROBOT):
+    size = "rho" if robot.appendage.type == "wheel" else "l"
+    return dataclasses.replace(
+        robot, appendage=dataclasses.replace(robot.appendage, m1=m1, **{size: l}),
+        motor=dataclasses.replace(robot.motor, gear_ratio=gear), estimator=estimator).validate()
+
+
+@pytest.mark.parametrize("estimator, extra", [
+    (EstimatorSpec("lowpass", cutoff_hz=30.0), {}),
+    (EstimatorSpec("kalman", process_std=300.0), {"delay": 0.002}),
+    (None, {}),
+])
+def test_population_flies_the_per_flight_numbers(estimator, extra):
+    """Four designs flown together on one study template give every row's verdict and peaks of
+    montecarlo's per-flight path on each design's own tasks, bit for bit (JSON text compares
+    NaN), with a design whose short tail (l = 0.28 m < r = 0.3 m) meets the D* singularity on some
+    controller models (refused plans: failed rows) and one under other gains."""
+    s = study(samples=60, rate_error_abs=0.05, scenario=dict(SCENARIO, **extra))
+    robots = [_design(0.5, 0.45, 20.0, estimator), _design(0.2, 0.28, 12.0, estimator),
+              _design(0.3, 0.31, 30.0, estimator), _design(0.9, 0.5, 8.0, estimator)]
+    studies = [s, s, dict(s, scenario=dict(s["scenario"],
+                                           gains=gains_for_duration(0.2, bandwidth=6.0))), s]
+    flown = fly_population(study_template(robots[0], s), list(zip(robots, studies)),
+                           max_step=1e-3)
+    refused = 0
+    for rows, robot, design_study in zip(flown, robots, studies):
+        expected = run_batch_task({"flights": study_tasks(robot, design_study),
+                                   "max_step": 1e-3})
+        assert len(rows) == len(expected)
+        for row, want in zip(rows, expected):
+            assert json.dumps([row.get(k) for k in ROW_KEYS]) == json.dumps(
+                [want.get(k) for k in ROW_KEYS])
+            refused += "D* singularity" in want["error"]
+    assert refused >= 1  # the singular short tail's check ran
+
+
+def test_population_of_wheels_flies_the_per_flight_numbers():
+    """A wheel's controller models (I1 = m1 rho^2 scaled by both errors) in the population."""
+    wheel = dataclasses.replace(shipped_robot("paper_wheel"), motor=ROBOT.motor,
+                                estimator=EstimatorSpec("lowpass", cutoff_hz=40.0)).validate()
+    s = study(samples=40, scenario=dict(SCENARIO, q_min=-math.inf, q_max=math.inf, q0=0.0))
+    robots = [_design(1.5, 0.2, 20.0, wheel.estimator, wheel),
+              _design(3.0, 0.3, 40.0, wheel.estimator, wheel)]
+    flown = fly_population(study_template(robots[0], s), [(r, s) for r in robots],
+                           max_step=1e-3)
+    for rows, robot in zip(flown, robots):
+        expected = run_batch_task({"flights": study_tasks(robot, s), "max_step": 1e-3})
+        assert json.dumps([[r.get(k) for k in ROW_KEYS] for r in rows]) == json.dumps(
+            [[r.get(k) for k in ROW_KEYS] for r in expected])
+
+
+def test_evaluate_population_matches_evaluate_candidate():
+    """The co-design's two evaluations of a candidate (with a searched bandwidth) agree."""
+    candidate = Candidate(m1=0.4, size=0.45, motor=dataclasses.replace(ROBOT.motor,
+                                                                        gear_ratio=25.0),
+                          estimator=ROBOT.estimator, bandwidth=7.5)
+    s = study(samples=50)
+    job = dict(robot=ROBOT, study=s, max_step=1e-3, candidate=candidate)
+    alone = evaluate_candidate(job)
+    together = evaluate_population(dict(job, candidates=[candidate], duration=0.2,
+                                         template=study_template(ROBOT, s)))[0]
+    assert json.dumps(alone) == json.dumps(together)
+    assert alone["kp"] == (7.5 / 0.2) ** 2 and alone["bandwidth"] == 7.5
 
 
 def test_more_noise_never_raises_success_at_a_fixed_design(found):

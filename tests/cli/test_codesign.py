@@ -31,8 +31,14 @@ def test_cli_codesign_writes_the_result_set(tmp_path, capsys):
     assert data["inputs"]["samples"]["source"] == "flag"
     assert data["inputs"]["estimator"]["value"] == "lowpass"
     assert isinstance(data["warnings"], list)
-    assert data["optimizer"]["evaluated"] == 12
-    assert len(read_table(out / "candidates.csv")) == 12
+    assert data["optimizer"]["evaluated"] <= 12
+    assert len(read_table(out / "candidates.csv")) == data["optimizer"]["evaluated"]
+    assert "log10_bandwidth" in data["optimizer"]["variables"]
+    for record in (data["nominal"], data["best"]):
+        if record is not None:
+            for key in ("bandwidth", "kp", "kv", "estimator_type", "estimator_cutoff_hz"):
+                assert key in record and key in data["units"]
+    assert data["nominal"]["bandwidth"] == pytest.approx(10.0)  # the default loop
     assert (out / "pareto.png").read_bytes()[:4] == b"\x89PNG"
     assert read_manifest(out) is not None
     if data["best"] is not None:
@@ -80,3 +86,32 @@ def test_cli_codesign_needs_a_robot_and_a_flight_time(tmp_path, capsys):
     assert "--robot" in capsys.readouterr().err
     assert main(["codesign", "--robot", ROBOT, "--out", str(tmp_path / "x")]) == 2
     assert "--flight-time" in capsys.readouterr().err
+
+
+def test_cli_montecarlo_re_flies_best_robot_yaml_identically(tmp_path, capsys):
+    """codesign's best_robot.yaml (its searched bandwidth in controller:, its cut-off in
+    estimator:) flown by `montecarlo --robot` with the same uncertainty, loop and lift-off
+    flags: the same successes and failure counts as the search reported. Bitwise at the same
+    RK4 step (montecarlo's 0.25 ms, given to codesign as --max-step)."""
+    out = tmp_path / "cd"
+    flags = [*FLIGHT, "--samples", "100", "--seed", "4", "--noise-levels", "0.005",
+             "--control-rate", "1000"]
+    code = main(["codesign", "--robot", ROBOT, *flags, "--target-success", "0.95",
+                 "--max-candidates", "10", "--population", "2", "--estimator", "lowpass",
+                 "--estimator-cutoff-hz", "30", "--max-step", "0.00025", "--processes", "1",
+                 "--no-progress", "--out", str(out), "--json"])
+    best = json.loads(capsys.readouterr().out)["best"]
+    assert code == 0 and best is not None
+    robot = load_robot(out / "best_robot.yaml")
+    assert robot.controller.bandwidth == best["bandwidth"]
+    assert robot.estimator.cutoff_hz == best["estimator_cutoff_hz"]
+    assert main(["montecarlo", "--robot", str(out / "best_robot.yaml"), *flags,
+                 "--appendage", "tail", "--processes", "1", "--no-progress",
+                 "--out", str(tmp_path / "mc"), "--json"]) in (0, 1)
+    data = json.loads(capsys.readouterr().out)
+    stats = data["statistics"][0]
+    assert data["inputs"]["bandwidth"] == {"value": best["bandwidth"], "unit": "1",
+                                           "source": "robot file"}
+    assert stats["successes"] == best["successes"]
+    for key in ("motor_envelope_exceeded", "pitch_out_of_tolerance", "rate_out_of_tolerance"):
+        assert stats[key] == best[key]
