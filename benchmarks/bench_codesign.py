@@ -4,13 +4,16 @@ The search (``drake_tail.analysis.codesign.codesign``): the 12 kg example robot
 (``drake_tail/data/robots/tail_12kg.yaml``) correcting a 15 deg lift-off pitch error in a 0.25 s
 flight from q0 = -30 deg, 1 kHz sampled control, angle noise 0.005 rad, the controller's model
 and the lift-off rate each +-10 % (uniform), a first-order low-pass estimator whose cut-off is
-searched with the tail's mass and length (budget 1 kg, 0.5 m) and the gear ratio (3.75 .. 60 on
-the robot's motor), target 0.99 (the 95 % Wilson lower bound), RK4 step 1 ms; on a local pool
-of ``--processes`` (2). Then the best design re-flown on the Drake Diagram (``--verify``).
+searched with the tail's mass and length (budget 1 kg, 0.5 m), the gear ratio (3.75 .. 60 on
+the robot's motor) and the controller's bandwidth (2 .. 40), target 0.99 (the 95 % Wilson lower
+bound), RK4 step 1 ms; a generation's candidates flown together, one task per process of a
+local pool of ``--processes`` (2). Then the best design re-flown on the Drake Diagram
+(``--verify``).
 
 Target: ``--candidates`` (200) x ``--samples`` (1,000) flights in <= 5 min on 2 cores. The
 table also gives the CPU time of this process and its workers (divided by the processes: the
-wall time the search takes on idle cores) and the load average (a shared machine slows it).
+wall time the search takes on idle cores), the CPU seconds per 1,000 flights and the load
+average before and after (a shared machine slows it).
 ``--check`` makes the exit code 1 when it is missed.
 
     python benchmarks/bench_codesign.py [--candidates 200] [--samples 1000] [--check]
@@ -48,7 +51,8 @@ def main() -> int:
     study = dict(samples=args.samples, seed=2024, noise_levels=(0.005,), model_error=0.1,
                  rate_error=0.1, rate_error_abs=0.0, distribution="uniform",
                  tolerance=math.radians(1.0), rate_tolerance=1.0, scenario=SCENARIO)
-    # 4 variables x a population of 10 = 40 candidates a generation, 5 generations.
+    # 5 variables x a population of 10 = 50 candidates a generation, 4 generations.
+    load_before = os.getloadavg()[0]
     start = time.perf_counter()
     result = codesign(robot, study=study, budget=Budget(1.0, 0.5), target=0.99,
                       gear_range=(3.75, 60.0), max_candidates=args.candidates, popsize=10,
@@ -66,15 +70,18 @@ def main() -> int:
             ("CPU time (this process and its workers)", f"{cpu:.1f}", "s"),
             (f"CPU time / {args.processes} (the wall time on idle cores)",
              f"{cpu / args.processes:.1f}", "s"),
-            ("load average at the end", f"{os.getloadavg()[0]:.1f}", ""),
+            ("CPU time per 1,000 flights", f"{1000 * cpu / flights:.2f}", "s"),
+            ("load average (1 min) before, at the end",
+             f"{load_before:.1f}, {os.getloadavg()[0]:.1f}", ""),
             ("target", f"<= {TARGET_SECONDS:g}", "s")]
     for name, record in (("best", result.best), ("nominal", result.nominal)):
         if record is None:
             rows.append((name, "none met the target", ""))
             continue
-        rows.append((f"{name}: m1, l, gear, cut-off",
+        rows.append((f"{name}: m1, l, gear, bandwidth, cut-off",
                      f"{record['appendage_mass']:.3f} kg, {record['size']:.3f} m, "
-                     f"{record['gear_ratio']:.1f}, {record['estimator_setting']:.1f} Hz", ""))
+                     f"{record['gear_ratio']:.1f}, {record['bandwidth']:.2f}, "
+                     f"{record['estimator_setting']:.1f} Hz", ""))
         rows.append((f"{name}: success [95 % Wilson]",
                      f"{record['success_rate']:.3f} [{record['ci_low']:.4f}, "
                      f"{record['ci_high']:.4f}]", ""))

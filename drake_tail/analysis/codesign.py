@@ -11,7 +11,10 @@ T)^2, kv = 2 wn T / T for the maneuver time T,
 (the low-pass cut-off [Hz] or the Kalman filter's process std [rad/s^2], within
 :data:`ESTIMATOR_RANGES`, when the robot flies with one). Its **design mass** is the appendage's
 mass plus the catalog motor's. Its robot (:func:`candidate_robot`) carries the bandwidth in its
-``controller:`` section, so that ``drake-tail montecarlo --robot`` flies the same gains.
+``controller:`` section, so that ``drake-tail montecarlo --robot`` flies the same gains. While the
+bandwidth is searched, the measured rates' noise is the sensor's, fixed for every candidate
+(the study's ``rate_noise_scale``, else the nominal loop's sqrt(kp)): left at each candidate's
+own sqrt(kp), a slower loop would be credited with a better gyro.
 
 **Its success rate** is a Monte Carlo study of ``samples`` flights on the batch engine
 (the same uncertainty, verdict and engine as ``drake-tail montecarlo``), with the same seeded
@@ -335,6 +338,7 @@ class CodesignResult:
     optimizer: dict
     verification: "dict | None" = None
     wall_time: float = 0.0
+    best_candidate: "Candidate | None" = None
     files: dict = field(default_factory=dict)
 
 
@@ -408,7 +412,8 @@ def _decoder(robot: Robot, budget: Budget, *, gear_range, catalog, estimator, ba
 def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
              gear_range: "tuple | None" = None, catalog: "list | None" = None,
              estimator: "EstimatorSpec | None" = None,
-             bandwidth_range: "tuple | None" = BANDWIDTH_RANGE, max_candidates: int = 240,
+             bandwidth_range: "tuple | None" = BANDWIDTH_RANGE, include=None,
+             max_candidates: int = 240,
              popsize: int = 6, seed: int = 0, max_step: float = 5e-4, verify: int = 0,
              scheduler=None, processes: "int | None" = None,
              progress: bool = False) -> CodesignResult:
@@ -429,7 +434,13 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
         estimator: the loop's estimator whose setting is searched (default the robot's).
         bandwidth_range: ``(low, high)`` of the controller's bandwidth wn T searched
             (dimensionless, within 0.1 .. 1000; ``None``: the study's gains, ``scenario["gains"]``
-            or the default bandwidth 10, for every candidate).
+            or the robot's ``controller:`` or the default bandwidth 10, for every candidate).
+            While it is searched the rate noise is the sensor's, the same for every candidate:
+            ``scenario["rate_noise_scale"]``, else the nominal loop's sqrt(kp) [1/s] (reported
+            as ``optimizer["rate_noise_scale"]``; ``drake-tail montecarlo`` needs it as
+            ``--rate-noise-scale`` to re-fly a design under the same noise).
+        include: :class:`Candidate` designs evaluated with the nominal one, outside the
+            optimizer's count, and eligible as the best (e.g. another search's best).
         max_candidates: the most candidates evaluated (the population times the generations;
             at least scipy's smallest population, 5).
         popsize: differential evolution's population per search variable (fewer when
@@ -476,10 +487,16 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
     estimator = robot.estimator if estimator is None else estimator
     base = dataclasses.replace(robot, estimator=estimator)
     study = robot_study(base, study)
+    duration = maneuver_time(base, study)
+    scenario = study.get("scenario", {})
+    if bandwidth_range is not None and scenario.get("rate_noise_scale") is None:
+        # the sensor's rate noise, not the candidate's sqrt(kp): a lower bandwidth must not
+        # buy a better gyro
+        rate_scale = math.sqrt(_gains(study, duration).kp)
+        study = dict(study, scenario=dict(scenario, rate_noise_scale=rate_scale))
     bounds, integrality, decode, encode = _decoder(base, budget, gear_range=gear_range,
                                                    catalog=catalog, estimator=estimator,
                                                    bandwidth_range=bandwidth_range)
-    duration = maneuver_time(base, study)
     job = {"robot": base, "study": study, "max_step": float(max_step), "duration": duration,
            "template": study_template(base, study)}
     nominal, note = nominal_candidate(base, study, budget)
@@ -495,7 +512,8 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
                                               label=label)
                 for summary in part]
 
-    nominal_summary = evaluate_population(dict(job, candidates=[nominal]))[0]
+    include = list(include or ())
+    nominal_summary, *included = evaluate_population(dict(job, candidates=[nominal, *include]))
     popsize = max(1, min(int(popsize), max_candidates // len(bounds)))
     population = max(5, popsize * len(bounds))  # scipy's smallest population is 5
     generations = max(0, max_candidates // population - 1)
@@ -533,6 +551,9 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
         init="latinhypercube", x0=start_at)
     nominal_record = dict(nominal_summary, score=score(nominal_summary), generation=-1,
                           _candidate=nominal)
+    extra = [dict(r, score=score(r), generation=-1, _candidate=c)
+             for r, c in zip(included, include)]
+    records = extra + records
     feasible = [r for r in records + [nominal_record] if r["ci_low"] >= target]
     best = min(feasible, key=lambda r: (r["design_mass"], -r["ci_low"])) if feasible else None
     best_robot = None if best is None else candidate_robot(base, best["_candidate"])
@@ -550,6 +571,7 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
 
     return CodesignResult(
         best=strip(best), nominal=nominal_summary, best_robot=best_robot,
+        best_candidate=None if best is None else best["_candidate"],
         nominal_robot=candidate_robot(base, nominal), nominal_note=note, candidates=public,
         pareto=pareto_front(public), target=float(target),
         optimizer={"method": "scipy.optimize.differential_evolution", "population": population,
@@ -557,7 +579,8 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
                    "message": str(result.message), "seed": int(seed),
                    "variables": _variable_names(base, catalog, gear_range, estimator,
                                                 bandwidth_range),
-                   "bandwidth_range": None if bandwidth_range is None else list(bandwidth_range)},
+                   "bandwidth_range": None if bandwidth_range is None else list(bandwidth_range),
+                   "rate_noise_scale": study.get("scenario", {}).get("rate_noise_scale")},
         verification=verification, wall_time=time.perf_counter() - start)
 
 

@@ -66,6 +66,13 @@ def found():
     return codesign(ROBOT, study=study(), budget=Budget(1.0, 0.5), **SEARCH)
 
 
+def sensor(found) -> dict:
+    """The search's scenario: its rate noise fixed at the nominal loop's sqrt(kp) (bandwidth 10
+    over the 0.2 s maneuver: 50 1/s)."""
+    assert found.optimizer["rate_noise_scale"] == pytest.approx(50.0, rel=1e-12)
+    return dict(SCENARIO, rate_noise_scale=found.optimizer["rate_noise_scale"])
+
+
 def test_wilson_bounds_against_the_closed_form():
     """All successes: the Wilson lower bound is n / (n + z^2) (z the 97.5 % normal quantile);
     the floor is the smallest n reaching the target."""
@@ -120,7 +127,8 @@ def test_found_design_meets_the_target_and_is_lighter_than_the_budget(found):
 def test_found_design_re_flown_with_fresh_seeds_succeeds(found):
     """The best design under draws it was not chosen on (another study seed, 400 flights):
     success >= 0.97 (selection on 100 flights can flatter a design; this can fail)."""
-    rows, _ = evaluate(found.best_robot, study(samples=400, seed=987), max_step=1e-3)
+    rows, _ = evaluate(found.best_robot, study(samples=400, seed=987, scenario=sensor(found)),
+                       max_step=1e-3)
     rate = sum(bool(r["success"]) for r in rows) / len(rows)
     assert rate >= 0.97, rate
 
@@ -141,7 +149,7 @@ def test_montecarlo_re_flies_the_best_robot_file_identically(found):
         designs={"tail": robot.params()}, noise_levels=s["noise_levels"],
         model_error=s["model_error"], rate_error=s["rate_error"], tolerance=s["tolerance"],
         motor=robot.motor_model(), estimator=robot.estimator, gains=gains, max_step=1e-3,
-        processes=1, progress=False, **SCENARIO)
+        processes=1, progress=False, **sensor(found))
     assert result.statistics[0]["successes"] == found.best["successes"]
     peak = max(r["peak_shaft_torque"] for r in result.rows if not r["error"])
     assert peak == found.best["peak_shaft_torque"]
@@ -217,20 +225,28 @@ def test_more_noise_never_raises_success_at_a_fixed_design(found):
     success count never rises with the noise."""
     counts = []
     for noise in (0.002, 0.005, 0.01, 0.02):
-        rows, _ = evaluate(found.best_robot, study(noise_levels=(noise,)), max_step=1e-3)
+        rows, _ = evaluate(found.best_robot, study(noise_levels=(noise,), scenario=sensor(found)),
+                           max_step=1e-3)
         counts.append(sum(bool(r["success"]) for r in rows))
     assert counts == sorted(counts, reverse=True), counts
     assert counts[-1] < counts[0]  # the noise matters for this design
 
 
-def test_a_larger_budget_never_yields_a_heavier_best_design(found):
-    """The same search within a smaller budget (0.7 kg, 0.4 m) finds a best design no lighter
-    than within the full one (a search that explores worse with more room fails this)."""
+def test_a_larger_budget_never_yields_a_heavier_best_design():
+    """The search within a smaller budget (0.7 kg, 0.4 m), then within the full one (1 kg,
+    0.5 m) with the smaller search's best among its first candidates: the larger budget's best
+    is no heavier. (A differential evolution of 40 candidates is no exhaustive search; what
+    must hold is that the larger room, holding the smaller's winner, never settles on a heavier
+    design: a budget-dependent verdict, scoring or choice of the best fails this.) And the
+    smaller budget's best is within it."""
     small = codesign(ROBOT, study=study(), budget=Budget(0.7, 0.4), **SEARCH)
-    if small.best is None:  # nothing meets the target in the smaller budget: nothing to compare
-        assert found.best is not None
-        return
-    assert found.best["design_mass"] <= small.best["design_mass"] * (1 + 1e-9)
+    assert small.best is not None
+    assert small.best["appendage_mass"] <= 0.7 and small.best["size"] <= 0.4
+    large = codesign(ROBOT, study=study(), budget=Budget(1.0, 0.5),
+                     include=[small.best_candidate], **SEARCH)
+    assert large.best["design_mass"] <= small.best["design_mass"] * (1 + 1e-12)
+    again = [r for r in large.candidates if r["generation"] == -1][0]
+    assert again["successes"] == small.best["successes"]  # the budget does not change a verdict
 
 
 def test_nominal_is_eq_14_at_the_budget_length():

@@ -39,6 +39,9 @@ def test_cli_codesign_writes_the_result_set(tmp_path, capsys):
             for key in ("bandwidth", "kp", "kv", "estimator_type", "estimator_cutoff_hz"):
                 assert key in record and key in data["units"]
     assert data["nominal"]["bandwidth"] == pytest.approx(10.0)  # the default loop
+    # the sensor's rate noise while the bandwidth is searched: the nominal loop's sqrt(kp)
+    assert data["inputs"]["rate_noise_scale"]["value"] == pytest.approx(10.0 / 0.2)
+    assert any("--rate-noise-scale" in w for w in data["warnings"])
     assert (out / "pareto.png").read_bytes()[:4] == b"\x89PNG"
     assert read_manifest(out) is not None
     if data["best"] is not None:
@@ -95,7 +98,7 @@ def test_cli_montecarlo_re_flies_best_robot_yaml_identically(tmp_path, capsys):
     RK4 step (montecarlo's 0.25 ms, given to codesign as --max-step)."""
     out = tmp_path / "cd"
     flags = [*FLIGHT, "--samples", "100", "--seed", "4", "--noise-levels", "0.005",
-             "--control-rate", "1000"]
+             "--control-rate", "1000", "--rate-noise-scale", "50"]
     code = main(["codesign", "--robot", ROBOT, *flags, "--target-success", "0.95",
                  "--max-candidates", "10", "--population", "2", "--estimator", "lowpass",
                  "--estimator-cutoff-hz", "30", "--max-step", "0.00025", "--processes", "1",
