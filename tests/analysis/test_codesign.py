@@ -133,6 +133,20 @@ def test_found_design_re_flown_with_fresh_seeds_succeeds(found):
     assert rate >= 0.97, rate
 
 
+def test_design_found_at_target_0_99_re_flown_with_fresh_seeds_succeeds():
+    """The issue's check at its own target: a search at 0.99 (400 flights per candidate, the
+    fewest whose Wilson bound can reach 0.99 is 380) finds a design; re-flown under 1,000 fresh
+    draws (another study seed) it succeeds at >= 0.97 (this can fail: a design chosen on one
+    set of draws may have been lucky on them)."""
+    result = codesign(ROBOT, study=study(samples=400), budget=Budget(1.0, 0.5),
+                      **dict(SEARCH, target=0.99, max_candidates=15, popsize=3))
+    assert result.best is not None and result.best["ci_low"] >= 0.99
+    rows, _ = evaluate(result.best_robot, study(samples=1000, seed=4242, scenario=dict(
+        SCENARIO, rate_noise_scale=result.optimizer["rate_noise_scale"])), max_step=1e-3)
+    rate = sum(bool(r["success"]) for r in rows) / len(rows)
+    assert rate >= 0.97, rate
+
+
 def test_montecarlo_re_flies_the_best_robot_file_identically(found):
     """best_robot.yaml read back and flown by montecarlo's engine with the same study flags
     and the file's loop (its bandwidth over the 0.2 s maneuver): the same successes and peaks
