@@ -175,7 +175,8 @@ class MotorArrays:
 
     @property
     def hinge_stall_torque(self):
-        """gear_ratio x torque_cap [N m] (as :attr:`Motor.hinge_stall_torque`)."""
+        """gear_ratio x torque_cap [N m] (as
+        :attr:`~drake_tail.model.actuator.Motor.hinge_stall_torque`)."""
         return self.gear_ratio * self.torque_cap
 
 

@@ -95,7 +95,9 @@ class StudyTemplate:
             hinge ranges, effort limits, loop timing and standard normals are used; its
             designs are the base robot's and are not).
         errors: ``{"e_m1", "e_size", "e_I0", "e_r"}`` -> (N,) the controllers' relative errors.
-        reference: the resolved scenario's :data:`_SHARED` inputs of sample 0.
+        reference: the resolved scenario's design-independent inputs (pitch, hinge start and
+            range, lift-off rate and speeds, loop timing, effort limit, maneuver time, noise) of
+            sample 0.
         tolerance, rate_tolerance: the verdict's tolerances [rad], [rad/s].
     """
 
@@ -144,7 +146,8 @@ class _Fallback(Exception):
 
 
 def _design_inputs(template: StudyTemplate, robot: Robot, study: dict) -> dict:
-    """What ``robot`` sets in the template's flights (module docstring), or :class:`_Fallback`."""
+    """What ``robot`` sets in the template's flights (module docstring); raises ``_Fallback``
+    when the design takes the per-flight path."""
     try:
         s = study_tasks(robot, dict(study, samples=1))[0]["scenario"].resolved()
     except DrakeTailError:

@@ -422,7 +422,8 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
     Args:
         robot: the robot file's robot (body, appendage type and hinge offset, hinge range,
             motor; its estimator unless ``estimator`` is given).
-        study: the uncertainty: :func:`monte_carlo_tasks`'s options (``samples``, ``seed``,
+        study: the uncertainty: :func:`~drake_tail.analysis.monte_carlo.monte_carlo_tasks`'s
+            options (``samples``, ``seed``,
             ``noise_levels`` with one level [rad], ``model_error``, ``rate_error``,
             ``rate_error_abs`` [rad/s], ``distribution``, ``tolerance`` [rad],
             ``rate_tolerance`` [rad/s]) and ``scenario``: the flight's FlightScenario fields.
