@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from drake_tail.analysis.batch import DEFAULT_MAX_STEP, BatchError, simulate_batch
+from drake_tail.analysis.batch_control import DesignArrays, MotorArrays
 from drake_tail.analysis.batch_inputs import batch_from_scenarios, maneuver_batch
 from drake_tail.analysis.monte_carlo import monte_carlo, perturbed_params
 from drake_tail.analysis.sweeps import run_sweep
@@ -200,6 +201,42 @@ def test_results_do_not_depend_on_the_batch():
         part = simulate_batch(batch.take(index))
         for name in ("touchdown_pitch", "touchdown_hinge_angle", "peak_torque", "hinge_min"):
             assert np.array_equal(getattr(part, name), getattr(whole, name)[index])
+
+
+def test_one_motor_per_flight_and_a_shared_noise_sequence():
+    """Flights with a motor each (MotorArrays) and one noise sequence read through noise_rows
+    give bitwise each flight's outputs of its own one-motor batch with its own noise; a count
+    that does not fit is refused."""
+    motors = [Motor(stall_torque=2.0, free_speed=300.0, gear_ratio=g, rotor_inertia=1e-5,
+                    torque_constant=0.1, resistance=0.5) for g in (8.0, 20.0)]
+    alone = []
+    for motor in motors:  # the same seed: the same standard normals
+        scenario = FlightScenario(motor=motor, control_rate=1000.0, noise=0.01, seed=3,
+                                  q_min=-math.inf, q_max=math.inf)
+        alone.append((batch_from_scenarios([scenario]), simulate_batch(batch_from_scenarios(
+            [scenario]))))
+    first, second = alone[0][0], alone[1][0]
+    both = first.take(np.array([0, 0]))
+    both.plant = DesignArrays(**{k: np.concatenate([getattr(first.plant, k),
+                                                    getattr(second.plant, k)])
+                                 for k in DesignArrays.FIELDS})
+    both.ctrl = DesignArrays(**{k: np.concatenate([getattr(first.ctrl, k),
+                                                   getattr(second.ctrl, k)])
+                                for k in DesignArrays.FIELDS})
+    both.motor = MotorArrays.from_motors(motors)
+    both.noise, both.noise_rows = first.noise, np.array([0, 0])
+    together = simulate_batch(both.check())
+    for j, (_, result) in enumerate(alone):
+        for name in ("touchdown_pitch", "touchdown_hinge_angle", "peak_torque",
+                     "motor_envelope_exceeded", "energy"):
+            assert getattr(together, name)[j] == getattr(result, name)[0], name
+    assert together.peak_torque[0] != together.peak_torque[1]  # the motors differ
+    both.motor = MotorArrays.from_motors(motors[:1])
+    with pytest.raises(BatchError, match="motor"):
+        both.check()
+    both.motor, both.noise_rows = MotorArrays.from_motors(motors), np.array([0, 1])
+    with pytest.raises(BatchError, match="noise_rows"):
+        both.check()
 
 
 def test_bad_batches_are_refused():
