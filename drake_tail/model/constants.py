@@ -45,8 +45,10 @@ APPENDAGE_MODES = ("tail", "wheel", "none")
 #: measured pitch.
 LEG_POLICIES = ("body", "world")
 
-#: The landing's stance policies: the hinge held at its first-contact angle.
-STANCE_POLICIES = ("hold",)
+#: The landing's stance policies: the hinge held at its first-contact angle (``hold``), or the
+#: flight's pitch controller kept on, stabilizing the body pitch at the touchdown target
+#: (``stabilize``).
+STANCE_POLICIES = ("hold", "stabilize")
 
 #: The landing's contact models (Drake's names): point contact, or hydroelastic with point
 #: contact where a geometry has no hydroelastic representation.

@@ -33,12 +33,15 @@ max|qdot|^2 dt``; 1.4 % of the paper's tail's peak momentum at 51 rad/s and 1 ms
 reports and warns about beyond :data:`MOMENTUM_DRIFT_WARNING` of the flight's momentum scale.
 """
 
+import copy
 import dataclasses
 import time
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.multibody.meshcat import ContactVisualizer
+from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
@@ -48,28 +51,34 @@ from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.diagrams import add_controlled_template
 from drake_tail.drake.flight import flight_measurement
 from drake_tail.drake.flight_scenario import CONTROLLER_TORQUE_CLAMP, FlightScenario
-from drake_tail.drake.legged.plant import LeggedModel, make_legged_plant
+from drake_tail.drake.legged.plant import TAIL_TIP_RADIUS, LeggedModel, make_legged_plant
 from drake_tail.drake.legged.result import LandingResult
 from drake_tail.drake.legged.scenario import LandingScenario
-from drake_tail.drake.legged.systems import HOLD_FREQUENCY, LandingSupervisor, LegTargets
+from drake_tail.drake.legged.systems import (
+    CONTACT_COLUMNS,
+    HOLD_FREQUENCY,
+    GroundClearance,
+    LandingSupervisor,
+    LegTargets,
+)
 from drake_tail.drake.maneuver import plan_maneuver
 from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.drake.sensing import initialize_measurement
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
+from drake_tail.model.hinge_start import landing_q0
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
-__all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "simulate_landing"]
+__all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight_plant_config",
+           "landing_start", "simulate_landing"]
 
 #: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns.
 MOMENTUM_DRIFT_WARNING = 0.02
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
-#: Advance step while waiting for the first contact [s].
-_CHUNK = 0.005
 
 
 class LandingError(DrakeTailError):
@@ -83,6 +92,17 @@ def controller_model(model: LeggedModel, context, params: TemplateParams) -> Tem
     model.set_legs(context, model.legs.landing_pose)
     mass, inertia = model.standing_inertia(context)
     return params.replace(m0=mass, I0=inertia)
+
+
+def landing_start(fs: FlightScenario, legs) -> float:
+    """The landing's default hinge angle [rad]: :func:`~drake_tail.model.hinge_start.landing_q0`
+    of the one rule's angle ``fs.q0`` (a resolved scenario without a given ``q0``), the hinge at
+    the standing height of ``legs`` and a tail's reach ``max(l, 0.05) +`` :data:`TAIL_TIP_RADIUS`
+    (its tip sphere, :mod:`~drake_tail.drake.legged.plant`)."""
+    p = fs.params
+    reach = max(p.l, 0.05) + TAIL_TIP_RADIUS if p.appendage == "tail" else 0.0
+    return landing_q0(fs.q0, appendage=p.appendage, hinge_height=legs.standing_height(),
+                      reach=reach, q_min=fs.q_min, q_max=fs.q_max)
 
 
 def _leg_trajectory(legs, transition: float) -> PiecewisePolynomial:
@@ -102,70 +122,60 @@ def _standing_com_height(model: LeggedModel, context, q0: float) -> float:
     return float(model.com_position(context)[1])
 
 
-def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
-                     scenario: "LandingScenario | None" = None, ground: bool = True,
-                     controller_params: "TemplateParams | None" = None, meshcat=None,
-                     **flight) -> LandingResult:
-    """Fly and land ``robot`` (see the module docstring).
+@dataclass
+class _Phase:
+    """One phase's Diagram and handles: the continuous flight or the discrete stance."""
 
-    Args:
-        robot: the robot (design, motor, hinge range, legs: :meth:`Robot.legs_model`).
-        appendage: ``"tail"``/``"wheel"`` (the robot's) or ``"none"`` (its mass a lump on the
-            hinge); default the robot's appendage.
-        scenario: the landing's settings (default :class:`LandingScenario`).
-        ground: ``False`` flies the same robot with no ground (the flight phase alone).
-        controller_params: the appendage controller's model (default :func:`controller_model`),
-            or a callable mapping that default to the model (e.g. a perturbed one).
-        meshcat: a Meshcat instance: records the landing (and Drake's contact forces).
-        **flight: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields (lift-off
-            state, flight time, control loop, noise, seed, rate errors).
+    diagram: object
+    plant: object
+    model: LeggedModel
+    controlled: object
+    supervisor: "LandingSupervisor | None"
+    clearance: "GroundClearance | None"
+    state_logger: object
+    contact_logger: object
+    leg_logger: object
+    desired_logger: object
+    visualizer: object
 
-    Returns:
-        :class:`~drake_tail.drake.legged.result.LandingResult`.
 
-    Raises:
-        LandingError, DrakeTailError: a bad input (``field`` names it) or a run Drake could not
-            integrate.
-    """
-    s = (scenario or LandingScenario()).validate()
-    legs = robot.legs_model()
-    flight.setdefault("q0", 0.0)
-    flight.setdefault("vx", 0.0)
-    fs = FlightScenario.from_robot(robot, **flight).resolved()
-    mode = appendage or fs.params.appendage
+def flight_plant_config(config: MultibodyPlantConfig) -> MultibodyPlantConfig:
+    """The flight phase's plant: ``config`` made continuous (``time_step = 0``; no contact is
+    computed in flight, so point contact and no discrete approximation)."""
+    flight = copy.copy(config)
+    flight.time_step = 0.0
+    flight.contact_model = "point"
+    flight.discrete_contact_approximation = ""
+    return flight
+
+
+def _build_phase(*, fs, s, legs, mode, stance: bool, ground: bool, ctrl, plan, gains, horizon,
+                 transition, meshcat) -> _Phase:
+    """The Diagram of one phase. Both phases add the same controller, measurement, leg and
+    logging systems in the same order (the hand-over pairs them by type and order,
+    :func:`_hand_over`); the flight adds the :class:`GroundClearance` witness on a continuous
+    plant without ground, the stance the supervisor on the discrete plant with the ground."""
     dt = float(s.plant.time_step)
     builder = DiagramBuilder()
     hinge = fs.hinge if fs.hinge_enforce else None
     plant, scene_graph, model = make_legged_plant(
-        fs.params, legs, appendage=mode, plant_config=s.plant, contact=s.contact,
+        fs.params, legs, appendage=mode,
+        plant_config=s.plant if stance else flight_plant_config(s.plant), contact=s.contact,
         torque_limit=fs.torque_limit, motor=fs.motor, hinge=hinge, builder=builder,
-        ground=ground)
-    scratch = plant.CreateDefaultContext()
-    z0 = _standing_com_height(model, scratch, fs.q0)
-    fs = fs.replace(com_height=z0, touchdown_height=z0).resolved()
-    t_td = flight_time(fs.vz, z0=z0, z_td=z0)
-    transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
-    horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
+        ground=ground and stance)
     state_size = plant.num_multibody_states()
     indices = model.state_indices()
-
-    supervisor = builder.AddSystem(LandingSupervisor(
-        roles=model.geometry_roles, state_size=state_size, period=dt,
-        hinge_indices=None if mode == "none" else (int(indices[3]), int(indices[7])),
-        hold_gains=_hold_gains(fs.params) if mode != "none" else (0.0, 0.0)))
-    builder.Connect(plant.get_contact_results_output_port(), supervisor.contact_input)
-    builder.Connect(plant.get_state_output_port(), supervisor.plant_state_input)
-
-    controlled = plan = None
+    supervisor = None
+    if stance:
+        supervisor = builder.AddSystem(LandingSupervisor(
+            roles=model.geometry_roles, state_size=state_size, period=dt,
+            hinge_indices=None if mode == "none" else (int(indices[3]), int(indices[7])),
+            hold_gains=_hold_gains(fs.params) if mode != "none" else (0.0, 0.0),
+            stance_policy=s.stance_policy))
+        builder.Connect(plant.get_contact_results_output_port(), supervisor.contact_input)
+        builder.Connect(plant.get_state_output_port(), supervisor.plant_state_input)
+    controlled = None
     if mode != "none":
-        lumped = controller_model(model, scratch, fs.params)
-        ctrl = (controller_params(lumped) if callable(controller_params)
-                else controller_params or lumped)
-        gains = fs.gains or gains_for_duration(fs.maneuver_time)
-        plan = plan_maneuver(lumped, controller="body-angle",
-                             dtheta=fs.touchdown_pitch - fs.theta0, duration=fs.maneuver_time,
-                             q0=fs.q0, theta0=fs.theta0, body_rate=fs.body_rate, gains=gains,
-                             model_params=ctrl, hold=horizon)
         measurement = dataclasses.replace(flight_measurement(fs), noise_duration=horizon)
 
         def through_supervisor(b, port):
@@ -176,7 +186,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
             builder, plant, model.template, controller="body-angle", gains=gains,
             trajectory=plan.trajectory, model_params=ctrl, log_period=dt,
             measurement=measurement, per_instance=True, singular_torque=CONTROLLER_TORQUE_CLAMP,
-            motor=fs.motor, torque_filter=through_supervisor, diagnostic_logs=False)
+            motor=fs.motor, torque_filter=through_supervisor if stance else None,
+            diagnostic_logs=False)
     nominal = builder.AddSystem(TrajectorySource(_leg_trajectory(legs, transition),
                                                  output_derivative_order=1))
     desired = nominal.get_output_port()
@@ -193,21 +204,147 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
                     plant.get_actuation_input_port(model.legs_instance))
     state_logger = (controlled.state_logger if controlled is not None else
                     LogVectorOutput(plant.get_state_output_port(), builder, dt))
-    contact_logger = LogVectorOutput(supervisor.summary_output, builder, dt)
+    contact_logger = (LogVectorOutput(supervisor.summary_output, builder, dt) if stance
+                      else None)
     leg_logger = LogVectorOutput(plant.get_net_actuation_output_port(model.legs_instance),
                                  builder, dt)
     desired_logger = LogVectorOutput(desired, builder, dt)
+    clearance = None
+    if not stance:
+        clearance = builder.AddSystem(GroundClearance(
+            plant=plant, inspector=scene_graph.model_inspector(),
+            geometries=list(model.geometry_roles)))
+        builder.Connect(plant.get_body_poses_output_port(), clearance.body_poses_input)
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
-        ContactVisualizer.AddToBuilder(builder, plant, meshcat)
+        if stance:
+            ContactVisualizer.AddToBuilder(builder, plant, meshcat)
     diagram = builder.Build()
-    diagram.set_name("drake_tail_landing")
+    diagram.set_name("drake_tail_landing_" + ("stance" if stance else "flight"))
+    return _Phase(diagram=diagram, plant=plant, model=model, controlled=controlled,
+                  supervisor=supervisor, clearance=clearance, state_logger=state_logger,
+                  contact_logger=contact_logger, leg_logger=leg_logger,
+                  desired_logger=desired_logger, visualizer=visualizer)
 
-    simulator = Simulator(diagram)
+
+#: Systems the hand-over does not copy: the plants (their states are set), the scene graphs,
+#: the loggers, the visualizers and each phase's own systems.
+_NOT_HANDED_OVER = ("MultibodyPlant", "SceneGraph", "VectorLogSink", "MeshcatVisualizer",
+                    "ContactVisualizer", "LandingSupervisor", "GroundClearance")
+
+
+def _hand_over(flight: _Phase, flight_root, stance: _Phase, stance_root) -> None:
+    """Start the stance where the flight is: the time, the plant's positions and velocities,
+    and every other system's state and parameters (the controller, the measurement chain, the
+    motor, the plans), paired by type and order of addition."""
+    def by_type(diagram):
+        groups = {}
+        for system in diagram.GetSystems():
+            kind = type(system).__name__
+            if not kind.startswith(_NOT_HANDED_OVER):
+                groups.setdefault(kind, []).append(system)
+        return groups
+
+    source, target = by_type(flight.diagram), by_type(stance.diagram)
+    if {k: len(v) for k, v in source.items()} != {k: len(v) for k, v in target.items()}:
+        raise LandingError("the flight and stance Diagrams differ in their controller systems")
+    for kind, systems in source.items():
+        for a, b in zip(systems, target[kind]):
+            b.GetMyMutableContextFromRoot(stance_root).SetStateAndParametersFrom(
+                a.GetMyContextFromRoot(flight_root))
+    stance_root.SetTime(flight_root.get_time())
+    stance.plant.SetPositionsAndVelocities(
+        stance.plant.GetMyMutableContextFromRoot(stance_root),
+        flight.plant.GetPositionsAndVelocities(flight.plant.GetMyContextFromRoot(flight_root)))
+
+
+def _snapshot(root) -> tuple:
+    """The time and the state of a Diagram context (continuous and discrete; the landing's
+    systems have no abstract state)."""
+    if root.num_abstract_states():
+        raise LandingError("the flight Diagram has abstract state, which the hand-over does not "
+                           "copy")
+    return (root.get_time(), root.get_continuous_state_vector().CopyToVector(),
+            [root.get_discrete_state(i).CopyToVector()
+             for i in range(root.num_discrete_state_groups())])
+
+
+def _restore(root, snapshot: tuple) -> None:
+    t, xc, xd = snapshot
+    root.SetTimeAndContinuousState(t, xc)
+    for i, value in enumerate(xd):
+        root.SetDiscreteState(i, value)
+
+
+def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
+                     scenario: "LandingScenario | None" = None, ground: bool = True,
+                     controller_params: "TemplateParams | None" = None, meshcat=None,
+                     **flight) -> LandingResult:
+    """Fly and land ``robot`` (see the module docstring).
+
+    Args:
+        robot: the robot (design, motor, hinge range, legs: :meth:`Robot.legs_model`).
+        appendage: ``"tail"``/``"wheel"`` (the robot's) or ``"none"`` (its mass a lump on the
+            hinge); default the robot's appendage.
+        scenario: the landing's settings (default :class:`LandingScenario`).
+        ground: ``False`` flies the same robot with no ground (the flight phase alone, on the
+            continuous plant to twice the flight time and 0.25 s more).
+        controller_params: the appendage controller's model (default :func:`controller_model`),
+            or a callable mapping that default to the model (e.g. a perturbed one).
+        meshcat: a Meshcat instance: records the landing (and Drake's contact forces).
+        **flight: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields (lift-off
+            state, flight time, control loop, noise, seed, rate errors); ``q0`` by default
+            :func:`landing_start`.
+
+    Returns:
+        :class:`~drake_tail.drake.legged.result.LandingResult`.
+
+    Raises:
+        LandingError, DrakeTailError: a bad input (``field`` names it) or a run Drake could not
+            integrate.
+    """
+    s = (scenario or LandingScenario()).validate()
+    legs = robot.legs_model()
+    flight.setdefault("vx", 0.0)
+    fs = FlightScenario.from_robot(robot, **flight)
+    if fs.q0 is None:
+        fs = fs.replace(q0=landing_start(fs.resolved(), legs))
+    fs = fs.resolved()
+    mode = appendage or fs.params.appendage
+    dt = float(s.plant.time_step)
+    start = time.perf_counter()
+    # the lift-off height and the controller's model on a scratch plant of the robot
+    _, _, probe = make_legged_plant(fs.params, legs, appendage=mode,
+                                    plant_config=flight_plant_config(s.plant),
+                                    contact=s.contact, torque_limit=fs.torque_limit,
+                                    motor=fs.motor, ground=False)
+    scratch = probe.plant.CreateDefaultContext()
+    z0 = _standing_com_height(probe, scratch, fs.q0)
+    fs = fs.replace(com_height=z0, touchdown_height=z0).resolved()
+    t_td = flight_time(fs.vz, z0=z0, z_td=z0)
+    transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
+    horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
+    ctrl = plan = gains = None
+    if mode != "none":
+        lumped = controller_model(probe, scratch, fs.params)
+        ctrl = (controller_params(lumped) if callable(controller_params)
+                else controller_params or lumped)
+        gains = fs.gains or gains_for_duration(fs.maneuver_time)
+        plan = plan_maneuver(lumped, controller="body-angle",
+                             dtheta=fs.touchdown_pitch - fs.theta0, duration=fs.maneuver_time,
+                             q0=fs.q0, theta0=fs.theta0, body_rate=fs.body_rate, gains=gains,
+                             model_params=ctrl, hold=horizon)
+    phase = dict(fs=fs, s=s, legs=legs, mode=mode, ground=ground, ctrl=ctrl, plan=plan,
+                 gains=gains, horizon=horizon, transition=transition, meshcat=meshcat)
+    fl = _build_phase(stance=False, **phase)
+
+    simulator = Simulator(fl.diagram)
     ApplySimulatorConfig(s.simulator, simulator)
     root = simulator.get_mutable_context()
-    context = plant.GetMyMutableContextFromRoot(root)
+    root.SetAccuracy(s.simulator.accuracy)  # the witness isolation reads the context's accuracy
+    context = fl.plant.GetMyMutableContextFromRoot(root)
+    model = fl.model
     true_rate = fs.body_rate * (1.0 + fs.liftoff_rate_error) + fs.liftoff_rate_offset
     model.set_legs(context, legs.flight_pose)
     model.base_joint.set_rotation(context, fs.theta0)
@@ -220,33 +357,62 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     p, v = model.com_position(context), model.com_velocity(context)
     model.base_joint.set_translation(context, [-p[0], z0 - p[1]])
     model.base_joint.set_translational_velocity(context, [fs.vx - v[0], fs.vz - v[1]])
-    if controlled is not None:
-        from_state = plant.GetPositionsAndVelocities(context)
-        initialize_measurement(controlled.chain, root, seed=fs.seed, state=from_state,
-                               torque_port=controlled.controller.torque_output,
-                               torque_system=controlled.controller)
-    if visualizer is not None:
-        visualizer.StartRecording()
-    supervisor_context = supervisor.GetMyContextFromRoot(root)
+    if fl.controlled is not None:
+        from_state = fl.plant.GetPositionsAndVelocities(context)
+        initialize_measurement(fl.controlled.chain, root, seed=fs.seed, state=from_state,
+                               torque_port=fl.controlled.controller.torque_output,
+                               torque_system=fl.controlled.controller)
+    if fl.visualizer is not None:
+        fl.visualizer.StartRecording()
+    clearance_context = fl.clearance.GetMyMutableContextFromRoot(root)
     simulator.Initialize()
-    start = time.perf_counter()
+    limit = 2 * t_td + _CONTACT_WAIT
+    first = touchdown = t_k = None
+    st = stance_root = None
     try:
-        limit = 2 * t_td + _CONTACT_WAIT
-        while supervisor.first_contact(supervisor_context) is None and root.get_time() < limit:
-            simulator.AdvanceTo(min(root.get_time() + _CHUNK, limit))
-        first = supervisor.first_contact(supervisor_context)
-        if first is not None:
-            simulator.AdvanceTo(first + s.settle_time)
+        # the flight, one plant step at a time, keeping the state at each step's start
+        k = 0
+        while root.get_time() < limit - 1e-12:
+            saved = _snapshot(root)
+            k += 1
+            simulator.AdvanceTo(min(k * dt, limit))
+            if ground and fl.clearance.clearance(clearance_context) <= 0.0:
+                t_k = saved[0]
+                break
+        if t_k is not None:  # the lowest point reached the ground in [t_k, t_k + dt]
+            _restore(root, saved)
+            # the stance: the discrete plant with SAP contact from the step's start t_k
+            st = _build_phase(stance=True, **phase)
+            stance_sim = Simulator(st.diagram)
+            stance_root = stance_sim.get_mutable_context()
+            _hand_over(fl, root, st, stance_root)
+            # the flight again from t_k with the witness armed: it stops at the contact
+            if fl.clearance.clearance(clearance_context) > 0.0:
+                fl.clearance.arm(clearance_context)
+                simulator.Initialize()
+                simulator.AdvanceTo(t_k + dt)
+                first = fl.clearance.contact_time(clearance_context)
+                if first is None:  # touched and left within the step: its end
+                    first = root.get_time()
+            else:  # in contact from the start (at lift-off)
+                first = t_k
+            touchdown = (first, fl.plant.GetPositionsAndVelocities(context).copy())
+            stance_sim.Initialize()
+            stance_sim.AdvanceTo(first + s.settle_time)
     except RuntimeError as err:
         detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise LandingError(f"the landing could not be integrated at t = {root.get_time():.6g} "
-                           f"s: {detail}") from None
+        t = (stance_root or root).get_time()
+        raise LandingError(f"the landing could not be integrated at t = {t:.6g} s: "
+                           f"{detail}") from None
     wall = time.perf_counter() - start
-    if visualizer is not None:
-        visualizer.StopRecording()
-        visualizer.PublishRecording()
-    return _collect(model, scratch, s, fs, mode, t_td, first, wall, root, state_logger,
-                    contact_logger, leg_logger, desired_logger, controlled)
+    if fl.visualizer is not None:
+        fl.visualizer.StopRecording()
+        fl.visualizer.PublishRecording()
+    logs = _phase_logs(fl, root, until=t_k)
+    if st is not None:
+        logs = _merge(logs, _phase_logs(st, stance_root, after=t_k))
+    return _collect(probe, scratch, s, fs, mode, t_td, first, wall, logs, touchdown,
+                    controlled=fl.controlled is not None)
 
 
 def _hold_gains(params: TemplateParams) -> tuple:
@@ -257,14 +423,42 @@ def _hold_gains(params: TemplateParams) -> tuple:
     return (w * w * inertia, 2.0 * w * inertia)
 
 
-def _collect(model, scratch, s, fs, mode, t_td, first, wall, root, state_logger,
-             contact_logger, leg_logger, desired_logger, controlled) -> LandingResult:
+def _phase_logs(phase: _Phase, root, *, until=None, after=None) -> dict:
+    """One phase's logs (rows in time order, one per plant step): its samples up to ``until``
+    (each time once) or after ``after`` [s]."""
+    log = phase.state_logger.FindLog(root)
+    times = log.sample_times().copy()
+    keep = np.ones(len(times), dtype=bool)
+    if until is not None:
+        keep &= times <= until + 1e-12
+    if after is not None:
+        keep &= times > after + 1e-12
+    keep &= np.concatenate([[True], np.diff(times) > 0])  # a repeated sample (a re-run step)
+    n = int(np.sum(keep))
+
+    def rows(logger):
+        return logger.FindLog(root).data().T[keep].copy()
+
+    logs = {"time": times[keep], "state": rows(phase.state_logger),
+            "leg_torque": rows(phase.leg_logger), "leg_desired": rows(phase.desired_logger),
+            "contact": (rows(phase.contact_logger) if phase.contact_logger is not None
+                        else np.zeros((n, len(CONTACT_COLUMNS)))),
+            "hinge_request": np.zeros(n), "hinge_torque": np.zeros(n)}
+    if phase.controlled is not None:
+        logs["hinge_request"] = rows(phase.controlled.commanded_torque_logger)[:, 0]
+        logs["hinge_torque"] = rows(phase.controlled.applied_torque_logger)[:, 0]
+    return logs
+
+
+def _merge(first: dict, second: dict) -> dict:
+    return {key: np.concatenate([first[key], second[key]]) for key in first}
+
+
+def _collect(model, scratch, s, fs, mode, t_td, first, wall, logs, touchdown, *,
+             controlled: bool) -> LandingResult:
     plant = model.plant
-    states = state_logger.FindLog(root).data().T.copy()
-    times = state_logger.FindLog(root).sample_times().copy()
-    contact = contact_logger.FindLog(root).data().T.copy()
-    leg_torque = leg_logger.FindLog(root).data().T.copy()
-    leg_desired = desired_logger.FindLog(root).data().T.copy()
+    states, times, contact = logs["state"], logs["time"], logs["contact"]
+    leg_torque, leg_desired = logs["leg_torque"], logs["leg_desired"]
     idx = model.state_indices()
     qi, vi = model.leg_state_indices()
     n = len(times)
@@ -289,14 +483,11 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, root, state_logger,
     slip = tuple(float(np.sum(slip_speed[:, j] * dts)) for j in range(2))
     # Work of each step: the torque applied over the step times the joint's displacement.
     leg_work = np.sum(leg_torque[:-1] * np.diff(states[:, qi], axis=0), axis=1)
-    hinge_request = np.zeros(n)
-    hinge_torque = np.zeros(n)
+    hinge_request, hinge_torque = logs["hinge_request"], logs["hinge_torque"]
     envelope = False
     in_range = True
     step_work = leg_work
-    if controlled is not None:
-        hinge_request = controlled.commanded_torque_logger.FindLog(root).data()[0].copy()
-        hinge_torque = controlled.applied_torque_logger.FindLog(root).data()[0].copy()
+    if controlled:
         qdot = states[:, idx[7]]
         if fs.motor is not None:
             envelope = bool(np.any(exceeds_envelope(fs.motor, hinge_request, qdot,
@@ -310,17 +501,27 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, root, state_logger,
         step_work = leg_work + hinge_torque[:-1] * np.diff(q)
     work = np.concatenate([[0.0], np.cumsum(step_work)])
     zeros = np.zeros(n)
+    touchdown_state = None
+    if touchdown is not None:
+        t_c, x = touchdown
+        plant.SetPositionsAndVelocities(scratch, x)
+        touchdown_state = {
+            "time": float(t_c), "pitch": float(x[idx[2]]), "pitch_rate": float(x[idx[6]]),
+            "hinge": float(x[idx[3]]) if controlled else 0.0,
+            "hinge_rate": float(x[idx[7]]) if controlled else 0.0,
+            "com_height": float(model.com_position(scratch)[1]),
+            "momentum": float(model.angular_momentum(scratch))}
     return LandingResult(
         scenario=s, appendage=mode, robot_mass=model.total_mass,
         standing_height=model.legs.standing_height(), flight_time=t_td,
         first_contact_time=first, time=times, x=states[:, idx[0]], z=states[:, idx[1]],
         theta=states[:, idx[2]], thetadot=states[:, idx[6]],
-        q=states[:, idx[3]] if controlled is not None else zeros,
-        qdot=states[:, idx[7]] if controlled is not None else zeros,
+        q=states[:, idx[3]] if controlled else zeros,
+        qdot=states[:, idx[7]] if controlled else zeros,
         leg_q=states[:, qi], leg_v=states[:, vi], com=com, momentum=momentum, energy=energy,
         actuator_work=work, contact=contact, leg_torque=leg_torque, leg_desired=leg_desired,
         hinge_request=hinge_request, hinge_torque=hinge_torque, foot_slip=slip,
         torque_limits=model.legs.torque_limits, motor_envelope_exceeded=envelope,
         hinge_in_range=in_range, wall_time=wall,
-        hinge_inertia=(fs.params.I1 + fs.params.m1 * fs.params.l ** 2
-                       if controlled is not None else 0.0))
+        hinge_inertia=(fs.params.I1 + fs.params.m1 * fs.params.l ** 2 if controlled else 0.0),
+        touchdown_state=touchdown_state)

@@ -367,7 +367,8 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
         legs: the resolved legs.
         appendage: ``"tail"``/``"wheel"`` (must match ``params.appendage``) or ``"none"``.
         plant_config: Drake's MultibodyPlantConfig (time step > 0, contact model,
-            discrete contact approximation).
+            discrete contact approximation; or time step 0, a continuous plant, with
+            ``ground=False``: the landing's flight phase).
         contact: friction and contact stiffness (:class:`ContactSettings`).
         torque_limit, motor, hinge: the hinge's effort limit, motor and range (as
             :func:`~drake_tail.drake.plant.make_plant`).
@@ -378,8 +379,8 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
         ``(plant, scene_graph, model)`` with ``model`` a :class:`LeggedModel`.
 
     Raises:
-        DrakeTailError: a continuous plant, an unknown appendage mode, or a mode that is not
-            the design's appendage.
+        DrakeTailError: a continuous plant with a ground, an unknown appendage mode, or a mode
+            that is not the design's appendage.
     """
     if appendage not in APPENDAGE_MODES:
         raise DrakeTailError(f"appendage: {appendage!r}; accepted: "
@@ -387,9 +388,10 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
     if appendage != "none" and appendage != params.appendage:
         raise DrakeTailError(f"appendage: the design is a {params.appendage}, not a "
                              f"{appendage}", field="appendage")
-    if not plant_config.time_step > 0:
+    if not (plant_config.time_step > 0 or (plant_config.time_step == 0 and not ground)):
         raise DrakeTailError(f"plant.time_step = {plant_config.time_step}: the landing needs a "
-                             "discrete plant (time_step > 0 s) for SAP contact and implicit PD",
+                             "discrete plant (time_step > 0 s) for SAP contact (a continuous "
+                             "plant, time_step 0, flies without a ground)",
                              field="plant.time_step")
     contact.validate()
     builder = builder or DiagramBuilder()

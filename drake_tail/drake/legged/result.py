@@ -50,7 +50,7 @@ LANDING_UNITS = {
     "weight": "N", "mass": "kg", "final_pitch": "rad", "final_pitch_rate": "rad/s",
     "final_height": "m", "min_height_after_contact": "m", "standing_height": "m",
     "foot_slip": "m", "peak_hinge_torque": "N m", "max_penetration": "m",
-    "momentum_drift_flight": "kg m^2/s", "momentum_drift_bound": "kg m^2/s",
+    "momentum_drift_flight": "kg m^2/s",
     "momentum_scale": "kg m^2/s", "energy_excess": "J", "wall_time": "s",
     "time_step": "s", "mu": "1", "pitch_tolerance": "rad", "rate_tolerance": "rad/s",
     "slip_tolerance": "m", "max_foot_force": "robot weights",
@@ -103,6 +103,10 @@ class LandingResult:
     hinge_in_range: bool = True
     wall_time: float = 0.0
     hinge_inertia: float = 0.0
+    #: The state at the first contact (the continuous flight's witnessed instant): ``time``
+    #: [s], ``pitch`` [rad], ``pitch_rate`` [rad/s], ``hinge`` [rad], ``hinge_rate`` [rad/s],
+    #: ``com_height`` [m], ``momentum`` about the CoM [kg m^2/s]; ``None`` without a contact.
+    touchdown_state: "dict | None" = None
 
     # ---------------------------------------------------------------- read-outs
     @property
@@ -172,32 +176,18 @@ class LandingResult:
 
     @property
     def momentum_drift_flight(self) -> float:
-        """Largest change of the angular momentum about the CoM before the first contact
-        [kg m^2/s]."""
+        """Largest change of the angular momentum about the CoM before the first contact, the
+        first contact's state included [kg m^2/s] (the continuous flight: its integrator's
+        error, nothing else acts)."""
         flight = self.momentum[self._flight_rows()]
-        return float(np.max(np.abs(flight - self.momentum[0])))
+        drift = float(np.max(np.abs(flight - self.momentum[0])))
+        if self.touchdown_state is not None:
+            drift = max(drift, abs(self.touchdown_state["momentum"] - float(self.momentum[0])))
+        return drift
 
     def _flight_rows(self) -> slice:
         k = self.contact_index()
         return slice(0, len(self.time) if k is None else max(k, 1))
-
-    @property
-    def momentum_drift_bound(self) -> float:
-        """The stated bound of :attr:`momentum_drift_flight` [kg m^2/s]: ``(I1 + m1 l^2)
-        max|qdot|^2 dt`` over the flight.
-
-        Drake's discrete step (the plant's state at the step's start sets the mass matrix and
-        the Coriolis terms, the new velocities set the new positions) does not conserve the
-        angular momentum when the inertia depends on the hinge angle, as a tail's does: the
-        drift is first order in the step ``dt`` and grows with the hinge rate squared, with no
-        controller (a constant hinge torque drifts alike; tests/drake/test_landing.py). A wheel,
-        its CoM on the hinge, leaves the inertia unchanged and drifts ~1e-4 of its momentum. The
-        bound is empirical: over lift-off errors of -3 .. 3 rad/s (tail at 11-330 rad/s) the
-        paper's tail drifted 0.27-0.69 of it at the 1 ms step, e.g. 0.09 kg m^2/s (1.4 % of
-        its peak momentum) at 51 rad/s."""
-        qdot = self.qdot[self._flight_rows()]
-        peak = float(np.max(np.abs(qdot), initial=0.0))
-        return self.hinge_inertia * peak ** 2 * self.scenario.plant.time_step
 
     @property
     def momentum_scale(self) -> float:
@@ -218,7 +208,11 @@ class LandingResult:
         return float(np.max(gain))
 
     def touchdown(self) -> dict:
-        """Pitch, pitch rate, hinge angle and rate and CoM height at the first contact."""
+        """Pitch, pitch rate, hinge angle and rate and CoM height at the first contact (the
+        witnessed instant of :attr:`touchdown_state`; else the first log row after it)."""
+        if self.touchdown_state is not None:
+            return {key: self.touchdown_state[key] for key in
+                    ("pitch", "pitch_rate", "hinge", "hinge_rate", "com_height")}
         k = self.contact_index()
         if k is None:
             return {"pitch": None, "pitch_rate": None, "hinge": None, "hinge_rate": None,
@@ -298,7 +292,6 @@ class LandingResult:
             "hinge_in_range": self.hinge_in_range,
             "max_penetration": float(np.max(self.contact[:, _col("max_depth")], initial=0.0)),
             "momentum_drift_flight": self.momentum_drift_flight,
-            "momentum_drift_bound": self.momentum_drift_bound,
             "momentum_scale": self.momentum_scale,
             "energy_excess": self.energy_excess(),
             "settle_time": s.settle_time,

@@ -29,7 +29,8 @@ from drake_tail.model.constants import (
 )
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["CONTACT_MODELS", "DEFAULT_TIME_STEP", "LandingScenario", "default_plant_config"]
+__all__ = ["CONTACT_MODELS", "DEFAULT_TIME_STEP", "LandingScenario", "default_plant_config",
+           "default_flight_integrator"]
 
 
 
@@ -38,6 +39,14 @@ def default_plant_config() -> MultibodyPlantConfig:
     ``lagged`` approximation: SAP's convex solver with Hunt-Crossley dissipation)."""
     return MultibodyPlantConfig(time_step=DEFAULT_TIME_STEP, contact_model="point",
                                 discrete_contact_approximation="lagged")
+
+
+def default_flight_integrator() -> SimulatorConfig:
+    """The flight phase's integrator: Drake's error-controlled RK3 at accuracy 1e-4, steps of
+    at most 1 ms (the angular momentum about the CoM kept to ~1e-8 of its scale, the touchdown
+    pitch to ~1e-9 rad of RK3's at 1e-6; tests/drake/test_landing.py)."""
+    return SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-4,
+                           max_step_size=1e-3, use_error_control=True)
 
 
 @dataclass
@@ -67,7 +76,7 @@ class LandingScenario:
     """
 
     plant: MultibodyPlantConfig = field(default_factory=default_plant_config)
-    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    simulator: SimulatorConfig = field(default_factory=default_flight_integrator)
     contact: ContactSettings = field(default_factory=ContactSettings)
     settle_time: float = 0.5
     leg_policy: str = "body"

@@ -13,21 +13,38 @@ to the vertical: the feet are placed by the body's pitch (legs that aim, without
 hydroelastic surfaces; every robot geometry's role, foot/body/appendage, from its GeometryId) and
 outputs a contact summary (:data:`CONTACT_COLUMNS`) for the logs. Its discrete state latches the
 first robot-ground contact (time and hinge angle). Until then its ``hinge_torque`` output passes
-the flight controller's torque through; from then on it is the stance policy ``"hold"``: a PD
+the flight controller's torque through; from then on it is the stance policy: ``"hold"``, a PD
 holding the hinge at its angle at first contact, ``kp (q_hold - q) - kd qdot`` with the loop's
-natural frequency :data:`HOLD_FREQUENCY` on the appendage's inertia about the hinge (the motor's
-envelope after it still limits the torque).
+natural frequency :data:`HOLD_FREQUENCY` on the appendage's inertia about the hinge, or
+``"stabilize"``, the flight controller's torque passed on (the body-angle controller keeps
+driving the body pitch to the touchdown target, its plan held there). The motor's envelope after
+the supervisor limits the torque either way.
+
+:class:`GroundClearance` is the continuous flight's contact witness: the height above the ground
+plane ``z = 0`` of the robot's lowest collision point, from the plant's body poses and each
+collision geometry's shape and pose on its body (SceneGraph's model inspector; spheres and
+boxes: a box's lowest point is its centre's height minus ``sum_i |R_zi| h_i`` over its half
+sizes ``h_i``), with a Drake witness function that ends the simulation where it reaches zero.
 """
+
+import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
+from pydrake.geometry import Box, Sphere
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import (
+    BasicVector,
+    EventStatus,
+    LeafSystem,
+    UnrestrictedUpdateEvent,
+    WitnessFunctionDirection,
+)
 
 from drake_tail.model.constants import LEG_POLICIES, STANCE_POLICIES
 
 __all__ = ["LEG_POLICIES", "STANCE_POLICIES", "CONTACT_COLUMNS", "ROLES", "HOLD_FREQUENCY",
-           "LegTargets", "LandingSupervisor"]
+           "LegTargets", "LandingSupervisor", "GroundClearance"]
 
 
 #: Roles of the robot's collision geometries.
@@ -84,8 +101,13 @@ class LandingSupervisor(LeafSystem):
     """
 
     def __init__(self, *, roles: dict, state_size: int, period: float,
-                 hinge_indices: "tuple | None" = None, hold_gains=(0.0, 0.0)):
+                 hinge_indices: "tuple | None" = None, hold_gains=(0.0, 0.0),
+                 stance_policy: str = "hold"):
         super().__init__()
+        if stance_policy not in STANCE_POLICIES:
+            raise ValueError(f"stance_policy: {stance_policy!r}; accepted: "
+                             f"{', '.join(STANCE_POLICIES)}")
+        self._stabilize = stance_policy == "stabilize"
         self._roles = {gid: ROLES.index(role) for gid, role in roles.items()}  # by GeometryId
         self._empty = np.zeros(len(CONTACT_COLUMNS))
         self.contact_input = self.DeclareAbstractInputPort(
@@ -161,7 +183,7 @@ class LandingSupervisor(LeafSystem):
     # ------------------------------------------------------------------ hinge
     def CalcHingeTorque(self, context, output: BasicVector):  # noqa: N802 (Drake style)
         state = context.get_discrete_state_vector()
-        if state.GetAtIndex(0) == 0.0:
+        if self._stabilize or state.GetAtIndex(0) == 0.0:
             output.SetAtIndex(0, self.flight_torque_input.Eval(context)[0])
             return
         x = self.plant_state_input.Eval(context)
@@ -173,3 +195,73 @@ class LandingSupervisor(LeafSystem):
         """The first contact's time [s] (``None`` before it), from this system's context."""
         touched, time, _ = context.get_discrete_state_vector().CopyToVector()
         return float(time) if touched else None
+
+
+class GroundClearance(LeafSystem):
+    """The robot's lowest collision point's height above the ground plane ``z = 0`` [m] and the
+    witness that ends a flight where it reaches zero (module docstring).
+
+    Input port: ``body_poses`` (the plant's body poses in the world). The witness function
+    (``kPositiveThenNonPositive``) is armed by the numeric parameter ``armed`` (:meth:`arm`), so
+    that an unarmed flight pays nothing for it; its event records the time in the discrete state
+    (NaN before) and ends the simulation.
+
+    Args:
+        plant: the finalized plant (its bodies' indices and the geometries' frames).
+        inspector: SceneGraph's model inspector (each geometry's shape and pose on its body).
+        geometries: the robot's collision GeometryIds (spheres and boxes).
+    """
+
+    def __init__(self, *, plant, inspector, geometries):
+        super().__init__()
+        self.set_name("ground_clearance")
+        self._spheres, self._boxes = [], []
+        for gid in geometries:
+            shape = inspector.GetShape(gid)
+            body = int(plant.GetBodyFromFrameId(inspector.GetFrameId(gid)).index())
+            X_BG = inspector.GetPoseInFrame(gid)
+            if isinstance(shape, Sphere):
+                self._spheres.append((body, X_BG.translation().copy(), float(shape.radius())))
+            elif isinstance(shape, Box):
+                self._boxes.append((body, X_BG, 0.5 * np.array(shape.size())))
+            else:
+                raise ValueError(f"ground clearance: a {type(shape).__name__} collision shape "
+                                 "(spheres and boxes only)")
+        self.body_poses_input = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate())
+        self._armed_index = self.DeclareNumericParameter(BasicVector([0.0]))
+        self._time_index = self.DeclareDiscreteState([math.nan])
+        self._witness = self.MakeWitnessFunction(
+            "ground_contact", WitnessFunctionDirection.kPositiveThenNonPositive,
+            self.clearance, UnrestrictedUpdateEvent(self._on_contact))
+
+    def clearance(self, context) -> float:
+        """The lowest collision point's height [m] (this system's context)."""
+        poses = self.body_poses_input.Eval(context)
+        low = math.inf
+        for body, p_BG, radius in self._spheres:
+            X_WB = poses[body]
+            low = min(low, X_WB.translation()[2] + X_WB.rotation().matrix()[2] @ p_BG - radius)
+        for body, X_BG, half in self._boxes:
+            X_WG = poses[body] @ X_BG
+            low = min(low, X_WG.translation()[2]
+                      - float(np.abs(X_WG.rotation().matrix()[2]) @ half))
+        return float(low)
+
+    def arm(self, context, armed: bool = True) -> None:
+        """Arm (or disarm) the witness in ``context`` (this system's context)."""
+        context.get_mutable_numeric_parameter(self._armed_index).SetAtIndex(
+            0, 1.0 if armed else 0.0)
+
+    def contact_time(self, context) -> "float | None":
+        """The witnessed contact time [s] (``None`` before it)."""
+        t = context.get_discrete_state_vector().GetAtIndex(0)
+        return None if math.isnan(t) else float(t)
+
+    def _on_contact(self, context, event, state):
+        state.get_mutable_discrete_state().get_mutable_vector().SetAtIndex(0, context.get_time())
+        return EventStatus.ReachedTermination(self, "ground contact")
+
+    def DoGetWitnessFunctions(self, context):  # noqa: N802 (Drake style)
+        armed = context.get_numeric_parameter(self._armed_index).GetAtIndex(0) != 0.0
+        return [self._witness] if armed else []
