@@ -3,6 +3,7 @@ statics (weight and moment balance), the closed-form static penetration of a poi
 a flight with no ground, conservation of angular momentum in flight, the time step's
 convergence, and the energy balance with the actuators' work."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -16,13 +17,15 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_tail.analysis.landing_study import robot_with
+from drake_tail.drake.flight import simulate_flight
+from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import ContactSettings, add_ground, make_legged_plant
 from drake_tail.drake.legged.result import LANDING_CAUSES
 from drake_tail.drake.legged.scenario import LandingScenario, default_plant_config
 from drake_tail.drake.legged.systems import LegTargets
 from drake_tail.io.robot_file import shipped_robot
-from drake_tail.model.legs import LEG_JOINTS
+from drake_tail.model.legs import LEG_JOINTS, LegPose, LegsSpec
 
 G = 9.81
 FLIGHT = dict(phase=None, body_rate=0.0, time_of_flight=0.3)
@@ -137,95 +140,81 @@ def test_level_landing_succeeds_upright_and_symmetric(level_landing):
 
 def test_flight_up_to_contact_equals_the_flight_without_ground(robot):
     """Up to the first contact the landing is the flight phase: the same robot flown with no
-    ground has the same pitch at the first contact's time (1e-6 rad), and the CoM follows the
-    parabola (to the discrete step's O(g dt t))."""
-    inputs = dict(FLIGHT, liftoff_rate_offset=-0.5)
+    ground logs the same states (bitwise: the same continuous integration) up to the step before
+    the contact, the CoM follows the parabola (to RK3's error at accuracy 1e-4: 1e-8 m), and
+    a foot touches first, between the last flight row and the first stance row."""
+    inputs = dict(FLIGHT, liftoff_rate_offset=-0.2)
     short = LandingScenario(settle_time=0.05)
     landed = simulate_landing(robot=robot, scenario=short, **inputs)
     flown = simulate_landing(robot=robot, ground=False, scenario=short, **inputs)
     assert flown.first_contact_time is None
     k = landed.contact_index()
     assert k > 100
-    assert landed.time[k] == flown.time[k]
-    assert abs(landed.theta[k] - flown.theta[k]) < 1e-6
+    assert np.array_equal(landed.time[:k], flown.time[:k])
+    assert np.array_equal(landed.theta[:k], flown.theta[:k])
+    assert np.array_equal(landed.q[:k], flown.q[:k])
     t = landed.time[:k]
     v0 = (landed.com[1, 1] - landed.com[0, 1]) / (t[1] - t[0]) + G * t[1] / 2
     parabola = landed.com[0, 1] + v0 * t - G * t ** 2 / 2
-    assert np.max(np.abs(landed.com[:k, 1] - parabola)) < 1e-3
+    assert np.max(np.abs(landed.com[:k, 1] - parabola)) < 1e-8
+    assert landed.contact_order()[0] in ("front_foot", "hind_foot")
+    assert landed.time[k - 1] < landed.first_contact_time <= landed.time[k]
 
 
-def _spin_drift(robot, time_step, torque):
-    """Angular-momentum drift about the CoM of the quadruped in free flight on Drake's discrete
-    plant, with no controller: a constant hinge torque [N m], the legs held by their PD. Returns
-    the drift, the final hinge rate, the appendage's inertia about the hinge and ``h0``."""
-    legs, params = robot.legs_model(), robot.params()
-    config = default_plant_config()
-    config.time_step = time_step
-    builder = DiagramBuilder()
-    plant, _, model = make_legged_plant(params, legs, appendage=params.appendage,
-                                        plant_config=config,
-                                        contact=ContactSettings(), builder=builder, ground=False)
-    pose = np.array(legs.flight_pose)
-    builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
-                    .get_output_port(), plant.get_desired_state_input_port(model.legs_instance))
-    builder.Connect(builder.AddSystem(ConstantVectorSource([torque])).get_output_port(),
-                    plant.get_actuation_input_port(model.template_instance))
-    simulator = Simulator(builder.Build())
-    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    model.set_legs(context, pose)
-    model.base_joint.set_angular_velocity(context, -0.5)
-    h0 = model.angular_momentum(context)
-    drift = 0.0
-    while context.get_time() < 0.3 - 1e-9:
-        simulator.AdvanceTo(context.get_time() + 0.01)
-        drift = max(drift, abs(model.angular_momentum(context) - h0))
-    qdot = model.template.hinge_joint.get_angular_rate(context)
-    return drift, qdot, params.I1 + params.m1 * params.l ** 2, h0
+def _massless_legs(robot):
+    """``robot`` on legs of 1e-6 kg per link held in their landing pose throughout (PD gains
+    soft enough for such light links): the legged plant is then the template's body and
+    appendage to ~1e-7."""
+    pose = LegPose(-30.0, 60.0, -30.0, 60.0)
+    legs = LegsSpec(m_thigh=1e-6, m_shank=1e-6, kp=1e-3, kd=1e-5, flight_pose=pose,
+                    landing_pose=pose)
+    return dataclasses.replace(robot, legs=legs).validate()
 
 
-def test_discrete_plant_drift_is_first_order_without_controller(robot):
-    """The cause of the flight's momentum drift is Drake's discrete step itself: with no
-    controller (a constant 20 N m at the hinge, the tail spun up to ~52 rad/s in 0.3 s) the drift
-    halves with the step (first order: ratio 2 within 10 %) and stays within the stated bound
-    (I1 + m1 l^2) qdot^2 dt. A wheel of the same inertia spun alike, whose inertia does not change
-    with the hinge angle, keeps its momentum within 1e-5."""
-    coarse, qdot, inertia, _ = _spin_drift(robot, 1e-3, 20.0)
-    fine, _, _, _ = _spin_drift(robot, 5e-4, 20.0)
-    assert abs(qdot) > 40.0
-    assert coarse / fine == pytest.approx(2.0, rel=0.1)
-    assert coarse <= inertia * qdot ** 2 * 1e-3
-    assert coarse > 0.05 * inertia * qdot ** 2 * 1e-3  # not conserved: a drift to bound
-    wheel, wheel_rate, _, h0 = _spin_drift(robot_with(robot, "wheel"), 1e-3, 20.0)
-    assert abs(wheel_rate) > 40.0
-    assert wheel < 1e-5 * abs(h0)
+def test_touchdown_pitch_equals_the_flight_phase(robot):
+    """The landing's pitch at the witnessed first contact equals the flight phase's
+    (:func:`simulate_flight` of the template: another URDF plant, without legs, on RK5 at
+    1e-10) at the same instant (its touchdown height the landing's CoM height at contact) within
+    1e-6 rad, for a nose-down and a nose-up lift-off error (the tail sweeping ~60 deg, clear of
+    its stops); the hinge within 1e-5 rad. The legs weigh 1e-6 kg, so the two robots differ by
+    ~1e-7."""
+    light = _massless_legs(robot)
+    for offset in (-0.2, 0.2):
+        inputs = dict(phase=None, body_rate=0.0, vz=G * 0.3 / 2, q0=0.0,
+                      liftoff_rate_offset=offset)
+        landed = simulate_landing(robot=light, scenario=LandingScenario(settle_time=0.02),
+                                  **inputs)
+        td = landed.touchdown_state
+        assert td is not None and np.max(np.abs(landed.qdot)) > 2.0
+        assert np.max(np.abs(landed.q[:landed.contact_index()])) < math.radians(95)
+        flown = simulate_flight(FlightScenario.from_robot(
+            robot, com_height=float(landed.com[0, 1]), touchdown_height=td["com_height"],
+            **inputs))
+        assert flown.touchdown_time == pytest.approx(td["time"], abs=1e-8)
+        assert abs(flown.touchdown_state["theta"] - td["pitch"]) < 1e-6
+        assert abs(flown.touchdown_state["q"] - td["hinge"]) < 1e-5
 
 
 def test_flight_conserves_angular_momentum_about_the_com(robot):
-    """In flight the angular momentum about the CoM keeps its lift-off value: within 0.05 % with
-    the appendage's mass a lump (legs moving to the landing pose); with the tail under control
-    (it spins up to ~50 rad/s) within the stated bound of the discrete step's first-order drift,
-    (I1 + m1 l^2) max|qdot|^2 dt, which a quarter step cuts by 4 (within 25 %); the wheel of the
-    same inertia, whose inertia does not change with the hinge angle, within 1e-3."""
-    short = LandingScenario(settle_time=0.05)
+    """Up to the first contact (its witnessed state included) the angular momentum about the
+    CoM keeps its lift-off value within 1e-6 of the flight's momentum scale (the continuous
+    flight: RK3's error at accuracy 1e-4, measured <= 1.4e-7): the tail spun past 40 rad/s (on
+    Drake's discrete 1 ms step it drifted 1.4 % of it), the wheel of the same inertia, and the
+    lump, each with the legs swinging to the landing pose."""
+    short = LandingScenario(settle_time=0.02)
     inputs = dict(FLIGHT, liftoff_rate_offset=-0.5)
-    lump = simulate_landing(robot=robot, appendage="none", ground=False, scenario=short,
-                            **inputs)
-    assert np.max(np.abs(lump.momentum - lump.momentum[0])) < 5e-4 * abs(lump.momentum[0])
-    fine = default_plant_config()
-    fine.time_step /= 4
-    drift = []
-    for config in (default_plant_config(), fine):
-        r = simulate_landing(robot=robot, scenario=short.replace(plant=config), **inputs)
-        assert r.first_contact_time is not None
-        assert np.max(np.abs(r.qdot[:r.contact_index()])) > 40.0
-        assert r.momentum_drift_flight <= r.momentum_drift_bound
-        drift.append(r.momentum_drift_flight)
-    assert drift[0] / drift[1] == pytest.approx(4.0, rel=0.25)
-    assert drift[0] < 0.03 * r.momentum_scale
+    tail = simulate_landing(robot=robot, scenario=short, **inputs)
+    assert np.max(np.abs(tail.qdot[:tail.contact_index()])) > 40.0
     wheel = simulate_landing(robot=robot_with(robot, "wheel"), appendage="wheel", scenario=short,
                              **inputs)
     assert np.max(np.abs(wheel.qdot[:wheel.contact_index()])) > 10.0
-    assert wheel.momentum_drift_flight < 1e-3 * wheel.momentum_scale
+    lump = simulate_landing(robot=robot, appendage="none", scenario=short, **inputs)
+    for r in (tail, wheel, lump):
+        assert r.touchdown_state is not None
+        k = r.contact_index()
+        assert np.ptp(r.leg_q[:k, 0]) > 0.2  # the hips swung
+        assert r.momentum_drift_flight <= 1e-6 * r.momentum_scale
+        assert abs(r.touchdown_state["momentum"] - r.momentum[0]) <= 1e-6 * r.momentum_scale
 
 
 def test_nose_down_rate_error_without_appendage_is_a_body_strike(robot):

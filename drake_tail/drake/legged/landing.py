@@ -149,13 +149,9 @@ def flight_plant_config(config: MultibodyPlantConfig) -> MultibodyPlantConfig:
     return flight
 
 
-def _build_phase(*, fs, s, legs, mode, stance: bool, ground: bool, ctrl, plan, gains, horizon,
-                 transition, meshcat) -> _Phase:
-    """The Diagram of one phase. Both phases add the same controller, measurement, leg and
-    logging systems in the same order (the hand-over pairs them by type and order,
-    :func:`_hand_over`); the flight adds the :class:`GroundClearance` witness on a continuous
-    plant without ground, the stance the supervisor on the discrete plant with the ground."""
-    dt = float(s.plant.time_step)
+def _phase_plant(*, fs, s, legs, mode, stance: bool, ground: bool) -> tuple:
+    """``(builder, plant, scene_graph, model)``: a phase's plant in a new DiagramBuilder (the
+    flight's continuous and without ground, the stance's discrete with the ground)."""
     builder = DiagramBuilder()
     hinge = fs.hinge if fs.hinge_enforce else None
     plant, scene_graph, model = make_legged_plant(
@@ -163,6 +159,17 @@ def _build_phase(*, fs, s, legs, mode, stance: bool, ground: bool, ctrl, plan, g
         plant_config=s.plant if stance else flight_plant_config(s.plant), contact=s.contact,
         torque_limit=fs.torque_limit, motor=fs.motor, hinge=hinge, builder=builder,
         ground=ground and stance)
+    return builder, plant, scene_graph, model
+
+
+def _build_phase(*, parts, fs, s, legs, mode, stance: bool, ctrl, plan, gains, horizon,
+                 transition, meshcat) -> _Phase:
+    """The Diagram of one phase around its plant ``parts`` (:func:`_phase_plant`). Both phases
+    add the same controller, measurement, leg and logging systems in the same order (the
+    hand-over pairs them by type and order, :func:`_hand_over`); the flight adds the
+    :class:`GroundClearance` witness, the stance the supervisor."""
+    dt = float(s.plant.time_step)
+    builder, plant, scene_graph, model = parts
     state_size = plant.num_multibody_states()
     indices = model.state_indices()
     supervisor = None
@@ -314,11 +321,9 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     mode = appendage or fs.params.appendage
     dt = float(s.plant.time_step)
     start = time.perf_counter()
-    # the lift-off height and the controller's model on a scratch plant of the robot
-    _, _, probe = make_legged_plant(fs.params, legs, appendage=mode,
-                                    plant_config=flight_plant_config(s.plant),
-                                    contact=s.contact, torque_limit=fs.torque_limit,
-                                    motor=fs.motor, ground=False)
+    # the lift-off height and the controller's model on a scratch context of the flight plant
+    parts = _phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=False, ground=ground)
+    probe = parts[3]
     scratch = probe.plant.CreateDefaultContext()
     z0 = _standing_com_height(probe, scratch, fs.q0)
     fs = fs.replace(com_height=z0, touchdown_height=z0).resolved()
@@ -335,9 +340,9 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
                              dtheta=fs.touchdown_pitch - fs.theta0, duration=fs.maneuver_time,
                              q0=fs.q0, theta0=fs.theta0, body_rate=fs.body_rate, gains=gains,
                              model_params=ctrl, hold=horizon)
-    phase = dict(fs=fs, s=s, legs=legs, mode=mode, ground=ground, ctrl=ctrl, plan=plan,
-                 gains=gains, horizon=horizon, transition=transition, meshcat=meshcat)
-    fl = _build_phase(stance=False, **phase)
+    phase = dict(fs=fs, s=s, legs=legs, mode=mode, ctrl=ctrl, plan=plan, gains=gains,
+                 horizon=horizon, transition=transition, meshcat=meshcat)
+    fl = _build_phase(parts=parts, stance=False, **phase)
 
     simulator = Simulator(fl.diagram)
     ApplySimulatorConfig(s.simulator, simulator)
@@ -382,7 +387,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
         if t_k is not None:  # the lowest point reached the ground in [t_k, t_k + dt]
             _restore(root, saved)
             # the stance: the discrete plant with SAP contact from the step's start t_k
-            st = _build_phase(stance=True, **phase)
+            st = _build_phase(parts=_phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=True,
+                                                 ground=True), stance=True, **phase)
             stance_sim = Simulator(st.diagram)
             stance_root = stance_sim.get_mutable_context()
             _hand_over(fl, root, st, stance_root)
