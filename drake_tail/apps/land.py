@@ -78,10 +78,9 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
     if summary["momentum_drift_flight"] > MOMENTUM_DRIFT_WARNING * summary["momentum_scale"]:
         warnings.append(
             f"angular momentum drifted {summary['momentum_drift_flight']:.3g} kg m^2/s in flight "
-            f"({100 * summary['momentum_drift_flight'] / summary['momentum_scale']:.1f} % of "
-            f"{summary['momentum_scale']:.3g}): Drake's discrete step with a fast-spinning "
-            "tail (its inertia changes with the hinge angle); a smaller --time-step reduces it in "
-            "proportion")
+            f"({summary['momentum_drift_flight'] / summary['momentum_scale']:.2g} of "
+            f"{summary['momentum_scale']:.3g}): the flight integrator's error; a smaller "
+            "simulator accuracy in the scenario reduces it")
     if summary["first_contact_time"] is None:
         warnings.append("nothing touched the ground")
     outputs = {"plot": None, "html": None, "csv": None}

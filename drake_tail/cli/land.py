@@ -26,7 +26,9 @@ from drake_tail.model.constants import (
     DEFAULT_MU,
     DEFAULT_TIME_STEP,
     LEG_POLICIES,
+    STANCE_POLICIES,
 )
+from drake_tail.model.hinge_start import LANDING_Q0_RULE
 
 run_land = lazy("drake_tail.apps.land", "run_land")
 landing_flight_fields = lazy("drake_tail.apps.land", "landing_flight_fields")
@@ -34,10 +36,11 @@ ContactSettings = lazy("drake_tail.drake.legged.plant", "ContactSettings")
 LandingScenario = lazy("drake_tail.drake.legged.scenario", "LandingScenario")
 default_plant_config = lazy("drake_tail.drake.legged.scenario", "default_plant_config")
 shipped_robot = lazy("drake_tail.io.robot_file", "shipped_robot")
+landing_start = lazy("drake_tail.drake.legged.landing", "landing_start")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
-__all__ = ["add_landing_flags", "landing_scenario", "landing_robot", "landing_fields",
-           "register", "run"]
+__all__ = ["add_landing_flags", "landing_q0_help", "landing_scenario", "landing_robot",
+           "landing_fields", "resolved_liftoff", "note_q0_rule", "register", "run"]
 
 DESCRIPTION = """\
 Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
@@ -70,6 +73,19 @@ def add_landing_flags(parser) -> None:
     group.add_argument("--leg-policy", choices=LEG_POLICIES, default=None,
                        help="legs hold the landing pose in the body frame (body, default) or "
                             "turn the hips by the measured pitch (world)")
+    group.add_argument("--stance-policy", choices=STANCE_POLICIES, default=None,
+                       help="after the first contact: hold the hinge at its contact angle "
+                            "(hold, default) or keep the flight's pitch controller stabilizing "
+                            "the body pitch at the touchdown target (stabilize)")
+
+
+def landing_q0_help(parser) -> None:
+    """Say the landing's q0 rule in the ``--q0-deg`` help (the flight commands' rule with the
+    landing's clause, :data:`~drake_tail.model.hinge_start.LANDING_Q0_RULE`)."""
+    for action in parser._actions:
+        if action.dest == "q0_deg":
+            action.help = ("lift-off hinge angle [deg] (default: the robot file's "
+                           f"flight.q0_deg, else {LANDING_Q0_RULE})")
 
 
 def landing_scenario(args) -> "tuple[LandingScenario, set]":
@@ -93,6 +109,9 @@ def landing_scenario(args) -> "tuple[LandingScenario, set]":
     if args.leg_policy is not None:
         changes["leg_policy"] = args.leg_policy
         given.add("leg_policy")
+    if args.stance_policy is not None:
+        changes["stance_policy"] = args.stance_policy
+        given.add("stance_policy")
     return LandingScenario(plant=config, contact=contact, **changes), given
 
 
@@ -112,6 +131,7 @@ def register(subparsers) -> None:
     group.add_argument("--seed", type=int, default=None, help="noise seed (0)")
     add_landing_flags(parser)
     add_robot_flags(parser, hinge_range_flags=False)
+    landing_q0_help(parser)
     add_output_flags(parser, json_help="print the summary as JSON",
                      plot_help="write a figure: pitch, body height, foot forces, leg torques, "
                                "hinge",
@@ -137,14 +157,29 @@ def landing_fields(args, robot, robot_given: bool) -> "tuple[dict, dict]":
     """The lift-off fields of a landing and their sources (:func:`liftoff_from_robot`): the
     flags, else the robot file's ``flight:`` section, else (with a robot file) a body leaving
     at rest for :data:`~drake_tail.apps.land.DEFAULT_FLIGHT_TIME`; without one the paper's
-    extended phase. The hinge starts straight back (q0 = 0) unless given: the one q0 rule's
-    +-90 deg would hang a tail through the ground."""
+    extended phase. A hinge angle not given follows the landing's rule
+    (:data:`~drake_tail.model.hinge_start.LANDING_Q0_RULE`; ``inputs.q0_deg.rule`` says so)."""
     fields = liftoff_fields(args, {})
     sources = liftoff_from_robot(args, robot if robot_given else None, fields)
     fields = landing_flight_fields(robot_given, fields)
-    fields.setdefault("q0", 0.0)
     fields.setdefault("vx", 0.0)
     return fields, sources
+
+
+def resolved_liftoff(robot, fields: dict):
+    """The resolved FlightScenario of a landing's ``fields`` with the landing's default q0
+    (:func:`~drake_tail.drake.legged.landing.landing_start`) when none is given."""
+    flight = FlightScenario.from_robot(robot, **fields)
+    if flight.q0 is None:
+        flight = flight.replace(q0=landing_start(flight.resolved(), robot.legs_model()))
+    return flight.resolved()
+
+
+def note_q0_rule(summary: dict) -> None:
+    """Name the landing's rule in the ``inputs`` block's ``q0_deg`` when it is the default."""
+    entry = summary.get("inputs", {}).get("q0_deg")
+    if entry is not None and entry["source"] == "default":
+        entry["rule"] = LANDING_Q0_RULE
 
 
 def run(args) -> int:
@@ -173,7 +208,7 @@ def run(args) -> int:
                "robot file" if robot_given and robot.legs is not None else "default")
     inputs.motor(robot.motor_model(), args, robot=from_file)
     inputs.hinge(robot.hinge_range(), args, robot=from_file, default=True)
-    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    flight = resolved_liftoff(robot, fields)
     warnings = summary.pop("warnings")
     if robot_given and sources.get("flight_time") is None and sources.get("vz") is None:
         sources = {**sources, "flight_time": "default"}
@@ -190,6 +225,7 @@ def run(args) -> int:
             ("stance_policy", scenario.stance_policy, "")):
         inputs.add(name, value, unit, "flag" if name in landing_given else "default")
     finish("land", summary, inputs, params=params, warnings=warnings)
+    note_q0_rule(summary)
     status = 0 if summary["success"] else 1
     if args.json:
         print_json(summary)

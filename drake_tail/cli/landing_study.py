@@ -15,11 +15,18 @@ from drake_tail.cli.common import (
     processes_from_args,
 )
 from drake_tail.cli.inputs import Inputs, finish, record_liftoff
-from drake_tail.cli.land import add_landing_flags, landing_fields, landing_robot, landing_scenario
+from drake_tail.cli.land import (
+    add_landing_flags,
+    landing_fields,
+    landing_q0_help,
+    landing_robot,
+    landing_scenario,
+    note_q0_rule,
+    resolved_liftoff,
+)
 from drake_tail.cli.lazy import lazy
 from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
 
-FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 run_landing_study = lazy("drake_tail.apps.landing_study", "run_landing_study")
 
 __all__ = ["STUDY_DEFAULTS", "register", "run"]
@@ -94,6 +101,7 @@ def register(subparsers) -> None:
     add_liftoff_flags(parser.add_argument_group("lift-off and flight"))
     add_landing_flags(parser)
     add_robot_flags(parser, hinge_range_flags=False)
+    landing_q0_help(parser)
     add_execution_flags(parser, default_out="landing_study",
                         json_help="print rows and surviving ranges as JSON")
     parser.set_defaults(func=run)
@@ -130,14 +138,15 @@ def run(args) -> int:
         value = study[name]
         inputs.add(name, list(value) if isinstance(value, tuple) else value, unit,
                    "flag" if name in given else "default")
-    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    flight = resolved_liftoff(robot, fields)
     if sources.get("flight_time") is None and sources.get("vz") is None:
         sources = {**sources, "flight_time": "default"}
     warnings = record_liftoff(inputs, flight, sources)
     for name, value, unit in (
             ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
             ("contact_model", scenario.plant.contact_model, ""),
-            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, "")):
+            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
+            ("stance_policy", scenario.stance_policy, "")):
         inputs.add(name, value, unit, "flag" if name in landing_given else "default")
     if robot.legs is None:
         warnings.append(f"no legs in the robot file: the default light legs "
@@ -148,6 +157,8 @@ def run(args) -> int:
                         "failed; landings.csv names the error)")
     summary = finish("landing-study", dict(result) if args.json else None, inputs,
                      params=params, warnings=warnings)
+    if summary is not None:
+        note_q0_rule(summary)
     status = 1 if broken else 0  # a landing that could not be integrated: a failed check
     if args.json:
         print_json(summary)

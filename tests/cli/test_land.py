@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from drake_tail.cli import main
 from drake_tail.io.robot_file import shipped_robot_path
 
@@ -71,26 +73,46 @@ def test_land_gear_ratio_without_robot(capsys):
     assert out["inputs"]["m0"]["source"] == "default"
 
 
-def test_land_warns_of_the_discrete_steps_momentum_drift(capsys):
-    """A 1 rad/s nose-down error from rest spins the paper's tail to ~100 rad/s: the flight's
-    momentum drift (Drake's first-order step, ~3.7 % of the momentum scale at 1 ms) exceeds 2 %
-    and is a warning, within its stated bound; a level landing from rest has no such warning."""
+def test_land_flight_keeps_its_momentum_and_stance_policy_flag(capsys):
+    """A 1 rad/s nose-down error from rest spins the paper's tail to ~100 rad/s: the continuous
+    flight keeps the angular momentum about the CoM within 1e-6 of its scale (no drift warning;
+    on the discrete 1 ms plant it drifted 3.7 %); --stance-policy reaches the scenario and the
+    inputs block."""
     main(["land", "--body-rate", "0", "--rate-error=-1", "--flight-time", "0.3",
-          "--settle-time", "0.05", "--json"])
+          "--settle-time", "0.05", "--stance-policy", "stabilize", "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert out["momentum_drift_flight"] > 0.02 * out["momentum_scale"]
-    assert out["momentum_drift_flight"] <= out["momentum_drift_bound"]
-    assert any("angular momentum drifted" in w for w in out["warnings"])
-    main(["land", "--body-rate", "0", "--flight-time", "0.2", "--settle-time", "0.05", "--json"])
-    out = json.loads(capsys.readouterr().out)
+    assert out["momentum_drift_flight"] <= 1e-6 * out["momentum_scale"]
+    assert out["momentum_scale"] > 5.0
     assert not any("angular momentum drifted" in w for w in out["warnings"])
+    assert out["stance_policy"] == "stabilize"
+    assert out["inputs"]["stance_policy"] == {"value": "stabilize", "unit": "",
+                                              "source": "flag"}
+    with pytest.raises(SystemExit) as exit_info:
+        main(["land", "--stance-policy", "brake"])
+    assert exit_info.value.code == 2
+
+
+def test_land_q0_follows_the_rule_with_the_landing_clause(capsys):
+    """Without --q0-deg the landing's q0 is the one rule's with the landing clause, and the
+    inputs say so: a zero correction asks the rule for +90 deg (straight down), which would put
+    the paper tail's tip (0.54 m below the hinge) into the ground under its 0.44 m high hinge,
+    so 0; a nose-up pitch error (a nose-down correction) keeps the rule's -90 deg."""
+    for flags, expected in (([], 0.0), (["--pitch-error-deg", "10"], -90.0)):
+        main(["land", "--body-rate", "0", "--flight-time", "0.2", "--settle-time", "0.02",
+              "--json", *flags])
+        entry = json.loads(capsys.readouterr().out)["inputs"]["q0_deg"]
+        assert entry["value"] == expected and entry["source"] == "default"
+        assert "landing" in entry["rule"]
+    main(["land", "--q0-deg", "30", "--flight-time", "0.2", "--settle-time", "0.02", "--json"])
+    entry = json.loads(capsys.readouterr().out)["inputs"]["q0_deg"]
+    assert entry == {"value": 30.0, "unit": "deg", "source": "flag"}
 
 
 def test_land_with_a_robot_file_keeps_the_contract(capsys):
     """With --robot nothing comes from the paper's cheetah: the body leaves at rest (body rate
     0, source default), the design's sources are the robot file, the hinge starts straight back
-    (q0 = 0: the landing's start, a tail hanging down would touch the ground), and the inputs
-    block has value, unit and source for every entry."""
+    (q0 = 0: the landing's clause, a tail hanging down would touch the ground), and the inputs
+    block has value, unit and source for every entry (the default q0 its rule too)."""
     robot = str(shipped_robot_path("geared_tail"))
     code = main(["land", "--robot", robot, "--flight-time", "0.2", "--settle-time", "0.05",
                  "--json"])
@@ -98,7 +120,8 @@ def test_land_with_a_robot_file_keeps_the_contract(capsys):
     assert code == (0 if out["success"] else 1)
     inputs = out["inputs"]
     for name, entry in inputs.items():
-        assert set(entry) == {"value", "unit", "source"}, name
+        assert set(entry) == {"value", "unit", "source"} | ({"rule"} if name == "q0_deg"
+                                                              else set()), name
         assert entry["source"] in ("flag", "robot file", "scenario", "default"), name
     assert inputs["m0"]["source"] == "robot file"
     assert inputs["motor.gear_ratio"]["source"] == "robot file"

@@ -280,3 +280,20 @@ def test_world_leg_policy_turns_the_hips_by_the_measured_pitch():
         assert desired[[0, 2]] == pytest.approx(hips)
         assert desired[[1, 3]] == pytest.approx((2.0, 4.0))
         assert desired[[4, 6]] == pytest.approx(rates)
+
+
+def test_stabilize_stance_policy_settles_pitch_closer_than_hold(robot):
+    """The stance policy ``stabilize`` (the flight's pitch controller kept on in stance) settles
+    the body pitch closer to the touchdown target (0) than ``hold`` (the hinge held at its
+    first-contact angle) on the wheel after a +1 rad/s lift-off error: measured 0.32 vs 0.59 deg
+    0.5 s after contact; the hold brakes the spinning wheel into the body at contact."""
+    wheel = robot_with(robot, "wheel")
+    final = {}
+    for policy in ("hold", "stabilize"):
+        r = simulate_landing(robot=wheel, appendage="wheel",
+                             scenario=LandingScenario(stance_policy=policy),
+                             liftoff_rate_offset=1.0, **FLIGHT)
+        assert r.success(), r.failure_causes()
+        assert r.summary()["stance_policy"] == policy
+        final[policy] = abs(r.theta[-1])
+    assert final["stabilize"] < 0.75 * final["hold"]

@@ -74,8 +74,9 @@ from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 __all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight_plant_config",
            "landing_start", "simulate_landing"]
 
-#: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns.
-MOMENTUM_DRIFT_WARNING = 0.02
+#: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns:
+#: the continuous flight keeps it to ~1e-7 at the default accuracy.
+MOMENTUM_DRIFT_WARNING = 1e-6
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
