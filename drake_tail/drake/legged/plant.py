@@ -356,6 +356,25 @@ class LeggedModel:
                                                 .get_moments()[1])
 
 
+#: The last robots' URDF texts (a landing builds its flight and stance plants from the same).
+_TEXTS: dict = {}
+
+
+def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge) -> tuple:
+    """The template's and the legs' URDF texts, kept for the last few robots (the texts are
+    functions of the dataclass inputs, so their ``repr`` is the key)."""
+    key = repr((params, legs, contact, appendage, torque_limit, motor, hinge))
+    texts = _TEXTS.get(key)
+    if texts is None:
+        texts = (legged_template_urdf_text(params, legs, contact, appendage=appendage,
+                                           torque_limit=torque_limit, motor=motor, hinge=hinge),
+                 legs_urdf_text(legs, contact))
+        if len(_TEXTS) >= 8:
+            _TEXTS.pop(next(iter(_TEXTS)))
+        _TEXTS[key] = texts
+    return texts
+
+
 def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
                       plant_config: MultibodyPlantConfig, contact: ContactSettings,
                       torque_limit: "float | None" = None, motor: "Motor | None" = None,
@@ -397,11 +416,9 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
     builder = builder or DiagramBuilder()
     params = params_with_motor(params, motor if appendage != "none" else None)
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
-    text = legged_template_urdf_text(params, legs, contact, appendage=appendage,
-                                     torque_limit=torque_limit, motor=motor, hinge=hinge)
+    text, legs_text = _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge)
     template_instance = add_urdf_model(plant, text, model_name="quadruped", what="legged")
-    legs_instance = add_urdf_model(plant, legs_urdf_text(legs, contact), model_name="legs",
-                                   what="legs")
+    legs_instance = add_urdf_model(plant, legs_text, model_name="legs", what="legs")
     body = plant.GetBodyByName("body", template_instance)
     plant.WeldFrames(body.body_frame(), plant.GetFrameByName("hip_mount", legs_instance),
                      RigidTransform())

@@ -221,7 +221,7 @@ class GroundClearance(LeafSystem):
             body = int(plant.GetBodyFromFrameId(inspector.GetFrameId(gid)).index())
             X_BG = inspector.GetPoseInFrame(gid)
             if isinstance(shape, Sphere):
-                self._spheres.append((body, X_BG.translation().copy(), float(shape.radius())))
+                self._spheres.append((body, X_BG, float(shape.radius())))
             elif isinstance(shape, Box):
                 self._boxes.append((body, X_BG, 0.5 * np.array(shape.size())))
             else:
@@ -239,9 +239,8 @@ class GroundClearance(LeafSystem):
         """The lowest collision point's height [m] (this system's context)."""
         poses = self.body_poses_input.Eval(context)
         low = math.inf
-        for body, p_BG, radius in self._spheres:
-            X_WB = poses[body]
-            low = min(low, X_WB.translation()[2] + X_WB.rotation().matrix()[2] @ p_BG - radius)
+        for body, X_BG, radius in self._spheres:
+            low = min(low, (poses[body] @ X_BG).translation()[2] - radius)
         for body, X_BG, half in self._boxes:
             X_WG = poses[body] @ X_BG
             low = min(low, X_WG.translation()[2]
