@@ -19,6 +19,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from drake_tail.analysis.landing_study import robot_with
 from drake_tail.drake.flight import simulate_flight
 from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.drake.legged import landing as landing_module
 from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import ContactSettings, add_ground, make_legged_plant
 from drake_tail.drake.legged.result import LANDING_CAUSES
@@ -297,3 +298,24 @@ def test_stabilize_stance_policy_settles_pitch_closer_than_hold(robot):
         assert r.summary()["stance_policy"] == policy
         final[policy] = abs(r.theta[-1])
     assert final["stabilize"] < 0.75 * final["hold"]
+
+
+def test_reused_diagrams_give_the_same_landing(robot):
+    """A process keeps a landing's two Diagrams for the next landing of the same structure (a
+    study's): a landing flown on them after another one (another plan, controller model and
+    lift-off error) equals the same landing on freshly built Diagrams, bit for bit."""
+    short = LandingScenario(settle_time=0.05)
+
+    def land(offset, scale):
+        return simulate_landing(robot=robot, scenario=short, liftoff_rate_offset=offset,
+                                controller_params=lambda p: p.replace(m1=p.m1 * scale),
+                                **FLIGHT)
+
+    landing_module._DIAGRAMS.clear()
+    fresh = land(0.3, 1.1)
+    land(-0.4, 0.9)
+    again = land(0.3, 1.1)
+    assert len(landing_module._DIAGRAMS) == 1
+    for name in ("time", "theta", "q", "contact", "leg_torque", "hinge_torque"):
+        assert np.array_equal(getattr(fresh, name), getattr(again, name)), name
+    assert fresh.touchdown_state == again.touchdown_state

@@ -1,14 +1,14 @@
-"""One landing: the flight phase and the first stance of the planar quadruped on Drake's discrete
+"""One landing: the flight phase on a continuous plant and the first stance on Drake's discrete
 plant with SAP contact (``simulate_landing(*, ...)`` -> :class:`LandingResult`).
 
 **The run.** The robot (:mod:`drake_tail.drake.legged.plant`) leaves the ground like a flight
 phase (:class:`~drake_tail.drake.flight_scenario.FlightScenario`: lift-off body rate, its error,
-pitch error, hinge angle ``q0``, flight time or ``vz``, noise, delay, motor, hinge range): its
-CoM starts at the height it has standing on its feet in the landing pose (body level, hinge at
-``q0``), so the parabola brings it back there at the flight time. The legs start in the flight
-pose and move to the landing pose (a cubic ``PiecewisePolynomial`` with zero end rates, in
-``leg_transition``) under the plant's implicit PD (``PdControllerGains``). The appendage's
-body-angle controller of the flight phase (eq. 19,
+pitch error, hinge angle ``q0`` (default :func:`landing_start`), flight time or ``vz``, noise,
+delay, motor, hinge range): its CoM starts at the height it has standing on its feet in the
+landing pose (body level, hinge at ``q0``), so the parabola brings it back there at the flight
+time. The legs start in the flight pose and move to the landing pose (a cubic
+``PiecewisePolynomial`` with zero end rates, in ``leg_transition``) under the plant's PD
+(``PdControllerGains``). The appendage's body-angle controller of the flight phase (eq. 19,
 :class:`~drake_tail.drake.controllers.BodyAngleController`, with the measurement chain and the
 motor of :func:`~drake_tail.drake.diagrams.add_controlled_template`) tracks the same quintic as
 :func:`~drake_tail.drake.flight.simulate_flight`: from the lift-off pitch and rate to the
@@ -17,28 +17,38 @@ the landing pose as one rigid body (mass and pitch inertia about the body's CoM 
 ``CalcSpatialInertia``; the legs' CoM offset below the body is a model error the feedback
 absorbs).
 
-**Contact and stance.** From the first robot-ground contact on (Drake's ``ContactResults``,
-latched by :class:`~drake_tail.drake.legged.systems.LandingSupervisor`), the hinge follows the
-stance policy ``hold`` (the hinge held at its first-contact angle by a PD through the motor), the
-legs keep their policy (``body`` or ``world``), and the run continues for ``settle_time``, when
-the verdict (:meth:`LandingResult.failure_causes`) is taken.
+**Flight: a continuous plant.** Up to the first contact nothing but gravity and the robot's own
+joints acts on it, so the flight runs on a continuous MultibodyPlant of the same URDF (no ground,
+:func:`flight_plant_config`) in a Diagram with the same controller systems, integrated by the
+scenario's error-controlled integrator (RK3 at 1e-4): the angular momentum about the CoM stays at
+its lift-off value to the integrator's accuracy (Drake's first-order discrete step would drift it
+with a fast-swinging tail, whose inertia changes with the hinge angle). The flight advances one
+plant step (``time_step``) at a time, keeping each step's starting state, and checks the lowest
+collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`). When it
+reached the ground within a step ``[t_k, t_k + dt]``, the flight goes back to ``t_k``, hands its
+state to the stance Diagram (:func:`_hand_over`: time, positions and velocities, every other
+system's state and parameters) and flies that step again with the clearance witness armed, which
+stops it at the contact: the first contact time and the touchdown state
+(:attr:`LandingResult.touchdown_state`) are that instant's. ``ground=False`` flies on to twice
+the flight time and 0.25 s more.
 
-Up to the first contact nothing but gravity and the robot's own joints acts on it: the run
-equals the same robot's flight without a ground (``ground=False``) to the bit, and the angular
-momentum about the CoM stays at its lift-off value to the discrete step's error: Drake's
-discrete step is first order and drifts with a fast-swinging tail (whose inertia changes with
-the hinge angle; a wheel's does not) by up to
-:attr:`~drake_tail.drake.legged.result.LandingResult.momentum_drift_bound` (``(I1 + m1 l^2)
-max|qdot|^2 dt``; 1.4 % of the paper's tail's peak momentum at 51 rad/s and 1 ms), which ``land``
-reports and warns about beyond :data:`MOMENTUM_DRIFT_WARNING` of the flight's momentum scale.
+**Contact and stance.** The discrete plant with the ground and SAP contact carries on from
+``t_k``. From the first robot-ground contact it reports (Drake's ``ContactResults``, latched by
+:class:`~drake_tail.drake.legged.systems.LandingSupervisor`) the hinge follows the stance policy
+(``hold``: the hinge held at its first-contact angle by a PD through the motor; ``stabilize``:
+the flight's controller kept on), the legs keep their policy (``body`` or ``world``, under the
+plant's implicit PD), and the run continues to ``settle_time`` after the first contact, when the
+verdict (:meth:`LandingResult.failure_causes`) is taken.
 """
 
 import copy
 import dataclasses
+import threading
 import time
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.multibody.meshcat import ContactVisualizer
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -77,6 +87,13 @@ __all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight
 #: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns:
 #: the continuous flight keeps it to ~1e-7 at the default accuracy.
 MOMENTUM_DRIFT_WARNING = 1e-6
+
+#: Landings whose two Diagrams a process keeps (per thread and structure: robot, appendage,
+#: scenario, measurement chain, flight time): a study's landings differ only in what lives in a
+#: Context (the lift-off state, the controller's model, the noise) and in the plan, which
+#: Drake's TrajectorySource keeps in the System and each landing writes before it runs.
+_CACHED_LANDINGS = 4
+_DIAGRAMS: dict = {}
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
@@ -322,15 +339,24 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     mode = appendage or fs.params.appendage
     dt = float(s.plant.time_step)
     start = time.perf_counter()
+    t_td = flight_time(fs.vz, z0=0.0, z_td=0.0)  # the CoM lands at its lift-off height
+    transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
+    horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
+    key = None if meshcat is not None else (threading.get_ident(), repr((
+        fs.params, fs.torque_limit, fs.motor, fs.hinge if fs.hinge_enforce else None,
+        dataclasses.replace(flight_measurement(fs), noise_duration=horizon),
+        yaml_dump_typed(s), legs, mode, ground, horizon, transition)))
+    cached = _DIAGRAMS.get(key) if key is not None else None
     # the lift-off height and the controller's model on a scratch context of the flight plant
-    parts = _phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=False, ground=ground)
-    probe = parts[3]
+    parts = None
+    if cached is None:
+        parts = _phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=False, ground=ground)
+        probe = parts[3]
+    else:
+        probe = cached[0].model
     scratch = probe.plant.CreateDefaultContext()
     z0 = _standing_com_height(probe, scratch, fs.q0)
     fs = fs.replace(com_height=z0, touchdown_height=z0).resolved()
-    t_td = flight_time(fs.vz, z0=z0, z_td=z0)
-    transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
-    horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
     ctrl = plan = gains = None
     if mode != "none":
         lumped = controller_model(probe, scratch, fs.params)
@@ -341,14 +367,30 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
                              dtheta=fs.touchdown_pitch - fs.theta0, duration=fs.maneuver_time,
                              q0=fs.q0, theta0=fs.theta0, body_rate=fs.body_rate, gains=gains,
                              model_params=ctrl, hold=horizon)
-    phase = dict(fs=fs, s=s, legs=legs, mode=mode, ctrl=ctrl, plan=plan, gains=gains,
-                 horizon=horizon, transition=transition, meshcat=meshcat)
-    fl = _build_phase(parts=parts, stance=False, **phase)
+    if cached is None:
+        phase = dict(fs=fs, s=s, legs=legs, mode=mode, ctrl=ctrl, plan=plan, gains=gains,
+                     horizon=horizon, transition=transition, meshcat=meshcat)
+        cached = (_build_phase(parts=parts, stance=False, **phase),
+                  _build_phase(parts=_phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=True,
+                                                  ground=True), stance=True, **phase)
+                  if ground else None)
+        if key is not None:
+            if len(_DIAGRAMS) >= _CACHED_LANDINGS:
+                _DIAGRAMS.pop(next(iter(_DIAGRAMS)))
+            _DIAGRAMS[key] = cached
+    fl, st = cached
+    if fl.controlled is not None:  # this landing's plan (the Diagrams may be another's)
+        for phase_ in cached:
+            if phase_ is not None:
+                phase_.controlled.plan_source.UpdateTrajectory(plan.trajectory)
 
     simulator = Simulator(fl.diagram)
     ApplySimulatorConfig(s.simulator, simulator)
     root = simulator.get_mutable_context()
     root.SetAccuracy(s.simulator.accuracy)  # the witness isolation reads the context's accuracy
+    if fl.controlled is not None:
+        controller = fl.controlled.controller
+        controller.set_model(controller.GetMyMutableContextFromRoot(root), ctrl, gains)
     context = fl.plant.GetMyMutableContextFromRoot(root)
     model = fl.model
     true_rate = fs.body_rate * (1.0 + fs.liftoff_rate_error) + fs.liftoff_rate_offset
@@ -374,7 +416,7 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     simulator.Initialize()
     limit = 2 * t_td + _CONTACT_WAIT
     first = touchdown = t_k = None
-    st = stance_root = None
+    stance_root = None
     try:
         # the flight, one plant step at a time, keeping the state at each step's start
         k = 0
@@ -388,8 +430,6 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
         if t_k is not None:  # the lowest point reached the ground in [t_k, t_k + dt]
             _restore(root, saved)
             # the stance: the discrete plant with SAP contact from the step's start t_k
-            st = _build_phase(parts=_phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=True,
-                                                 ground=True), stance=True, **phase)
             stance_sim = Simulator(st.diagram)
             stance_root = stance_sim.get_mutable_context()
             _hand_over(fl, root, st, stance_root)
@@ -416,7 +456,7 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
         fl.visualizer.StopRecording()
         fl.visualizer.PublishRecording()
     logs = _phase_logs(fl, root, until=t_k)
-    if st is not None:
+    if stance_root is not None:
         logs = _merge(logs, _phase_logs(st, stance_root, after=t_k))
     return _collect(probe, scratch, s, fs, mode, t_td, first, wall, logs, touchdown,
                     controlled=fl.controlled is not None)

@@ -1,5 +1,6 @@
 """The planar quadruped template: the body + appendage template with two legs, collision
-geometry and a ground, in a discrete MultibodyPlant with SAP contact.
+geometry and a ground, in a discrete MultibodyPlant with SAP contact (or, for the landing's
+flight phase, a continuous plant without the ground).
 
 **Models.** Two URDF documents generated from parameters and parsed into one plant:
 

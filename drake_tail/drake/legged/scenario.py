@@ -7,8 +7,10 @@ Example (every key optional)::
 
     plant: {time_step: 0.001, contact_model: point, discrete_contact_approximation: lagged}
     contact: {mu: 0.8, point_stiffness: 1.0e6, dissipation: 50.0}
+    simulator: {integration_scheme: runge_kutta3, accuracy: 1.0e-4, max_step_size: 0.001}
     settle_time: 0.5
     leg_policy: body
+    stance_policy: hold
     pitch_tolerance_deg: 10.0
 """
 
@@ -56,13 +58,16 @@ class LandingScenario:
     Attributes:
         plant: Drake's MultibodyPlantConfig (time step > 0; contact model in
             :data:`CONTACT_MODELS`; a SAP approximation: ``lagged``, ``similar`` or ``sap``).
-        simulator: Drake's SimulatorConfig (the discrete plant steps at its own time step; the
-            integrator settings only matter for continuous states, of which there are none).
+        simulator: Drake's SimulatorConfig of the flight phase's continuous plant (default
+            :func:`default_flight_integrator`; the stance's discrete plant steps at its own
+            time step).
         contact: the ground's friction ``mu`` and the contact stiffness.
         settle_time: time after the first contact at which the settled state is judged [s].
         leg_policy: ``body`` (pose held in the body frame) or ``world`` (hips turned by the
             measured pitch).
-        stance_policy: ``hold`` (the hinge held at its first-contact angle).
+        stance_policy: ``hold`` (the hinge held at its first-contact angle) or ``stabilize``
+            (the flight's pitch controller kept on, driving the body pitch to the touchdown
+            target through the motor's envelope).
         leg_transition: time [s] the legs take from the flight pose to the landing pose
             (default: half the flight time, at most 0.1 s).
         pitch_tolerance_deg, rate_tolerance: |pitch| [deg] and |pitch rate| [rad/s] allowed
@@ -106,6 +111,14 @@ class LandingScenario:
                                  f"{p.discrete_contact_approximation!r}; accepted: lagged, "
                                  "similar, sap (SAP's)",
                                  field="plant.discrete_contact_approximation")
+        sim = self.simulator
+        if not (math.isfinite(sim.accuracy) and 0 < sim.accuracy <= 0.1):
+            raise DrakeTailError(f"simulator.accuracy = {sim.accuracy}: accepted range "
+                                 "0 < accuracy <= 0.1 (the flight's integrator)",
+                                 field="simulator.accuracy")
+        if not (math.isfinite(sim.max_step_size) and 0 < sim.max_step_size <= 0.1):
+            raise DrakeTailError(f"simulator.max_step_size = {sim.max_step_size}: accepted "
+                                 "range 0 < step <= 0.1 s", field="simulator.max_step_size")
         self.contact.validate()
         if self.leg_policy not in LEG_POLICIES:
             raise DrakeTailError(f"leg_policy: {self.leg_policy!r}; accepted: "
