@@ -12,7 +12,7 @@ import resource
 import time
 
 from drake_tail.analysis.landing_study import landing_study
-from drake_tail.drake.legged.landing import simulate_landing
+from drake_tail.drake.legged.landing import clear_diagram_cache, simulate_landing
 from drake_tail.io.robot_file import shipped_robot
 
 FLIGHT = dict(phase=None, body_rate=0.0, time_of_flight=0.3)
@@ -35,15 +35,20 @@ def main():
     for appendage in ("tail", "wheel", "none"):
         member = robot if appendage != "wheel" else shipped_robot("paper_wheel")
         simulate_landing(robot=member, appendage=appendage, **FLIGHT)  # warm-up
-        walls, cpus = [], []
-        for _ in range(args.repeats):
-            start, cpu = time.perf_counter(), time.process_time()
-            result = simulate_landing(robot=member, appendage=appendage, **FLIGHT)
-            walls.append(time.perf_counter() - start)
-            cpus.append(time.process_time() - cpu)
-        rows.append((f"one planar landing ({appendage})", f"{min(walls):.3f} s",
-                     f"best of {args.repeats}; CPU {min(cpus):.3f} s; simulated "
-                     f"{result.time[-1]:.2f} s", "<= 0.25 s"))
+        for reuse in (False, True):
+            walls, cpus = [], []
+            for _ in range(args.repeats):
+                if not reuse:
+                    clear_diagram_cache()
+                start, cpu = time.perf_counter(), time.process_time()
+                result = simulate_landing(robot=member, appendage=appendage, **FLIGHT)
+                walls.append(time.perf_counter() - start)
+                cpus.append(time.process_time() - cpu)
+            how = "Diagrams kept from the last landing" if reuse else "Diagrams built"
+            rows.append((f"one planar landing ({appendage}, {'reused' if reuse else 'built'})",
+                         f"{min(walls):.3f} s",
+                         f"best of {args.repeats}; CPU {min(cpus):.3f} s; {how}; simulated "
+                         f"{result.time[-1]:.2f} s", "<= 0.25 s"))
     errors = (-1.0, -0.5, 0.0, 0.5, 1.0)
     n = 3 * len(errors) * args.samples
     start, cpu = time.perf_counter(), _cpu()

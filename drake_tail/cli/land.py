@@ -44,9 +44,11 @@ __all__ = ["add_landing_flags", "landing_q0_help", "landing_scenario", "landing_
 
 DESCRIPTION = """\
 Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
-wheel at the rear) on Drake's discrete plant with SAP contact. The legs move from the flight pose
-to the landing pose under the plant's implicit PD; the appendage's body-angle controller of the
-flight phase runs until the first contact, then the stance policy holds the hinge. The landing
+wheel at the rear): the flight on a continuous plant (error-controlled, the angular momentum
+conserved) to the first contact, then Drake's discrete plant with SAP contact. The legs move from
+the flight pose to the landing pose under the plant's PD; the appendage's body-angle controller
+of the flight phase runs until the first contact, then the stance policy holds the hinge (hold)
+or keeps stabilizing the pitch (stabilize). The landing
 succeeds with no body or appendage strike, no bounce, the pitch and pitch rate within tolerance
 0.5 s after the first contact, the body above half its standing height, no foot slip, foot forces
 and leg torques within their limits.

@@ -311,7 +311,7 @@ def test_reused_diagrams_give_the_same_landing(robot):
                                 controller_params=lambda p: p.replace(m1=p.m1 * scale),
                                 **FLIGHT)
 
-    landing_module._DIAGRAMS.clear()
+    landing_module.clear_diagram_cache()
     fresh = land(0.3, 1.1)
     land(-0.4, 0.9)
     again = land(0.3, 1.1)

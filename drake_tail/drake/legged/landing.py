@@ -82,7 +82,7 @@ from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
 
 __all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight_plant_config",
-           "landing_start", "simulate_landing"]
+           "landing_start", "clear_diagram_cache", "simulate_landing"]
 
 #: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns:
 #: the continuous flight keeps it to ~1e-7 at the default accuracy.
@@ -97,6 +97,11 @@ _DIAGRAMS: dict = {}
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
+
+
+def clear_diagram_cache() -> None:
+    """Forget the kept landing Diagrams (the next landing builds its own)."""
+    _DIAGRAMS.clear()
 
 
 class LandingError(DrakeTailError):
