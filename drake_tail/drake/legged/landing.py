@@ -26,11 +26,11 @@ with a fast-swinging tail, whose inertia changes with the hinge angle). The flig
 plant step (``time_step``) at a time, keeping each step's starting state, and checks the lowest
 collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`). When it
 reached the ground within a step ``[t_k, t_k + dt]``, the flight goes back to ``t_k``, hands its
-state to the stance Diagram (:func:`_hand_over`: time, positions and velocities, every other
+state to the stance Diagram (``_hand_over``: time, positions and velocities, every other
 system's state and parameters) and flies that step again with the clearance witness armed, which
 stops it at the contact: the first contact time and the touchdown state
-(:attr:`LandingResult.touchdown_state`) are that instant's. ``ground=False`` flies on to twice
-the flight time and 0.25 s more.
+(:attr:`~drake_tail.drake.legged.result.LandingResult.touchdown_state`) are that instant's.
+``ground=False`` flies on to twice the flight time and 0.25 s more.
 
 **Contact and stance.** The discrete plant with the ground and SAP contact carries on from
 ``t_k``. From the first robot-ground contact it reports (Drake's ``ContactResults``, latched by
@@ -38,7 +38,7 @@ the flight time and 0.25 s more.
 (``hold``: the hinge held at its first-contact angle by a PD through the motor; ``stabilize``:
 the flight's controller kept on), the legs keep their policy (``body`` or ``world``, under the
 plant's implicit PD), and the run continues to ``settle_time`` after the first contact, when the
-verdict (:meth:`LandingResult.failure_causes`) is taken.
+verdict (:meth:`~drake_tail.drake.legged.result.LandingResult.failure_causes`) is taken.
 """
 
 import copy
@@ -120,8 +120,8 @@ def controller_model(model: LeggedModel, context, params: TemplateParams) -> Tem
 def landing_start(fs: FlightScenario, legs) -> float:
     """The landing's default hinge angle [rad]: :func:`~drake_tail.model.hinge_start.landing_q0`
     of the one rule's angle ``fs.q0`` (a resolved scenario without a given ``q0``), the hinge at
-    the standing height of ``legs`` and a tail's reach ``max(l, 0.05) +`` :data:`TAIL_TIP_RADIUS`
-    (its tip sphere, :mod:`~drake_tail.drake.legged.plant`)."""
+    the standing height of ``legs`` and a tail's reach ``max(l, 0.05)`` plus the tip sphere's
+    radius (:data:`~drake_tail.drake.legged.plant.TAIL_TIP_RADIUS`)."""
     p = fs.params
     reach = max(p.l, 0.05) + TAIL_TIP_RADIUS if p.appendage == "tail" else 0.0
     return landing_q0(fs.q0, appendage=p.appendage, hinge_height=legs.standing_height(),
@@ -187,10 +187,10 @@ def _phase_plant(*, fs, s, legs, mode, stance: bool, ground: bool) -> tuple:
 
 def _build_phase(*, parts, fs, s, legs, mode, stance: bool, ctrl, plan, gains, horizon,
                  transition, meshcat) -> _Phase:
-    """The Diagram of one phase around its plant ``parts`` (:func:`_phase_plant`). Both phases
+    """The Diagram of one phase around its plant ``parts`` (``_phase_plant``). Both phases
     add the same controller, measurement, leg and logging systems in the same order (the
-    hand-over pairs them by type and order, :func:`_hand_over`); the flight adds the
-    :class:`GroundClearance` witness, the stance the supervisor."""
+    hand-over pairs them by type and order, ``_hand_over``); the flight adds the
+    :class:`~drake_tail.drake.legged.systems.GroundClearance` witness, the stance the supervisor."""
     dt = float(s.plant.time_step)
     builder, plant, scene_graph, model = parts
     state_size = plant.num_multibody_states()
