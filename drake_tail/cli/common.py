@@ -92,6 +92,8 @@ FLAGS = {
     "flight_pose": "--flight-pose", "landing_pose": "--landing-pose",
     "theta0": "--pitch-error-deg", "gear_ratios": "--gear-ratios", "gear_plot": "--gear-plot",
     "csv_dt": "--csv-dt",
+    # the landing (land, landing-study)
+    "time_step": "--time-step", "contact.mu": "--mu", "plant.time_step": "--time-step",
 }
 
 

@@ -20,6 +20,15 @@ per 0.1 ms and no evaluations. The budget is 5x the worst of these per simulated
 motor of 1e5 N m stall at 1 rad/s free speed on the paper's tail (0.31 s simulated) managed
 ~2,000 evaluations per wall second: it ends after ~51,000 evaluations, in ~25 s on the loaded
 machine, instead of integrating for hours.
+
+A **discrete plant** (the landing's SAP contact, the full robot's PD-held legs, a hinge-enforced
+template) takes exactly one step per time step: its count is known before the run, so
+:func:`check_discrete_steps` refuses a run of more than :data:`MAX_DISCRETE_STEPS` steps up front
+(naming the input that made it long), and :func:`discrete_wall_time` gives its wall-time guard
+(:data:`DISCRETE_WALL_BASE` plus :data:`DISCRETE_WALL_PER_STEP` per step, ~9x the landing's
+0.23 ms per SAP step measured on the 2-core machine), which :func:`budget_monitor` enforces. The
+documented smallest landing step (1e-5 s) with the default settle time and a 0.3 s flight takes
+~135,000 steps: it passes.
 """
 
 import math
@@ -29,10 +38,11 @@ from pydrake.systems.framework import EventStatus
 
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["BASE_EVALUATIONS", "BASE_STEPS", "EVALUATIONS_PER_PERIOD", "EVALUATIONS_PER_SAMPLE",
-           "EVALUATIONS_PER_SECOND", "STEPS_PER_PERIOD", "STEPS_PER_SAMPLE", "STEPS_PER_SECOND",
-           "StepBudgetError",
-           "budget_error", "budget_monitor", "expensive_input", "step_budget"]
+__all__ = ["BASE_EVALUATIONS", "BASE_STEPS", "DISCRETE_WALL_BASE", "DISCRETE_WALL_PER_STEP",
+           "EVALUATIONS_PER_PERIOD", "EVALUATIONS_PER_SAMPLE", "EVALUATIONS_PER_SECOND",
+           "MAX_DISCRETE_STEPS", "STEPS_PER_PERIOD", "STEPS_PER_SAMPLE", "STEPS_PER_SECOND",
+           "StepBudgetError", "budget_error", "budget_monitor", "check_discrete_steps",
+           "discrete_wall_time", "expensive_input", "guard_simulation", "step_budget"]
 
 BASE_STEPS = 20_000
 STEPS_PER_SECOND = 400_000
@@ -42,6 +52,10 @@ EVALUATIONS_PER_SECOND = 100_000
 EVALUATIONS_PER_PERIOD = 20
 #: Each log sample ends a step (a flight logs 2,000 samples: ~14,000 evaluations).
 STEPS_PER_SAMPLE, EVALUATIONS_PER_SAMPLE = 2, 10
+#: The most steps of one run of a discrete plant (~45 s of SAP landing steps).
+MAX_DISCRETE_STEPS = 200_000
+#: A discrete run's wall-time guard: this base [s] plus this much per step [s].
+DISCRETE_WALL_BASE, DISCRETE_WALL_PER_STEP = 60.0, 2e-3
 
 
 class StepBudgetError(DrakeTailError):
@@ -63,6 +77,24 @@ def step_budget(t_final: float, *, control_rate: "float | None" = None,
         steps += STEPS_PER_PERIOD * control_rate * t_final
         evaluations += EVALUATIONS_PER_PERIOD * control_rate * t_final
     return int(math.ceil(steps)), int(math.ceil(evaluations))
+
+
+def check_discrete_steps(t_final: float, time_step: float, *, field: str, what: str) -> int:
+    """The number of steps of a discrete plant's run of ``t_final`` s at ``time_step`` s; raise
+    :class:`StepBudgetError` naming ``field`` past :data:`MAX_DISCRETE_STEPS` (``what`` says
+    what makes ``t_final``, for the message)."""
+    steps = t_final / time_step
+    if not math.isfinite(steps) or steps > MAX_DISCRETE_STEPS:
+        raise StepBudgetError(
+            f"{field}: {what} = {t_final:.4g} s at a time step of {time_step:g} s needs "
+            f"{steps:.3g} discrete steps; accepted at most {MAX_DISCRETE_STEPS} (a larger time "
+            "step or a shorter run)", field=field)
+    return int(math.ceil(steps))
+
+
+def discrete_wall_time(steps: int) -> float:
+    """The wall-time guard [s] of a discrete run of ``steps`` steps."""
+    return DISCRETE_WALL_BASE + DISCRETE_WALL_PER_STEP * steps
 
 
 def expensive_input(*, params=None, motor=None, control_rate=None) -> tuple:
@@ -122,10 +154,29 @@ def budget_monitor(simulator, diagram, *, t_final: float, control_rate=None, log
     return monitor
 
 
+def guard_simulation(simulator, diagram, *, t_final: float, time_step: float, field: str,
+                     what: str, record: dict, log_period=None, inner=None) -> "float | None":
+    """Bound one run of ``simulator`` by construction: a discrete plant (``time_step`` > 0 s)
+    has its step count checked up front (:func:`check_discrete_steps`, naming ``field``) and a
+    wall-time guard (:func:`discrete_wall_time`); either kind gets the :func:`budget_monitor`
+    (``inner``: a monitor of the caller's, run first). Returns the wall-time guard [s] (``None``
+    for a continuous plant), for :func:`budget_error`."""
+    wall_time = None
+    if time_step > 0:
+        wall_time = discrete_wall_time(check_discrete_steps(t_final, time_step, field=field,
+                                                            what=what))
+    simulator.set_monitor(budget_monitor(simulator, diagram, t_final=t_final,
+                                         log_period=log_period, wall_time=wall_time,
+                                         record=record, inner=inner))
+    return wall_time
+
+
 def budget_error(record: dict, *, t: float, t_final: float, wall_time=None, params=None,
-                 motor=None, control_rate=None) -> StepBudgetError:
-    """The error of a run that :func:`budget_monitor` stopped."""
-    field, words = expensive_input(params=params, motor=motor, control_rate=control_rate)
+                 motor=None, control_rate=None, blame: "tuple | None" = None) -> StepBudgetError:
+    """The error of a run that :func:`budget_monitor` stopped; ``blame`` = ``(field, words)``
+    names the expensive input when the caller knows it (else :func:`expensive_input`)."""
+    field, words = blame or expensive_input(params=params, motor=motor,
+                                            control_rate=control_rate)
     if record.get("over") == "wall":
         spent = f"more than its wall-time guard of {wall_time:g} s"
     else:

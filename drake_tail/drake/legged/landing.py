@@ -55,6 +55,12 @@ from drake_tail.drake.legged.systems import HOLD_FREQUENCY, LandingSupervisor, L
 from drake_tail.drake.maneuver import plan_maneuver
 from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.drake.sensing import initialize_measurement
+from drake_tail.drake.step_budget import (
+    budget_error,
+    budget_monitor,
+    check_discrete_steps,
+    discrete_wall_time,
+)
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
@@ -146,6 +152,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     t_td = flight_time(fs.vz, z0=z0, z_td=z0)
     transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
     horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
+    steps = check_discrete_steps(horizon, dt, field="time_step", what="the landing's horizon "
+                                 "(2 x flight time + 0.25 s + settle_time)")
     state_size = plant.num_multibody_states()
     indices = model.state_indices()
 
@@ -228,6 +236,9 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     if visualizer is not None:
         visualizer.StartRecording()
     supervisor_context = supervisor.GetMyContextFromRoot(root)
+    budget, wall_guard = {}, discrete_wall_time(steps)
+    simulator.set_monitor(budget_monitor(simulator, diagram, t_final=horizon,
+                                         wall_time=wall_guard, record=budget))
     simulator.Initialize()
     start = time.perf_counter()
     try:
@@ -238,6 +249,9 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
         if first is not None:
             simulator.AdvanceTo(first + s.settle_time)
     except RuntimeError as err:
+        if budget.get("over"):
+            raise budget_error(budget, t=root.get_time(), t_final=horizon, wall_time=wall_guard,
+                               blame=("time_step", f"{steps} SAP steps of {dt:g} s")) from None
         detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         raise LandingError(f"the landing could not be integrated at t = {root.get_time():.6g} "
                            f"s: {detail}") from None

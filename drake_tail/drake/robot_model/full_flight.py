@@ -52,6 +52,7 @@ from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot, b
 from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.drake.robot_model.template_view import TemplateView, template_state
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
+from drake_tail.drake.step_budget import budget_error, guard_simulation
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.robot import Robot
@@ -291,13 +292,20 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
                 return EventStatus.Failed(diagram, "diverged")
         return EventStatus.Succeeded()
 
-    simulator.set_monitor(monitor)
+    budget = {}
+    wall_guard = guard_simulation(simulator, diagram, t_final=t_td,
+                                  time_step=float(plant.time_step()), field="time_of_flight",
+                                  what="the full robot's flight", record=budget,
+                                  log_period=log_period, inner=monitor)
     simulator.Initialize()
     start = time.perf_counter()
     try:
         simulator.AdvanceTo(t_td)
     except RuntimeError as err:
         t = simulator.get_context().get_time()
+        if budget.get("over"):
+            raise budget_error(budget, t=t, t_final=t_td, wall_time=wall_guard,
+                               blame=("time_of_flight", "the full robot's flight")) from None
         if diverged:
             raise FlightError(f"the full robot's closed loop diverged: |{diverged['name']}| = "
                               f"{diverged['rate']:.6g} rad/s > {DIVERGED_RATE:g} rad/s at "

@@ -44,6 +44,7 @@ from drake_tail.drake.spatial_sim import (
     simulate_spatial_maneuver,
 )
 from drake_tail.drake.spatial_systems import ConeDrive, PitchYawController, ShapeTrackingController
+from drake_tail.drake.step_budget import budget_error, guard_simulation
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.robot import HingeRange, ModelSpec
@@ -288,9 +289,23 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
     _zero_momentum(full, plant.GetMyMutableContextFromRoot(root), start)
     if visualizer is not None:
         visualizer.StartRecording()
+    budget, field = {}, "duration" if kind == "maneuver" else "period"
+    wall_guard = guard_simulation(simulator, diagram, t_final=t_final,
+                                  time_step=float(plant.time_step()), field=field,
+                                  what=f"the full robot's {kind}", record=budget,
+                                  log_period=log_period)
     simulator.Initialize()
     begin = time.perf_counter()
-    simulator.AdvanceTo(t_final)
+    try:
+        simulator.AdvanceTo(t_final)
+    except RuntimeError as err:
+        t = simulator.get_context().get_time()
+        if budget.get("over"):
+            raise budget_error(budget, t=t, t_final=t_final, wall_time=wall_guard,
+                               blame=(field, f"the full robot's {kind}")) from None
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        raise RobotModelError(f"the full robot's {kind} could not be integrated at t = {t:.6g} "
+                              f"s: {first}", field=field) from None
     wall = time.perf_counter() - begin
     diagram.ForcedPublish(root)
     if visualizer is not None:
