@@ -11,7 +11,7 @@ from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE
 from drake_tail.drake.robot_model.full_flight import simulate_full_flight
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.parse import RobotModelError
-from drake_tail.io.model_import import model_file, prepare_model
+from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE
 from drake_tail.model.robot import Robot
@@ -48,8 +48,7 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         raise RobotModelError("plant: --plant full needs a robot file with a model: section "
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
-    source = prepare_model(model_file(robot.model.path),
-                           package_paths=dict(robot.model.package_paths))
+    source = prepare_robot_model(robot.model)
     if model_error:
         e = model_error
         fields["controller_params"] = perturbed_params(robot.params(), e_m1=e, e_size=e, e_I0=e,

@@ -7,7 +7,7 @@ from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial
 from drake_tail.drake.robot_model.parse import RobotModelError
-from drake_tail.io.model_import import model_file, prepare_model
+from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.model.actuator import Motor
 from drake_tail.model.robot import HingeRange, Robot
 from drake_tail.model.spatial_params import SpatialParams
@@ -34,8 +34,7 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
     if robot is None or robot.model is None:
         raise RobotModelError("plant: --plant full needs a robot file with a model: section",
                               field="plant")
-    source = prepare_model(model_file(robot.model.path),
-                           package_paths=dict(robot.model.package_paths))
+    source = prepare_robot_model(robot.model)
     meshcat = start_replay(html)
     run = simulate_full_spatial(kind, params, source, robot.model, legs=legs, kp=kp, kd=kd,
                                 motor=motor, torque_limit=torque_limit, hinge=hinge,

@@ -94,6 +94,7 @@ FLAGS = {
     "csv_dt": "--csv-dt",
     # the landing (land, landing-study)
     "time_step": "--time-step", "contact.mu": "--mu", "plant.time_step": "--time-step",
+    "rate_errors": "--rate-errors", "rate_jitter": "--rate-jitter",
 }
 
 

@@ -33,6 +33,7 @@ from drake_tail.cli.inputs import (
     require_flight_time,
 )
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.cheetah import PHASE_NAMES
 from drake_tail.model.constants import ESTIMATOR_TYPES
 from drake_tail.model.errors import DrakeTailError
@@ -196,8 +197,10 @@ def plant_fields(args, robot) -> "dict | None":
     for flag, key in (("leg_kp", "kp"), ("leg_kd", "kd")):
         value = getattr(args, flag)
         if value is not None:
-            out[key] = finite(f"--{flag.replace('_', '-')}", value, positive=key == "kp",
-                              nonnegative=key == "kd")
+            try:
+                out[key] = bounds.check(flag, value, name=f"--{flag.replace('_', '-')}")
+            except DrakeTailError as err:
+                raise CliError(str(err)) from None
     return out
 
 

@@ -13,11 +13,13 @@ from drake_tail.cli.common import (
     print_written,
 )
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.constants import FORWARD_AXES
 from drake_tail.model.errors import DrakeTailError
 
 import_robot = lazy("drake_tail.apps.import_robot", "import_robot")
 parse_package_paths = lazy("drake_tail.io.model_import", "parse_package_paths")
+read_text_file = lazy("drake_tail.io.yaml_typed", "read_text_file")
 yaml = lazy("yaml")
 
 __all__ = ["parse_pose", "parse_mount", "register", "run"]
@@ -43,10 +45,12 @@ def parse_pose(text: "str | None", flag: str) -> "dict | None":
     """``NAME=RAD,NAME=RAD`` or a YAML file mapping joint names to positions [rad]."""
     if text is None:
         return None
-    if Path(text).is_file() and "=" not in text:
+    if "=" not in text and (Path(text).exists() or text.endswith((".yaml", ".yml"))):
         try:
-            data = yaml.safe_load(Path(text).read_text())
-        except (OSError, yaml.YAMLError) as err:
+            data = yaml.safe_load(read_text_file(text, "pose file"))
+        except DrakeTailError as err:
+            raise CliError(f"{flag} {text}: {err}") from None
+        except yaml.YAMLError as err:
             raise CliError(f"{flag} {text}: cannot read the YAML map: {err}") from None
         if not isinstance(data, dict):
             raise CliError(f"{flag} {text}: the YAML file is not a map of joint -> rad")
@@ -60,12 +64,18 @@ def parse_pose(text: "str | None", flag: str) -> "dict | None":
             items.append((name.strip(), value))
     out = {}
     for name, value in items:
+        if str(name) in out:
+            raise CliError(f"{flag}: {name}: the joint is given twice")
         try:
             out[str(name)] = float(value)
         except (TypeError, ValueError):
             raise CliError(f"{flag}: {name} = {value!r} is not a number [rad]") from None
         if not math.isfinite(out[str(name)]):
             raise CliError(f"{flag}: {name} = {value}: must be finite")
+        try:
+            bounds.check("joint_angle", out[str(name)], name=f"{flag}: {name}")
+        except DrakeTailError as err:
+            raise CliError(str(err)) from None
     return out
 
 
@@ -78,6 +88,11 @@ def parse_mount(text: "str | None") -> "list | None":
         raise CliError(f"--mount {text!r}: give X,Y,Z [m]") from None
     if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise CliError(f"--mount {text!r}: give three finite numbers X,Y,Z [m]")
+    for axis, value in zip("XYZ", values):
+        try:
+            bounds.check("mount", value, name=f"--mount {axis}")
+        except DrakeTailError as err:
+            raise CliError(str(err)) from None
     return values
 
 
@@ -160,8 +175,12 @@ def _motor(args) -> "dict | None":
 
 
 def run(args) -> int:
-    if args.sweep_samples < 0:
-        raise CliError(f"--sweep-samples = {args.sweep_samples}: accepted range >= 0")
+    try:
+        bounds.check_count("sweep_samples", args.sweep_samples, name="--sweep-samples")
+        if args.seed is not None and not 0 <= args.seed < 2 ** 32:
+            raise CliError(f"--seed = {args.seed}: accepted range 0 .. 2^32 - 1 (an integer)")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     out = None if args.out is None else check_output_path("--out", args.out, {"yaml", "yml"})
     hinge = None
     if args.q_min_deg is not None or args.q_max_deg is not None:

@@ -20,6 +20,7 @@ from drake_tail.cli.common import (
 )
 from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.constants import (
     APPENDAGE_MODES,
     CONTACT_MODELS,
@@ -27,6 +28,7 @@ from drake_tail.model.constants import (
     DEFAULT_TIME_STEP,
     LEG_POLICIES,
 )
+from drake_tail.model.errors import DrakeTailError
 
 run_land = lazy("drake_tail.apps.land", "run_land")
 landing_flight_fields = lazy("drake_tail.apps.land", "landing_flight_fields")
@@ -72,6 +74,15 @@ def add_landing_flags(parser) -> None:
                             "turn the hips by the measured pitch (world)")
 
 
+def _bounded(field: str, value: float, flag: str) -> float:
+    """``value`` within :data:`~drake_tail.model.bounds.BOUNDS` ``[field]``, else a CliError
+    naming ``flag`` and the accepted range."""
+    try:
+        return bounds.check(field, value, name=flag)
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+
+
 def landing_scenario(args) -> "tuple[LandingScenario, set]":
     """The :class:`LandingScenario` of the flags and the names they set."""
     given = set()
@@ -79,16 +90,17 @@ def landing_scenario(args) -> "tuple[LandingScenario, set]":
     contact = ContactSettings()
     changes = {}
     if args.mu is not None:
-        contact.mu = finite("--mu", args.mu, positive=True)
+        contact.mu = _bounded("mu", args.mu, "--mu")
         given.add("mu")
     if args.time_step is not None:
-        config.time_step = finite("--time-step", args.time_step, positive=True)
+        config.time_step = _bounded("time_step", args.time_step, "--time-step")
         given.add("time_step")
     if args.contact_model is not None:
         config.contact_model = args.contact_model
         given.add("contact_model")
     if args.settle_time is not None:
-        changes["settle_time"] = finite("--settle-time", args.settle_time, positive=True)
+        changes["settle_time"] = _bounded("landing_settle_time", args.settle_time,
+                                          "--settle-time")
         given.add("settle_time")
     if args.leg_policy is not None:
         changes["leg_policy"] = args.leg_policy

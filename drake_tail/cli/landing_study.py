@@ -17,10 +17,14 @@ from drake_tail.cli.common import (
 from drake_tail.cli.inputs import Inputs, finish, record_liftoff
 from drake_tail.cli.land import add_landing_flags, landing_fields, landing_robot, landing_scenario
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
+from drake_tail.model.errors import DrakeTailError
 
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 run_landing_study = lazy("drake_tail.apps.landing_study", "run_landing_study")
+check_discrete_steps = lazy("drake_tail.drake.step_budget", "check_discrete_steps")
+flight_time = lazy("drake_tail.model.flight_phase", "flight_time")
 
 __all__ = ["STUDY_DEFAULTS", "register", "run"]
 
@@ -106,11 +110,25 @@ def run(args) -> int:
              for name, value in STUDY_DEFAULTS.items()}
     if not 1 <= study["samples"] <= 100000:
         raise CliError(f"--samples = {study['samples']}: accepted range 1 .. 100000")
+    if not study["appendages"]:
+        raise CliError("--appendages: give at least one of tail, wheel, none")
+    if not 0 <= study["seed"] < 2 ** 32:
+        raise CliError(f"--seed = {study['seed']}: accepted range 0 .. 2^32 - 1 (an integer)")
+    landings = study["samples"] * len(study["rate_errors"]) * len(study["appendages"])
+    try:
+        bounds.check_count("landings", landings,
+                           name="--samples x --rate-errors x --appendages")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     for name in ("model_error", "rate_jitter", "noise"):
         finite("--" + name.replace("_", "-"), study[name], nonnegative=True)
     # a study's landings leave at rest unless the flags or the robot file say otherwise
     fields, sources = landing_fields(args, robot, True)
     scenario, landing_given = landing_scenario(args)
+    vz = FlightScenario.from_robot(robot, **fields).resolved().vz
+    check_discrete_steps(2 * flight_time(vz, z0=0.0, z_td=0.0) + 0.25 + scenario.settle_time,
+                         scenario.plant.time_step, field="time_step",
+                         what="each landing's horizon (2 x flight time + 0.25 s + settle_time)")
     result = run_landing_study(
         args.out, robot=robot, scheduler=args.scheduler, processes=processes_from_args(args),
         progress=not args.no_progress, appendages=study["appendages"],

@@ -33,7 +33,7 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.model_source import MODEL_FORMATS, ModelSource
 
 __all__ = ["ModelImportError", "COLLISION_MESH_FORMATS", "GREY", "find_packages", "model_file",
-           "parse_package_paths", "prepare_model", "repair_inertia"]
+           "parse_package_paths", "prepare_model", "prepare_robot_model", "repair_inertia"]
 
 #: Mesh formats Drake reads for collision geometry.
 COLLISION_MESH_FORMATS = (".obj", ".vtk", ".gltf")
@@ -248,7 +248,13 @@ def prepare_model(model_file, *, package_paths: "dict | None" = None) -> ModelSo
     """
     path = Path(model_file)
     if not path.is_file():
-        what = "is a directory, not a model file" if path.is_dir() else "does not exist"
+        what = "does not exist"
+        if path.is_dir():
+            what = "is a directory, not a model file"
+        elif path.is_fifo() or path.is_char_device() or path.is_block_device() or \
+                path.is_socket():
+            what = (f"is a {'FIFO' if path.is_fifo() else 'device or socket'}; accepted: a "
+                    "regular file")
         raise ModelImportError(f"{path}: the model file {what}", field="model")
     path = path.resolve()
     fmt = MODEL_FORMATS.get(path.suffix.lower())
@@ -262,3 +268,12 @@ def prepare_model(model_file, *, package_paths: "dict | None" = None) -> ModelSo
     return ModelSource(filename=str(path), format=fmt, text=text, packages=packages,
                        warnings=tuple(warnings))
 
+
+
+def prepare_robot_model(model) -> ModelSource:
+    """:func:`prepare_model` of a robot file's ``model:`` section (a
+    :class:`~drake_tail.model.robot.ModelSpec`), its errors naming the key ``model.path``."""
+    try:
+        return prepare_model(model_file(model.path), package_paths=dict(model.package_paths))
+    except ModelImportError as err:
+        raise ModelImportError(f"model.path: {err}", field="model.path") from None

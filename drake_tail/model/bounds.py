@@ -142,6 +142,32 @@ BOUNDS = {
     "cone_angle": Bound(0.0, math.radians(88.0), "rad", True, "a cone of 90 deg and more "
                         "passes through the tail's singular straight-up pose",
                         "cone half-angle (3D)"),
+    # the state estimator
+    "cutoff_hz": Bound(0.0, 1e5, "Hz", True, "beyond the fastest control rate", "low-pass "
+                       "estimator's cut-off frequency"),
+    "process_std": Bound(0.0, 1e6, "rad/s^2", True, "beyond any body's angular acceleration",
+                         "Kalman estimator's acceleration-noise std"),
+    # the batch engine
+    "max_step": Bound(1e-5, 1e-2, "s", False, "a finer RK4 step integrates 1e4 steps per "
+                      "0.1 s of every flight of a study; a coarser one misses the control "
+                      "loop", "batch engine's largest RK4 step"),
+    # the landing (a discrete plant with SAP contact) and the full robot's model
+    "mu": Bound(0.0, 5.0, "", True, "beyond any ground's friction", "ground friction "
+                "coefficient"),
+    "time_step": Bound(1e-5, 1e-2, "s", False, "a finer step costs minutes per landing (and "
+                       "the run's steps are capped); a coarser one misses the contact",
+                       "landing's discrete plant step"),
+    "landing_settle_time": Bound(0.01, 10.0, "s", False, "the verdict needs the stance to "
+                                 "start; a longer stance is no landing", "landing's time after "
+                                 "the first contact"),
+    "leg_kp": Bound(0.0, 1e6, "N m/rad", True, "beyond any joint servo", "full robot's leg PD "
+                    "stiffness"),
+    "leg_kd": Bound(0.0, 1e6, "N m s/rad", False, "beyond any joint servo", "full robot's leg "
+                    "PD damping"),
+    "mount": Bound(-100.0, 100.0, "m", False, _MASS, "a coordinate of the appendage's hinge "
+                   "point in the model's base link"),
+    "joint_angle": Bound(-100.0, 100.0, "rad", False, _ANGLE, "a joint angle of a model's "
+                         "pose"),
 }
 
 #: m1 / m0 and (I1 + mu l^2) / I0 (the command line's names for two entries of BOUNDS).
@@ -157,7 +183,11 @@ NOISE_LEVELS_MAX = 20
 COUNTS = {"noise_levels": (1, NOISE_LEVELS_MAX, "noise levels per study"),
           "flights": (1, 100_000, "flights of one Monte Carlo study (every task is drawn up "
                       "front: memory and time grow with them)"),
-          "designs": (1, 100_000, "designs per appendage of a sweep (each takes ~3 kB)")}
+          "designs": (1, 100_000, "designs per appendage of a sweep (each takes ~3 kB)"),
+          "landings": (1, 10_000, "landings of one landing study (~0.3 s each on Drake's SAP "
+                       "contact: 10,000 take about an hour on two cores)"),
+          "sweep_samples": (0, 100_000, "random leg poses of import-robot's inertia sweep "
+                            "(each is a Drake inertia evaluation)")}
 
 
 def accepted(field: str) -> str:

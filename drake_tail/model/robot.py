@@ -202,8 +202,8 @@ class EstimatorSpec:
         if self.type not in ESTIMATOR_TYPES:
             raise RobotError(f"{prefix}.type: {self.type!r}; accepted: "
                              f"{', '.join(ESTIMATOR_TYPES)}", field=f"{prefix}.type")
-        _number(f"{prefix}.cutoff_hz", self.cutoff_hz, "Hz")
-        _number(f"{prefix}.process_std", self.process_std, "rad/s^2")
+        for key in ("cutoff_hz", "process_std"):
+            bounds.check(key, getattr(self, key), name=f"{prefix}.{key}", error=RobotError)
         return self
 
 
@@ -238,9 +238,12 @@ class ModelSpec:
                              field="model.mount")
         for i, value in enumerate(self.mount):
             _number(f"model.mount[{i}]", value, "m", negative_ok=True)
+            bounds.check("mount", value, name=f"model.mount[{i}]", error=RobotError)
         for pose in ("flight_pose", "landing_pose"):
             for name, value in getattr(self, pose).items():
                 _number(f"model.{pose}.{name}", value, "rad", negative_ok=True)
+                bounds.check("joint_angle", value, name=f"model.{pose}.{name}",
+                             error=RobotError)
         return self
 
 
