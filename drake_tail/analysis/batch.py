@@ -62,7 +62,8 @@ from drake_tail.analysis.batch_estimator import (
 from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.drake.flight import DIVERGED_RATE, flight_measurement
 from drake_tail.drake.sensing import noise_sequence
-from drake_tail.model import dynamics
+from drake_tail.drake.step_budget import MAX_DISCRETE_STEPS, StepBudgetError
+from drake_tail.model import bounds, dynamics
 from drake_tail.model.actuator import Motor, electrical
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
@@ -262,19 +263,27 @@ def simulate_batch(batch: FlightBatch, *, max_step: float = DEFAULT_MAX_STEP
 
     Args:
         batch: the inputs (:class:`FlightBatch`).
-        max_step: largest RK4 step [s] (> 0).
+        max_step: largest RK4 step [s] (:data:`~drake_tail.model.bounds.BOUNDS` ``max_step``).
 
     Raises:
         BatchError: inconsistent inputs.
+        StepBudgetError: more RK4 steps than
+            :data:`~drake_tail.drake.step_budget.MAX_DISCRETE_STEPS` (a fixed-step integration
+            is bounded like a discrete plant's run).
     """
     batch.check()
-    if not (math.isfinite(max_step) and max_step > 0):
-        raise BatchError(f"max_step = {max_step}: accepted range > 0 s", field="max_step")
+    bounds.check("max_step", max_step, error=BatchError)
     b = batch
     n = len(b)
     T = b.grid_period
     substeps = max(1, int(math.ceil(T / max_step - _TINY)))
     periods = sample_count(float(np.max(b.end_time)), T)
+    if periods * substeps > MAX_DISCRETE_STEPS:  # bounded by construction, as a Drake run
+        raise StepBudgetError(
+            f"max_step: the batch's longest flight ({float(np.max(b.end_time)):.4g} s) in RK4 "
+            f"steps of at most {max_step:g} s takes {periods * substeps} steps; accepted at "
+            f"most {MAX_DISCRETE_STEPS} (a larger max_step or shorter flights)",
+            field="max_step")
     sampled = b.period is not None
     law = dict(singular_tolerance=b.singular_tolerance, singular_torque=b.singular_torque)
     feedback = body_angle_torque if b.controller == "body-angle" else tail_angle_torque

@@ -3,6 +3,7 @@ rate (the 95 % Wilson lower bound) meets a target over the robot's uncertainty
 (:func:`drake_tail.apps.codesign.run_codesign`)."""
 
 import argparse
+import dataclasses
 import math
 import os
 
@@ -29,6 +30,7 @@ from drake_tail.cli.inputs import (
 )
 from drake_tail.cli.lazy import lazy
 from drake_tail.cli.montecarlo import add_study_flags, check_study_flags
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 
 search = lazy("drake_tail.analysis.codesign")
@@ -132,7 +134,37 @@ def _budget(args, robot) -> tuple:
                              else (own, "robot file"))
     finite("--mass-budget", mass, positive=True)
     finite("--max-length", size, positive=True)
-    return search.Budget(float(mass), float(size)), (mass_source, size_source)
+    budget = search.Budget(float(mass), float(size))
+    _check_budget_corners(robot, budget, size_key, (mass_source, size_source))
+    return budget, (mass_source, size_source)
+
+
+def _check_budget_corners(robot, budget, size_key: str, sources) -> None:
+    """The lightest and shortest and the heaviest and longest design the search may try are
+    plausible designs (:mod:`drake_tail.model.bounds`), else a CliError naming the budget's
+    flag (or robot-file entry) and the bound it breaks."""
+    names = {"m1": "--mass-budget" if sources[0] == "flag" else "mass budget (robot file)",
+             size_key: "--max-length" if sources[1] == "flag" else "size budget (robot file)"}
+    try:
+        for key, value in (("m1", budget.m1_max), (size_key, budget.size_max)):
+            bounds.check(key, value, name=names[key])
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+    for m1, size in ((budget.m1_max * budget.m1_min_fraction,
+                      budget.size_max * budget.size_min_fraction),
+                     (budget.m1_max, budget.size_max)):
+        appendage = dataclasses.replace(robot.appendage, m1=m1, **{size_key: size})
+        try:
+            bounds.check_design(dataclasses.replace(robot, appendage=appendage,
+                                                    motor=None).params(),
+                                name=lambda f: names.get(f, f), given=("m1", size_key))
+        except DrakeTailError as err:
+            field = (err.field or "").rpartition(".")[2]
+            message = str(err)
+            if field in names and not message.startswith(names[field]):
+                message = f"{names[field]}: {message}"
+            raise CliError(f"{message} (the search tries {m1:g} kg, {size_key} = {size:g} m)"
+                           ) from None
 
 
 def _inputs(args, parser, resolved: dict) -> dict:
@@ -173,12 +205,16 @@ def run(args) -> int:
                              ("--population", args.population, 2), ("--verify", args.verify, 0)):
         if value < low:
             raise CliError(f"{flag} = {value}: accepted range >= {low}")
+    if args.verify > args.samples:  # it re-flies samples of the best design on Drake
+        raise CliError(f"--verify = {args.verify}: accepted range 0 .. --samples "
+                       f"({args.samples})")
     if args.samples * args.max_candidates > MAX_FLIGHTS:
         raise CliError(f"--samples x --max-candidates = {args.samples * args.max_candidates} "
                        f"flights; accepted at most {MAX_FLIGHTS}")
-    finite("--max-step", args.max_step, positive=True)
-    if args.max_step > 0.01:
-        raise CliError(f"--max-step = {args.max_step:g}: accepted range > 0 .. 0.01 s")
+    try:
+        bounds.check("max_step", args.max_step, name="--max-step")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise CliError(f"--out {args.out}: exists and is not a folder")
     robot = robot_from_args(args, hinge_flags_make_a_robot=False)

@@ -161,6 +161,12 @@ def _appendage(args) -> "dict | None":
         for flag in ("l", "I1"):
             if getattr(args, flag) is not None:
                 raise CliError(f"--{flag}: a wheel's {flag} follows from its type")
+    try:
+        for key in ("m1", "l", "I1", "rho"):
+            if key in out:
+                bounds.check(key, out[key], name=f"--{key}")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     return out
 
 
@@ -171,6 +177,14 @@ def _motor(args) -> "dict | None":
         return None
     if keys["stall_torque"] is None or keys["free_speed"] is None:
         raise CliError("--motor-stall-torque/--motor-free-speed: a motor needs both")
+    flags = {"stall_torque": "--motor-stall-torque", "free_speed": "--motor-free-speed",
+             "rotor_inertia": "--rotor-inertia", "gear_ratio": "--gear-ratio"}
+    try:
+        for key, value in keys.items():
+            if value is not None:
+                bounds.check(key, value, name=flags[key])
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     return {k: v for k, v in keys.items() if v is not None}
 
 

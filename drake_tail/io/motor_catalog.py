@@ -7,10 +7,13 @@ spaces, e.g. ``5;10;20``). Every (motor, gear ratio) pair is one option of the s
 """
 
 import csv
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from drake_tail.io.yaml_typed import read_text_file
+from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 
@@ -35,6 +38,12 @@ class CatalogOption:
                      rotor_inertia=self.rotor_inertia, gear_ratio=self.gear_ratio)
 
 
+#: The bound of each column (:data:`~drake_tail.model.bounds.BOUNDS`; a motor's mass as an
+#: appendage's).
+_BOUND_OF = {"stall_torque": "stall_torque", "free_speed": "free_speed",
+             "rotor_inertia": "rotor_inertia", "mass": "m1", "gear_ratios": "gear_ratio"}
+
+
 def _value(row, key, line, *, zero_ok=False):
     text = (row.get(key) or "").strip()
     try:
@@ -45,20 +54,31 @@ def _value(row, key, line, *, zero_ok=False):
     if not (math.isfinite(value) and (value > 0 or (zero_ok and value == 0))):
         raise DrakeTailError(f"catalog line {line}: {key} = {value:g}: accepted range "
                              f"{'>=' if zero_ok else '>'} 0", field="catalog")
+    try:
+        bounds.check(_BOUND_OF[key], value, name=f"catalog line {line}: {key}")
+    except DrakeTailError as err:
+        raise DrakeTailError(str(err), field="catalog") from None
     return value
 
 
 def load_motor_catalog(path) -> list:
     """The :class:`CatalogOption` list of a catalog CSV (module docstring), in file order.
 
+    The file is read safely (:func:`~drake_tail.io.yaml_typed.read_text_file`: a regular
+    file, UTF-8, at most 262,144 bytes); every value is within its plausibility bound
+    (:mod:`drake_tail.model.bounds`; the mass as an appendage's), and so is what the hinge
+    sees of each (motor, gear ratio) pair.
+
     Raises:
-        DrakeTailError: a missing file or column, a bad value (``field="catalog"``, naming the
-            line and the column).
+        DrakeTailError: a missing, unreadable or oversized file, a missing column, a bad value
+            (``field="catalog"``, naming the line and the column).
     """
     path = Path(path)
-    if not path.is_file():
-        raise DrakeTailError(f"catalog {str(path)!r}: no such file", field="catalog")
-    with open(path, newline="", encoding="utf-8") as handle:
+    try:
+        text = read_text_file(path, "catalog", field="catalog")
+    except DrakeTailError as err:
+        raise DrakeTailError(str(err), field="catalog") from None
+    with io.StringIO(text, newline="") as handle:
         reader = csv.DictReader(handle)
         missing = [c for c in CATALOG_COLUMNS if c not in (reader.fieldnames or [])]
         if missing:
@@ -73,12 +93,15 @@ def load_motor_catalog(path) -> list:
             if not ratios:
                 raise DrakeTailError(f"catalog line {line}: gear_ratios is empty",
                                      field="catalog")
-            for text in ratios:
-                ratio = _value({"gear_ratios": text}, "gear_ratios", line)
-                if ratio > 1e4:
-                    raise DrakeTailError(f"catalog line {line}: gear ratio {ratio:g}: accepted "
-                                         "range > 0 .. 1e4", field="catalog")
-                options.append(CatalogOption(name=name, gear_ratio=ratio, **numbers))
+            for ratio_text in ratios:
+                ratio = _value({"gear_ratios": ratio_text}, "gear_ratios", line)
+                option = CatalogOption(name=name, gear_ratio=ratio, **numbers)
+                try:  # what the hinge sees: free_speed / N, N x stall, N^2 x rotor inertia
+                    bounds.check_motor(option.motor())
+                except DrakeTailError as err:
+                    raise DrakeTailError(f"catalog line {line} (gear ratio {ratio:g}): {err}",
+                                         field="catalog") from None
+                options.append(option)
     if not options:
         raise DrakeTailError(f"catalog {path.name}: no motors", field="catalog")
     return options
