@@ -31,7 +31,8 @@ pytest.importorskip("ipykernel")
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_wheel.ipynb",
-            "04_design.ipynb", "05_cheetah_flight.ipynb", "07_your_robot.ipynb",
+            "04_design.ipynb", "05_cheetah_flight.ipynb", "06_falling_cat.ipynb",
+            "07_your_robot.ipynb",
             "08_from_your_urdf_to_a_tail.ipynb", "09_does_the_tail_help_it_land.ipynb",
             "10_robust_codesign.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
@@ -281,17 +282,22 @@ def test_runs_from_the_command_line(tmp_path):
     assert "same final body angle" in _text(executed) and "h0 = 0" in _text(executed)
 
 
-@pytest.mark.parametrize("text, words", [
-    ("{not json", "DRAKE_TAIL_NOTEBOOK_PARAMETERS: not valid JSON"),
-    ('{"h0": NaN}', "DRAKE_TAIL_NOTEBOOK_PARAMETERS: h0: nan is not a finite number"),
-], ids=["malformed", "nan"])
-def test_bad_parameter_is_one_line_and_stops_the_notebook(text, words, tmp_path):
+@pytest.mark.parametrize("stem, text, words", [
+    ("02_holonomy", "{not json", "DRAKE_TAIL_NOTEBOOK_PARAMETERS: not valid JSON"),
+    ("02_holonomy", '{"h0": NaN}',
+     "DRAKE_TAIL_NOTEBOOK_PARAMETERS: h0: nan is not a finite number"),
+    ("06_falling_cat", '{"cone_angles_deg": [30.0, 89.0]}',
+     "DRAKE_TAIL_NOTEBOOK_PARAMETERS: cone_angles_deg[1] = 89: accepted range 0 < value <= 88"),
+    ("06_falling_cat", '{"tail": {"m1": 1e300}}',
+     "DRAKE_TAIL_NOTEBOOK_PARAMETERS: tail.m1 = 1e+300: accepted range"),
+], ids=["malformed", "nan", "06-cone-89-deg", "06-tail-1e300"])
+def test_bad_parameter_is_one_line_and_stops_the_notebook(stem, text, words, tmp_path):
     """A bad DRAKE_TAIL_NOTEBOOK_PARAMETERS value: the cell that reads it shows one line naming
     the variable and the parameter (no traceback), and no later cell runs."""
     work = tmp_path / "work"
     work.mkdir()
     env = {**_environment(tmp_path), PARAMETERS_SWITCH: text}
-    nb = nbformat.read(NOTEBOOK_DIR / "02_holonomy.ipynb", as_version=4)
+    nb = nbformat.read(NOTEBOOK_DIR / f"{stem}.ipynb", as_version=4)
     km = _kernel_manager(tmp_path, env)
     client = nbclient.NotebookClient(nb, km=km, timeout=CELL_TIMEOUT, kernel_name="python3",
                                      resources={"metadata": {"path": str(work)}})

@@ -140,9 +140,10 @@ def _budget(args, robot) -> tuple:
 
 
 def _check_budget_corners(robot, budget, size_key: str, sources) -> None:
-    """The lightest and shortest and the heaviest and longest design the search may try are
-    plausible designs (:mod:`drake_tail.model.bounds`), else a CliError naming the budget's
-    flag (or robot-file entry) and the bound it breaks."""
+    """The heaviest and longest design the search may try is a plausible design
+    (:mod:`drake_tail.model.bounds`), else a CliError naming the budget's flag (or robot-file
+    entry) and the bound it breaks. (The search's lightest candidates, 5 % of the budget, are
+    the search's to keep plausible.)"""
     names = {"m1": "--mass-budget" if sources[0] == "flag" else "mass budget (robot file)",
              size_key: "--max-length" if sources[1] == "flag" else "size budget (robot file)"}
     try:
@@ -150,9 +151,7 @@ def _check_budget_corners(robot, budget, size_key: str, sources) -> None:
             bounds.check(key, value, name=names[key])
     except DrakeTailError as err:
         raise CliError(str(err)) from None
-    for m1, size in ((budget.m1_max * budget.m1_min_fraction,
-                      budget.size_max * budget.size_min_fraction),
-                     (budget.m1_max, budget.size_max)):
+    for m1, size in ((budget.m1_max, budget.size_max),):
         appendage = dataclasses.replace(robot.appendage, m1=m1, **{size_key: size})
         try:
             bounds.check_design(dataclasses.replace(robot, appendage=appendage,

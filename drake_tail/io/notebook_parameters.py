@@ -27,7 +27,8 @@ VARIABLE = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
 ALIASES = {"T": "duration", "flight_time": "time_of_flight", "pitch_error": "theta0",
            "r_robot": "r", "tail_max_length": "l", "wheel_max_length": "rho",
            "wheel_mass_budget": "m1", "tail_q_range": "hinge_sweep", "tail_hinge_limit": "q0",
-           "drift_horizon": "duration", "noise_levels": "noise"}
+           "drift_horizon": "duration", "noise_levels": "noise", "cone_angles": "cone_angle",
+           "small_cones": "cone_angle", "replay_cone": "cone_angle", "roll_target": "dtheta"}
 
 #: Whole-number parameters: name -> (smallest, largest).
 COUNTS = {"samples": (1, 100_000), "verify": (0, 1000), "seed": (0, 2 ** 63 - 1)}
