@@ -22,8 +22,10 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 
 from drake_tail.drake import plant as models
-from drake_tail.model import dynamics
+from drake_tail.drake.step_budget import budget_error, budget_monitor
+from drake_tail.model import bounds, dynamics
 from drake_tail.model.closed_forms import drift_rate
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
 
 __all__ = ["DriveResult", "HingeTrackingController", "BodyHoldController", "drive_hinge",
@@ -170,11 +172,21 @@ def _simulate(params, make_controller, *, trajectory, theta0, q0, qdot0, h0, sam
     context = simulator.get_mutable_context()
     plant_context = plant.GetMyMutableContextFromRoot(context)
     model.set_state_with_momentum(plant_context, theta=theta0, q=q0, qdot=qdot0, h0=h0)
+    t_final = bounds.check("t_final", max(float(t) for t in sample_times), name="sample_times",
+                           error=DrakeTailError)
+    budget = {}
+    simulator.set_monitor(budget_monitor(simulator, diagram, t_final=t_final, record=budget))
     simulator.Initialize()
     rows = []
     for ts in sample_times:
         if ts > context.get_time():
-            simulator.AdvanceTo(float(ts))
+            try:
+                simulator.AdvanceTo(float(ts))
+            except RuntimeError:
+                if budget.get("over"):
+                    raise budget_error(budget, t=context.get_time(), t_final=t_final,
+                                       params=params) from None
+                raise
         rows.append((context.get_time(), model.body_angle(plant_context),
                      model.hinge_angle(plant_context), model.body_rate(plant_context),
                      model.hinge_rate(plant_context), model.angular_momentum(plant_context)))

@@ -151,7 +151,11 @@ def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
     the controller's model and the plan written into a fresh Context (no URDF parse; the same
     numbers). With ``meshcat`` the run is recorded with a side view of the robot filling the
     frame. ``params.Jr`` is set to ``motor``'s reflected inertia. Other arguments as in
-    :func:`simulate`."""
+    :func:`simulate`. The run is bounded: ``t_final`` and ``log_period`` within
+    :data:`~drake_tail.model.bounds.BOUNDS` and the step budget
+    (:mod:`drake_tail.drake.step_budget`), which grows with ``t_final``."""
+    bounds.check("t_final", t_final, error=ControllerConfigurationError)
+    bounds.check("log_period", log_period, error=ControllerConfigurationError)
     params = params_with_motor(params, motor)
     if reuse and meshcat is not None:
         raise ControllerConfigurationError("reuse: a recorded (meshcat) run builds its own "

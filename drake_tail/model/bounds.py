@@ -110,6 +110,8 @@ BOUNDS = {
     "time_of_flight": Bound(1e-3, 100.0, "s", False, _TIME, "flight time"),
     "maneuver_time": Bound(1e-3, 100.0, "s", False, _TIME, "correction's duration in a flight"),
     "period": Bound(1e-3, 100.0, "s", False, _TIME, "one loop of a cone (3D)"),
+    "t_final": Bound(0.0, 200.0, "s", True, _TIME, "simulated time of one run (a maneuver's "
+                     "duration plus its settle time)"),
     "log_period": Bound(0.0, 1.0, "s", False, "a coarser log misses the maneuver",
                         "logging period"),
     "dtheta": Bound(-100.0, 100.0, "rad", False, _ANGLE, "body rotation"),

@@ -23,7 +23,9 @@ from drake_tail.drake.diagrams import (
 )
 from drake_tail.drake.maneuver import collect_result, plan_maneuver
 from drake_tail.drake.plant import add_template
+from drake_tail.drake.step_budget import budget_error, budget_monitor
 from drake_tail.io.files import atomic_write_text
+from drake_tail.model import bounds
 
 __all__ = ["MeshcatUnavailable", "start_meshcat", "write_static_html", "record_side_by_side"]
 
@@ -73,7 +75,7 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
     """
     meshcat = meshcat or start_meshcat()
     settle_time = duration / 4 if settle_time is None else settle_time
-    t_final = duration + settle_time
+    t_final = bounds.check("t_final", duration + settle_time, name="duration + settle_time")
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     models = []
@@ -108,7 +110,15 @@ def record_side_by_side(designs, *, dtheta: float = math.radians(10.0), duration
                           target_in_world=[center - 0.3, 0.0, 0.0])  # side view of the x-z plane
     visualizer.StartRecording()
     simulator.Initialize()
-    simulator.AdvanceTo(t_final)
+    budget = {}
+    simulator.set_monitor(budget_monitor(simulator, diagram, t_final=t_final,
+                                         log_period=t_final / 1000, record=budget))
+    try:
+        simulator.AdvanceTo(t_final)
+    except RuntimeError:
+        if budget.get("over"):
+            raise budget_error(budget, t=root.get_time(), t_final=t_final) from None
+        raise
     visualizer.StopRecording()
     visualizer.PublishRecording()
     results = {label: collect_result(ct, root, plan=plan, params=params, torque_limit=None)

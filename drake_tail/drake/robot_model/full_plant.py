@@ -51,6 +51,7 @@ from drake_tail.drake.robot_model.parse import (
     leg_joints,
     pose_positions,
 )
+from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.params import TemplateParams
@@ -192,6 +193,8 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
     if not (kp > 0 and kd >= 0 and math.isfinite(kp) and math.isfinite(kd)):
         raise RobotModelError(f"leg gains kp = {kp}, kd = {kd}: accepted kp > 0, kd >= 0",
                               field="leg_gains")
+    bounds.check("leg_kp", kp, name="kp", error=RobotModelError)
+    bounds.check("leg_kd", kd, name="kd", error=RobotModelError)
     enforce = hinge is not None and hinge.enforce and hinge.limited
     if time_step is None:
         time_step = FULL_PLANT_TIME_STEP if legs == "pd" or enforce else 0.0
