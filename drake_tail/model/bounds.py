@@ -162,6 +162,10 @@ BOUNDS = {
     "landing_settle_time": Bound(0.01, 10.0, "s", False, "the verdict needs the stance to "
                                  "start; a longer stance is no landing", "landing's time after "
                                  "the first contact"),
+    "leg_length": Bound(1e-5, 100.0, "m", False, "a shorter segment or foot is no leg (Drake's "
+                        "contact geometry degenerates); longer is beyond any legged robot",
+                        "a leg segment, the hip spacing, the foot radius or the body's box"),
+    "leg_mass": Bound(0.0, 1e5, "kg", True, _MASS, "a pair of thighs or shanks"),
     "leg_kp": Bound(0.0, 1e6, "N m/rad", True, "beyond any joint servo", "full robot's leg PD "
                     "stiffness"),
     "leg_kd": Bound(0.0, 1e6, "N m s/rad", False, "beyond any joint servo", "full robot's leg "

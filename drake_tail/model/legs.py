@@ -45,6 +45,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Optional
 
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import GRAVITY
 
@@ -160,7 +161,17 @@ def _positive(key, value, default, *, zero_ok=False):
                         field=key)
     if value > 1e6:
         raise LegsError(f"{key} = {value:g}: accepted range up to 1e6 (SI)", field=key)
+    bound = _LEG_BOUNDS.get(key.rsplit(".", 1)[-1])
+    if bound is not None and not (zero_ok and value == 0):
+        bounds.check(bound, value, name=key, error=LegsError)
     return value
+
+
+#: A ``legs`` key -> its entry of :data:`drake_tail.model.bounds.BOUNDS`.
+_LEG_BOUNDS = {"body_length": "leg_length", "body_height": "leg_length", "thigh": "leg_length",
+               "shank": "leg_length", "hip_spacing": "leg_length", "foot_radius": "leg_length",
+               "m_thigh": "leg_mass", "m_shank": "leg_mass", "hip_torque_limit": "torque_limit",
+               "knee_torque_limit": "torque_limit", "kp": "leg_kp", "kd": "leg_kd"}
 
 
 def _range(key, low_deg, high_deg):

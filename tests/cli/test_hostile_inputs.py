@@ -539,6 +539,213 @@ def test_sigkill_during_html_leaves_nothing_after_the_next_run(tmp_path):
     assert not list(tmp_path.glob(".cone.*.html"))
 
 
+# ------------------------------------------------- the landing, the full robot, codesign, import
+#: The shipped quadruped's robot file with its model: path made absolute (the checkout's URDF).
+_Q = (Path(__file__).resolve().parents[2] / "drake_tail" / "data" / "robots" /
+      "quadruped.yaml").read_text().replace("package://drake_tail/quadruped.urdf", QUADRUPED)
+_CATALOG = "name,stall_torque,free_speed,rotor_inertia,mass,gear_ratios\n"
+
+
+def _model_file(**changes) -> bytes:
+    text = _Q
+    for old, new in changes.items():
+        text = text.replace(old, new)
+    return text.encode()
+
+
+#: name -> bytes of the surfaces merged last: legs, model: sections, motor catalogs, poses.
+SURFACE_FILES = {
+    "legs_tiny_foot.yaml": (ROBOT + MOTOR + "legs: {foot_radius: 1.0e-300}\n").encode(),
+    "legs_huge_thigh.yaml": (ROBOT + "legs: {thigh: 1.0e+300}\n").encode(),
+    "legs_nan_pose.yaml": (ROBOT + "legs: {landing_pose: {front_knee_deg: .nan}}\n").encode(),
+    "legs_unknown_joint.yaml": (ROBOT + "legs: {flight_pose: {front_ankle_deg: 3.0}}\n").encode(),
+    "legs_negative_kp.yaml": (ROBOT + "legs: {kp: -1.0}\n").encode(),
+    "model_missing.yaml": _model_file(**{QUADRUPED: "/nonexistent/none.urdf"}),
+    "model_fifo.yaml": _model_file(**{QUADRUPED: "{tmp}/fifo.yaml"}),
+    "model_folder.yaml": _model_file(**{QUADRUPED: "{tmp}/folder.yaml"}),
+    "model_not_a_model.yaml": _model_file(**{QUADRUPED: "{tmp}/broken.urdf"}),
+    "broken.urdf": b"<robot name='x'><link name='a'><broken></robot>\n",
+    "model_huge_mount.yaml": _model_file(**{"mount: [-0.24, 0.0, 0.0]":
+                                            "mount: [1.0e+300, 0.0, 0.0]"}),
+    "model_unknown_joint.yaml": _model_file(**{"fl_hip_pitch: 0.5,": "no_such_joint: 0.5,"}),
+    "model_huge_pose.yaml": _model_file(**{"fl_knee: -1.0,": "fl_knee: 1.0e+300,"}),
+    "model_ok.yaml": _model_file(),
+    "cat_empty.csv": b"",
+    "cat_missing_columns.csv": b"name,stall_torque\nm,1\n",
+    "cat_binary.csv": bytes(range(256)) * 4,
+    "cat_nan.csv": (_CATALOG + "m,nan,600,1e-5,0.3,10\n").encode(),
+    "cat_negative.csv": (_CATALOG + "m,-1,600,1e-5,0.3,10\n").encode(),
+    "cat_huge_stall.csv": (_CATALOG + "m,1e300,600,1e-5,0.3,10\n").encode(),
+    "cat_slow.csv": (_CATALOG + "m,1,1e-300,1e-5,0.3,10\n").encode(),
+    "cat_heavy.csv": (_CATALOG + "m,1,600,1e-5,1e300,10\n").encode(),
+    "cat_malformed.csv": b'"unclosed,quote\n\x01,,,\n',
+    "cat_big.csv": (_CATALOG + "m,1,600,1e-5,0.3,10\n" * 15_000).encode(),
+    "pose_binary.yaml": b"\xff\xfe\x00fl_knee: 1\n",
+}
+
+_LAND = ["land", "--appendage", "none"]
+_FULL = ["flight", "--flight-time", "0.15", "--body-rate", "0", "--pitch-error-deg", "5",
+         "--q0-deg", "-30", "--plant", "full", "--legs", "weld", "--robot"]
+_CODESIGN = ["codesign", "--robot", "{tmp}/geared.yaml", "--flight-time", "0.25", "--samples",
+             "400", "--max-candidates", "2", "--population", "2", "--out", "{tmp}/cd"]
+_IMPORT = ["import-robot", QUADRUPED]
+
+
+def _prepare_surfaces(tmp: Path) -> set:
+    """The case's folder with the hostile files of the surfaces merged last."""
+    before = _prepare_files(tmp)
+    for name, data in SURFACE_FILES.items():
+        (tmp / name).write_bytes(data.replace(b"{tmp}", str(tmp).encode()))
+    return {p.relative_to(tmp) for p in tmp.rglob("*")} | before
+
+
+# (id, argv, exit code, text the one-line error must contain, bound [s])
+SURFACE_CASES = [
+    # land: flags and the legs: section
+    ("land-mu-1e300", [*_LAND, "--mu", "1e300"], 2, "--mu = 1e+300: accepted range", 20),
+    ("land-mu-nan", [*_LAND, "--mu", "nan"], 2, "--mu", 20),
+    ("land-time-step-1e-9", [*_LAND, "--time-step", "1e-9"], 2, "--time-step = 1e-09", 20),
+    ("land-settle-time-1e300", [*_LAND, "--settle-time", "1e300"], 2, "--settle-time = 1e+300",
+     20),
+    ("land-rate-error-1e300", [*_LAND, "--rate-error", "1e300"], 2, "--rate-error", 20),
+    ("land-noise-1e300", [*_LAND, "--noise", "1e300"], 2, "--noise", 20),
+    ("land-seed-negative", [*_LAND, "--seed", "-1"], 2, "--seed", 20),
+    ("land-a-million-steps", [*_LAND, "--time-step", "1e-5", "--settle-time", "10"], 2,
+     "--time-step: the landing's horizon", 30),
+    ("land-legs-tiny-foot", ["land", "--robot", "{tmp}/legs_tiny_foot.yaml"], 2,
+     "legs.foot_radius = 1e-300: accepted range 1e-05 .. 100 m", 20),
+    ("land-legs-huge-thigh", ["land", "--robot", "{tmp}/legs_huge_thigh.yaml"], 2,
+     "legs.thigh = 1e+300", 20),
+    ("land-legs-nan-pose", ["land", "--robot", "{tmp}/legs_nan_pose.yaml"], 2,
+     "legs.landing_pose.front_knee_deg", 20),
+    ("land-legs-unknown-joint", ["land", "--robot", "{tmp}/legs_unknown_joint.yaml"], 2,
+     "legs.flight_pose.front_ankle_deg: unknown key", 20),
+    ("land-legs-negative-kp", ["land", "--robot", "{tmp}/legs_negative_kp.yaml"], 2,
+     "legs.kp = -1", 20),
+    # landing-study
+    ("landing-study-a-million-landings", ["landing-study", "--samples", "100000", "--out",
+                                          "{tmp}/ls"], 2, "--samples x --rate-errors", 20),
+    ("landing-study-rate-error-1e300", ["landing-study", "--rate-errors=1e300", "--out",
+                                        "{tmp}/ls"], 2, "--rate-errors: 1e+300", 20),
+    ("landing-study-no-appendage", ["landing-study", "--appendages=", "--out", "{tmp}/ls"], 2,
+     "--appendages", 20),
+    ("landing-study-seed-negative", ["landing-study", "--seed", "-1", "--out", "{tmp}/ls"], 2,
+     "--seed", 20),
+    ("landing-study-rate-jitter-1e300", ["landing-study", "--rate-jitter", "1e300", "--out",
+                                         "{tmp}/ls"], 2, "--rate-jitter", 20),
+    ("landing-study-a-million-steps", ["landing-study", "--time-step", "1e-5", "--settle-time",
+                                       "10", "--out", "{tmp}/ls"], 2, "--time-step", 20),
+    # flight / spatial --plant full: the robot file's model: section and the leg flags
+    ("full-model-missing", [*_FULL, "{tmp}/model_missing.yaml"], 2,
+     "model.path: /nonexistent/none.urdf: the model file does not exist", 20),
+    ("full-model-a-fifo", [*_FULL, "{tmp}/model_fifo.yaml"], 2, "is a FIFO", 20),
+    ("full-model-a-folder", [*_FULL, "{tmp}/model_folder.yaml"], 2, "is a directory", 20),
+    ("full-model-not-a-model", [*_FULL, "{tmp}/model_not_a_model.yaml"], 2,
+     "model.path: ", 20),
+    ("full-mount-1e300", [*_FULL, "{tmp}/model_huge_mount.yaml"], 2, "model.mount[0] = 1e+300",
+     20),
+    ("full-pose-unknown-joint", [*_FULL, "{tmp}/model_unknown_joint.yaml"], 2,
+     "model.flight_pose: no_such_joint: no such joint", 30),
+    ("full-pose-1e300", [*_FULL, "{tmp}/model_huge_pose.yaml"], 2,
+     "model.flight_pose.fl_knee = 1e+300", 20),
+    ("full-leg-kp-1e300", [*_FULL[:-2], "pd", "--leg-kp", "1e300", "--robot",
+                           "{tmp}/model_ok.yaml"], 2, "--leg-kp = 1e+300", 20),
+    ("full-leg-kd-nan", [*_FULL[:-2], "pd", "--leg-kd", "nan", "--robot",
+                         "{tmp}/model_ok.yaml"], 2, "--leg-kd", 20),
+    ("full-pd-a-million-steps", ["flight", "--robot", "{tmp}/model_ok.yaml", "--flight-time",
+                                 "100", "--plant", "full", "--legs", "pd"], 2,
+     "--flight-time: the full robot's flight = 100 s", 30),
+    ("spatial-full-model-missing", ["spatial", "cone", "--robot", "{tmp}/model_missing.yaml",
+                                    "--plant", "full", "--legs", "weld"], 2, "model.path", 20),
+    ("spatial-full-mount-1e300", ["spatial", "cone", "--robot", "{tmp}/model_huge_mount.yaml",
+                                  "--plant", "full", "--legs", "weld"], 2, "model.mount[0]", 20),
+    # codesign: budgets, counts, the motor catalog
+    ("codesign-mass-budget-0", [*_CODESIGN, "--mass-budget", "0"], 2, "--mass-budget", 20),
+    ("codesign-mass-budget-1e300", [*_CODESIGN, "--mass-budget", "1e300"], 2,
+     "--mass-budget = 1e+300", 20),
+    ("codesign-mass-budget-1e-300", [*_CODESIGN, "--mass-budget", "1e-300"], 2,
+     "--mass-budget: m1 / m0", 20),
+    ("codesign-max-length-1e300", [*_CODESIGN, "--max-length", "1e300"], 2,
+     "--max-length = 1e+300", 20),
+    ("codesign-samples-huge", [*_CODESIGN[:-6], "--samples", "1000000000000", "--out",
+                               "{tmp}/cd"], 2, "--samples x --max-candidates", 20),
+    ("codesign-max-step-1e-300", [*_CODESIGN, "--max-step", "1e-300"], 2, "--max-step", 20),
+    ("codesign-verify-1e9", [*_CODESIGN, "--verify", "1000000000"], 2, "--verify", 20),
+    ("codesign-cutoff-1e300", [*_CODESIGN, "--estimator", "lowpass", "--estimator-cutoff-hz",
+                               "1e300"], 2, "--estimator-cutoff-hz", 20),
+    ("codesign-process-std-1e300", [*_CODESIGN, "--estimator", "kalman",
+                                    "--estimator-process-std", "1e300"], 2,
+     "--estimator-process-std", 20),
+    ("codesign-catalog-empty", [*_CODESIGN, "--catalog", "{tmp}/cat_empty.csv"], 2, "is empty",
+     20),
+    ("codesign-catalog-missing-columns", [*_CODESIGN, "--catalog",
+                                          "{tmp}/cat_missing_columns.csv"], 2,
+     "missing column(s) free_speed", 20),
+    ("codesign-catalog-binary", [*_CODESIGN, "--catalog", "{tmp}/cat_binary.csv"], 2,
+     "not UTF-8", 20),
+    ("codesign-catalog-malformed", [*_CODESIGN, "--catalog", "{tmp}/cat_malformed.csv"], 2,
+     "--catalog", 20),
+    ("codesign-catalog-nan", [*_CODESIGN, "--catalog", "{tmp}/cat_nan.csv"], 2,
+     "catalog line 2: stall_torque = nan", 20),
+    ("codesign-catalog-negative", [*_CODESIGN, "--catalog", "{tmp}/cat_negative.csv"], 2,
+     "catalog line 2: stall_torque = -1", 20),
+    ("codesign-catalog-1e300-stall", [*_CODESIGN, "--catalog", "{tmp}/cat_huge_stall.csv"], 2,
+     "catalog line 2: stall_torque = 1e+300", 20),
+    ("codesign-catalog-1e-300-speed", [*_CODESIGN, "--catalog", "{tmp}/cat_slow.csv"], 2,
+     "catalog line 2 (gear ratio 10): motor.free_speed", 20),
+    ("codesign-catalog-1e300-mass", [*_CODESIGN, "--catalog", "{tmp}/cat_heavy.csv"], 2,
+     "catalog line 2: mass = 1e+300", 20),
+    ("codesign-catalog-a-fifo", [*_CODESIGN, "--catalog", "{tmp}/fifo.yaml"], 2, "is a FIFO",
+     20),
+    ("codesign-catalog-dev-zero", [*_CODESIGN, "--catalog", "/dev/zero"], 2, "is a device", 20),
+    ("codesign-catalog-oversized", [*_CODESIGN, "--catalog", "{tmp}/cat_big.csv"], 2,
+     "accepted at most 262144 bytes", 20),
+    # import-robot
+    ("import-model-a-fifo", ["import-robot", "{tmp}/fifo.yaml"], 2, "is a FIFO", 20),
+    ("import-model-dev-zero", ["import-robot", "/dev/zero"], 2, "is a device", 20),
+    ("import-model-not-parsable", ["import-robot", "{tmp}/broken.urdf"], 2,
+     "not a readable URDF", 20),
+    ("import-pose-malformed", [*_IMPORT, "--pose", "=1"], 2, "--pose: '=1' is not NAME=RAD",
+     20),
+    ("import-pose-twice", [*_IMPORT, "--pose", "fl_knee=-0.5,fl_knee=-0.4"], 2,
+     "--pose: fl_knee: the joint is given twice", 20),
+    ("import-pose-1e300", [*_IMPORT, "--pose", "fl_knee=1e300"], 2, "--pose: fl_knee = 1e+300",
+     20),
+    ("import-pose-unknown-joint", [*_IMPORT, "--pose", "no_joint=0.1"], 2,
+     "--pose: no_joint: no such joint", 20),
+    ("import-pose-binary-file", [*_IMPORT, "--pose", "{tmp}/pose_binary.yaml"], 2,
+     "not UTF-8", 20),
+    ("import-mount-malformed", [*_IMPORT, "--mount=a,b,c"], 2, "--mount", 20),
+    ("import-mount-1e300", [*_IMPORT, "--mount=1e300,0,0"], 2, "--mount X = 1e+300", 20),
+    ("import-package-path-malformed", [*_IMPORT, "--package-path", "noequals"], 2,
+     "--package-path: 'noequals' is not NAME=DIR", 20),
+    ("import-package-path-missing", [*_IMPORT, "--package-path", "p=/nonexistent/dir"], 2,
+     "--package-path", 20),
+    ("import-sweep-samples-1e9", [*_IMPORT, "--sweep-samples", "1000000000"], 2,
+     "--sweep-samples", 20),
+    ("import-seed-negative", [*_IMPORT, "--seed", "-1"], 2, "--seed", 20),
+    ("import-m1-1e300", [*_IMPORT, "--mount=-0.24,0,0", "--appendage", "tail", "--m1", "1e300",
+                         "--l", "0.5"], 2, "--m1 = 1e+300", 20),
+]
+
+
+@pytest.mark.parametrize("case_id, argv, code, expected, bound", SURFACE_CASES,
+                         ids=[case[0] for case in SURFACE_CASES])
+def test_hostile_input_of_the_newer_surfaces(tmp_path, case_id, argv, code, expected, bound):
+    before = _prepare_surfaces(tmp_path)
+    try:
+        got, out, err, _ = run_case(argv, tmp_path, LOAD_SLACK * bound)
+    except _Timeout:
+        pytest.fail(f"{case_id}: no answer within {LOAD_SLACK * bound:g} s")
+    text = out + err
+    assert "Traceback" not in text, text
+    assert got == code, (got, text)
+    assert expected in text, text
+    assert err.strip().count("\n") == 0 or "usage:" in err or "warning:" in err, err
+    after = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
+    assert after == before, f"left behind: {sorted(map(str, after - before))}"
+
+
 # ------------------------------------------------------------------ the Python API
 #: (id, a Python expression (drake_tail imported as d), the field the error must name). These
 #: used to exit the interpreter (Drake's MakeZRotation assertion), raise a non-DrakeTailError or
@@ -666,3 +873,5 @@ if __name__ == "__main__" and "--table" in sys.argv:
     print(_table())
 if __name__ == "__main__" and "--file-table" in sys.argv:
     print(_table(FILE_CASES, _prepare_files))
+if __name__ == "__main__" and "--surface-table" in sys.argv:
+    print(_table(SURFACE_CASES, _prepare_surfaces))
