@@ -776,6 +776,31 @@ API_CASES = [
                           "gear_ratios=[1e300])", "gear_ratios"),
     ("robot-override-motor-empty", "Robot().override({'motor.gear_ratio': 15})",
      "motor.free_speed"),
+    # the lower-level runs and the surfaces merged last
+    ("run-plan-1e9-seconds", "ma.run_plan(d.paper_tail(), ma.plan_maneuver(d.paper_tail(), "
+                             "controller='body-angle', dtheta=0.1, duration=0.2, q0=1.5), "
+                             "t_final=1e9)",
+     "t_final"),
+    ("batch-max-step-1e-300", "ba.simulate_batch(ba.batch_from_scenarios([FlightScenario("
+                              "control_rate=1000.0)]), max_step=1e-300)", "max_step"),
+    ("batch-million-steps", "ba.simulate_batch(ba.batch_from_scenarios([FlightScenario("
+                            "control_rate=1000.0, time_of_flight=50.0)]), max_step=1e-5)",
+     "max_step"),
+    ("landing-settle-nan", "la.simulate_landing(robot=PAPER, scenario=ls.LandingScenario("
+                           "settle_time=float('nan')))", "settle_time"),
+    ("landing-flight-1e9", "la.simulate_landing(robot=PAPER, time_of_flight=1e9)",
+     "time_of_flight"),
+    ("landing-million-steps", "la.simulate_landing(robot=PAPER, scenario=ls.LandingScenario("
+                              "plant=plant(1e-5), settle_time=10.0))", "time_step"),
+    ("full-flight-kp-1e300", "ff.simulate_full_flight(QUAD, mi.prepare_robot_model(QUAD.model), "
+                             "legs='pd', kp=1e300, time_of_flight=0.15, body_rate=0.0)", "kp"),
+    ("full-spatial-kd-1e300", "fs.simulate_full_spatial('cone', sparams.paper_spatial_tail(), "
+                              "mi.prepare_robot_model(QUAD.model), QUAD.model, legs='pd', "
+                              "kd=1e300)", "kd"),
+    ("catalog-dev-zero", "cat.load_motor_catalog('/dev/zero')", "catalog"),
+    ("model-dev-zero", "mi.prepare_model('/dev/zero')", "model"),
+    ("legs-1e-300-foot", "LegsSpec(foot_radius=1e-300).resolve(m0=40.0, r=0.4, "
+                         "m_appendage=0.5)", "legs.foot_radius"),
 ]
 #: Cases that used to abort the interpreter: one subprocess each, so an abort is caught.
 ABORT_CASES = [
@@ -793,6 +818,23 @@ import drake_tail.analysis.sweeps as sw
 import drake_tail.drake.spatial_sim as sp
 from drake_tail.model.actuator import Motor
 from drake_tail.model.robot import Robot
+import drake_tail.analysis.batch as ba
+import drake_tail.drake.legged.landing as la
+import drake_tail.drake.legged.scenario as ls
+import drake_tail.drake.maneuver as ma
+import drake_tail.drake.robot_model.full_flight as ff
+import drake_tail.drake.robot_model.full_spatial as fs
+import drake_tail.io.model_import as mi
+import drake_tail.io.motor_catalog as cat
+import drake_tail.model.spatial_params as sparams
+from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.legs import LegsSpec
+PAPER, QUAD = shipped_robot("paper_tail"), shipped_robot("quadruped")
+def plant(dt):
+    config = ls.default_plant_config()
+    config.time_step = dt
+    return config
 results = {}
 for case_id, expression in json.loads(sys.argv[1]):
     start = time.perf_counter()

@@ -15,10 +15,12 @@ from pathlib import Path
 
 import pytest
 
+from drake_tail.analysis.batch import batch_from_scenarios, simulate_batch
 from drake_tail.analysis.monte_carlo import monte_carlo_tasks
 from drake_tail.cli import main
 from drake_tail.drake.flight import simulate_flight
-from drake_tail.drake.maneuver import simulate
+from drake_tail.drake.flight_scenario import FlightScenario
+from drake_tail.drake.maneuver import plan_maneuver, run_plan, simulate
 from drake_tail.drake.spatial_sim import simulate_cone, simulate_spatial_maneuver
 from drake_tail.io.notebook_parameters import NotebookParameterError, notebook_parameters
 from drake_tail.io.robot_file import load_robot
@@ -46,6 +48,16 @@ NB07 = {"robot_file": None, "robot_overrides": {}, "dtheta_deg": -15.0, "duratio
         "control_rate": 1000.0, "mc_samples": 200, "mc_noise_levels": [0.0, 0.002],
         "mc_model_error": 0.1, "mc_rate_error": 0.1, "mc_seed": 0, "mc_verify": 2}
 NB04 = {"motor": {"torque_limit": 25.0, "speed_limit": 60.0}, "r_robot": 0.15}
+NB06 = {"body": {"m0": 40.0, "Ix": 0.5, "Iy": 2.0, "Iz": 2.2},
+        "tail": {"m1": 0.5, "l": 0.5, "r": 0.4}, "cone_angles_deg": [30.0], "period": 1.0,
+        "small_cones": [0.2], "roll_target_deg": 20.0, "duration": 1.0, "replay_cone_deg": 45.0}
+ESTIMATED = {**ROBOT, "estimator": {"type": "lowpass"}}
+LEGGED = {**ROBOT, "legs": {"kp": 300.0}}
+ROOT = Path(__file__).resolve().parents[2]
+URDF = str(ROOT / "urdf" / "quadruped.urdf")
+QUADRUPED = str(ROOT / "drake_tail" / "data" / "robots" / "quadruped.yaml")
+TAIL_12KG = str(ROOT / "drake_tail" / "data" / "robots" / "tail_12kg.yaml")
+MODELLED = {**ROBOT, "model": {"path": URDF, "base": "trunk", "mount": [-0.24, 0.0, 0.0]}}
 
 
 def _robot_yaml(robot) -> str:
@@ -250,6 +262,48 @@ CASES = [
     ("api", "Iy", dict(call=lambda: simulate_spatial_maneuver(
         params=SpatialParams(Iy=1e-9, Ix=1e-9, Iz=1e-9)), name="I1")),
     ("api", "Iz", dict(call=lambda: SpatialParams(Iz=1e6, Ix=1e6, Iy=1e6), name="Ix")),
+    # the state estimator
+    ("flag", "cutoff_hz", dict(argv=["flight", "--estimator", "lowpass",
+                                     "--estimator-cutoff-hz", "1e6"],
+                               name="--estimator-cutoff-hz")),
+    ("flag", "process_std", dict(argv=["flight", "--estimator", "kalman",
+                                       "--estimator-process-std", "1e300"],
+                                 name="--estimator-process-std")),
+    ("robot", "cutoff_hz", dict(key="estimator.cutoff_hz", value=1e6, base=ESTIMATED)),
+    ("robot", "process_std", dict(key="estimator.process_std", value=1e300, base=ESTIMATED)),
+    # the batch engine and the lower-level runs
+    ("flag", "max_step", dict(argv=["codesign", "--robot", TAIL_12KG, "--flight-time", "0.25",
+                                    "--max-step", "1e-300", "--out", "{tmp}/cd"],
+                              name="--max-step")),
+    ("api", "max_step", dict(call=lambda: simulate_batch(batch_from_scenarios(
+        [FlightScenario(control_rate=1000.0)]), max_step=1e-300), name="max_step")),
+    ("api", "t_final", dict(call=lambda: run_plan(TemplateParams.tail(), plan_maneuver(
+        TemplateParams.tail(), controller="body-angle", dtheta=0.1, duration=0.2, q0=1.5),
+        t_final=1e9), name="t_final")),
+    # the landing
+    ("flag", "mu", dict(argv=["land", "--mu", "6"], name="--mu")),
+    ("flag", "time_step", dict(argv=["land", "--time-step", "1"], name="--time-step")),
+    ("flag", "landing_settle_time", dict(argv=["land", "--settle-time", "11"],
+                                         name="--settle-time")),
+    ("flag", "leg_kp", dict(argv=["flight", "--robot", QUADRUPED, "--flight-time", "0.3",
+                                  "--plant", "full", "--leg-kp", "1e7"], name="--leg-kp")),
+    ("flag", "leg_kd", dict(argv=["flight", "--robot", QUADRUPED, "--flight-time", "0.3",
+                                  "--plant", "full", "--leg-kd", "1e7"], name="--leg-kd")),
+    ("robot", "leg_length", dict(key="legs.thigh", value=1e3, base=LEGGED)),
+    ("robot", "leg_mass", dict(key="legs.m_thigh", value=1e6, base=LEGGED)),
+    ("robot", "leg_kp", dict(key="legs.kp", value=1e7, base=LEGGED)),
+    ("robot", "torque_limit", dict(key="legs.hip_torque_limit", value=1e7, base=LEGGED)),
+    # the robot's own model
+    ("robot", "mount", dict(key="model.mount", value=[1e3, 0.0, 0.0], base=MODELLED,
+                            name="model.mount[0]")),
+    ("robot", "joint_angle", dict(key="model.flight_pose", value={"fl_knee": 1e300},
+                                  base=MODELLED, name="model.flight_pose.fl_knee")),
+    ("flag", "mount", dict(argv=["import-robot", URDF, "--mount=1e3,0,0"], name="--mount X")),
+    ("flag", "joint_angle", dict(argv=["import-robot", URDF, "--pose", "fl_knee=1e3"],
+                                 name="--pose: fl_knee")),
+    ("notebook", "cone_angle", dict(defaults=NB06, overrides={"cone_angles_deg": [30.0, 89.0]},
+                                    name="cone_angles_deg[1]")),
+    ("notebook", "Ix", dict(defaults=NB06, overrides={"body": {"Ix": 1e6}}, name="body.Ix")),
 ]
 
 
@@ -367,3 +421,30 @@ def test_a_section_added_later_is_checked_by_its_keys_names():
     assert caught.value.field == "flight.control_rate"
     with pytest.raises(bounds.BoundError, match="flight.q0_deg = 1e"):
         bounds.check_fields(FlightSection(q0_deg=1e300), prefix="flight.")
+
+
+def test_the_landing_bounds_are_the_landing_scenario_s_own():
+    """The landing flags' bounds (mu, time_step, landing_settle_time) are the ranges the
+    landing's own scenario check enforces: the ends pass it, just beyond them does not."""
+    from drake_tail.drake.legged.plant import ContactSettings
+    from drake_tail.drake.legged.scenario import LandingScenario, default_plant_config
+    for field, make in (
+            ("mu", lambda v: LandingScenario(contact=ContactSettings(mu=v))),
+            ("time_step", lambda v: LandingScenario(plant=_plant(v))),
+            ("landing_settle_time", lambda v: LandingScenario(settle_time=v))):
+        bound = bounds.BOUNDS[field]
+        make(bound.high).validate()
+        with pytest.raises(DrakeTailError):
+            make(bound.high * 1.01).validate()
+        if not bound.low_open:
+            make(bound.low).validate()
+            with pytest.raises(DrakeTailError):
+                make(bound.low * 0.99).validate()
+    assert default_plant_config().time_step == pytest.approx(1e-3)
+
+
+def _plant(time_step):
+    from drake_tail.drake.legged.scenario import default_plant_config
+    config = default_plant_config()
+    config.time_step = time_step
+    return config
