@@ -915,5 +915,27 @@ if __name__ == "__main__" and "--table" in sys.argv:
     print(_table())
 if __name__ == "__main__" and "--file-table" in sys.argv:
     print(_table(FILE_CASES, _prepare_files))
+
+
+def _api_table() -> str:
+    """The markdown table of the Python API cases (the batch in one subprocess, each abort case
+    in its own), for docs/hardening.md."""
+    lines = ["| case | call | raised | field | time [s] |", "|---|---|---|---|---|"]
+    results = _api(API_CASES, timeout=600)
+    for case_id, expression, _ in API_CASES:
+        o = results[case_id]
+        lines.append(f"| {case_id} | `{expression}` | {o['raised']} | `{o['field']}` | "
+                     f"{o['seconds']:.2f} |")
+    for case_id, expression, expected in ABORT_CASES:
+        start = time.perf_counter()
+        o = _api([(case_id, expression, expected)], timeout=300)[case_id]
+        lines.append(f"| {case_id} (own subprocess) | `{expression}` | {o['raised']} | "
+                     f"`{o['field']}` | {o['seconds']:.2f} (process "
+                     f"{time.perf_counter() - start:.1f}) |")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__" and "--api-table" in sys.argv:
+    print(_api_table())
 if __name__ == "__main__" and "--surface-table" in sys.argv:
     print(_table(SURFACE_CASES, _prepare_surfaces))
