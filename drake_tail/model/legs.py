@@ -159,11 +159,11 @@ def _positive(key, value, default, *, zero_ok=False):
     if not math.isfinite(value) or value < 0 or (value == 0 and not zero_ok):
         raise LegsError(f"{key} = {value:g}: accepted range {'>=' if zero_ok else '>'} 0",
                         field=key)
-    if value > 1e6:
-        raise LegsError(f"{key} = {value:g}: accepted range up to 1e6 (SI)", field=key)
     bound = _LEG_BOUNDS.get(key.rsplit(".", 1)[-1])
     if bound is not None and not (zero_ok and value == 0):
         bounds.check(bound, value, name=key, error=LegsError)
+    if value > 1e6:
+        raise LegsError(f"{key} = {value:g}: accepted range up to 1e6 (SI)", field=key)
     return value
 
 
