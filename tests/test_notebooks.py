@@ -290,7 +290,9 @@ def test_runs_from_the_command_line(tmp_path):
      "DRAKE_TAIL_NOTEBOOK_PARAMETERS: cone_angles_deg[1] = 89: accepted range 0 < value <= 88"),
     ("06_falling_cat", '{"tail": {"m1": 1e300}}',
      "DRAKE_TAIL_NOTEBOOK_PARAMETERS: tail.m1 = 1e+300: accepted range"),
-], ids=["malformed", "nan", "06-cone-89-deg", "06-tail-1e300"])
+    ("07_your_robot", '{"robot_overrides": {"appendage.m1": 1e-300}}',
+     "DRAKE_TAIL_NOTEBOOK_PARAMETERS: robot_overrides.appendage.m1: appendage.m1: m1 / m0"),
+], ids=["malformed", "nan", "06-cone-89-deg", "06-tail-1e300", "07-tiny-tail"])
 def test_bad_parameter_is_one_line_and_stops_the_notebook(stem, text, words, tmp_path):
     """A bad DRAKE_TAIL_NOTEBOOK_PARAMETERS value: the cell that reads it shows one line naming
     the variable and the parameter (no traceback), and no later cell runs."""

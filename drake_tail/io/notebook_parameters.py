@@ -15,10 +15,12 @@ import json
 import math
 import os
 
+from drake_tail.io.robot_file import load_robot
 from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 
-__all__ = ["ALIASES", "NotebookParameterError", "VARIABLE", "notebook_parameters"]
+__all__ = ["ALIASES", "NotebookParameterError", "VARIABLE", "notebook_parameters",
+           "robot_from_parameters"]
 
 VARIABLE = "DRAKE_TAIL_NOTEBOOK_PARAMETERS"
 
@@ -155,3 +157,27 @@ def notebook_parameters(defaults: dict, text: "str | None" = None, *, show: bool
     if show and checked:
         print(f"parameters from {VARIABLE}:", json.dumps(overrides))
     return checked
+
+
+def robot_from_parameters(robot_file, robot_overrides: dict, default):
+    """The robot of a notebook's ``robot_file`` and ``robot_overrides`` parameters: the file
+    (``default``, a path, when ``robot_file`` is ``None``) with the dotted overrides over it.
+
+    Raises:
+        NotebookParameterError: an unreadable or bad robot file, or an override the robot
+            refuses (a key it does not have, a 1e-300 kg tail against its body, ...), naming
+            the variable and the parameter (``robot_file`` or ``robot_overrides.<key>``).
+    """
+    try:
+        robot = load_robot(default if robot_file is None else robot_file)
+    except DrakeTailError as err:
+        raise NotebookParameterError(f"{VARIABLE}: robot_file: {err}",
+                                     field="robot_file") from None
+    if not robot_overrides:
+        return robot
+    try:
+        return robot.override(robot_overrides)
+    except DrakeTailError as err:
+        where = (f"robot_overrides.{err.field}" if err.field in robot_overrides
+                 else "robot_overrides")
+        raise NotebookParameterError(f"{VARIABLE}: {where}: {err}", field=where) from None

@@ -746,6 +746,27 @@ def test_hostile_input_of_the_newer_surfaces(tmp_path, case_id, argv, code, expe
     assert after == before, f"left behind: {sorted(map(str, after - before))}"
 
 
+def test_notebook_robot_parameters_name_the_parameter(tmp_path):
+    """Notebook 07's robot_file and robot_overrides: a 1e-300 kg tail (a ZeroDivisionError in the
+    notebook before), an unknown key and a binary file are one NotebookParameterError naming
+    DRAKE_TAIL_NOTEBOOK_PARAMETERS and the parameter."""
+    from drake_tail.io.notebook_parameters import NotebookParameterError, robot_from_parameters
+    from drake_tail.io.robot_file import shipped_robot_path
+    default = shipped_robot_path("tail_12kg")
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(FILES["binary.yaml"])
+    for robot_file, overrides, words in (
+            (None, {"appendage.m1": 1e-300}, "robot_overrides.appendage.m1: appendage.m1: m1 / m0"),
+            (None, {"appendage.wings": 2}, "robot_overrides"),
+            (str(binary), {}, "robot_file: the robot file")):
+        with pytest.raises(NotebookParameterError) as caught:
+            robot_from_parameters(robot_file, overrides, default)
+        prefix = "DRAKE_TAIL_NOTEBOOK_PARAMETERS: " + words.split(":")[0]
+        assert str(caught.value).startswith(prefix), str(caught.value)
+        assert words in str(caught.value), str(caught.value)
+    assert robot_from_parameters(None, {"motor.gear_ratio": 20.0}, default).motor.gear_ratio == 20
+
+
 # ------------------------------------------------------------------ the Python API
 #: (id, a Python expression (drake_tail imported as d), the field the error must name). These
 #: used to exit the interpreter (Drake's MakeZRotation assertion), raise a non-DrakeTailError or
