@@ -48,11 +48,21 @@ from drake_tail.drake.flight_scenario import (
 )
 from drake_tail.drake.maneuver import plan_maneuver
 from drake_tail.drake.motor import MotorSystem
-from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot, build_full_plant
+from drake_tail.drake.robot_model.full_plant import (
+    FULL_PLANT_TIME_STEP,
+    LEG_KD,
+    LEG_KP,
+    FullRobot,
+    build_full_plant,
+)
 from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.drake.robot_model.template_view import TemplateView, template_state
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
-from drake_tail.drake.step_budget import budget_error, guard_simulation
+from drake_tail.drake.step_budget import (
+    budget_error,
+    check_discrete_steps,
+    guard_simulation,
+)
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.robot import Robot
@@ -197,6 +207,10 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
     if s.touchdown_detection != "exact":
         raise FlightError("touchdown_detection: the full robot lands at the parabola's time "
                           "('exact')", field="touchdown_detection")
+    if legs == "pd" or time_step:  # a discrete plant: its steps counted before any work
+        check_discrete_steps(flight_time(s.vz, z0=s.com_height, z_td=s.touchdown_height),
+                             time_step or FULL_PLANT_TIME_STEP, field="time_of_flight",
+                             what="the full robot's flight")
     if template is None:
         template = simulate_flight(s)
     elif template.scenario != s:
