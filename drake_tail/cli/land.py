@@ -20,6 +20,7 @@ from drake_tail.cli.common import (
 )
 from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
 from drake_tail.model.constants import (
     APPENDAGE_MODES,
     CONTACT_MODELS,
@@ -28,6 +29,7 @@ from drake_tail.model.constants import (
     LEG_POLICIES,
     STANCE_POLICIES,
 )
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import LANDING_Q0_RULE
 
 run_land = lazy("drake_tail.apps.land", "run_land")
@@ -90,6 +92,15 @@ def landing_q0_help(parser) -> None:
                            f"flight.q0_deg, else {LANDING_Q0_RULE})")
 
 
+def _bounded(field: str, value: float, flag: str) -> float:
+    """``value`` within :data:`~drake_tail.model.bounds.BOUNDS` ``[field]``, else a CliError
+    naming ``flag`` and the accepted range."""
+    try:
+        return bounds.check(field, value, name=flag)
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+
+
 def landing_scenario(args) -> "tuple[LandingScenario, set]":
     """The :class:`LandingScenario` of the flags and the names they set."""
     given = set()
@@ -97,16 +108,17 @@ def landing_scenario(args) -> "tuple[LandingScenario, set]":
     contact = ContactSettings()
     changes = {}
     if args.mu is not None:
-        contact.mu = finite("--mu", args.mu, positive=True)
+        contact.mu = _bounded("mu", args.mu, "--mu")
         given.add("mu")
     if args.time_step is not None:
-        config.time_step = finite("--time-step", args.time_step, positive=True)
+        config.time_step = _bounded("time_step", args.time_step, "--time-step")
         given.add("time_step")
     if args.contact_model is not None:
         config.contact_model = args.contact_model
         given.add("contact_model")
     if args.settle_time is not None:
-        changes["settle_time"] = finite("--settle-time", args.settle_time, positive=True)
+        changes["settle_time"] = _bounded("landing_settle_time", args.settle_time,
+                                          "--settle-time")
         given.add("settle_time")
     if args.leg_policy is not None:
         changes["leg_policy"] = args.leg_policy

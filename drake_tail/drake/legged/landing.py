@@ -74,6 +74,12 @@ from drake_tail.drake.legged.systems import (
 from drake_tail.drake.maneuver import plan_maneuver
 from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.drake.sensing import initialize_measurement
+from drake_tail.drake.step_budget import (
+    budget_error,
+    budget_monitor,
+    check_discrete_steps,
+    discrete_wall_time,
+)
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
@@ -347,6 +353,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     t_td = flight_time(fs.vz, z0=0.0, z_td=0.0)  # the CoM lands at its lift-off height
     transition = s.leg_transition if s.leg_transition is not None else min(t_td / 2, 0.1)
     horizon = 2 * t_td + _CONTACT_WAIT + s.settle_time
+    steps = check_discrete_steps(horizon, dt, field="time_step", what="the landing's horizon "
+                                 "(2 x flight time + 0.25 s + settle_time)")
     key = None if meshcat is not None else (threading.get_ident(), repr((
         fs.params, fs.torque_limit, fs.motor, fs.hinge if fs.hinge_enforce else None,
         dataclasses.replace(flight_measurement(fs), noise_duration=horizon),
@@ -418,6 +426,9 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     if fl.visualizer is not None:
         fl.visualizer.StartRecording()
     clearance_context = fl.clearance.GetMyMutableContextFromRoot(root)
+    budget, stance_budget, wall_guard = {}, {}, discrete_wall_time(steps)
+    simulator.set_monitor(budget_monitor(simulator, fl.diagram, t_final=horizon,
+                                         wall_time=wall_guard, record=budget))
     simulator.Initialize()
     limit = 2 * t_td + _CONTACT_WAIT
     first = touchdown = t_k = None
@@ -436,6 +447,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
             _restore(root, saved)
             # the stance: the discrete plant with SAP contact from the step's start t_k
             stance_sim = Simulator(st.diagram)
+            stance_sim.set_monitor(budget_monitor(stance_sim, st.diagram, t_final=horizon,
+                                                  wall_time=wall_guard, record=stance_budget))
             stance_root = stance_sim.get_mutable_context()
             _hand_over(fl, root, st, stance_root)
             # the flight again from t_k with the witness armed: it stops at the contact
@@ -452,8 +465,12 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
             stance_sim.Initialize()
             stance_sim.AdvanceTo(first + s.settle_time)
     except RuntimeError as err:
-        detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         t = (stance_root or root).get_time()
+        over = budget if budget.get("over") else stance_budget
+        if over.get("over"):
+            raise budget_error(over, t=t, t_final=horizon, wall_time=wall_guard,
+                               blame=("time_step", f"{steps} SAP steps of {dt:g} s")) from None
+        detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         raise LandingError(f"the landing could not be integrated at t = {t:.6g} s: "
                            f"{detail}") from None
     wall = time.perf_counter() - start
