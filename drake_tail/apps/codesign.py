@@ -20,8 +20,11 @@ OUTPUT_FILES = ("best_robot.yaml", "nominal_robot.yaml", "candidates.csv", "pare
 SUMMARY_KEYS = {
     "success_rate": "1", "ci_low": "1", "ci_high": "1", "successes": "flights",
     "samples": "flights", "appendage_mass": "kg", "size": "m", "design_mass": "kg",
-    "motor_mass": "kg", "gear_ratio": "1", "estimator_setting": "Hz (lowpass) or rad/s^2 "
-    "(kalman)", "peak_shaft_torque": "N m (shaft)", "peak_rotor_speed": "rad/s (shaft)",
+    "motor_mass": "kg", "gear_ratio": "1",
+    "estimator_type": "none, lowpass or kalman",
+    "estimator_setting": "Hz (lowpass) or rad/s^2 (kalman)", "estimator_cutoff_hz": "Hz",
+    "estimator_process_std": "rad/s^2", "bandwidth": "1 (wn T)", "kp": "1/s^2", "kv": "1/s",
+    "peak_shaft_torque": "N m (shaft)", "peak_rotor_speed": "rad/s (shaft)",
     "peak_hinge_torque": "N m", "peak_hinge_rate": "rad/s",
     "motor_envelope_exceeded": "flights", "pitch_out_of_tolerance": "flights",
     "rate_out_of_tolerance": "flights", "hinge_out_of_range": "flights",
@@ -48,7 +51,7 @@ def run_codesign(out, *, robot, **options) -> CodesignResult:
                          f"bound of success ({best['ci_low']:.4f}) meets {result.target:g}\n"
                          f"success {best['successes']}/{best['samples']} under the study's "
                          "uncertainty; re-fly it with drake-tail montecarlo --robot and the "
-                         "same flags"))
+                         "same flags" + _rate_noise(result)))
         files["nominal_robot"] = write_robot(
             result.nominal_robot, stage / "nominal_robot.yaml",
             comment=f"drake-tail codesign: the nominal design ({result.nominal_note})")
@@ -61,3 +64,9 @@ def run_codesign(out, *, robot, **options) -> CodesignResult:
                                                 stage / "verification.csv")
         result.files = {key: staged.final(path) for key, path in files.items()}
     return result
+
+
+def _rate_noise(result) -> str:
+    """The rate-noise flag a re-flight needs (the bandwidth was searched under a fixed sensor)."""
+    scale = result.optimizer.get("rate_noise_scale")
+    return "" if scale is None else f" and --rate-noise-scale {scale:.17g}"

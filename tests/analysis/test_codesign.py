@@ -14,19 +14,28 @@ import math
 import pytest
 from scipy.stats import norm
 
+from drake_tail.analysis.batch_population import (
+    ROW_KEYS,
+    fly_population,
+    study_tasks,
+    study_template,
+)
 from drake_tail.analysis.codesign import (
+    BANDWIDTH_RANGE,
     Budget,
     Candidate,
     CodesignError,
     codesign,
     evaluate,
     evaluate_candidate,
+    evaluate_population,
     nominal_candidate,
     pareto_front,
     wilson_floor_samples,
     wilson_interval,
 )
-from drake_tail.analysis.monte_carlo import monte_carlo
+from drake_tail.analysis.monte_carlo import monte_carlo, run_batch_task
+from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.io.motor_catalog import load_motor_catalog
 from drake_tail.io.robot_file import load_robot, robot_yaml, shipped_robot
 from drake_tail.model.errors import DrakeTailError
@@ -55,6 +64,13 @@ SEARCH = dict(target=TARGET, gear_range=(8.0, 60.0), max_candidates=40, popsize=
 @pytest.fixture(scope="module")
 def found():
     return codesign(ROBOT, study=study(), budget=Budget(1.0, 0.5), **SEARCH)
+
+
+def sensor(found) -> dict:
+    """The search's scenario: its rate noise fixed at the nominal loop's sqrt(kp) (bandwidth 10
+    over the 0.2 s maneuver: 50 1/s)."""
+    assert found.optimizer["rate_noise_scale"] == pytest.approx(50.0, rel=1e-12)
+    return dict(SCENARIO, rate_noise_scale=found.optimizer["rate_noise_scale"])
 
 
 def test_wilson_bounds_against_the_closed_form():
@@ -111,23 +127,111 @@ def test_found_design_meets_the_target_and_is_lighter_than_the_budget(found):
 def test_found_design_re_flown_with_fresh_seeds_succeeds(found):
     """The best design under draws it was not chosen on (another study seed, 400 flights):
     success >= 0.97 (selection on 100 flights can flatter a design; this can fail)."""
-    rows, _ = evaluate(found.best_robot, study(samples=400, seed=987), max_step=1e-3)
+    rows, _ = evaluate(found.best_robot, study(samples=400, seed=987, scenario=sensor(found)),
+                       max_step=1e-3)
+    rate = sum(bool(r["success"]) for r in rows) / len(rows)
+    assert rate >= 0.97, rate
+
+
+def test_design_found_at_target_0_99_re_flown_with_fresh_seeds_succeeds():
+    """The issue's check at its own target: a search at 0.99 (400 flights per candidate, the
+    fewest whose Wilson bound can reach 0.99 is 380) finds a design; re-flown under 1,000 fresh
+    draws (another study seed) it succeeds at >= 0.97 (this can fail: a design chosen on one
+    set of draws may have been lucky on them)."""
+    result = codesign(ROBOT, study=study(samples=400), budget=Budget(1.0, 0.5),
+                      **dict(SEARCH, target=0.99, max_candidates=15, popsize=3))
+    assert result.best is not None and result.best["ci_low"] >= 0.99
+    rows, _ = evaluate(result.best_robot, study(samples=1000, seed=4242, scenario=dict(
+        SCENARIO, rate_noise_scale=result.optimizer["rate_noise_scale"])), max_step=1e-3)
     rate = sum(bool(r["success"]) for r in rows) / len(rows)
     assert rate >= 0.97, rate
 
 
 def test_montecarlo_re_flies_the_best_robot_file_identically(found):
-    """best_robot.yaml read back and flown by montecarlo's engine with the same study flags:
-    the same successes as the search reported (identical draws)."""
+    """best_robot.yaml read back and flown by montecarlo's engine with the same study flags
+    and the file's loop (its bandwidth over the 0.2 s maneuver): the same successes and peaks
+    as the search reported (identical draws, bit for bit)."""
     robot = load_robot(data=robot_yaml(found.best_robot))
+    bandwidth = robot.controller.bandwidth
+    assert BANDWIDTH_RANGE[0] <= bandwidth <= BANDWIDTH_RANGE[1]
+    assert bandwidth == found.best["bandwidth"]
+    gains = gains_for_duration(0.2, bandwidth=bandwidth)
+    assert (found.best["kp"], found.best["kv"]) == ((bandwidth / 0.2) ** 2, 2 * bandwidth / 0.2)
     s = study()
     result = monte_carlo(
         samples=s["samples"], seed=s["seed"], appendages=("tail",),
         designs={"tail": robot.params()}, noise_levels=s["noise_levels"],
         model_error=s["model_error"], rate_error=s["rate_error"], tolerance=s["tolerance"],
-        motor=robot.motor_model(), estimator=robot.estimator, max_step=1e-3, processes=1,
-        progress=False, **SCENARIO)
+        motor=robot.motor_model(), estimator=robot.estimator, gains=gains, max_step=1e-3,
+        processes=1, progress=False, **sensor(found))
     assert result.statistics[0]["successes"] == found.best["successes"]
+    peak = max(r["peak_shaft_torque"] for r in result.rows if not r["error"])
+    assert peak == found.best["peak_shaft_torque"]
+
+
+def _design(m1, l, gear, estimator, robot=ROBOT):
+    size = "rho" if robot.appendage.type == "wheel" else "l"
+    return dataclasses.replace(
+        robot, appendage=dataclasses.replace(robot.appendage, m1=m1, **{size: l}),
+        motor=dataclasses.replace(robot.motor, gear_ratio=gear), estimator=estimator).validate()
+
+
+@pytest.mark.parametrize("estimator, extra", [
+    (EstimatorSpec("lowpass", cutoff_hz=30.0), {}),
+    (EstimatorSpec("kalman", process_std=300.0), {"delay": 0.002}),
+    (None, {}),
+])
+def test_population_flies_the_per_flight_numbers(estimator, extra):
+    """Four designs flown together on one study template give every row's verdict and peaks of
+    montecarlo's per-flight path on each design's own tasks, bit for bit (JSON text compares
+    NaN), with a design whose short tail (l = 0.28 m < r = 0.3 m) meets the D* singularity on some
+    controller models (refused plans: failed rows) and one under other gains."""
+    s = study(samples=60, rate_error_abs=0.05, scenario=dict(SCENARIO, **extra))
+    robots = [_design(0.5, 0.45, 20.0, estimator), _design(0.2, 0.28, 12.0, estimator),
+              _design(0.3, 0.31, 30.0, estimator), _design(0.9, 0.5, 8.0, estimator)]
+    studies = [s, s, dict(s, scenario=dict(s["scenario"],
+                                           gains=gains_for_duration(0.2, bandwidth=6.0))), s]
+    flown = fly_population(study_template(robots[0], s), list(zip(robots, studies)),
+                           max_step=1e-3)
+    refused = 0
+    for rows, robot, design_study in zip(flown, robots, studies):
+        expected = run_batch_task({"flights": study_tasks(robot, design_study),
+                                   "max_step": 1e-3})
+        assert len(rows) == len(expected)
+        for row, want in zip(rows, expected):
+            assert json.dumps([row.get(k) for k in ROW_KEYS]) == json.dumps(
+                [want.get(k) for k in ROW_KEYS])
+            refused += "D* singularity" in want["error"]
+    assert refused >= 1  # the singular short tail's check ran
+
+
+def test_population_of_wheels_flies_the_per_flight_numbers():
+    """A wheel's controller models (I1 = m1 rho^2 scaled by both errors) in the population."""
+    wheel = dataclasses.replace(shipped_robot("paper_wheel"), motor=ROBOT.motor,
+                                estimator=EstimatorSpec("lowpass", cutoff_hz=40.0)).validate()
+    s = study(samples=40, scenario=dict(SCENARIO, q_min=-math.inf, q_max=math.inf, q0=0.0))
+    robots = [_design(1.5, 0.2, 20.0, wheel.estimator, wheel),
+              _design(3.0, 0.3, 40.0, wheel.estimator, wheel)]
+    flown = fly_population(study_template(robots[0], s), [(r, s) for r in robots],
+                           max_step=1e-3)
+    for rows, robot in zip(flown, robots):
+        expected = run_batch_task({"flights": study_tasks(robot, s), "max_step": 1e-3})
+        assert json.dumps([[r.get(k) for k in ROW_KEYS] for r in rows]) == json.dumps(
+            [[r.get(k) for k in ROW_KEYS] for r in expected])
+
+
+def test_evaluate_population_matches_evaluate_candidate():
+    """The co-design's two evaluations of a candidate (with a searched bandwidth) agree."""
+    candidate = Candidate(m1=0.4, size=0.45, motor=dataclasses.replace(ROBOT.motor,
+                                                                        gear_ratio=25.0),
+                          estimator=ROBOT.estimator, bandwidth=7.5)
+    s = study(samples=50)
+    job = dict(robot=ROBOT, study=s, max_step=1e-3, candidate=candidate)
+    alone = evaluate_candidate(job)
+    together = evaluate_population(dict(job, candidates=[candidate], duration=0.2,
+                                         template=study_template(ROBOT, s)))[0]
+    assert json.dumps(alone) == json.dumps(together)
+    assert alone["kp"] == (7.5 / 0.2) ** 2 and alone["bandwidth"] == 7.5
 
 
 def test_more_noise_never_raises_success_at_a_fixed_design(found):
@@ -135,20 +239,28 @@ def test_more_noise_never_raises_success_at_a_fixed_design(found):
     success count never rises with the noise."""
     counts = []
     for noise in (0.002, 0.005, 0.01, 0.02):
-        rows, _ = evaluate(found.best_robot, study(noise_levels=(noise,)), max_step=1e-3)
+        rows, _ = evaluate(found.best_robot, study(noise_levels=(noise,), scenario=sensor(found)),
+                           max_step=1e-3)
         counts.append(sum(bool(r["success"]) for r in rows))
     assert counts == sorted(counts, reverse=True), counts
     assert counts[-1] < counts[0]  # the noise matters for this design
 
 
-def test_a_larger_budget_never_yields_a_heavier_best_design(found):
-    """The same search within a smaller budget (0.7 kg, 0.4 m) finds a best design no lighter
-    than within the full one (a search that explores worse with more room fails this)."""
+def test_a_larger_budget_never_yields_a_heavier_best_design():
+    """The search within a smaller budget (0.7 kg, 0.4 m), then within the full one (1 kg,
+    0.5 m) with the smaller search's best among its first candidates: the larger budget's best
+    is no heavier. (A differential evolution of 40 candidates is no exhaustive search; what
+    must hold is that the larger room, holding the smaller's winner, never settles on a heavier
+    design: a budget-dependent verdict, scoring or choice of the best fails this.) And the
+    smaller budget's best is within it."""
     small = codesign(ROBOT, study=study(), budget=Budget(0.7, 0.4), **SEARCH)
-    if small.best is None:  # nothing meets the target in the smaller budget: nothing to compare
-        assert found.best is not None
-        return
-    assert found.best["design_mass"] <= small.best["design_mass"] * (1 + 1e-9)
+    assert small.best is not None
+    assert small.best["appendage_mass"] <= 0.7 and small.best["size"] <= 0.4
+    large = codesign(ROBOT, study=study(), budget=Budget(1.0, 0.5),
+                     include=[small.best_candidate], **SEARCH)
+    assert large.best["design_mass"] <= small.best["design_mass"] * (1 + 1e-12)
+    again = [r for r in large.candidates if r["generation"] == -1][0]
+    assert again["successes"] == small.best["successes"]  # the budget does not change a verdict
 
 
 def test_nominal_is_eq_14_at_the_budget_length():

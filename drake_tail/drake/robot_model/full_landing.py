@@ -21,8 +21,9 @@ with the robot file's template as its model, measurement chain and motor, readin
 robot through :class:`~drake_tail.drake.robot_model.template_view.TemplateView`. The legs move
 from the flight pose to the landing pose (a cubic ``PiecewisePolynomial``, zero end rates)
 under the plant's PD. :class:`~drake_tail.drake.legged.systems.LandingSupervisor` latches the
-first contact from Drake's ``ContactResults``; from then on the hinge follows the stance policy
-``hold``; the run ends ``settle_time`` later. ``appendage="none"``: the appendage's mass ``m1``
+first contact from Drake's ``ContactResults``; from then on the hinge follows the scenario's
+stance policy (``hold`` or ``stabilize``, the planar landing's); the run ends ``settle_time``
+later. ``appendage="none"``: the appendage's mass ``m1``
 a point on the hinge, the hinge locked (Drake's ``Joint.Lock``), no collision geometry.
 
 **Read-outs for the verdict** (one row per plant step): ``theta`` and ``thetadot`` the trunk's
@@ -176,7 +177,8 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
         roles=roles, state_size=n, period=dt,
         hinge_indices=None if mode == "none" else (hinge_q, hinge_v),
         hold_gains=_hold_gains(params) if mode != "none" else (0.0, 0.0),
-        role_names=(*feet, "body", "appendage"), feet=feet, axes="xyz"))
+        stance_policy=s.stance_policy, role_names=(*feet, "body", "appendage"), feet=feet,
+        axes="xyz"))
     builder.Connect(plant.get_contact_results_output_port(), supervisor.contact_input)
     builder.Connect(plant.get_state_output_port(), supervisor.plant_state_input)
 
