@@ -65,6 +65,8 @@ def test_land_full_failed_landing_exits_1(capsys):
     (("--robot", QUADRUPED, "--plant", "full", "--contact-model",
       "hydroelastic_with_fallback"), "--contact-model"),
     (("--robot", QUADRUPED, "--plant", "full", "--leg-policy", "world"), "--leg-policy"),
+    (("--robot", QUADRUPED, "--plant", "full", "--time-step", "1e-5", "--settle-time", "10"),
+     "--time-step"),
 ])
 def test_land_full_bad_input_exits_2(capsys, argv, flag):
     code, _, err = _run(capsys, "land", *argv)

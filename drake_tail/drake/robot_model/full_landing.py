@@ -65,6 +65,7 @@ from drake_tail.drake.robot_model.landing_plant import build_landing_plant, stan
 from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation
 from drake_tail.drake.robot_model.template_view import TemplateView
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
+from drake_tail.drake.step_budget import budget_error, guard_simulation
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.model_source import ModelSource
@@ -224,6 +225,10 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
     if visualizer is not None:
         visualizer.StartRecording()
     supervisor_context = supervisor.GetMyContextFromRoot(root)
+    budget = {}
+    wall_guard = guard_simulation(simulator, diagram, t_final=horizon, time_step=dt,
+                                  field="time_step", what="the flight, its wait for a contact "
+                                  "and the settle time", record=budget)
     simulator.Initialize()
     start = time.perf_counter()
     try:
@@ -234,6 +239,10 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
         if first is not None:
             simulator.AdvanceTo(first + s.settle_time)
     except RuntimeError as err:
+        if budget.get("over"):
+            raise budget_error(budget, t=root.get_time(), t_final=horizon, wall_time=wall_guard,
+                               blame=("time_step", f"{horizon / dt:.0f} SAP steps of {dt:g} s")
+                               ) from None
         detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
         raise LandingError(f"the full robot's landing could not be integrated at t = "
                            f"{root.get_time():.6g} s: {detail}") from None
