@@ -108,6 +108,16 @@ def test_level_landing_succeeds_upright(level):
     assert set(s["failure_causes"]) <= set(LANDING_CAUSES)
 
 
+def test_stabilize_stance_policy_lands_the_hop(robot, source):
+    """The planar landing's second stance policy (the flight controller kept on) on the full
+    robot: the level hop lands too."""
+    r = simulate_full_landing(robot=robot, source=source,
+                              scenario=LandingScenario(stance_policy="stabilize",
+                                                       settle_time=0.2), **HOP).result
+    assert r.success(), r.failure_causes()
+    assert r.summary()["stance_policy"] == "stabilize"
+
+
 def test_nose_down_rate_error_without_appendage_is_a_body_strike(robot, source):
     """-6 rad/s nose-down at lift-off over a 0.3 s flight (~100 deg) with the tail's mass a
     lump on the hinge: the trunk strikes the ground."""
