@@ -13,8 +13,9 @@ T)^2, kv = 2 wn T / T for the maneuver time T,
 mass plus the catalog motor's. Its robot (:func:`candidate_robot`) carries the bandwidth in its
 ``controller:`` section, so that ``drake-tail montecarlo --robot`` flies the same gains. While the
 bandwidth is searched, the measured rates' noise is the sensor's, fixed for every candidate
-(the study's ``rate_noise_scale``, else the nominal loop's sqrt(kp)): left at each candidate's
-own sqrt(kp), a slower loop would be credited with a better gyro.
+(the study's ``rate_noise_scale``, else the robot's ``sensor.rate_noise_scale``, else the
+nominal loop's sqrt(kp)), and written in the candidates' robots' ``sensor:`` section: left at
+each candidate's own sqrt(kp), a slower loop would be credited with a better gyro.
 
 **Its success rate** is a Monte Carlo study of ``samples`` flights on the batch engine
 (the same uncertainty, verdict and engine as ``drake-tail montecarlo``), with the same seeded
@@ -65,7 +66,7 @@ from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.flight_scenario import FlightScenario, estimator_row
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import tail_mass_or_nan
-from drake_tail.model.robot import ControllerSpec, EstimatorSpec, MotorSpec, Robot
+from drake_tail.model.robot import ControllerSpec, EstimatorSpec, MotorSpec, Robot, SensorSpec
 
 __all__ = ["CONFIDENCE", "BANDWIDTH_RANGE", "ESTIMATOR_RANGES", "CodesignError", "Candidate",
            "Budget", "CodesignResult", "wilson_interval", "wilson_floor_samples",
@@ -437,9 +438,11 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
             (dimensionless, within 0.1 .. 1000; ``None``: the study's gains, ``scenario["gains"]``
             or the robot's ``controller:`` or the default bandwidth 10, for every candidate).
             While it is searched the rate noise is the sensor's, the same for every candidate:
-            ``scenario["rate_noise_scale"]``, else the nominal loop's sqrt(kp) [1/s] (reported
-            as ``optimizer["rate_noise_scale"]``; ``drake-tail montecarlo`` needs it as
-            ``--rate-noise-scale`` to re-fly a design under the same noise).
+            ``scenario["rate_noise_scale"]``, else the robot's ``sensor.rate_noise_scale``,
+            else the nominal loop's sqrt(kp) [1/s] (reported as
+            ``optimizer["rate_noise_scale"]``). A rate noise held at a value is written in the
+            best and nominal robots' ``sensor:`` section, so that ``drake-tail montecarlo
+            --robot`` re-flies a design under the same noise.
         include: :class:`Candidate` designs evaluated with the nominal one, outside the
             optimizer's count, and eligible as the best (e.g. another search's best).
         max_candidates: the most candidates evaluated (the population times the generations;
@@ -490,11 +493,17 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
     study = robot_study(base, study)
     duration = maneuver_time(base, study)
     scenario = study.get("scenario", {})
-    if bandwidth_range is not None and scenario.get("rate_noise_scale") is None:
+    rate_scale = scenario.get("rate_noise_scale")
+    if rate_scale is None and base.sensor is not None:
+        rate_scale = base.sensor.rate_noise_scale
+    if bandwidth_range is not None and rate_scale is None:
         # the sensor's rate noise, not the candidate's sqrt(kp): a lower bandwidth must not
         # buy a better gyro
         rate_scale = math.sqrt(_gains(study, duration).kp)
+    if rate_scale is not None:  # held for every candidate, and written in their robot files
+        rate_scale = float(rate_scale)
         study = dict(study, scenario=dict(scenario, rate_noise_scale=rate_scale))
+        base = dataclasses.replace(base, sensor=SensorSpec(rate_noise_scale=rate_scale))
     bounds, integrality, decode, encode = _decoder(base, budget, gear_range=gear_range,
                                                    catalog=catalog, estimator=estimator,
                                                    bandwidth_range=bandwidth_range)

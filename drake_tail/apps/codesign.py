@@ -51,7 +51,7 @@ def run_codesign(out, *, robot, **options) -> CodesignResult:
                          f"bound of success ({best['ci_low']:.4f}) meets {result.target:g}\n"
                          f"success {best['successes']}/{best['samples']} under the study's "
                          "uncertainty; re-fly it with drake-tail montecarlo --robot and the "
-                         "same flags" + _rate_noise(result)))
+                         "same flags"))
         files["nominal_robot"] = write_robot(
             result.nominal_robot, stage / "nominal_robot.yaml",
             comment=f"drake-tail codesign: the nominal design ({result.nominal_note})")
@@ -65,8 +65,3 @@ def run_codesign(out, *, robot, **options) -> CodesignResult:
         result.files = {key: staged.final(path) for key, path in files.items()}
     return result
 
-
-def _rate_noise(result) -> str:
-    """The rate-noise flag a re-flight needs (the bandwidth was searched under a fixed sensor)."""
-    scale = result.optimizer.get("rate_noise_scale")
-    return "" if scale is None else f" and --rate-noise-scale {scale:.17g}"

@@ -24,6 +24,7 @@ from drake_tail.cli.inputs import (
     Inputs,
     gains_from_args,
     liftoff_from_robot,
+    rate_noise_scale_from_args,
     record_liftoff,
     require_flight_time,
 )
@@ -61,11 +62,12 @@ on the batch engine, as the tasks of the local pool or a Dask cluster (--schedul
 The nominal design is the paper's sizing under the same uncertainty: eq. (14)'s tail mass at the
 budget's length on the robot's motor and loop (the file's controller gains or the default
 bandwidth 10). OUT/best_robot.yaml is the best design as a robot file, its bandwidth in the
-controller section: `drake-tail montecarlo --robot OUT/best_robot.yaml` with the same
-uncertainty, loop and lift-off flags (and --noise-levels, --samples, --seed; without the gain
-flags, which would override the file's; with --rate-noise-scale: while the bandwidth is searched
-the rate noise is the sensor's, --rate-noise-scale or else the nominal loop's sqrt(kp), which
-the JSON's inputs give) re-flies it under the identical draws (number for
+controller section and, when the rate noise was held at one value, that value in its sensor
+section (while the bandwidth is searched the rate noise is the sensor's: --rate-noise-scale,
+else the robot file's sensor.rate_noise_scale, else the nominal loop's sqrt(kp)):
+`drake-tail montecarlo --robot OUT/best_robot.yaml` with the same uncertainty, loop and lift-off
+flags (and --noise-levels, --samples, --seed; without the gain flags, which would override the
+file's) re-flies it under the identical draws (number for
 number at montecarlo's RK4 step, --max-step 0.00025; at the default 1 ms step the touchdown
 pitches differ by ~1e-8 rad, so only a flight that close to a tolerance can change its verdict).
 OUT/candidates.csv, OUT/pareto.csv and OUT/pareto.png show every candidate and the front of
@@ -200,6 +202,7 @@ def run(args) -> int:
     fields["phase"] = None  # with a robot file nothing comes from the cheetah's gallop
     fields.setdefault("body_rate", 0.0)
     require_flight_time(args, sources)
+    rate_noise_source = rate_noise_scale_from_args(args, robot, fields)
     hinge = robot.hinge_range()
     fields.update(q_min=hinge.q_min, q_max=hinge.q_max)
     if hinge.enforce:
@@ -258,10 +261,8 @@ def run(args) -> int:
                         "lower bound reached was "
                         f"{max(r['ci_low'] for r in result.candidates):.4g}")
     rate_scale = result.optimizer.get("rate_noise_scale")
-    if bandwidth_range is not None and args.rate_noise_scale is None and rate_scale is not None:
-        warnings.append(f"the rate noise is the nominal loop's (--rate-noise-scale "
-                        f"{rate_scale:.17g} 1/s) for every candidate: give it to montecarlo "
-                        "to re-fly best_robot.yaml under the same noise")
+    if rate_scale is None:  # each candidate's own (pinned) loop: sqrt(kp)
+        rate_scale = math.sqrt(fields["gains"].kp)
     if result.nominal_note.startswith("a wheel") or "no tail within" in result.nominal_note:
         warnings.append("nominal: " + result.nominal_note)
     verification = None
@@ -288,8 +289,7 @@ def run(args) -> int:
         "catalog": (args.catalog, "", "flag" if args.catalog else "default"),
         "bandwidth_range": (None if bandwidth_range is None else list(bandwidth_range), "1",
                             "flag" if args.bandwidth_range is not None else "default"),
-        "rate_noise_scale": (rate_scale, "1/s",
-                             "flag" if args.rate_noise_scale is not None else "default"),
+        "rate_noise_scale": (rate_scale, "1/s", rate_noise_source),
     }
     units = dict(job.SUMMARY_KEYS)
     units.update(wall_time="s", max_pitch_difference="rad", max_hinge_difference="rad",

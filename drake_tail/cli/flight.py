@@ -29,7 +29,9 @@ from drake_tail.cli.inputs import (
     gains_from_args,
     liftoff_from_robot,
     print_robot,
+    rate_noise_scale_from_args,
     record_liftoff,
+    record_rate_noise_scale,
     require_flight_time,
 )
 from drake_tail.cli.lazy import lazy
@@ -54,7 +56,8 @@ brings the pitch back to its lift-off value, at rest, at touchdown. With no flag
 flight phase, the paper's tail, a perfect model, continuous-time control, no noise.
 
 Measurement noise (--noise, rad) is Gaussian on the measured theta and q; the measured rates get
---noise times --rate-noise-scale (default: the loop's natural frequency sqrt(kp), 1/s). It is drawn
+--noise times --rate-noise-scale (default: the robot file's sensor.rate_noise_scale, else the
+loop's natural frequency sqrt(kp), 1/s). It is drawn
 at the control rate (1 kHz under continuous control) from --seed. --model-error E makes the
 controller's model of m1, l (tail) or rho (wheel), I0 and r all (1 + E) times the plant's.
 
@@ -103,7 +106,8 @@ def add_control_flags(parser, *, default_rate=None):
     group.add_argument("--q-max-deg", type=float, default=None,
                        help="hinge range upper bound [deg] (tail 100, wheel none)")
     group.add_argument("--rate-noise-scale", type=float, default=None,
-                       help="rate-noise std / angle-noise std [1/s] (default sqrt(kp))")
+                       help="rate-noise std / angle-noise std [1/s] (default: the robot file's "
+                            "sensor.rate_noise_scale, else sqrt(kp))")
     add_gain_flags(group)
     group.add_argument("--estimator", choices=ESTIMATOR_TYPES, default=None,
                        help="the filter between the sensors and the controller: a first-order "
@@ -260,6 +264,7 @@ def run(args) -> int:
         fields["estimator"] = estimator_from_args(args, robot.estimator)
     sources = liftoff_from_robot(args, robot, fields)
     require_flight_time(args, sources)
+    rate_noise_source = rate_noise_scale_from_args(args, robot, fields)
     tolerance = math.radians(finite("--tolerance-deg", args.tolerance_deg, positive=True))
     rate_tolerance = finite("--rate-tolerance", args.rate_tolerance, positive=True)
     inputs = Inputs(args)
@@ -290,6 +295,8 @@ def run(args) -> int:
     inputs.design(params, args, robot=robot)
     inputs.motor(resolved.motor, args, robot=robot)
     inputs.hinge(resolved.hinge, args, robot=robot, default=True)
+    record_rate_noise_scale(inputs, fields["rate_noise_scale"], fields["gains"],
+                            rate_noise_source)
     inputs.add("estimator", "none" if resolved.estimator is None else resolved.estimator.type, "",
                "flag" if args.estimator is not None else
                "robot file" if robot is not None and robot.estimator is not None else "default")

@@ -11,6 +11,10 @@ cheetah: the lift-off body rate is the file's ``flight.body_rate`` or 0, and q0 
 The controller's gains (:func:`add_gain_flags`, :func:`gains_from_args`): ``--kp --kv`` or
 ``--bandwidth``, else the robot file's ``controller:`` section, else the default bandwidth 10
 (:func:`~drake_tail.drake.controllers.gains_for_duration`).
+
+The measured rates' noise scale (:func:`rate_noise_scale_from_args`,
+:func:`record_rate_noise_scale`): ``--rate-noise-scale``, else the robot file's
+``sensor.rate_noise_scale``, else the flown loop's sqrt(kp) [1/s].
 """
 
 import math
@@ -26,7 +30,8 @@ gains_for_duration = lazy("drake_tail.drake.controllers", "gains_for_duration")
 
 __all__ = ["DESIGN_UNITS", "SOURCES", "Inputs", "add_gain_flags", "degrees", "finish",
            "gains_from_args", "liftoff_from_robot", "print_robot", "print_warnings",
-           "record_liftoff", "require_flight_time"]
+           "rate_noise_scale_from_args", "record_liftoff", "record_rate_noise_scale",
+           "require_flight_time"]
 
 SOURCES = ("flag", "robot file", "scenario", "default")
 
@@ -161,6 +166,30 @@ def gains_from_args(args, robot, duration: float, inputs: Inputs):
     inputs.add("kp", gains.kp, "1/s^2", source)
     inputs.add("kv", gains.kv, "1/s", source)
     return gains
+
+
+def rate_noise_scale_from_args(args, robot, fields: dict) -> str:
+    """Set ``fields["rate_noise_scale"]`` [1/s] (a FlightScenario field): ``--rate-noise-scale``,
+    else the robot file's ``sensor.rate_noise_scale``, else ``None`` (the flown loop's
+    sqrt(kp)). Returns its source (``"flag"``, ``"robot file"`` or ``"default"``) for
+    :func:`record_rate_noise_scale`."""
+    flag = getattr(args, "rate_noise_scale", None)
+    if flag is not None:
+        fields["rate_noise_scale"] = float(flag)
+        return "flag"
+    sensor = None if robot is None or getattr(args, "robot", None) is None else robot.sensor
+    if sensor is not None and sensor.rate_noise_scale is not None:
+        fields["rate_noise_scale"] = float(sensor.rate_noise_scale)
+        return "robot file"
+    fields["rate_noise_scale"] = None
+    return "default"
+
+
+def record_rate_noise_scale(inputs: Inputs, value, gains, source: str) -> float:
+    """Record ``rate_noise_scale`` [1/s]: ``value``, or the flown ``gains``' sqrt(kp) when it is
+    ``None``, with the ``source`` of :func:`rate_noise_scale_from_args`; returns the value."""
+    scale = math.sqrt(gains.kp) if value is None else float(value)
+    return inputs.add("rate_noise_scale", scale, "1/s", source)
 
 
 def print_warnings(command: str, warnings) -> None:

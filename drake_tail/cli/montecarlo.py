@@ -31,7 +31,9 @@ from drake_tail.cli.inputs import (
     gains_from_args,
     liftoff_from_robot,
     print_robot,
+    rate_noise_scale_from_args,
     record_liftoff,
+    record_rate_noise_scale,
     require_flight_time,
 )
 from drake_tail.cli.lazy import lazy
@@ -216,6 +218,7 @@ def run(args) -> int:
     appendages, designs, fields, robot = _designs(args, appendages, fields)
     sources = liftoff_from_robot(args, robot, fields)
     require_flight_time(args, sources)
+    rate_noise_source = rate_noise_scale_from_args(args, robot, fields)
     inputs = Inputs(args)
     if args.engine == "batch" and fields.get("hinge_enforce"):
         raise CliError("--enforce-hinge-range: enforced stops are a joint limit of the Drake "
@@ -248,6 +251,8 @@ def run(args) -> int:
                    "default")
     inputs.motor(fields.get("motor"), args, robot=robot)
     inputs.hinge(resolved[0].hinge, args, robot=robot, default=True)
+    record_rate_noise_scale(inputs, fields["rate_noise_scale"], fields["gains"],
+                            rate_noise_source)
     warnings = record_liftoff(inputs, resolved[0], sources)
     for name, value, unit, default in (
             ("samples", args.samples, "flights", 20), ("seed", args.seed, "", 0),

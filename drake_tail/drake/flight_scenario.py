@@ -125,12 +125,17 @@ class FlightScenario:
 
     @classmethod
     def from_robot(cls, robot: Robot, **fields) -> "FlightScenario":
-        """The scenario of ``robot``: its design, motor and hinge range (unlimited when the file
-        has none), with ``fields`` overriding them and setting the rest."""
+        """The scenario of ``robot``: its design, motor, hinge range (unlimited when the file
+        has none), estimator and sensor's ``rate_noise_scale``, with ``fields`` overriding them
+        and setting the rest (a ``rate_noise_scale`` of ``None`` in ``fields`` keeps the
+        sensor's)."""
         hinge = robot.hinge_range()
+        sensor = getattr(robot, "sensor", None)
         base = dict(params=robot.params(), motor=robot.motor_model(), q_min=hinge.q_min,
-                    q_max=hinge.q_max, hinge_enforce=hinge.enforce, estimator=robot.estimator)
-        base.update(fields)
+                    q_max=hinge.q_max, hinge_enforce=hinge.enforce, estimator=robot.estimator,
+                    rate_noise_scale=None if sensor is None else sensor.rate_noise_scale)
+        base.update({key: value for key, value in fields.items()
+                     if not (key == "rate_noise_scale" and value is None)})
         return cls(**base)
 
     @property

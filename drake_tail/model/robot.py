@@ -11,11 +11,12 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     budget: {m1_max: 1.0, l_max: 0.5}             # the appendage a design may have
     controller: {bandwidth: 10.0}                 # or {kp: 2500.0, kv: 100.0}
     estimator: {type: lowpass, cutoff_hz: 50.0}   # or kalman (process_std); omit: none
+    sensor: {rate_noise_scale: 50.0}              # rate noise std / angle noise std [1/s]
 
-The optional ``flight``, ``budget`` and ``controller`` sections carry what a design needs beyond
-the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`); with a robot file
-nothing defaults to the paper's cheetah: a missing lift-off body rate is 0 and a missing q0
-follows :func:`~drake_tail.model.hinge_start.default_q0`.
+The optional ``flight``, ``budget``, ``controller`` and ``sensor`` sections carry what a design
+needs beyond the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`,
+:class:`SensorSpec`); with a robot file nothing defaults to the paper's cheetah: a missing
+lift-off body rate is 0 and a missing q0 follows :func:`~drake_tail.model.hinge_start.default_q0`.
 
 The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
 ``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
@@ -43,8 +44,8 @@ from drake_tail.model.params import TemplateParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
            "HingeSpec", "MOTOR_REQUIRED", "MotorSpec", "FlightSpec", "BudgetSpec",
-           "ControllerSpec", "EstimatorSpec", "ESTIMATOR_TYPES", "ModelSpec", "FORWARD_AXES",
-           "Robot",
+           "ControllerSpec", "SensorSpec", "EstimatorSpec", "ESTIMATOR_TYPES", "ModelSpec",
+           "FORWARD_AXES", "Robot",
            "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
@@ -181,6 +182,19 @@ class ControllerSpec:
     bandwidth: Optional[float] = None
 
 
+@dataclass
+class SensorSpec:
+    """The robot's sensors: ``rate_noise_scale`` [1/s], the measured rates' noise std over the
+    measured angles' (a flight's rate noise std is ``noise x rate_noise_scale``; within
+    :data:`~drake_tail.model.bounds.BOUNDS`' ``rate_noise_scale``, 0 .. 1e3). Omitted: the
+    flown loop's natural frequency sqrt(kp). ``drake-tail codesign`` writes it when it holds the
+    rate noise at one value for every candidate (the searched loop must not buy a better
+    gyro), so that ``drake-tail montecarlo --robot`` re-flies the design under the same noise;
+    ``--rate-noise-scale`` overrides it."""
+
+    rate_noise_scale: Optional[float] = None
+
+
 def _optional(key, value, unit, **kwargs):
     return None if value is None else _number(key, value, unit, **kwargs)
 
@@ -263,6 +277,7 @@ class Robot:
     legs: Optional[LegsSpec] = None  # the landing's legs (drake_tail.model.legs)
     estimator: Optional[EstimatorSpec] = None
     model: Optional[ModelSpec] = None
+    sensor: Optional[SensorSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -321,6 +336,9 @@ class Robot:
             self.estimator.validate()
         if self.model is not None:
             self.model.validate()
+        if self.sensor is not None and self.sensor.rate_noise_scale is not None:
+            _number("sensor.rate_noise_scale", self.sensor.rate_noise_scale, "1/s",
+                    zero_ok=True)
         for section in dataclasses.fields(self):  # sections beyond these: by their keys' names
             value = getattr(self, section.name)
             if section.name not in ("body", "appendage", "hinge", "motor", "legs",
@@ -420,7 +438,7 @@ class Robot:
             RobotError: an unknown key, or a motor without its line (``field`` is the key).
         """
         sections = {"body": BodySpec, "appendage": AppendageSpec, "hinge": HingeSpec,
-                    "motor": MotorSpec, "estimator": EstimatorSpec}
+                    "motor": MotorSpec, "estimator": EstimatorSpec, "sensor": SensorSpec}
         grouped = {}
         for key, value in changes.items():
             if value is None:
