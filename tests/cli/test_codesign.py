@@ -41,13 +41,17 @@ def test_cli_codesign_writes_the_result_set(tmp_path, capsys):
     assert data["nominal"]["bandwidth"] == pytest.approx(10.0)  # the default loop
     # the sensor's rate noise while the bandwidth is searched: the nominal loop's sqrt(kp)
     assert data["inputs"]["rate_noise_scale"]["value"] == pytest.approx(10.0 / 0.2)
-    assert any("--rate-noise-scale" in w for w in data["warnings"])
+    assert data["inputs"]["rate_noise_scale"]["source"] == "default"
+    assert not any("rate-noise" in w for w in data["warnings"])
+    held = data["inputs"]["rate_noise_scale"]["value"]
+    assert load_robot(out / "nominal_robot.yaml").sensor.rate_noise_scale == held
     assert (out / "pareto.png").read_bytes()[:4] == b"\x89PNG"
     assert read_manifest(out) is not None
     if data["best"] is not None:
         robot = load_robot(out / "best_robot.yaml")
         assert robot.appendage.m1 == pytest.approx(data["best"]["appendage_mass"])
         assert robot.estimator.type == "lowpass"
+        assert robot.sensor.rate_noise_scale == held  # written to the bit
         v = data["verification"]
         assert v["samples"] == 2 and v["max_pitch_difference"] <= 1e-6
         assert v["verdict_mismatches"] == 0
@@ -93,20 +97,24 @@ def test_cli_codesign_needs_a_robot_and_a_flight_time(tmp_path, capsys):
 
 def test_cli_montecarlo_re_flies_best_robot_yaml_identically(tmp_path, capsys):
     """codesign's best_robot.yaml (its searched bandwidth in controller:, its cut-off in
-    estimator:) flown by `montecarlo --robot` with the same uncertainty, loop and lift-off
-    flags: the same successes and failure counts as the search reported. Bitwise at the same
-    RK4 step (montecarlo's 0.25 ms, given to codesign as --max-step)."""
+    estimator:, the rate noise it held in sensor:) flown by `montecarlo --robot` with the same
+    uncertainty, loop and lift-off flags, no --rate-noise-scale: the same successes and failure
+    counts as the search reported. Bitwise at the same RK4 step (montecarlo's 0.25 ms, given
+    to codesign as --max-step)."""
     out = tmp_path / "cd"
     flags = [*FLIGHT, "--samples", "100", "--seed", "4", "--noise-levels", "0.005",
-             "--control-rate", "1000", "--rate-noise-scale", "50"]
+             "--control-rate", "1000"]
     code = main(["codesign", "--robot", ROBOT, *flags, "--target-success", "0.95",
                  "--max-candidates", "10", "--population", "2", "--estimator", "lowpass",
                  "--estimator-cutoff-hz", "30", "--max-step", "0.00025", "--processes", "1",
                  "--no-progress", "--out", str(out), "--json"])
-    best = json.loads(capsys.readouterr().out)["best"]
+    search = json.loads(capsys.readouterr().out)
+    best = search["best"]
     assert code == 0 and best is not None
     robot = load_robot(out / "best_robot.yaml")
     assert robot.controller.bandwidth == best["bandwidth"]
+    held = search["inputs"]["rate_noise_scale"]["value"]  # the nominal loop's sqrt(kp)
+    assert robot.sensor.rate_noise_scale == held
     assert robot.estimator.cutoff_hz == best["estimator_cutoff_hz"]
     assert main(["montecarlo", "--robot", str(out / "best_robot.yaml"), *flags,
                  "--appendage", "tail", "--processes", "1", "--no-progress",
@@ -115,6 +123,13 @@ def test_cli_montecarlo_re_flies_best_robot_yaml_identically(tmp_path, capsys):
     stats = data["statistics"][0]
     assert data["inputs"]["bandwidth"] == {"value": best["bandwidth"], "unit": "1",
                                            "source": "robot file"}
+    assert data["inputs"]["rate_noise_scale"] == {"value": held, "unit": "1/s",
+                                                  "source": "robot file"}
     assert stats["successes"] == best["successes"]
+    flights = read_table(tmp_path / "mc" / "flights.csv")
+    assert {float(r["rate_noise_scale"]) for r in flights} == {held}
+    # the same noise sequences: the same peaks (the counts alone may agree by chance)
+    for key in ("peak_shaft_torque", "peak_rotor_speed"):
+        assert max(float(r[key]) for r in flights) == pytest.approx(best[key], rel=1e-9)
     for key in ("motor_envelope_exceeded", "pitch_out_of_tolerance", "rate_out_of_tolerance"):
         assert stats[key] == best[key]
