@@ -1,12 +1,14 @@
 """Robot files (drake_tail.io.robot_file): every documented key, the shipped files, and clear
 errors naming the dotted key for bad keys and bad values."""
+import dataclasses
 import math
 
 import pytest
 
-from drake_tail.io.robot_file import SHIPPED_ROBOTS, load_robot, shipped_robot
+from drake_tail.io.robot_file import SHIPPED_ROBOTS, load_robot, robot_yaml, shipped_robot
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import paper_tail, paper_wheel
+from drake_tail.model.robot import SensorSpec
 
 FULL = """
 body: {m0: 12.0, I0: 0.35}
@@ -67,12 +69,28 @@ def test_shipped_robots_are_the_presets():
     ("appendage: {type: tail, m1: 0.1, l: 0.5}\nmotor: {rotor_inertia: -1}",
      "motor.rotor_inertia"),
     ("appendage: {type: tail, m1: 0.1, l: 0.5}\nmotor: {peak_current: .nan}", "motor.peak_current"),
+    ("appendage: {type: tail, m1: 0.1, l: 0.5}\nsensor: {gyro: 1}", "sensor.gyro"),
+    ("appendage: {type: tail, m1: 0.1, l: 0.5}\nsensor: {rate_noise_scale: 1001}",
+     "sensor.rate_noise_scale"),
+    ("appendage: {type: tail, m1: 0.1, l: 0.5}\nsensor: {rate_noise_scale: -1}",
+     "sensor.rate_noise_scale"),
+    ("appendage: {type: tail, m1: 0.1, l: 0.5}\nsensor: {rate_noise_scale: abc}",
+     "sensor.rate_noise_scale"),
 ])
 def test_bad_keys_and_values_name_the_key(text, key):
     with pytest.raises(DrakeTailError) as err:
         load_robot(data=text)
     assert err.value.field == key
     assert key in str(err.value)
+
+
+def test_the_sensor_section_reads_back_to_the_bit(tmp_path):
+    text = "appendage: {type: tail, m1: 0.1, l: 0.5}\nsensor: {rate_noise_scale: 0}"
+    assert load_robot(data=text).sensor.rate_noise_scale == 0.0  # a noise-free gyro
+    scale = 100.0 / 3.0
+    robot = dataclasses.replace(load_robot(data=text), sensor=SensorSpec(rate_noise_scale=scale))
+    assert load_robot(data=robot_yaml(robot)).sensor.rate_noise_scale == scale
+    assert load_robot(data=FULL).sensor is None
 
 
 def test_missing_file_is_a_clear_error(tmp_path):
