@@ -340,8 +340,8 @@ class Robot:
         if self.model is not None:
             self.model.validate()
         if self.sensor is not None and self.sensor.rate_noise_scale is not None:
-            _number("sensor.rate_noise_scale", self.sensor.rate_noise_scale, "1/s",
-                    zero_ok=True)
+            bounds.check("rate_noise_scale", self.sensor.rate_noise_scale,
+                         name="sensor.rate_noise_scale", error=RobotError)
         for section in dataclasses.fields(self):  # sections beyond these: by their keys' names
             value = getattr(self, section.name)
             if section.name not in ("body", "appendage", "hinge", "motor", "legs",
