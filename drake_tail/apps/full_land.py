@@ -11,13 +11,28 @@ from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.robot_model.full_landing import simulate_full_landing
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.parse import RobotModelError
-from drake_tail.io.model_import import model_file, prepare_model
+from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.robot import Robot
 from drake_tail.viz.landing import plot_landing
 from drake_tail.viz.replay import write_static_html
 
 __all__ = ["run_full_land"]
+
+
+def _robot_file_error(err: RobotModelError) -> RobotModelError:
+    """``err`` named by the robot file's ``model:`` key when it is about one of its entries (the
+    model's builder calls the flight pose ``pose``), else ``err`` itself."""
+    if err.field not in ("base", "pose", "mount", "forward", "landing_pose"):
+        return err
+    key = "flight_pose" if err.field == "pose" else err.field
+    message = str(err)
+    for prefix in (err.field, "--pose"):
+        if message.startswith(prefix):
+            message = message[len(prefix):].lstrip(".: ")
+    if message.startswith("pose."):
+        message = message[len("pose."):]
+    return RobotModelError(f"robot file model.{key}: {message}", field=f"model.{key}")
 
 
 def run_full_land(*, robot: Robot, appendage: "str | None" = None,
@@ -48,11 +63,14 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
     scenario = (scenario or LandingScenario()).validate()
-    source = prepare_model(model_file(robot.model.path),
-                           package_paths=dict(robot.model.package_paths))
+    source = prepare_robot_model(robot.model)
     meshcat = start_replay(html)
-    landing = simulate_full_landing(robot=robot, source=source, appendage=appendage,
-                                    scenario=scenario, kp=kp, kd=kd, meshcat=meshcat, **fields)
+    try:
+        landing = simulate_full_landing(robot=robot, source=source, appendage=appendage,
+                                        scenario=scenario, kp=kp, kd=kd, meshcat=meshcat,
+                                        **fields)
+    except RobotModelError as err:
+        raise _robot_file_error(err) from None
     result = landing.result
     summary = result.summary()
     warnings = list(source.warnings) + list(landing.warnings)

@@ -6,7 +6,6 @@ import math
 
 from drake_tail.cli.common import (
     CliError,
-    finite,
     output_paths,
     print_json,
     print_table,
@@ -14,6 +13,8 @@ from drake_tail.cli.common import (
 )
 from drake_tail.cli.inputs import Inputs, finish, record_liftoff
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
+from drake_tail.model.errors import DrakeTailError
 
 run_full_land = lazy("drake_tail.apps.full_land", "run_full_land")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
@@ -67,9 +68,14 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
     if robot.model is None:
         raise CliError(f"--plant full: the robot file {args.robot} has no model: section (write "
                        "one with drake-tail import-robot MODEL --out FILE.yaml)")
-    kp = FULL_LEG_KP if args.leg_kp is None else finite("--leg-kp", args.leg_kp, positive=True)
-    kd = FULL_LEG_KD if args.leg_kd is None else finite("--leg-kd", args.leg_kd,
-                                                        nonnegative=True)
+    kp, kd = FULL_LEG_KP, FULL_LEG_KD
+    try:  # the bounds of model/bounds.py, named by the flag
+        if args.leg_kp is not None:
+            kp = bounds.check("leg_kp", args.leg_kp, name="--leg-kp")
+        if args.leg_kd is not None:
+            kd = bounds.check("leg_kd", args.leg_kd, name="--leg-kd")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     plot, html, csv = output_paths(args)
     summary = run_full_land(robot=robot, appendage=args.appendage, scenario=scenario, kp=kp,
                             kd=kd, plot=plot, html=html, csv=csv, **fields)

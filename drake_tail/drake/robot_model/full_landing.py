@@ -62,7 +62,7 @@ from drake_tail.drake.motor import CLIP_REPORT_RTOL, MotorSystem
 from drake_tail.drake.robot_model.full_flight import set_liftoff_state
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot
 from drake_tail.drake.robot_model.landing_plant import build_landing_plant, stand
-from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation
+from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation, pose_positions
 from drake_tail.drake.robot_model.template_view import TemplateView
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
 from drake_tail.drake.step_budget import budget_error, guard_simulation
@@ -160,6 +160,8 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
     warnings += lp.warnings
     scratch = plant.CreateDefaultContext()
     leg_names = [a.joint().name() for a in full.leg_actuators]
+    # the landing pose's names, values and joint limits checked as the flight pose's are
+    pose_positions(plant, full.model, landing_pose, field="landing_pose")
     landing = [_pose_value(full, landing_pose, name) for name in leg_names]
     flight_q = [full.pose[name] for name in leg_names]
     trunk_standing, z_com = stand(lp, scratch, dict(zip(leg_names, landing)), fs.q0)
