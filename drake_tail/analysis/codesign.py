@@ -64,6 +64,7 @@ from drake_tail.analysis.monte_carlo import (
 from drake_tail.analysis.parallel import max_processes, run_tasks
 from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.flight_scenario import FlightScenario, estimator_row
+from drake_tail.model.bounds import BOUNDS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import tail_mass_or_nan
 from drake_tail.model.robot import ControllerSpec, EstimatorSpec, MotorSpec, Robot, SensorSpec
@@ -481,10 +482,15 @@ def codesign(robot: Robot, *, study: dict, budget: Budget, target: float = 0.99,
             raise CodesignError(f"gear_range = {gear_range}: need 0 < low < high <= 1e4",
                                 field="gear_range")
     if bandwidth_range is not None:
-        lo, hi = (float(v) for v in bandwidth_range)
-        if not (0.1 <= lo < hi <= 1000.0):
-            raise CodesignError(f"bandwidth_range = {bandwidth_range}: need 0.1 <= low < high "
-                                "<= 1000", field="bandwidth_range")
+        try:
+            lo, hi = (float(v) for v in bandwidth_range)
+        except (TypeError, ValueError):
+            raise CodesignError(f"bandwidth_range = {bandwidth_range!r}: give (low, high)",
+                                field="bandwidth_range") from None
+        b = BOUNDS["bandwidth"]
+        if not (b.contains(lo) and b.contains(hi) and lo < hi):
+            raise CodesignError(f"bandwidth_range = {bandwidth_range}: need {b.low:g} <= low < "
+                                f"high <= {b.high:g}", field="bandwidth_range")
     if not (isinstance(max_candidates, (int, np.integer)) and max_candidates >= 2):
         raise CodesignError(f"max_candidates = {max_candidates!r}: accepted range >= 2",
                             field="max_candidates")

@@ -249,10 +249,12 @@ def run(args) -> int:
         raise CliError("--bandwidth-range: the gains are fixed by --kp/--kv or --bandwidth; "
                        "give one or the other")
     bandwidth_range = None if pinned else (args.bandwidth_range or search.BANDWIDTH_RANGE)
-    if bandwidth_range is not None and not (0.1 <= bandwidth_range[0] < bandwidth_range[1]
-                                            <= 1000.0):
-        raise CliError(f"--bandwidth-range {bandwidth_range[0]:g},{bandwidth_range[1]:g}: "
-                       "accepted 0.1 <= LOW < HIGH <= 1000")
+    if bandwidth_range is not None:  # both ends within the bandwidth's bound, LOW < HIGH
+        low, high = bandwidth_range
+        b = bounds.BOUNDS["bandwidth"]
+        if not (b.contains(low) and b.contains(high) and low < high):
+            raise CliError(f"--bandwidth-range {low:g},{high:g}: accepted {b.low:g} <= LOW < "
+                           f"HIGH <= {b.high:g} (the controller bandwidth wn T)")
     budget, budget_sources = _budget(args, robot)
     catalog = None
     if args.catalog is not None:

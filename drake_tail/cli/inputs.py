@@ -21,8 +21,10 @@ import math
 import sys
 from pathlib import Path
 
-from drake_tail.cli.common import CliError, finite
+from drake_tail.cli.common import CliError
 from drake_tail.cli.lazy import lazy
+from drake_tail.model import bounds
+from drake_tail.model.errors import DrakeTailError
 
 plausibility_warnings = lazy("drake_tail.model.plausibility", "plausibility_warnings")
 Gains = lazy("drake_tail.drake.controllers", "Gains")
@@ -135,6 +137,17 @@ def add_gain_flags(group) -> None:
                             "wn = bandwidth / maneuver time (default 10)")
 
 
+def _bounded(field: str, value):
+    """A gain flag's value (``None`` passes) within :data:`~drake_tail.model.bounds.BOUNDS`,
+    else a CliError naming the flag and the accepted range."""
+    if value is None:
+        return None
+    try:
+        return bounds.check(field, value, name=f"--{field}")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+
+
 def gains_from_args(args, robot, duration: float, inputs: Inputs):
     """The gains: ``--kp/--kv``, or ``--bandwidth`` over ``duration`` [s], else the robot
     file's ``controller:``, else the default bandwidth; recorded in ``inputs`` (``kp``, ``kv``
@@ -143,9 +156,8 @@ def gains_from_args(args, robot, duration: float, inputs: Inputs):
     Raises:
         CliError: one of ``--kp``/``--kv`` alone, both gains and a bandwidth, a bad value.
     """
-    kp = finite("--kp", getattr(args, "kp", None), nonnegative=True)
-    kv = finite("--kv", getattr(args, "kv", None), nonnegative=True)
-    bandwidth = finite("--bandwidth", getattr(args, "bandwidth", None), positive=True)
+    kp, kv, bandwidth = (_bounded(field, getattr(args, field, None))
+                         for field in ("kp", "kv", "bandwidth"))
     if (kp is None) != (kv is None):
         raise CliError(f"{'--kp' if kp is not None else '--kv'}: the gains need both --kp and "
                        "--kv")
@@ -159,7 +171,12 @@ def gains_from_args(args, robot, duration: float, inputs: Inputs):
         else:
             bandwidth, source = DEFAULT_BANDWIDTH, "default"
     if kp is None:
-        gains = gains_for_duration(duration, bandwidth=bandwidth)
+        try:
+            gains = gains_for_duration(duration, bandwidth=bandwidth)
+        except DrakeTailError as err:  # too fast a loop for this maneuver time
+            name = {"flag": "--bandwidth", "robot file": "the robot file's controller.bandwidth",
+                    "default": "the default bandwidth"}[source]
+            raise CliError(f"{name}: {err}") from None
         inputs.add("bandwidth", float(bandwidth), "1", source)
     else:
         gains = Gains(kp=float(kp), kv=float(kv))
@@ -174,6 +191,11 @@ def rate_noise_scale_from_args(args, robot, fields: dict) -> str:
     sqrt(kp)). Returns its source (``"flag"``, ``"robot file"`` or ``"default"``) for
     :func:`record_rate_noise_scale`."""
     flag = getattr(args, "rate_noise_scale", None)
+    if flag is not None:
+        try:
+            bounds.check("rate_noise_scale", flag, name="--rate-noise-scale")
+        except DrakeTailError as err:
+            raise CliError(str(err)) from None
     if flag is not None:
         fields["rate_noise_scale"] = float(flag)
         return "flag"

@@ -24,7 +24,7 @@ from pydrake.systems.framework import (
     ValueProducer,
 )
 
-from drake_tail.model import dynamics
+from drake_tail.model import bounds, dynamics
 from drake_tail.model.closed_forms import body_angle_zero_momentum
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
@@ -49,11 +49,8 @@ class Gains:
     kv: float  # [1/s]
 
     def __post_init__(self):
-        for name in ("kp", "kv"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ControllerConfigurationError(f"{name} = {value}: accepted range >= 0",
-                                                   field=name)
+        for name in ("kp", "kv"):  # the bounds of model/bounds.py
+            bounds.check(name, getattr(self, name), error=ControllerConfigurationError)
 
 
 def gains_for_duration(duration: float, *, bandwidth: float = 10.0) -> Gains:
@@ -67,7 +64,14 @@ def gains_for_duration(duration: float, *, bandwidth: float = 10.0) -> Gains:
     if not (math.isfinite(duration) and duration > 0):
         raise ControllerConfigurationError(f"duration = {duration}: accepted range > 0 s",
                                            field="duration")
+    bounds.check("bandwidth", bandwidth, error=ControllerConfigurationError)
     wn = bandwidth / duration
+    if wn ** 2 > bounds.BOUNDS["kp"].high or 2 * wn > bounds.BOUNDS["kv"].high:
+        raise ControllerConfigurationError(
+            f"bandwidth = {bandwidth:g} over a maneuver of {duration:g} s: kp = (bandwidth / "
+            f"duration)^2 = {wn ** 2:.3g} 1/s^2; accepted kp {bounds.accepted('kp')}, kv "
+            f"{bounds.accepted('kv')} (a lower bandwidth or a longer maneuver)",
+            field="bandwidth")
     return Gains(kp=wn ** 2, kv=2 * wn)
 
 

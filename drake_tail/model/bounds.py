@@ -129,6 +129,12 @@ BOUNDS = {
                    "angle noise std"),
     "rate_noise_scale": Bound(0.0, 1e3, "1/s", False, "beyond it the rate measurement is "
                               "noise alone", "rate noise std / angle noise std"),
+    "bandwidth": Bound(0.1, 1e3, "", False, "a slower loop does not act within its maneuver; "
+                       "a faster one is stiffer than any integration step", "controller "
+                       "bandwidth wn T (kp = (wn T / T)^2, kv = 2 wn T / T)"),
+    "kp": Bound(0.0, 1e9, "1/s^2", False, "wn ~ 3e4 rad/s; beyond, the loop is too stiff to "
+                "integrate and Drake aborts on a non-finite angle", "controller gain kp"),
+    "kv": Bound(0.0, 1e5, "1/s", False, "2 wn at wn = 5e4 rad/s (as kp)", "controller gain kv"),
     "delay": Bound(0.0, 1.0, "s", False, "a longer delay than a flight is no control",
                    "measurement delay"),
     # the studies

@@ -327,6 +327,9 @@ class Robot:
             kp = _optional("controller.kp", c.kp, "1/s^2", zero_ok=True)
             kv = _optional("controller.kv", c.kv, "1/s", zero_ok=True)
             _optional("controller.bandwidth", c.bandwidth, "(dimensionless)")
+            for key, value in (("kp", kp), ("kv", kv), ("bandwidth", c.bandwidth)):
+                if value is not None:
+                    bounds.check(key, value, name=f"controller.{key}", error=RobotError)
             if (kp is None) != (kv is None):
                 key = "controller.kv" if kv is None else "controller.kp"
                 raise RobotError(f"{key}: the gains need both kp and kv", field=key)
