@@ -17,8 +17,10 @@ import pytest
 
 from drake_tail.analysis.batch import simulate_batch
 from drake_tail.analysis.batch_inputs import batch_from_scenarios
+from drake_tail.analysis.codesign import Budget, codesign
 from drake_tail.analysis.monte_carlo import monte_carlo_tasks
 from drake_tail.cli import main
+from drake_tail.drake.controllers import Gains, gains_for_duration
 from drake_tail.drake.flight import simulate_flight
 from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.maneuver import plan_maneuver, run_plan, simulate
@@ -54,6 +56,7 @@ NB06 = {"body": {"m0": 40.0, "Ix": 0.5, "Iy": 2.0, "Iz": 2.2},
         "small_cones": [0.2], "roll_target_deg": 20.0, "duration": 1.0, "replay_cone_deg": 45.0}
 ESTIMATED = {**ROBOT, "estimator": {"type": "lowpass"}}
 LEGGED = {**ROBOT, "legs": {"kp": 300.0}}
+CONTROLLED = {**ROBOT, "controller": {"kp": 100.0, "kv": 20.0}}
 ROOT = Path(__file__).resolve().parents[2]
 URDF = str(ROOT / "urdf" / "quadruped.urdf")
 QUADRUPED = str(ROOT / "drake_tail" / "data" / "robots" / "quadruped.yaml")
@@ -302,6 +305,34 @@ CASES = [
     ("flag", "mount", dict(argv=["import-robot", URDF, "--mount=1e3,0,0"], name="--mount X")),
     ("flag", "joint_angle", dict(argv=["import-robot", URDF, "--pose", "fl_knee=1e3"],
                                  name="--pose: fl_knee")),
+    # the controller's gains and bandwidth, the sensor, codesign's bandwidth search
+    ("flag", "kp", dict(argv=["flight", "--kp", "1e16", "--kv", "1"], name="--kp")),
+    ("flag", "kv", dict(argv=["maneuver", "--kp", "1", "--kv", "1e6"], name="--kv")),
+    ("flag", "bandwidth", dict(argv=["flight", "--bandwidth", "1e300"], name="--bandwidth")),
+    ("flag", "bandwidth", dict(argv=["codesign", "--robot", TAIL_12KG, "--flight-time", "0.25",
+                                     "--bandwidth-range", "0.01,10", "--out", "{tmp}/cd"],
+                               name="--bandwidth-range")),
+    ("flag", "rate_noise_scale", dict(argv=["codesign", "--robot", TAIL_12KG, "--flight-time",
+                                            "0.25", "--rate-noise-scale", "1e300", "--out",
+                                            "{tmp}/cd"], name="--rate-noise-scale")),
+    ("robot", "kp", dict(key="controller.kp", value=1e16, base=CONTROLLED)),
+    ("robot", "kv", dict(key="controller.kv", value=1e6, base=CONTROLLED)),
+    ("robot", "bandwidth", dict(key="controller.bandwidth", value=1e300,
+                                base={**ROBOT, "controller": {"bandwidth": 10.0}})),
+    ("robot", "rate_noise_scale", dict(key="sensor.rate_noise_scale", value=1e300,
+                                       base={**ROBOT, "sensor": {"rate_noise_scale": 50.0}})),
+    ("api", "kp", dict(call=lambda: simulate(gains=Gains(kp=1e16, kv=1.0)), name="kp")),
+    ("api", "kv", dict(call=lambda: Gains(kp=1.0, kv=math.inf), name="kv")),
+    ("api", "bandwidth", dict(call=lambda: gains_for_duration(0.25, bandwidth=1e300),
+                              name="bandwidth")),
+    ("api", "bandwidth", dict(call=lambda: codesign(
+        load_robot(TAIL_12KG), study={"samples": 1000, "noise_levels": [0.0]},
+        budget=Budget(m1_max=1.0, size_max=0.5), bandwidth_range=(40.0, 2.0)),
+        name="bandwidth_range")),
+    ("flag", "leg_kp", dict(argv=["land", "--plant", "full", "--robot", QUADRUPED,
+                                  "--leg-kp", "1e7"], name="--leg-kp")),
+    ("flag", "leg_kd", dict(argv=["land", "--plant", "full", "--robot", QUADRUPED,
+                                  "--leg-kd", "nan"], name="--leg-kd")),
     ("notebook", "cone_angle", dict(defaults=NB06, overrides={"cone_angles_deg": [30.0, 89.0]},
                                     name="cone_angles_deg[1]")),
     ("notebook", "Ix", dict(defaults=NB06, overrides={"body": {"Ix": 1e6}}, name="body.Ix")),
