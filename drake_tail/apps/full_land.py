@@ -12,7 +12,7 @@ from drake_tail.drake.robot_model.full_landing import simulate_full_landing
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.io.model_import import prepare_robot_model
-from drake_tail.io.timeseries import write_timeseries
+from drake_tail.io.timeseries import uniform_grid, write_timeseries
 from drake_tail.model.robot import Robot
 from drake_tail.viz.landing import plot_landing
 from drake_tail.viz.replay import write_static_html
@@ -37,7 +37,8 @@ def _robot_file_error(err: RobotModelError) -> RobotModelError:
 
 def run_full_land(*, robot: Robot, appendage: "str | None" = None,
                   scenario: "LandingScenario | None" = None, kp: float = LEG_KP,
-                  kd: float = LEG_KD, plot=None, html=None, csv=None, **fields) -> dict:
+                  kd: float = LEG_KD, plot=None, html=None, csv=None, csv_dt: float = 0.0,
+                  **fields) -> dict:
     """Land the full robot once and write the requested files.
 
     Args:
@@ -47,6 +48,8 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
         scenario: the landing settings (time step, contact material, settle time, tolerances).
         kp, kd: the leg PD gains [N m/rad], [N m s/rad].
         plot, html, csv: paths of the figure, the Meshcat replay and the time history, or None.
+        csv_dt: the time history's uniform step [s] (0: the logged samples, None: their median
+            spacing).
         **fields: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields (pitch the
             trunk's).
 
@@ -87,14 +90,16 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
         warnings.append("legs: the robot file's legs section describes the planar template's "
                         "legs; the full robot lands on its model's own legs")
     outputs = {"plot": None, "html": None, "csv": None}
+    columns = None  # the CSV's grid first: a bad csv_dt is refused before any file is written
+    if csv is not None:
+        columns = uniform_grid({**result.timeseries(), "yaw": landing.yaw, "y": landing.y,
+                                "template_pitch": landing.template_pitch}, csv_dt)
     if plot is not None:
         write_output(outputs, "plot", plot, lambda: plot_landing(result, Path(plot)),
                      errors=(OSError, ValueError))
     if html is not None:
         write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     if csv is not None:
-        columns = {**result.timeseries(), "yaw": landing.yaw, "y": landing.y,
-                   "template_pitch": landing.template_pitch}
         write_output(outputs, "csv", csv, lambda: write_timeseries(columns, csv))
     summary["plant"] = "full"
     summary["full_robot"] = {

@@ -14,7 +14,7 @@ from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.legged.landing import MOMENTUM_DRIFT_WARNING, simulate_landing
 from drake_tail.drake.legged.scenario import LandingScenario
-from drake_tail.io.timeseries import write_timeseries
+from drake_tail.io.timeseries import uniform_grid, write_timeseries
 from drake_tail.model.robot import Robot
 from drake_tail.viz.landing import plot_landing
 from drake_tail.viz.replay import write_static_html
@@ -40,7 +40,7 @@ def landing_flight_fields(robot_given: bool, fields: dict) -> dict:
 
 def run_land(*, robot: Robot, appendage: "str | None" = None,
              scenario: "LandingScenario | None" = None, plot=None, html=None, csv=None,
-             **fields) -> dict:
+             csv_dt: float = 0.0, **fields) -> dict:
     """Land ``robot`` once and write the requested files.
 
     Args:
@@ -48,6 +48,8 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
         appendage: ``tail``/``wheel`` (the robot's) or ``none`` (its mass kept as a lump).
         scenario: the landing settings (contact, time step, policies, tolerances).
         plot, html, csv: paths of the figure, the Meshcat replay and the time history, or None.
+        csv_dt: the time history's uniform step [s] (0: the logged samples, None: their median
+            spacing).
         **fields: :class:`~drake_tail.drake.flight_scenario.FlightScenario` fields.
 
     Returns:
@@ -84,13 +86,15 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
     if summary["first_contact_time"] is None:
         warnings.append("nothing touched the ground")
     outputs = {"plot": None, "html": None, "csv": None}
+    # the CSV's grid first: a bad csv_dt is refused before any file is written
+    columns = None if csv is None else uniform_grid(result.timeseries(), csv_dt)
     if plot is not None:
         write_output(outputs, "plot", plot, lambda: plot_landing(result, Path(plot)),
                      errors=(OSError, ValueError))
     if html is not None:
         write_output(outputs, "html", html, lambda: write_static_html(meshcat, html))
     if csv is not None:
-        write_output(outputs, "csv", csv, lambda: write_timeseries(result.timeseries(), csv))
+        write_output(outputs, "csv", csv, lambda: write_timeseries(columns, csv))
     summary["warnings"] = warnings
     summary["outputs"] = outputs
     summary["units"]["touchdown"] = {"pitch": "rad", "pitch_rate": "rad/s", "hinge": "rad",

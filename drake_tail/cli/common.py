@@ -251,6 +251,11 @@ def liftoff_fields(args, fields: dict) -> dict:
     for flag, key in (("--vz", "vz"), ("--body-rate", "body_rate")):
         if getattr(args, key) is not None:
             fields[key] = finite(flag, getattr(args, key))
+    if args.vz is not None:
+        try:
+            bounds.check("vz", args.vz, name="--vz")
+        except DrakeTailError as err:
+            raise CliError(str(err)) from None
     if args.vz is not None and args.vz > 0 and flight_time(args.vz) > DURATION_RANGE[1]:
         raise CliError(f"--vz = {args.vz:g}: the flight would last 2 vz / g = "
                        f"{flight_time(args.vz):g} s; accepted flight times "

@@ -224,7 +224,8 @@ def run(args) -> int:
                         landing_given=landing_given)
     plot, html, csv = output_paths(args)
     summary = run_land(robot=robot, appendage=args.appendage, scenario=scenario, plot=plot,
-                       html=html, csv=csv, **fields)
+                       html=html, csv=csv, csv_dt=0.0 if args.csv_dt is None else args.csv_dt,
+                       **fields)
     from_file = robot if robot_given else None
     inputs = Inputs(args)
     params = robot.params()

@@ -78,7 +78,8 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
         raise CliError(str(err)) from None
     plot, html, csv = output_paths(args)
     summary = run_full_land(robot=robot, appendage=args.appendage, scenario=scenario, kp=kp,
-                            kd=kd, plot=plot, html=html, csv=csv, **fields)
+                            kd=kd, plot=plot, html=html, csv=csv,
+                            csv_dt=0.0 if args.csv_dt is None else args.csv_dt, **fields)
     inputs = Inputs(args)
     params = robot.params()
     inputs.design(params, args, robot=robot)

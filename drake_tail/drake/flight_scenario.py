@@ -193,6 +193,7 @@ class FlightScenario:
             if phase is None:
                 raise FlightError("vz: required when no phase is given", field="vz")
             s.vz = phase.liftoff_vertical_speed()
+        s.vz = bounds.check("vz", s.vz, error=FlightError)  # before vz^2 can overflow
         if s.touchdown_pitch is None:
             s.touchdown_pitch = s.theta0
         default_range = (DEFAULT_TAIL_RANGE if s.params.appendage == "tail"

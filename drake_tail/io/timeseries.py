@@ -73,7 +73,8 @@ def uniform_grid(columns: dict, dt: "float | None" = None) -> dict:
     span = float(time[-1] - time[0])
     rows = int(np.floor(span / dt * (1 + 1e-12))) + 1
     if rows > MAX_ROWS:
-        raise DrakeTailError(f"csv_dt = {dt:g}: the {span:g} s history would have {rows} rows; "
+        raise DrakeTailError(f"csv_dt = {dt:g}: the {span:g} s history would have "
+                             f"{float(rows):.4g} rows; "
                              f"accepted at most {MAX_ROWS} (dt >= {span / (MAX_ROWS - 1):.3g} s)",
                              field="csv_dt")
     grid = time[0] + dt * np.arange(rows)

@@ -122,6 +122,8 @@ BOUNDS = {
     "body_rate": Bound(-100.0, 100.0, "rad/s", False, "a gallop pitches at ~3 rad/s; beyond, "
                        "the integration overflows and Drake aborts", "pitch rate"),
     "vx": Bound(-1e3, 1e3, "m/s", False, "beyond any runner", "forward speed"),
+    "vz": Bound(-1e3, 1e3, "m/s", False, "beyond any jump (1e3 m/s flies 204 s)",
+                "lift-off vertical speed"),
     "com_height": Bound(-1e3, 1e3, "m", False, "beyond any jump", "lift-off CoM height"),
     "control_rate": Bound(1.0, 1e5, "Hz", False, "a slower loop than 1 Hz acts at most once "
                           "in a flight; faster is beyond Drake's step", "controller rate"),
