@@ -961,6 +961,36 @@ API_CASES = [
                               "kd=1e300)", "kd"),
     ("catalog-dev-zero", "cat.load_motor_catalog('/dev/zero')", "catalog"),
     ("model-dev-zero", "mi.prepare_model('/dev/zero')", "model"),
+    # the gains, the bandwidth, the lift-off speed, the full landing, codesign's search range
+    ("gains-kp-1e16", "d.simulate(gains=co.Gains(kp=1e16, kv=1.0))", "kp"),
+    ("gains-kv-inf", "co.Gains(kp=1.0, kv=math.inf)", "kv"),
+    ("bandwidth-1e300", "co.gains_for_duration(0.25, bandwidth=1e300)", "bandwidth"),
+    ("bandwidth-too-fast", "co.gains_for_duration(1e-3, bandwidth=1000.0)", "bandwidth"),
+    ("flight-vz-1e300", "d.simulate_flight(vz=1e300)", "vz"),
+    ("landing-vz-1e300", "la.simulate_landing(robot=PAPER, vz=1e300)", "vz"),
+    ("csv-dt-1e-300", "ts.uniform_grid({'time': [0.0, 1.0], 'x': [0.0, 1.0]}, 1e-300)",
+     "csv_dt"),
+    ("full-landing-kp-1e300", "fl.simulate_full_landing(robot=QUAD, source=mi."
+                              "prepare_robot_model(QUAD.model), kp=1e300)", "kp"),
+    ("full-landing-million-steps", "fl.simulate_full_landing(robot=QUAD, source=mi."
+                                   "prepare_robot_model(QUAD.model), scenario=ls."
+                                   "LandingScenario(plant=plant(1e-5), settle_time=10.0))",
+     "time_step"),
+    ("full-landing-landing-pose-unknown", "fl.simulate_full_landing(robot=dataclasses.replace("
+                                          "QUAD, model=dataclasses.replace(QUAD.model, "
+                                          "landing_pose={'no_joint': 0.1})), source=mi."
+                                          "prepare_robot_model(QUAD.model))", "landing_pose"),
+    ("codesign-bandwidth-range-reversed", "cd.codesign(QUAD, study={'samples': 1000, "
+                                          "'noise_levels': [0.0]}, budget=cd.Budget(m1_max=1.0, "
+                                          "size_max=0.5), bandwidth_range=(40.0, 2.0))",
+     "bandwidth_range"),
+    ("codesign-bandwidth-range-a-string", "cd.codesign(QUAD, study={'samples': 1000, "
+                                          "'noise_levels': [0.0]}, budget=cd.Budget(m1_max=1.0, "
+                                          "size_max=0.5), bandwidth_range='2,40')",
+     "bandwidth_range"),
+    ("sensor-1e300", "dataclasses.replace(PAPER, sensor=SensorSpec(rate_noise_scale=1e300))"
+                     ".validate()",
+     "sensor.rate_noise_scale"),
     ("legs-1e-300-foot", "LegsSpec(foot_radius=1e-300).resolve(m0=40.0, r=0.4, "
                          "m_appendage=0.5)", "legs.foot_radius"),
 ]
@@ -972,8 +1002,13 @@ ABORT_CASES = [
     ("spatial-pitch-1e300", "sp.simulate_spatial_maneuver(pitch=1e300)", "pitch"),
 ]
 _API_RUNNER = """
-import json, math, sys, time
+import dataclasses, json, math, sys, time
 import drake_tail as d
+import drake_tail.analysis.codesign as cd
+import drake_tail.drake.controllers as co
+import drake_tail.drake.robot_model.full_landing as fl
+import drake_tail.io.timeseries as ts
+from drake_tail.model.robot import SensorSpec
 import drake_tail.analysis.gear_selection as gs
 import drake_tail.analysis.monte_carlo as mc
 import drake_tail.analysis.sweeps as sw
@@ -1072,6 +1107,23 @@ def test_drake_engine_flight_has_a_wall_time_guard(monkeypatch):
     assert row["success"] is False and row["failure_cause"] == "error"
     assert "StepBudgetError" in row["error"] and "wall-time guard of 0 s" in row["error"]
     assert mc.flight_wall_time(task["scenario"]) == 0.0
+
+
+def test_full_landing_has_a_wall_time_guard(tmp_path, monkeypatch):
+    """The full robot's landing (a discrete SAP plant) past its wall-time guard (shrunk to 0 s
+    here) ends with exit 2 naming --time-step and the guard, nothing written in its files'
+    place; the step count itself is refused up front (the land-full-a-million-steps case)."""
+    import drake_tail.drake.step_budget as budget
+    monkeypatch.setattr(budget, "DISCRETE_WALL_BASE", 0.0)
+    monkeypatch.setattr(budget, "DISCRETE_WALL_PER_STEP", 0.0)
+    before = _prepare_surfaces(tmp_path)
+    code, out, err, _ = run_case([*_LAND_FULL, "--csv", "{tmp}/x.csv", "--json"], tmp_path,
+                                 LOAD_SLACK * 30)
+    assert code == 2, (code, out, err)
+    assert "Traceback" not in out + err
+    assert err.startswith("drake-tail land: error: --time-step: ") or "time_step" in err, err
+    assert "wall-time guard of 0 s" in err, err
+    assert {p.relative_to(tmp_path) for p in tmp_path.rglob("*")} == before
 
 
 if __name__ == "__main__" and "--table" in sys.argv:
