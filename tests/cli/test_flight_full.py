@@ -111,3 +111,13 @@ def test_quirky_model_flies_with_its_mesh_in_the_replay(capsys, tmp_path):
     text = html.read_text()
     scene = b"".join(base64.b64decode(c) for c in re.findall(r"base64,([A-Za-z0-9+/=]+)", text))
     assert b"v -0.15 -0.1 -0.05" in scene  # the OBJ shell's first vertex, embedded
+
+
+def test_full_plant_with_the_estimator(capsys):
+    code, out, err = run(capsys, "flight", "--robot", QUADRUPED, *FLIGHT, "--plant", "full",
+                         "--legs", "weld", "--control-rate", "500", "--estimator", "kalman",
+                         "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["inputs"]["estimator"] == {"value": "kalman", "unit": "", "source": "flag"}
+    assert abs(data["template_error"]["touchdown_pitch"]) < 1e-6

@@ -25,6 +25,7 @@ from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.drake.robot_model.template_view import template_state
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.robot import EstimatorSpec
 
 FLIGHT = dict(time_of_flight=0.15, body_rate=0.0, theta0=math.radians(15),
               touchdown_pitch=0.0, q0=math.radians(-30))
@@ -125,3 +126,19 @@ def test_template_view_reads_pitch_and_rates(quadruped):
 def test_a_robot_without_model_section_is_refused():
     with pytest.raises(RobotModelError, match="model: section"):
         simulate_full_flight(shipped_robot("tail_12kg"), None)
+
+
+@pytest.mark.parametrize("kind", ["lowpass", "kalman"])
+def test_the_estimator_drops_into_the_full_robots_loop(quadruped, kind):
+    """The filter reads the full robot through the same chain as the template's: with the legs
+    welded the two flights still agree (touchdown pitch within 1e-6 rad), and the filter acts
+    (the flight differs from the one without it by far more than that)."""
+    robot, source = quadruped
+    loop = dict(FLIGHT, control_rate=500.0, noise=1e-3, seed=3)
+    plain = simulate_full_flight(robot, source, legs="weld", **loop)
+    flight = simulate_full_flight(robot, source, legs="weld", **loop,
+                                  estimator=EstimatorSpec(type=kind, cutoff_hz=40.0))
+    full, template = flight.full.touchdown_state, flight.template.touchdown_state
+    assert abs(full["theta"] - template["theta"]) < 1e-6
+    assert abs(full["q"] - template["q"]) < 1e-6
+    assert abs(full["theta"] - plain.full.touchdown_state["theta"]) > 1e-5

@@ -4,7 +4,9 @@
 The scenario is the template flight's (:class:`~drake_tail.drake.flight_scenario.FlightScenario`
 of the robot file: its design, motor, hinge range, lift-off state and plan), and so is the loop:
 the same quintic plan, the same body-angle controller (eq. 19) with the template's reduced model
-(the robot file's ``m0``, ``I0``, ``r`` and appendage), the same measurement chain and motor. The
+(the robot file's ``m0``, ``I0``, ``r`` and appendage), the same measurement chain, estimator
+(:func:`~drake_tail.drake.estimator.add_estimator`: the low-pass filter or the Kalman filter on
+the template's linearization, as a real robot's filter keeps its reduced model) and motor. The
 controller reads the full robot through
 :class:`~drake_tail.drake.robot_model.template_view.TemplateView`; its torque drives the hinge
 actuator. The legs are held at the flight pose (PD),
@@ -35,6 +37,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, Tr
 
 from drake_tail.drake.controllers import BodyAngleController, gains_for_duration
 from drake_tail.drake.diagrams import default_simulator_config
+from drake_tail.drake.estimator import add_estimator
 from drake_tail.drake.flight import (
     DIVERGED_RATE,
     FlightResult,
@@ -189,10 +192,6 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
     s = FlightScenario.from_robot(robot, **fields).resolved()
-    estimator = getattr(s, "estimator", None)
-    if estimator is not None and getattr(estimator, "type", "none") != "none":
-        raise FlightError("estimator: the full robot's loop has no estimator yet (the template's "
-                          "flight has); use --estimator none", field="estimator")
     if s.touchdown_detection != "exact":
         raise FlightError("touchdown_detection: the full robot lands at the parabola's time "
                           "('exact')", field="touchdown_detection")
@@ -229,6 +228,10 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
     measurement = flight_measurement(s)
     measured, chain = add_measurement_chain(builder, view.template_state_output, measurement,
                                             state_indices=tuple(range(8)), state_size=8)
+    measured, chain.estimator = add_estimator(
+        builder, measured, controller.torque_output, measurement.estimator,
+        control_period=measurement.control_period, noise_std=measurement.noise_std,
+        state_indices=tuple(range(8)), state_size=8)
     builder.Connect(measured, controller.plant_state_input)
     plan_source = builder.AddSystem(TrajectorySource(plan.trajectory, output_derivative_order=2))
     builder.Connect(plan_source.get_output_port(), controller.desired_input)
