@@ -1,5 +1,6 @@
-"""``drake-tail spatial cone|maneuver --plant full``: the 2-DOF tail on the full multibody robot
-of a robot file's ``model:`` section beside the spatial template
+"""``drake-tail spatial cone|maneuver|reorient --plant full``: the 2-DOF tail (cone, maneuver) or
+the three reaction wheels (reorient) on the full multibody robot of a robot file's ``model:``
+section beside the spatial template
 (:func:`drake_tail.drake.robot_model.full_spatial.simulate_full_spatial`), with the Meshcat replay
 of the full robot when asked."""
 
@@ -21,12 +22,15 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
                      kp: float = LEG_KP, kd: float = LEG_KD, motor: "Motor | None" = None,
                      torque_limit: "float | None" = None, hinge: "HingeRange | None" = None,
                      html=None, plot=None, **inputs) -> dict:
-    """Run ``kind`` (``"cone"`` or ``"maneuver"``, ``inputs`` as the spatial simulations take
-    them) on the full robot and the template; ``html``/``plot``: the full robot's replay and
-    figure (:func:`drake_tail.viz.spatial.plot_spatial`), or None.
+    """Run ``kind`` (``"cone"``, ``"maneuver"`` or ``"reorient"``, ``inputs`` as
+    :func:`~drake_tail.drake.robot_model.full_spatial.simulate_full_spatial` takes them) on the
+    full robot and the template; ``html``/``plot``: the full robot's replay and figure
+    (:func:`drake_tail.viz.spatial.plot_spatial`), or None.
 
     Returns:
-        :meth:`~drake_tail.drake.robot_model.full_spatial.FullSpatial.summary` with ``outputs``.
+        :meth:`~drake_tail.drake.robot_model.full_spatial.FullSpatial.summary` with ``outputs``
+        and ``inputs`` (the full plant's own: plant, legs, leg gains, model, base, mount,
+        forward axis, flight pose; value, unit, source).
 
     Raises:
         DrakeTailError: a bad input (named); a robot without a ``model:`` section.
@@ -37,9 +41,20 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
     source = prepare_model(model_file(robot.model.path),
                            package_paths=dict(robot.model.package_paths))
     meshcat = start_replay(html)
-    run = simulate_full_spatial(kind, params, source, robot.model, legs=legs, kp=kp, kd=kd,
-                                motor=motor, torque_limit=torque_limit, hinge=hinge,
-                                meshcat=meshcat, **inputs)
+    spec = robot.model
+    try:
+        run = simulate_full_spatial(kind, params, source, spec, legs=legs, kp=kp, kd=kd,
+                                    motor=motor, torque_limit=torque_limit, hinge=hinge,
+                                    meshcat=meshcat, **inputs)
+    except RobotModelError as err:
+        if err.field in ("base", "pose", "mount", "forward"):  # the robot file's model: entries
+            key = "flight_pose" if err.field == "pose" else err.field
+            message = str(err)
+            if message.startswith(err.field):
+                message = message[len(err.field):].lstrip(".: ")
+            raise RobotModelError(f"robot file model.{key}: {message}",
+                                  field=f"model.{key}") from None
+        raise
     summary = run.summary()
     summary["warnings"] = list(source.warnings) + summary["warnings"]
     outputs = {"html": None, "plot": None}
@@ -48,4 +63,20 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
     if plot is not None:  # the full robot's time histories
         write_output(outputs, "plot", plot, lambda: plot_spatial(run.full, plot))
     summary["outputs"] = outputs
+    given = {"legs": legs != "pd", "kp": kp != LEG_KP, "kd": kd != LEG_KD}
+    summary["inputs"] = {
+        "plant": {"value": "full", "unit": "", "source": "flag"},
+        "legs": {"value": legs, "unit": "", "source": "flag" if given["legs"] else "default"},
+        "leg_kp": {"value": kp if legs == "pd" else None, "unit": "N m/rad",
+                   "source": "flag" if given["kp"] else "default"},
+        "leg_kd": {"value": kd if legs == "pd" else None, "unit": "N m s/rad",
+                   "source": "flag" if given["kd"] else "default"},
+        "model": {"value": source.filename, "unit": "", "source": "robot file"},
+        "base": {"value": run.robot.base.name(), "unit": "",
+                 "source": "robot file" if spec.base else "default"},
+        "mount": {"value": [float(v) for v in spec.mount], "unit": "m", "source": "robot file"},
+        "forward": {"value": spec.forward, "unit": "", "source": "robot file"},
+        "flight_pose": {"value": dict(run.robot.pose), "unit": "rad",
+                        "source": "robot file" if spec.flight_pose else "default"},
+    }
     return summary

@@ -127,9 +127,9 @@ def _add_actuator(parser, *, torque_limit: bool = True) -> None:
                            help="effort limit of every actuator [N m], > 0 (default unlimited)")
 
 
-def _add_plant(parser) -> None:
+def _add_plant(parser, appendage: str = "the 2-DOF tail") -> None:
     group = parser.add_argument_group(
-        "the plant (full: the robot file's own model with the 2-DOF tail attached)")
+        f"the plant (full: the robot file's own model with {appendage} attached)")
     group.add_argument("--plant", choices=("template", "full"), default="template",
                        help="the spatial template (default) or the full multibody robot of "
                             "--robot's model: section beside the template's run")
@@ -145,9 +145,14 @@ def _full(args, robot, params, motor, kind, **inputs):
     if robot is None or robot.model is None:
         raise CliError("--plant full: needs --robot FILE.yaml with a model: section (write one "
                        "with drake-tail import-robot MODEL ... --out FILE.yaml)")
+    if kind == "reorient" and params.appendage != "wheels3":
+        raise CliError("--plant full: spatial reorient flies the three wheels (--appendage "
+                       "wheels3) on the full robot; tail2's planned cone loops run on the "
+                       "template only (spatial cone --plant full flies a tail2 loop)")
     try:
         return run_full_spatial(kind, robot=robot, params=params, legs=args.legs, motor=motor,
-                                torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
+                                torque_limit=args.torque_limit,
+                                hinge=_hinge(robot, params.appendage),
                                 html=_html_path(args), plot=_plot_path(args), **inputs)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
@@ -225,6 +230,7 @@ def register(subparsers) -> None:
                           help="appendage (default wheels3)")
     _add_design(reorient, tail=True, wheels=True)
     _add_actuator(reorient)
+    _add_plant(reorient, "the three wheels (wheels3)")
     group = reorient.add_argument_group("target")
     group.add_argument("--rpy-deg", type=parse_rpy, default=[20.0, 0.0, 0.0], metavar="R,P,Y",
                        help="target roll, pitch, yaw [deg]: Drake's RollPitchYaw of R_WB, R = "
@@ -343,7 +349,19 @@ def _inputs(args, params, robot, motor, entries=()) -> Inputs:
                "flag" if getattr(args, "torque_limit", None) is not None else "default")
     for name, value, unit, default in entries:
         inputs.add(name, value, unit, "flag" if value != default else "default")
+    plant = getattr(args, "plant", "template")
+    inputs.add("plant", plant, "", "flag" if plant != "template" else "default")
+    if plant == "full":
+        inputs.add("legs", args.legs, "", "flag" if args.legs != "pd" else "default")
     return inputs
+
+
+def _full_inputs(inputs: Inputs, summary: "dict | None") -> None:
+    """The full run's own inputs (the model, base, mount, flight pose, leg gains) into
+    ``inputs``."""
+    for name, entry in ((summary or {}).get("inputs") or {}).items():
+        if inputs.source(name) is None:
+            inputs.add(name, entry["value"], entry["unit"], entry["source"])
 
 
 def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, failed=False,
@@ -435,6 +453,7 @@ def run_cone(args) -> int:
     inputs = _inputs(args, params, robot, motor, (
         ("cone_deg", args.cone_deg, "deg", 30.0), ("cycles", args.cycles, "", 1.0),
         ("period", args.period, "s", 1.0)))
+    _full_inputs(inputs, full)
     failed = bool(s.get("clipped") or s.get("hinge_range_exceeded"))
     if failed:
         fields.setdefault("clipped", s.get("clipped"))
@@ -482,6 +501,7 @@ def run_maneuver(args) -> int:
     inputs = _inputs(args, params, robot, motor, (
         ("pitch_deg", args.pitch_deg, "deg", 10.0), ("duration", args.duration, "s", 0.2)))
     inputs.add("q0_deg", args.q0_deg, "deg", q0_source)
+    _full_inputs(inputs, full)
     extra = {"warnings": s["warnings"]} if full else None
     return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
                   failed=not s["feasible"], robot=robot)
@@ -499,11 +519,12 @@ def run_reorient(args) -> int:
     params = _params(args, args.appendage, robot)
     rpy = [math.radians(v) for v in args.rpy_deg]
     html, plot = _html_path(args), _plot_path(args)
+    full = _full(args, robot, params, motor, "reorient", target=rpy, duration=duration)
     try:
-        s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
-                                   torque_limit=args.torque_limit, motor=motor,
-                                   hinge=_hinge(robot, args.appendage), html=html,
-                                   plot=plot)
+        s = full or jobs.run_reorientation(params=params, target=rpy, duration=duration,
+                                           torque_limit=args.torque_limit, motor=motor,
+                                           hinge=_hinge(robot, args.appendage), html=html,
+                                           plot=plot)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     except cone_planner.PlanningError as err:  # nothing to plan
@@ -515,14 +536,18 @@ def run_reorient(args) -> int:
             "simulated_time", "wall_time"]
     if args.appendage == "tail2":
         keys.insert(3, "final_tail_direction_error")
-    fields = _fields(s, keys)
+    fields = _fields(s, keys + (list(_FULL_KEYS) if full else []))
     title = (f"spatial reorient: {args.appendage} to roll, pitch, yaw = "
-             f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s")
+             f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s"
+             f"{' (full robot)' if full else ''}")
     if args.appendage == "tail2" and not extra["plan"]["feasible"]:
         title += f" ({extra['plan']['message']})"
     inputs = _inputs(args, params, robot, motor, (
         ("rpy_deg", list(args.rpy_deg), "deg (roll, pitch, yaw)", [20.0, 0.0, 0.0]),))
     inputs.add("duration", duration, "s", "flag" if args.duration is not None else "default")
+    _full_inputs(inputs, full)
+    if full:
+        extra["warnings"] = s["warnings"]
     failed = not s["feasible"] or ("plan" in extra and not extra["plan"]["feasible"])
     return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
                   failed=failed, robot=robot)

@@ -94,6 +94,14 @@ class FullRobot:
     p_RL: np.ndarray  # the base link's origin in the root's frame [m]
     derived: tuple  # (mass, com, inertia) of the user's model at the pose, body frame
     warnings: list = field(default_factory=list)
+    R_LB: "np.ndarray | None" = None  # the body frame B in the base link's frame
+    align: str = "axis"  # the appendage's frame: "axis" (T) or "body" (B)
+    mount: "np.ndarray | None" = None  # the mount [m] in the base link's frame
+
+    @property
+    def mount_in_body(self) -> np.ndarray:
+        """The mount [m] in the body frame B (origin at the base link's origin)."""
+        return np.asarray(self.R_LB).T @ np.asarray(self.mount)
 
     def template_indices(self) -> dict:
         """Indices into the plant's state of the root's quaternion (4) and position (3), its
@@ -112,9 +120,11 @@ def appendage_urdf(params: TemplateParams, *, torque_limit=None, motor=None, hin
                                          hinge=hinge), "hinge")
 
 
-def strip_template_body(text: str, first_joint: str) -> str:
+def strip_template_body(text: str, first_joint) -> str:
     """A template URDF ``text`` without its body's mass and visuals, its world link and planar
-    base, and with ``first_joint`` (the appendage's first joint) at the body frame's origin."""
+    base, and with ``first_joint`` (the appendage's first joint, or a tuple of the joints on the
+    body, e.g. the three wheels) at the body frame's origin."""
+    first = (first_joint,) if isinstance(first_joint, str) else tuple(first_joint)
     # the transmission's drake:* tags carry no namespace declaration (Drake reads them so)
     root = ET.fromstring(text.replace("<drake:", "<drake__"))
     for link in root.findall("link"):
@@ -126,7 +136,7 @@ def strip_template_body(text: str, first_joint: str) -> str:
     for joint in root.findall("joint"):
         if joint.get("name") == "planar_base":
             root.remove(joint)
-        if joint.get("name") == first_joint:
+        if joint.get("name") in first:
             joint.find("origin").set("xyz", "0 0 0")
     root.set("name", "appendage")
     return ET.tostring(root, encoding="unicode").replace("<drake__", "<drake:")
@@ -161,7 +171,8 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
                      hinge: "HingeRange | None" = None, kp: float = LEG_KP, kd: float = LEG_KD,
                      time_step: "float | None" = None, gravity: bool = True,
                      builder=None, appendage_text: "str | None" = None,
-                     shape_names=("hinge",), hinge_name: str = "hinge") -> FullRobot:
+                     shape_names=("hinge",), hinge_name: str = "hinge",
+                     align: str = "axis") -> FullRobot:
     """The full robot's finalized plant (see the module docstring).
 
     Args:
@@ -183,12 +194,17 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
             (:func:`strip_template_body`); default the planar tail or wheel of ``params``.
         shape_names: the appendage's joints (each driven by its ``<name>_motor``);
             hinge_name: the one whose range is the hinge's.
+        align: the appendage's frame at the mount: ``"axis"`` (the template's body frame T,
+            x from the hinge through the CoM: a tail or wheel on a hinge) or ``"body"`` (the
+            body frame B: three reaction wheels spinning about the robot's own x, y, z).
 
     Raises:
         RobotModelError: a bad leg mode, base, pose or mount, or a base not welded to the root.
     """
     if legs not in LEG_MODES:
         raise RobotModelError(f"legs: {legs!r}; accepted: {', '.join(LEG_MODES)}", field="legs")
+    if align not in ("axis", "body"):
+        raise RobotModelError(f"align: {align!r}; accepted: axis, body", field="align")
     if not (kp > 0 and kd >= 0 and math.isfinite(kp) and math.isfinite(kd)):
         raise RobotModelError(f"leg gains kp = {kp}, kd = {kd}: accepted kp > 0, kd >= 0",
                               field="leg_gains")
@@ -224,7 +240,7 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
     if not math.hypot(d[0], d[2]) > 0:
         raise RobotModelError("mount: the hinge is at the CoM's x-z position", field="mount")
     mount_angle = math.atan2(d[2], d[0])
-    R_LT = R_LB @ RotationMatrix.MakeYRotation(-mount_angle).matrix()
+    R_LT = R_LB @ RotationMatrix.MakeYRotation(-mount_angle).matrix() if align == "axis" else R_LB
 
     if appendage_text is None:
         appendage_text = appendage_urdf(params, torque_limit=torque_limit, motor=motor,
@@ -299,7 +315,7 @@ def build_full_plant(source: ModelSource, params: "TemplateParams | None", *, mo
         actuators=actuators, legs=legs, pose=positions, mount_angle=mount_angle,
         r=float(math.hypot(d[0], d[2])),
         R_LT=R_LT, R_RL=X_RL.rotation().matrix(), p_RL=np.asarray(X_RL.translation()),
-        derived=derived, warnings=warnings)
+        derived=derived, warnings=warnings, R_LB=R_LB, align=align, mount=mount)
 
 
 def _leads_to(plant, model, body, target) -> bool:

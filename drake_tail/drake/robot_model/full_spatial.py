@@ -1,16 +1,25 @@
-"""The spatial maneuvers on the full multibody robot: the 2-DOF tail (``tail2``) attached to the
-user's model at the mount, beside the spatial template's run.
+"""The spatial maneuvers on the full multibody robot: the 2-DOF tail (``tail2``) or the three
+reaction wheels (``wheels3``) attached to the user's model at the mount, beside the spatial
+template's run.
 
 The template is :class:`~drake_tail.model.spatial_params.SpatialParams` with the body the model
 gives (:func:`spatial_template`: the mass, the principal-axis-free diagonal ``Ix, Iy, Iz`` of the
-model's inertia about its CoM in the template's body frame T, which is the body frame pitched by
-the mount angle, and ``r``); the products it drops are what the full robot adds. As in the planar
-flight, the controller (:class:`~drake_tail.drake.spatial_systems.PitchYawController` for the
-pitch/yaw maneuver, :class:`~drake_tail.drake.spatial_systems.ShapeTrackingController` for the
-cone) keeps the *template's* plant as its model and reads the full robot through
-:class:`SpatialView`; its torques drive the full robot's tail joints (through the motor's
-envelope when there is one). Both start at rest with zero momentum, T level, gravity off (as the
-spatial templates).
+model's inertia about its CoM in the template's body frame, and the mount); the products it
+drops are what the full robot adds. The template's body frame is
+
+* for ``tail2``: T, the body frame B pitched by the mount angle (its x axis runs from the hinge
+  through the CoM, as the planar template's), the hinge ``r`` behind the CoM along it;
+* for ``wheels3``: B itself (the wheels spin about the robot's own x, y and z axes), the wheels'
+  centres at the mount (``wheel_offset`` = mount - CoM in B).
+
+As in the planar flight, the controller
+(:class:`~drake_tail.drake.spatial_systems.PitchYawController` for the pitch/yaw maneuver,
+:class:`~drake_tail.drake.spatial_systems.ShapeTrackingController` for the cone,
+:class:`~drake_tail.drake.spatial_systems.So3WheelController` for the wheels' reorientation)
+keeps the *template's* plant or locked inertia as its model and reads the full robot through
+:class:`SpatialView`; its torques drive the full robot's appendage joints (through the motor's
+envelope when there is one). Both start at rest with zero momentum, the template frame level,
+gravity off (as the spatial templates).
 """
 
 import math
@@ -19,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
@@ -36,31 +45,55 @@ from drake_tail.drake.robot_model.full_plant import (
 from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.drake.robot_model.template_view import quaternion_matrix
 from drake_tail.drake.spatial_plant import SHAPE_JOINTS, make_spatial_plant, spatial_urdf_text
-from drake_tail.drake.spatial_result import FEASIBLE_ATTITUDE_ERROR, SpatialResult
+from drake_tail.drake.spatial_result import (
+    FEASIBLE_ATTITUDE_ERROR,
+    SpatialResult,
+    rotation_vector,
+)
 from drake_tail.drake.spatial_sim import (
     ConeLoop,
     default_spatial_simulator_config,
     simulate_cone,
+    simulate_reorientation,
     simulate_spatial_maneuver,
 )
-from drake_tail.drake.spatial_systems import ConeDrive, PitchYawController, ShapeTrackingController
+from drake_tail.drake.spatial_systems import (
+    ConeDrive,
+    PitchYawController,
+    ShapeTrackingController,
+    So3WheelController,
+)
+from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.robot import HingeRange, ModelSpec
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.model.trajectories import quintic
 
-__all__ = ["SpatialView", "FullSpatial", "spatial_template", "simulate_full_spatial"]
+__all__ = ["FULL_SPATIAL_KINDS", "SpatialView", "FullSpatial", "spatial_template",
+           "simulate_full_spatial"]
 
-_COMPARED = ("net_rotation_deg", "final_attitude_error", "peak_torque", "momentum_drift",
-             "peak_hinge_rate")
+#: The spatial runs the full robot flies, and the appendage each needs.
+FULL_SPATIAL_KINDS = {"maneuver": "tail2", "cone": "tail2", "reorient": "wheels3"}
+#: The keys compared between the full robot and the template (those a run has).
+COMPARED = ("net_rotation_deg", "final_attitude_error", "peak_torque", "momentum_drift",
+            "peak_hinge_rate")
 
 
 def spatial_template(params: SpatialParams, derived: tuple, mount_angle: float,
-                     r: float) -> SpatialParams:
-    """``params`` (the tail) with the body the model gives: ``derived = (mass, com, inertia)`` in
-    the body frame B (:func:`~drake_tail.drake.robot_model.derivation.composite_inertia`), its
-    inertia's diagonal in T (B pitched ``mount_angle`` nose-up) and the hinge ``r`` [m]."""
+                     r: float, *, mount=None) -> SpatialParams:
+    """``params`` with the body the model gives: ``derived = (mass, com, inertia)`` in the body
+    frame B (:func:`~drake_tail.drake.robot_model.derivation.composite_inertia`).
+
+    ``tail2``: the inertia's diagonal in T (B pitched ``mount_angle`` nose-up) and the hinge
+    ``r`` [m]. ``wheels3``: the diagonal in B and the wheels' centre at ``mount`` (in B [m]):
+    ``wheel_offset`` = mount - CoM."""
+    if params.appendage == "wheels3":
+        inertia = np.asarray(derived[2])
+        offset = np.asarray(mount, dtype=float) - np.asarray(derived[1])
+        return params.replace(m0=float(derived[0]), Ix=float(inertia[0, 0]),
+                              Iy=float(inertia[1, 1]), Iz=float(inertia[2, 2]),
+                              wheel_offset=tuple(float(v) for v in offset))
     R_BT = RotationMatrix.MakeYRotation(-mount_angle).matrix()
     inertia_T = R_BT.T @ np.asarray(derived[2]) @ R_BT
     return params.replace(m0=float(derived[0]), Ix=float(inertia_T[0, 0]),
@@ -69,8 +102,9 @@ def spatial_template(params: SpatialParams, derived: tuple, mount_angle: float,
 
 class SpatialView(LeafSystem):
     """The full robot as the spatial template's plant sees it: input ``plant_state`` (the full
-    plant's), output ``template_state`` (the template plant's state vector): T's quaternion, the
-    model's CoM (at the pose, fixed in the base) and its velocity, the tail joints."""
+    plant's), output ``template_state`` (the template plant's state vector): the template frame's
+    quaternion, the model's CoM (at the pose, fixed in the base) and its velocity, the
+    appendage's joints."""
 
     def __init__(self, full: FullRobot, template_plant, template_model):
         super().__init__()
@@ -80,8 +114,7 @@ class SpatialView(LeafSystem):
         self._quaternion, self._position = i["quaternion"], i["position"]
         self._omega, self._velocity = i["angular_velocity"], i["velocity"]
         self._R_RT = full.R_RL @ full.R_LT
-        R_LB = full.R_LT @ RotationMatrix.MakeYRotation(full.mount_angle).matrix()
-        self._p_Rc = full.p_RL + full.R_RL @ (R_LB @ np.asarray(full.derived[1]))
+        self._p_Rc = full.p_RL + full.R_RL @ (full.R_LB @ np.asarray(full.derived[1]))
         self._tq = template_plant.num_positions()
         self._template_size = template_plant.num_multibody_states()
         body_joint = template_model.body.index()
@@ -163,19 +196,43 @@ class FullSpatial:
     robot: FullRobot
     template_params: SpatialParams
 
+    @property
+    def final_attitude_difference(self) -> float:
+        """The angle [rad] between the full robot's and the template's final attitudes."""
+        R = self.template.rotation(-1).T @ self.full.rotation(-1)
+        return float(np.linalg.norm(rotation_vector(R)))
+
     def summary(self) -> dict:
         """The full robot's summary with ``plant``, ``legs``, ``template``, ``template_error``
-        (full minus template), ``template_params`` and ``warnings``."""
+        (full minus template of the :data:`COMPARED` keys the run has, and
+        ``final_attitude_difference``: the angle between the two final attitudes [rad]),
+        ``template_params`` and ``warnings``."""
         full, template = self.full.summary(), self.template.summary()
-        keys = [k for k in _COMPARED if k in full and k in template]
+        keys = [k for k in COMPARED if k in full and k in template]
+        names = ("m0", "Ix", "Iy", "Iz") + (
+            ("r", "m1", "l", "I1") if self.template_params.appendage == "tail2" else
+            ("Iw", "mw", "wheel_offset"))
+        params = {k: getattr(self.template_params, k) for k in names}
+        if "wheel_offset" in params:
+            params["wheel_offset"] = list(params["wheel_offset"])
         full.update(plant="full", legs=self.robot.legs,
                     template={k: template[k] for k in keys},
-                    template_error={k: full[k] - template[k] for k in keys},
-                    template_params={k: getattr(self.template_params, k)
-                                     for k in ("m0", "Ix", "Iy", "Iz", "r", "m1", "l", "I1")},
+                    template_error={**{k: full[k] - template[k] for k in keys},
+                                    "final_attitude_difference": self.final_attitude_difference},
+                    template_params=params,
                     mount_angle=self.robot.mount_angle, warnings=list(self.robot.warnings))
         full["units"] = {**full["units"], "mount_angle": "rad", "template_params": "SI"}
         return full
+
+
+def _target_rotation(target) -> np.ndarray:
+    target = np.asarray(target, dtype=float)
+    if target.shape == (3, 3):
+        return RotationMatrix(target).matrix()
+    if target.shape != (3,):
+        raise RobotModelError("target: accepted: roll-pitch-yaw [rad] (3) or a 3 x 3 rotation "
+                              "matrix", field="target")
+    return RotationMatrix(RollPitchYaw(target)).matrix()
 
 
 def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, model: ModelSpec,
@@ -187,36 +244,51 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
 
     Args:
         kind: ``"maneuver"`` (``pitch``, ``yaw``, ``duration``, ``q0`` in ``inputs``, as
-            :func:`~drake_tail.drake.spatial_sim.simulate_spatial_maneuver`) or ``"cone"``
+            :func:`~drake_tail.drake.spatial_sim.simulate_spatial_maneuver`), ``"cone"``
             (``cone_angle``, ``cycles``, ``period``, as
-            :func:`~drake_tail.drake.spatial_sim.simulate_cone`).
-        params: a ``tail2`` design (its body is replaced by the model's).
+            :func:`~drake_tail.drake.spatial_sim.simulate_cone`), both with a ``tail2`` design,
+            or ``"reorient"`` (``target``: roll-pitch-yaw [rad] of the body frame B or a 3 x 3
+            R_WB; ``duration`` [s], ``settle_time``, ``bandwidth``, as
+            :func:`~drake_tail.drake.spatial_sim.simulate_reorientation`) with ``wheels3``.
+        params: the design (its body is replaced by the model's, :func:`spatial_template`).
         spec: the prepared model; model: the robot file's ``model:`` section.
         legs, kp, kd: the legs (``"pd"`` or ``"weld"``) and their PD gains.
-        motor, torque_limit, hinge: as the spatial simulations.
+        motor, torque_limit, hinge: as the spatial simulations (``hinge``: tail2 only).
 
     Raises:
-        RobotModelError: not a tail2 design, or a kind other than the two.
+        RobotModelError: a kind other than those of :data:`FULL_SPATIAL_KINDS`, or a design
+            with another appendage than the kind's.
     """
-    if params.appendage != "tail2":
-        raise RobotModelError("appendage: the full robot carries a 2-DOF tail (tail2) in 3D",
+    if kind not in FULL_SPATIAL_KINDS:
+        raise RobotModelError(f"kind: {kind!r}; accepted: {', '.join(FULL_SPATIAL_KINDS)}",
+                              field="kind")
+    if params.appendage != FULL_SPATIAL_KINDS[kind]:
+        raise RobotModelError(f"appendage: the full robot's {kind} carries "
+                              f"{FULL_SPATIAL_KINDS[kind]} (the design has {params.appendage})",
                               field="appendage")
-    if kind not in ("maneuver", "cone"):
-        raise RobotModelError(f"kind: {kind!r}; accepted: maneuver, cone", field="kind")
+    wheels = params.appendage == "wheels3"
+    names = SHAPE_JOINTS[params.appendage]
     text = strip_template_body(spatial_urdf_text(params, torque_limit=torque_limit, motor=motor),
-                               "tail_pitch")
+                               names if wheels else "tail_pitch")
     builder = DiagramBuilder()
     full = build_full_plant(spec, None, mount=model.mount, base=model.base,
                             forward=model.forward, pose=model.flight_pose, legs=legs, kp=kp,
                             kd=kd, gravity=False, builder=builder, appendage_text=text,
-                            shape_names=SHAPE_JOINTS["tail2"], hinge_name="tail_pitch")
-    template_params = spatial_template(params, full.derived, full.mount_angle, full.r)
-    options = dict(params=template_params, motor=motor, torque_limit=torque_limit, hinge=hinge,
+                            shape_names=names, hinge_name=names[-1] if wheels else "tail_pitch",
+                            align="body" if wheels else "axis")
+    template_params = spatial_template(params, full.derived, full.mount_angle, full.r,
+                                       mount=full.mount_in_body)
+    options = dict(params=template_params, motor=motor, torque_limit=torque_limit,
                    simulator_config=simulator_config)
+    if not wheels:
+        options["hinge"] = hinge
     if kind == "maneuver":
         template = simulate_spatial_maneuver(**options, **inputs)
-    else:
+    elif kind == "cone":
         template = simulate_cone(**options, **inputs)
+    else:
+        inputs = dict(inputs, target=_target_rotation(inputs.get("target", (0.0, 0.0, 0.0))))
+        template = simulate_reorientation(**options, **inputs)
     template_plant, template_model, _ = make_spatial_plant(template_params,
                                                            torque_limit=torque_limit,
                                                            motor=motor)
@@ -236,7 +308,7 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
                                                         output_derivative_order=2))
             builder.Connect(source.get_output_port(), port)
         start = {"tail_yaw": 0.0, "tail_pitch": inputs.get("q0", math.radians(90.0))}
-    else:
+    elif kind == "cone":
         loop = ConeLoop(cone_angle=inputs.get("cone_angle", math.radians(30)),
                         cycles=inputs.get("cycles", 1.0))
         period = inputs.get("period", 1.0)
@@ -251,6 +323,21 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
         builder.Connect(drive.desired_shape_output, controller.desired_shape_input)
         psi, q = loop.start_shape()
         start = {"tail_yaw": psi, "tail_pitch": q}
+    else:  # the template's SO(3) wheel controller, its locked inertia the template's
+        duration = inputs.get("duration", 0.5)
+        angle_axis = RotationMatrix(inputs["target"]).ToAngleAxis()
+        source = builder.AddSystem(TrajectorySource(quintic(0.0, angle_axis.angle(), duration),
+                                                    output_derivative_order=2))
+        wn = inputs.get("bandwidth", 10.0) / duration
+        controller = builder.AddSystem(So3WheelController(
+            state_size=template_plant.num_multibody_states(),
+            wheel_velocity_indices=template_model.shape_velocity_indices(),
+            num_positions=template_plant.num_positions(),
+            locked_inertia=sk.wheels_locked_inertia(template_params), Iw=template_params.Iw,
+            axis=np.asarray(angle_axis.axis()), kR=wn ** 2, kw=2 * wn,
+            reflected_inertia=template_model.reflected_inertia))
+        builder.Connect(source.get_output_port(), controller.plan_input)
+        start = {}
     builder.Connect(view.template_state_output, controller.plant_state_input)
     torque = controller.torque_output
     log_period = float(np.min(np.diff(template.time)))
@@ -320,7 +407,7 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
         motor=motor,
         motor_state=None if motor_logger is None else motor_logger.FindLog(root).data().T[keep])
     result.hinge = template.hinge
-    if kind == "maneuver" and "feasible" in template.info:
+    if "feasible" in template.info:
         from_summary = result.summary()
         result.info["feasible"] = bool(
             from_summary["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR
