@@ -1,11 +1,18 @@
-"""The 2-DOF tail on the full robot (the example quadruped) beside the spatial template.
+"""The 2-DOF tail and the three reaction wheels on the full robot (the example quadruped)
+beside the spatial template.
 
 * legs welded, the mount on the sagittal plane: a pitch-only maneuver keeps the robot in its
   plane of symmetry, where the full robot is exactly the template (the dropped product Ixz does
   not act on a rotation about y): the final attitudes agree within 1e-6 rad (~1e-14 measured);
 * a cone loop is 3D: the full robot conserves its (zero) angular momentum about the system CoM
   to the integrator's accuracy (< 1e-8 kg m^2/s), and its net rotation differs from the
-  template's by what the dropped products make, reported (not zero, under 1 deg here).
+  template's by what the dropped products make, reported (not zero, under 1 deg here);
+* the wheels (wheels3 at the mount, axes along the body frame), legs welded: a pitch-only
+  reorientation is the template's exactly (the final attitudes agree within 1e-6 rad, ~1e-16
+  measured: Ixz does not act about y); a roll + yaw one conserves the zero momentum about the
+  system CoM to the integrator's accuracy (< 1e-9 kg m^2/s; ~1e-14 measured) with every leg
+  free to swing too, and differs from the template by the dropped Ixz (reported, > 0, < 1 mrad);
+  with the legs under PD the difference is reported side by side.
 """
 
 import json
@@ -18,9 +25,10 @@ from drake_tail.cli import main
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial, spatial_template
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot, shipped_robot_path
-from drake_tail.model.spatial_params import paper_spatial_tail
+from drake_tail.model.spatial_params import paper_spatial_tail, paper_spatial_wheels
 
 TAIL = paper_spatial_tail().replace(m1=1.0, l=0.5, I1=0.0)
+WHEELS = paper_spatial_wheels(Iw=0.002, mw=0.3)
 
 
 @pytest.fixture(scope="module")
@@ -80,3 +88,73 @@ def test_cli_spatial_maneuver_full_json(capsys):
     assert abs(data["template_error"]["final_attitude_error"]) < 1e-6
     assert data["units"]["template_error"].startswith("as the same keys")
     assert data["warnings"] == []
+    for name, value in (("plant", "full"), ("legs", "weld")):
+        assert data["inputs"][name] == {"value": value, "unit": "", "source": "flag"}
+    assert data["inputs"]["leg_kp"]["value"] is None
+
+
+def test_welded_pitch_reorientation_is_the_template(quadruped):
+    robot, source = quadruped
+    run = simulate_full_spatial("reorient", WHEELS, source, robot.model, legs="weld",
+                                target=(0.0, -0.2, 0.0), duration=0.3)
+    summary = run.summary()
+    assert summary["template_error"]["final_attitude_difference"] < 1e-6
+    assert abs(summary["template_error"]["peak_torque"]) < 1e-6
+    assert summary["final_attitude_error"] < 1e-6 and summary["feasible"]
+    p = run.template_params
+    assert (p.m0, p.Iy) == (pytest.approx(robot.body.m0, rel=1e-12),
+                            pytest.approx(robot.body.I0, rel=1e-12))
+    # the wheels sit at the mount: their offset from the CoM is r long in the x-z plane
+    assert math.hypot(p.wheel_offset[0], p.wheel_offset[2]) == pytest.approx(run.robot.r)
+
+
+@pytest.mark.parametrize("legs", ["weld", "free"])
+def test_wheels_on_the_full_robot_conserve_momentum(quadruped, legs):
+    robot, source = quadruped
+    run = simulate_full_spatial("reorient", WHEELS, source, robot.model, legs=legs,
+                                target=(0.3, 0.0, 0.2), duration=0.3)
+    summary = run.summary()
+    assert summary["momentum_drift"] < 1e-9
+    difference = summary["template_error"]["final_attitude_difference"]
+    assert difference > 0.0 and (legs == "free" or difference < 1e-3)  # free legs swing (2 mrad)
+
+
+def test_pd_legs_report_the_wheels_difference(quadruped):
+    robot, source = quadruped
+    run = simulate_full_spatial("reorient", WHEELS, source, robot.model, legs="pd",
+                                target=(0.0, -0.2, 0.0), duration=0.3)
+    summary = run.summary()
+    assert summary["legs"] == "pd"
+    for key in ("final_attitude_error", "peak_torque", "momentum_drift", "net_rotation_deg"):
+        assert summary["template_error"][key] == pytest.approx(
+            summary[key] - summary["template"][key], abs=1e-15)
+    assert summary["template_error"]["final_attitude_difference"] > 1e-6  # the legs' effect
+
+
+def test_cli_spatial_reorient_full_json(capsys, tmp_path):
+    html = tmp_path / "wheels.html"
+    code = main(["spatial", "reorient", "--robot", str(shipped_robot_path("quadruped")),
+                 "--plant", "full", "--legs", "weld", "--rpy-deg", "0,-5,0", "--duration",
+                 "0.5", "--json", "--html", str(html)])
+    out, err = capsys.readouterr()
+    if code == 2 and "Meshcat could not start" in err:
+        pytest.skip("Meshcat cannot start here")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["plant"] == "full" and data["template_params"]["wheel_offset"]
+    assert data["template_error"]["final_attitude_difference"] < 1e-6
+    assert data["inputs"]["plant"] == {"value": "full", "unit": "", "source": "flag"}
+    assert data["inputs"]["legs"] == {"value": "weld", "unit": "", "source": "flag"}
+    assert data["inputs"]["mount"]["source"] == "robot file"
+    assert "wheel_y" in html.read_text() or html.stat().st_size > 10000
+    code = main(["spatial", "reorient", "--appendage", "tail2", "--robot",
+                 str(shipped_robot_path("quadruped")), "--plant", "full"])
+    assert code == 2 and "--appendage wheels3" in capsys.readouterr().err
+
+
+def test_cli_spatial_template_inputs_name_the_plant(capsys):
+    code = main(["spatial", "cone", "--period", "0.2", "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(out)["inputs"]["plant"] == {"value": "template", "unit": "",
+                                                  "source": "default"}
