@@ -14,21 +14,27 @@ from pathlib import Path
 
 import yaml
 
-from drake_tail.drake.robot_model.derivation import DERIVATION_UNITS, derive_template
+from drake_tail.drake.robot_model.derivation import (
+    DERIVATION_UNITS,
+    derive_template,
+    template_frame_inertia,
+)
 from drake_tail.io.files import atomic_write_text
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import (
+    SPATIAL_APPENDAGES,
     AppendageSpec,
     BodySpec,
     HingeSpec,
     ModelSpec,
     MotorSpec,
     Robot,
+    SpatialSpec,
 )
 
-__all__ = ["import_robot", "robot_file_text"]
+__all__ = ["import_robot", "robot_file_text", "spatial_section"]
 
 
 def _input(value, unit, given):
@@ -44,6 +50,23 @@ def _relative(path, folder: Path) -> str:
     return os.path.relpath(path, folder)
 
 
+def spatial_section(derivation, kind: str) -> "SpatialSpec | None":
+    """The robot file's ``spatial:`` section for the appendage ``kind`` (None for a planar
+    ``tail`` or ``wheel``): the model's roll and yaw inertias about its CoM in the template's
+    frame, T for ``tail2`` (B pitched by the mount angle: the tail hinges on T's x axis) and the
+    body frame B for ``wheels3`` (the wheels spin about the body's axes), and the wheels' centre,
+    the mount, from the CoM in B (``wheel_offset``)."""
+    if kind not in SPATIAL_APPENDAGES:
+        return None
+    if kind == "tail2":
+        inertia = template_frame_inertia(derivation.inertia, derivation.mount_angle)
+        return SpatialSpec(appendage=kind, Ix=float(inertia[0, 0]), Iz=float(inertia[2, 2]))
+    inertia = derivation.inertia
+    offset = [float(v) for v in derivation.mount - derivation.com]
+    return SpatialSpec(appendage=kind, Ix=float(inertia[0, 0]), Iz=float(inertia[2, 2]),
+                       wheel_offset=offset)
+
+
 def robot_file_text(robot: Robot, *, header: str = "") -> str:
     """The YAML text of ``robot`` (sections in the schema's order, ``None`` entries left out)."""
     def clean(spec):
@@ -54,6 +77,10 @@ def robot_file_text(robot: Robot, *, header: str = "") -> str:
         data["hinge"] = clean(robot.hinge)
     if robot.motor is not None:
         data["motor"] = clean(robot.motor)
+    if robot.spatial is not None:
+        data["spatial"] = clean(robot.spatial)
+        if robot.spatial.wheel_offset is not None:
+            data["spatial"]["wheel_offset"] = [float(v) for v in robot.spatial.wheel_offset]
     if robot.model is not None:
         model = clean(robot.model)
         model["mount"] = [float(v) for v in robot.model.mount]
@@ -83,7 +110,9 @@ def import_robot(model, *, package_paths: "dict | None" = None, base: "str | Non
         flight_pose, landing_pose: joint positions for the flight and landing (written to the
             robot file; their I0 reported).
         appendage: the robot file's ``appendage`` entries but ``r`` (``type``, ``m1``, ``l``,
-            ``I1`` or ``rho``); required with ``out``.
+            ``I1`` or ``rho``); required with ``out``. ``type`` ``tail2`` or ``wheels3`` writes
+            the planar ``tail`` / ``wheel`` (each wheel: m1, rho) with a ``spatial:`` section
+            (:func:`spatial_section`).
         hinge: ``{q_min_deg, q_max_deg, enforce}`` or None; motor: the ``motor`` entries or None.
         out: the robot file to write (YAML), or None.
         sweep_samples, seed: the I0 sweep's random poses and their seed.
@@ -122,8 +151,11 @@ def import_robot(model, *, package_paths: "dict | None" = None, base: "str | Non
                          landing_pose=dict(landing_pose or {}),
                          package_paths={name: _relative(folder, out.resolve().parent)
                                         for name, folder in (package_paths or {}).items()})
+        kind = appendage.get("type")
+        planar = {**appendage, "type": SPATIAL_APPENDAGES.get(kind, kind)}
         robot = Robot(body=BodySpec(m0=derivation.m0, I0=derivation.I0),
-                      appendage=AppendageSpec(**{**appendage, "r": derivation.r}),
+                      appendage=AppendageSpec(**{**planar, "r": derivation.r}),
+                      spatial=spatial_section(derivation, kind),
                       hinge=None if hinge is None else HingeSpec(**hinge),
                       motor=None if motor is None else MotorSpec(**motor), model=spec)
         robot.validate()

@@ -35,8 +35,11 @@ package:// URLs resolve from a package.xml beside or above the model, or --packa
 NAME=DIR. Vendor quirks are repaired and reported as warnings naming the link and line (an
 undefined material, an inertia failing Drake's validity test, a link without <inertial>, a mesh
 Drake cannot use for collision). With --out a robot file of today's schema plus a model: section
-is written; every command that takes --robot reads it. Exit codes: 0 done, 2 bad input (a
-missing or unreadable model or mesh file is named)."""
+is written; every command that takes --robot reads it. --appendage tail2 or wheels3 adds a
+spatial: section (the model's roll and yaw inertias, the wheels' offset from the CoM) that the
+spatial commands read; the planar commands fly its planar projection (tail2 at zero yaw: the
+tail; wheels3: the pitch wheel, the roll and yaw wheels riding on the body). Exit codes: 0 done,
+2 bad input (a missing or unreadable model or mesh file is named)."""
 
 
 def parse_pose(text: "str | None", flag: str) -> "dict | None":
@@ -105,12 +108,18 @@ def register(subparsers) -> None:
                        help="random leg poses of the I0 sweep (256), seeded by --seed")
     group.add_argument("--seed", type=int, default=0, help="the sweep's seed (0)")
     group = parser.add_argument_group("the appendage and motor written to --out")
-    group.add_argument("--appendage", choices=("tail", "wheel"), default=None)
-    group.add_argument("--m1", type=float, default=None, help="appendage mass [kg]")
-    group.add_argument("--l", type=float, default=None, help="tail: hinge to tail CoM [m]")
+    group.add_argument("--appendage", choices=("tail", "wheel", "tail2", "wheels3"),
+                       default=None,
+                       help="the planar tail or wheel, the 2-DOF tail (tail2) or three reaction "
+                            "wheels (wheels3): a planar tail / wheel with a spatial: section")
+    group.add_argument("--m1", type=float, default=None,
+                       help="appendage mass [kg] (wheels3: each wheel's)")
+    group.add_argument("--l", type=float, default=None,
+                       help="tail, tail2: hinge to tail CoM [m]")
     group.add_argument("--I1", type=float, default=None,
-                       help="tail: inertia about its CoM [kg m^2] (0)")
-    group.add_argument("--rho", type=float, default=None, help="wheel radius [m]")
+                       help="tail, tail2: inertia about its CoM [kg m^2] (0)")
+    group.add_argument("--rho", type=float, default=None,
+                       help="wheel, wheels3: radius [m] (spin inertia m1 rho^2)")
     group.add_argument("--q-min-deg", type=float, default=None, help="hinge lower stop [deg]")
     group.add_argument("--q-max-deg", type=float, default=None, help="hinge upper stop [deg]")
     group.add_argument("--motor-stall-torque", type=float, default=None, metavar="NM")
@@ -127,13 +136,13 @@ def _appendage(args) -> "dict | None":
     if args.appendage is None:
         given = [f for f in ("m1", "l", "I1", "rho") if getattr(args, f) is not None]
         if given:
-            raise CliError(f"--{given[0]}: give --appendage tail|wheel with it")
+            raise CliError(f"--{given[0]}: give --appendage tail|wheel|tail2|wheels3 with it")
         return None
     out = {"type": args.appendage}
     if args.m1 is None:
         raise CliError("--m1: the appendage's mass [kg] is required with --appendage")
     out["m1"] = args.m1
-    if args.appendage == "tail":
+    if args.appendage in ("tail", "tail2"):
         if args.l is None:
             raise CliError("--l: a tail needs the hinge-to-CoM length [m]")
         out.update(l=args.l, I1=args.I1 if args.I1 is not None else 0.0)

@@ -14,10 +14,13 @@ subcommand's run and replay is a function of :mod:`drake_tail.apps.spatial`.
 
 The user's robot and actuator: every subcommand takes ``--robot FILE.yaml`` and the motor flags
 of :func:`~drake_tail.cli.common.add_robot_flags` (``--gear-ratio --rotor-inertia
---motor-stall-torque --motor-free-speed``) and ``--torque-limit``. A planar robot file maps onto
-the spatial template by :func:`~drake_tail.model.spatial_params.spatial_from_planar` (body m0,
-I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file's m1, l, I1, r
-for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
+--motor-stall-torque --motor-free-speed``) and ``--torque-limit``. A robot file maps onto
+the spatial template by :meth:`~drake_tail.model.robot.Robot.spatial_params` (body m0, I0 -> Iy;
+Ix and Iz from its ``spatial:`` section, else in the default body's proportions; a tail file's
+m1, l, I1, r for tail2; a wheels3 file's wheels for wheels3; otherwise its body only) and its
+motor drives every actuated joint. ``--plant full`` (every subcommand; reorient with wheels3)
+flies the robot file's own model with the appendage attached at the mount beside the template
+(:mod:`drake_tail.apps.full_spatial`), the template's body the one the model gives. Design flags
 override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
 (``hinge_range_exceeded``), not enforced (the spatial commands have no ``--enforce-hinge-range``).
 
@@ -56,7 +59,6 @@ SUMMARY_UNITS = lazy("drake_tail.drake.spatial_result", "SUMMARY_UNITS")
 params_module = lazy("drake_tail.model.params")  # its ParameterError, read at the except clauses
 HingeRange = lazy("drake_tail.model.robot", "HingeRange")
 SpatialParams = lazy("drake_tail.model.spatial_params", "SpatialParams")
-spatial_from_planar = lazy("drake_tail.model.spatial_params", "spatial_from_planar")
 
 __all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]
 
@@ -87,12 +89,15 @@ _ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "torque_limit", "sat
                   "hinge_range_exceeded")
 
 _ROBOT_EPILOG = (
-    f"--robot FILE.yaml (a planar robot file, drake_tail/data/robots/*.yaml): its body gives m0 "
-    f"and Iy = I0, with Ix = {ROLL_TO_PITCH:g} Iy and Iz = {YAW_TO_PITCH:g} Iy (the default "
-    "body's proportions) unless --Ix / --Iz are given; a tail file gives tail2 its m1, l, I1, r; "
-    "a wheel file on tail2, or any file on wheels3, gives only its body and motor (the appendage "
-    "keeps its defaults). Its motor drives every actuated joint (both tail joints, each wheel): "
-    "gearbox and rotor inertia in the plant, requests clipped to the motor's envelope. A tail "
+    f"--robot FILE.yaml (a robot file, drake_tail/data/robots/*.yaml): its body gives m0 and Iy "
+    f"= I0, with its spatial: section's Ix and Iz (drake-tail import-robot --appendage "
+    f"tail2|wheels3 writes the model's), else Ix = {ROLL_TO_PITCH:g} Iy and Iz = "
+    f"{YAW_TO_PITCH:g} Iy (the default body's proportions), unless --Ix / --Iz are given; a "
+    "tail file gives tail2 its m1, l, I1, r; a wheels3 file (spatial: {appendage: wheels3}) "
+    "gives wheels3 its wheels (Iw = m1 rho^2, mw = m1, at spatial.wheel_offset); any other "
+    "pairing gives only the body and motor (the appendage keeps its defaults). Its motor "
+    "drives every actuated joint (both tail joints, each wheel): gearbox and rotor inertia in "
+    "the plant, requests clipped to the motor's envelope. A tail "
     "file's hinge range is checked on tail2's pitch joint (hinge_range_exceeded), not enforced. "
     "Design and motor flags override the file.")
 
@@ -290,7 +295,7 @@ def _check_plausible(params: SpatialParams) -> SpatialParams:
 
 def _params(args, appendage, robot=None):
     """The design: the robot file's mapped onto ``appendage``
-    (:func:`~drake_tail.model.spatial_params.spatial_from_planar`) or the defaults, with every
+    (:meth:`~drake_tail.model.robot.Robot.spatial_params`) or the defaults, with every
     given design flag overriding it; refused when implausible (:func:`_check_plausible`)."""
     values = {}
     for name in ("m0", "Ix", "Iy", "Iz", "m1", "I1", "l", "r", "Iw", "mw"):
@@ -299,7 +304,7 @@ def _params(args, appendage, robot=None):
             values[name] = value
     try:
         if robot is not None:
-            params = spatial_from_planar(robot.params(), appendage, **values)
+            params = robot.spatial_params(appendage, **values)
         else:
             params = SpatialParams(appendage=appendage, **values)
     except params_module.ParameterError as err:
@@ -338,12 +343,19 @@ def _inputs(args, params, robot, motor, entries=()) -> Inputs:
     from_file = set() if robot is None else {"m0", "Ix", "Iy", "Iz"}
     if robot is not None and params.appendage == "tail2" and robot.appendage.type == "tail":
         from_file |= {"m1", "I1", "l", "r"}
+    wheels_file = (robot is not None and robot.spatial is not None
+                   and robot.spatial.appendage == "wheels3")
+    if params.appendage == "wheels3" and wheels_file:
+        from_file |= {"Iw", "mw"}
     names = ("m0", "Ix", "Iy", "Iz") + (("m1", "I1", "l", "r") if params.appendage == "tail2"
                                         else ("Iw", "mw"))
     for name in names:
         source = ("flag" if getattr(args, name, None) is not None else
                   "robot file" if name in from_file else "default")
         inputs.add(name, float(getattr(params, name)), _SPATIAL_UNITS[name], source)
+    if params.appendage == "wheels3":
+        inputs.add("wheel_offset", list(params.wheel_offset), "m",
+                   "robot file" if wheels_file else "default")
     inputs.motor(motor, args, robot=robot)
     inputs.add("torque_limit", getattr(args, "torque_limit", None), "N m",
                "flag" if getattr(args, "torque_limit", None) is not None else "default")

@@ -36,7 +36,7 @@ def load_robot(filename=None, *, data: "str | None" = None) -> Robot:
             model.path = str((folder / model.path).resolve())
         model.package_paths = {name: str((folder / path).resolve())
                                for name, path in model.package_paths.items()}
-    return robot.validate()
+    return robot.validate().check_spatial_match()
 
 
 def shipped_robot(name: str) -> Robot:

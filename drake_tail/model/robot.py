@@ -11,6 +11,7 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     budget: {m1_max: 1.0, l_max: 0.5}             # the appendage a design may have
     controller: {bandwidth: 10.0}                 # or {kp: 2500.0, kv: 100.0}
     estimator: {type: lowpass, cutoff_hz: 50.0}   # or kalman (process_std); omit: none
+    spatial: {appendage: tail2, Ix: 0.26, Iz: 0.52}  # the robot in 3D (SpatialSpec); omit: planar
 
 The optional ``flight``, ``budget`` and ``controller`` sections carry what a design needs beyond
 the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`); with a robot file
@@ -24,6 +25,13 @@ sensors and the controller, :mod:`drake_tail.drake.estimator`) a setting of the 
 ``hinge.enforce`` asks for the range to be a joint limit of the plant (Drake enforces joint
 limits in a discrete-time plant); the range is always checked and reported whether or not it is
 enforced.
+
+The optional ``spatial`` section (:class:`SpatialSpec`) says what the robot is in 3D: a 2-DOF
+tail (``tail2``, whose planar projection at zero yaw is exactly the ``appendage`` tail) or three
+reaction wheels (``wheels3``: the ``appendage`` wheel is each wheel, m1 and rho, spin inertia
+m1 rho^2), with the body's roll and yaw inertias ``Ix``, ``Iz`` (``Iy`` is ``body.I0``). The
+spatial commands read it (:meth:`Robot.spatial_params`); the planar commands fly the planar
+projection (:meth:`Robot.params`: for ``wheels3`` the roll and yaw wheels ride on the body).
 """
 
 import dataclasses
@@ -39,15 +47,18 @@ from drake_tail.model.constants import ESTIMATOR_TYPES, FORWARD_AXES
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.legs import Legs, LegsSpec
-from drake_tail.model.params import TemplateParams
+from drake_tail.model.params import ParameterError, TemplateParams
+from drake_tail.model.spatial_params import ROLL_TO_PITCH, YAW_TO_PITCH, SpatialParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
            "HingeSpec", "MOTOR_REQUIRED", "MotorSpec", "FlightSpec", "BudgetSpec",
            "ControllerSpec", "EstimatorSpec", "ESTIMATOR_TYPES", "ModelSpec", "FORWARD_AXES",
-           "Robot",
+           "SpatialSpec", "SPATIAL_APPENDAGES", "Robot",
            "APPENDAGE_TYPES"]
 
 APPENDAGE_TYPES = ("tail", "wheel")
+#: The spatial appendages and the planar ``appendage.type`` each projects onto.
+SPATIAL_APPENDAGES = {"tail2": "tail", "wheels3": "wheel"}
 
 
 class RobotError(DrakeTailError):
@@ -245,6 +256,27 @@ class ModelSpec:
 
 
 @dataclass
+class SpatialSpec:
+    """The robot in 3D (the ``spatial:`` section; written by ``drake-tail import-robot
+    --appendage tail2|wheels3``).
+
+    ``appendage``: ``tail2`` (the 2-DOF tail: the ``appendage`` section is its tail, ``type:
+    tail``; it swings in yaw too) or ``wheels3`` (three reaction wheels about the body's x, y, z:
+    the ``appendage`` section is each wheel, ``type: wheel``, mass m1 and radius rho, spin inertia
+    m1 rho^2, transverse half of it). ``Ix``, ``Iz`` [kg m^2]: the body's roll and yaw inertias
+    about its CoM (``Iy`` is ``body.I0``), in the template's body frame (tail2: x from the hinge
+    through the CoM; wheels3: the body frame; omitted: :data:`ROLL_TO_PITCH` and
+    :data:`YAW_TO_PITCH` times I0). ``wheel_offset`` [m]: wheels3's centre from the body CoM in
+    the body frame (default r behind it, ``(-r, 0, 0)``); its x-z length must be
+    ``appendage.r``."""
+
+    appendage: str = "tail2"
+    Ix: Optional[float] = None
+    Iz: Optional[float] = None
+    wheel_offset: Optional[list[float]] = None
+
+
+@dataclass
 class Robot:
     """A whole robot: body, appendage, optional hinge stops and optional motor.
 
@@ -263,6 +295,7 @@ class Robot:
     legs: Optional[LegsSpec] = None  # the landing's legs (drake_tail.model.legs)
     estimator: Optional[EstimatorSpec] = None
     model: Optional[ModelSpec] = None
+    spatial: Optional[SpatialSpec] = None
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> "Robot":
@@ -321,12 +354,63 @@ class Robot:
             self.estimator.validate()
         if self.model is not None:
             self.model.validate()
+        if self.spatial is not None:
+            self._validate_spatial()
         for section in dataclasses.fields(self):  # sections beyond these: by their keys' names
             value = getattr(self, section.name)
             if section.name not in ("body", "appendage", "hinge", "motor", "legs",
-                                        "model") and \
+                                    "model", "spatial") and \
                     dataclasses.is_dataclass(value):
                 bounds.check_fields(value, prefix=f"{section.name}.", error=RobotError)
+        return self
+
+    def _validate_spatial(self) -> None:
+        s, a = self.spatial, self.appendage
+        if s.appendage not in SPATIAL_APPENDAGES:
+            raise RobotError(f"spatial.appendage: {s.appendage!r}; accepted: "
+                             f"{', '.join(SPATIAL_APPENDAGES)}", field="spatial.appendage")
+        _optional("spatial.Ix", s.Ix, "kg m^2")
+        _optional("spatial.Iz", s.Iz, "kg m^2")
+        if s.wheel_offset is not None and self.spatial_matches():
+            if s.appendage != "wheels3":
+                raise RobotError("spatial.wheel_offset: only the wheels (wheels3) have it; "
+                                 "remove the key", field="spatial.wheel_offset")
+            if len(s.wheel_offset) != 3:
+                raise RobotError(f"spatial.wheel_offset: {list(s.wheel_offset)} needs 3 "
+                                 "coordinates [m]", field="spatial.wheel_offset")
+            for i, value in enumerate(s.wheel_offset):
+                _number(f"spatial.wheel_offset[{i}]", value, "m", negative_ok=True)
+            length = math.hypot(s.wheel_offset[0], s.wheel_offset[2])
+            if abs(length - a.r) > 1e-6 * max(a.r, 1e-3):
+                raise RobotError(f"spatial.wheel_offset: its x-z length {length:.9g} m must be "
+                                 f"appendage.r = {a.r:.9g} m (the wheels' distance from the "
+                                 "CoM)", field="spatial.wheel_offset")
+        try:
+            self.spatial_params()
+        except ParameterError as err:
+            name = err.field or str(err).split(" ", 1)[0]
+            key = f"spatial.{name}" if name in ("Ix", "Iz") else (
+                "body.I0" if name == "Iy" else f"appendage.{name}")
+            message = str(err)
+            message = message[len(name):] if message.startswith(name) else f": {message}"
+            raise RobotError(f"{key}{message}", field=key) from None
+
+    def spatial_matches(self) -> bool:
+        """The ``spatial`` section describes this robot's appendage (tail2 a tail, wheels3 a
+        wheel). A robot file must match (:func:`drake_tail.io.robot_file.load_robot` refuses
+        another); a record whose appendage was swapped (a study's counterpart) keeps only the
+        section's body inertias ``Ix``, ``Iz``."""
+        return self.spatial is not None and \
+            SPATIAL_APPENDAGES.get(self.spatial.appendage) == self.appendage.type
+
+    def check_spatial_match(self) -> "Robot":
+        """Raise :class:`RobotError` (``spatial.appendage``) when the ``spatial`` section names
+        another appendage than the ``appendage`` section's (a robot file's rule)."""
+        if self.spatial is not None and not self.spatial_matches():
+            planar = SPATIAL_APPENDAGES.get(self.spatial.appendage)
+            raise RobotError(f"spatial.appendage: {self.spatial.appendage} projects onto a "
+                             f"planar {planar} (the appendage section, type: {planar}); the "
+                             f"file's is a {self.appendage.type}", field="spatial.appendage")
         return self
 
     def _validate_flight(self) -> None:
@@ -357,11 +441,25 @@ class Robot:
     # ------------------------------------------------------------------ model objects
     def params(self) -> TemplateParams:
         """The planar template's parameters (a wheel's l and I1 follow from its type; ``Jr`` is
-        the motor's reflected inertia gear_ratio^2 x rotor_inertia, 0 without a motor)."""
+        the motor's reflected inertia gear_ratio^2 x rotor_inertia, 0 without a motor).
+
+        The planar projection of a ``spatial`` robot: ``tail2`` at zero yaw is the appendage's
+        tail exactly; for ``wheels3`` the pitch wheel is the template's wheel and the roll and yaw
+        wheels (at rest in a planar motion) join the body: m0' = m0 + 2 m1, the CoM moved toward
+        the mount, r' = r m0 / m0', I0' = I0 + m1 rho^2 + (m0 2 m1 / m0') r^2 (the two wheels'
+        transverse inertias and the parallel-axis terms)."""
         a, b = self.appendage, self.body
         motor = bounds.check_motor(self.motor_model(), error=RobotError)
         Jr = 0.0 if motor is None else motor.reflected_inertia
         try:
+            if a.type == "wheel" and self.spatial_matches():
+                # the roll and yaw wheels ride on the body in the plane: their mass 2 m1 at the
+                # mount and their transverse inertia 2 (m1 rho^2 / 2) join the body's
+                m0, m = b.m0, 2.0 * a.m1
+                total = m0 + m
+                return TemplateParams.wheel(
+                    m1=a.m1, rho=a.rho, r=a.r * m0 / total, m0=total,
+                    I0=b.I0 + a.m1 * a.rho ** 2 + m0 * m / total * a.r ** 2, Jr=Jr)
             if a.type == "wheel":
                 return TemplateParams.wheel(m1=a.m1, rho=a.rho, r=a.r, m0=b.m0, I0=b.I0, Jr=Jr)
             return TemplateParams.tail(m1=a.m1, l=a.l, I1=a.I1 or 0.0, r=a.r, m0=b.m0, I0=b.I0,
@@ -371,6 +469,33 @@ class Robot:
             section = "body" if name in ("m0", "I0") else "appendage"
             key = f"{section}.{name}" if name else None
             raise RobotError(f"{section}.{err}" if name else str(err), field=key) from None
+
+    def spatial_params(self, appendage: "str | None" = None, **changes) -> SpatialParams:
+        """The spatial template of this robot on ``appendage`` (default: the ``spatial``
+        section's, else ``tail2``), then ``changes`` applied.
+
+        The body: m0, Iy = I0, and the ``spatial`` section's Ix, Iz (else :data:`ROLL_TO_PITCH`
+        and :data:`YAW_TO_PITCH` times I0, the default body's proportions). A tail file on
+        ``tail2`` gives its m1, l, I1, r; a ``wheels3`` robot on ``wheels3`` its wheels (Iw = m1
+        rho^2, mw = m1, at ``wheel_offset``, default (-r, 0, 0)); any other pairing keeps only
+        the body and the appendage's defaults.
+
+        Raises:
+            ParameterError: the result invalid (naming the field).
+        """
+        s, a, b = self.spatial, self.appendage, self.body
+        appendage = appendage or (s.appendage if s is not None else "tail2")
+        values = {"m0": b.m0, "Iy": b.I0,
+                  "Ix": ROLL_TO_PITCH * b.I0 if s is None or s.Ix is None else s.Ix,
+                  "Iz": YAW_TO_PITCH * b.I0 if s is None or s.Iz is None else s.Iz}
+        if appendage == "tail2" and a.type == "tail":
+            values.update(m1=a.m1, l=a.l, I1=a.I1 or 0.0, r=a.r)
+        if appendage == "wheels3" and self.spatial_matches() and s.appendage == "wheels3":
+            offset = s.wheel_offset if s.wheel_offset is not None else (-a.r, 0.0, 0.0)
+            values.update(Iw=a.m1 * a.rho ** 2, mw=a.m1,
+                          wheel_offset=tuple(float(v) for v in offset))
+        values.update(changes)
+        return SpatialParams(appendage=appendage, **values)
 
     def motor_model(self) -> "Motor | None":
         """The :class:`~drake_tail.model.actuator.Motor`, or ``None`` (an ideal actuator)."""

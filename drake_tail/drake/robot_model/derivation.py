@@ -26,6 +26,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 
 from drake_tail.drake.robot_model.parse import (
@@ -40,7 +41,7 @@ from drake_tail.drake.robot_model.parse import (
 from drake_tail.model.model_source import ModelSource
 
 __all__ = ["DERIVATION_UNITS", "Derivation", "UserModel", "load_user_model",
-           "composite_inertia", "derive_template"]
+           "composite_inertia", "template_frame_inertia", "derive_template"]
 
 #: Units of :meth:`Derivation.summary`'s numbers.
 DERIVATION_UNITS = {
@@ -103,6 +104,13 @@ def composite_inertia(plant, context, model, base, R_LB) -> tuple:
     com_L = np.asarray(M.get_com())
     inertia_L = M.Shift(com_L).CalcRotationalInertia().CopyToFullMatrix3()
     return mass, R_LB.T @ com_L, R_LB.T @ inertia_L @ R_LB
+
+
+def template_frame_inertia(inertia, mount_angle: float) -> np.ndarray:
+    """``inertia`` (3 x 3, in the body frame B) in the template's frame T: B pitched
+    ``mount_angle`` [rad] nose-up, so T's x axis runs from the hinge through the CoM."""
+    R_BT = RotationMatrix.MakeYRotation(-mount_angle).matrix()
+    return R_BT.T @ np.asarray(inertia) @ R_BT
 
 
 @dataclass

@@ -191,6 +191,13 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
         raise RobotModelError("plant: --plant full needs a robot file with a model: section "
                               "(drake-tail import-robot MODEL ... --out robot.yaml)",
                               field="plant")
+    if robot.spatial is not None and robot.spatial.appendage == "wheels3":
+        raise RobotModelError("spatial.appendage: wheels3: the full robot's planar flight "
+                              "carries one planar tail or wheel at the hinge, not the three "
+                              "wheels (fly them with drake-tail spatial reorient --plant full, "
+                              "or import the model with --appendage wheel for flight --plant "
+                              "full); the template flight (--plant template) flies the wheels' "
+                              "planar projection", field="spatial.appendage")
     s = FlightScenario.from_robot(robot, **fields).resolved()
     if s.touchdown_detection != "exact":
         raise FlightError("touchdown_detection: the full robot lands at the parabola's time "

@@ -35,6 +35,7 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
 
 from drake_tail.drake.motor import MotorSystem
+from drake_tail.drake.robot_model.derivation import template_frame_inertia
 from drake_tail.drake.robot_model.full_plant import (
     LEG_KD,
     LEG_KP,
@@ -94,8 +95,7 @@ def spatial_template(params: SpatialParams, derived: tuple, mount_angle: float,
         return params.replace(m0=float(derived[0]), Ix=float(inertia[0, 0]),
                               Iy=float(inertia[1, 1]), Iz=float(inertia[2, 2]),
                               wheel_offset=tuple(float(v) for v in offset))
-    R_BT = RotationMatrix.MakeYRotation(-mount_angle).matrix()
-    inertia_T = R_BT.T @ np.asarray(derived[2]) @ R_BT
+    inertia_T = template_frame_inertia(derived[2], mount_angle)
     return params.replace(m0=float(derived[0]), Ix=float(inertia_T[0, 0]),
                           Iy=float(inertia_T[1, 1]), Iz=float(inertia_T[2, 2]), r=float(r))
 
