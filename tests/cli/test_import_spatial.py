@@ -127,3 +127,14 @@ def test_a_mismatched_spatial_section_is_refused(tmp_path, files):
     with pytest.raises(RobotError) as err:
         load_robot(bad)
     assert err.value.field == "spatial.wheel_offset"
+
+
+@pytest.mark.parametrize("kind,argv", [
+    ("wheels3", ["design"]), ("wheels3", ["holonomy"]),
+    ("wheels3", ["maneuver", "--duration", "0.1"]), ("tail2", ["maneuver", "--duration", "0.1"]),
+    ("tail2", ["spatial", "cone", "--period", "0.05"]),
+])
+def test_every_command_reads_the_spatial_files(capsys, files, kind, argv):
+    code, out, err = run(capsys, *argv, "--robot", str(files[kind]), "--json")
+    assert code in (0, 1), err
+    assert json.loads(out)["inputs"]
