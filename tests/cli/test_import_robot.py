@@ -115,3 +115,33 @@ def test_every_command_reads_a_robot_file_with_a_model_section(capsys, argv):
                          "--json")
     assert code in (0, 1), err
     assert json.loads(out)
+
+
+def test_package_path_flag_resolves_package_urls(capsys, tmp_path):
+    """The quirky model copied away from its package.xml: its package:// meshes resolve with
+    --package-path NAME=DIR, and without it the unknown package is named (exit 2)."""
+    copy = tmp_path / "alone" / "quirky.urdf"
+    copy.parent.mkdir()
+    copy.write_text(Path(QUIRKY).read_text())
+    code, _, err = run(capsys, "import-robot", str(copy), "--json", "--sweep-samples", "0")
+    assert code == 2 and "quirky_bot" in err
+    code, out, err = run(capsys, "import-robot", str(copy), "--package-path",
+                         f"quirky_bot={Path(QUIRKY).parent}", "--json", "--sweep-samples", "0")
+    assert code == 0, err
+    reference = json.loads(run(capsys, "import-robot", QUIRKY, "--json",
+                               "--sweep-samples", "0")[1])
+    assert json.loads(out)["mass"] == reference["mass"]
+    assert json.loads(out)["inputs"]["package_paths"]["source"] == "flag"
+
+
+def test_pose_from_a_yaml_map_equals_the_flag(capsys, tmp_path):
+    pose = tmp_path / "pose.yaml"
+    pose.write_text("fl_knee: -1.0\nfr_knee: -1.0\n")
+    results = []
+    for value in (str(pose), "fl_knee=-1.0,fr_knee=-1.0"):
+        code, out, err = run(capsys, "import-robot", QUADRUPED, "--mount=-0.24,0,0", "--pose",
+                             value, "--json", "--sweep-samples", "0")
+        assert code == 0, err
+        results.append(json.loads(out))
+    assert results[0]["inertia"] == results[1]["inertia"]
+    assert results[0]["pose"]["fl_knee"] == -1.0
