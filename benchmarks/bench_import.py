@@ -14,6 +14,11 @@ legs held by implicit PD (discrete plant, 0.1 ms) and with the legs welded (cont
 accuracy 1e-10), each built, simulated and read out (``simulate_full_flight`` given the
 template's flight, so it is not flown again). Target: full <= 5 x template. Times are medians
 over ``--runs``.
+
+*Reorientation*: three reaction wheels (Iw = 0.002 kg m^2, mw = 0.3 kg) turning the example
+quadruped 15 deg in roll in 0.5 s: the spatial template (``simulate_reorientation``) and the full
+robot (``simulate_full_spatial``, which flies the template too; the full robot's own part is the
+difference), legs welded and under PD; medians over ``min(--runs, 2)``. No target (reported).
 """
 
 import argparse
@@ -27,8 +32,11 @@ from drake_tail.drake.flight import simulate_flight
 from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.drake.robot_model.derivation import derive_template
 from drake_tail.drake.robot_model.full_flight import simulate_full_flight
+from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial
+from drake_tail.drake.spatial_sim import simulate_reorientation
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.spatial_params import paper_spatial_wheels
 
 FLIGHT = dict(time_of_flight=0.3, body_rate=0.0, theta0=math.radians(15), touchdown_pitch=0.0,
               q0=math.radians(-30))
@@ -102,6 +110,17 @@ def main(argv=None):
         ratio = t / template
         rows.append((f"flight: full robot, legs {legs}", t, f"{ratio:.2f} x template (<= 5)",
                      "ok" if ratio <= 5 else "SLOW"))
+    wheels, runs = paper_spatial_wheels(Iw=0.002, mw=0.3), min(args.runs, 2)
+    reorient = dict(target=(math.radians(15), 0.0, 0.0), duration=0.5)
+    run = simulate_full_spatial("reorient", wheels, source, robot.model, legs="weld", **reorient)
+    template = _median(lambda: simulate_reorientation(params=run.template_params, **reorient),
+                       runs)
+    rows.append(("reorient wheels3: template", template, "", ""))
+    for legs in ("pd", "weld"):
+        t = _median(lambda legs=legs: simulate_full_spatial(
+            "reorient", wheels, source, robot.model, legs=legs, **reorient), runs) - template
+        rows.append((f"reorient wheels3: full robot, legs {legs}", t,
+                     f"{t / template:.2f} x template (reported)", ""))
     width = max(len(r[0]) for r in rows)
     print(f"{'case':<{width}}  {'median [s]':>10}  target")
     for label, t, target, verdict in rows:
