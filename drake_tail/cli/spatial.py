@@ -399,7 +399,9 @@ def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, fai
         elif isinstance(value, bool):
             value = "yes" if value else "no"
         elif isinstance(value, dict):
-            value = ", ".join(f"{k} {v:g}" for k, v in value.items() if v is not None)
+            value = ", ".join(
+                f"{k} ({', '.join(f'{x:g}' for x in v)})" if isinstance(v, list) else f"{k} {v:g}"
+                for k, v in value.items() if v is not None)
         elif value is None:
             value = "-"
         unit = _units().get(key, "").split(" (")[0]

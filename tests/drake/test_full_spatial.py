@@ -147,6 +147,11 @@ def test_cli_spatial_reorient_full_json(capsys, tmp_path):
     assert data["inputs"]["legs"] == {"value": "weld", "unit": "", "source": "flag"}
     assert data["inputs"]["mount"]["source"] == "robot file"
     assert "wheel_y" in html.read_text() or html.stat().st_size > 10000
+    code = main(["spatial", "reorient", "--robot", str(shipped_robot_path("quadruped")),
+                 "--plant", "full", "--legs", "weld", "--rpy-deg", "0,-5,0", "--duration",
+                 "0.5"])
+    out = capsys.readouterr().out
+    assert code == 0 and "(full robot)" in out and "wheel_offset (" in out
     code = main(["spatial", "reorient", "--appendage", "tail2", "--robot",
                  str(shipped_robot_path("quadruped")), "--plant", "full"])
     assert code == 2 and "--appendage wheels3" in capsys.readouterr().err
