@@ -15,8 +15,10 @@ beside the spatial template.
   with the legs under PD the difference is reported side by side.
 """
 
+import base64
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -146,7 +148,9 @@ def test_cli_spatial_reorient_full_json(capsys, tmp_path):
     assert data["inputs"]["plant"] == {"value": "full", "unit": "", "source": "flag"}
     assert data["inputs"]["legs"] == {"value": "weld", "unit": "", "source": "flag"}
     assert data["inputs"]["mount"]["source"] == "robot file"
-    assert "wheel_y" in html.read_text() or html.stat().st_size > 10000
+    text = html.read_text()
+    scene = b"".join(base64.b64decode(c) for c in re.findall(r"base64,([A-Za-z0-9+/=]+)", text))
+    assert b"wheel_y" in scene and b"trunk" in scene and b"fl_shank" in scene
     code = main(["spatial", "reorient", "--robot", str(shipped_robot_path("quadruped")),
                  "--plant", "full", "--legs", "weld", "--rpy-deg", "0,-5,0", "--duration",
                  "0.5"])
