@@ -94,6 +94,17 @@ def _check(schema, data, prefix: str, what: str) -> None:
                 raise YamlError(f"{dotted}: nan is not an accepted value", field=dotted)
         elif hint is bool and not isinstance(value, bool):
             raise YamlError(f"{dotted}: {value!r} is not true or false", field=dotted)
+        elif typing.get_origin(hint) is list and typing.get_args(hint) == (float,):
+            if not isinstance(value, list):
+                raise YamlError(f"{dotted}: {value!r} is not a list of numbers", field=dotted)
+            for i, item in enumerate(value):
+                try:
+                    number = None if isinstance(item, bool) else float(item)
+                except (TypeError, ValueError):
+                    number = None
+                if number is None or math.isnan(number):
+                    raise YamlError(f"{dotted}[{i}]: {item!r} is not a number",
+                                    field=f"{dotted}[{i}]")
 
 
 def read_text_file(filename, what: str = "file", *, field: str = "filename") -> str:

@@ -22,6 +22,7 @@ import pytest
 from drake_tail.cli import main
 from drake_tail.drake.spatial_plant import make_spatial_plant
 from drake_tail.io.robot_file import load_robot
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import RobotError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -138,3 +139,16 @@ def test_every_command_reads_the_spatial_files(capsys, files, kind, argv):
     code, out, err = run(capsys, *argv, "--robot", str(files[kind]), "--json")
     assert code in (0, 1), err
     assert json.loads(out)["inputs"]
+
+
+@pytest.mark.parametrize("value,field", [("5", "spatial.wheel_offset"),
+                                         ("[a, 0, 0]", "spatial.wheel_offset[0]")])
+def test_a_bad_wheel_offset_is_named(tmp_path, files, value, field):
+    text = files["wheels3"].read_text()
+    start = text.index("wheel_offset: [")
+    end = text.index("]", start) + 1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text[:start] + f"wheel_offset: {value}" + text[end:])
+    with pytest.raises(DrakeTailError) as err:
+        load_robot(bad)
+    assert err.value.field == field
