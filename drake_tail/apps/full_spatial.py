@@ -4,6 +4,10 @@ section beside the spatial template
 (:func:`drake_tail.drake.robot_model.full_spatial.simulate_full_spatial`), with the Meshcat replay
 of the full robot when asked."""
 
+import numpy as np
+from pydrake.math import RollPitchYaw, RotationMatrix
+
+from drake_tail.analysis.cone_planner import PlanningError, plan_cone_reorientation
 from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial
@@ -23,8 +27,10 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
                      torque_limit: "float | None" = None, hinge: "HingeRange | None" = None,
                      html=None, plot=None, **inputs) -> dict:
     """Run ``kind`` (``"cone"``, ``"maneuver"`` or ``"reorient"``, ``inputs`` as
-    :func:`~drake_tail.drake.robot_model.full_spatial.simulate_full_spatial` takes them) on the
-    full robot and the template; ``html``/``plot``: the full robot's replay and figure
+    :func:`~drake_tail.drake.robot_model.full_spatial.simulate_full_spatial` takes them; a tail2
+    reorientation's cone loops planned on the template's body by
+    :func:`~drake_tail.analysis.cone_planner.plan_cone_reorientation`, reported as ``plan``)
+    on the full robot and the template; ``html``/``plot``: the full robot's replay and figure
     (:func:`drake_tail.viz.spatial.plot_spatial`), or None.
 
     Returns:
@@ -42,6 +48,20 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
                            package_paths=dict(robot.model.package_paths))
     meshcat = start_replay(html)
     spec = robot.model
+    plans = []
+    if kind == "reorient" and params.appendage == "tail2":
+        target = np.asarray(inputs.get("target", (0.0, 0.0, 0.0)), dtype=float)
+        if target.shape == (3,):
+            target = RotationMatrix(RollPitchYaw(target)).matrix()
+
+        def planner(template_params):
+            """The cone loops on the template's body (the model's), kept for the summary."""
+            plan = plan_cone_reorientation(template_params, target)
+            if plan.loop.cycles == 0:
+                raise PlanningError("target: equals the start attitude; nothing to plan")
+            plans.append(plan)
+            return plan.loop
+        inputs = dict(inputs, planner=planner)
     try:
         run = simulate_full_spatial(kind, params, source, spec, legs=legs, kp=kp, kd=kd,
                                     motor=motor, torque_limit=torque_limit, hinge=hinge,
@@ -56,6 +76,9 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
                                   field=f"model.{key}") from None
         raise
     summary = run.summary()
+    if plans:
+        summary["plan"] = plans[0].as_dict()
+        summary["feasible"] = bool(summary["feasible"] and plans[0].feasible)
     summary["warnings"] = list(source.warnings) + summary["warnings"]
     outputs = {"html": None, "plot": None}
     if html is not None:

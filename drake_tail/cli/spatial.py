@@ -150,10 +150,6 @@ def _full(args, robot, params, motor, kind, **inputs):
     if robot is None or robot.model is None:
         raise CliError("--plant full: needs --robot FILE.yaml with a model: section (write one "
                        "with drake-tail import-robot MODEL ... --out FILE.yaml)")
-    if kind == "reorient" and params.appendage != "wheels3":
-        raise CliError("--plant full: spatial reorient flies the three wheels (--appendage "
-                       "wheels3) on the full robot; tail2's planned cone loops run on the "
-                       "template only (spatial cone --plant full flies a tail2 loop)")
     try:
         return run_full_spatial(kind, robot=robot, params=params, legs=args.legs, motor=motor,
                                 torque_limit=args.torque_limit,
@@ -161,6 +157,8 @@ def _full(args, robot, params, motor, kind, **inputs):
                                 html=_html_path(args), plot=_plot_path(args), **inputs)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
+    except cone_planner.PlanningError as err:  # nothing to plan
+        raise CliError(f"--rpy-deg: {err}") from None
     except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
         raise CliError(f"the {kind} failed on the full robot: {err}") from None
 
@@ -235,7 +233,7 @@ def register(subparsers) -> None:
                           help="appendage (default wheels3)")
     _add_design(reorient, tail=True, wheels=True)
     _add_actuator(reorient)
-    _add_plant(reorient, "the three wheels (wheels3)")
+    _add_plant(reorient, "the wheels or the 2-DOF tail")
     group = reorient.add_argument_group("target")
     group.add_argument("--rpy-deg", type=parse_rpy, default=[20.0, 0.0, 0.0], metavar="R,P,Y",
                        help="target roll, pitch, yaw [deg]: Drake's RollPitchYaw of R_WB, R = "

@@ -12,7 +12,11 @@ beside the spatial template.
   measured: Ixz does not act about y); a roll + yaw one conserves the zero momentum about the
   system CoM to the integrator's accuracy (< 1e-9 kg m^2/s; ~1e-14 measured) with every leg
   free to swing too, and differs from the template by the dropped Ixz (reported, > 0, < 1 mrad);
-  with the legs under PD the difference is reported side by side.
+  with the legs under PD the difference is reported side by side;
+* a one-link model whose principal axes are the template's (a brick, mount on its x axis for
+  the tail; anywhere for the wheels, which sit in B): the full robot IS the template in 3D, so a
+  cone loop, tail2's planned roll reorientation and a wheels3 roll-pitch-yaw reorientation agree
+  to 1e-9 rad (~1e-15 measured), which checks the tilted cone's and the wheels' wiring.
 """
 
 import base64
@@ -22,11 +26,14 @@ import re
 
 import numpy as np
 import pytest
+from pydrake.math import RollPitchYaw, RotationMatrix
 
+from drake_tail.analysis.cone_planner import plan_cone_reorientation
 from drake_tail.cli import main
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial, spatial_template
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot, shipped_robot_path
+from drake_tail.model.robot import ModelSpec
 from drake_tail.model.spatial_params import paper_spatial_tail, paper_spatial_wheels
 
 TAIL = paper_spatial_tail().replace(m1=1.0, l=0.5, I1=0.0)
@@ -156,9 +163,23 @@ def test_cli_spatial_reorient_full_json(capsys, tmp_path):
                  "0.5"])
     out = capsys.readouterr().out
     assert code == 0 and "(full robot)" in out and "wheel_offset (" in out
+
+
+
+def test_cli_spatial_reorient_tail2_full_reports_the_plan(capsys, tmp_path):
+    """tail2's cone loops planned on the model's body and flown by both: on the quadruped the
+    dropped products of inertia (in T) leave the full robot ~0.013 rad from the 10 deg roll
+    target, so the run finishes but is not feasible (exit 1), the difference reported."""
     code = main(["spatial", "reorient", "--appendage", "tail2", "--robot",
-                 str(shipped_robot_path("quadruped")), "--plant", "full"])
-    assert code == 2 and "--appendage wheels3" in capsys.readouterr().err
+                 str(shipped_robot_path("quadruped")), "--plant", "full", "--legs", "weld",
+                 "--rpy-deg", "10,0,0", "--json"])
+    out, err = capsys.readouterr()
+    data = json.loads(out)
+    assert data["plan"]["feasible"] and data["plant"] == "full" and not data["clipped"]
+    assert data["template"]["final_attitude_error"] < 1e-6
+    difference = data["template_error"]["final_attitude_difference"]
+    assert 1e-4 < difference < 0.05
+    assert code == 1 and not data["feasible"]
 
 
 def test_cli_spatial_template_inputs_name_the_plant(capsys):
@@ -167,3 +188,36 @@ def test_cli_spatial_template_inputs_name_the_plant(capsys):
     assert code == 0, err
     assert json.loads(out)["inputs"]["plant"] == {"value": "template", "unit": "",
                                                   "source": "default"}
+
+
+BRICK = """<?xml version="1.0"?>
+<robot name="brick"><link name="trunk"><inertial><origin xyz="0 0 0"/><mass value="10"/>
+<inertia ixx="0.2" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.6"/></inertial>
+<visual><geometry><box size="0.6 0.3 0.15"/></geometry></visual></link></robot>
+"""
+
+
+@pytest.mark.parametrize("kind,mount", [("cone", (-0.3, 0.0, 0.0)),
+                                        ("reorient-tail2", (-0.3, 0.0, 0.0)),
+                                        ("reorient-wheels3", (-0.3, 0.0, 0.05))])
+def test_a_principal_axis_brick_is_the_template_in_3d(tmp_path, kind, mount):
+    path = tmp_path / "brick.urdf"
+    path.write_text(BRICK)
+    source, spec = prepare_model(path), ModelSpec(path=str(path), mount=list(mount))
+    if kind == "cone":
+        run = simulate_full_spatial("cone", TAIL, source, spec, legs="weld",
+                                    cone_angle=math.radians(30), cycles=1, period=0.5)
+    elif kind == "reorient-tail2":
+        R = RotationMatrix(RollPitchYaw([0.17, 0.0, 0.0])).matrix()
+        run = simulate_full_spatial("reorient", TAIL, source, spec, legs="weld",
+                                    target=[0.17, 0.0, 0.0], duration=1.0,
+                                    planner=lambda p: plan_cone_reorientation(p, R).loop)
+        assert run.summary()["final_attitude_error"] < 1e-6
+    else:
+        run = simulate_full_spatial("reorient", WHEELS, source, spec, legs="weld",
+                                    target=[0.2, -0.1, 0.3], duration=0.5)
+        assert run.template_params.wheel_offset == pytest.approx(mount, abs=1e-15)
+    summary = run.summary()
+    assert summary["template_error"]["final_attitude_difference"] < 1e-9
+    assert abs(summary["template_error"]["net_rotation_deg"]) < 1e-9
+    assert summary["momentum_drift"] < 1e-8

@@ -74,8 +74,9 @@ from drake_tail.model.trajectories import quintic
 __all__ = ["FULL_SPATIAL_KINDS", "SpatialView", "FullSpatial", "spatial_template",
            "simulate_full_spatial"]
 
-#: The spatial runs the full robot flies, and the appendage each needs.
-FULL_SPATIAL_KINDS = {"maneuver": "tail2", "cone": "tail2", "reorient": "wheels3"}
+#: The spatial runs the full robot flies, and the appendages each takes.
+FULL_SPATIAL_KINDS = {"maneuver": ("tail2",), "cone": ("tail2",),
+                      "reorient": ("wheels3", "tail2")}
 #: The keys compared between the full robot and the template (those a run has).
 COMPARED = ("net_rotation_deg", "final_attitude_error", "peak_torque", "momentum_drift",
             "peak_hinge_rate")
@@ -247,9 +248,12 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
             :func:`~drake_tail.drake.spatial_sim.simulate_spatial_maneuver`), ``"cone"``
             (``cone_angle``, ``cycles``, ``period``, as
             :func:`~drake_tail.drake.spatial_sim.simulate_cone`), both with a ``tail2`` design,
-            or ``"reorient"`` (``target``: roll-pitch-yaw [rad] of the body frame B or a 3 x 3
-            R_WB; ``duration`` [s], ``settle_time``, ``bandwidth``, as
-            :func:`~drake_tail.drake.spatial_sim.simulate_reorientation`) with ``wheels3``.
+            or ``"reorient"`` (``target``: roll-pitch-yaw [rad] of the template's body frame
+            or a 3 x 3 R_WB; ``duration`` [s], ``settle_time``, ``bandwidth``, as
+            :func:`~drake_tail.drake.spatial_sim.simulate_reorientation`) with ``wheels3``, or
+            with ``tail2`` and a ``planner``: a function of the template's design (the body the
+            model gives) returning the :class:`~drake_tail.drake.spatial_sim.ConeLoop` that
+            reaches ``target`` (``drake_tail.analysis.cone_planner``), flown by both.
         params: the design (its body is replaced by the model's, :func:`spatial_template`).
         spec: the prepared model; model: the robot file's ``model:`` section.
         legs, kp, kd: the legs (``"pd"`` or ``"weld"``) and their PD gains.
@@ -262,11 +266,16 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
     if kind not in FULL_SPATIAL_KINDS:
         raise RobotModelError(f"kind: {kind!r}; accepted: {', '.join(FULL_SPATIAL_KINDS)}",
                               field="kind")
-    if params.appendage != FULL_SPATIAL_KINDS[kind]:
+    if params.appendage not in FULL_SPATIAL_KINDS[kind]:
         raise RobotModelError(f"appendage: the full robot's {kind} carries "
-                              f"{FULL_SPATIAL_KINDS[kind]} (the design has {params.appendage})",
-                              field="appendage")
+                              f"{' or '.join(FULL_SPATIAL_KINDS[kind])} (the design has "
+                              f"{params.appendage})", field="appendage")
     wheels = params.appendage == "wheels3"
+    planner = inputs.pop("planner", None)
+    if kind == "reorient" and not wheels and planner is None:
+        raise RobotModelError("planner: tail2's reorientation needs a cone-loop planner (the "
+                              "template's design -> a ConeLoop, e.g. drake_tail.analysis."
+                              "cone_planner.plan_cone_reorientation)", field="planner")
     names = SHAPE_JOINTS[params.appendage]
     text = strip_template_body(spatial_urdf_text(params, torque_limit=torque_limit, motor=motor),
                                names if wheels else "tail_pitch")
@@ -288,6 +297,8 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
         template = simulate_cone(**options, **inputs)
     else:
         inputs = dict(inputs, target=_target_rotation(inputs.get("target", (0.0, 0.0, 0.0))))
+        if not wheels:  # the loops planned on the template's body, flown by both
+            inputs["cone_plan"] = planner(template_params)
         template = simulate_reorientation(**options, **inputs)
     template_plant, template_model, _ = make_spatial_plant(template_params,
                                                            torque_limit=torque_limit,
@@ -308,13 +319,20 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
                                                         output_derivative_order=2))
             builder.Connect(source.get_output_port(), port)
         start = {"tail_yaw": 0.0, "tail_pitch": inputs.get("q0", math.radians(90.0))}
-    elif kind == "cone":
-        loop = ConeLoop(cone_angle=inputs.get("cone_angle", math.radians(30)),
-                        cycles=inputs.get("cycles", 1.0))
-        period = inputs.get("period", 1.0)
+    elif kind == "cone" or not wheels:  # a cone loop, or tail2's planned reorientation
+        if kind == "cone":
+            loop = ConeLoop(cone_angle=inputs.get("cone_angle", math.radians(30)),
+                            cycles=inputs.get("cycles", 1.0),
+                            tilt_pitch=inputs.get("tilt_pitch", 0.0),
+                            tilt_yaw=inputs.get("tilt_yaw", 0.0))
+            period = inputs.get("period", 1.0)
+        else:  # as simulate_reorientation flies the plan
+            loop = inputs["cone_plan"]
+            period = inputs.get("duration", 0.5) / abs(loop.cycles)
         phi = quintic(0.0, 2 * math.pi * loop.cycles, abs(loop.cycles) * period)
         source = builder.AddSystem(TrajectorySource(phi, output_derivative_order=2))
-        drive = builder.AddSystem(ConeDrive(loop.cone_angle))
+        drive = builder.AddSystem(ConeDrive(loop.cone_angle, tilt_pitch=loop.tilt_pitch,
+                                            tilt_yaw=loop.tilt_yaw))
         wn = 20.0 / period
         controller = builder.AddSystem(ShapeTrackingController(
             template_plant, template_model.shape_position_indices(),
@@ -411,6 +429,8 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
         from_summary = result.summary()
         result.info["feasible"] = bool(
             from_summary["final_attitude_error"] < FEASIBLE_ATTITUDE_ERROR
-            and not (result.clipped or result.hinge_range_exceeded))
+            and not (result.clipped or result.hinge_range_exceeded)
+            and (kind != "reorient" or wheels
+                 or from_summary["final_tail_direction_error"] < FEASIBLE_ATTITUDE_ERROR))
     return FullSpatial(full=result, template=template, robot=full,
                        template_params=template_params)
