@@ -18,8 +18,8 @@ of :func:`~drake_tail.cli.common.add_robot_flags` (``--gear-ratio --rotor-inerti
 the spatial template by :meth:`~drake_tail.model.robot.Robot.spatial_params` (body m0, I0 -> Iy;
 Ix and Iz from its ``spatial:`` section, else in the default body's proportions; a tail file's
 m1, l, I1, r for tail2; a wheels3 file's wheels for wheels3; otherwise its body only) and its
-motor drives every actuated joint. ``--plant full`` (every subcommand; reorient with wheels3)
-flies the robot file's own model with the appendage attached at the mount beside the template
+motor drives every actuated joint. ``--plant full`` (every subcommand) flies the robot file's
+own model with the appendage attached at the mount beside the template
 (:mod:`drake_tail.apps.full_spatial`), the template's body the one the model gives. Design flags
 override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
 (``hinge_range_exceeded``), not enforced (the spatial commands have no ``--enforce-hinge-range``).
