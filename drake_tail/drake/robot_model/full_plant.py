@@ -7,6 +7,8 @@ and planar base: its massless ``body`` frame is welded to the user's base at the
 (``model.mount``, in the base link's frame) rotated so that the hinge frame's x axis is the
 template's body axis (from the hinge through the CoM, ``mount_angle`` nose-up from the body
 frame's x). So the hinge angle q is the template's: 0 along the axis backwards, +pi/2 down.
+Three reaction wheels (``align="body"``) are welded with their axes along the body frame B
+instead (the wheels spin about the robot's own x, y, z).
 
 **The base floats**: Drake gives the model's root link a quaternion floating joint
 (``QuaternionFloatingJoint``) at Finalize. The base must be that root or welded to it.
@@ -89,7 +91,7 @@ class FullRobot:
     pose: dict  # leg joint -> position at the pose
     mount_angle: float  # [rad]
     r: float  # the hinge's distance from the model's CoM in the x-z plane [m]
-    R_LT: np.ndarray  # the template's body frame in the base link's frame
+    R_LT: np.ndarray  # the template's body frame (T; B with align "body") in the base link's
     R_RL: np.ndarray  # the base link in the root's frame
     p_RL: np.ndarray  # the base link's origin in the root's frame [m]
     derived: tuple  # (mass, com, inertia) of the user's model at the pose, body frame
