@@ -265,10 +265,11 @@ class SpatialSpec:
     the ``appendage`` section is each wheel, ``type: wheel``, mass m1 and radius rho, spin inertia
     m1 rho^2, transverse half of it). ``Ix``, ``Iz`` [kg m^2]: the body's roll and yaw inertias
     about its CoM (``Iy`` is ``body.I0``), in the template's body frame (tail2: x from the hinge
-    through the CoM; wheels3: the body frame; omitted: :data:`ROLL_TO_PITCH` and
-    :data:`YAW_TO_PITCH` times I0). ``wheel_offset`` [m]: wheels3's centre from the body CoM in
-    the body frame (default r behind it, ``(-r, 0, 0)``); its x-z length must be
-    ``appendage.r``."""
+    through the CoM; wheels3: the body frame; omitted:
+    :data:`~drake_tail.model.constants.ROLL_TO_PITCH` and
+    :data:`~drake_tail.model.constants.YAW_TO_PITCH` times I0). ``wheel_offset`` [m]: wheels3's
+    centre from the body CoM in the body frame (default r behind it, ``(-r, 0, 0)``); its x-z
+    length must be ``appendage.r``."""
 
     appendage: str = "tail2"
     Ix: Optional[float] = None
@@ -474,11 +475,12 @@ class Robot:
         """The spatial template of this robot on ``appendage`` (default: the ``spatial``
         section's, else ``tail2``), then ``changes`` applied.
 
-        The body: m0, Iy = I0, and the ``spatial`` section's Ix, Iz (else :data:`ROLL_TO_PITCH`
-        and :data:`YAW_TO_PITCH` times I0, the default body's proportions). A tail file on
-        ``tail2`` gives its m1, l, I1, r; a ``wheels3`` robot on ``wheels3`` its wheels (Iw = m1
-        rho^2, mw = m1, at ``wheel_offset``, default (-r, 0, 0)); any other pairing keeps only
-        the body and the appendage's defaults.
+        The body: m0, Iy = I0, and the ``spatial`` section's Ix, Iz (else
+        :data:`~drake_tail.model.constants.ROLL_TO_PITCH` and
+        :data:`~drake_tail.model.constants.YAW_TO_PITCH` times I0, the default body's
+        proportions). A tail file on ``tail2`` gives its m1, l, I1, r; a ``wheels3`` robot on
+        ``wheels3`` its wheels (Iw = m1 rho^2, mw = m1, at ``wheel_offset``, default (-r, 0,
+        0)); any other pairing keeps only the body and the appendage's defaults.
 
         Raises:
             ParameterError: the result invalid (naming the field).

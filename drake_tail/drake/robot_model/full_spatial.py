@@ -71,7 +71,7 @@ from drake_tail.model.robot import HingeRange, ModelSpec
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.model.trajectories import quintic
 
-__all__ = ["FULL_SPATIAL_KINDS", "SpatialView", "FullSpatial", "spatial_template",
+__all__ = ["COMPARED", "FULL_SPATIAL_KINDS", "SpatialView", "FullSpatial", "spatial_template",
            "simulate_full_spatial"]
 
 #: The spatial runs the full robot flies, and the appendages each takes.
