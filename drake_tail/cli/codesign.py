@@ -3,6 +3,7 @@ rate (the 95 % Wilson lower bound) meets a target over the robot's uncertainty
 (:func:`drake_tail.apps.codesign.run_codesign`)."""
 
 import argparse
+import dataclasses
 import math
 import os
 
@@ -29,6 +30,7 @@ from drake_tail.cli.inputs import (
 )
 from drake_tail.cli.lazy import lazy
 from drake_tail.cli.montecarlo import add_study_flags, check_study_flags
+from drake_tail.model import bounds
 from drake_tail.model.errors import DrakeTailError
 
 search = lazy("drake_tail.analysis.codesign")
@@ -49,16 +51,25 @@ searches the appendage mass and size (a tail's l, a wheel's rho) within the budg
 (--mass-budget, --max-length; default the robot file's appendage), the gear ratio on the robot's
 motor (--gear-range LOW,HIGH; default a quarter to four times the file's) or a motor and ratio of
 a catalog (--catalog FILE.csv: name, stall_torque, free_speed, rotor_inertia, mass, gear_ratios),
-and the estimator's setting (the low-pass cut-off or the Kalman filter's process std, when the
-loop has one: --estimator or the robot file's) for the lightest design whose 95 % Wilson lower
-bound of success over --samples flights reaches --target-success. Every candidate flies the same
+the controller's bandwidth wn T (--bandwidth-range LOW,HIGH, default 2,40; kp = (wn T / T)^2,
+kv = 2 wn T / T for the maneuver time T; --kp/--kv or --bandwidth fix the gains instead) and the
+estimator's setting (the low-pass cut-off, 3 .. 300 Hz, or the Kalman filter's process std,
+10 .. 1e4 rad/s^2, when the loop has one: --estimator or the robot file's) for the lightest
+design whose 95 % Wilson lower bound of success over --samples flights reaches
+--target-success. Every candidate flies the same
 seeded draws (common random numbers) under montecarlo's uncertainty (one --noise-levels level),
 on the batch engine, as the tasks of the local pool or a Dask cluster (--scheduler).
 
 The nominal design is the paper's sizing under the same uncertainty: eq. (14)'s tail mass at the
-budget's length on the robot's motor. OUT/best_robot.yaml is the best design as a robot file:
-`drake-tail montecarlo --robot OUT/best_robot.yaml` with the same uncertainty, loop and lift-off
-flags (and --noise-levels, --samples, --seed) re-flies it under the identical draws.
+budget's length on the robot's motor and loop (the file's controller gains or the default
+bandwidth 10). OUT/best_robot.yaml is the best design as a robot file, its bandwidth in the
+controller section: `drake-tail montecarlo --robot OUT/best_robot.yaml` with the same
+uncertainty, loop and lift-off flags (and --noise-levels, --samples, --seed; without the gain
+flags, which would override the file's; with --rate-noise-scale: while the bandwidth is searched
+the rate noise is the sensor's, --rate-noise-scale or else the nominal loop's sqrt(kp), which
+the JSON's inputs give) re-flies it under the identical draws (number for
+number at montecarlo's RK4 step, --max-step 0.00025; at the default 1 ms step the touchdown
+pitches differ by ~1e-8 rad, so only a flight that close to a tolerance can change its verdict).
 OUT/candidates.csv, OUT/pareto.csv and OUT/pareto.png show every candidate and the front of
 design mass against success rate; --verify K re-flies K samples of the best on the Drake
 Diagram (OUT/verification.csv). With --robot nothing comes from the paper's cheetah: give the
@@ -90,6 +101,9 @@ def register(subparsers) -> None:
                        help="largest tail l or wheel rho [m] (default: the robot file's)")
     group.add_argument("--gear-range", type=_pair, default=None, metavar="LOW,HIGH",
                        help="gear ratios searched on the robot's motor (default N/4,4N)")
+    group.add_argument("--bandwidth-range", type=_pair, default=None, metavar="LOW,HIGH",
+                       help="controller bandwidths wn T searched (default 2,40; not with "
+                            "--kp/--kv or --bandwidth, which fix the gains)")
     group.add_argument("--catalog", default=None, metavar="FILE.csv",
                        help="motors and gearboxes to choose from instead (their mass counts)")
     group.add_argument("--max-candidates", type=int, default=240, metavar="N",
@@ -132,7 +146,36 @@ def _budget(args, robot) -> tuple:
                              else (own, "robot file"))
     finite("--mass-budget", mass, positive=True)
     finite("--max-length", size, positive=True)
-    return search.Budget(float(mass), float(size)), (mass_source, size_source)
+    budget = search.Budget(float(mass), float(size))
+    _check_budget_corners(robot, budget, size_key, (mass_source, size_source))
+    return budget, (mass_source, size_source)
+
+
+def _check_budget_corners(robot, budget, size_key: str, sources) -> None:
+    """The heaviest and longest design the search may try is a plausible design
+    (:mod:`drake_tail.model.bounds`), else a CliError naming the budget's flag (or robot-file
+    entry) and the bound it breaks. (The search's lightest candidates, 5 % of the budget, are
+    the search's to keep plausible.)"""
+    names = {"m1": "--mass-budget" if sources[0] == "flag" else "mass budget (robot file)",
+             size_key: "--max-length" if sources[1] == "flag" else "size budget (robot file)"}
+    try:
+        for key, value in (("m1", budget.m1_max), (size_key, budget.size_max)):
+            bounds.check(key, value, name=names[key])
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+    for m1, size in ((budget.m1_max, budget.size_max),):
+        appendage = dataclasses.replace(robot.appendage, m1=m1, **{size_key: size})
+        try:
+            bounds.check_design(dataclasses.replace(robot, appendage=appendage,
+                                                    motor=None).params(),
+                                name=lambda f: names.get(f, f), given=("m1", size_key))
+        except DrakeTailError as err:
+            field = (err.field or "").rpartition(".")[2]
+            message = str(err)
+            if field in names and not message.startswith(names[field]):
+                message = f"{names[field]}: {message}"
+            raise CliError(f"{message} (the search tries {m1:g} kg, {size_key} = {size:g} m)"
+                           ) from None
 
 
 def _inputs(args, parser, resolved: dict) -> dict:
@@ -173,12 +216,16 @@ def run(args) -> int:
                              ("--population", args.population, 2), ("--verify", args.verify, 0)):
         if value < low:
             raise CliError(f"{flag} = {value}: accepted range >= {low}")
+    if args.verify > args.samples:  # it re-flies samples of the best design on Drake
+        raise CliError(f"--verify = {args.verify}: accepted range 0 .. --samples "
+                       f"({args.samples})")
     if args.samples * args.max_candidates > MAX_FLIGHTS:
         raise CliError(f"--samples x --max-candidates = {args.samples * args.max_candidates} "
                        f"flights; accepted at most {MAX_FLIGHTS}")
-    finite("--max-step", args.max_step, positive=True)
-    if args.max_step > 0.01:
-        raise CliError(f"--max-step = {args.max_step:g}: accepted range > 0 .. 0.01 s")
+    try:
+        bounds.check("max_step", args.max_step, name="--max-step")
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise CliError(f"--out {args.out}: exists and is not a folder")
     robot = robot_from_args(args, hinge_flags_make_a_robot=False)
@@ -194,6 +241,15 @@ def run(args) -> int:
         raise CliError("--robot: enforced hinge stops are a joint limit of the Drake plant, "
                        "which the batch engine has not; set hinge.enforce: false")
     estimator = estimator_from_args(args, robot.estimator)
+    pinned = args.kp is not None or args.kv is not None or args.bandwidth is not None
+    if pinned and args.bandwidth_range is not None:
+        raise CliError("--bandwidth-range: the gains are fixed by --kp/--kv or --bandwidth; "
+                       "give one or the other")
+    bandwidth_range = None if pinned else (args.bandwidth_range or search.BANDWIDTH_RANGE)
+    if bandwidth_range is not None and not (0.1 <= bandwidth_range[0] < bandwidth_range[1]
+                                            <= 1000.0):
+        raise CliError(f"--bandwidth-range {bandwidth_range[0]:g},{bandwidth_range[1]:g}: "
+                       "accepted 0.1 <= LOW < HIGH <= 1000")
     budget, budget_sources = _budget(args, robot)
     catalog = None
     if args.catalog is not None:
@@ -227,6 +283,7 @@ def run(args) -> int:
         result = job.run_codesign(
             args.out, robot=robot, study=study, budget=budget, target=args.target_success,
             gear_range=gear_range, catalog=catalog, estimator=estimator,
+            bandwidth_range=bandwidth_range,
             max_candidates=args.max_candidates, popsize=args.population,
             seed=args.optimizer_seed, max_step=args.max_step, verify=args.verify,
             scheduler=args.scheduler, processes=args.processes, progress=not args.no_progress)
@@ -235,6 +292,11 @@ def run(args) -> int:
         warnings.append(f"no candidate met --target-success {args.target_success:g}: the best "
                         "lower bound reached was "
                         f"{max(r['ci_low'] for r in result.candidates):.4g}")
+    rate_scale = result.optimizer.get("rate_noise_scale")
+    if bandwidth_range is not None and args.rate_noise_scale is None and rate_scale is not None:
+        warnings.append(f"the rate noise is the nominal loop's (--rate-noise-scale "
+                        f"{rate_scale:.17g} 1/s) for every candidate: give it to montecarlo "
+                        "to re-fly best_robot.yaml under the same noise")
     if result.nominal_note.startswith("a wheel") or "no tail within" in result.nominal_note:
         warnings.append("nominal: " + result.nominal_note)
     verification = None
@@ -259,6 +321,10 @@ def run(args) -> int:
         "gear_range": (None if gear_range is None else list(gear_range), "1",
                        "flag" if args.gear_range is not None else "default"),
         "catalog": (args.catalog, "", "flag" if args.catalog else "default"),
+        "bandwidth_range": (None if bandwidth_range is None else list(bandwidth_range), "1",
+                            "flag" if args.bandwidth_range is not None else "default"),
+        "rate_noise_scale": (rate_scale, "1/s",
+                             "flag" if args.rate_noise_scale is not None else "default"),
     }
     units = dict(job.SUMMARY_KEYS)
     units.update(wall_time="s", max_pitch_difference="rad", max_hinge_difference="rad",
@@ -279,7 +345,8 @@ def run(args) -> int:
         if record is None:
             continue
         print_table([(key, record[key], job.SUMMARY_KEYS.get(key, "")) for key in (
-            "appendage_mass", "size", "design_mass", "gear_ratio", "estimator_setting",
+            "appendage_mass", "size", "design_mass", "gear_ratio", "bandwidth", "kp", "kv",
+            "estimator_setting",
             "success_rate", "ci_low", "ci_high", "peak_shaft_torque", "peak_rotor_speed",
             "motor_envelope_exceeded")], title=f"{name}:")
     if verification is not None:

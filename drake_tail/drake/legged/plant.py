@@ -1,5 +1,6 @@
 """The planar quadruped template: the body + appendage template with two legs, collision
-geometry and a ground, in a discrete MultibodyPlant with SAP contact.
+geometry and a ground, in a discrete MultibodyPlant with SAP contact (or, for the landing's
+flight phase, a continuous plant without the ground).
 
 **Models.** Two URDF documents generated from parameters and parsed into one plant:
 
@@ -356,6 +357,25 @@ class LeggedModel:
                                                 .get_moments()[1])
 
 
+#: The last robots' URDF texts (a landing builds its flight and stance plants from the same).
+_TEXTS: dict = {}
+
+
+def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge) -> tuple:
+    """The template's and the legs' URDF texts, kept for the last few robots (the texts are
+    functions of the dataclass inputs, so their ``repr`` is the key)."""
+    key = repr((params, legs, contact, appendage, torque_limit, motor, hinge))
+    texts = _TEXTS.get(key)
+    if texts is None:
+        texts = (legged_template_urdf_text(params, legs, contact, appendage=appendage,
+                                           torque_limit=torque_limit, motor=motor, hinge=hinge),
+                 legs_urdf_text(legs, contact))
+        if len(_TEXTS) >= 8:
+            _TEXTS.pop(next(iter(_TEXTS)))
+        _TEXTS[key] = texts
+    return texts
+
+
 def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
                       plant_config: MultibodyPlantConfig, contact: ContactSettings,
                       torque_limit: "float | None" = None, motor: "Motor | None" = None,
@@ -367,7 +387,8 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
         legs: the resolved legs.
         appendage: ``"tail"``/``"wheel"`` (must match ``params.appendage``) or ``"none"``.
         plant_config: Drake's MultibodyPlantConfig (time step > 0, contact model,
-            discrete contact approximation).
+            discrete contact approximation; or time step 0, a continuous plant, with
+            ``ground=False``: the landing's flight phase).
         contact: friction and contact stiffness (:class:`ContactSettings`).
         torque_limit, motor, hinge: the hinge's effort limit, motor and range (as
             :func:`~drake_tail.drake.plant.make_plant`).
@@ -378,8 +399,8 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
         ``(plant, scene_graph, model)`` with ``model`` a :class:`LeggedModel`.
 
     Raises:
-        DrakeTailError: a continuous plant, an unknown appendage mode, or a mode that is not
-            the design's appendage.
+        DrakeTailError: a continuous plant with a ground, an unknown appendage mode, or a mode
+            that is not the design's appendage.
     """
     if appendage not in APPENDAGE_MODES:
         raise DrakeTailError(f"appendage: {appendage!r}; accepted: "
@@ -387,19 +408,18 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
     if appendage != "none" and appendage != params.appendage:
         raise DrakeTailError(f"appendage: the design is a {params.appendage}, not a "
                              f"{appendage}", field="appendage")
-    if not plant_config.time_step > 0:
+    if not (plant_config.time_step > 0 or (plant_config.time_step == 0 and not ground)):
         raise DrakeTailError(f"plant.time_step = {plant_config.time_step}: the landing needs a "
-                             "discrete plant (time_step > 0 s) for SAP contact and implicit PD",
+                             "discrete plant (time_step > 0 s) for SAP contact (a continuous "
+                             "plant, time_step 0, flies without a ground)",
                              field="plant.time_step")
     contact.validate()
     builder = builder or DiagramBuilder()
     params = params_with_motor(params, motor if appendage != "none" else None)
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
-    text = legged_template_urdf_text(params, legs, contact, appendage=appendage,
-                                     torque_limit=torque_limit, motor=motor, hinge=hinge)
+    text, legs_text = _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge)
     template_instance = add_urdf_model(plant, text, model_name="quadruped", what="legged")
-    legs_instance = add_urdf_model(plant, legs_urdf_text(legs, contact), model_name="legs",
-                                   what="legs")
+    legs_instance = add_urdf_model(plant, legs_text, model_name="legs", what="legs")
     body = plant.GetBodyByName("body", template_instance)
     plant.WeldFrames(body.body_frame(), plant.GetFrameByName("hip_mount", legs_instance),
                      RigidTransform())
