@@ -14,10 +14,13 @@ subcommand's run and replay is a function of :mod:`drake_tail.apps.spatial`.
 
 The user's robot and actuator: every subcommand takes ``--robot FILE.yaml`` and the motor flags
 of :func:`~drake_tail.cli.common.add_robot_flags` (``--gear-ratio --rotor-inertia
---motor-stall-torque --motor-free-speed``) and ``--torque-limit``. A planar robot file maps onto
-the spatial template by :func:`~drake_tail.model.spatial_params.spatial_from_planar` (body m0,
-I0 -> Iy, Ix and Iz in the default body's proportions unless given; a tail file's m1, l, I1, r
-for tail2; otherwise its body only) and its motor drives every actuated joint. Design flags
+--motor-stall-torque --motor-free-speed``) and ``--torque-limit``. A robot file maps onto
+the spatial template by :meth:`~drake_tail.model.robot.Robot.spatial_params` (body m0, I0 -> Iy;
+Ix and Iz from its ``spatial:`` section, else in the default body's proportions; a tail file's
+m1, l, I1, r for tail2; a wheels3 file's wheels for wheels3; otherwise its body only) and its
+motor drives every actuated joint. ``--plant full`` (every subcommand) flies the robot file's
+own model with the appendage attached at the mount beside the template
+(:mod:`drake_tail.apps.full_spatial`), the template's body the one the model gives. Design flags
 override the file. A tail file's hinge range is checked on tail2's pitch joint and reported
 (``hinge_range_exceeded``), not enforced (the spatial commands have no ``--enforce-hinge-range``).
 
@@ -56,7 +59,6 @@ SUMMARY_UNITS = lazy("drake_tail.drake.spatial_result", "SUMMARY_UNITS")
 params_module = lazy("drake_tail.model.params")  # its ParameterError, read at the except clauses
 HingeRange = lazy("drake_tail.model.robot", "HingeRange")
 SpatialParams = lazy("drake_tail.model.spatial_params", "SpatialParams")
-spatial_from_planar = lazy("drake_tail.model.spatial_params", "spatial_from_planar")
 
 __all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]
 
@@ -87,12 +89,15 @@ _ACTUATOR_KEYS = ("peak_commanded_torques", "peak_torques", "torque_limit", "sat
                   "hinge_range_exceeded")
 
 _ROBOT_EPILOG = (
-    f"--robot FILE.yaml (a planar robot file, drake_tail/data/robots/*.yaml): its body gives m0 "
-    f"and Iy = I0, with Ix = {ROLL_TO_PITCH:g} Iy and Iz = {YAW_TO_PITCH:g} Iy (the default "
-    "body's proportions) unless --Ix / --Iz are given; a tail file gives tail2 its m1, l, I1, r; "
-    "a wheel file on tail2, or any file on wheels3, gives only its body and motor (the appendage "
-    "keeps its defaults). Its motor drives every actuated joint (both tail joints, each wheel): "
-    "gearbox and rotor inertia in the plant, requests clipped to the motor's envelope. A tail "
+    f"--robot FILE.yaml (a robot file, drake_tail/data/robots/*.yaml): its body gives m0 and Iy "
+    f"= I0, with its spatial: section's Ix and Iz (drake-tail import-robot --appendage "
+    f"tail2|wheels3 writes the model's), else Ix = {ROLL_TO_PITCH:g} Iy and Iz = "
+    f"{YAW_TO_PITCH:g} Iy (the default body's proportions), unless --Ix / --Iz are given; a "
+    "tail file gives tail2 its m1, l, I1, r; a wheels3 file (spatial: {appendage: wheels3}) "
+    "gives wheels3 its wheels (Iw = m1 rho^2, mw = m1, at spatial.wheel_offset); any other "
+    "pairing gives only the body and motor (the appendage keeps its defaults). Its motor "
+    "drives every actuated joint (both tail joints, each wheel): gearbox and rotor inertia in "
+    "the plant, requests clipped to the motor's envelope. A tail "
     "file's hinge range is checked on tail2's pitch joint (hinge_range_exceeded), not enforced. "
     "Design and motor flags override the file.")
 
@@ -127,9 +132,9 @@ def _add_actuator(parser, *, torque_limit: bool = True) -> None:
                            help="effort limit of every actuator [N m], > 0 (default unlimited)")
 
 
-def _add_plant(parser) -> None:
+def _add_plant(parser, appendage: str = "the 2-DOF tail") -> None:
     group = parser.add_argument_group(
-        "the plant (full: the robot file's own model with the 2-DOF tail attached)")
+        f"the plant (full: the robot file's own model with {appendage} attached)")
     group.add_argument("--plant", choices=("template", "full"), default="template",
                        help="the spatial template (default) or the full multibody robot of "
                             "--robot's model: section beside the template's run")
@@ -147,10 +152,13 @@ def _full(args, robot, params, motor, kind, **inputs):
                        "with drake-tail import-robot MODEL ... --out FILE.yaml)")
     try:
         return run_full_spatial(kind, robot=robot, params=params, legs=args.legs, motor=motor,
-                                torque_limit=args.torque_limit, hinge=_hinge(robot, "tail2"),
+                                torque_limit=args.torque_limit,
+                                hinge=_hinge(robot, params.appendage),
                                 html=_html_path(args), plot=_plot_path(args), **inputs)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
+    except cone_planner.PlanningError as err:  # nothing to plan
+        raise CliError(f"--rpy-deg: {err}") from None
     except RuntimeError as err:  # e.g. the body-angle law meets D* = 0 (docs/errata.md item 4)
         raise CliError(f"the {kind} failed on the full robot: {err}") from None
 
@@ -225,6 +233,7 @@ def register(subparsers) -> None:
                           help="appendage (default wheels3)")
     _add_design(reorient, tail=True, wheels=True)
     _add_actuator(reorient)
+    _add_plant(reorient, "the wheels or the 2-DOF tail")
     group = reorient.add_argument_group("target")
     group.add_argument("--rpy-deg", type=parse_rpy, default=[20.0, 0.0, 0.0], metavar="R,P,Y",
                        help="target roll, pitch, yaw [deg]: Drake's RollPitchYaw of R_WB, R = "
@@ -284,7 +293,7 @@ def _check_plausible(params: SpatialParams) -> SpatialParams:
 
 def _params(args, appendage, robot=None):
     """The design: the robot file's mapped onto ``appendage``
-    (:func:`~drake_tail.model.spatial_params.spatial_from_planar`) or the defaults, with every
+    (:meth:`~drake_tail.model.robot.Robot.spatial_params`) or the defaults, with every
     given design flag overriding it; refused when implausible (:func:`_check_plausible`)."""
     values = {}
     for name in ("m0", "Ix", "Iy", "Iz", "m1", "I1", "l", "r", "Iw", "mw"):
@@ -293,7 +302,7 @@ def _params(args, appendage, robot=None):
             values[name] = value
     try:
         if robot is not None:
-            params = spatial_from_planar(robot.params(), appendage, **values)
+            params = robot.spatial_params(appendage, **values)
         else:
             params = SpatialParams(appendage=appendage, **values)
     except params_module.ParameterError as err:
@@ -332,18 +341,37 @@ def _inputs(args, params, robot, motor, entries=()) -> Inputs:
     from_file = set() if robot is None else {"m0", "Ix", "Iy", "Iz"}
     if robot is not None and params.appendage == "tail2" and robot.appendage.type == "tail":
         from_file |= {"m1", "I1", "l", "r"}
+    wheels_file = (robot is not None and robot.spatial is not None
+                   and robot.spatial.appendage == "wheels3")
+    if params.appendage == "wheels3" and wheels_file:
+        from_file |= {"Iw", "mw"}
     names = ("m0", "Ix", "Iy", "Iz") + (("m1", "I1", "l", "r") if params.appendage == "tail2"
                                         else ("Iw", "mw"))
     for name in names:
         source = ("flag" if getattr(args, name, None) is not None else
                   "robot file" if name in from_file else "default")
         inputs.add(name, float(getattr(params, name)), _SPATIAL_UNITS[name], source)
+    if params.appendage == "wheels3":
+        inputs.add("wheel_offset", list(params.wheel_offset), "m",
+                   "robot file" if wheels_file else "default")
     inputs.motor(motor, args, robot=robot)
     inputs.add("torque_limit", getattr(args, "torque_limit", None), "N m",
                "flag" if getattr(args, "torque_limit", None) is not None else "default")
     for name, value, unit, default in entries:
         inputs.add(name, value, unit, "flag" if value != default else "default")
+    plant = getattr(args, "plant", "template")
+    inputs.add("plant", plant, "", "flag" if plant != "template" else "default")
+    if plant == "full":
+        inputs.add("legs", args.legs, "", "flag" if args.legs != "pd" else "default")
     return inputs
+
+
+def _full_inputs(inputs: Inputs, summary: "dict | None") -> None:
+    """The full run's own inputs (the model, base, mount, flight pose, leg gains) into
+    ``inputs``."""
+    for name, entry in ((summary or {}).get("inputs") or {}).items():
+        if inputs.source(name) is None:
+            inputs.add(name, entry["value"], entry["unit"], entry["source"])
 
 
 def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, failed=False,
@@ -369,7 +397,9 @@ def _print(args, title, fields, params, outputs, extra=None, *, inputs=None, fai
         elif isinstance(value, bool):
             value = "yes" if value else "no"
         elif isinstance(value, dict):
-            value = ", ".join(f"{k} {v:g}" for k, v in value.items() if v is not None)
+            value = ", ".join(
+                f"{k} ({', '.join(f'{x:g}' for x in v)})" if isinstance(v, list) else f"{k} {v:g}"
+                for k, v in value.items() if v is not None)
         elif value is None:
             value = "-"
         unit = _units().get(key, "").split(" (")[0]
@@ -435,6 +465,7 @@ def run_cone(args) -> int:
     inputs = _inputs(args, params, robot, motor, (
         ("cone_deg", args.cone_deg, "deg", 30.0), ("cycles", args.cycles, "", 1.0),
         ("period", args.period, "s", 1.0)))
+    _full_inputs(inputs, full)
     failed = bool(s.get("clipped") or s.get("hinge_range_exceeded"))
     if failed:
         fields.setdefault("clipped", s.get("clipped"))
@@ -482,6 +513,7 @@ def run_maneuver(args) -> int:
     inputs = _inputs(args, params, robot, motor, (
         ("pitch_deg", args.pitch_deg, "deg", 10.0), ("duration", args.duration, "s", 0.2)))
     inputs.add("q0_deg", args.q0_deg, "deg", q0_source)
+    _full_inputs(inputs, full)
     extra = {"warnings": s["warnings"]} if full else None
     return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
                   failed=not s["feasible"], robot=robot)
@@ -499,11 +531,12 @@ def run_reorient(args) -> int:
     params = _params(args, args.appendage, robot)
     rpy = [math.radians(v) for v in args.rpy_deg]
     html, plot = _html_path(args), _plot_path(args)
+    full = _full(args, robot, params, motor, "reorient", target=rpy, duration=duration)
     try:
-        s = jobs.run_reorientation(params=params, target=rpy, duration=duration,
-                                   torque_limit=args.torque_limit, motor=motor,
-                                   hinge=_hinge(robot, args.appendage), html=html,
-                                   plot=plot)
+        s = full or jobs.run_reorientation(params=params, target=rpy, duration=duration,
+                                           torque_limit=args.torque_limit, motor=motor,
+                                           hinge=_hinge(robot, args.appendage), html=html,
+                                           plot=plot)
     except params_module.ParameterError as err:
         raise _simulation_error(err) from None
     except cone_planner.PlanningError as err:  # nothing to plan
@@ -515,14 +548,18 @@ def run_reorient(args) -> int:
             "simulated_time", "wall_time"]
     if args.appendage == "tail2":
         keys.insert(3, "final_tail_direction_error")
-    fields = _fields(s, keys)
+    fields = _fields(s, keys + (list(_FULL_KEYS) if full else []))
     title = (f"spatial reorient: {args.appendage} to roll, pitch, yaw = "
-             f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s")
+             f"{', '.join(f'{v:g}' for v in args.rpy_deg)} deg in {duration:g} s"
+             f"{' (full robot)' if full else ''}")
     if args.appendage == "tail2" and not extra["plan"]["feasible"]:
         title += f" ({extra['plan']['message']})"
     inputs = _inputs(args, params, robot, motor, (
         ("rpy_deg", list(args.rpy_deg), "deg (roll, pitch, yaw)", [20.0, 0.0, 0.0]),))
     inputs.add("duration", duration, "s", "flag" if args.duration is not None else "default")
+    _full_inputs(inputs, full)
+    if full:
+        extra["warnings"] = s["warnings"]
     failed = not s["feasible"] or ("plan" in extra and not extra["plan"]["feasible"])
     return _print(args, title, fields, params, s["outputs"], extra, inputs=inputs,
                   failed=failed, robot=robot)
