@@ -530,6 +530,11 @@ def run_reorient(args) -> int:
     robot, motor = _robot(args)
     params = _params(args, args.appendage, robot)
     rpy = [math.radians(v) for v in args.rpy_deg]
+    bound = bounds.BOUNDS["rpy"]  # the bounds table's, in the flag's degrees
+    if not all(bound.contains(v) for v in rpy):
+        raise CliError(f"--rpy-deg {','.join(f'{v:g}' for v in args.rpy_deg)}: accepted range "
+                       f"{math.degrees(bound.low):g} .. {math.degrees(bound.high):g} deg each "
+                       f"({bound.why})")
     html, plot = _html_path(args), _plot_path(args)
     full = _full(args, robot, params, motor, "reorient", target=rpy, duration=duration)
     try:

@@ -118,6 +118,8 @@ BOUNDS = {
     "theta0": Bound(-100.0, 100.0, "rad", False, _ANGLE, "initial pitch"),
     "q0": Bound(-100.0, 100.0, "rad", False, _ANGLE, "initial hinge angle"),
     "hinge_sweep": Bound(-100.0, 100.0, "rad", False, _ANGLE, "hinge sweep"),
+    "rpy": Bound(-100.0, 100.0, "rad", False, _ANGLE, "a reorientation's roll, pitch or yaw "
+                 "target"),
     "touchdown_pitch": Bound(-100.0, 100.0, "rad", False, _ANGLE, "pitch at touchdown"),
     "body_rate": Bound(-100.0, 100.0, "rad/s", False, "a gallop pitches at ~3 rad/s; beyond, "
                        "the integration overflows and Drake aborts", "pitch rate"),

@@ -405,6 +405,7 @@ class Robot:
                                  "coordinates [m]", field="spatial.wheel_offset")
             for i, value in enumerate(s.wheel_offset):
                 _number(f"spatial.wheel_offset[{i}]", value, "m", negative_ok=True)
+                bounds.check("mount", value, name=f"spatial.wheel_offset[{i}]", error=RobotError)
             length = math.hypot(s.wheel_offset[0], s.wheel_offset[2])
             if abs(length - a.r) > 1e-6 * max(a.r, 1e-3):
                 raise RobotError(f"spatial.wheel_offset: its x-z length {length:.9g} m must be "

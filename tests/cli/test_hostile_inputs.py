@@ -553,6 +553,12 @@ def _model_file(**changes) -> bytes:
     return text.encode()
 
 
+_T2 = _Q.replace("model:", "spatial: {appendage: tail2, Ix: 0.26, Iz: 0.52}\nmodel:")
+#: import-robot --appendage wheels3's robot file (its x-z wheel offset is r).
+_W3 = ("body: {m0: 13.2, I0: 0.475}\nappendage: {type: wheel, m1: 0.5, r: 0.253415647, rho: 0.1}\n"
+       "spatial: {appendage: wheels3, Ix: 0.285, Iz: 0.508, wheel_offset: [-0.2507, 0.0, 0.037]}"
+       f"\nmodel: {{path: {QUADRUPED}, base: trunk, mount: [-0.24, 0.0, 0.0], forward: +x}}\n")
+
 #: name -> bytes of the surfaces merged last: legs, model: sections, motor catalogs, poses.
 SURFACE_FILES = {
     "legs_tiny_foot.yaml": (ROBOT + MOTOR + "legs: {foot_radius: 1.0e-300}\n").encode(),
@@ -599,6 +605,24 @@ SURFACE_FILES = {
     "sensor_list.yaml": (ROBOT + MOTOR + "sensor: [1, 2]\n").encode(),
     "controller_stiff.yaml": (ROBOT + MOTOR + "controller: {kp: 1.0e+16, kv: 1.0}\n").encode(),
     "controller_fast.yaml": (ROBOT + MOTOR + "controller: {bandwidth: 1.0e+300}\n").encode(),
+    # the spatial: section (tail2, wheels3) and spatial reorient --plant full
+    "wheels3.yaml": _W3.encode(),
+    "tail2_ix_nan.yaml": _T2.replace("Ix: 0.26", "Ix: .nan").encode(),
+    "tail2_ix_1e300.yaml": _T2.replace("Ix: 0.26", "Ix: 1.0e+300").encode(),
+    "tail2_ix_negative.yaml": _T2.replace("Ix: 0.26", "Ix: -1").encode(),
+    "tail2_ix_text.yaml": _T2.replace("Ix: 0.26", "Ix: big").encode(),
+    "tail2_unknown_key.yaml": _T2.replace("Iz: 0.52", "Iz: 0.52, Iy: 3").encode(),
+    "tail2_wings.yaml": _T2.replace("appendage: tail2", "appendage: wings").encode(),
+    "tail2_a_list.yaml": _Q.replace("model:", "spatial: [1, 2]\nmodel:").encode(),
+    "tail2_wheel_offset.yaml": _T2.replace("Iz: 0.52", "Iz: 0.52, wheel_offset: [0, 0, 0]"
+                                           ).encode(),
+    "tail2_as_wheels3.yaml": _T2.replace("appendage: tail2", "appendage: wheels3").encode(),
+    "wheels3_offset_y_1e300.yaml": _W3.replace("0.0, 0.037]", "1.0e+300, 0.037]").encode(),
+    "wheels3_offset_x_1e300.yaml": _W3.replace("[-0.2507,", "[1.0e+300,").encode(),
+    "wheels3_offset_nan.yaml": _W3.replace("[-0.2507,", "[.nan,").encode(),
+    "wheels3_offset_two.yaml": _W3.replace("[-0.2507, 0.0,", "[-0.2507,").encode(),
+    "wheels3_offset_text.yaml": _W3.replace("[-0.2507, 0.0, 0.037]", "far").encode(),
+    "wheels3_iz_1e300.yaml": _W3.replace("Iz: 0.508", "Iz: 1.0e+300").encode(),
 }
 
 _LAND = ["land", "--appendage", "none"]
@@ -608,6 +632,8 @@ _CODESIGN = ["codesign", "--robot", "{tmp}/geared.yaml", "--flight-time", "0.25"
              "400", "--max-candidates", "2", "--population", "2", "--out", "{tmp}/cd"]
 _IMPORT = ["import-robot", QUADRUPED]
 _LAND_FULL = ["land", "--plant", "full", "--robot", "{tmp}/model_ok.yaml"]
+_REORIENT_FULL = ["spatial", "reorient", "--robot", "{tmp}/wheels3.yaml", "--plant", "full",
+                  "--legs", "weld"]
 
 
 def _prepare_surfaces(tmp: Path) -> set:
@@ -841,6 +867,72 @@ SURFACE_CASES = [
      "--gear-range 40,2", 20),
     ("codesign-gear-range-nan", [*_CODESIGN, "--gear-range", "nan,2"], 2, "--gear-range nan,2",
      20),
+    # the robot file's spatial: section (tail2, wheels3)
+    *[(f"spatial-section-{name}", ["spatial", "reorient", "--robot", f"{{tmp}}/{name}.yaml"], 2,
+       words, 20)
+      for name, words in (
+          ("tail2_ix_nan", "spatial.Ix: nan"), ("tail2_ix_1e300", "spatial.Ix = 1e+300"),
+          ("tail2_ix_negative", "spatial.Ix = -1"), ("tail2_ix_text", "spatial.Ix: 'big'"),
+          ("tail2_unknown_key", "spatial.Iy: unknown key"),
+          ("tail2_wings", "spatial.appendage: 'wings'; accepted: tail2, wheels3"),
+          ("tail2_a_list", "spatial: expected a mapping"),
+          ("tail2_wheel_offset", "spatial.wheel_offset: only the wheels"),
+          ("tail2_as_wheels3", "spatial.appendage: wheels3 projects onto a planar wheel"),
+          ("wheels3_offset_y_1e300", "spatial.wheel_offset[1] = 1e+300: accepted range"),
+          ("wheels3_offset_x_1e300", "spatial.wheel_offset"),
+          ("wheels3_offset_nan", "spatial.wheel_offset[0]"),
+          ("wheels3_offset_two", "needs 3 coordinates"),
+          ("wheels3_offset_text", "spatial.wheel_offset: 'far' is not a list of numbers"),
+          ("wheels3_iz_1e300", "spatial.Iz = 1e+300"))],
+    # spatial reorient --plant full
+    ("reorient-full-duration-1e300", [*_REORIENT_FULL, "--duration", "1e300"], 2,
+     "--duration = 1e+300", 20),
+    ("reorient-full-rpy-1e300", [*_REORIENT_FULL, "--rpy-deg", "1e300,0,0"], 2,
+     "--rpy-deg 1e+300,0,0: accepted range -5729.58 .. 5729.58 deg", 20),
+    ("reorient-full-rpy-nan", [*_REORIENT_FULL, "--rpy-deg", "nan,0,0"], 2, "--rpy-deg", 20),
+    ("reorient-full-rpy-two", [*_REORIENT_FULL, "--rpy-deg", "1,2"], 2, "--rpy-deg", 20),
+    ("reorient-full-torque-1e300", [*_REORIENT_FULL, "--torque-limit", "1e300"], 2,
+     "--torque-limit = 1e+300", 20),
+    ("reorient-full-no-model", ["spatial", "reorient", "--robot", "{tmp}/geared.yaml",
+                                "--plant", "full"], 2, "--plant full: needs --robot", 20),
+    ("reorient-full-model-missing", ["spatial", "reorient", "--robot",
+                                     "{tmp}/model_missing.yaml", "--plant", "full"], 2,
+     "model.path: /nonexistent/none.urdf", 20),
+    ("reorient-full-html-missing-folder", [*_REORIENT_FULL, "--html", "{tmp}/no/x.html"], 2,
+     "--html", 20),
+    # import-robot --appendage tail2|wheels3
+    ("import-tail2-m1-1e300", [*_IMPORT, "--appendage", "tail2", "--mount=-0.24,0,0", "--m1",
+                               "1e300", "--l", "0.5", "--out", "{tmp}/o.yaml"], 2,
+     "--m1 = 1e+300", 20),
+    ("import-tail2-no-l", [*_IMPORT, "--appendage", "tail2", "--mount=-0.24,0,0", "--m1", "0.5",
+                           "--out", "{tmp}/o.yaml"], 2, "--l: a tail needs", 20),
+    ("import-wheels3-rho-nan", [*_IMPORT, "--appendage", "wheels3", "--mount=-0.24,0,0", "--m1",
+                                "0.5", "--rho", "nan", "--out", "{tmp}/o.yaml"], 2, "--rho = nan",
+     20),
+    ("import-wheels3-rho-1e-300", [*_IMPORT, "--appendage", "wheels3", "--mount=-0.24,0,0",
+                                   "--m1", "0.5", "--rho", "1e-300", "--out", "{tmp}/o.yaml"], 2,
+     "no inertia about its hinge", 20),
+    ("import-wheels3-no-mount", [*_IMPORT, "--appendage", "wheels3", "--m1", "0.5", "--rho",
+                                 "0.1", "--out", "{tmp}/o.yaml"], 2, "--mount", 20),
+    ("import-wheels3-with-l", [*_IMPORT, "--appendage", "wheels3", "--mount=-0.24,0,0", "--m1",
+                               "0.5", "--rho", "0.1", "--l", "0.3", "--out", "{tmp}/o.yaml"], 2,
+     "--l: a wheel's l", 20),
+    ("import-tail2-out-a-folder", [*_IMPORT, "--appendage", "tail2", "--mount=-0.24,0,0", "--m1",
+                                   "0.5", "--l", "0.5", "--out", "{tmp}/folder.yaml"], 2,
+     "is a directory", 20),
+    # flight --plant full with the estimator
+    ("full-estimator-cutoff-1e300", [*_FULL, "{tmp}/model_ok.yaml", "--estimator", "lowpass",
+                                     "--estimator-cutoff-hz", "1e300"], 2,
+     "--estimator-cutoff-hz", 20),
+    ("full-estimator-process-std-nan", [*_FULL, "{tmp}/model_ok.yaml", "--estimator", "kalman",
+                                        "--control-rate", "1000", "--estimator-process-std",
+                                        "nan"], 2, "--estimator-process-std", 20),
+    ("full-estimator-rate-noise-1e300", [*_FULL, "{tmp}/model_ok.yaml", "--estimator",
+                                         "kalman", "--control-rate", "1000",
+                                         "--rate-noise-scale", "1e300"], 2,
+     "--rate-noise-scale = 1e+300", 20),
+    ("full-estimator-kalman-continuous", [*_FULL, "{tmp}/model_ok.yaml", "--estimator",
+                                          "kalman"], 2, "needs a control rate", 20),
     # import-robot
     ("import-model-a-fifo", ["import-robot", "{tmp}/fifo.yaml"], 2, "is a FIFO", 20),
     ("import-model-dev-zero", ["import-robot", "/dev/zero"], 2, "is a device", 20),

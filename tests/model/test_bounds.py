@@ -329,6 +329,8 @@ CASES = [
         load_robot(TAIL_12KG), study={"samples": 1000, "noise_levels": [0.0]},
         budget=Budget(m1_max=1.0, size_max=0.5), bandwidth_range=(40.0, 2.0)),
         name="bandwidth_range")),
+    ("flag", "rpy", dict(argv=["spatial", "reorient", "--rpy-deg", "6000,0,0"],
+                         name="--rpy-deg")),
     ("flag", "vz", dict(argv=["land", "--vz", "1e300"], name="--vz")),
     ("api", "vz", dict(call=lambda: simulate_flight(vz=1e300), name="vz")),
     ("flag", "leg_kp", dict(argv=["land", "--plant", "full", "--robot", QUADRUPED,
