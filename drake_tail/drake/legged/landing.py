@@ -48,7 +48,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.multibody.meshcat import ContactVisualizer
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -103,6 +102,12 @@ _DIAGRAMS: dict = {}
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
+
+#: Plant steps the flight advances between two ground checks: a stretch that ends below the
+#: ground is flown again one step at a time, so the hand-over happens at the start of the plant
+#: step in which the contact is (every step's end is an event time of the loggers, so the
+#: integrator's steps are the same either way).
+_CHECK_STEPS = 16
 
 
 def clear_diagram_cache() -> None:
@@ -358,7 +363,7 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     key = None if meshcat is not None else (threading.get_ident(), repr((
         fs.params, fs.torque_limit, fs.motor, fs.hinge if fs.hinge_enforce else None,
         dataclasses.replace(flight_measurement(fs), noise_duration=horizon),
-        yaml_dump_typed(s), legs, mode, ground, horizon, transition)))
+        repr(s), legs, mode, ground, horizon, transition)))
     cached = _DIAGRAMS.get(key) if key is not None else None
     # the lift-off height and the controller's model on a scratch context of the flight plant
     parts = None
@@ -434,15 +439,21 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     first = touchdown = t_k = None
     stance_root = None
     try:
-        # the flight, one plant step at a time, keeping the state at each step's start
-        k = 0
+        # the flight, _CHECK_STEPS plant steps at a time (keeping the state at each stretch's
+        # start); a stretch that reached the ground is flown again one plant step at a time
+        k, stride = 0, _CHECK_STEPS
         while root.get_time() < limit - 1e-12:
             saved = _snapshot(root)
-            k += 1
-            simulator.AdvanceTo(min(k * dt, limit))
+            simulator.AdvanceTo(min((k + stride) * dt, limit))
             if ground and fl.clearance.clearance(clearance_context) <= 0.0:
-                t_k = saved[0]
-                break
+                if stride == 1:
+                    t_k = saved[0]
+                    break
+                _restore(root, saved)  # back to the stretch's start, then step by step
+                simulator.Initialize()
+                stride = 1
+                continue
+            k += stride
         if t_k is not None:  # the lowest point reached the ground in [t_k, t_k + dt]
             _restore(root, saved)
             # the stance: the discrete plant with SAP contact from the step's start t_k
@@ -502,7 +513,9 @@ def _phase_logs(phase: _Phase, root, *, until=None, after=None) -> dict:
         keep &= times <= until + 1e-12
     if after is not None:
         keep &= times > after + 1e-12
-    keep &= np.concatenate([[True], np.diff(times) > 0])  # a repeated sample (a re-run step)
+    first = np.zeros(len(times), dtype=bool)  # each time's first sample (a re-run step repeats)
+    first[np.unique(times, return_index=True)[1]] = True
+    keep &= first
     n = int(np.sum(keep))
 
     def rows(logger):
