@@ -33,6 +33,7 @@ documented smallest landing step (1e-5 s) with the default settle time and a 0.3
 
 import math
 import time
+import weakref
 
 from pydrake.systems.framework import EventStatus
 
@@ -129,9 +130,13 @@ def budget_monitor(simulator, diagram, *, t_final: float, control_rate=None, log
     start = time.perf_counter()
     counted = {}
 
+    # The Simulator keeps its monitor (a C++ std::function) alive; a monitor holding the
+    # Simulator would be a cycle Python's collector cannot see, which keeps every Simulator and
+    # its Diagram alive for good: the monitor holds it weakly.
+    simulator = weakref.ref(simulator)
+
     def evaluations():
-        integrator = simulator.get_integrator()
-        return integrator.get_num_derivative_evaluations()
+        return simulator().get_integrator().get_num_derivative_evaluations()
 
     def monitor(root):
         if inner is not None:

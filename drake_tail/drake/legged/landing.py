@@ -549,8 +549,9 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, logs, touchdown, *,
     slip_speed = np.zeros((n, 2))
     for k, x in enumerate(states):
         plant.SetPositionsAndVelocities(scratch, x)
-        com[k] = model.com_position(scratch)
-        momentum[k] = model.angular_momentum(scratch)
+        p_WScm = plant.CalcCenterOfMassPositionInWorld(scratch)  # once for both
+        com[k] = p_WScm[0], p_WScm[2]
+        momentum[k] = model.angular_momentum(scratch, p_WScm)
         energy[k] = model.mechanical_energy(scratch)
         for foot, shank in enumerate(model.shanks):
             if contact[k, 3 * foot] > 0:

@@ -320,10 +320,12 @@ class LeggedModel:
         v = self.plant.CalcCenterOfMassTranslationalVelocityInWorld(context)
         return np.array([v[0], v[2]])
 
-    def angular_momentum(self, context) -> float:
+    def angular_momentum(self, context, p_WScm=None) -> float:
         """The whole robot's angular momentum about its CoM [kg m^2/s], nose-up positive
-        (Drake's CalcSpatialMomentumInWorldAboutPoint)."""
-        p = self.plant.CalcCenterOfMassPositionInWorld(context)
+        (Drake's CalcSpatialMomentumInWorldAboutPoint); ``p_WScm`` is the CoM in the world
+        (3-vector, [m]) if the caller has it already (Drake's CalcCenterOfMassPositionInWorld
+        of the same context)."""
+        p = self.plant.CalcCenterOfMassPositionInWorld(context) if p_WScm is None else p_WScm
         return -float(self.plant.CalcSpatialMomentumInWorldAboutPoint(context, p)
                       .rotational()[1])
 
