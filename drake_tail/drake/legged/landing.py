@@ -22,9 +22,10 @@ joints acts on it, so the flight runs on a continuous MultibodyPlant of the same
 :func:`flight_plant_config`) in a Diagram with the same controller systems, integrated by the
 scenario's error-controlled integrator (RK3 at 1e-4): the angular momentum about the CoM stays at
 its lift-off value to the integrator's accuracy (Drake's first-order discrete step would drift it
-with a fast-swinging tail, whose inertia changes with the hinge angle). The flight advances one
-plant step (``time_step``) at a time, keeping each step's starting state, and checks the lowest
-collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`). When it
+with a fast-swinging tail, whose inertia changes with the hinge angle). The flight advances a
+few plant steps (``time_step``) at a time, keeping each stretch's starting state, and checks the
+lowest collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`); a
+stretch that ends below the ground is flown again one plant step at a time. When it
 reached the ground within a step ``[t_k, t_k + dt]``, the flight goes back to ``t_k``, hands its
 state to the stance Diagram (``_hand_over``: time, positions and velocities, every other
 system's state and parameters) and flies that step again with the clearance witness armed, which
