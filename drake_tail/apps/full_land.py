@@ -83,7 +83,7 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
         "mount_angle": landing.mount_angle, "final_yaw": float(landing.yaw[-1]),
         "final_lateral_drift": float(landing.y[-1] - landing.y[0]),
         "feet": list(result.feet), "joints": list(result.joint_names),
-        "leg_kp": kp, "leg_kd": kd,
+        "leg_kp": kp, "leg_kd": kd, "q0": landing.q0,
         "pitch": "the trunk's (the model's forward axis; the template's pitch = trunk pitch + "
                  "mount_angle)"}
     summary["warnings"] = warnings
@@ -91,7 +91,7 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
     summary["units"].update({
         "touchdown": {"pitch": "rad", "pitch_rate": "rad/s", "hinge": "rad",
                       "hinge_rate": "rad/s", "com_height": "m"},
-        "full_robot.mount_angle": "rad", "full_robot.final_yaw": "rad",
+        "full_robot.mount_angle": "rad", "full_robot.q0": "rad", "full_robot.final_yaw": "rad",
         "full_robot.final_lateral_drift": "m", "full_robot.leg_kp": "N m/rad",
         "full_robot.leg_kd": "N m s/rad"})
     summary["pitch_error_deg"] = math.degrees(fields.get("theta0", 0.0))

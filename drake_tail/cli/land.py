@@ -19,7 +19,12 @@ from drake_tail.cli.common import (
     robot_from_args,
 )
 from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
-from drake_tail.cli.land_full import add_full_plant_flags, check_plant_flags, run_full
+from drake_tail.cli.land_full import (
+    add_full_plant_flags,
+    check_plant_flags,
+    note_q0_rule,
+    run_full,
+)
 from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
 from drake_tail.model.constants import (
@@ -43,7 +48,7 @@ landing_start = lazy("drake_tail.drake.legged.landing", "landing_start")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["add_landing_flags", "landing_q0_help", "landing_scenario", "landing_robot",
-           "landing_fields", "resolved_liftoff", "note_q0_rule", "register", "run"]
+           "landing_fields", "resolved_liftoff", "register", "run"]
 
 DESCRIPTION = """\
 Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
@@ -196,13 +201,6 @@ def resolved_liftoff(robot, fields: dict):
     if flight.q0 is None:
         flight = flight.replace(q0=landing_start(flight.resolved(), robot.legs_model()))
     return flight.resolved()
-
-
-def note_q0_rule(summary: dict) -> None:
-    """Name the landing's rule in the ``inputs`` block's ``q0_deg`` when it is the default."""
-    entry = summary.get("inputs", {}).get("q0_deg")
-    if entry is not None and entry["source"] == "default":
-        entry["rule"] = LANDING_Q0_RULE
 
 
 def run(args) -> int:

@@ -14,12 +14,13 @@ from drake_tail.cli.common import (
 )
 from drake_tail.cli.inputs import Inputs, finish, record_liftoff
 from drake_tail.cli.lazy import lazy
+from drake_tail.model.hinge_start import LANDING_Q0_RULE
 
 run_full_land = lazy("drake_tail.apps.full_land", "run_full_land")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["FULL_LEG_KP", "FULL_LEG_KD", "add_full_plant_flags", "check_plant_flags",
-           "run_full"]
+           "note_q0_rule", "run_full"]
 
 #: The full plant's default leg PD gains [N m/rad], [N m s/rad] (``flight --plant full``'s).
 FULL_LEG_KP = 300.0
@@ -60,6 +61,13 @@ def check_plant_flags(args) -> None:
                        "contact only")
 
 
+def note_q0_rule(summary: dict) -> None:
+    """Name the landing's rule in the ``inputs`` block's ``q0_deg`` when it is the default."""
+    entry = summary.get("inputs", {}).get("q0_deg")
+    if entry is not None and entry["source"] == "default":
+        entry["rule"] = LANDING_Q0_RULE
+
+
 def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_given: set) -> int:
     """``land --plant full`` after ``land``'s flags were read (``fields``: the lift-off
     fields, ``sources`` theirs; ``scenario`` the landing settings, ``landing_given`` the ones
@@ -80,7 +88,8 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
         inputs.add("appendage", "none", "", "flag")
     inputs.motor(robot.motor_model(), args, robot=robot)
     inputs.hinge(robot.hinge_range(), args, robot=robot, default=True)
-    flight = FlightScenario.from_robot(robot, **fields).resolved()
+    flight = FlightScenario.from_robot(
+        robot, **{**fields, "q0": summary["full_robot"]["q0"]}).resolved()  # the one flown
     warnings = summary.pop("warnings")
     if sources.get("flight_time") is None and sources.get("vz") is None:
         sources = {**sources, "flight_time": "default"}
@@ -106,6 +115,7 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
             ("stance_policy", scenario.stance_policy, "")):
         inputs.add(name, value, unit, "flag" if name in landing_given else "default")
     finish("land", summary, inputs, params=params, warnings=warnings)
+    note_q0_rule(summary)
     status = 0 if summary["success"] else 1
     if args.json:
         print_json(summary)

@@ -21,9 +21,9 @@ from drake_tail.cli.land import (
     landing_q0_help,
     landing_robot,
     landing_scenario,
-    note_q0_rule,
     resolved_liftoff,
 )
+from drake_tail.cli.land_full import note_q0_rule
 from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
 from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS

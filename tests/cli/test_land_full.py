@@ -3,6 +3,7 @@
 
 import base64
 import json
+import math
 import re
 
 import pytest
@@ -71,3 +72,18 @@ def test_land_full_failed_landing_exits_1(capsys):
 def test_land_full_bad_input_exits_2(capsys, argv, flag):
     code, _, err = _run(capsys, "land", *argv)
     assert code == 2 and flag in err
+
+
+@pytest.mark.parametrize("extra, q0_deg", [
+    ((), 0.0),  # the rule's +90 deg would start the 0.5 m tail's tip in the ground: straight back
+    (("--pitch-error-deg", "10"), -90.0),  # a nose-down correction: the tail starts up
+])
+def test_land_full_default_q0_is_the_landing_rule(capsys, extra, q0_deg):
+    code, out, _ = _run(capsys, "land", "--robot", QUADRUPED, "--plant", "full",
+                        "--flight-time", "0.15", "--settle-time", "0.05", *extra, "--json")
+    data = json.loads(out)
+    assert code in (0, 1)
+    entry = data["inputs"]["q0_deg"]
+    assert entry["source"] == "default" and "landing" in entry["rule"]
+    assert entry["value"] == pytest.approx(q0_deg, abs=1e-9)
+    assert data["full_robot"]["q0"] == pytest.approx(math.radians(q0_deg), abs=1e-12)

@@ -62,7 +62,7 @@ from drake_tail.drake.diagrams import add_controlled_template
 from drake_tail.drake.flight import flight_measurement
 from drake_tail.drake.flight_scenario import CONTROLLER_TORQUE_CLAMP, FlightScenario
 from drake_tail.drake.legged.plant import TAIL_TIP_RADIUS, LeggedModel, make_legged_plant
-from drake_tail.drake.legged.result import LandingResult
+from drake_tail.drake.legged.result import LandingResult, appendage_limits
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.legged.systems import (
     CONTACT_COLUMNS,
@@ -72,7 +72,6 @@ from drake_tail.drake.legged.systems import (
     LegTargets,
 )
 from drake_tail.drake.maneuver import plan_maneuver
-from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.drake.sensing import initialize_measurement
 from drake_tail.drake.step_budget import (
     budget_error,
@@ -80,12 +79,11 @@ from drake_tail.drake.step_budget import (
     check_discrete_steps,
     discrete_wall_time,
 )
-from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.hinge_start import landing_q0
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
+from drake_tail.model.robot import Robot
 
 __all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight_plant_config",
            "landing_start", "clear_diagram_cache", "simulate_landing"]
@@ -572,16 +570,8 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, logs, touchdown, *,
     in_range = True
     step_work = leg_work
     if controlled:
-        qdot = states[:, idx[7]]
-        if fs.motor is not None:
-            envelope = bool(np.any(exceeds_envelope(fs.motor, hinge_request, qdot,
-                                                    rtol=CLIP_REPORT_RTOL)))
-        if fs.torque_limit is not None:
-            envelope = envelope or bool(np.any(np.abs(hinge_request)
-                                               > fs.torque_limit * (1 + 1e-12)))
-        tol = HINGE_RANGE_TOL if fs.hinge_enforce else 0.0
         q = states[:, idx[3]]
-        in_range = bool(np.all(q >= fs.q_min - tol) and np.all(q <= fs.q_max + tol))
+        envelope, in_range = appendage_limits(fs, hinge_request, q, states[:, idx[7]])
         step_work = leg_work + hinge_torque[:-1] * np.diff(q)
     work = np.concatenate([[0.0], np.cumsum(step_work)])
     zeros = np.zeros(n)

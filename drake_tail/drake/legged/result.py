@@ -38,9 +38,12 @@ import numpy as np
 
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.legged.systems import CONTACT_COLUMNS
+from drake_tail.drake.motor import CLIP_REPORT_RTOL
+from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.legs import LEG_JOINTS
+from drake_tail.model.robot import HINGE_RANGE_TOL
 
-__all__ = ["LANDING_CAUSES", "LANDING_UNITS", "LandingResult"]
+__all__ = ["LANDING_CAUSES", "LANDING_UNITS", "LandingResult", "appendage_limits"]
 
 LANDING_CAUSES = ("no_touchdown", "body_strike", "tail_strike", "wheel_strike", "bounce",
                   "pitch", "pitch_rate", "roll", "roll_rate", "height", "foot_slip",
@@ -345,3 +348,21 @@ class LandingResult:
         for k, name in enumerate(self.contact_columns):
             columns[name] = self.contact[:, k]
         return columns
+
+
+def appendage_limits(fs, hinge_request, q, qdot) -> "tuple[bool, bool]":
+    """``(envelope_exceeded, hinge_in_range)`` of a landing's appendage: whether any requested
+    hinge torque [N m] lay outside the motor's envelope at the hinge rate ``qdot`` [rad/s] (or
+    beyond the scenario's torque limit), and whether the hinge angle ``q`` [rad] stayed within
+    ``fs``'s hinge range (with :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` where it is
+    enforced). ``fs`` is the landing's resolved
+    :class:`~drake_tail.drake.flight_scenario.FlightScenario`."""
+    envelope = False
+    if fs.motor is not None:
+        envelope = bool(np.any(exceeds_envelope(fs.motor, hinge_request, qdot,
+                                                rtol=CLIP_REPORT_RTOL)))
+    if fs.torque_limit is not None:
+        envelope = envelope or bool(np.any(np.abs(hinge_request) > fs.torque_limit * (1 + 1e-12)))
+    tol = HINGE_RANGE_TOL if fs.hinge_enforce else 0.0
+    in_range = bool(np.all(q >= fs.q_min - tol) and np.all(q <= fs.q_max + tol))
+    return envelope, in_range

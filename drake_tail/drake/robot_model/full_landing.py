@@ -10,7 +10,9 @@ needs compliant meshes of the user's geometry: refused).
 
 **The run** follows the planar landing (:mod:`drake_tail.drake.legged.landing`). Lift-off as
 :func:`~drake_tail.drake.robot_model.full_flight.set_liftoff_state`: the legs at rest in the
-flight pose, the hinge at ``q0`` (default 0, straight back), no roll or yaw, the body turning
+flight pose, the hinge at ``q0`` (default the landing's rule,
+:data:`~drake_tail.model.hinge_start.LANDING_Q0_RULE`, the tail's tip checked on Drake's geometry
+of the robot standing in its landing pose), no roll or yaw, the body turning
 about the world's -y; the CoM starts at the height it has standing level on its feet in the
 landing pose, so the parabola brings it back there at the flight time. **Pitch is the trunk's**
 (the model's forward axis; 0 = level, the ground's upright): a lift-off pitch error ``theta0``
@@ -54,23 +56,27 @@ from drake_tail.drake.controllers import BodyAngleController, gains_for_duration
 from drake_tail.drake.flight import flight_measurement
 from drake_tail.drake.flight_scenario import CONTROLLER_TORQUE_CLAMP, FlightScenario
 from drake_tail.drake.legged.landing import LandingError
-from drake_tail.drake.legged.result import LandingResult
+from drake_tail.drake.legged.result import LandingResult, appendage_limits
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.legged.systems import HOLD_FREQUENCY, LandingSupervisor, contact_columns
 from drake_tail.drake.maneuver import plan_maneuver
-from drake_tail.drake.motor import CLIP_REPORT_RTOL, MotorSystem
+from drake_tail.drake.motor import MotorSystem
 from drake_tail.drake.robot_model.full_flight import set_liftoff_state
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot
-from drake_tail.drake.robot_model.landing_plant import build_landing_plant, stand
+from drake_tail.drake.robot_model.landing_plant import (
+    build_landing_plant,
+    stand,
+    standing_height,
+)
 from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation
 from drake_tail.drake.robot_model.template_view import TemplateView
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
 from drake_tail.drake.step_budget import budget_error, guard_simulation
-from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.flight_phase import flight_time
+from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
+from drake_tail.model.robot import Robot
 
 __all__ = ["FullLanding", "simulate_full_landing"]
 
@@ -91,6 +97,7 @@ class FullLanding:
     yaw: np.ndarray  # the trunk's yaw [rad]
     y: np.ndarray  # the trunk origin's lateral position [m]
     warnings: list
+    q0: float = 0.0  # the hinge's lift-off angle [rad] (given, or the landing's rule)
 
 
 def _leg_trajectory(flight, landing, transition: float) -> PiecewisePolynomial:
@@ -144,7 +151,7 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
         landing_pose = dict(spec.flight_pose)
         warnings.append("model.landing_pose: none in the robot file; the legs land in the "
                         "flight pose")
-    flight.setdefault("q0", 0.0)
+    q0_given = flight.get("q0") is not None
     flight.setdefault("vx", 0.0)
     fs = FlightScenario.from_robot(robot, **flight).resolved()
     mode = appendage or fs.params.appendage
@@ -163,6 +170,11 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
     landing = [_pose_value(full, landing_pose, name) for name in leg_names]
     flight_q = [full.pose[name] for name in leg_names]
     trunk_standing, z_com = stand(lp, scratch, dict(zip(leg_names, landing)), fs.q0)
+    tip = [g for g, role in roles.items() if role == "appendage"]
+    if not q0_given and mode == "tail" and tip and standing_height(
+            plant, scene_graph, scratch, tip) >= 0.0:  # the rule's tail starts in the ground
+        fs = fs.replace(q0=default_q0("wheel", 0.0, fs.q_min, fs.q_max)).resolved()
+        trunk_standing, z_com = stand(lp, scratch, dict(zip(leg_names, landing)), fs.q0)
     fs = fs.replace(com_height=z_com, touchdown_height=z_com,
                     theta0=fs.theta0 + full.mount_angle,
                     touchdown_pitch=fs.touchdown_pitch + full.mount_angle).resolved()
@@ -365,14 +377,7 @@ def _collect(full, s, fs, mode, params, feet, foot_bodies, forward, t_td, first,
     if mode != "none":
         hinge_request = logs["request"].data()[0].copy()
         hinge_torque = logs["applied"].data()[0].copy()
-        if fs.motor is not None:
-            envelope = bool(np.any(exceeds_envelope(fs.motor, hinge_request, qdot,
-                                                    rtol=CLIP_REPORT_RTOL)))
-        if fs.torque_limit is not None:
-            envelope = envelope or bool(np.any(np.abs(hinge_request)
-                                               > fs.torque_limit * (1 + 1e-12)))
-        tol = HINGE_RANGE_TOL if fs.hinge_enforce else 0.0
-        in_range = bool(np.all(q >= fs.q_min - tol) and np.all(q <= fs.q_max + tol))
+        envelope, in_range = appendage_limits(fs, hinge_request, q, qdot)
         step_work = step_work + hinge_torque[:-1] * np.diff(q)
     work = np.concatenate([[0.0], np.cumsum(step_work)])
     zeros = np.zeros(n)
@@ -391,4 +396,5 @@ def _collect(full, s, fs, mode, params, feet, foot_bodies, forward, t_td, first,
         feet=feet, joint_names=tuple(j.name() for j in joints), contact_columns=columns,
         roll=roll, roll_rate=roll_rate)
     return FullLanding(result=result, robot=full, mount_angle=full.mount_angle,
-                       template_pitch=template_pitch, yaw=yaw, y=y, warnings=warnings)
+                       template_pitch=template_pitch, yaw=yaw, y=y, warnings=warnings,
+                       q0=float(fs.q0))
