@@ -3,7 +3,6 @@
 
 import argparse
 import dataclasses
-import math
 
 from drake_tail.cli.common import (
     CliError,
@@ -14,8 +13,6 @@ from drake_tail.cli.common import (
     liftoff_fields,
     output_paths,
     print_json,
-    print_table,
-    print_written,
     robot_from_args,
 )
 from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
@@ -23,6 +20,7 @@ from drake_tail.cli.land_full import (
     add_full_plant_flags,
     check_plant_flags,
     note_q0_rule,
+    print_landing,
     run_full,
 )
 from drake_tail.cli.lazy import lazy
@@ -255,22 +253,5 @@ def run(args) -> int:
     if args.json:
         print_json(summary)
         return status
-    td = summary["touchdown"]
-    rows = [("success", summary["success"], ""),
-            ("first contact", summary["first_contact_time"], "s"),
-            ("contact order", " > ".join(summary["contact_order"]), ""),
-            ("touchdown pitch", None if td["pitch"] is None else math.degrees(td["pitch"]),
-             "deg"),
-            ("touchdown pitch rate", td["pitch_rate"], "rad/s"),
-            ("final pitch", math.degrees(summary["final_pitch"]), "deg"),
-            ("peak foot force", summary["peak_foot_force"], "N"),
-            ("peak joint torque", summary["peak_joint_torque"], "N m"),
-            ("final normal force", summary["final_normal_force"], "N"),
-            ("weight", summary["weight"], "N")]
-    print_table(rows, title=f"drake-tail land ({summary['appendage']})")
-    if not summary["success"]:
-        print(f"LANDING FAILED: {', '.join(summary['failure_causes'])}")
-    for warning in summary["warnings"]:
-        print(f"warning: {warning}")
-    print_written(summary["outputs"])
+    print_landing(summary, title=f"drake-tail land ({summary['appendage']})")
     return status

@@ -20,7 +20,7 @@ run_full_land = lazy("drake_tail.apps.full_land", "run_full_land")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["FULL_LEG_KP", "FULL_LEG_KD", "add_full_plant_flags", "check_plant_flags",
-           "note_q0_rule", "run_full"]
+           "note_q0_rule", "print_landing", "run_full"]
 
 #: The full plant's default leg PD gains [N m/rad], [N m s/rad] (``flight --plant full``'s).
 FULL_LEG_KP = 300.0
@@ -66,6 +66,31 @@ def note_q0_rule(summary: dict) -> None:
     entry = summary.get("inputs", {}).get("q0_deg")
     if entry is not None and entry["source"] == "default":
         entry["rule"] = LANDING_Q0_RULE
+
+
+def print_landing(summary: dict, *, title: str, roll: bool = False) -> None:
+    """``land``'s text output of a landing's ``summary`` (``roll``: the full robot's final roll
+    too): the verdict's table, the failure causes, the warnings and the files written."""
+    td = summary["touchdown"]
+    rows = [("success", summary["success"], ""),
+            ("first contact", summary["first_contact_time"], "s"),
+            ("contact order", " > ".join(summary["contact_order"]), ""),
+            ("touchdown pitch", None if td["pitch"] is None else math.degrees(td["pitch"]),
+             "deg"),
+            ("touchdown pitch rate", td["pitch_rate"], "rad/s"),
+            ("final pitch", math.degrees(summary["final_pitch"]), "deg")]
+    if roll:
+        rows.append(("final roll", math.degrees(summary["final_roll"]), "deg"))
+    rows += [("peak foot force", summary["peak_foot_force"], "N"),
+             ("peak joint torque", summary["peak_joint_torque"], "N m"),
+             ("final normal force", summary["final_normal_force"], "N"),
+             ("weight", summary["weight"], "N")]
+    print_table(rows, title=title)
+    if not summary["success"]:
+        print(f"LANDING FAILED: {', '.join(summary['failure_causes'])}")
+    for warning in summary["warnings"]:
+        print(f"warning: {warning}")
+    print_written(summary["outputs"])
 
 
 def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_given: set) -> int:
@@ -120,23 +145,6 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
     if args.json:
         print_json(summary)
         return status
-    td = summary["touchdown"]
-    rows = [("success", summary["success"], ""),
-            ("first contact", summary["first_contact_time"], "s"),
-            ("contact order", " > ".join(summary["contact_order"]), ""),
-            ("touchdown pitch", None if td["pitch"] is None else math.degrees(td["pitch"]),
-             "deg"),
-            ("touchdown pitch rate", td["pitch_rate"], "rad/s"),
-            ("final pitch", math.degrees(summary["final_pitch"]), "deg"),
-            ("final roll", math.degrees(summary["final_roll"]), "deg"),
-            ("peak foot force", summary["peak_foot_force"], "N"),
-            ("peak joint torque", summary["peak_joint_torque"], "N m"),
-            ("final normal force", summary["final_normal_force"], "N"),
-            ("weight", summary["weight"], "N")]
-    print_table(rows, title=f"drake-tail land ({summary['appendage']}, full robot in 3D)")
-    if not summary["success"]:
-        print(f"LANDING FAILED: {', '.join(summary['failure_causes'])}")
-    for warning in summary["warnings"]:
-        print(f"warning: {warning}")
-    print_written(summary["outputs"])
+    print_landing(summary, title=f"drake-tail land ({summary['appendage']}, full robot in 3D)",
+                  roll=True)
     return status
