@@ -3,7 +3,6 @@
 
 import argparse
 import dataclasses
-import math
 
 from drake_tail.cli.common import (
     CliError,
@@ -14,12 +13,16 @@ from drake_tail.cli.common import (
     liftoff_fields,
     output_paths,
     print_json,
-    print_table,
-    print_written,
     robot_from_args,
 )
 from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
-from drake_tail.cli.land_full import add_full_plant_flags, check_plant_flags, run_full
+from drake_tail.cli.land_full import (
+    add_full_plant_flags,
+    check_plant_flags,
+    note_q0_rule,
+    print_landing,
+    run_full,
+)
 from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
 from drake_tail.model.constants import (
@@ -43,7 +46,7 @@ landing_start = lazy("drake_tail.drake.legged.landing", "landing_start")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["add_landing_flags", "landing_q0_help", "landing_scenario", "landing_robot",
-           "landing_fields", "resolved_liftoff", "note_q0_rule", "register", "run"]
+           "landing_fields", "resolved_liftoff", "register", "run"]
 
 DESCRIPTION = """\
 Fly and land the planar quadruped (the body, a front and a hind leg with hip and knee, the tail or
@@ -198,13 +201,6 @@ def resolved_liftoff(robot, fields: dict):
     return flight.resolved()
 
 
-def note_q0_rule(summary: dict) -> None:
-    """Name the landing's rule in the ``inputs`` block's ``q0_deg`` when it is the default."""
-    entry = summary.get("inputs", {}).get("q0_deg")
-    if entry is not None and entry["source"] == "default":
-        entry["rule"] = LANDING_Q0_RULE
-
-
 def run(args) -> int:
     check_plant_flags(args)
     robot, robot_given = landing_robot(args)
@@ -258,22 +254,5 @@ def run(args) -> int:
     if args.json:
         print_json(summary)
         return status
-    td = summary["touchdown"]
-    rows = [("success", summary["success"], ""),
-            ("first contact", summary["first_contact_time"], "s"),
-            ("contact order", " > ".join(summary["contact_order"]), ""),
-            ("touchdown pitch", None if td["pitch"] is None else math.degrees(td["pitch"]),
-             "deg"),
-            ("touchdown pitch rate", td["pitch_rate"], "rad/s"),
-            ("final pitch", math.degrees(summary["final_pitch"]), "deg"),
-            ("peak foot force", summary["peak_foot_force"], "N"),
-            ("peak joint torque", summary["peak_joint_torque"], "N m"),
-            ("final normal force", summary["final_normal_force"], "N"),
-            ("weight", summary["weight"], "N")]
-    print_table(rows, title=f"drake-tail land ({summary['appendage']})")
-    if not summary["success"]:
-        print(f"LANDING FAILED: {', '.join(summary['failure_causes'])}")
-    for warning in summary["warnings"]:
-        print(f"warning: {warning}")
-    print_written(summary["outputs"])
+    print_landing(summary, title=f"drake-tail land ({summary['appendage']})")
     return status

@@ -22,9 +22,10 @@ joints acts on it, so the flight runs on a continuous MultibodyPlant of the same
 :func:`flight_plant_config`) in a Diagram with the same controller systems, integrated by the
 scenario's error-controlled integrator (RK3 at 1e-4): the angular momentum about the CoM stays at
 its lift-off value to the integrator's accuracy (Drake's first-order discrete step would drift it
-with a fast-swinging tail, whose inertia changes with the hinge angle). The flight advances one
-plant step (``time_step``) at a time, keeping each step's starting state, and checks the lowest
-collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`). When it
+with a fast-swinging tail, whose inertia changes with the hinge angle). The flight advances a
+few plant steps (``time_step``) at a time, keeping each stretch's starting state, and checks the
+lowest collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`); a
+stretch that ends below the ground is flown again one plant step at a time. When it
 reached the ground within a step ``[t_k, t_k + dt]``, the flight goes back to ``t_k``, hands its
 state to the stance Diagram (``_hand_over``: time, positions and velocities, every other
 system's state and parameters) and flies that step again with the clearance witness armed, which
@@ -48,7 +49,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from pydrake.common.yaml import yaml_dump_typed
 from pydrake.geometry import MeshcatVisualizer
 from pydrake.multibody.meshcat import ContactVisualizer
 from pydrake.multibody.plant import MultibodyPlantConfig
@@ -62,7 +62,7 @@ from drake_tail.drake.diagrams import add_controlled_template
 from drake_tail.drake.flight import flight_measurement
 from drake_tail.drake.flight_scenario import CONTROLLER_TORQUE_CLAMP, FlightScenario
 from drake_tail.drake.legged.plant import TAIL_TIP_RADIUS, LeggedModel, make_legged_plant
-from drake_tail.drake.legged.result import LandingResult
+from drake_tail.drake.legged.result import LandingResult, appendage_limits
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.legged.systems import (
     CONTACT_COLUMNS,
@@ -72,7 +72,6 @@ from drake_tail.drake.legged.systems import (
     LegTargets,
 )
 from drake_tail.drake.maneuver import plan_maneuver
-from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.drake.sensing import initialize_measurement
 from drake_tail.drake.step_budget import (
     budget_error,
@@ -80,12 +79,11 @@ from drake_tail.drake.step_budget import (
     check_discrete_steps,
     discrete_wall_time,
 )
-from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.hinge_start import landing_q0
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
+from drake_tail.model.robot import Robot
 
 __all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight_plant_config",
            "landing_start", "clear_diagram_cache", "simulate_landing"]
@@ -103,6 +101,12 @@ _DIAGRAMS: dict = {}
 
 #: Longest wait for a first contact, beyond twice the flight time [s].
 _CONTACT_WAIT = 0.25
+
+#: Plant steps the flight advances between two ground checks: a stretch that ends below the
+#: ground is flown again one step at a time, so the hand-over happens at the start of the plant
+#: step in which the contact is (every step's end is an event time of the loggers, so the
+#: integrator's steps are the same either way).
+_CHECK_STEPS = 16
 
 
 def clear_diagram_cache() -> None:
@@ -358,7 +362,7 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     key = None if meshcat is not None else (threading.get_ident(), repr((
         fs.params, fs.torque_limit, fs.motor, fs.hinge if fs.hinge_enforce else None,
         dataclasses.replace(flight_measurement(fs), noise_duration=horizon),
-        yaml_dump_typed(s), legs, mode, ground, horizon, transition)))
+        repr(s), legs, mode, ground, horizon, transition)))
     cached = _DIAGRAMS.get(key) if key is not None else None
     # the lift-off height and the controller's model on a scratch context of the flight plant
     parts = None
@@ -434,15 +438,21 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     first = touchdown = t_k = None
     stance_root = None
     try:
-        # the flight, one plant step at a time, keeping the state at each step's start
-        k = 0
+        # the flight, _CHECK_STEPS plant steps at a time (keeping the state at each stretch's
+        # start); a stretch that reached the ground is flown again one plant step at a time
+        k, stride = 0, _CHECK_STEPS
         while root.get_time() < limit - 1e-12:
             saved = _snapshot(root)
-            k += 1
-            simulator.AdvanceTo(min(k * dt, limit))
+            simulator.AdvanceTo(min((k + stride) * dt, limit))
             if ground and fl.clearance.clearance(clearance_context) <= 0.0:
-                t_k = saved[0]
-                break
+                if stride == 1:
+                    t_k = saved[0]
+                    break
+                _restore(root, saved)  # back to the stretch's start, then step by step
+                simulator.Initialize()
+                stride = 1
+                continue
+            k += stride
         if t_k is not None:  # the lowest point reached the ground in [t_k, t_k + dt]
             _restore(root, saved)
             # the stance: the discrete plant with SAP contact from the step's start t_k
@@ -502,7 +512,9 @@ def _phase_logs(phase: _Phase, root, *, until=None, after=None) -> dict:
         keep &= times <= until + 1e-12
     if after is not None:
         keep &= times > after + 1e-12
-    keep &= np.concatenate([[True], np.diff(times) > 0])  # a repeated sample (a re-run step)
+    first = np.zeros(len(times), dtype=bool)  # each time's first sample (a re-run step repeats)
+    first[np.unique(times, return_index=True)[1]] = True
+    keep &= first
     n = int(np.sum(keep))
 
     def rows(logger):
@@ -536,8 +548,9 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, logs, touchdown, *,
     slip_speed = np.zeros((n, 2))
     for k, x in enumerate(states):
         plant.SetPositionsAndVelocities(scratch, x)
-        com[k] = model.com_position(scratch)
-        momentum[k] = model.angular_momentum(scratch)
+        p_WScm = plant.CalcCenterOfMassPositionInWorld(scratch)  # once for both
+        com[k] = p_WScm[0], p_WScm[2]
+        momentum[k] = model.angular_momentum(scratch, p_WScm)
         energy[k] = model.mechanical_energy(scratch)
         for foot, shank in enumerate(model.shanks):
             if contact[k, 3 * foot] > 0:
@@ -557,16 +570,8 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, logs, touchdown, *,
     in_range = True
     step_work = leg_work
     if controlled:
-        qdot = states[:, idx[7]]
-        if fs.motor is not None:
-            envelope = bool(np.any(exceeds_envelope(fs.motor, hinge_request, qdot,
-                                                    rtol=CLIP_REPORT_RTOL)))
-        if fs.torque_limit is not None:
-            envelope = envelope or bool(np.any(np.abs(hinge_request)
-                                               > fs.torque_limit * (1 + 1e-12)))
-        tol = HINGE_RANGE_TOL if fs.hinge_enforce else 0.0
         q = states[:, idx[3]]
-        in_range = bool(np.all(q >= fs.q_min - tol) and np.all(q <= fs.q_max + tol))
+        envelope, in_range = appendage_limits(fs, hinge_request, q, states[:, idx[7]])
         step_work = leg_work + hinge_torque[:-1] * np.diff(q)
     work = np.concatenate([[0.0], np.cumsum(step_work)])
     zeros = np.zeros(n)
