@@ -76,6 +76,7 @@ FLAGS = {
     "distribution": "--distribution", "appendages": "--appendage",
     "rate_error_abs": "--rate-error-abs", "liftoff_rate_offset": "--rate-error-abs",
     "rate_tolerance": "--rate-tolerance", "engine": "--engine", "chunk_size": "--chunk-size",
+    "kp": "--kp", "kv": "--kv", "bandwidth": "--bandwidth",
     "estimator": "--estimator", "estimator.type": "--estimator",
     "estimator.cutoff_hz": "--estimator-cutoff-hz",
     "estimator.process_std": "--estimator-process-std",

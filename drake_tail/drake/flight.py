@@ -499,7 +499,8 @@ def simulate_flight(scenario: "FlightScenario | None" = None, *, robot: "Robot |
         t = simulator.get_context().get_time()
         if budget.get("over"):
             raise budget_error(budget, t=t, t_final=t_end, wall_time=wall_time, params=params,
-                               motor=s.motor, control_rate=s.control_rate) from None
+                               motor=s.motor, control_rate=s.control_rate,
+                               gains=gains) from None
         if diverged and not params.has_body_angle_singularity:  # else: the D* crossing, below
             raise FlightError(
                 f"the closed loop diverged: |{diverged['name']}| = {diverged['rate']:.6g} rad/s "

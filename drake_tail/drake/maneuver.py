@@ -194,7 +194,7 @@ def run_plan(params: TemplateParams, plan: ManeuverPlan, *, t_final: float,
         t = simulator.get_context().get_time()
         if budget.get("over"):
             raise budget_error(budget, t=t, t_final=t_final, params=params,
-                               motor=motor) from None
+                               motor=motor, gains=plan.gains) from None
         raise simulation_failure(err, plan=plan, params=params, t=t) from None
     wall = time.perf_counter() - start
     if built.visualizer is not None:

@@ -42,7 +42,7 @@ from drake_tail.model.errors import DrakeTailError
 __all__ = ["BASE_EVALUATIONS", "BASE_STEPS", "DISCRETE_WALL_BASE", "DISCRETE_WALL_PER_STEP",
            "EVALUATIONS_PER_PERIOD", "EVALUATIONS_PER_SAMPLE", "EVALUATIONS_PER_SECOND",
            "MAX_DISCRETE_STEPS", "STEPS_PER_PERIOD", "STEPS_PER_SAMPLE", "STEPS_PER_SECOND",
-           "StepBudgetError", "budget_error", "budget_monitor", "check_discrete_steps",
+           "STIFF_KP", "StepBudgetError", "budget_error", "budget_monitor", "check_discrete_steps",
            "discrete_wall_time", "expensive_input", "guard_simulation", "step_budget"]
 
 BASE_STEPS = 20_000
@@ -98,8 +98,18 @@ def discrete_wall_time(steps: int) -> float:
     return DISCRETE_WALL_BASE + DISCRETE_WALL_PER_STEP * steps
 
 
-def expensive_input(*, params=None, motor=None, control_rate=None) -> tuple:
-    """``(field, words)``: the input most likely to make a run stiff, for the error."""
+#: Above this loop stiffness kp [1/s^2] (a natural frequency of 1,000 rad/s) the gains are named
+#: as the expensive input.
+STIFF_KP = 1e6
+
+
+def expensive_input(*, params=None, motor=None, control_rate=None, gains=None) -> tuple:
+    """``(field, words)``: the input most likely to make a run stiff, for the error (the loop's
+    gains first when ``kp`` exceeds :data:`STIFF_KP`)."""
+    if gains is not None and gains.kp > STIFF_KP:
+        return ("kp", f"the loop's gains kp = {gains.kp:.3g} 1/s^2, kv = {gains.kv:.3g} 1/s "
+                f"(natural frequency sqrt(kp) = {gains.kp ** 0.5:.3g} rad/s); softer gains "
+                "integrate in reasonable time")
     if motor is not None:
         inertia = params.M22 if params is not None else float("nan")
         tau = inertia * motor.hinge_free_speed / max(motor.hinge_stall_torque, 1e-300)
@@ -177,11 +187,12 @@ def guard_simulation(simulator, diagram, *, t_final: float, time_step: float, fi
 
 
 def budget_error(record: dict, *, t: float, t_final: float, wall_time=None, params=None,
-                 motor=None, control_rate=None, blame: "tuple | None" = None) -> StepBudgetError:
+                 motor=None, control_rate=None, gains=None,
+                 blame: "tuple | None" = None) -> StepBudgetError:
     """The error of a run that :func:`budget_monitor` stopped; ``blame`` = ``(field, words)``
     names the expensive input when the caller knows it (else :func:`expensive_input`)."""
     field, words = blame or expensive_input(params=params, motor=motor,
-                                            control_rate=control_rate)
+                                            control_rate=control_rate, gains=gains)
     if record.get("over") == "wall":
         spent = f"more than its wall-time guard of {wall_time:g} s"
     else:

@@ -1246,3 +1246,12 @@ if __name__ == "__main__" and "--api-table" in sys.argv:
     print(_api_table())
 if __name__ == "__main__" and "--surface-table" in sys.argv:
     print(_table(SURFACE_CASES, _prepare_surfaces))
+
+
+def test_stiff_gains_are_named_when_the_step_budget_ends_the_run(capsys):
+    """A loop too stiff to integrate (kp = 1e9 1/s^2, 31,600 rad/s) is ended by the step budget
+    with exit 2, and the error names --kp (the input that made it expensive), not the design."""
+    code = main(["flight", "--kp", "1e9", "--kv", "1"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "--kp:" in err and "too stiff" in err and "--I1" not in err
