@@ -18,7 +18,7 @@ from drake_tail.model.robot import Robot
 from drake_tail.viz.flight import plot_flight
 from drake_tail.viz.replay import write_static_html
 
-__all__ = ["run_full_flight"]
+__all__ = ["run_full_flight", "full_plant_inputs"]
 
 
 def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: float = LEG_KD,
@@ -78,9 +78,18 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         write_output(outputs, "csv", csv,
                      lambda: write_timeseries(flight.full.timeseries(), csv, dt=csv_dt))
     summary["outputs"] = outputs
-    spec = robot.model
+    summary.setdefault("inputs", {}).update(
+        full_plant_inputs(robot.model, flight.robot, source, legs=legs, kp=kp, kd=kd))
+    return summary
+
+
+def full_plant_inputs(spec, full, source, *, legs: str, kp: float, kd: float) -> dict:
+    """The ``inputs`` entries of a ``--plant full`` run: the plant, the legs' treatment and PD
+    gains (None when welded), and the robot file's ``model:`` section as resolved (``spec``
+    the :class:`~drake_tail.model.robot.ModelSpec`, ``full`` the built
+    :class:`~drake_tail.drake.robot_model.full_plant.FullRobot`, ``source`` the model read)."""
     given = {"legs": legs != "pd", "kp": kp != LEG_KP, "kd": kd != LEG_KD}
-    summary.setdefault("inputs", {}).update({
+    return {
         "plant": {"value": "full", "unit": "", "source": "flag"},
         "legs": {"value": legs, "unit": "", "source": "flag" if given["legs"] else "default"},
         "leg_kp": {"value": kp if legs == "pd" else None, "unit": "N m/rad",
@@ -88,11 +97,10 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         "leg_kd": {"value": kd if legs == "pd" else None, "unit": "N m s/rad",
                    "source": "flag" if given["kd"] else "default"},
         "model": {"value": source.filename, "unit": "", "source": "robot file"},
-        "base": {"value": flight.robot.base.name(), "unit": "",
+        "base": {"value": full.base.name(), "unit": "",
                  "source": "robot file" if spec.base else "default"},
         "mount": {"value": [float(v) for v in spec.mount], "unit": "m", "source": "robot file"},
         "forward": {"value": spec.forward, "unit": "", "source": "robot file"},
-        "flight_pose": {"value": dict(flight.robot.pose), "unit": "rad",
+        "flight_pose": {"value": dict(full.pose), "unit": "rad",
                         "source": "robot file" if spec.flight_pose else "default"},
-    })
-    return summary
+    }

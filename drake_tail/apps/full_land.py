@@ -6,6 +6,7 @@ replay with the ground and Drake's contact forces, each written atomically."""
 import math
 from pathlib import Path
 
+from drake_tail.apps.land import limit_warnings
 from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.robot_model.full_landing import simulate_full_landing
@@ -76,14 +77,7 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
         raise _robot_file_error(err) from None
     result = landing.result
     summary = result.summary()
-    warnings = list(source.warnings) + list(landing.warnings)
-    if summary["clipped_joints"]:
-        warnings.append("leg torque clipped at the effort limit: "
-                        + ", ".join(summary["clipped_joints"]))
-    if summary["motor_envelope_exceeded"]:
-        warnings.append("the hinge motor's envelope clipped the torque asked for")
-    if not summary["hinge_in_range"]:
-        warnings.append("the hinge left its range")
+    warnings = list(source.warnings) + list(landing.warnings) + limit_warnings(summary)
     if summary["first_contact_time"] is None:
         warnings.append("nothing touched the ground")
     if robot.legs is not None:

@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.math import RollPitchYaw, RotationMatrix
 
 from drake_tail.analysis.cone_planner import PlanningError, plan_cone_reorientation
+from drake_tail.apps.full_flight import full_plant_inputs
 from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial
@@ -85,20 +86,5 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
     if plot is not None:  # the full robot's time histories
         write_output(outputs, "plot", plot, lambda: plot_spatial(run.full, plot))
     summary["outputs"] = outputs
-    given = {"legs": legs != "pd", "kp": kp != LEG_KP, "kd": kd != LEG_KD}
-    summary["inputs"] = {
-        "plant": {"value": "full", "unit": "", "source": "flag"},
-        "legs": {"value": legs, "unit": "", "source": "flag" if given["legs"] else "default"},
-        "leg_kp": {"value": kp if legs == "pd" else None, "unit": "N m/rad",
-                   "source": "flag" if given["kp"] else "default"},
-        "leg_kd": {"value": kd if legs == "pd" else None, "unit": "N m s/rad",
-                   "source": "flag" if given["kd"] else "default"},
-        "model": {"value": source.filename, "unit": "", "source": "robot file"},
-        "base": {"value": run.robot.base.name(), "unit": "",
-                 "source": "robot file" if spec.base else "default"},
-        "mount": {"value": [float(v) for v in spec.mount], "unit": "m", "source": "robot file"},
-        "forward": {"value": spec.forward, "unit": "", "source": "robot file"},
-        "flight_pose": {"value": dict(run.robot.pose), "unit": "rad",
-                        "source": "robot file" if spec.flight_pose else "default"},
-    }
+    summary["inputs"] = full_plant_inputs(spec, run.robot, source, legs=legs, kp=kp, kd=kd)
     return summary

@@ -19,7 +19,7 @@ from drake_tail.model.robot import Robot
 from drake_tail.viz.landing import plot_landing
 from drake_tail.viz.replay import write_static_html
 
-__all__ = ["DEFAULT_FLIGHT_TIME", "landing_flight_fields",
+__all__ = ["DEFAULT_FLIGHT_TIME", "landing_flight_fields", "limit_warnings",
            "run_land"]
 
 #: Flight time [s] of a landing from a robot file when neither --flight-time nor --vz is given
@@ -36,6 +36,20 @@ def landing_flight_fields(robot_given: bool, fields: dict) -> dict:
         if "vz" not in fields and "time_of_flight" not in fields:
             fields["time_of_flight"] = DEFAULT_FLIGHT_TIME
     return fields
+
+
+def limit_warnings(summary: dict) -> list:
+    """The warnings of every limit a landing's ``summary`` hit: leg joints clipped at their
+    effort limit, the hinge motor's envelope, the hinge range."""
+    warnings = []
+    if summary["clipped_joints"]:
+        warnings.append("leg torque clipped at the effort limit: "
+                        + ", ".join(summary["clipped_joints"]))
+    if summary["motor_envelope_exceeded"]:
+        warnings.append("the hinge motor's envelope clipped the torque asked for")
+    if not summary["hinge_in_range"]:
+        warnings.append("the hinge left its range")
+    return warnings
 
 
 def run_land(*, robot: Robot, appendage: "str | None" = None,
@@ -66,14 +80,7 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
                               **fields)
     flight = FlightScenario.from_robot(robot, **{"q0": 0.0, "vx": 0.0, **fields}).resolved()
     summary = result.summary()
-    warnings = []
-    if summary["clipped_joints"]:
-        warnings.append("leg torque clipped at the effort limit: "
-                        + ", ".join(summary["clipped_joints"]))
-    if summary["motor_envelope_exceeded"]:
-        warnings.append("the hinge motor's envelope clipped the torque asked for")
-    if not summary["hinge_in_range"]:
-        warnings.append("the hinge left its range")
+    warnings = limit_warnings(summary)
     if robot.legs is None:
         warnings.append(f"no legs in the robot file: the default light legs "
                         f"({robot.legs_model().mass:g} kg) were added")

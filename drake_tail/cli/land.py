@@ -12,15 +12,13 @@ from drake_tail.cli.common import (
     finite,
     liftoff_fields,
     output_paths,
-    print_json,
     robot_from_args,
 )
-from drake_tail.cli.inputs import Inputs, finish, liftoff_from_robot, record_liftoff
+from drake_tail.cli.inputs import Inputs, liftoff_from_robot, record_liftoff
 from drake_tail.cli.land_full import (
     add_full_plant_flags,
     check_plant_flags,
-    note_q0_rule,
-    print_landing,
+    report_landing,
     run_full,
 )
 from drake_tail.cli.lazy import lazy
@@ -242,17 +240,5 @@ def run(args) -> int:
             ("noise", flight.noise, "rad", args.noise is not None),
             ("seed", flight.seed, "", args.seed is not None)):
         inputs.add(name, value, unit, "flag" if given else "default")
-    for name, value, unit in (
-            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
-            ("contact_model", scenario.plant.contact_model, ""),
-            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
-            ("stance_policy", scenario.stance_policy, "")):
-        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
-    finish("land", summary, inputs, params=params, warnings=warnings)
-    note_q0_rule(summary)
-    status = 0 if summary["success"] else 1
-    if args.json:
-        print_json(summary)
-        return status
-    print_landing(summary, title=f"drake-tail land ({summary['appendage']})")
-    return status
+    return report_landing(args, summary, inputs, scenario, landing_given, params=params,
+                          warnings=warnings)

@@ -21,7 +21,8 @@ run_full_land = lazy("drake_tail.apps.full_land", "run_full_land")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["FULL_LEG_KP", "FULL_LEG_KD", "add_full_plant_flags", "check_plant_flags",
-           "note_q0_rule", "print_landing", "run_full"]
+           "note_q0_rule", "print_landing", "report_landing", "run_full",
+           "scenario_inputs"]
 
 #: The full plant's default leg PD gains [N m/rad], [N m s/rad] (``flight --plant full``'s).
 FULL_LEG_KP = 300.0
@@ -94,6 +95,35 @@ def print_landing(summary: dict, *, title: str, roll: bool = False) -> None:
     print_written(summary["outputs"])
 
 
+def scenario_inputs(inputs, scenario, landing_given: set) -> None:
+    """Add the landing scenario's settings to ``inputs`` (source flag when ``landing_given``
+    names them, else default)."""
+    for name, value, unit in (
+            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
+            ("contact_model", scenario.plant.contact_model, ""),
+            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
+            ("stance_policy", scenario.stance_policy, "")):
+        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
+
+
+def report_landing(args, summary: dict, inputs, scenario, landing_given: set, *, params,
+                   warnings: list, full: bool = False) -> int:
+    """Finish ``land``'s ``summary`` (the scenario's inputs, the contract's blocks, the q0 rule)
+    and print it as JSON or text; return the exit code (0 landed, 1 failed)."""
+    scenario_inputs(inputs, scenario, landing_given)
+    finish("land", summary, inputs, params=params, warnings=warnings)
+    note_q0_rule(summary)
+    status = 0 if summary["success"] else 1
+    if args.json:
+        print_json(summary)
+    elif full:
+        print_landing(summary, title=f"drake-tail land ({summary['appendage']}, full robot "
+                      "in 3D)", roll=True)
+    else:
+        print_landing(summary, title=f"drake-tail land ({summary['appendage']})")
+    return status
+
+
 def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_given: set) -> int:
     """``land --plant full`` after ``land``'s flags were read (``fields``: the lift-off
     fields, ``sources`` theirs; ``scenario`` the landing settings, ``landing_given`` the ones
@@ -140,18 +170,5 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
                               ("flight_pose", dict(spec.flight_pose), "rad"),
                               ("landing_pose", dict(spec.landing_pose), "rad")):
         inputs.add(name, value, unit, "robot file")
-    for name, value, unit in (
-            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
-            ("contact_model", scenario.plant.contact_model, ""),
-            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
-            ("stance_policy", scenario.stance_policy, "")):
-        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
-    finish("land", summary, inputs, params=params, warnings=warnings)
-    note_q0_rule(summary)
-    status = 0 if summary["success"] else 1
-    if args.json:
-        print_json(summary)
-        return status
-    print_landing(summary, title=f"drake-tail land ({summary['appendage']}, full robot in 3D)",
-                  roll=True)
-    return status
+    return report_landing(args, summary, inputs, scenario, landing_given, params=params,
+                          warnings=warnings, full=True)

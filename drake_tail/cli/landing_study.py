@@ -23,7 +23,7 @@ from drake_tail.cli.land import (
     landing_scenario,
     resolved_liftoff,
 )
-from drake_tail.cli.land_full import note_q0_rule
+from drake_tail.cli.land_full import note_q0_rule, scenario_inputs
 from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
 from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
@@ -160,12 +160,7 @@ def run(args) -> int:
     if sources.get("flight_time") is None and sources.get("vz") is None:
         sources = {**sources, "flight_time": "default"}
     warnings = record_liftoff(inputs, flight, sources)
-    for name, value, unit in (
-            ("mu", scenario.contact.mu, "1"), ("time_step", scenario.plant.time_step, "s"),
-            ("contact_model", scenario.plant.contact_model, ""),
-            ("settle_time", scenario.settle_time, "s"), ("leg_policy", scenario.leg_policy, ""),
-            ("stance_policy", scenario.stance_policy, "")):
-        inputs.add(name, value, unit, "flag" if name in landing_given else "default")
+    scenario_inputs(inputs, scenario, landing_given)
     if robot.legs is None:
         warnings.append(f"no legs in the robot file: the default light legs "
                         f"({robot.legs_model().mass:g} kg) were added")
