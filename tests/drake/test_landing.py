@@ -24,7 +24,7 @@ from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import ContactSettings, add_ground, make_legged_plant
 from drake_tail.drake.legged.result import LANDING_CAUSES
 from drake_tail.drake.legged.scenario import LandingScenario, default_plant_config
-from drake_tail.drake.legged.systems import LegTargets
+from drake_tail.drake.legged.systems import GroundClearance, LegTargets
 from drake_tail.io.robot_file import shipped_robot
 from drake_tail.model.legs import LEG_JOINTS, LegPose, LegsSpec
 
@@ -319,3 +319,50 @@ def test_reused_diagrams_give_the_same_landing(robot):
     for name in ("time", "theta", "q", "contact", "leg_torque", "hinge_torque"):
         assert np.array_equal(getattr(fresh, name), getattr(again, name)), name
     assert fresh.touchdown_state == again.touchdown_state
+
+
+def test_ground_clearance_of_the_geometry_free_flight_plant(robot):
+    """The flight plant carries no collision geometry (its derivatives never query it); its
+    :class:`GroundClearance`, built from the stance plant's geometry on the flight plant's body
+    poses, equals minus the deepest penetration Drake's SceneGraph reports between the stance
+    plant's robot geometries and the ground (exact for spheres and boxes on a half-space) at
+    seeded random states that penetrate, within 1e-9 m (rounding), and is positive where
+    SceneGraph reports no penetration."""
+    legs, params = robot.legs_model(), robot.params()
+    flight_config = landing_module.flight_plant_config(default_plant_config())
+    flight_builder, stance_builder = DiagramBuilder(), DiagramBuilder()
+    flight, _, flight_model = make_legged_plant(
+        params, legs, appendage="tail", plant_config=flight_config, contact=ContactSettings(),
+        builder=flight_builder, ground=False, collision=False)
+    stance, scene, stance_model = make_legged_plant(
+        params, legs, appendage="tail", plant_config=default_plant_config(),
+        contact=ContactSettings(), builder=stance_builder)
+    assert flight.num_collision_geometries() == 0 and stance.num_collision_geometries() == 5
+    clearance = flight_builder.AddSystem(GroundClearance(
+        plant=stance, inspector=scene.model_inspector(),
+        geometries=list(stance_model.geometry_roles), poses_plant=flight))
+    flight_builder.Connect(flight.get_body_poses_output_port(), clearance.body_poses_input)
+    flight_diagram, stance_diagram = flight_builder.Build(), stance_builder.Build()
+    flight_root, stance_root = (flight_diagram.CreateDefaultContext(),
+                                stance_diagram.CreateDefaultContext())
+    flight_context = flight.GetMyMutableContextFromRoot(flight_root)
+    stance_context = stance.GetMyMutableContextFromRoot(stance_root)
+    query = stance.get_geometry_query_input_port().Eval(stance_context)
+    rng = np.random.default_rng(11)
+    subsystem = clearance.GetMyContextFromRoot(flight_root)
+    penetrating = 0
+    for _ in range(40):
+        x = np.zeros(flight.num_multibody_states())
+        x[:flight.num_positions()] = rng.uniform(-1.0, 1.0, flight.num_positions())
+        x[1] = rng.uniform(0.0, 1.2)  # the base height
+        flight.SetPositionsAndVelocities(flight_context, x)
+        stance.SetPositionsAndVelocities(stance_context, x)
+        query = stance.get_geometry_query_input_port().Eval(stance_context)
+        depths = [pair.depth for pair in query.ComputePointPairPenetration()
+                  if stance_model.ground in (pair.id_A, pair.id_B)]
+        if depths:
+            penetrating += 1
+            assert abs(clearance.clearance(subsystem) + max(depths)) < 1e-9
+        else:
+            assert clearance.clearance(subsystem) > 0.0
+    assert 8 <= penetrating <= 32, penetrating  # both branches are exercised

@@ -18,13 +18,15 @@ the landing pose as one rigid body (mass and pitch inertia about the body's CoM 
 absorbs).
 
 **Flight: a continuous plant.** Up to the first contact nothing but gravity and the robot's own
-joints acts on it, so the flight runs on a continuous MultibodyPlant of the same URDF (no ground,
-:func:`flight_plant_config`) in a Diagram with the same controller systems, integrated by the
+joints acts on it, so the flight runs on a continuous MultibodyPlant of the same URDF (no ground
+and no collision geometry, :func:`flight_plant_config`: its derivatives never query the
+geometry) in a Diagram with the same controller systems, integrated by the
 scenario's error-controlled integrator (RK3 at 1e-4): the angular momentum about the CoM stays at
 its lift-off value to the integrator's accuracy (Drake's first-order discrete step would drift it
 with a fast-swinging tail, whose inertia changes with the hinge angle). The flight advances a
 few plant steps (``time_step``) at a time, keeping each stretch's starting state, and checks the
-lowest collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`); a
+lowest collision point's height (:class:`~drake_tail.drake.legged.systems.GroundClearance`,
+from the stance plant's collision geometry on the flight plant's body poses); a
 stretch that ends below the ground is flown again one plant step at a time. When it
 reached the ground within a step ``[t_k, t_k + dt]``, the flight goes back to ``t_k``, hands its
 state to the stance Diagram (``_hand_over``: time, positions and velocities, every other
@@ -182,25 +184,28 @@ def flight_plant_config(config: MultibodyPlantConfig) -> MultibodyPlantConfig:
     return flight
 
 
-def _phase_plant(*, fs, s, legs, mode, stance: bool, ground: bool) -> tuple:
+def _phase_plant(*, fs, s, legs, mode, stance: bool) -> tuple:
     """``(builder, plant, scene_graph, model)``: a phase's plant in a new DiagramBuilder (the
-    flight's continuous and without ground, the stance's discrete with the ground)."""
+    flight's continuous, without ground and without collision geometry, so that its
+    derivatives never query the geometry; the stance's discrete with the ground)."""
     builder = DiagramBuilder()
     hinge = fs.hinge if fs.hinge_enforce else None
     plant, scene_graph, model = make_legged_plant(
         fs.params, legs, appendage=mode,
         plant_config=s.plant if stance else flight_plant_config(s.plant), contact=s.contact,
         torque_limit=fs.torque_limit, motor=fs.motor, hinge=hinge, builder=builder,
-        ground=ground and stance)
+        ground=stance, collision=stance)
     return builder, plant, scene_graph, model
 
 
 def _build_phase(*, parts, fs, s, legs, mode, stance: bool, ctrl, plan, gains, horizon,
-                 transition, meshcat) -> _Phase:
+                 transition, meshcat, geometry=None) -> _Phase:
     """The Diagram of one phase around its plant ``parts`` (``_phase_plant``). Both phases
     add the same controller, measurement, leg and logging systems in the same order (the
-    hand-over pairs them by type and order, ``_hand_over``); the flight adds the
-    :class:`~drake_tail.drake.legged.systems.GroundClearance` witness, the stance the supervisor."""
+    hand-over pairs them by type and order, ``_hand_over``); the stance adds the supervisor,
+    and a flight towards the ground the
+    :class:`~drake_tail.drake.legged.systems.GroundClearance` witness of the collision
+    geometry of ``geometry`` (the stance's plant ``parts``)."""
     dt = float(s.plant.time_step)
     builder, plant, scene_graph, model = parts
     state_size = plant.num_multibody_states()
@@ -250,10 +255,11 @@ def _build_phase(*, parts, fs, s, legs, mode, stance: bool, ctrl, plan, gains, h
                                  builder, dt)
     desired_logger = LogVectorOutput(desired, builder, dt)
     clearance = None
-    if not stance:
+    if not stance and geometry is not None:
+        _, collision_plant, collision_scene, collision_model = geometry
         clearance = builder.AddSystem(GroundClearance(
-            plant=plant, inspector=scene_graph.model_inspector(),
-            geometries=list(model.geometry_roles)))
+            plant=collision_plant, inspector=collision_scene.model_inspector(),
+            geometries=list(collision_model.geometry_roles), poses_plant=plant))
         builder.Connect(plant.get_body_poses_output_port(), clearance.body_poses_input)
     visualizer = None
     if meshcat is not None:
@@ -367,7 +373,7 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     # the lift-off height and the controller's model on a scratch context of the flight plant
     parts = None
     if cached is None:
-        parts = _phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=False, ground=ground)
+        parts = _phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=False)
         probe = parts[3]
     else:
         probe = cached[0].model
@@ -387,10 +393,10 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
     if cached is None:
         phase = dict(fs=fs, s=s, legs=legs, mode=mode, ctrl=ctrl, plan=plan, gains=gains,
                      horizon=horizon, transition=transition, meshcat=meshcat)
-        cached = (_build_phase(parts=parts, stance=False, **phase),
-                  _build_phase(parts=_phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=True,
-                                                  ground=True), stance=True, **phase)
-                  if ground else None)
+        stance_parts = (_phase_plant(fs=fs, s=s, legs=legs, mode=mode, stance=True)
+                        if ground else None)
+        cached = (_build_phase(parts=parts, stance=False, geometry=stance_parts, **phase),
+                  _build_phase(parts=stance_parts, stance=True, **phase) if ground else None)
         if key is not None:
             if len(_DIAGRAMS) >= _CACHED_LANDINGS:
                 _DIAGRAMS.pop(next(iter(_DIAGRAMS)))
@@ -429,7 +435,8 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
                                torque_system=fl.controlled.controller)
     if fl.visualizer is not None:
         fl.visualizer.StartRecording()
-    clearance_context = fl.clearance.GetMyMutableContextFromRoot(root)
+    clearance_context = (fl.clearance.GetMyMutableContextFromRoot(root)
+                         if fl.clearance is not None else None)
     budget, stance_budget, wall_guard = {}, {}, discrete_wall_time(steps)
     simulator.set_monitor(budget_monitor(simulator, fl.diagram, t_final=horizon,
                                          wall_time=wall_guard, record=budget))

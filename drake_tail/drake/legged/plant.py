@@ -267,7 +267,8 @@ class LeggedModel:
     actuated appendage (``None`` with ``appendage="none"``); ``base_joint`` the planar base;
     ``leg_joints`` / ``leg_actuators`` in :data:`~drake_tail.model.legs.LEG_JOINTS` order;
     ``geometry_roles`` maps each robot collision GeometryId to ``"front_foot"``,
-    ``"hind_foot"``, ``"body"`` or ``"appendage"``.
+    ``"hind_foot"``, ``"body"`` or ``"appendage"`` (empty for a plant without collision
+    geometry).
     """
 
     plant: object
@@ -363,15 +364,28 @@ class LeggedModel:
 _TEXTS: dict = {}
 
 
-def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge) -> tuple:
-    """The template's and the legs' URDF texts, kept for the last few robots (the texts are
-    functions of the dataclass inputs, so their ``repr`` is the key)."""
-    key = repr((params, legs, contact, appendage, torque_limit, motor, hinge))
+def _without_collision(text: str) -> str:
+    """``text`` (a URDF document) with every link's ``<collision>`` elements removed."""
+    root = _parse(text)
+    for link in root.findall("link"):
+        for element in link.findall("collision"):
+            link.remove(element)
+    return ET.tostring(root, encoding="unicode")
+
+
+def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge,
+                collision: bool = True) -> tuple:
+    """The template's and the legs' URDF texts (without collision geometry unless
+    ``collision``), kept for the last few robots (the texts are functions of the dataclass
+    inputs, so their ``repr`` is the key)."""
+    key = repr((params, legs, contact, appendage, torque_limit, motor, hinge, collision))
     texts = _TEXTS.get(key)
     if texts is None:
         texts = (legged_template_urdf_text(params, legs, contact, appendage=appendage,
                                            torque_limit=torque_limit, motor=motor, hinge=hinge),
                  legs_urdf_text(legs, contact))
+        if not collision:
+            texts = tuple(_without_collision(text) for text in texts)
         if len(_TEXTS) >= 8:
             _TEXTS.pop(next(iter(_TEXTS)))
         _TEXTS[key] = texts
@@ -381,7 +395,8 @@ def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge) ->
 def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
                       plant_config: MultibodyPlantConfig, contact: ContactSettings,
                       torque_limit: "float | None" = None, motor: "Motor | None" = None,
-                      hinge: "HingeRange | None" = None, builder=None, ground: bool = True):
+                      hinge: "HingeRange | None" = None, builder=None, ground: bool = True,
+                      collision: bool = True):
     """A finalized discrete MultibodyPlant holding the planar quadruped and the ground.
 
     Args:
@@ -396,6 +411,9 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
             :func:`~drake_tail.drake.plant.make_plant`).
         builder: a DiagramBuilder (default: a new one, whose plant is returned alone).
         ground: register the ground (``False``: the same robot in free flight).
+        collision: register the robot's collision geometry (``False`` with ``ground=False``:
+            a plant that never computes contact, so a continuous plant's derivatives skip
+            Drake's geometry queries; its bodies, joints and inertias are the same).
 
     Returns:
         ``(plant, scene_graph, model)`` with ``model`` a :class:`LeggedModel`.
@@ -410,6 +428,9 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
     if appendage != "none" and appendage != params.appendage:
         raise DrakeTailError(f"appendage: the design is a {params.appendage}, not a "
                              f"{appendage}", field="appendage")
+    if ground and not collision:
+        raise DrakeTailError("collision=False needs ground=False (a robot without collision "
+                             "geometry cannot touch the ground)", field="collision")
     if not (plant_config.time_step > 0 or (plant_config.time_step == 0 and not ground)):
         raise DrakeTailError(f"plant.time_step = {plant_config.time_step}: the landing needs a "
                              "discrete plant (time_step > 0 s) for SAP contact (a continuous "
@@ -419,7 +440,8 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
     builder = builder or DiagramBuilder()
     params = params_with_motor(params, motor if appendage != "none" else None)
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
-    text, legs_text = _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge)
+    text, legs_text = _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge,
+                                  collision)
     template_instance = add_urdf_model(plant, text, model_name="quadruped", what="legged")
     legs_instance = add_urdf_model(plant, legs_text, model_name="legs", what="legs")
     body = plant.GetBodyByName("body", template_instance)

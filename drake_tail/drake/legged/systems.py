@@ -226,18 +226,26 @@ class GroundClearance(LeafSystem):
     (NaN before) and ends the simulation.
 
     Args:
-        plant: the finalized plant (its bodies' indices and the geometries' frames).
-        inspector: SceneGraph's model inspector (each geometry's shape and pose on its body).
+        plant: the finalized plant that holds the geometries (their frames' bodies).
+        inspector: its SceneGraph's model inspector (each geometry's shape and pose on its
+            body).
         geometries: the robot's collision GeometryIds (spheres and boxes).
+        poses_plant: the plant whose body poses the input carries (default ``plant``): another
+            plant of the same model, e.g. the landing's continuous flight plant built without
+            collision geometry, its bodies matched by name and model instance name.
     """
 
-    def __init__(self, *, plant, inspector, geometries):
+    def __init__(self, *, plant, inspector, geometries, poses_plant=None):
         super().__init__()
         self.set_name("ground_clearance")
+        poses_plant = plant if poses_plant is None else poses_plant
         self._spheres, self._boxes = [], []
         for gid in geometries:
             shape = inspector.GetShape(gid)
-            body = int(plant.GetBodyFromFrameId(inspector.GetFrameId(gid)).index())
+            owner = plant.GetBodyFromFrameId(inspector.GetFrameId(gid))
+            instance = poses_plant.GetModelInstanceByName(
+                plant.GetModelInstanceName(owner.model_instance()))
+            body = int(poses_plant.GetBodyByName(owner.name(), instance).index())
             X_BG = inspector.GetPoseInFrame(gid)
             if isinstance(shape, Sphere):
                 self._spheres.append((body, X_BG, float(shape.radius())))
@@ -247,7 +255,7 @@ class GroundClearance(LeafSystem):
                 raise ValueError(f"ground clearance: a {type(shape).__name__} collision shape "
                                  "(spheres and boxes only)")
         self.body_poses_input = self.DeclareAbstractInputPort(
-            "body_poses", plant.get_body_poses_output_port().Allocate())
+            "body_poses", poses_plant.get_body_poses_output_port().Allocate())
         self._armed_index = self.DeclareNumericParameter(BasicVector([0.0]))
         self._time_index = self.DeclareDiscreteState([math.nan])
         self._witness = self.MakeWitnessFunction(
