@@ -182,9 +182,12 @@ class BodyAngleController(_TemplateController):
         self.singular_output = self.DeclareVectorOutputPort("singular", 1, self.CalcSingular)
 
     def CalcHingeTorque(self, context, output):  # noqa: N802
-        theta, q, thetadot, qdot = self._angles(context)
+        # _angles and _constants inlined: this runs at every derivative evaluation
+        x = self.plant_state_input.Eval(context).tolist()
+        i = self._indices
+        theta, q, thetadot, qdot = x[i[2]], x[i[Q]], x[i[6]], x[i[7]]
         theta_d, thetadot_d, thetaddot_d = self.desired_input.Eval(context).tolist()
-        a, b, c, m22, kp, kv = self._constants(context)
+        a, b, c, m22, kp, kv = self._constants_cache.Eval(context)
         command = thetaddot_d + kv * (thetadot_d - thetadot) + kp * (theta_d - theta)
         cos_q = math.cos(q)
         m11, m12 = a + 2.0 * b * cos_q, c + b * cos_q

@@ -127,12 +127,18 @@ def expensive_input(*, params=None, motor=None, control_rate=None, gains=None) -
     return (None, "the inputs")
 
 
+#: Steps between two reads of the integrator's evaluation count in :func:`budget_monitor`.
+_EVERY = 16
+
+
 def budget_monitor(simulator, diagram, *, t_final: float, control_rate=None, log_period=None,
                    wall_time=None, record: dict, inner=None):
     """A Simulator monitor that fails the run (``EventStatus.Failed``) past :func:`step_budget`
     (steps or derivative evaluations of ``simulator``'s integrator) or ``wall_time`` seconds,
     recording ``record["steps"]``, ``record["evaluations"]``, ``record["budget"]`` and
-    ``record["over"]``; ``inner`` is another monitor run first."""
+    ``record["over"]``; ``inner`` is another monitor run first. The steps are counted at every
+    step, the evaluations read from the integrator every :data:`_EVERY` steps (the budgets are
+    thousands) and the wall time every ``4 x _EVERY``."""
     budget, evaluation_budget = step_budget(t_final, control_rate=control_rate,
                                             log_period=log_period)
     record.update(steps=0, evaluations=0, budget=budget, evaluation_budget=evaluation_budget,
@@ -154,13 +160,16 @@ def budget_monitor(simulator, diagram, *, t_final: float, control_rate=None, log
             if status.severity() == EventStatus.Severity.kFailed:
                 return status
         record["steps"] += 1
+        steps = record["steps"]
         if "first" not in counted:
             counted["first"] = evaluations()
-        record["evaluations"] = evaluations() - counted["first"]
-        if record["steps"] > budget or record["evaluations"] > evaluation_budget:
+        if steps % _EVERY == 0 or steps > budget:
+            record["evaluations"] = evaluations() - counted["first"]
+        if steps > budget or record["evaluations"] > evaluation_budget:
+            record["evaluations"] = evaluations() - counted["first"]
             record["over"] = "steps"
             return EventStatus.Failed(diagram, "step budget")
-        if wall_time is not None and record["steps"] % 64 == 0:
+        if wall_time is not None and steps % (4 * _EVERY) == 0:
             if time.perf_counter() - start > wall_time:
                 record["over"] = "wall"
                 record["wall"] = time.perf_counter() - start

@@ -553,21 +553,24 @@ def _collect(model, scratch, s, fs, mode, t_td, first, wall, logs, touchdown, *,
     com = np.empty((n, 2))
     momentum, energy = np.empty(n), np.empty(n)
     slip_speed = np.zeros((n, 2))
+    touching = (contact[:, [0, 3]] > 0).tolist()  # each foot's contact, per row
+    set_state, com_of = plant.SetPositionsAndVelocities, plant.CalcCenterOfMassPositionInWorld
     for k, x in enumerate(states):
-        plant.SetPositionsAndVelocities(scratch, x)
-        p_WScm = plant.CalcCenterOfMassPositionInWorld(scratch)  # once for both
+        set_state(scratch, x)
+        p_WScm = com_of(scratch)  # once for both
         com[k] = p_WScm[0], p_WScm[2]
         momentum[k] = model.angular_momentum(scratch, p_WScm)
         energy[k] = model.mechanical_energy(scratch)
         for foot, shank in enumerate(model.shanks):
-            if contact[k, 3 * foot] > 0:
-                pose = plant.EvalBodyPoseInWorld(scratch, shank)
-                velocity = plant.EvalBodySpatialVelocityInWorld(scratch, shank)
-                point = np.array([contact[k, 12 + 2 * foot], 0.0, contact[k, 13 + 2 * foot]])
-                # x of v + w x r in the x-z plane (w along y): v_x + w_y r_z
-                r = point - pose.translation()
-                slip_speed[k, foot] = abs(velocity.translational()[0]
-                                          + velocity.rotational()[1] * r[2])
+            if not touching[k][foot]:
+                continue
+            z = plant.EvalBodyPoseInWorld(scratch, shank).translation()[2]
+            velocity = plant.EvalBodySpatialVelocityInWorld(scratch, shank)
+            # the x of v + w x r at the contact point in the x-z plane (w along y):
+            # v_x + w_y r_z, r the contact point from the shank's origin
+            slip_speed[k, foot] = abs(velocity.translational()[0]
+                                      + velocity.rotational()[1]
+                                      * (contact[k, 13 + 2 * foot] - z))
     dts = np.diff(times, prepend=times[0])
     slip = tuple(float(np.sum(slip_speed[:, j] * dts)) for j in range(2))
     # Work of each step: the torque applied over the step times the joint's displacement.

@@ -160,9 +160,9 @@ class LandingSupervisor(LeafSystem):
             pair = info.point_pair()
             a, b = roles.get(pair.id_A), roles.get(pair.id_B)
             if (a is None) != (b is None):  # a robot geometry on the ground; force is on B
-                entries.append((a, -1.0, info.contact_force(), info.contact_point())
-                               if b is None else (b, 1.0, info.contact_force(),
-                                                  info.contact_point()))
+                role, sign = (a, -1.0) if b is None else (b, 1.0)
+                entries.append((role, sign, info.contact_force(),
+                                info.contact_point() if role in self._points else None))
             depth = max(depth, pair.depth)
         for i in range(surfaces):
             info = results.hydroelastic_contact_info(i)
@@ -178,8 +178,9 @@ class LandingSupervisor(LeafSystem):
             out[k + 1] += sign * force[2]
             out[k + 2] += sign * force[0]
             if role in self._points:
+                start = self._points[role]
                 for j, axis in enumerate(self._axes):
-                    out[self._points[role] + j] = point[axis]
+                    out[start + j] = point[axis]
         out[-1] = depth
         return np.array(out)
 
