@@ -34,7 +34,7 @@ EXPECTED = ("01_template_and_momentum.ipynb", "02_holonomy.ipynb", "03_tail_vs_w
             "04_design.ipynb", "05_cheetah_flight.ipynb", "06_falling_cat.ipynb",
             "07_your_robot.ipynb",
             "08_from_your_urdf_to_a_tail.ipynb", "09_does_the_tail_help_it_land.ipynb",
-            "10_robust_codesign.ipynb")
+            "10_robust_codesign.ipynb", "11_the_full_robot_lands.ipynb")
 PARAMETRIZED = [NOTEBOOK_DIR / name for name in EXPECTED]
 CELL_TIMEOUT = 600  # s, per cell: a hang bound (short runs take seconds; a loaded machine more)
 SHORT_SWITCH = "DRAKE_TAIL_NOTEBOOK_SHORT"
