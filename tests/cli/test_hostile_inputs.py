@@ -887,6 +887,9 @@ SURFACE_CASES = [
     # spatial reorient --plant full
     ("reorient-full-duration-1e300", [*_REORIENT_FULL, "--duration", "1e300"], 2,
      "--duration = 1e+300", 20),
+    ("reorient-full-pd-legs-100-s", ["spatial", "reorient", "--robot", "{tmp}/wheels3.yaml",
+                                     "--plant", "full", "--legs", "pd", "--duration", "100"], 2,
+     "--duration: the full robot's reorient (its duration alone) = 100 s", 20),
     ("reorient-full-rpy-1e300", [*_REORIENT_FULL, "--rpy-deg", "1e300,0,0"], 2,
      "--rpy-deg 1e+300,0,0: accepted range -5729.58 .. 5729.58 deg", 20),
     ("reorient-full-rpy-nan", [*_REORIENT_FULL, "--rpy-deg", "nan,0,0"], 2, "--rpy-deg", 20),

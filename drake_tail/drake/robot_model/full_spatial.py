@@ -64,7 +64,7 @@ from drake_tail.drake.spatial_systems import (
     ShapeTrackingController,
     So3WheelController,
 )
-from drake_tail.drake.step_budget import budget_error, guard_simulation
+from drake_tail.drake.step_budget import budget_error, check_discrete_steps, guard_simulation
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
@@ -288,6 +288,13 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
                             align="body" if wheels else "axis")
     template_params = spatial_template(params, full.derived, full.mount_angle, full.r,
                                        mount=full.mount_in_body)
+    field = "period" if kind == "cone" else "duration"
+    if full.plant.time_step() > 0:  # refuse a run too long for the discrete plant up front,
+        # before the template flies it: the run lasts at least the maneuver itself
+        least = (inputs.get("period", 1.0) * abs(inputs.get("cycles", 1.0)) if kind == "cone"
+                 else inputs.get("duration", 0.2 if kind == "maneuver" else 0.5))
+        check_discrete_steps(least, float(full.plant.time_step()), field=field,
+                             what=f"the full robot's {kind} (its {field} alone)")
     options = dict(params=template_params, motor=motor, torque_limit=torque_limit,
                    simulator_config=simulator_config)
     if not wheels:
@@ -394,7 +401,7 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
     _zero_momentum(full, plant.GetMyMutableContextFromRoot(root), start)
     if visualizer is not None:
         visualizer.StartRecording()
-    budget, field = {}, "period" if kind == "cone" else "duration"
+    budget = {}
     wall_guard = guard_simulation(simulator, diagram, t_final=t_final,
                                   time_step=float(plant.time_step()), field=field,
                                   what=f"the full robot's {kind}", record=budget,
