@@ -32,13 +32,17 @@ from drake_tail.drake.plant import PACKAGE_NAME, urdf_directory
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.model_source import MODEL_FORMATS, ModelSource
 
-__all__ = ["ModelImportError", "COLLISION_MESH_FORMATS", "GREY", "find_packages", "model_file",
+__all__ = ["ModelImportError", "COLLISION_MESH_FORMATS", "GREY", "MAX_MODEL_BYTES", "find_packages",
+           "model_file",
            "parse_package_paths", "prepare_model", "prepare_robot_model", "repair_inertia"]
 
 #: Mesh formats Drake reads for collision geometry.
 COLLISION_MESH_FORMATS = (".obj", ".vtk", ".gltf")
 #: The colour [rgba] given to a material that is referenced but never defined.
 GREY = "0.5 0.5 0.5 1"
+#: The largest model file read [bytes]: a robot's URDF, SDF or MJCF text (its meshes are files
+#: of their own); the largest published legged-robot descriptions are well under 1 MB.
+MAX_MODEL_BYTES = 32 * 1024 * 1024
 
 
 class ModelImportError(DrakeTailError):
@@ -243,8 +247,9 @@ def prepare_model(model_file, *, package_paths: "dict | None" = None) -> ModelSo
         package_paths: extra packages, name -> directory (``--package-path NAME=DIR``).
 
     Raises:
-        ModelImportError: the file is missing, of another type, not readable XML, or a mesh or
-            package it names is missing (the message names the file).
+        ModelImportError: the file is missing, not a regular file, larger than
+            :data:`MAX_MODEL_BYTES`, of another type, not readable XML, or a mesh or package it
+            names is missing (the message names the file).
     """
     path = Path(model_file)
     if not path.is_file():
@@ -257,6 +262,11 @@ def prepare_model(model_file, *, package_paths: "dict | None" = None) -> ModelSo
                     "regular file")
         raise ModelImportError(f"{path}: the model file {what}", field="model")
     path = path.resolve()
+    size = path.stat().st_size
+    if size > MAX_MODEL_BYTES:
+        raise ModelImportError(f"{path}: the model file has {size} bytes; accepted at most "
+                               f"{MAX_MODEL_BYTES} bytes (a robot description; meshes are files "
+                               "of their own)", field="model")
     fmt = MODEL_FORMATS.get(path.suffix.lower())
     if fmt is None:
         raise ModelImportError(f"{path}: unknown model type {path.suffix!r}; accepted: "

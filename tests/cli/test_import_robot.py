@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from drake_tail.cli import main
+from drake_tail.io import model_import
 from drake_tail.io.robot_file import load_robot, shipped_robot, shipped_robot_path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -145,3 +146,15 @@ def test_pose_from_a_yaml_map_equals_the_flag(capsys, tmp_path):
         results.append(json.loads(out))
     assert results[0]["inertia"] == results[1]["inertia"]
     assert results[0]["pose"]["fl_knee"] == -1.0
+
+
+def test_a_model_file_over_the_size_cap_is_refused(capsys, monkeypatch, tmp_path):
+    """A model file larger than ``MAX_MODEL_BYTES`` is refused from its size, before it is read,
+    naming the file and the cap (exit 2, nothing written); the shipped quadruped is far under it."""
+    assert Path(QUADRUPED).stat().st_size < model_import.MAX_MODEL_BYTES / 100
+    monkeypatch.setattr(model_import, "MAX_MODEL_BYTES", 1000)
+    out_file = tmp_path / "robot.yaml"
+    code, out, err = run(capsys, "import-robot", QUADRUPED, "--out", str(out_file))
+    assert code == 2
+    assert "quadruped.urdf: the model file has" in err and "accepted at most 1000 bytes" in err
+    assert not out_file.exists()
