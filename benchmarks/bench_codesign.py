@@ -30,7 +30,7 @@ import time
 
 from drake_tail.analysis.codesign import Budget, codesign
 from drake_tail.io.robot_file import shipped_robot
-from drake_tail.model.robot import EstimatorSpec
+from drake_tail.model.robot_design import EstimatorSpec
 
 TARGET_SECONDS = 300.0
 SCENARIO = dict(q_min=-math.radians(100), q_max=math.radians(100), control_rate=1000.0,

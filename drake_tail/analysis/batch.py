@@ -64,7 +64,7 @@ from drake_tail.drake.step_budget import MAX_DISCRETE_STEPS, StepBudgetError
 from drake_tail.model import bounds, dynamics
 from drake_tail.model.actuator import Motor, electrical
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["DEFAULT_MAX_STEP", "BatchError", "FlightBatch", "FlightBatchResult",
            "sample_count", "simulate_batch"]

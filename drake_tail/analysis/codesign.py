@@ -67,7 +67,9 @@ from drake_tail.drake.flight_scenario import FlightScenario, estimator_row
 from drake_tail.model.bounds import BOUNDS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import tail_mass_or_nan
-from drake_tail.model.robot import ControllerSpec, EstimatorSpec, MotorSpec, Robot, SensorSpec
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_design import ControllerSpec, EstimatorSpec, SensorSpec
+from drake_tail.model.robot_hardware import MotorSpec
 
 __all__ = ["CONFIDENCE", "BANDWIDTH_RANGE", "ESTIMATOR_RANGES", "CodesignError", "Candidate",
            "Budget", "CodesignResult", "wilson_interval", "wilson_floor_samples",
@@ -135,10 +137,10 @@ class Budget:
 @dataclass(frozen=True)
 class Candidate:
     """One design: appendage mass ``m1`` [kg] and size [m], the motor (a
-    :class:`~drake_tail.model.robot.MotorSpec` with its gear ratio) and its ``motor_mass`` [kg]
-    (a catalog motor's; 0 for the robot's own), the catalog entry's ``motor_name``, and the
-    estimator (``None``: none), and the controller's ``bandwidth`` wn T (``None``: the study's
-    gains)."""
+    :class:`~drake_tail.model.robot_hardware.MotorSpec` with its gear ratio) and its
+    ``motor_mass`` [kg] (a catalog motor's; 0 for the robot's own), the catalog entry's
+    ``motor_name``, and the estimator (``None``: none), and the controller's ``bandwidth`` wn T
+    (``None``: the study's gains)."""
 
     m1: float
     size: float

@@ -30,7 +30,7 @@ from drake_tail.model.constants import DEFAULT_GEAR_MARGIN
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["GearSelection", "inertia_match_ratio", "select_gear_ratio", "GEAR_UNITS",
            "DEFAULT_MARGIN", "DISTINCT_RATIO"]

@@ -6,7 +6,7 @@ from drake_tail.model import dynamics
 from drake_tail.model.closed_forms import body_angle_zero_momentum
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.symbolic.classification import classify
 
 __all__ = ["holonomy_report"]

@@ -32,7 +32,8 @@ from drake_tail.drake.legged.plant import APPENDAGE_MODES
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.model.constants import DEFAULT_RATE_ERRORS
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import AppendageSpec, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_hardware import AppendageSpec
 
 __all__ = ["SURVIVAL_LEVEL", "DEFAULT_RATE_ERRORS", "counterpart", "robot_with",
            "landing_tasks", "run_landing_task", "wilson_interval", "surviving_range",

@@ -23,7 +23,7 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.formulas import DesignError, formula_requirements, tail_mass
 from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.viz.gear_selection import plot_gear_selection
 
 __all__ = ["design_report"]

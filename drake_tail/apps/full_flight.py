@@ -86,7 +86,7 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
 def full_plant_inputs(spec, full, source, *, legs: str, kp: float, kd: float) -> dict:
     """The ``inputs`` entries of a ``--plant full`` run: the plant, the legs' treatment and PD
     gains (None when welded), and the robot file's ``model:`` section as resolved (``spec``
-    the :class:`~drake_tail.model.robot.ModelSpec`, ``full`` the built
+    the :class:`~drake_tail.model.robot_3d.ModelSpec`, ``full`` the built
     :class:`~drake_tail.drake.robot_model.full_plant.FullRobot`, ``source`` the model read)."""
     given = {"legs": legs != "pd", "kp": kp != LEG_KP, "kd": kd != LEG_KD}
     return {

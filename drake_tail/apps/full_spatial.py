@@ -15,7 +15,8 @@ from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial
 from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.model.actuator import Motor
-from drake_tail.model.robot import HingeRange, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.viz.replay import write_static_html
 from drake_tail.viz.spatial import plot_spatial

@@ -23,16 +23,9 @@ from drake_tail.io.files import atomic_write_text
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import (
-    SPATIAL_APPENDAGES,
-    AppendageSpec,
-    BodySpec,
-    HingeSpec,
-    ModelSpec,
-    MotorSpec,
-    Robot,
-    SpatialSpec,
-)
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_3d import SPATIAL_APPENDAGES, ModelSpec, SpatialSpec
+from drake_tail.model.robot_hardware import AppendageSpec, BodySpec, HingeSpec, MotorSpec
 
 __all__ = ["import_robot", "robot_file_text", "spatial_section"]
 

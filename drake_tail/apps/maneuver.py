@@ -14,7 +14,7 @@ from drake_tail.drake.maneuver import simulate
 from drake_tail.io.scenarios import ManeuverScenario
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.actuator import Motor
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.viz.maneuver import plot_maneuver
 from drake_tail.viz.replay import write_static_html
 

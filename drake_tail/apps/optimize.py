@@ -22,7 +22,7 @@ from drake_tail.model.paper_plans import (
     quintic_min_duration,
 )
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.viz.optimal import plot_optimal
 from drake_tail.viz.replay import write_static_html
 

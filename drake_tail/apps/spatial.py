@@ -25,7 +25,7 @@ from drake_tail.drake.spatial_sim import (
     simulate_spatial_maneuver,
 )
 from drake_tail.model.actuator import Motor
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.viz.replay import write_static_html
 from drake_tail.viz.spatial import plot_spatial

@@ -143,7 +143,7 @@ def control_fields(args, *, default_rate=None) -> dict:
 
 
 def estimator_from_args(args, base):
-    """The :class:`~drake_tail.model.robot.EstimatorSpec` of the flags
+    """The :class:`~drake_tail.model.robot_design.EstimatorSpec` of the flags
     (:func:`add_control_flags`), each overriding ``base`` (the robot file's section, or
     ``None``); ``None`` when neither gives one."""
     given = {"type": args.estimator, "cutoff_hz": args.estimator_cutoff_hz,

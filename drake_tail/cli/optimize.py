@@ -42,7 +42,7 @@ from drake_tail.model.hinge_start import Q0_RULE, default_q0, rotation_to_produc
 
 run_optimize = lazy("drake_tail.apps.optimize", "run_optimize")
 ActuatorLimits = lazy("drake_tail.model.limits", "ActuatorLimits")
-HingeRange = lazy("drake_tail.model.robot", "HingeRange")
+HingeRange = lazy("drake_tail.model.robot_hardware", "HingeRange")
 
 __all__ = ["register", "resolve", "run"]
 

@@ -57,7 +57,7 @@ run_full_spatial = lazy("drake_tail.apps.full_spatial", "run_full_spatial")
 cone_planner = lazy("drake_tail.analysis.cone_planner")
 SUMMARY_UNITS = lazy("drake_tail.drake.spatial_result", "SUMMARY_UNITS")
 params_module = lazy("drake_tail.model.params")  # its ParameterError, read at the except clauses
-HingeRange = lazy("drake_tail.model.robot", "HingeRange")
+HingeRange = lazy("drake_tail.model.robot_hardware", "HingeRange")
 SpatialParams = lazy("drake_tail.model.spatial_params", "SpatialParams")
 
 __all__ = ["parse_rpy", "register", "run_cone", "run_maneuver", "run_reorient"]

@@ -53,7 +53,7 @@ from drake_tail.drake.sensing import (
 from drake_tail.model.actuator import Motor
 from drake_tail.model.constants import CONTROLLERS
 from drake_tail.model.params import TemplateParams, paper_preset
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["CONTROLLERS", "default_simulator_config", "ControlledTemplate",
            "add_controlled_template", "set_initial_state", "set_design", "TemplateDiagram",

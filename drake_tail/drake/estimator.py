@@ -47,8 +47,8 @@ from pydrake.systems.primitives import (
 )
 
 from drake_tail.model import dynamics
+from drake_tail.model.constants import ESTIMATOR_TYPES
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import ESTIMATOR_TYPES
 
 __all__ = ["MEASUREMENT_STD_FLOOR", "Estimator", "EstimatorError", "EstimatorHandles",
            "lowpass_time_constant",

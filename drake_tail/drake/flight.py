@@ -94,7 +94,8 @@ from drake_tail.model.flight_phase import (
     flight_time,
 )
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HINGE_RANGE_TOL, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_hardware import HINGE_RANGE_TOL
 
 __all__ = ["DIVERGED_RATE", "FAILURE_CAUSES", "FLIGHT_UNITS", "FlightResult", "flight_estimator",
            "flight_measurement", "simulate_flight"]

@@ -26,7 +26,9 @@ from drake_tail.model.flight_phase import (
 )
 from drake_tail.model.hinge_start import default_q0, preferred_q0, rotation_to_produce
 from drake_tail.model.params import TemplateParams, paper_tail
-from drake_tail.model.robot import EstimatorSpec, HingeRange, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_design import EstimatorSpec
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["CONTROLLER_TORQUE_CLAMP", "DEFAULT_RATE_TOLERANCE", "FlightScenario",
            "estimator_row"]
@@ -90,7 +92,7 @@ class FlightScenario:
         maneuver_time: the maneuver's duration [s] (default: the whole flight), at most the
             flight time; the attitude is then held until touchdown.
         estimator: the filter between the sensors and the controller
-            (:class:`~drake_tail.model.robot.EstimatorSpec`; ``None``: none).
+            (:class:`~drake_tail.model.robot_design.EstimatorSpec`; ``None``: none).
     """
 
     params: TemplateParams = field(default_factory=paper_tail)

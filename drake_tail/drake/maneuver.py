@@ -17,7 +17,7 @@ rotor are in the plant (reflected inertia N^2 J_m, also in the controllers' mode
 ``Jr``) and its envelope is a :class:`~drake_tail.drake.motor.MotorSystem` before the plant; the
 summary reports whether the request ever left the envelope (``motor_envelope_exceeded``: the
 applied torque was clipped) and whether the hinge left its range (``hinge_range_exceeded``, with
-:data:`~drake_tail.model.robot.HINGE_RANGE_TOL`), enforced as a joint limit or not.
+:data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL`), enforced as a joint limit or not.
 """
 
 import math
@@ -47,7 +47,8 @@ from drake_tail.drake.step_budget import budget_error, budget_monitor
 from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
-from drake_tail.model.robot import HingeRange, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.trajectories import quintic
 
 __all__ = ["plan_maneuver", "collect_result", "run_plan", "resolve_robot",

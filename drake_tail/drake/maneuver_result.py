@@ -13,7 +13,7 @@ from drake_tail.drake.controllers import Gains
 from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electrical_energy
 from drake_tail.model.actuator import Motor, exceeds_envelope
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HINGE_RANGE_TOL, HingeRange
+from drake_tail.model.robot_hardware import HINGE_RANGE_TOL, HingeRange
 
 __all__ = ["SUMMARY_UNITS", "ManeuverPlan", "ManeuverResult"]
 
@@ -124,14 +124,14 @@ class ManeuverResult:
     @property
     def hinge_range_exceeded(self) -> bool:
         """The hinge left its range by more than
-        :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` [rad]."""
+        :data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL` [rad]."""
         return not bool(np.all(self.hinge.contains(self.q, tol=HINGE_RANGE_TOL)))
 
     @property
     def hinge_stop_hit(self) -> bool:
         """An enforced hinge stop was reached (the hinge came within
-        :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` [rad] of a limit of an enforced range):
-        the motion asked for went past it."""
+        :data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL` [rad] of a limit of an enforced
+        range): the motion asked for went past it."""
         h = self.hinge
         if not (h.enforce and h.limited):
             return False

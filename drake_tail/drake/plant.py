@@ -16,7 +16,7 @@ torque (Drake does not scale it by the gear ratio; the URDF effort limit also bo
 torque); the shaft torque is hinge torque / N (:mod:`drake_tail.drake.motor` limits it to the
 motor's envelope).
 
-**Hinge stops.** A :class:`~drake_tail.model.robot.HingeRange` with ``enforce`` turns the
+**Hinge stops.** A :class:`~drake_tail.model.robot_hardware.HingeRange` with ``enforce`` turns the
 continuous hinge into a revolute joint with position limits ``[q_min, q_max]``. Drake enforces
 joint limits only in a discrete-time plant, so such a plant is built with the time step
 :data:`HINGE_STOP_TIME_STEP` (unless another one is given).
@@ -47,7 +47,7 @@ from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 from drake_tail.model.actuator import Motor
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["PACKAGE_NAME", "URDF_FILES", "STATE_NAMES", "HINGE_STOP_TIME_STEP", "ModelError",
            "urdf_directory", "package_url", "resolve_package_url", "read_urdf", "urdf_text",

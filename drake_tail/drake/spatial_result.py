@@ -14,7 +14,7 @@ from pydrake.math import RollPitchYaw, RotationMatrix
 from drake_tail.drake.motor import CLIP_REPORT_RTOL, electrical_energy, motor_state_column
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor, exceeds_envelope
-from drake_tail.model.robot import HINGE_RANGE_TOL, HingeRange
+from drake_tail.model.robot_hardware import HINGE_RANGE_TOL, HingeRange
 from drake_tail.model.spatial_params import SpatialParams
 
 __all__ = ["FEASIBLE_ATTITUDE_ERROR", "SUMMARY_UNITS", "SpatialResult", "rotation_vector"]
@@ -93,8 +93,9 @@ class SpatialResult:
     @property
     def hinge_range_exceeded(self) -> bool:
         """tail2: the tail's pitch joint (the planar hinge angle q) left :attr:`hinge`, the
-        robot's hinge range, by more than :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` [rad]
-        (checked, not enforced: the plant has no stops); False without a range."""
+        robot's hinge range, by more than
+        :data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL` [rad] (checked, not enforced: the
+        plant has no stops); False without a range."""
         if self.hinge is None or self.params.appendage != "tail2":
             return False
         return not bool(np.all(self.hinge.contains(self.shape[:, 1], tol=HINGE_RANGE_TOL)))

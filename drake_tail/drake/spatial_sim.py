@@ -56,7 +56,7 @@ from drake_tail.model import bounds
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.spatial_params import SpatialParams, paper_spatial_tail, paper_spatial_wheels
 from drake_tail.model.trajectories import quintic
 
@@ -129,8 +129,8 @@ def _check_hinge(hinge, params):
     if hinge is None:
         return None
     if not isinstance(hinge, HingeRange):
-        raise ParameterError(f"hinge: {hinge!r} is not a drake_tail.model.robot.HingeRange",
-                             field="hinge")
+        raise ParameterError(f"hinge: {hinge!r} is not a "
+                             "drake_tail.model.robot_hardware.HingeRange", field="hinge")
     if params.appendage != "tail2":
         raise ParameterError("hinge: the wheels turn freely (a hinge range is the tail's)",
                              field="hinge")

@@ -76,7 +76,8 @@ from drake_tail.model.paper_plans import (
     quintic_min_duration,
 )
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.trajectories import quintic_coefficients
 
 __all__ = ["OBJECTIVES", "template_system", "hinge_range_reach", "optimize_maneuver",

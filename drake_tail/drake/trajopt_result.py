@@ -11,7 +11,7 @@ import numpy as np
 from drake_tail.model.actuator import Motor
 from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["OptimalManeuver"]
 

@@ -272,7 +272,7 @@ def prepare_model(model_file, *, package_paths: "dict | None" = None) -> ModelSo
 
 def prepare_robot_model(model) -> ModelSource:
     """:func:`prepare_model` of a robot file's ``model:`` section (a
-    :class:`~drake_tail.model.robot.ModelSpec`), its errors naming the key ``model.path``."""
+    :class:`~drake_tail.model.robot_3d.ModelSpec`), its errors naming the key ``model.path``."""
     try:
         return prepare_model(model_file(model.path), package_paths=dict(model.package_paths))
     except ModelImportError as err:

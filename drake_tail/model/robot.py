@@ -15,32 +15,44 @@ A robot file (SI units; keys ending in ``_deg`` are in degrees)::
     spatial: {appendage: tail2, Ix: 0.26, Iz: 0.52}  # the robot in 3D (SpatialSpec); omit: planar
 
 The optional ``flight``, ``budget``, ``controller`` and ``sensor`` sections carry what a design
-needs beyond the body (:class:`FlightSpec`, :class:`BudgetSpec`, :class:`ControllerSpec`,
-:class:`SensorSpec`); with a robot file nothing defaults to the paper's cheetah: a missing
-lift-off body rate is 0 and a missing q0 follows :func:`~drake_tail.model.hinge_start.default_q0`.
+needs beyond the body (:class:`~drake_tail.model.robot_design.FlightSpec`,
+:class:`~drake_tail.model.robot_design.BudgetSpec`,
+:class:`~drake_tail.model.robot_design.ControllerSpec`,
+:class:`~drake_tail.model.robot_design.SensorSpec`); with a robot file nothing defaults to the
+paper's cheetah: a missing lift-off body rate is 0 and a missing q0 follows
+:func:`~drake_tail.model.hinge_start.default_q0`.
 
 The appendage becomes a :class:`~drake_tail.model.params.TemplateParams` (a wheel's ``l = 0`` and
 ``I1 = m1 rho^2`` follow from its type), the motor a :class:`~drake_tail.model.actuator.Motor`,
-the hinge a :class:`HingeRange`, the estimator (:class:`EstimatorSpec`: the filter between the
-sensors and the controller, :mod:`drake_tail.drake.estimator`) a setting of the flight's loop.
+the hinge a :class:`~drake_tail.model.robot_hardware.HingeRange`, the estimator
+(:class:`~drake_tail.model.robot_design.EstimatorSpec`: the filter between the sensors and the
+controller, :mod:`drake_tail.drake.estimator`) a setting of the flight's loop.
 ``hinge.enforce`` asks for the range to be a joint limit of the plant (Drake enforces joint
 limits in a discrete-time plant); the range is always checked and reported whether or not it is
 enforced.
 
-The optional ``spatial`` section (:class:`SpatialSpec`) says what the robot is in 3D: a 2-DOF
-tail (``tail2``, whose planar projection at zero yaw is exactly the ``appendage`` tail) or three
-reaction wheels (``wheels3``: the ``appendage`` wheel is each wheel, m1 and rho, spin inertia
-m1 rho^2), with the body's roll and yaw inertias ``Ix``, ``Iz`` (``Iy`` is ``body.I0``). The
-spatial commands read it (:meth:`Robot.spatial_params`); the planar commands fly the planar
-projection (:meth:`Robot.params`: for ``wheels3`` the roll and yaw wheels ride on the body).
+The optional ``spatial`` section (:class:`~drake_tail.model.robot_3d.SpatialSpec`) says what
+the robot is in 3D: a 2-DOF tail (``tail2``, whose planar projection at zero yaw is exactly the
+``appendage`` tail) or three reaction wheels (``wheels3``: the ``appendage`` wheel is each wheel,
+m1 and rho, spin inertia m1 rho^2), with the body's roll and yaw inertias ``Ix``, ``Iz`` (``Iy``
+is ``body.I0``). The spatial commands read it (:meth:`Robot.spatial_params`); the planar
+commands fly the planar projection (:meth:`Robot.params`: for ``wheels3`` the roll and yaw wheels
+ride on the body).
+The optional ``model`` section (:class:`~drake_tail.model.robot_3d.ModelSpec`) names the robot's
+own model file (``drake-tail import-robot`` writes it).
+
+Each section is a small record in the module of its kind: the hardware (body, appendage, hinge,
+motor, and :class:`~drake_tail.model.robot_hardware.RobotError`) in
+:mod:`drake_tail.model.robot_hardware`, the design inputs (flight, budget, controller, sensor,
+estimator) in :mod:`drake_tail.model.robot_design`, the 3D sections (model, spatial) in
+:mod:`drake_tail.model.robot_3d`; this module holds the record that joins them,
+:class:`Robot`, and its validation across sections, and re-exports every section's names.
 """
 
 import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Optional
-
-import numpy as np
 
 from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
@@ -49,6 +61,27 @@ from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.legs import Legs, LegsSpec
 from drake_tail.model.params import ParameterError, TemplateParams
+from drake_tail.model.robot_3d import SPATIAL_APPENDAGES, ModelSpec, SpatialSpec
+from drake_tail.model.robot_design import (
+    BudgetSpec,
+    ControllerSpec,
+    EstimatorSpec,
+    FlightSpec,
+    SensorSpec,
+)
+from drake_tail.model.robot_hardware import (
+    APPENDAGE_TYPES,
+    HINGE_RANGE_TOL,
+    MOTOR_REQUIRED,
+    AppendageSpec,
+    BodySpec,
+    HingeRange,
+    HingeSpec,
+    MotorSpec,
+    RobotError,
+    _number,
+    _optional,
+)
 from drake_tail.model.spatial_params import ROLL_TO_PITCH, YAW_TO_PITCH, SpatialParams
 
 __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeRange",
@@ -56,242 +89,6 @@ __all__ = ["RobotError", "BodySpec", "AppendageSpec", "HINGE_RANGE_TOL", "HingeR
            "ControllerSpec", "SensorSpec", "EstimatorSpec", "ESTIMATOR_TYPES", "ModelSpec",
            "FORWARD_AXES", "SpatialSpec", "SPATIAL_APPENDAGES", "Robot",
            "APPENDAGE_TYPES"]
-
-APPENDAGE_TYPES = ("tail", "wheel")
-#: The spatial appendages and the planar ``appendage.type`` each projects onto.
-SPATIAL_APPENDAGES = {"tail2": "tail", "wheels3": "wheel"}
-
-
-class RobotError(DrakeTailError):
-    """A robot-file entry is missing or out of range (``field`` is its dotted key)."""
-
-
-def _number(key, value, unit, *, zero_ok=False, negative_ok=False):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise RobotError(f"{key}: {value!r} is not a number", field=key) from None
-    accepted = "any finite value" if negative_ok else f"{'>=' if zero_ok else '>'} 0 {unit}"
-    if (not math.isfinite(value) or (not negative_ok and value < 0)
-            or (value == 0 and not zero_ok and not negative_ok)):
-        raise RobotError(f"{key} = {value:g}: accepted range {accepted}", field=key)
-    return value
-
-
-@dataclass
-class BodySpec:
-    """The body: mass ``m0`` [kg] and pitch inertia ``I0`` about its CoM [kg m^2]."""
-
-    m0: float = 40.0
-    I0: float = 2.0
-
-
-@dataclass
-class AppendageSpec:
-    """The appendage. ``type`` is ``tail`` (mass ``m1`` with CoM ``l`` beyond the hinge, own
-    inertia ``I1``) or ``wheel`` (mass ``m1``, radius ``rho``; ``l = 0``, ``I1 = m1 rho^2``).
-    ``r`` [m] is the hinge's distance behind the body CoM."""
-
-    type: str = "tail"
-    m1: float = 0.5
-    r: float = 0.4
-    l: Optional[float] = None
-    I1: Optional[float] = None
-    rho: Optional[float] = None
-
-
-#: Slack [rad] of every hinge-range check (an enforced stop is a stiff constraint, not a rigid
-#: one: the discrete plant lets the hinge pass its limit by well under this).
-HINGE_RANGE_TOL = 1e-3
-
-
-@dataclass(frozen=True)
-class HingeRange:
-    """The hinge's allowed range [rad] (``-inf, inf`` when unlimited) and whether the plant
-    enforces it as a joint limit."""
-
-    q_min: float = -math.inf
-    q_max: float = math.inf
-    enforce: bool = False
-
-    @property
-    def limited(self) -> bool:
-        return math.isfinite(self.q_min) or math.isfinite(self.q_max)
-
-    def contains(self, q, tol: float = 1e-9):
-        """True where hinge angle(s) ``q`` [rad] lie within the range (``tol`` rad of slack)."""
-        q = np.asarray(q, dtype=float)
-        return (q >= self.q_min - tol) & (q <= self.q_max + tol)
-
-
-@dataclass
-class HingeSpec:
-    """The hinge stops in degrees; ``enforce`` makes them a joint limit of the plant."""
-
-    q_min_deg: float = -180.0
-    q_max_deg: float = 180.0
-    enforce: bool = False
-
-
-#: The keys a robot file's ``motor:`` entry must give (no motor is made up from defaults).
-MOTOR_REQUIRED = ("stall_torque", "free_speed", "gear_ratio")
-
-
-@dataclass
-class MotorSpec:
-    """The motor at its shaft (see :class:`~drake_tail.model.actuator.Motor` for each key).
-    :data:`MOTOR_REQUIRED` must be given; ``rotor_inertia`` defaults to 0 (a rotor the hinge
-    does not feel), the electrical keys are optional."""
-
-    stall_torque: Optional[float] = None
-    free_speed: Optional[float] = None
-    rotor_inertia: float = 0.0
-    gear_ratio: Optional[float] = None
-    torque_constant: Optional[float] = None
-    resistance: Optional[float] = None
-    voltage: Optional[float] = None
-    peak_current: Optional[float] = None
-
-
-@dataclass
-class FlightSpec:
-    """The robot's flight (all optional; SI, ``_deg`` keys in degrees): ``flight_time`` [s] or
-    ``vz`` [m/s] (lift-off vertical CoM speed; give one), ``body_rate`` (lift-off pitch rate
-    [rad/s], default 0), ``pitch_error_deg`` (lift-off pitch error to correct), ``q0_deg``
-    (lift-off hinge angle, inside the hinge range; default
-    :func:`~drake_tail.model.hinge_start.default_q0`) and ``maneuver_time`` [s] (at most the
-    flight time)."""
-
-    flight_time: Optional[float] = None
-    vz: Optional[float] = None
-    body_rate: Optional[float] = None
-    pitch_error_deg: Optional[float] = None
-    q0_deg: Optional[float] = None
-    maneuver_time: Optional[float] = None
-
-
-@dataclass
-class BudgetSpec:
-    """The appendage a design of this robot may have (all optional, > 0): ``m1_max`` [kg],
-    ``l_max`` (a tail's CoM distance) [m], ``rho_max`` (a wheel's radius) [m], ``r_max`` (the
-    hinge offset) [m]. ``drake-tail sweep --robot`` samples within it."""
-
-    m1_max: Optional[float] = None
-    l_max: Optional[float] = None
-    rho_max: Optional[float] = None
-    r_max: Optional[float] = None
-
-
-@dataclass
-class ControllerSpec:
-    """The body-angle controller's gains: ``kp`` [1/s^2] and ``kv`` [1/s] (both, >= 0), or a
-    ``bandwidth`` wn T (> 0, dimensionless: kp = (bandwidth / T)^2, kv = 2 bandwidth / T for a
-    maneuver of T seconds); neither: the default bandwidth 10."""
-
-    kp: Optional[float] = None
-    kv: Optional[float] = None
-    bandwidth: Optional[float] = None
-
-
-@dataclass
-class SensorSpec:
-    """The robot's sensors: ``rate_noise_scale`` [1/s], the measured rates' noise std over the
-    measured angles' (a flight's rate noise std is ``noise x rate_noise_scale``; within
-    :data:`~drake_tail.model.bounds.BOUNDS`' ``rate_noise_scale``, 0 .. 1e3). Omitted: the
-    flown loop's natural frequency sqrt(kp). ``drake-tail codesign`` writes it when it holds the
-    rate noise at one value for every candidate (the searched loop must not buy a better
-    gyro), so that ``drake-tail montecarlo --robot`` re-flies the design under the same noise;
-    ``--rate-noise-scale`` overrides it."""
-
-    rate_noise_scale: Optional[float] = None
-
-
-def _optional(key, value, unit, **kwargs):
-    return None if value is None else _number(key, value, unit, **kwargs)
-
-
-@dataclass
-class EstimatorSpec:
-    """The state estimator between the sensors and the controller: ``type`` ``none``,
-    ``lowpass`` (Drake's first-order low-pass filter of cut-off ``cutoff_hz`` [Hz] on every
-    measured channel) or ``kalman`` (a discrete steady-state Kalman filter on the template's
-    linearization, acceleration-noise std ``process_std`` [rad/s^2]); see
-    :mod:`drake_tail.drake.estimator`."""
-
-    type: str = "none"
-    cutoff_hz: float = 50.0
-    process_std: float = 200.0
-
-    def validate(self, prefix: str = "estimator") -> "EstimatorSpec":
-        """Raise :class:`RobotError` naming the first bad key (``estimator.cutoff_hz``)."""
-        if self.type not in ESTIMATOR_TYPES:
-            raise RobotError(f"{prefix}.type: {self.type!r}; accepted: "
-                             f"{', '.join(ESTIMATOR_TYPES)}", field=f"{prefix}.type")
-        for key in ("cutoff_hz", "process_std"):
-            bounds.check(key, getattr(self, key), name=f"{prefix}.{key}", error=RobotError)
-        return self
-
-
-@dataclass
-class ModelSpec:
-    """The robot's own model file (the ``model:`` section; written by ``drake-tail
-    import-robot``): ``path`` (URDF, SDF or MJCF ``.xml``; relative to the robot file, or a
-    ``package://`` URL), the ``base`` link (default: the root link, skipping massless dummies on
-    fixed joints), the appendage's ``mount`` (the hinge point [m] in the base link's frame), the
-    model's ``forward`` axis in that frame (one of :data:`FORWARD_AXES`; z is up), joint
-    positions [rad or m] by name for the ``flight_pose`` and ``landing_pose``, and
-    ``package_paths`` (package name -> directory, relative to the robot file)."""
-
-    path: str = ""
-    base: Optional[str] = None
-    mount: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
-    forward: str = "+x"
-    flight_pose: dict[str, float] = field(default_factory=dict)
-    landing_pose: dict[str, float] = field(default_factory=dict)
-    package_paths: dict[str, str] = field(default_factory=dict)
-
-    def validate(self) -> "ModelSpec":
-        """Raise :class:`RobotError` naming the first bad ``model.*`` key."""
-        if not self.path:
-            raise RobotError("model.path: the model file (URDF, SDF or MJCF) is required",
-                             field="model.path")
-        if self.forward not in FORWARD_AXES:
-            raise RobotError(f"model.forward: {self.forward!r}; accepted: "
-                             f"{', '.join(FORWARD_AXES)}", field="model.forward")
-        if len(self.mount) != 3:
-            raise RobotError(f"model.mount: {list(self.mount)} needs 3 coordinates [m]",
-                             field="model.mount")
-        for i, value in enumerate(self.mount):
-            _number(f"model.mount[{i}]", value, "m", negative_ok=True)
-            bounds.check("mount", value, name=f"model.mount[{i}]", error=RobotError)
-        for pose in ("flight_pose", "landing_pose"):
-            for name, value in getattr(self, pose).items():
-                _number(f"model.{pose}.{name}", value, "rad", negative_ok=True)
-                bounds.check("joint_angle", value, name=f"model.{pose}.{name}",
-                             error=RobotError)
-        return self
-
-
-@dataclass
-class SpatialSpec:
-    """The robot in 3D (the ``spatial:`` section; written by ``drake-tail import-robot
-    --appendage tail2|wheels3``).
-
-    ``appendage``: ``tail2`` (the 2-DOF tail: the ``appendage`` section is its tail, ``type:
-    tail``; it swings in yaw too) or ``wheels3`` (three reaction wheels about the body's x, y, z:
-    the ``appendage`` section is each wheel, ``type: wheel``, mass m1 and radius rho, spin inertia
-    m1 rho^2, transverse half of it). ``Ix``, ``Iz`` [kg m^2]: the body's roll and yaw inertias
-    about its CoM (``Iy`` is ``body.I0``), in the template's body frame (tail2: x from the hinge
-    through the CoM; wheels3: the body frame; omitted:
-    :data:`~drake_tail.model.constants.ROLL_TO_PITCH` and
-    :data:`~drake_tail.model.constants.YAW_TO_PITCH` times I0). ``wheel_offset`` [m]: wheels3's
-    centre from the body CoM in the body frame (default r behind it, ``(-r, 0, 0)``); its x-z
-    length must be ``appendage.r``."""
-
-    appendage: str = "tail2"
-    Ix: Optional[float] = None
-    Iz: Optional[float] = None
-    wheel_offset: Optional[list[float]] = None
 
 
 @dataclass
@@ -619,3 +416,4 @@ class Robot:
         motor_spec = None if motor is None else MotorSpec(**dataclasses.asdict(motor))
         return cls(body=BodySpec(params.m0, params.I0), appendage=app, hinge=hinge_spec,
                    motor=motor_spec, estimator=estimator).validate()
+

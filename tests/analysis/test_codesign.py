@@ -39,7 +39,7 @@ from drake_tail.drake.controllers import gains_for_duration
 from drake_tail.io.motor_catalog import load_motor_catalog
 from drake_tail.io.robot_file import load_robot, robot_yaml, shipped_robot
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import EstimatorSpec
+from drake_tail.model.robot_design import EstimatorSpec
 
 TARGET = 0.95
 ROBOT = dataclasses.replace(shipped_robot("tail_12kg"),

@@ -13,7 +13,7 @@ from drake_tail.analysis.landing_study import (
 )
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.io.robot_file import shipped_robot
-from drake_tail.model.robot import AppendageSpec
+from drake_tail.model.robot_hardware import AppendageSpec
 
 
 def test_counterpart_is_the_papers_equal_inertia_pairing():

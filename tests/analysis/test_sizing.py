@@ -8,7 +8,8 @@ import pytest
 
 from drake_tail.analysis.sizing import size_appendage, size_for_robot
 from drake_tail.model.formulas import DesignError, tail_mass, tail_speed, wheel_speed
-from drake_tail.model.robot import AppendageSpec, BodySpec, MotorSpec, Robot
+from drake_tail.model.robot import Robot
+from drake_tail.model.robot_hardware import AppendageSpec, BodySpec, MotorSpec
 
 DEG = math.pi / 180.0
 

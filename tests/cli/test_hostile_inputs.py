@@ -1100,7 +1100,7 @@ import drake_tail.analysis.codesign as cd
 import drake_tail.drake.controllers as co
 import drake_tail.drake.robot_model.full_landing as fl
 import drake_tail.io.timeseries as ts
-from drake_tail.model.robot import SensorSpec
+from drake_tail.model.robot_design import SensorSpec
 import drake_tail.analysis.gear_selection as gs
 import drake_tail.analysis.monte_carlo as mc
 import drake_tail.analysis.sweeps as sw

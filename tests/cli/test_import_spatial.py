@@ -23,7 +23,7 @@ from drake_tail.cli import main
 from drake_tail.drake.spatial_plant import make_spatial_plant
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import RobotError
+from drake_tail.model.robot_hardware import RobotError
 
 ROOT = Path(__file__).resolve().parents[2]
 QUADRUPED = str(ROOT / "urdf" / "quadruped.urdf")

@@ -10,7 +10,7 @@ import pytest
 from drake_tail.cli import main
 from drake_tail.io.robot_file import load_robot, shipped_robot, shipped_robot_path, write_robot
 from drake_tail.io.tables import read_table
-from drake_tail.model.robot import SensorSpec
+from drake_tail.model.robot_design import SensorSpec
 
 #: A scale that no short decimal writes: the YAML round trip must keep it to the bit.
 SCALE = 200.0 / 3.0

@@ -25,7 +25,7 @@ from drake_tail.drake.flight_scenario import FlightScenario
 from drake_tail.io.robot_file import load_robot, shipped_robot
 from drake_tail.model import dynamics
 from drake_tail.model.errors import DrakeTailError
-from drake_tail.model.robot import EstimatorSpec
+from drake_tail.model.robot_design import EstimatorSpec
 
 INDICES = [0, 1, 2, 3, 4, 5, 6, 7]
 

@@ -25,7 +25,7 @@ from drake_tail.drake.robot_model.parse import RobotModelError
 from drake_tail.drake.robot_model.template_view import template_state
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot
-from drake_tail.model.robot import EstimatorSpec
+from drake_tail.model.robot_design import EstimatorSpec
 
 FLIGHT = dict(time_of_flight=0.15, body_rate=0.0, theta0=math.radians(15),
               touchdown_pitch=0.0, q0=math.radians(-30))

@@ -33,7 +33,7 @@ from drake_tail.cli import main
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial, spatial_template
 from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.io.robot_file import shipped_robot, shipped_robot_path
-from drake_tail.model.robot import ModelSpec
+from drake_tail.model.robot_3d import ModelSpec
 from drake_tail.model.spatial_params import paper_spatial_tail, paper_spatial_wheels
 
 TAIL = paper_spatial_tail().replace(m1=1.0, l=0.5, I1=0.0)

@@ -17,7 +17,7 @@ from drake_tail.drake.maneuver import simulate
 from drake_tail.drake.plant import ModelError, make_plant, params_with_motor, set_design
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError, TemplateParams
-from drake_tail.model.robot import HINGE_RANGE_TOL, HingeRange
+from drake_tail.model.robot_hardware import HINGE_RANGE_TOL, HingeRange
 from tests.conftest import random_params
 
 

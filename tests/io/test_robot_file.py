@@ -8,7 +8,7 @@ import pytest
 from drake_tail.io.robot_file import SHIPPED_ROBOTS, load_robot, robot_yaml, shipped_robot
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.params import paper_tail, paper_wheel
-from drake_tail.model.robot import SensorSpec
+from drake_tail.model.robot_design import SensorSpec
 
 FULL = """
 body: {m0: 12.0, I0: 0.35}

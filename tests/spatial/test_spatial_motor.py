@@ -24,7 +24,7 @@ from drake_tail.io.robot_file import shipped_robot
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.spatial_params import (
     SpatialParams,
     paper_spatial_tail,

@@ -24,7 +24,7 @@ from drake_tail.drake.trajopt import optimize_maneuver
 from drake_tail.model.actuator import Motor, hinge_torque_bounds
 from drake_tail.model.limits import ActuatorLimits
 from drake_tail.model.params import paper_tail, paper_wheel
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.viz import actuation, design, figures, flight, maneuver, optimal
 from tests.viz.figure_checks import check_figure
 

@@ -59,7 +59,7 @@ from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_MU
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.legs import LEG_JOINTS, Legs
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["APPENDAGE_MODES", "TAIL_TIP_RADIUS", "ContactSettings", "LeggedModel",
            "legs_urdf_text", "legged_template_urdf_text", "add_ground", "make_legged_plant"]

@@ -41,7 +41,7 @@ from drake_tail.drake.legged.systems import CONTACT_COLUMNS
 from drake_tail.drake.motor import CLIP_REPORT_RTOL
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.legs import LEG_JOINTS
-from drake_tail.model.robot import HINGE_RANGE_TOL
+from drake_tail.model.robot_hardware import HINGE_RANGE_TOL
 
 __all__ = ["LANDING_CAUSES", "LANDING_UNITS", "LandingResult", "appendage_limits"]
 
@@ -354,7 +354,7 @@ def appendage_limits(fs, hinge_request, q, qdot) -> "tuple[bool, bool]":
     """``(envelope_exceeded, hinge_in_range)`` of a landing's appendage: whether any requested
     hinge torque [N m] lay outside the motor's envelope at the hinge rate ``qdot`` [rad/s] (or
     beyond the scenario's torque limit), and whether the hinge angle ``q`` [rad] stayed within
-    ``fs``'s hinge range (with :data:`~drake_tail.model.robot.HINGE_RANGE_TOL` where it is
+    ``fs``'s hinge range (with :data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL` where it is
     enforced). ``fs`` is the landing's resolved
     :class:`~drake_tail.drake.flight_scenario.FlightScenario`."""
     envelope = False

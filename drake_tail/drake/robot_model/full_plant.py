@@ -61,7 +61,7 @@ from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
 from drake_tail.model.params import TemplateParams
-from drake_tail.model.robot import HingeRange
+from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["LEG_MODES", "FULL_PLANT_TIME_STEP", "LEG_KP", "LEG_KD", "FullRobot",
            "appendage_urdf", "strip_template_body", "build_full_plant"]

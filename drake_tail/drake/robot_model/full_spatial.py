@@ -68,7 +68,8 @@ from drake_tail.drake.step_budget import budget_error, guard_simulation
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
-from drake_tail.model.robot import HingeRange, ModelSpec
+from drake_tail.model.robot_3d import ModelSpec
+from drake_tail.model.robot_hardware import HingeRange
 from drake_tail.model.spatial_params import SpatialParams
 from drake_tail.model.trajectories import quintic
 

@@ -23,9 +23,9 @@ from pydrake.math import RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.tree import WeldJoint
 
+from drake_tail.model.constants import FORWARD_AXES
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.model_source import ModelSource
-from drake_tail.model.robot import FORWARD_AXES
 
 __all__ = ["RobotModelError", "add_user_model", "find_base", "body_rotation", "leg_joints",
            "pose_positions", "joint_range"]
