@@ -170,15 +170,17 @@ class FlightResult:
 
     @property
     def hinge_in_range(self) -> bool:
-        """The hinge stayed in ``[q_min, q_max]`` (within :data:`HINGE_RANGE_TOL` [rad] of an
-        enforced range, whose stops are stiff, not rigid)."""
+        """The hinge stayed in ``[q_min, q_max]`` (within
+        :data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL` [rad] of an enforced range,
+        whose stops are stiff, not rigid)."""
         s = self.scenario
         tol = HINGE_RANGE_TOL if s.hinge_enforce else 0.0
         return bool(s.q_min - tol <= self.hinge_min and self.hinge_max <= s.q_max + tol)
 
     @property
     def hinge_stop_hit(self) -> bool:
-        """An enforced stop was reached (within :data:`HINGE_RANGE_TOL`)."""
+        """An enforced stop was reached (within
+        :data:`~drake_tail.model.robot_hardware.HINGE_RANGE_TOL`)."""
         s = self.scenario
         return bool(s.hinge_enforce and (self.hinge_min <= s.q_min + HINGE_RANGE_TOL
                                          or self.hinge_max >= s.q_max - HINGE_RANGE_TOL))
