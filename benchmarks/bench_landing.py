@@ -31,7 +31,7 @@ def _cpu() -> float:
 def main():
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--samples", type=int, default=2, help="landings per study point")
-    parser.add_argument("--repeats", type=int, default=5, help="timed runs of one landing")
+    parser.add_argument("--repeats", type=int, default=10, help="timed runs of one landing")
     args = parser.parse_args()
     robot = shipped_robot("paper_tail")
     rows = []
@@ -50,7 +50,8 @@ def main():
             how = "Diagrams kept from the last landing" if reuse else "Diagrams built"
             rows.append((f"one planar landing ({appendage}, {'reused' if reuse else 'built'})",
                          f"{min(walls):.3f} s",
-                         f"best of {args.repeats}; CPU {min(cpus):.3f} s; {how}; simulated "
+                         f"best of {args.repeats} (median {sorted(walls)[len(walls) // 2]:.3f} "
+                         f"s); CPU {min(cpus):.3f} s; {how}; simulated "
                          f"{result.time[-1]:.2f} s", "<= 0.25 s"))
     errors = (-1.0, -0.5, 0.0, 0.5, 1.0)
     n = 3 * len(errors) * args.samples

@@ -137,8 +137,8 @@ def budget_monitor(simulator, diagram, *, t_final: float, control_rate=None, log
     (steps or derivative evaluations of ``simulator``'s integrator) or ``wall_time`` seconds,
     recording ``record["steps"]``, ``record["evaluations"]``, ``record["budget"]`` and
     ``record["over"]``; ``inner`` is another monitor run first. The steps are counted at every
-    step, the evaluations read from the integrator every :data:`_EVERY` steps (the budgets are
-    thousands) and the wall time every ``4 x _EVERY``."""
+    step, the evaluations read from the integrator every 16 steps (the budgets are
+    thousands) and the wall time every 64 steps."""
     budget, evaluation_budget = step_budget(t_final, control_rate=control_rate,
                                             log_period=log_period)
     record.update(steps=0, evaluations=0, budget=budget, evaluation_budget=evaluation_budget,

@@ -32,7 +32,8 @@ def plot_landing(result: LandingResult, path=None):
         ax.plot(t, np.degrees(r.roll), label="roll")
     ax.set_ylabel(style.label("pitch", "deg"))
     ax = axes[1]
-    ax.plot(t, r.z, label="body CoM height")
+    ax.plot(t, r.z, label="body frame origin (the planar body's CoM)" if r.roll is None
+            else "body frame origin")
     style.limit_line(ax, r.standing_height, label="standing height", color="0.4")
     style.limit_line(ax, r.scenario.height_fraction * r.standing_height,
                      label="lowest allowed")
