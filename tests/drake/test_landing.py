@@ -84,6 +84,42 @@ def test_standing_still_feet_carry_the_weight(robot):
     assert abs(moment) < 5e-3 * mass * G * legs.hip_spacing
 
 
+def test_standing_still_on_hydroelastic_feet_carries_the_weight(robot):
+    """With the hydroelastic option (``hydroelastic_with_fallback``) the robot's geometry is
+    compliant hydroelastic: standing in the landing pose, Drake reports two hydroelastic contact
+    surfaces (the feet on the rigid ground) and no point contact, and their normal forces sum to
+    the robot's weight within 0.5 % (statics). A point-contact plant builds no hydroelastic
+    representation: its contacts are point pairs."""
+    legs, params = robot.legs_model(), robot.params()
+    config = default_plant_config()
+    config.contact_model = "hydroelastic_with_fallback"
+    builder = DiagramBuilder()
+    plant, _, model = make_legged_plant(params, legs, appendage="tail", plant_config=config,
+                                        contact=ContactSettings(), builder=builder)
+    pose = np.array(legs.landing_pose)
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
+                    .get_output_port(), plant.get_desired_state_input_port(model.legs_instance))
+    builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(),
+                    plant.get_actuation_input_port(model.template_instance))
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    model.set_legs(context, pose)
+    model.template.set_state(context, theta=0.0, q=-math.pi / 2,
+                             z=legs.standing_height() + 0.002)
+    model.template.hinge_joint.Lock(context)
+    simulator.AdvanceTo(1.0)
+    results = plant.get_contact_results_output_port().Eval(context)
+    assert results.num_point_pair_contacts() == 0
+    assert results.num_hydroelastic_contacts() == 2
+    normal = 0.0
+    for i in range(results.num_hydroelastic_contacts()):
+        info = results.hydroelastic_contact_info(i)
+        force = info.F_Ac_W().translational()[2]  # on the body of geometry M
+        normal += -force if info.contact_surface().id_M() == model.ground else force
+    mass = plant.CalcTotalMass(context)
+    assert normal == pytest.approx(mass * G, rel=5e-3)
+
+
 def test_dropped_rigid_body_rests_with_small_penetration():
     """A 45 kg sphere dropped on the ground rests with a penetration below 1 mm at the default
     step, equal to the point contact's static m g / k (closed form) within 2 %."""

@@ -373,12 +373,26 @@ def _without_collision(text: str) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def _point_contact_only(text: str) -> str:
+    """``text`` (a URDF document) without the compliant-hydroelastic declarations of its
+    collision geometry: SceneGraph builds a hydroelastic mesh for each declared geometry when it
+    is registered, which a point-contact plant never uses."""
+    root = _parse(text)
+    for props in root.iter(_drake("proximity_properties")):
+        for tag in ("compliant_hydroelastic", "mesh_resolution_hint"):
+            for element in props.findall(_drake(tag)):
+                props.remove(element)
+    return ET.tostring(root, encoding="unicode")
+
+
 def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge,
-                collision: bool = True) -> tuple:
+                collision: bool = True, hydroelastic: bool = True) -> tuple:
     """The template's and the legs' URDF texts (without collision geometry unless
-    ``collision``), kept for the last few robots (the texts are functions of the dataclass
-    inputs, so their ``repr`` is the key)."""
-    key = repr((params, legs, contact, appendage, torque_limit, motor, hinge, collision))
+    ``collision``; without the hydroelastic representation unless ``hydroelastic``), kept for
+    the last few robots (the texts are functions of the dataclass inputs, so their ``repr`` is
+    the key)."""
+    key = repr((params, legs, contact, appendage, torque_limit, motor, hinge, collision,
+                hydroelastic))
     texts = _TEXTS.get(key)
     if texts is None:
         texts = (legged_template_urdf_text(params, legs, contact, appendage=appendage,
@@ -386,6 +400,8 @@ def _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge,
                  legs_urdf_text(legs, contact))
         if not collision:
             texts = tuple(_without_collision(text) for text in texts)
+        elif not hydroelastic:
+            texts = tuple(_point_contact_only(text) for text in texts)
         if len(_TEXTS) >= 8:
             _TEXTS.pop(next(iter(_TEXTS)))
         _TEXTS[key] = texts
@@ -440,8 +456,9 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
     builder = builder or DiagramBuilder()
     params = params_with_motor(params, motor if appendage != "none" else None)
     plant, scene_graph = AddMultibodyPlant(plant_config, builder)
+    hydroelastic = plant_config.contact_model != "point"
     text, legs_text = _urdf_texts(params, legs, contact, appendage, torque_limit, motor, hinge,
-                                  collision)
+                                  collision, hydroelastic)
     template_instance = add_urdf_model(plant, text, model_name="quadruped", what="legged")
     legs_instance = add_urdf_model(plant, legs_text, model_name="legs", what="legs")
     body = plant.GetBodyByName("body", template_instance)
@@ -451,7 +468,6 @@ def make_legged_plant(params: TemplateParams, legs: Legs, *, appendage: str,
                       for name in LEG_JOINTS)
     for actuator in actuators:
         actuator.set_controller_gains(PdControllerGains(p=legs.kp, d=legs.kd))
-    hydroelastic = plant_config.contact_model != "point"
     ground_id = add_ground(plant, contact, hydroelastic=hydroelastic) if ground else None
     template = None
     if appendage != "none":
