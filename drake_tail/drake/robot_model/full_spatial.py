@@ -22,6 +22,7 @@ envelope when there is one). Both start at rest with zero momentum, the template
 gravity off (as the spatial templates).
 """
 
+import inspect
 import math
 import time
 from dataclasses import dataclass
@@ -238,6 +239,14 @@ def _target_rotation(target) -> np.ndarray:
     return RotationMatrix(RollPitchYaw(target)).matrix()
 
 
+def _input(inputs: dict, name: str, template_simulator):
+    """``inputs[name]``, else the template simulator's own default for it (one default for
+    both robots)."""
+    if name in inputs:
+        return inputs[name]
+    return inspect.signature(template_simulator).parameters[name].default
+
+
 def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, model: ModelSpec,
                           *, legs: str = "pd", kp: float = LEG_KP, kd: float = LEG_KD,
                           motor: "Motor | None" = None, torque_limit: "float | None" = None,
@@ -292,8 +301,12 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
     field = "period" if kind == "cone" else "duration"
     if full.plant.time_step() > 0:  # refuse a run too long for the discrete plant up front,
         # before the template flies it: the run lasts at least the maneuver itself
-        least = (inputs.get("period", 1.0) * abs(inputs.get("cycles", 1.0)) if kind == "cone"
-                 else inputs.get("duration", 0.2 if kind == "maneuver" else 0.5))
+        if kind == "cone":
+            least = (_input(inputs, "period", simulate_cone)
+                     * abs(_input(inputs, "cycles", simulate_cone)))
+        else:
+            least = _input(inputs, "duration", simulate_spatial_maneuver if kind == "maneuver"
+                           else simulate_reorientation)
         check_discrete_steps(least, float(full.plant.time_step()), field=field,
                              what=f"the full robot's {kind} (its {field} alone)")
     options = dict(params=template_params, motor=motor, torque_limit=torque_limit,
@@ -317,7 +330,7 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
     builder.Connect(plant.get_state_output_port(), view.plant_state_input)
     t_final = float(template.time[-1])
     if kind == "maneuver":
-        duration = inputs.get("duration", 0.2)
+        duration = _input(inputs, "duration", simulate_spatial_maneuver)
         wn = inputs.get("bandwidth", 10.0) / duration
         controller = builder.AddSystem(PitchYawController(template_plant, kp=wn ** 2,
                                                           kv=2 * wn))
@@ -331,13 +344,13 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
     elif kind == "cone" or not wheels:  # a cone loop, or tail2's planned reorientation
         if kind == "cone":
             loop = ConeLoop(cone_angle=inputs.get("cone_angle", math.radians(30)),
-                            cycles=inputs.get("cycles", 1.0),
+                            cycles=_input(inputs, "cycles", simulate_cone),
                             tilt_pitch=inputs.get("tilt_pitch", 0.0),
                             tilt_yaw=inputs.get("tilt_yaw", 0.0))
-            period = inputs.get("period", 1.0)
+            period = _input(inputs, "period", simulate_cone)
         else:  # as simulate_reorientation flies the plan
             loop = inputs["cone_plan"]
-            period = inputs.get("duration", 0.5) / abs(loop.cycles)
+            period = _input(inputs, "duration", simulate_reorientation) / abs(loop.cycles)
         phi = quintic(0.0, 2 * math.pi * loop.cycles, abs(loop.cycles) * period)
         source = builder.AddSystem(TrajectorySource(phi, output_derivative_order=2))
         drive = builder.AddSystem(ConeDrive(loop.cone_angle, tilt_pitch=loop.tilt_pitch,
@@ -351,7 +364,7 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
         psi, q = loop.start_shape()
         start = {"tail_yaw": psi, "tail_pitch": q}
     else:  # the template's SO(3) wheel controller, its locked inertia the template's
-        duration = inputs.get("duration", 0.5)
+        duration = _input(inputs, "duration", simulate_reorientation)
         angle_axis = RotationMatrix(inputs["target"]).ToAngleAxis()
         source = builder.AddSystem(TrajectorySource(quintic(0.0, angle_axis.angle(), duration),
                                                     output_derivative_order=2))
