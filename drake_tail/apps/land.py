@@ -84,6 +84,13 @@ def run_land(*, robot: Robot, appendage: "str | None" = None,
     if robot.legs is None:
         warnings.append(f"no legs in the robot file: the default light legs "
                         f"({robot.legs_model().mass:g} kg) were added")
+        if robot.model is not None:
+            warnings.append(
+                f"the robot file's body (m0 = {robot.body.m0:g} kg, derived from its model "
+                "at the flight pose) already holds the model's legs, and the planar landing "
+                f"adds the default legs' {robot.legs_model().mass:g} kg to it: give the planar "
+                "legs in a legs: section (with the body's own mass and inertia), or land the "
+                "model itself with --plant full")
     if summary["momentum_drift_flight"] > MOMENTUM_DRIFT_WARNING * summary["momentum_scale"]:
         warnings.append(
             f"angular momentum drifted {summary['momentum_drift_flight']:.3g} kg m^2/s in flight "

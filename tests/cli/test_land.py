@@ -128,3 +128,18 @@ def test_land_with_a_robot_file_keeps_the_contract(capsys):
     assert inputs["body_rate"] == {"value": 0.0, "unit": "rad/s", "source": "default"}
     assert inputs["q0_deg"]["value"] == 0.0 and inputs["q0_deg"]["source"] == "default"
     assert inputs["flight_time"]["source"] == "flag"
+
+
+def test_planar_landing_of_an_imported_robot_warns_of_its_legs_twice(capsys):
+    """An imported robot file (a model: section, its body derived from the whole model) without
+    a legs: section: the planar landing's default legs come on top of a body that already holds
+    the model's legs, and the JSON's warnings say so (with the masses); a legs-free file without
+    a model does not get that warning."""
+    for name, expected in (("quadruped", True), ("geared_tail", False)):
+        main(["land", "--robot", str(shipped_robot_path(name)), "--flight-time", "0.15",
+              "--settle-time", "0.02", "--json"])
+        warnings = json.loads(capsys.readouterr().out)["warnings"]
+        twice = [w for w in warnings if "already holds the model's legs" in w]
+        assert bool(twice) == expected, (name, warnings)
+        if expected:
+            assert "m0 = 13.2 kg" in twice[0] and "--plant full" in twice[0]
