@@ -14,6 +14,11 @@ the hinge, the wheel's radius half the tail's length (so 4x the tail's mass: the
 tail at 0.5 m and 2 kg wheel of 0.25 m), the same hinge position, motor and body. The robot
 file's appendage is one of them; :func:`counterpart` makes the other.
 
+**The full robot** (``plant="full"``): the robot file's own model lands in 3D
+(:func:`~drake_tail.drake.robot_model.full_landing.simulate_full_landing`, its leg gains
+``kp``, ``kd``) with its own appendage or none; the draws are the rate jitter and the noise seed
+(the full landing's controller has no model error to draw: ``model_error`` must be 0).
+
 Per point the success rate and its Wilson 95 % interval (``scipy.stats.binomtest``); per
 appendage the surviving range: the widest interval of consecutive swept errors containing the
 error closest to zero, every point of it at >= 90 % success (``None`` when none is).
@@ -30,6 +35,8 @@ from drake_tail.analysis.parallel import run_tasks
 from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import APPENDAGE_MODES
 from drake_tail.drake.legged.scenario import LandingScenario
+from drake_tail.drake.robot_model.full_landing import simulate_full_landing
+from drake_tail.io.model_import import model_file, prepare_model
 from drake_tail.model.constants import DEFAULT_RATE_ERRORS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import Robot
@@ -80,13 +87,29 @@ def landing_tasks(*, robot: Robot, appendages=("tail", "wheel", "none"),
                   rate_errors=DEFAULT_RATE_ERRORS, samples: int = 4, seed: int = 0,
                   model_error: float = 0.1, rate_jitter: float = 0.1, noise: float = 0.0,
                   distribution: str = "uniform", scenario: "LandingScenario | None" = None,
+                  plant: str = "template", kp: "float | None" = None, kd: "float | None" = None,
                   **flight) -> list:
     """The study's tasks (picklable dicts, one landing each), in the order appendage, rate
-    error, sample.
+    error, sample; ``plant="full"`` lands the robot file's model (leg gains ``kp``, ``kd``
+    [N m/rad], [N m s/rad]; default the full landing's).
 
     Raises:
-        DrakeTailError: a bad count, appendage, error or level (``field`` names it).
+        DrakeTailError: a bad count, appendage, error, level or plant (``field`` names it).
     """
+    if plant not in ("template", "full"):
+        raise DrakeTailError(f"plant: {plant!r}; accepted: template, full", field="plant")
+    if plant == "full":
+        if robot.model is None:
+            raise DrakeTailError("plant: the full robot's study needs a robot file with a "
+                                 "model: section", field="plant")
+        own = robot.params().appendage
+        for name in appendages:
+            if name not in (own, "none"):
+                raise DrakeTailError(f"appendages: {name!r}; the full robot lands with its own "
+                                     f"appendage ({own}) or none", field="appendages")
+        if model_error != 0:
+            raise DrakeTailError(f"model_error = {model_error}: the full robot's landing draws "
+                                 "no controller model error (accepted: 0)", field="model_error")
     if not (isinstance(samples, int) and 1 <= samples <= 100000):
         raise DrakeTailError(f"samples = {samples!r}: accepted range 1 .. 100000",
                              field="samples")
@@ -116,29 +139,44 @@ def landing_tasks(*, robot: Robot, appendages=("tail", "wheel", "none"),
                                                 rate_jitter)
                 tasks.append({"robot": member, "appendage": appendage, "rate_error": float(error),
                               "sample": index, "errors": e, "noise": noise,
-                              "seed": noise_seed, "scenario": scenario, "flight": dict(flight)})
+                              "seed": noise_seed, "scenario": scenario, "flight": dict(flight),
+                              "plant": plant, "gains": {key: value for key, value in
+                                                        (("kp", kp), ("kd", kd))
+                                                        if value is not None}})
     return tasks
+
+
+def _land(task: dict, scenario: LandingScenario):
+    """The task's landing: the planar quadruped (its controller's model perturbed by the
+    task's draws) or the full robot of the robot file's model."""
+    robot, e = task["robot"], task["errors"]
+    rate = task["rate_error"] + e["e_rate_abs"]
+    if task.get("plant", "template") == "full":
+        spec = robot.model
+        source = prepare_model(model_file(spec.path), package_paths=dict(spec.package_paths))
+        return simulate_full_landing(robot=robot, source=source, appendage=task["appendage"],
+                                     scenario=scenario, noise=task["noise"], seed=task["seed"],
+                                     liftoff_rate_offset=rate, **task["gains"],
+                                     **task["flight"]).result
+    errors = {name: e[name] for name in ("e_m1", "e_size", "e_I0", "e_r")}
+
+    def controller(lumped):
+        return perturbed_params(lumped, **errors)
+
+    return simulate_landing(
+        robot=robot, appendage=task["appendage"], scenario=scenario,
+        controller_params=controller if task["appendage"] != "none" else None,
+        noise=task["noise"], seed=task["seed"], liftoff_rate_offset=rate, **task["flight"])
 
 
 def run_landing_task(task: dict) -> dict:
     """One landing of :func:`landing_tasks` -> a row (inputs and verdict; no wall time, so that
     a seeded study is reproducible bit for bit). A landing that cannot be set up or integrated
     is a failed row naming the error."""
-    robot, e = task["robot"], task["errors"]
     row = {"appendage": task["appendage"], "rate_error": task["rate_error"],
-           "sample": task["sample"], "seed": task["seed"], **e}
+           "sample": task["sample"], "seed": task["seed"], **task["errors"]}
     try:
-        errors = {name: e[name] for name in ("e_m1", "e_size", "e_I0", "e_r")}
-
-        def controller(lumped):
-            return perturbed_params(lumped, **errors)
-
-        result = simulate_landing(
-            robot=robot, appendage=task["appendage"],
-            scenario=yaml_load_typed(schema=LandingScenario, data=task["scenario"]),
-            controller_params=controller if task["appendage"] != "none" else None,
-            noise=task["noise"], seed=task["seed"],
-            liftoff_rate_offset=task["rate_error"] + e["e_rate_abs"], **task["flight"])
+        result = _land(task, yaml_load_typed(schema=LandingScenario, data=task["scenario"]))
     except DrakeTailError as err:
         return {**row, "success": False, "failure_causes": "error", "error": str(err)}
     summary = result.summary()

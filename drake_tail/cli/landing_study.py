@@ -23,7 +23,14 @@ from drake_tail.cli.land import (
     landing_scenario,
     resolved_liftoff,
 )
-from drake_tail.cli.land_full import note_q0_rule, scenario_inputs
+from drake_tail.cli.land_full import (
+    FULL_LEG_KD,
+    FULL_LEG_KP,
+    add_full_plant_flags,
+    check_plant_flags,
+    note_q0_rule,
+    scenario_inputs,
+)
 from drake_tail.cli.lazy import lazy
 from drake_tail.model import bounds
 from drake_tail.model.constants import APPENDAGE_MODES, DEFAULT_RATE_ERRORS
@@ -43,8 +50,10 @@ each --rate-errors value [rad/s], --samples landings on Drake's SAP contact diff
 (the controller's model error, a rate jitter, the noise seed; the same draws for every appendage).
 Output: the success rate with its Wilson 95 % interval per point, the surviving range (the errors
 around 0 landed at >= 90 %), a figure and the tables, in --out. Bitwise reproducible by --seed, on
-a local pool or --scheduler (Dask). Exit codes: 0 done, 1 a landing could not be integrated (it
-counts as failed; landings.csv names the error), 2 bad input."""
+a local pool or --scheduler (Dask). --plant full lands the robot file's own model in 3D (its
+appendage and none; the draws are the rate jitter and the noise seed). Exit codes: 0 done, 1 a
+landing could not be integrated (it counts as failed; landings.csv names the error), 2 bad
+input."""
 
 
 def _floats(text):
@@ -104,6 +113,7 @@ def register(subparsers) -> None:
                        help=f"std of the angle measurement noise [rad] ({d['noise']:g})")
     add_liftoff_flags(parser.add_argument_group("lift-off and flight"))
     add_landing_flags(parser)
+    add_full_plant_flags(parser)
     add_robot_flags(parser, hinge_range_flags=False)
     landing_q0_help(parser)
     add_execution_flags(parser, default_out="landing_study",
@@ -111,11 +121,41 @@ def register(subparsers) -> None:
     parser.set_defaults(func=run)
 
 
+def _full_plant(args, robot, defaults: dict) -> tuple:
+    """``(defaults, plant options)`` of ``--plant full``: the study's defaults for the full
+    robot (its own appendage and none, no model error) and the leg gains, checked by flag."""
+    if robot.model is None:
+        raise CliError(f"--plant full: the robot file {args.robot} has no model: section (write "
+                       "one with drake-tail import-robot MODEL --out FILE.yaml)")
+    own = robot.params().appendage
+    if args.appendages is not None:
+        for name in args.appendages:
+            if name not in (own, "none"):
+                raise CliError(f"--appendages: {name!r}; the full robot lands with its own "
+                               f"appendage ({own}) or none")
+    if args.model_error not in (None, 0.0):
+        raise CliError(f"--model-error = {args.model_error:g}: with --plant full the landing "
+                       "draws no controller model error (accepted: 0, or leave it out)")
+    try:  # the bounds of model/bounds.py, named by the flag
+        kp = (FULL_LEG_KP if args.leg_kp is None
+              else bounds.check("leg_kp", args.leg_kp, name="--leg-kp"))
+        kd = (FULL_LEG_KD if args.leg_kd is None
+              else bounds.check("leg_kd", args.leg_kd, name="--leg-kd"))
+    except DrakeTailError as err:
+        raise CliError(str(err)) from None
+    return ({**defaults, "appendages": (own, "none"), "model_error": 0.0},
+            {"plant": "full", "kp": kp, "kd": kd})
+
+
 def run(args) -> int:
+    check_plant_flags(args)
     robot, robot_given = landing_robot(args)
-    given = {name for name in STUDY_DEFAULTS if getattr(args, name) is not None}
+    defaults, plant = STUDY_DEFAULTS, {}
+    if args.plant == "full":
+        defaults, plant = _full_plant(args, robot, STUDY_DEFAULTS)
+    given = {name for name in defaults if getattr(args, name) is not None}
     study = {name: (getattr(args, name) if name in given else value)
-             for name, value in STUDY_DEFAULTS.items()}
+             for name, value in defaults.items()}
     if not 1 <= study["samples"] <= 100000:
         raise CliError(f"--samples = {study['samples']}: accepted range 1 .. 100000")
     if not study["appendages"]:
@@ -142,15 +182,24 @@ def run(args) -> int:
         progress=not args.no_progress, appendages=study["appendages"],
         rate_errors=study["rate_errors"], samples=study["samples"], seed=study["seed"],
         model_error=study["model_error"], rate_jitter=study["rate_jitter"],
-        noise=study["noise"], scenario=scenario, **fields)
+        noise=study["noise"], scenario=scenario, **plant, **fields)
     from_file = robot if robot_given else None
     inputs = Inputs(args)
     inputs.add("robot", args.robot or "paper_tail (shipped)", "",
                "flag" if robot_given else "default")
     params = robot.params()
     inputs.design(params, args, robot=from_file)
-    inputs.add("leg_mass", robot.legs_model().mass, "kg",
-               "robot file" if robot_given and robot.legs is not None else "default")
+    if plant:
+        spec = robot.model
+        inputs.add("plant", "full", "", "flag")
+        inputs.add("leg_kp", plant["kp"], "N m/rad", "flag" if args.leg_kp is not None
+                   else "default")
+        inputs.add("leg_kd", plant["kd"], "N m s/rad", "flag" if args.leg_kd is not None
+                   else "default")
+        inputs.add("model", spec.path, "", "robot file")
+    else:
+        inputs.add("leg_mass", robot.legs_model().mass, "kg",
+                   "robot file" if robot_given and robot.legs is not None else "default")
     inputs.motor(robot.motor_model(), args, robot=from_file)
     for name, unit in STUDY_UNITS_OF_INPUTS.items():
         value = study[name]
@@ -161,7 +210,7 @@ def run(args) -> int:
         sources = {**sources, "flight_time": "default"}
     warnings = record_liftoff(inputs, flight, sources)
     scenario_inputs(inputs, scenario, landing_given)
-    if robot.legs is None:
+    if robot.legs is None and not plant:
         warnings.append(f"no legs in the robot file: the default light legs "
                         f"({robot.legs_model().mass:g} kg) were added")
     broken = sum(row["failure_causes"].get("error", 0) for row in result["rows"])

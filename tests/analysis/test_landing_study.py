@@ -8,11 +8,13 @@ import pytest
 from drake_tail.analysis.landing_study import (
     counterpart,
     landing_study,
+    landing_tasks,
     surviving_range,
     wilson_interval,
 )
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.io.robot_file import shipped_robot
+from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot_hardware import AppendageSpec
 
 
@@ -54,3 +56,23 @@ def test_study_is_reproducible_by_seed():
     assert first["landings"] == second["landings"]
     assert [row["landings"] for row in first["rows"]] == [1, 1]
     assert set(first["surviving_range"]) == {"wheel", "none"}
+
+
+def test_full_plant_tasks_refuse_what_the_full_robot_cannot_do():
+    """``plant="full"``: a robot file without a model, another appendage than the robot's own
+    or none, a controller model error, or an unknown plant are refused naming the field."""
+    quadruped, paper = shipped_robot("quadruped"), shipped_robot("paper_tail")
+    for robot, options, field in (
+            (paper, dict(plant="full", model_error=0.0), "plant"),
+            (quadruped, dict(plant="full", appendages=("wheel",), model_error=0.0),
+             "appendages"),
+            (quadruped, dict(plant="full", appendages=("tail",), model_error=0.1),
+             "model_error"),
+            (quadruped, dict(plant="3d"), "plant")):
+        with pytest.raises(DrakeTailError) as err:
+            landing_tasks(robot=robot, rate_errors=(0.0,), samples=1, **options)
+        assert err.value.field == field, (options, err.value)
+    tasks = landing_tasks(robot=quadruped, plant="full", appendages=("tail", "none"),
+                          rate_errors=(0.0,), samples=2, model_error=0.0, kp=100.0)
+    assert [t["plant"] for t in tasks] == ["full"] * 4
+    assert all(t["gains"] == {"kp": 100.0} for t in tasks)

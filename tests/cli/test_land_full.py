@@ -87,3 +87,42 @@ def test_land_full_default_q0_is_the_landing_rule(capsys, extra, q0_deg):
     assert entry["source"] == "default" and "landing" in entry["rule"]
     assert entry["value"] == pytest.approx(q0_deg, abs=1e-9)
     assert data["full_robot"]["q0"] == pytest.approx(math.radians(q0_deg), abs=1e-12)
+
+
+def test_landing_study_full_rows_are_the_full_landings_and_reproducible(capsys, tmp_path):
+    """``landing-study --plant full``: the robot's own appendage and none by default, each
+    row's verdict that of ``land --plant full`` at the same lift-off (no rate jitter: the
+    landing is the study's), no model error drawn, and a rerun bitwise identical."""
+    argv = ("landing-study", "--plant", "full", "--robot", QUADRUPED, "--samples", "1",
+            "--rate-errors=-1,0", "--rate-jitter", "0", *HOP, "--processes", "1", "--json",
+            "--no-progress")
+    code, out, _ = _run(capsys, *argv, "--out", str(tmp_path / "a"))
+    data = json.loads(out)
+    assert code == 0
+    assert [(r["appendage"], r["rate_error"]) for r in data["rows"]] == [
+        ("tail", -1.0), ("tail", 0.0), ("none", -1.0), ("none", 0.0)]
+    assert data["inputs"]["plant"]["value"] == "full"
+    assert data["inputs"]["model_error"] == {"value": 0.0, "unit": "1", "source": "default"}
+    for row in data["rows"]:
+        extra = ("--appendage", "none") if row["appendage"] == "none" else ()
+        _, single, _ = _run(capsys, "land", "--robot", QUADRUPED, "--plant", "full", *HOP,
+                            f"--rate-error={row['rate_error']}", *extra, "--json")
+        verdict = json.loads(single)
+        assert row["success_rate"] == (1.0 if verdict["success"] else 0.0), row
+        assert set(row["failure_causes"]) == set(verdict["failure_causes"]), row
+    assert any(r["success_rate"] == 1.0 for r in data["rows"])
+    assert any(r["success_rate"] == 0.0 for r in data["rows"])
+    _, again, _ = _run(capsys, *argv, "--out", str(tmp_path / "b"))
+    assert json.loads(again)["rows"] == data["rows"]
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (("--appendages", "wheel"), "--appendages"),
+    (("--model-error", "0.1"), "--model-error"),
+    (("--leg-kd", "1e300"), "--leg-kd"),
+])
+def test_landing_study_full_bad_input_exits_2(capsys, tmp_path, argv, flag):
+    code, _, err = _run(capsys, "landing-study", "--plant", "full", "--robot", QUADRUPED,
+                        *argv, "--out", str(tmp_path / "out"))
+    assert code == 2 and flag in err
+    assert not (tmp_path / "out").exists()
