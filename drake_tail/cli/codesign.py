@@ -9,6 +9,7 @@ import os
 
 from drake_tail.cli.common import (
     CliError,
+    accept_negative_values,
     add_execution_flags,
     add_liftoff_flags,
     add_robot_flags,
@@ -94,6 +95,7 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "codesign", help="the lightest appendage, gearbox and loop meeting a success target",
         description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    accept_negative_values(parser)  # --bandwidth-range -5,10 reaches its own range check
     group = parser.add_argument_group("target and search")
     group.add_argument("--target-success", type=float, default=0.99, metavar="P",
                        help="the 95 %% Wilson lower bound of success to reach (0.99)")

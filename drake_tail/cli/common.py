@@ -11,6 +11,7 @@ import contextlib
 import json
 import math
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -39,7 +40,20 @@ __all__ = ["FLAGS", "ROBOT_FLAGS", "DURATION_RANGE", "GEAR_RATIO_MAX", "add_robo
            "error_message", "figure_suffixes", "finite", "json_safe", "limit_value",
            "output_paths", "params_from_args", "print_hinge_warning", "print_json",
            "print_table", "print_written",
-           "scheduler_errors"]
+           "scheduler_errors", "accept_negative_values"]
+
+
+#: argparse reads a value such as ``-0.5,0,0.5`` as an unknown flag (its own rule takes plain
+#: numbers only); in a subcommand with no flag that looks like a number, a leading minus sign
+#: followed by a digit or a dot starts a value.
+_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
+
+
+def accept_negative_values(parser) -> None:
+    """Let ``parser`` (a subcommand without number-like flags) take ``--flag -0.5,0,0.5`` as
+    ``--flag=-0.5,0,0.5``, so that a negative list is checked by the flag's own range rather
+    than refused by argparse as an unknown option."""
+    parser._negative_number_matcher = _NEGATIVE_VALUE
 
 # The library's field names -> the flag that sets them. A field whose flag is its own name
 # ("m1" -> "--m1") has its name in the message replaced by the flag; the others (other units,

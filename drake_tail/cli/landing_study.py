@@ -2,10 +2,10 @@
 and none (:func:`drake_tail.apps.landing_study.run_landing_study`)."""
 
 import argparse
-import re
 
 from drake_tail.cli.common import (
     CliError,
+    accept_negative_values,
     add_execution_flags,
     add_liftoff_flags,
     add_robot_flags,
@@ -82,17 +82,12 @@ STUDY_DEFAULTS = {"samples": 4, "rate_errors": DEFAULT_RATE_ERRORS,
 STUDY_UNITS_OF_INPUTS = {"samples": "1", "rate_errors": "rad/s", "appendages": "",
                          "seed": "", "model_error": "1", "rate_jitter": "rad/s", "noise": "rad"}
 
-#: argparse reads a value such as ``-0.5,0,0.5`` as an unknown flag; this subcommand has no
-#: flag that looks like a number, so a leading minus sign followed by a digit or a dot starts
-#: a value (``--rate-errors -0.5,0,0.5`` works like ``--rate-errors=-0.5,0,0.5``).
-_NEGATIVE_VALUE = re.compile(r"^-\.?\d")
-
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "landing-study", help="landing success vs lift-off rate error for tail, wheel and none",
         description=DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser._negative_number_matcher = _NEGATIVE_VALUE  # see _NEGATIVE_VALUE
+    accept_negative_values(parser)  # --rate-errors -0.5,0,0.5
     d = STUDY_DEFAULTS
     group = parser.add_argument_group("study")
     group.add_argument("--samples", type=int, default=None,
