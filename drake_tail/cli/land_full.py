@@ -21,6 +21,7 @@ run_full_land = lazy("drake_tail.apps.full_land", "run_full_land")
 FlightScenario = lazy("drake_tail.drake.flight_scenario", "FlightScenario")
 
 __all__ = ["FULL_LEG_KP", "FULL_LEG_KD", "add_full_plant_flags", "check_plant_flags",
+           "full_leg_gains",
            "note_q0_rule", "print_landing", "report_landing", "run_full",
            "scenario_inputs"]
 
@@ -124,10 +125,14 @@ def report_landing(args, summary: dict, inputs, scenario, landing_given: set, *,
     return status
 
 
-def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_given: set) -> int:
-    """``land --plant full`` after ``land``'s flags were read (``fields``: the lift-off
-    fields, ``sources`` theirs; ``scenario`` the landing settings, ``landing_given`` the ones
-    the flags set)."""
+def full_leg_gains(args, robot) -> tuple:
+    """``(kp, kd)`` of ``--plant full``: the flags' leg gains within the bounds of
+    :mod:`drake_tail.model.bounds` (default :data:`FULL_LEG_KP`, :data:`FULL_LEG_KD`), once the
+    robot file is known to have a ``model:`` section.
+
+    Raises:
+        CliError: naming the flag, or the robot file without a model.
+    """
     if robot.model is None:
         raise CliError(f"--plant full: the robot file {args.robot} has no model: section (write "
                        "one with drake-tail import-robot MODEL --out FILE.yaml)")
@@ -139,6 +144,14 @@ def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_give
             kd = bounds.check("leg_kd", args.leg_kd, name="--leg-kd")
     except DrakeTailError as err:
         raise CliError(str(err)) from None
+    return kp, kd
+
+
+def run_full(args, *, robot, fields: dict, sources: dict, scenario, landing_given: set) -> int:
+    """``land --plant full`` after ``land``'s flags were read (``fields``: the lift-off
+    fields, ``sources`` theirs; ``scenario`` the landing settings, ``landing_given`` the ones
+    the flags set)."""
+    kp, kd = full_leg_gains(args, robot)
     plot, html, csv = output_paths(args)
     summary = run_full_land(robot=robot, appendage=args.appendage, scenario=scenario, kp=kp,
                             kd=kd, plot=plot, html=html, csv=csv,

@@ -24,10 +24,9 @@ from drake_tail.cli.land import (
     resolved_liftoff,
 )
 from drake_tail.cli.land_full import (
-    FULL_LEG_KD,
-    FULL_LEG_KP,
     add_full_plant_flags,
     check_plant_flags,
+    full_leg_gains,
     note_q0_rule,
     scenario_inputs,
 )
@@ -119,9 +118,7 @@ def register(subparsers) -> None:
 def _full_plant(args, robot, defaults: dict) -> tuple:
     """``(defaults, plant options)`` of ``--plant full``: the study's defaults for the full
     robot (its own appendage and none, no model error) and the leg gains, checked by flag."""
-    if robot.model is None:
-        raise CliError(f"--plant full: the robot file {args.robot} has no model: section (write "
-                       "one with drake-tail import-robot MODEL --out FILE.yaml)")
+    kp, kd = full_leg_gains(args, robot)
     own = robot.params().appendage
     if args.appendages is not None:
         for name in args.appendages:
@@ -131,13 +128,6 @@ def _full_plant(args, robot, defaults: dict) -> tuple:
     if args.model_error not in (None, 0.0):
         raise CliError(f"--model-error = {args.model_error:g}: with --plant full the landing "
                        "draws no controller model error (accepted: 0, or leave it out)")
-    try:  # the bounds of model/bounds.py, named by the flag
-        kp = (FULL_LEG_KP if args.leg_kp is None
-              else bounds.check("leg_kp", args.leg_kp, name="--leg-kp"))
-        kd = (FULL_LEG_KD if args.leg_kd is None
-              else bounds.check("leg_kd", args.leg_kd, name="--leg-kd"))
-    except DrakeTailError as err:
-        raise CliError(str(err)) from None
     return ({**defaults, "appendages": (own, "none"), "model_error": 0.0},
             {"plant": "full", "kp": kp, "kd": kd})
 
