@@ -47,16 +47,15 @@ def _point_contacts(plant, context):
     return [results.point_pair_contact_info(i) for i in range(results.num_point_pair_contacts())]
 
 
-def test_standing_still_feet_carry_the_weight(robot):
-    """Standing in the landing pose, the feet's normal forces sum to the robot's weight
-    (m0 + m1 + the legs, from the robot file) within 0.5 %, and their moments about the CoM
-    balance (statics, with the contact points Drake reports)."""
+def _stand(robot, config) -> tuple:
+    """``(plant, context, model)``: ``robot`` on a plant of ``config`` standing 1 s in its
+    landing pose under the legs' PD, the tail straight up (clear of the ground, held by its
+    own weight: the hinge locked)."""
     legs = robot.legs_model()
-    params = robot.params()
     builder = DiagramBuilder()
-    plant, _, model = make_legged_plant(params, legs, appendage="tail",
-                                        plant_config=default_plant_config(),
-                                        contact=ContactSettings(), builder=builder)
+    plant, _, model = make_legged_plant(robot.params(), legs, appendage="tail",
+                                        plant_config=config, contact=ContactSettings(),
+                                        builder=builder)
     pose = np.array(legs.landing_pose)
     builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
                     .get_output_port(), plant.get_desired_state_input_port(model.legs_instance))
@@ -65,11 +64,19 @@ def test_standing_still_feet_carry_the_weight(robot):
     simulator = Simulator(builder.Build())
     context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     model.set_legs(context, pose)
-    # the tail straight up so that it hangs clear of the ground and is held by its own weight
     model.template.set_state(context, theta=0.0, q=-math.pi / 2,
                              z=legs.standing_height() + 0.002)
     model.template.hinge_joint.Lock(context)
     simulator.AdvanceTo(1.0)
+    return plant, context, model
+
+
+def test_standing_still_feet_carry_the_weight(robot):
+    """Standing in the landing pose, the feet's normal forces sum to the robot's weight
+    (m0 + m1 + the legs, from the robot file) within 0.5 %, and their moments about the CoM
+    balance (statics, with the contact points Drake reports)."""
+    legs, params = robot.legs_model(), robot.params()
+    plant, context, _ = _stand(robot, default_plant_config())
     mass = params.m0 + params.m1 + 2 * (legs.m_thigh + legs.m_shank)
     assert plant.CalcTotalMass(context) == pytest.approx(mass, rel=1e-12)
     infos = _point_contacts(plant, context)
@@ -90,24 +97,9 @@ def test_standing_still_on_hydroelastic_feet_carries_the_weight(robot):
     surfaces (the feet on the rigid ground) and no point contact, and their normal forces sum to
     the robot's weight within 0.5 % (statics). A point-contact plant builds no hydroelastic
     representation: its contacts are point pairs."""
-    legs, params = robot.legs_model(), robot.params()
     config = default_plant_config()
     config.contact_model = "hydroelastic_with_fallback"
-    builder = DiagramBuilder()
-    plant, _, model = make_legged_plant(params, legs, appendage="tail", plant_config=config,
-                                        contact=ContactSettings(), builder=builder)
-    pose = np.array(legs.landing_pose)
-    builder.Connect(builder.AddSystem(ConstantVectorSource(np.concatenate([pose, np.zeros(4)])))
-                    .get_output_port(), plant.get_desired_state_input_port(model.legs_instance))
-    builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(),
-                    plant.get_actuation_input_port(model.template_instance))
-    simulator = Simulator(builder.Build())
-    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
-    model.set_legs(context, pose)
-    model.template.set_state(context, theta=0.0, q=-math.pi / 2,
-                             z=legs.standing_height() + 0.002)
-    model.template.hinge_joint.Lock(context)
-    simulator.AdvanceTo(1.0)
+    plant, context, model = _stand(robot, config)
     results = plant.get_contact_results_output_port().Eval(context)
     assert results.num_point_pair_contacts() == 0
     assert results.num_hydroelastic_contacts() == 2
