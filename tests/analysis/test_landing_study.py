@@ -76,3 +76,27 @@ def test_full_plant_tasks_refuse_what_the_full_robot_cannot_do():
                           rate_errors=(0.0,), samples=2, model_error=0.0, kp=100.0)
     assert [t["plant"] for t in tasks] == ["full"] * 4
     assert all(t["gains"] == {"kp": 100.0} for t in tasks)
+
+
+def test_study_rows_are_bitwise_equal_serially_on_a_pool_and_on_dask():
+    """The same seeded study (seeded model errors, rate jitter and angle noise) gives the same
+    rows bit for bit in one process, on a local pool of 2 and on a Dask cluster of 2 workers;
+    the full robot's study (the quadruped in 3D) too, serially and on the pool."""
+    kwargs = dict(robot=shipped_robot("paper_tail"), appendages=("tail", "none"),
+                  rate_errors=(0.0,), samples=2, seed=7, noise=0.002, phase=None,
+                  body_rate=0.0, time_of_flight=0.2, scenario=LandingScenario(settle_time=0.1))
+    serial = landing_study(processes=1, **kwargs)["landings"]
+    assert len(serial) == 4 and len({row["e_m1"] for row in serial}) == 2
+    assert landing_study(processes=2, **kwargs)["landings"] == serial
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, host="127.0.0.1") as cluster:
+        with distributed.Client(cluster) as client:
+            assert landing_study(scheduler=client, **kwargs)["landings"] == serial
+    full = dict(robot=shipped_robot("quadruped"), plant="full", appendages=("tail",),
+                rate_errors=(0.0,), samples=2, seed=7, model_error=0.0, phase=None,
+                body_rate=0.0, time_of_flight=0.15, q0=math.radians(-60),
+                scenario=LandingScenario(settle_time=0.1))
+    full_serial = landing_study(processes=1, **full)["landings"]
+    assert len(full_serial) == 2 and full_serial[0]["e_rate_abs"] != full_serial[1]["e_rate_abs"]
+    assert landing_study(processes=2, **full)["landings"] == full_serial
