@@ -19,9 +19,9 @@ import math
 
 import pytest
 
-from drake_tail.cli import main
 from drake_tail.io.robot_file import SHIPPED_ROBOTS, shipped_robot_path
 from drake_tail.model.hinge_start import default_q0, rotation_to_produce
+from tests.cli.runner import run
 
 # A 4.5 kg robot with a 0.3 kg tail and a +-60 deg hinge: the paper's +90 deg start is outside
 # the range, so the rule gives its middle, 0 deg. An ideal actuator (the flights with a motor
@@ -50,16 +50,6 @@ def robots(tmp_path_factory):
         paths[name] = folder / f"{name}.yaml"
         paths[name].write_text(text)
     return paths
-
-
-def run(capsys, *argv):
-    """The CLI in-process: (exit code, stdout, stderr)."""
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exit_:
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def run_json(capsys, *argv, code=0):

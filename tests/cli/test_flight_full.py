@@ -8,21 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from drake_tail.cli import main
 from drake_tail.io.robot_file import shipped_robot_path
+from tests.cli.runner import run
 
 QUADRUPED = str(shipped_robot_path("quadruped"))
 FLIGHT = ["--flight-time", "0.15", "--body-rate", "0", "--pitch-error-deg", "5", "--q0-deg",
           "-30"]
-
-
-def run(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exit_:
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_full_plant_json_side_by_side(capsys, tmp_path):

@@ -7,24 +7,15 @@ from pathlib import Path
 
 import pytest
 
-from drake_tail.cli import main
 from drake_tail.io import model_import
 from drake_tail.io.robot_file import load_robot, shipped_robot, shipped_robot_path
+from tests.cli.runner import run
 
 ROOT = Path(__file__).resolve().parents[2]
 QUADRUPED = str(ROOT / "urdf" / "quadruped.urdf")
 QUIRKY = str(ROOT / "tests" / "data" / "quirky" / "quirky.urdf")
 KEYS = {"mass", "com", "inertia", "body", "spatial", "products", "r", "mount_angle", "I0_range",
         "warnings", "units", "inputs"}
-
-
-def run(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exit_:
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_json_keys_and_numbers(capsys):

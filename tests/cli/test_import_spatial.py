@@ -24,20 +24,12 @@ from drake_tail.drake.spatial_plant import make_spatial_plant
 from drake_tail.io.robot_file import load_robot
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot_hardware import RobotError
+from tests.cli.runner import run
 
 ROOT = Path(__file__).resolve().parents[2]
 QUADRUPED = str(ROOT / "urdf" / "quadruped.urdf")
 POSE = ",".join([f"{leg}_hip_pitch=0.5" for leg in ("fl", "fr", "rl", "rr")]
                 + [f"{leg}_knee=-1.0" for leg in ("fl", "fr", "rl", "rr")])
-
-
-def run(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exit_:
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture(scope="module")

@@ -10,9 +10,9 @@ import math
 import numpy as np
 import pytest
 
-from drake_tail.cli import main
 from drake_tail.io.robot_file import shipped_robot_path
 from drake_tail.io.timeseries import read_timeseries
+from tests.cli.runner import run
 
 GEARED = str(shipped_robot_path("geared_tail"))
 
@@ -23,15 +23,6 @@ hinge: {q_min_deg: -100.0, q_max_deg: 100.0}
 motor: {stall_torque: 1.0, free_speed: 600.0, rotor_inertia: 1.0e-5, gear_ratio: 15.0,
         torque_constant: 0.1, resistance: 0.5}
 """
-
-
-def run(capsys, *argv):
-    try:
-        code = main(list(argv))
-    except SystemExit as exit_:
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def run_json(capsys, *argv, expect=0):
