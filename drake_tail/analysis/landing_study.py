@@ -36,7 +36,7 @@ from drake_tail.drake.legged.landing import simulate_landing
 from drake_tail.drake.legged.plant import APPENDAGE_MODES
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.robot_model.full_landing import simulate_full_landing
-from drake_tail.io.model_import import model_file, prepare_model
+from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.model.constants import DEFAULT_RATE_ERRORS
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.robot import Robot
@@ -152,12 +152,10 @@ def _land(task: dict, scenario: LandingScenario):
     robot, e = task["robot"], task["errors"]
     rate = task["rate_error"] + e["e_rate_abs"]
     if task.get("plant", "template") == "full":
-        spec = robot.model
-        source = prepare_model(model_file(spec.path), package_paths=dict(spec.package_paths))
-        return simulate_full_landing(robot=robot, source=source, appendage=task["appendage"],
-                                     scenario=scenario, noise=task["noise"], seed=task["seed"],
-                                     liftoff_rate_offset=rate, **task["gains"],
-                                     **task["flight"]).result
+        return simulate_full_landing(
+            robot=robot, source=prepare_robot_model(robot.model), appendage=task["appendage"],
+            scenario=scenario, noise=task["noise"], seed=task["seed"], liftoff_rate_offset=rate,
+            **task["gains"], **task["flight"]).result
     errors = {name: e[name] for name in ("e_m1", "e_size", "e_I0", "e_r")}
 
     def controller(lumped):

@@ -10,7 +10,7 @@ from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.flight_scenario import DEFAULT_RATE_TOLERANCE
 from drake_tail.drake.robot_model.full_flight import simulate_full_flight
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
-from drake_tail.drake.robot_model.parse import RobotModelError
+from drake_tail.drake.robot_model.parse import RobotModelError, robot_file_error
 from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.io.timeseries import write_timeseries
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE
@@ -58,14 +58,7 @@ def run_full_flight(*, robot: Robot, legs: str = "pd", kp: float = LEG_KP, kd: f
         flight = simulate_full_flight(robot, source, legs=legs, kp=kp, kd=kd, meshcat=meshcat,
                                       **fields)
     except RobotModelError as err:
-        if err.field in ("base", "pose", "mount", "forward"):  # the robot file's model: entries
-            key = "flight_pose" if err.field == "pose" else err.field
-            message = str(err)
-            if message.startswith(err.field):
-                message = message[len(err.field):].lstrip(".: ")
-            raise RobotModelError(f"robot file model.{key}: {message}",
-                                  field=f"model.{key}") from None
-        raise
+        raise robot_file_error(err) from None
     summary = flight.summary(tolerance, rate_tolerance)
     summary["warnings"] = list(source.warnings) + summary["warnings"]
     outputs = {"plot": None, "html": None, "csv": None}

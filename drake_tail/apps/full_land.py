@@ -11,7 +11,7 @@ from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.robot_model.full_landing import simulate_full_landing
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
-from drake_tail.drake.robot_model.parse import RobotModelError
+from drake_tail.drake.robot_model.parse import RobotModelError, robot_file_error
 from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.io.timeseries import uniform_grid, write_timeseries
 from drake_tail.model.robot import Robot
@@ -19,21 +19,6 @@ from drake_tail.viz.landing import plot_landing
 from drake_tail.viz.replay import write_static_html
 
 __all__ = ["run_full_land"]
-
-
-def _robot_file_error(err: RobotModelError) -> RobotModelError:
-    """``err`` named by the robot file's ``model:`` key when it is about one of its entries (the
-    model's builder calls the flight pose ``pose``), else ``err`` itself."""
-    if err.field not in ("base", "pose", "mount", "forward", "landing_pose"):
-        return err
-    key = "flight_pose" if err.field == "pose" else err.field
-    message = str(err)
-    for prefix in (err.field, "--pose"):
-        if message.startswith(prefix):
-            message = message[len(prefix):].lstrip(".: ")
-    if message.startswith("pose."):
-        message = message[len("pose."):]
-    return RobotModelError(f"robot file model.{key}: {message}", field=f"model.{key}")
 
 
 def run_full_land(*, robot: Robot, appendage: "str | None" = None,
@@ -74,7 +59,7 @@ def run_full_land(*, robot: Robot, appendage: "str | None" = None,
                                         scenario=scenario, kp=kp, kd=kd, meshcat=meshcat,
                                         **fields)
     except RobotModelError as err:
-        raise _robot_file_error(err) from None
+        raise robot_file_error(err) from None
     result = landing.result
     summary = result.summary()
     warnings = list(source.warnings) + list(landing.warnings) + limit_warnings(summary)

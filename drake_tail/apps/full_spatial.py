@@ -12,7 +12,7 @@ from drake_tail.apps.full_flight import full_plant_inputs
 from drake_tail.apps.outputs import start_replay, write_output
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP
 from drake_tail.drake.robot_model.full_spatial import simulate_full_spatial
-from drake_tail.drake.robot_model.parse import RobotModelError
+from drake_tail.drake.robot_model.parse import RobotModelError, robot_file_error
 from drake_tail.io.model_import import prepare_robot_model
 from drake_tail.model.actuator import Motor
 from drake_tail.model.robot import Robot
@@ -68,14 +68,7 @@ def run_full_spatial(kind: str, *, robot: Robot, params: SpatialParams, legs: st
                                     motor=motor, torque_limit=torque_limit, hinge=hinge,
                                     meshcat=meshcat, **inputs)
     except RobotModelError as err:
-        if err.field in ("base", "pose", "mount", "forward"):  # the robot file's model: entries
-            key = "flight_pose" if err.field == "pose" else err.field
-            message = str(err)
-            if message.startswith(err.field):
-                message = message[len(err.field):].lstrip(".: ")
-            raise RobotModelError(f"robot file model.{key}: {message}",
-                                  field=f"model.{key}") from None
-        raise
+        raise robot_file_error(err) from None
     summary = run.summary()
     if plans:
         summary["plan"] = plans[0].as_dict()

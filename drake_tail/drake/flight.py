@@ -85,7 +85,7 @@ from drake_tail.drake.flight_scenario import (
 from drake_tail.drake.maneuver import collect_result, plan_maneuver
 from drake_tail.drake.motor import CLIP_REPORT_RTOL, MOTOR_STATE_NAMES, electrical_energy
 from drake_tail.drake.sensing import Measurement, initialize_measurement
-from drake_tail.drake.step_budget import budget_error, budget_monitor
+from drake_tail.drake.step_budget import budget_error, budget_monitor, error_line
 from drake_tail.model.actuator import exceeds_envelope
 from drake_tail.model.flight_phase import (
     DEFAULT_TOLERANCE,
@@ -367,7 +367,7 @@ def _integration_failure(err, s: FlightScenario, params: TemplateParams, t: floa
             f"body-angle controller's D* singularity (M12(q) = 0 at q = {angles} rad, "
             f"docs/errata.md item 4; {inputs}); a tail with I1 + mu l^2 >= mu r l has none",
             field="l")
-    first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    first = error_line(err)
     return FlightError(f"the flight could not be integrated at t = {t:.6g} s ({inputs}): {first}")
 
 

@@ -43,7 +43,7 @@ from drake_tail.drake.diagrams import (
 )
 from drake_tail.drake.maneuver_result import ManeuverPlan, ManeuverResult
 from drake_tail.drake.plant import params_with_motor
-from drake_tail.drake.step_budget import budget_error, budget_monitor
+from drake_tail.drake.step_budget import budget_error, budget_monitor, error_line
 from drake_tail.model import bounds
 from drake_tail.model.actuator import Motor
 from drake_tail.model.params import ParameterError, TemplateParams, paper_tail
@@ -224,7 +224,7 @@ def simulation_failure(err, *, plan, params, t=None) -> ControllerConfigurationE
             f"crosses the body-angle controller's D* singularity (M12(q) = 0 at q = {angles} "
             f"rad, docs/errata.md item 4) ({inputs}); use a smaller rotation, another q0 or "
             "tail-angle control", field="dtheta")
-    first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    first = error_line(err)
     return ControllerConfigurationError(
         f"the closed-loop simulation failed{at} for these inputs ({inputs}): {first}")
 

@@ -29,6 +29,9 @@ template) takes exactly one step per time step: its count is known before the ru
 0.23 ms per SAP step measured on the 2-core machine), which :func:`budget_monitor` enforces. The
 documented smallest landing step (1e-5 s) with the default settle time and a 0.3 s flight takes
 ~135,000 steps: it passes.
+
+A run that Drake stops for another reason is reported by its error's first line
+(:func:`error_line`).
 """
 
 import math
@@ -43,6 +46,7 @@ __all__ = ["BASE_EVALUATIONS", "BASE_STEPS", "DISCRETE_WALL_BASE", "DISCRETE_WAL
            "EVALUATIONS_PER_PERIOD", "EVALUATIONS_PER_SAMPLE", "EVALUATIONS_PER_SECOND",
            "MAX_DISCRETE_STEPS", "STEPS_PER_PERIOD", "STEPS_PER_SAMPLE", "STEPS_PER_SECOND",
            "STIFF_KP", "StepBudgetError", "budget_error", "budget_monitor", "check_discrete_steps",
+           "error_line",
            "discrete_wall_time", "expensive_input", "guard_simulation", "step_budget"]
 
 BASE_STEPS = 20_000
@@ -212,3 +216,10 @@ def budget_error(record: dict, *, t: float, t_final: float, wall_time=None, para
         f"{field or 'inputs'}: the simulation needed {spent} by t = {t:.4g} s of {t_final:.4g} s "
         f"(average step {t / max(record['steps'], 1):.2g} s); the loop is too stiff to integrate: "
         f"{words}", field=field)
+
+
+def error_line(err: Exception) -> str:
+    """The first line of a run's error (Drake's messages run to many lines), or the error's
+    type name when it has no message."""
+    text = str(err).strip()
+    return text.splitlines()[0] if text else type(err).__name__

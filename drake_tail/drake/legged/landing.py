@@ -80,6 +80,7 @@ from drake_tail.drake.step_budget import (
     budget_monitor,
     check_discrete_steps,
     discrete_wall_time,
+    error_line,
 )
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.flight_phase import flight_time
@@ -487,7 +488,7 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
         if over.get("over"):
             raise budget_error(over, t=t, t_final=horizon, wall_time=wall_guard,
                                blame=("time_step", f"{steps} SAP steps of {dt:g} s")) from None
-        detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        detail = error_line(err)
         raise LandingError(f"the landing could not be integrated at t = {t:.6g} s: "
                            f"{detail}") from None
     wall = time.perf_counter() - start

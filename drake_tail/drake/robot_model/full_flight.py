@@ -64,6 +64,7 @@ from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, ini
 from drake_tail.drake.step_budget import (
     budget_error,
     check_discrete_steps,
+    error_line,
     guard_simulation,
 )
 from drake_tail.model.flight_phase import DEFAULT_TOLERANCE, FlightError, flight_time
@@ -334,7 +335,7 @@ def simulate_full_flight(robot: Robot, source: ModelSource, *, legs: str = "pd",
             raise FlightError(f"the full robot's closed loop diverged: |{diverged['name']}| = "
                               f"{diverged['rate']:.6g} rad/s > {DIVERGED_RATE:g} rad/s at "
                               f"t = {t:.6g} s") from None
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        first = error_line(err)
         raise FlightError(f"the full robot's flight could not be integrated at t = {t:.6g} s: "
                           f"{first}") from None
     wall = time.perf_counter() - start

@@ -71,7 +71,7 @@ from drake_tail.drake.robot_model.landing_plant import (
 from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation, pose_positions
 from drake_tail.drake.robot_model.template_view import TemplateView
 from drake_tail.drake.sensing import add_measurement_chain, add_torque_hold, initialize_measurement
-from drake_tail.drake.step_budget import budget_error, guard_simulation
+from drake_tail.drake.step_budget import budget_error, error_line, guard_simulation
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.model_source import ModelSource
@@ -257,7 +257,7 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
             raise budget_error(budget, t=root.get_time(), t_final=horizon, wall_time=wall_guard,
                                blame=("time_step", f"{horizon / dt:.0f} SAP steps of {dt:g} s")
                                ) from None
-        detail = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        detail = error_line(err)
         raise LandingError(f"the full robot's landing could not be integrated at t = "
                            f"{root.get_time():.6g} s: {detail}") from None
     wall = time.perf_counter() - start

@@ -65,7 +65,12 @@ from drake_tail.drake.spatial_systems import (
     ShapeTrackingController,
     So3WheelController,
 )
-from drake_tail.drake.step_budget import budget_error, check_discrete_steps, guard_simulation
+from drake_tail.drake.step_budget import (
+    budget_error,
+    check_discrete_steps,
+    error_line,
+    guard_simulation,
+)
 from drake_tail.model import spatial_kinematics as sk
 from drake_tail.model.actuator import Motor
 from drake_tail.model.model_source import ModelSource
@@ -429,7 +434,7 @@ def simulate_full_spatial(kind: str, params: SpatialParams, spec: ModelSource, m
         if budget.get("over"):
             raise budget_error(budget, t=t, t_final=t_final, wall_time=wall_guard,
                                blame=(field, f"the full robot's {kind}")) from None
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        first = error_line(err)
         raise RobotModelError(f"the full robot's {kind} could not be integrated at t = {t:.6g} "
                               f"s: {first}", field=field) from None
     wall = time.perf_counter() - begin

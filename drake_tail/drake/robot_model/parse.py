@@ -27,8 +27,8 @@ from drake_tail.model.constants import FORWARD_AXES
 from drake_tail.model.errors import DrakeTailError
 from drake_tail.model.model_source import ModelSource
 
-__all__ = ["RobotModelError", "add_user_model", "find_base", "body_rotation", "leg_joints",
-           "pose_positions", "joint_range"]
+__all__ = ["RobotModelError", "robot_file_error", "add_user_model", "find_base",
+           "body_rotation", "leg_joints", "pose_positions", "joint_range"]
 
 #: Yaw [rad] of the body frame's x axis in the base link's frame, per forward axis.
 _FORWARD_YAW = {"+x": 0.0, "-x": math.pi, "+y": math.pi / 2, "-y": -math.pi / 2}
@@ -36,6 +36,22 @@ _FORWARD_YAW = {"+x": 0.0, "-x": math.pi, "+y": math.pi / 2, "-y": -math.pi / 2}
 
 class RobotModelError(DrakeTailError):
     """The user's model cannot be used as asked (``field``: ``model``, ``base``, ``pose``, ...)."""
+
+
+def robot_file_error(err: RobotModelError) -> RobotModelError:
+    """``err`` named by the robot file's ``model:`` key when it is about one of its entries
+    (``base``, ``mount``, ``forward``, ``landing_pose``, and ``pose``: the file's
+    ``flight_pose``), else ``err`` itself."""
+    if err.field not in ("base", "pose", "mount", "forward", "landing_pose"):
+        return err
+    key = "flight_pose" if err.field == "pose" else err.field
+    message = str(err)
+    for prefix in (err.field, "--pose"):
+        if message.startswith(prefix):
+            message = message[len(prefix):].lstrip(".: ")
+    if message.startswith("pose."):
+        message = message[len("pose."):]
+    return RobotModelError(f"robot file model.{key}: {message}", field=f"model.{key}")
 
 
 class _Collect(logging.Handler):
