@@ -218,22 +218,32 @@ def run_case(argv, tmp: Path, bound: float):
     return code, out.getvalue(), err.getvalue(), time.perf_counter() - start
 
 
-@pytest.mark.parametrize("case_id, argv, code, expected, bound", CASES,
-                         ids=[case[0] for case in CASES])
-def test_hostile_input(tmp_path, case_id, argv, code, expected, bound):
-    before = _prepare(tmp_path)
+def _check_case(tmp_path, before, case_id, argv, code, expected, bound, *, one_line=True,
+                warnings_ok=False):
+    """Run one hostile case in ``tmp_path`` (its files ``before``) within ``bound`` seconds:
+    no traceback, the exit ``code``, ``expected`` in the output, a one-line error (unless
+    ``one_line`` is false; argparse's usage and, with ``warnings_ok``, warning lines allowed)
+    and nothing left behind."""
     try:
-        got, out, err, _ = run_case(argv, tmp_path, LOAD_SLACK * bound)
+        got, out, err, _ = run_case(argv, tmp_path, bound)
     except _Timeout:
-        pytest.fail(f"{case_id}: no answer within {LOAD_SLACK * bound:g} s")
+        pytest.fail(f"{case_id}: no answer within {bound:g} s")
     text = out + err
     assert "Traceback" not in text, text
     assert got == code, (got, text)
     assert expected in text, text
-    if code == 2:
-        assert err.strip().count("\n") == 0 or "usage:" in err, err  # one line
+    if one_line:
+        assert (err.strip().count("\n") == 0 or "usage:" in err
+                or (warnings_ok and "warning:" in err)), err
     after = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
     assert after == before, f"left behind: {sorted(map(str, after - before))}"
+
+
+@pytest.mark.parametrize("case_id, argv, code, expected, bound", CASES,
+                         ids=[case[0] for case in CASES])
+def test_hostile_input(tmp_path, case_id, argv, code, expected, bound):
+    _check_case(tmp_path, _prepare(tmp_path), case_id, argv, code, expected,
+                LOAD_SLACK * bound, one_line=code == 2)
     assert not [p for p in Path("/sys").glob("drake_tail*")]
 
 
@@ -448,18 +458,7 @@ FILE_CASES = [
 @pytest.mark.parametrize("case_id, argv, code, expected, bound", FILE_CASES,
                          ids=[case[0] for case in FILE_CASES])
 def test_hostile_file_or_flag(tmp_path, case_id, argv, code, expected, bound):
-    before = _prepare_files(tmp_path)
-    try:
-        got, out, err, _ = run_case(argv, tmp_path, bound)
-    except _Timeout:
-        pytest.fail(f"{case_id}: no answer within {bound} s")
-    text = out + err
-    assert "Traceback" not in text, text
-    assert got == code, (got, text)
-    assert expected in text, text
-    assert err.strip().count("\n") == 0 or "usage:" in err, err  # one line
-    after = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
-    assert after == before, f"left behind: {sorted(map(str, after - before))}"
+    _check_case(tmp_path, _prepare_files(tmp_path), case_id, argv, code, expected, bound)
 
 
 def _finite_everywhere(folder: Path) -> None:
@@ -979,18 +978,8 @@ SURFACE_CASES = [
 @pytest.mark.parametrize("case_id, argv, code, expected, bound", SURFACE_CASES,
                          ids=[case[0] for case in SURFACE_CASES])
 def test_hostile_input_of_the_newer_surfaces(tmp_path, case_id, argv, code, expected, bound):
-    before = _prepare_surfaces(tmp_path)
-    try:
-        got, out, err, _ = run_case(argv, tmp_path, LOAD_SLACK * bound)
-    except _Timeout:
-        pytest.fail(f"{case_id}: no answer within {LOAD_SLACK * bound:g} s")
-    text = out + err
-    assert "Traceback" not in text, text
-    assert got == code, (got, text)
-    assert expected in text, text
-    assert err.strip().count("\n") == 0 or "usage:" in err or "warning:" in err, err
-    after = {p.relative_to(tmp_path) for p in tmp_path.rglob("*")}
-    assert after == before, f"left behind: {sorted(map(str, after - before))}"
+    _check_case(tmp_path, _prepare_surfaces(tmp_path), case_id, argv, code, expected,
+                LOAD_SLACK * bound, warnings_ok=True)
 
 
 def test_notebook_robot_parameters_name_the_parameter(tmp_path):
