@@ -62,7 +62,8 @@ from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot_hardware import HingeRange
 
 __all__ = ["APPENDAGE_MODES", "TAIL_TIP_RADIUS", "ContactSettings", "LeggedModel",
-           "legs_urdf_text", "legged_template_urdf_text", "add_ground", "make_legged_plant"]
+           "legs_urdf_text", "legged_template_urdf_text", "contact_properties", "add_ground",
+           "make_legged_plant"]
 
 
 #: Radius [m] of the tail tip's collision sphere (the drawn ball of ``urdf/tail.urdf``).
@@ -240,15 +241,23 @@ def legged_template_urdf_text(params: TemplateParams, legs: Legs, contact: Conta
     return ET.tostring(root, encoding="unicode")
 
 
-def add_ground(plant, contact: ContactSettings, *, hydroelastic: bool = False):
-    """Register the ground, the half-space ``z <= 0`` with friction ``contact.mu`` (rigid
-    hydroelastic with ``hydroelastic``), on the world body, and a drawn slab; returns its
-    GeometryId."""
+def contact_properties(contact: ContactSettings) -> ProximityProperties:
+    """Drake proximity properties of ``contact``'s material: friction ``mu``, point stiffness,
+    Hunt-Crossley dissipation and SAP's relaxation time (the ground's and a robot geometry's are
+    the same, so a pair's combined friction is ``mu``)."""
     props = ProximityProperties()
     AddContactMaterial(dissipation=contact.dissipation,
                        point_stiffness=contact.point_stiffness,
                        friction=CoulombFriction(contact.mu, contact.mu), properties=props)
     props.AddProperty("material", "relaxation_time", contact.relaxation_time)
+    return props
+
+
+def add_ground(plant, contact: ContactSettings, *, hydroelastic: bool = False):
+    """Register the ground, the half-space ``z <= 0`` with friction ``contact.mu`` (rigid
+    hydroelastic with ``hydroelastic``), on the world body, and a drawn slab; returns its
+    GeometryId."""
+    props = contact_properties(contact)
     if hydroelastic:
         AddRigidHydroelasticProperties(properties=props)
     X = HalfSpace.MakePose(np.array([0.0, 0.0, 1.0]), np.zeros(3))

@@ -11,7 +11,7 @@ landing's: a sphere of :data:`~drake_tail.drake.legged.plant.TAIL_TIP_RADIUS` at
 (the drawn ball), or a sphere of the wheel's radius on the hinge. Every robot geometry carries
 the scenario's contact material (:class:`~drake_tail.drake.legged.plant.ContactSettings`:
 friction ``mu``, point stiffness and Hunt-Crossley dissipation, replacing what the model file
-says; :func:`robot_proximity`), the ground is
+says; :func:`~drake_tail.drake.legged.plant.contact_properties`), the ground is
 :func:`~drake_tail.drake.legged.plant.add_ground`'s half-space, and the robot's geometries never
 collide with each other (a collision filter), so every contact is robot-ground.
 
@@ -25,19 +25,20 @@ import math
 
 import numpy as np
 from pydrake.geometry import (
-    AddContactMaterial,
     Box,
     CollisionFilterDeclaration,
     GeometrySet,
-    ProximityProperties,
     RoleAssign,
     Sphere,
 )
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import CoulombFriction
 
 from drake_tail.drake.flight_scenario import FlightScenario
-from drake_tail.drake.legged.plant import TAIL_TIP_RADIUS, ContactSettings, add_ground
+from drake_tail.drake.legged.plant import (
+    TAIL_TIP_RADIUS,
+    add_ground,
+    contact_properties,
+)
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.robot_model.full_plant import LEG_KD, LEG_KP, FullRobot, build_full_plant
 from drake_tail.drake.robot_model.parse import RobotModelError, body_rotation
@@ -45,19 +46,8 @@ from drake_tail.model.model_source import ModelSource
 from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import Robot
 
-__all__ = ["LandingPlant", "build_landing_plant", "robot_proximity", "set_leg_positions",
+__all__ = ["LandingPlant", "build_landing_plant", "set_leg_positions",
            "stand", "standing_height"]
-
-
-def robot_proximity(contact: ContactSettings) -> ProximityProperties:
-    """Drake proximity properties of a robot geometry: friction ``mu``, point stiffness and
-    Hunt-Crossley dissipation (the ground's, :func:`~drake_tail.drake.legged.plant.add_ground`,
-    are the same, so the pair's combined friction is ``mu``)."""
-    props = ProximityProperties()
-    AddContactMaterial(dissipation=contact.dissipation, point_stiffness=contact.point_stiffness,
-                       friction=CoulombFriction(contact.mu, contact.mu), properties=props)
-    props.AddProperty("material", "relaxation_time", contact.relaxation_time)
-    return props
 
 
 def _leaf_bodies(plant, model, base) -> set:
@@ -151,7 +141,7 @@ def build_landing_plant(*, robot: Robot, source: ModelSource, appendage: str,
     if mode == "none":  # the appendage's mass a point on the hinge (its hinge locked)
         params = TemplateParams.tail(m1=params.m1, l=0.0, I1=1e-9, r=params.r, m0=params.m0,
                                      I0=params.I0)
-    props = robot_proximity(s.contact)
+    props = contact_properties(s.contact)
 
     def before_finalize(plant, scene_graph, model, appendage_instance):
         if ground:
