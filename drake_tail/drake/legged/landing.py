@@ -68,10 +68,10 @@ from drake_tail.drake.legged.result import LandingResult, appendage_limits
 from drake_tail.drake.legged.scenario import LandingScenario
 from drake_tail.drake.legged.systems import (
     CONTACT_COLUMNS,
-    HOLD_FREQUENCY,
     GroundClearance,
     LandingSupervisor,
     LegTargets,
+    hold_gains,
 )
 from drake_tail.drake.maneuver import plan_maneuver
 from drake_tail.drake.sensing import initialize_measurement
@@ -89,7 +89,7 @@ from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import Robot
 
 __all__ = ["LandingError", "MOMENTUM_DRIFT_WARNING", "controller_model", "flight_plant_config",
-           "landing_start", "clear_diagram_cache", "simulate_landing"]
+           "landing_start", "leg_trajectory", "clear_diagram_cache", "simulate_landing"]
 
 #: The flight's momentum drift (a fraction of its momentum scale) beyond which ``land`` warns:
 #: the continuous flight keeps it to ~1e-7 at the default accuracy.
@@ -141,11 +141,14 @@ def landing_start(fs: FlightScenario, legs) -> float:
                       reach=reach, q_min=fs.q_min, q_max=fs.q_max)
 
 
-def _leg_trajectory(legs, transition: float) -> PiecewisePolynomial:
-    flight, landing = np.array(legs.flight_pose), np.array(legs.landing_pose)
+def leg_trajectory(flight_pose, landing_pose, transition: float) -> PiecewisePolynomial:
+    """The legs' nominal ``[q, qdot]``: a cubic with zero end rates from ``flight_pose`` to
+    ``landing_pose`` [rad] in ``transition`` s, then held (the plant's PD targets, through
+    Drake's ``TrajectorySource``)."""
+    flight, landing = np.asarray(flight_pose, float), np.asarray(landing_pose, float)
     samples = np.column_stack([flight, landing, landing])
     return PiecewisePolynomial.CubicHermite([0.0, transition, transition + 1e3], samples,
-                                            np.zeros((4, 3)))
+                                            np.zeros((len(flight), 3)))
 
 
 def _standing_com_height(model: LeggedModel, context, q0: float) -> float:
@@ -216,7 +219,7 @@ def _build_phase(*, parts, fs, s, legs, mode, stance: bool, ctrl, plan, gains, h
         supervisor = builder.AddSystem(LandingSupervisor(
             roles=model.geometry_roles, state_size=state_size, period=dt,
             hinge_indices=None if mode == "none" else (int(indices[3]), int(indices[7])),
-            hold_gains=_hold_gains(fs.params) if mode != "none" else (0.0, 0.0),
+            hold_gains=hold_gains(fs.params) if mode != "none" else (0.0, 0.0),
             stance_policy=s.stance_policy))
         builder.Connect(plant.get_contact_results_output_port(), supervisor.contact_input)
         builder.Connect(plant.get_state_output_port(), supervisor.plant_state_input)
@@ -234,7 +237,8 @@ def _build_phase(*, parts, fs, s, legs, mode, stance: bool, ctrl, plan, gains, h
             measurement=measurement, per_instance=True, singular_torque=CONTROLLER_TORQUE_CLAMP,
             motor=fs.motor, torque_filter=through_supervisor if stance else None,
             diagnostic_logs=False)
-    nominal = builder.AddSystem(TrajectorySource(_leg_trajectory(legs, transition),
+    nominal = builder.AddSystem(TrajectorySource(leg_trajectory(legs.flight_pose, legs.landing_pose,
+                                                                transition),
                                                  output_derivative_order=1))
     desired = nominal.get_output_port()
     if s.leg_policy != "body":  # the body policy's targets are the nominal itself
@@ -500,14 +504,6 @@ def simulate_landing(*, robot: Robot, appendage: "str | None" = None,
         logs = _merge(logs, _phase_logs(st, stance_root, after=t_k))
     return _collect(probe, scratch, s, fs, mode, t_td, first, wall, logs, touchdown,
                     controlled=fl.controlled is not None)
-
-
-def _hold_gains(params: TemplateParams) -> tuple:
-    """Critically damped PD gains at :data:`HOLD_FREQUENCY` on the appendage's inertia about
-    the hinge (with the motor's reflected inertia)."""
-    inertia = params.I1 + params.m1 * params.l ** 2 + params.Jr
-    w = HOLD_FREQUENCY
-    return (w * w * inertia, 2.0 * w * inertia)
 
 
 def _phase_logs(phase: _Phase, root, *, until=None, after=None) -> dict:

@@ -44,7 +44,7 @@ from pydrake.systems.framework import (
 from drake_tail.model.constants import LEG_POLICIES, STANCE_POLICIES
 
 __all__ = ["LEG_POLICIES", "STANCE_POLICIES", "CONTACT_COLUMNS", "ROLES", "HOLD_FREQUENCY",
-           "LegTargets", "LandingSupervisor", "GroundClearance", "contact_columns"]
+           "LegTargets", "LandingSupervisor", "GroundClearance", "contact_columns", "hold_gains"]
 
 
 #: Roles of the robot's collision geometries.
@@ -73,6 +73,16 @@ def contact_columns(role_names=ROLES, feet=("front_foot", "hind_foot"), axes="xz
 
 #: Natural frequency [rad/s] of the stance policy's hinge hold (critically damped).
 HOLD_FREQUENCY = 40.0
+
+
+def hold_gains(params) -> tuple:
+    """``(kp, kd)`` of the stance policy's hinge hold: critically damped at
+    :data:`HOLD_FREQUENCY` on the appendage's inertia about the hinge, ``I1 + m1 l^2 + Jr``
+    (with the motor's reflected inertia; ``params`` a
+    :class:`~drake_tail.model.params.TemplateParams`)."""
+    inertia = params.I1 + params.m1 * params.l ** 2 + params.Jr
+    w = HOLD_FREQUENCY
+    return (w * w * inertia, 2.0 * w * inertia)
 
 
 class LegTargets(LeafSystem):

@@ -50,15 +50,14 @@ from pydrake.multibody.meshcat import ContactVisualizer
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, TrajectorySource
-from pydrake.trajectories import PiecewisePolynomial
 
 from drake_tail.drake.controllers import BodyAngleController, gains_for_duration
 from drake_tail.drake.flight import flight_measurement
 from drake_tail.drake.flight_scenario import CONTROLLER_TORQUE_CLAMP, FlightScenario
-from drake_tail.drake.legged.landing import LandingError
+from drake_tail.drake.legged.landing import LandingError, leg_trajectory
 from drake_tail.drake.legged.result import LandingResult, appendage_limits
 from drake_tail.drake.legged.scenario import LandingScenario
-from drake_tail.drake.legged.systems import HOLD_FREQUENCY, LandingSupervisor, contact_columns
+from drake_tail.drake.legged.systems import LandingSupervisor, contact_columns, hold_gains
 from drake_tail.drake.maneuver import plan_maneuver
 from drake_tail.drake.motor import MotorSystem
 from drake_tail.drake.robot_model.full_flight import set_liftoff_state
@@ -75,7 +74,6 @@ from drake_tail.drake.step_budget import budget_error, error_line, guard_simulat
 from drake_tail.model.flight_phase import flight_time
 from drake_tail.model.hinge_start import default_q0
 from drake_tail.model.model_source import ModelSource
-from drake_tail.model.params import TemplateParams
 from drake_tail.model.robot import Robot
 
 __all__ = ["FullLanding", "simulate_full_landing"]
@@ -98,13 +96,6 @@ class FullLanding:
     y: np.ndarray  # the trunk origin's lateral position [m]
     warnings: list
     q0: float = 0.0  # the hinge's lift-off angle [rad] (given, or the landing's rule)
-
-
-def _leg_trajectory(flight, landing, transition: float) -> PiecewisePolynomial:
-    flight, landing = np.asarray(flight, float), np.asarray(landing, float)
-    samples = np.column_stack([flight, landing, landing])
-    return PiecewisePolynomial.CubicHermite([0.0, transition, transition + 1e3], samples,
-                                            np.zeros((len(flight), 3)))
 
 
 def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str | None" = None,
@@ -191,7 +182,7 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
     supervisor = builder.AddSystem(LandingSupervisor(
         roles=roles, state_size=n, period=dt,
         hinge_indices=None if mode == "none" else (hinge_q, hinge_v),
-        hold_gains=_hold_gains(params) if mode != "none" else (0.0, 0.0),
+        hold_gains=hold_gains(params) if mode != "none" else (0.0, 0.0),
         stance_policy=s.stance_policy, role_names=(*feet, "body", "appendage"), feet=feet,
         axes="xyz"))
     builder.Connect(plant.get_contact_results_output_port(), supervisor.contact_input)
@@ -204,7 +195,7 @@ def simulate_full_landing(*, robot: Robot, source: ModelSource, appendage: "str 
         builder.Connect(builder.AddSystem(ConstantVectorSource([0.0])).get_output_port(),
                         plant.get_actuation_input_port(full.appendage_model))
     nominal = builder.AddSystem(TrajectorySource(
-        _leg_trajectory(flight_q, landing, transition), output_derivative_order=1))
+        leg_trajectory(flight_q, landing, transition), output_derivative_order=1))
     builder.Connect(nominal.get_output_port(), plant.get_desired_state_input_port(full.model))
     nu = plant.num_actuated_dofs(full.model)
     builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(nu))).get_output_port(),
@@ -278,13 +269,6 @@ def _pose_value(full, pose: dict, name: str) -> float:
     if name in pose:
         return float(pose[name])
     return float(full.pose.get(name, 0.0))
-
-
-def _hold_gains(params: TemplateParams) -> tuple:
-    """The stance policy's hold: critically damped at :data:`HOLD_FREQUENCY` on the
-    appendage's inertia about the hinge (as the planar landing's)."""
-    inertia = params.I1 + params.m1 * params.l ** 2 + params.Jr
-    return (HOLD_FREQUENCY ** 2 * inertia, 2.0 * HOLD_FREQUENCY * inertia)
 
 
 def _add_flight_loop(builder, full, fs, supervisor, horizon, dt, indices, R_RT) -> dict:
